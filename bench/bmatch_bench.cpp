@@ -173,6 +173,7 @@ struct Row {
 };
 
 bool g_jumpstart = true;
+bool g_stats = false;
 
 void run(const std::string& name, const Problem& p, std::size_t lemon_max_nodes) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -207,6 +208,11 @@ void run(const std::string& name, const Problem& p, std::size_t lemon_max_nodes)
               p.edges.size(), secs, s.stats.seconds_jumpstart, s.stats.seconds_blossom, mem,
               s.status == Status::Optimal ? "optimal" : "infeas", s.stats.deficient_after_jumpstart,
               s.stats.blossoms_formed, peer.c_str());
+  if (g_stats)
+    std::printf("  stats: pieces %zu augmentations %zu dual_updates %zu formed %zu expanded %zu restarts %zu final %zu events %zu stale %zu jump %.3f blossom %.3f%s\n",
+                s.stats.pieces, s.stats.augmentations, s.stats.dual_updates, s.stats.blossoms_formed,
+                s.stats.blossoms_expanded, s.stats.search_restarts, s.stats.final_blossoms, s.stats.events, s.stats.stale_events, s.stats.seconds_jumpstart,
+                s.stats.seconds_blossom, s.stats.jumpstart_abandoned ? " (jump-start abandoned)" : "");
   std::fflush(stdout);
 }
 
@@ -218,8 +224,9 @@ int main(int argc, char** argv) {
   int one[4] = {0, 0, 0, 4};
   for (int i = 1; i < argc; ++i)
     if (!std::strcmp(argv[i], "--cold")) g_jumpstart = false;
+    else if (!std::strcmp(argv[i], "--stats")) g_stats = true;
   for (int i = 1; i + 1 < argc; i += 2) {
-    if (!std::strcmp(argv[i], "--cold")) {
+    if (!std::strcmp(argv[i], "--cold") || !std::strcmp(argv[i], "--stats")) {
       --i;
       continue;
     }

@@ -36,7 +36,6 @@
 //    content moves to a fresh child id) and dissolving hands the id to the largest part;
 //    node duals are pi_[v] + off_[top] so that only the nodes of the smaller parts move.
 #include <algorithm>
-#include <iterator>
 #include <queue>
 #include <stdexcept>
 #include <string>
@@ -113,9 +112,13 @@ bool Phase::solve_all() {
     }
     const std::uint32_t e = ev.id;
     const Cls c = classify(e);
-    if (c.rate == 0) continue;
+    if (c.rate == 0) {
+      ++res_.stale_events;
+      continue;
+    }
     const std::int64_t key = delta_ + c.slack / c.rate;
     if (key > ev.key) {
+      ++res_.stale_events;
       heap_.push({key, e});
       continue;
     }
@@ -155,8 +158,6 @@ void Phase::dissolve_tree(std::uint32_t r, std::uint32_t expand) {
     if (is_blossom(s)) tops.push_back(s);
   }
   new_nodes_.clear();
-  fcand_.clear();
-  fcand_sorted_ = true;
   if (expand != kNone) {
     if (B(expand).z != 0) throw std::logic_error("blossom: expanding blossom with z != 0");
     dissolve(expand);
@@ -277,6 +278,9 @@ std::uint32_t Phase::make_blossom(std::vector<std::uint32_t> parts, std::vector<
   std::uint32_t b;
   std::uint32_t total = 0;
   for (std::uint32_t p : parts) total += nsize_[p];
+  // A part that is absorbed keeps its F only while z > 0 (see Blossom::f).
+  for (std::uint32_t p : parts)
+    if (p != keep && is_blossom(p) && B(p).z == 0) B(p).f.clear();
   if (keep == kNone) {
     b = new_blossom();
     for (std::uint32_t p : parts) adopt(p, b, true);
@@ -289,18 +293,19 @@ std::uint32_t Phase::make_blossom(std::vector<std::uint32_t> parts, std::vector<
     mb.parts = std::move(kb.parts);
     mb.edges = std::move(kb.edges);
     mb.sign = std::move(kb.sign);
-    mb.f = std::move(kb.f);
+    // kb.f stays with b as the start of the new F (its positions stay valid); the moved
+    // content keeps a copy only if its dual is positive.
+    if (kb.z > 0) mb.f = kb.f;
     mb.stem = kb.stem;
     mb.stem_s = kb.stem_s;
     mb.d0 = kb.d0;
     mb.z = kb.z;
     nsize_[moved] = nsize_[b];
     for (std::uint32_t q : mb.parts) bparent_[q] = moved;
-    if (!fcand_.empty() && !mb.f.empty()) fcand_sorted_ = false;
-    if (fcand_.empty()) fcand_ = mb.f;
-    else fcand_.insert(fcand_.end(), mb.f.begin(), mb.f.end());
+    std::vector<std::uint32_t> f = std::move(kb.f);
     kb = Blossom{};
     kb.alive = true;
+    kb.f = std::move(f);
     if (was_inner) for_nodes(moved, [&](std::uint32_t v) { new_nodes_.push_back(v); });
     for (std::uint32_t& p : parts) {
       if (p == b) p = moved;
@@ -421,45 +426,36 @@ Outcome Phase::close(std::uint32_t b, std::uint32_t* out) {
   for (std::uint32_t v : new_nodes_)
     for (std::uint32_t i = g_.adj_start[v]; i < g_.adj_start[v + 1]; ++i) push_edge(g_.adj[i]);
   new_nodes_.clear();
-  fcand_.clear();
-  fcand_sorted_ = true;
   *out = b;
   return Outcome::Continue;
 }
 
 // F of a closed blossom: boundary pieces at capacity, and the stem if its entry step is +1.
-// Starts from the F of the reused part (fcand_) and corrects it at the nodes added by this
-// formation: O(|F| + degree of the new nodes), no re-sorting of the old F.
+// Starts from the F of the reused part (its list is B(b).f already) and corrects it at the
+// pieces of the nodes added by this formation: O(degree of the new nodes), independent of |F|.
 void Phase::compute_f(std::uint32_t b) {
   Blossom& cb = B(b);
-  std::vector<std::uint32_t> add, rem;
   auto visit = [&](std::uint32_t e) {
-    const bool iu = top_[g_.eu[e]] == b, iv = top_[g_.ev[e]] == b;
+    const std::uint32_t u = g_.eu[e], v = g_.ev[e];
+    if (u == v) return;
+    const bool iu = top_[u] == b, iv = top_[v] == b;
     bool want = false;
     if (iu != iv) {
       if (e == cb.stem) want = cb.stem_s > 0;
       else if (x_[e] == g_.cap[e]) want = true;
       else if (x_[e] != 0) throw std::logic_error("blossom: boundary piece strictly inside its bounds after closure");
     }
-    (want ? add : rem).push_back(e);
+    for (std::uint32_t side = 0; side < 2; ++side) {
+      if (!(side == 0 ? iu : iv)) continue;
+      const std::uint32_t code = 2 * e + side;
+      const bool present = in_f(b, code);
+      if (want && !present) f_add(b, code);
+      else if (!want && present) f_remove(b, code);
+    }
   };
   for (std::uint32_t v : new_nodes_)
     for (std::uint32_t i = g_.adj_start[v]; i < g_.adj_start[v + 1]; ++i) visit(g_.adj[i]);
   if (cb.stem != kNone) visit(cb.stem);
-  std::sort(add.begin(), add.end());
-  add.erase(std::unique(add.begin(), add.end()), add.end());
-  std::sort(rem.begin(), rem.end());
-  if (!fcand_sorted_) {
-    std::sort(fcand_.begin(), fcand_.end());
-    fcand_.erase(std::unique(fcand_.begin(), fcand_.end()), fcand_.end());
-  }
-  std::vector<std::uint32_t> kept;
-  kept.reserve(fcand_.size());
-  std::set_difference(fcand_.begin(), fcand_.end(), rem.begin(), rem.end(), std::back_inserter(kept));
-  cb.f.clear();
-  cb.f.reserve(kept.size() + add.size());
-  std::set_union(kept.begin(), kept.end(), add.begin(), add.end(), std::back_inserter(cb.f));
-  fcand_sorted_ = true;
 }
 
 BlossomResult Phase::run() {
@@ -474,7 +470,10 @@ BlossomResult Phase::run() {
     BlossomDual d;
     for_nodes(g_.n + static_cast<std::uint32_t>(i), [&](std::uint32_t v) { d.nodes.push_back(v); });
     std::sort(d.nodes.begin(), d.nodes.end());
-    for (std::uint32_t e : cb.f) d.f.push_back({e, 0});
+    std::vector<std::uint32_t> pieces;
+    for (std::uint32_t code : cb.f) pieces.push_back(code >> 1);
+    std::sort(pieces.begin(), pieces.end());
+    for (std::uint32_t e : pieces) d.f.push_back({e, 0});
     d.z = cb.z;
     res_.blossoms.push_back(std::move(d));
   }

@@ -115,6 +115,7 @@ void Phase::traverse_part(std::uint32_t p, std::uint32_t e_in, int s_in, std::ui
 void Phase::dissolve(std::uint32_t b) {
   for (;;) {
     std::vector<std::uint32_t> parts = std::move(B(b).parts);
+    B(b).f.clear();
     std::uint32_t big = kNone;
     for (std::uint32_t p : parts)
       if (is_blossom(p) && (big == kNone || nsize_[p] > nsize_[big])) big = p;
@@ -131,6 +132,7 @@ void Phase::dissolve(std::uint32_t b) {
       if (is_blossom(p)) {
         off_[p] = 0;
         if (B(p).z == 0) again.push_back(p);
+        else f_reindex(p);
       }
     }
     for (std::uint32_t p : again) dissolve(p);
@@ -147,7 +149,10 @@ void Phase::dissolve(std::uint32_t b) {
     free_ids_.push_back(big);
     bparent_[b] = kNone;
     label_[b] = 0;
-    if (B(b).z != 0) return;
+    if (B(b).z != 0) {
+      f_reindex(b);
+      return;
+    }
   }
 }
 

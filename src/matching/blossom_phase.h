@@ -15,7 +15,12 @@ namespace hexcycle::matching::detail::bp {
 struct Blossom {
   std::vector<std::uint32_t> parts, edges;
   std::vector<std::int8_t> sign;
-  std::vector<std::uint32_t> f;  // sorted piece ids in F
+  // F as codes 2 * piece + side (side 0: the piece's eu is inside, 1: its ev), unsorted. For a
+  // surface blossom, fpos_[code] is the code's index here (membership test in O(1)); a
+  // non-surface blossom keeps its list only while z > 0 (F is fixed then) and its positions are
+  // re-indexed when it surfaces again; with z == 0 it dissolves with its parent, so its list is
+  // dropped when it is absorbed.
+  std::vector<std::uint32_t> f;
   std::uint32_t stem = kNone;
   std::int8_t stem_s = 0;
   std::int8_t d0 = 0;  // departure sign at an original base part
@@ -40,6 +45,7 @@ class Phase {
     for (std::uint32_t v = 0; v < n; ++v) top_[v] = v;
     grow_ids(n);
     fz_.assign(g.m(), 0);
+    fpos_.assign(2 * static_cast<std::size_t>(g.m()), 0);
     members_.resize(n);
   }
 
@@ -80,16 +86,40 @@ class Phase {
     nsize_[id] = 0;
     return id;
   }
+  // Calls f on every original node of id. Reentrant: nested calls use the stack above `base`.
   template <class F> void for_nodes(std::uint32_t id, F&& f) const {
     if (!is_blossom(id)) { f(id); return; }
-    std::vector<std::uint32_t> st{id};
-    while (!st.empty()) {
-      const std::uint32_t b = st.back();
-      st.pop_back();
+    const std::size_t base = walk_.size();
+    walk_.push_back(id);
+    while (walk_.size() > base) {
+      const std::uint32_t b = walk_.back();
+      walk_.pop_back();
       for (std::uint32_t p : B(b).parts) {
-            if (is_blossom(p)) st.push_back(p); else f(p);
+        if (is_blossom(p)) walk_.push_back(p); else f(p);
       }
     }
+  }
+  // F list operations on a surface blossom b (see Blossom::f).
+  bool in_f(std::uint32_t b, std::uint32_t code) const {
+    const auto& f = B(b).f;
+    const std::uint32_t i = fpos_[code];
+    return i < f.size() && f[i] == code;
+  }
+  void f_add(std::uint32_t b, std::uint32_t code) {
+    auto& f = B(b).f;
+    fpos_[code] = static_cast<std::uint32_t>(f.size());
+    f.push_back(code);
+  }
+  void f_remove(std::uint32_t b, std::uint32_t code) {
+    auto& f = B(b).f;
+    const std::uint32_t i = fpos_[code], last = f.back();
+    f[i] = last;
+    fpos_[last] = i;
+    f.pop_back();
+  }
+  void f_reindex(std::uint32_t b) {
+    const auto& f = B(b).f;
+    for (std::uint32_t i = 0; i < f.size(); ++i) fpos_[f[i]] = i;
   }
   // The child of blossom b that contains original node v.
   std::uint32_t part_of(std::uint32_t b, std::uint32_t v) const {
@@ -110,10 +140,11 @@ class Phase {
     if (!is_blossom(p)) return p;
     return inside(p, g_.eu[e]) ? g_.eu[e] : g_.ev[e];
   }
+  // Local sign of piece e at surface surf: -1 iff e is in F of the surface blossom surf.
   std::int8_t sigma(std::uint32_t surf, std::uint32_t e) const {
     if (!is_blossom(surf)) return 1;
-    const auto& f = B(surf).f;
-    return std::binary_search(f.begin(), f.end(), e) ? -1 : 1;
+    const std::uint32_t code = 2 * e + (top_[g_.eu[e]] == surf ? 0u : 1u);
+    return in_f(surf, code) ? -1 : 1;
   }
   bool feasible(std::uint32_t e, int s) const { return s > 0 ? x_[e] < g_.cap[e] : x_[e] > 0; }
   std::int64_t residual(std::uint32_t e, int s) const { return s > 0 ? g_.cap[e] - x_[e] : x_[e]; }
@@ -145,7 +176,7 @@ class Phase {
       if (is_blossom(surf)) {
         off_[surf] += d;
         B(surf).z += 2 * d;
-        for (std::uint32_t e : B(surf).f) fz_[e] += 2 * d;
+        for (std::uint32_t code : B(surf).f) fz_[code >> 1] += 2 * d;
       } else {
         pi_[surf] += d;
       }
@@ -179,6 +210,7 @@ class Phase {
     if (c.rate == 0) return;
     if (c.slack < 0) throw std::logic_error("blossom: negative slack on piece " + std::to_string(e));
     heap_.push({delta_ + c.slack / c.rate, e});
+    ++res_.events;
   }
   void scan(std::uint32_t surf) {
     for_nodes(surf, [&](std::uint32_t v) {
@@ -226,8 +258,9 @@ class Phase {
   std::vector<std::uint32_t> top_, bparent_, pedge_, free_ids_;
   std::vector<std::int8_t> label_, ps_;
   std::vector<std::int64_t> tlab_, fz_, off_;
-  std::vector<std::uint32_t> nsize_, new_nodes_, fcand_;
-  bool fcand_sorted_ = true;  // sizes; nodes and F candidates of the blossom being formed
+  std::vector<std::uint32_t> nsize_, new_nodes_;  // sizes; nodes added to the blossom being formed
+  std::vector<std::uint32_t> fpos_;                // per F code (see Blossom::f)
+  mutable std::vector<std::uint32_t> walk_;        // for_nodes stack
   std::vector<std::uint32_t> mark_;
   std::uint32_t stamp_ = 0;
   std::vector<Blossom> bl_;

@@ -55,6 +55,7 @@ struct Stats {
   std::size_t blossoms_expanded = 0;   // blossoms dissolved (dual reached 0)
   std::size_t search_restarts = 0;     // searches restarted after an inner blossom expansion
   std::size_t final_blossoms = 0;      // blossoms with positive dual in the certificate
+  std::size_t events = 0, stale_events = 0;  // event queue pushes; popped events found outdated
   bool exact = true;                   // false if slopes had to be rounded (see header comment)
   bool jumpstart_abandoned = false;    // the min-cost flow exceeded its phase budget (cold start)
 };

@@ -53,6 +53,8 @@ Solution solve_bmatching(const Problem& p, const Options& opt) {
   sol.stats.augmentations = br.augmentations;
   sol.stats.blossoms_expanded = br.expanded;
   sol.stats.search_restarts = br.restarts;
+  sol.stats.events = br.events;
+  sol.stats.stale_events = br.stale_events;
   if (!br.feasible) {
     sol.infeasibility_reason = br.reason;
     sol.stats.seconds_total = seconds_since(t0);
