@@ -84,7 +84,7 @@ bool Phase::solve_all() {
       new_tree(r);
     }
   while (left > 0) {
-    if (heap_.empty()) {
+    if (queue_empty()) {
       std::uint32_t r = 0;
       while (def_[r] == 0) ++r;
       res_.feasible = false;
@@ -93,8 +93,7 @@ bool Phase::solve_all() {
                     "or a cut around its alternating tree is deficient";
       return false;
     }
-    const Event ev = heap_.top();
-    heap_.pop();
+    const Event ev = pop_event();
     if (ev.id & kBlossomEvent) {
       const std::uint32_t b = ev.id & ~kBlossomEvent;
       if (!B(b).alive || bparent_[b] != kNone || label_[b] != -1) continue;
@@ -111,6 +110,7 @@ bool Phase::solve_all() {
       continue;
     }
     const std::uint32_t e = ev.id;
+    pending_[e] = kNoEvent;
     const Cls c = classify(e);
     if (c.rate == 0) {
       ++res_.stale_events;
@@ -119,7 +119,8 @@ bool Phase::solve_all() {
     const std::int64_t key = delta_ + c.slack / c.rate;
     if (key > ev.key) {
       ++res_.stale_events;
-      heap_.push({key, e});
+      pending_[e] = key;
+      push_event({key, e}, event_class(e, c.rate));
       continue;
     }
     if (key < delta_ || c.slack < 0) throw std::logic_error("blossom: event in the past");

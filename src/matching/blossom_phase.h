@@ -3,6 +3,7 @@
 // representation invariants). Split over blossom.cpp (trees, events, blossom formation and
 // closure) and blossom_augment.cpp (augmentation through blossoms, dissolution, checks).
 #include <cstdint>
+#include <limits>
 #include <queue>
 #include <stdexcept>
 #include <string>
@@ -46,6 +47,7 @@ class Phase {
     grow_ids(n);
     fz_.assign(g.m(), 0);
     fpos_.assign(2 * static_cast<std::size_t>(g.m()), 0);
+    pending_.assign(g.m(), kNoEvent);
     members_.resize(n);
   }
 
@@ -209,8 +211,31 @@ class Phase {
     const Cls c = classify(e);
     if (c.rate == 0) return;
     if (c.slack < 0) throw std::logic_error("blossom: negative slack on piece " + std::to_string(e));
-    heap_.push({delta_ + c.slack / c.rate, e});
+    const std::int64_t key = delta_ + c.slack / c.rate;
+    if (pending_[e] <= key) return;  // an event at most as late is queued; it re-checks when popped
+    pending_[e] = key;
+    push_event({key, e}, event_class(e, c.rate));
+  }
+  int event_class(std::uint32_t e, int rate) const { return rate == 1 ? 0 : g_.eu[e] == g_.ev[e] ? 2 : 1; }
+  // The queue: events at the current Delta in two stacks (most events on mesh instances, whose
+  // costs take few distinct values), growth first so that blossoms form from long cycles at
+  // once; later events in a binary heap. Keys are never below Delta.
+  void push_event(const Event& ev, int cls) {
     ++res_.events;
+    if (ev.key == delta_) now_[cls].push_back(ev);
+    else heap_.push(ev);
+  }
+  bool queue_empty() const { return now_[0].empty() && now_[1].empty() && now_[2].empty() && heap_.empty(); }
+  Event pop_event() {
+    for (std::vector<Event>* s : {&now_[0], &now_[1], &now_[2]}) {
+      if (s->empty()) continue;
+      const Event ev = s->back();
+      s->pop_back();
+      return ev;
+    }
+    const Event ev = heap_.top();
+    heap_.pop();
+    return ev;
   }
   void scan(std::uint32_t surf) {
     for_nodes(surf, [&](std::uint32_t v) {
@@ -226,7 +251,7 @@ class Phase {
     ps_[surf] = static_cast<std::int8_t>(s);
     if (is_blossom(surf) && d < 0) {
       // an inner blossom can only leave through its stem
-      heap_.push({delta_ + B(surf).z / 2, kBlossomEvent | surf});
+      push_event({delta_ + B(surf).z / 2, kBlossomEvent | surf}, 1);
       if (B(surf).stem != kNone) push_edge(B(surf).stem);
       return;
     }
@@ -265,6 +290,9 @@ class Phase {
   std::uint32_t stamp_ = 0;
   std::vector<Blossom> bl_;
   std::priority_queue<Event, std::vector<Event>, std::greater<>> heap_;
+  std::vector<Event> now_[3];  // growth, other edges and blossom expansions, loops
+  static constexpr std::int64_t kNoEvent = std::numeric_limits<std::int64_t>::max();
+  std::vector<std::int64_t> pending_;  // per piece: key of its queued event (kNoEvent if none)
   std::int64_t delta_ = 0;
   std::vector<std::uint32_t> tree_;                  // root node of the tree of a labelled surface
   std::vector<std::vector<std::uint32_t>> members_;  // per root: surfaces labelled in its tree

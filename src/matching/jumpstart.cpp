@@ -36,40 +36,23 @@ constexpr std::uint32_t kMaxPhases = 16;
 StartState jump_start(const PieceGraph& g) {
   StartState st;
   const std::uint32_t n = g.n;
-  const std::uint32_t s = 2 * n, t = 2 * n + 1;
-  MinCostFlow mcf(2 * n + 2);
-  std::vector<std::uint32_t> a1(g.m()), a2(g.m(), kNone), sup(n);
-  std::int64_t need = 0;
-  for (std::uint32_t v = 0; v < n; ++v) {
-    sup[v] = mcf.add_arc(s, v, g.b[v], 0);
-    mcf.add_arc(n + v, t, g.b[v], 0);
-    need += g.b[v];
-  }
-  for (std::uint32_t e = 0; e < g.m(); ++e) {
-    const std::uint32_t u = g.eu[e], v = g.ev[e];
-    if (u == v) {
-      a1[e] = mcf.add_arc(u, n + u, 2 * g.cap[e], g.slope[e]);
-    } else {
-      a1[e] = mcf.add_arc(u, n + v, g.cap[e], g.slope[e]);
-      a2[e] = mcf.add_arc(v, n + u, g.cap[e], g.slope[e]);
-    }
-  }
+  DoubleCoverFlow mcf(g);
   // A phase budget keeps the jump-start cheap when many distinct path lengths occur (random
   // costs); if it runs out, the caller falls back to the cold start.
-  const std::int64_t got = mcf.solve(s, t, kMaxPhases);
+  mcf.solve(kMaxPhases);
   st.phases = mcf.phases();
   if (!mcf.complete()) {
     st.budget_exceeded = true;
     return st;
   }
-  if (got != need || !mcf.balanced()) {
+  if (!mcf.balanced()) {
     st.feasible = false;
-    const std::vector<bool> reach = mcf.residual_reachable(s);
+    const std::vector<bool> reach = mcf.residual_reachable();
     std::uint32_t bad = kNone;
     std::size_t set_size = 0;
     for (std::uint32_t v = 0; v < n; ++v) {
       if (reach[v]) ++set_size;
-      if (bad == kNone && mcf.flow(sup[v]) < g.b[v]) bad = v;
+      if (bad == kNone && mcf.excess(v) > 0) bad = v;
     }
     if (bad == kNone) {
       st.reason = "the relaxation without odd-set constraints is infeasible";
@@ -82,8 +65,7 @@ StartState jump_start(const PieceGraph& g) {
   }
   st.x.resize(g.m());
   std::vector<std::int64_t> x2(g.m());
-  for (std::uint32_t e = 0; e < g.m(); ++e)
-    x2[e] = mcf.flow(a1[e]) + (a2[e] == kNone ? 0 : mcf.flow(a2[e]));
+  for (std::uint32_t e = 0; e < g.m(); ++e) x2[e] = mcf.flow_a(e) + mcf.flow_b(e);
   st.pi.resize(n);
   for (std::uint32_t v = 0; v < n; ++v) st.pi[v] = mcf.potential(n + v) - mcf.potential(v);
   // Round. Half-integral non-loop pieces form a graph with even degrees: walk it, cut off

@@ -1,44 +1,54 @@
 #pragma once
-// Min-cost flow by the primal-dual method: Dijkstra on reduced costs (potentials), then a
-// Dinic blocking flow on the zero-reduced-cost arcs, repeated. Negative-cost arcs are saturated
-// first (their imbalances are routed like supplies). Used by the jump-start on the bipartite
-// double cover. std only.
+// Min-cost flow on the bipartite double cover of the piece graph (the b-matching relaxation
+// without odd-set constraints, a transportation problem): node v' = v supplies b(v), node
+// v'' = n + v demands b(v); piece e = uv gives arcs u' -> v'' and v' -> u'' (capacity cap_e,
+// cost slope_e), a loop v' -> v'' of capacity 2 cap_e. The cover is implicit (arcs come from
+// the piece graph's incidence lists), so the memory is O(n + m) words and no arc list is built.
+// Primal-dual method: negative-cost arcs are saturated first; then, repeatedly, Dijkstra on
+// reduced costs from every node with excess raises the potentials by the distances and a
+// Dinic blocking flow routes excess to deficits along the zero-reduced-cost residual arcs.
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
+#include "matching/graph.h"
+
 namespace hexcycle::matching::detail {
 
-class MinCostFlow {
+class DoubleCoverFlow {
  public:
-  explicit MinCostFlow(std::uint32_t num_nodes);
-  // Adds an arc; returns its id. Precondition: cap >= 0. O(1) amortised.
-  std::uint32_t add_arc(std::uint32_t from, std::uint32_t to, std::int64_t cap, std::int64_t cost);
-  // Routes as much flow from s to t as possible at minimum cost, in at most max_phases phases;
-  // returns the flow value. O(phases * (m log n + Dinic)).
-  std::int64_t solve(std::uint32_t s, std::uint32_t t, std::uint32_t max_phases);
-  bool complete() const { return complete_; }  // true if no augmenting path remained
+  // Builds the flow state (negative-cost arcs saturated). O(n + m).
+  explicit DoubleCoverFlow(const PieceGraph& g);
+  // Routes excess to deficits in at most max_phases phases. O(phases * (m log n + blocking flow)).
+  void solve(std::uint32_t max_phases);
+  bool complete() const { return complete_; }  // true if balanced or no augmenting path remained
+  bool balanced() const;                       // every supply and demand met
   std::uint32_t phases() const { return phases_; }
-  std::int64_t flow(std::uint32_t arc) const { return cap0_[arc >> 1] - rcap_[arc]; }
-  // Node potentials: cost(a) + potential(from) - potential(to) >= 0 on every residual arc.
-  std::int64_t potential(std::uint32_t v) const { return pot_[v]; }
-  // After solve: nodes reachable from s in the residual graph.
-  std::vector<bool> residual_reachable(std::uint32_t s) const;
-  // After solve: true if no node other than s and t is left with an imbalance.
-  bool balanced() const;
-  std::uint32_t num_nodes() const { return static_cast<std::uint32_t>(pot_.size()); }
+  // Flow on piece e: arc eu' -> ev'' (a loop's only arc) and arc ev' -> eu''.
+  std::int64_t flow_a(std::uint32_t e) const { return fa_[e]; }
+  std::int64_t flow_b(std::uint32_t e) const { return fb_[e]; }
+  // Potentials: cost + potential(tail) - potential(head) >= 0 on every residual arc.
+  std::int64_t potential(std::uint32_t node) const { return pot_[node]; }
+  // Supply minus net outflow (v' nodes) / inflow minus demand (v'' nodes).
+  std::int64_t excess(std::uint32_t node) const { return ex_[node]; }
+  // Nodes reachable in the residual graph from the nodes with positive excess. O(n + m).
+  std::vector<bool> residual_reachable() const;
 
  private:
-  bool dijkstra(std::uint32_t s, std::uint32_t t);
-  std::int64_t dinic(std::uint32_t s, std::uint32_t t);
-  std::int64_t dfs(std::uint32_t v, std::uint32_t t, std::int64_t f);
-  std::int64_t rc(std::uint32_t a) const { return cost_[a] + pot_[from_[a]] - pot_[to_[a]]; }
+  struct Arc {
+    std::uint32_t head;
+    std::int64_t residual, cost;
+  };
+  // The i-th arc (incidence slot i of the underlying node) leaving node x.
+  Arc arc(std::uint32_t x, std::uint32_t i) const;
+  void push(std::uint32_t x, std::uint32_t i, std::int64_t amount);
+  bool dijkstra();
+  void blocking_flow();
 
-  std::vector<std::uint32_t> to_, from_;  // per arc (2 per added arc, reverse = a ^ 1)
-  std::vector<std::int64_t> rcap_, cost_, cap0_;
-  std::vector<std::uint32_t> start_, order_;  // CSR built in solve()
-  std::vector<std::int64_t> pot_, dist_;
-  std::vector<std::int64_t> excess_;
-  std::vector<std::uint32_t> level_, it_;
+  const PieceGraph& g_;
+  std::uint32_t n_;
+  std::vector<std::int64_t> fa_, fb_, pot_, ex_, dist_;
+  std::vector<std::uint32_t> level_, it_, heap_nodes_;
   bool complete_ = false;
   std::uint32_t phases_ = 0;
 };

@@ -27,6 +27,7 @@ Solution solve_bmatching(const Problem& p, const Options& opt) {
     }
   const auto t1 = std::chrono::steady_clock::now();
   detail::StartState st = opt.jumpstart ? detail::jump_start(g) : detail::cold_start(g);
+  sol.stats.jumpstart_phases = st.phases;
   if (st.budget_exceeded) {
     sol.stats.jumpstart_abandoned = true;
     st = detail::cold_start(g);
