@@ -5,12 +5,16 @@
 // memory, the turning cycles and paths laid out, and whether the general layout failed a check
 // and the chord-uniform fallback was used.
 // Each case runs in its own child process so that its peak resident memory is its own.
-//   surface_bench [--max-quads N]
+// --sweep N instead refines N graded instances (boxes, cubed spheres, an O-grid cylinder; one or
+// two point/box attractors of random place, size, radius and growth, seeded by the instance
+// number) with the fallback off, and prints every one whose general layout fails a check.
+//   surface_bench [--max-quads N] [--sweep N [--first S]]
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
+#include <random>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -54,16 +58,71 @@ void run_case(const Case& c) {
   std::fflush(stdout);
 }
 
+// Instance `seed` of the sweep: a coarse mesh and a graded field drawn from the seed.
+void sweep(int first, int n) {
+  const std::vector<std::pair<std::string, PolyMesh>> shapes = {
+      {"box 3x2x2", box_surface(3, 2, 2, 3, 2, 2)}, {"box 2^3", box_surface(2, 2, 2, 2, 2, 2)},
+      {"box 4x3x2", box_surface(4, 3, 2, 2, 1.5, 1)}, {"sphere 2", cubed_sphere(2)},
+      {"sphere 3", cubed_sphere(3)}, {"cylinder", o_grid_cylinder(2, 1, 2)}};
+  std::vector<SurfaceMesh> meshes;
+  for (const auto& [name, p] : shapes) {
+    PolyMesh q = p;
+    orient_outward(q);
+    meshes.push_back(SurfaceMesh::from_poly(q));
+  }
+  std::size_t failed = 0, quads = 0, turning = 0, paths = 0;
+  bench::Stopwatch total;
+  for (int seed = first; seed < first + n; ++seed) {
+    std::mt19937 rng(static_cast<unsigned>(seed));
+    std::uniform_real_distribution<double> u01(0, 1);
+    const std::size_t mi = static_cast<std::size_t>(seed) % meshes.size();
+    const SurfaceMesh& m = meshes[mi];
+    surface::DensityField f = uniform(0.3 + 0.3 * u01(rng));
+    const int na = 1 + (u01(rng) < 0.3);
+    for (int i = 0; i < na; ++i) {
+      surface::Attractor a;
+      a.kind = u01(rng) < 0.5 ? surface::Attractor::Kind::point : surface::Attractor::Kind::box;
+      const Vec3 p = m.position(VertexId(static_cast<std::uint32_t>(rng() % m.num_vertices())));
+      a.a = p + Vec3{0.4 * u01(rng) - 0.2, 0.4 * u01(rng) - 0.2, 0.4 * u01(rng) - 0.2};
+      a.b = a.a + Vec3{0.5 * u01(rng), 0.5 * u01(rng), 0.5 * u01(rng)};
+      a.radius = 0.3 * u01(rng);
+      a.size = 0.03 + 0.12 * u01(rng);
+      a.growth = 1.1 + 0.4 * u01(rng);
+      f.attractors.push_back(a);
+    }
+    surface::RefineOptions o;
+    o.fallback = false;
+    try {
+      const surface::RefineResult r = surface::refine(m, f, o);
+      quads += r.stats.quads;
+      turning += r.stats.turning_cycles;
+      paths += r.stats.paths;
+    } catch (const std::exception& e) {
+      ++failed;
+      std::printf("seed %d (%s): %s\n", seed, shapes[mi].first.c_str(), e.what());
+    }
+  }
+  std::printf("sweep: %d instances, %zu failed, %zu quads, %zu turning cycles, %zu paths, %.2f s\n", n, failed, quads, turning, paths,
+              total.seconds());
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   std::size_t max_quads = 1000000;
+  int sweep_n = 0, sweep_first = 0;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--max-quads") && i + 1 < argc) max_quads = std::stoul(argv[++i]);
+    else if (!std::strcmp(argv[i], "--sweep") && i + 1 < argc) sweep_n = std::stoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--first") && i + 1 < argc) sweep_first = std::stoi(argv[++i]);
     else {
-      std::fprintf(stderr, "usage: surface_bench [--max-quads N]\n");
+      std::fprintf(stderr, "usage: surface_bench [--max-quads N] [--sweep N [--first S]]\n");
       return 2;
     }
+  }
+  if (sweep_n > 0) {
+    sweep(sweep_first, sweep_n);
+    return 0;
   }
   std::vector<Case> cases;
   // A 3x3x3 box of side 3 has area 54; a cubed sphere of radius 1 about 4π: quads ≈ area / h².

@@ -387,9 +387,8 @@ TEST_CASE("refine: path ends wrap around the end quad's centre; turns pass it on
   }
 }
 
-// Every output passes the Lemma 3-4 checks. The general layout (turning cycles, paths) does not yet
-// succeed on every graded field (about 1 in 12 on random attractors, 1 of these 24); when it fails
-// a check the chord-uniform layout is used instead, and this test records how often.
+// Every output passes the Lemma 3-4 checks, and the general layout (turning cycles, paths) succeeds
+// on every one of these graded fields: the chord-uniform fallback is never used.
 TEST_CASE("refine: graded fields; every output holds Lemmas 3-4") {
   std::size_t fallbacks = 0, turning = 0, paths = 0, runs = 0;
   std::mt19937 rng(7);
@@ -429,5 +428,158 @@ TEST_CASE("refine: graded fields; every output holds Lemmas 3-4") {
   MESSAGE("runs " << runs << ", fallbacks " << fallbacks << ", turning cycles " << turning << ", paths " << paths);
   CHECK(turning > 0);
   CHECK(paths > 0);
-  CHECK(fallbacks <= 1);  // was 10 of 24 before path ends wrapped around the centre
+  CHECK(fallbacks == 0);  // was 10 of 24 before path ends wrapped around the centre, 1 before the exact levels
+}
+
+namespace {
+
+// Sweep instance `seed`: one of a few coarse meshes and one or two point/box attractors of random
+// place, size, radius and growth (as bench/surface_bench --sweep, which runs thousands).
+struct GradedInstance {
+  std::size_t mesh;
+  DensityField field;
+};
+GradedInstance graded_instance(const std::vector<SurfaceMesh>& meshes, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u01(0, 1);
+  GradedInstance g{seed % meshes.size(), uniform(0.3 + 0.3 * u01(rng))};
+  const SurfaceMesh& m = meshes[g.mesh];
+  const int na = 1 + (u01(rng) < 0.3);
+  for (int i = 0; i < na; ++i) {
+    Attractor a;
+    a.kind = u01(rng) < 0.5 ? Attractor::Kind::point : Attractor::Kind::box;
+    const Vec3 p = m.position(VertexId(static_cast<std::uint32_t>(rng() % m.num_vertices())));
+    a.a = p + Vec3{0.4 * u01(rng) - 0.2, 0.4 * u01(rng) - 0.2, 0.4 * u01(rng) - 0.2};
+    a.b = a.a + Vec3{0.5 * u01(rng), 0.5 * u01(rng), 0.5 * u01(rng)};
+    a.radius = 0.3 * u01(rng);
+    a.size = 0.03 + 0.12 * u01(rng);
+    a.growth = 1.1 + 0.4 * u01(rng);
+    g.field.attractors.push_back(a);
+  }
+  return g;
+}
+
+// Turns of a pass: 'R', 'L', 'S' (straight) or ' ' (a path's end).
+char turn_of(const SurfaceMesh& m, const detail::Pass& p) {
+  if (!p.in.valid() || !p.out.valid()) return ' ';
+  return p.out == m.next(p.in) ? 'R' : p.out == m.prev(p.in) ? 'L' : 'S';
+}
+
+// Every path of the decomposition turns only one way (§3.2.3: alternating paths are split).
+bool paths_do_not_alternate(const SurfaceMesh& m, const detail::Decomposition& d) {
+  for (const detail::Curve& c : d.curves) {
+    if (c.kind != detail::Curve::Kind::path) continue;
+    char dir = ' ';
+    for (const detail::Pass& p : c.passes) {
+      const char t = turn_of(m, p);
+      if (t != 'R' && t != 'L') continue;
+      if (dir != ' ' && t != dir) return false;
+      dir = t;
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
+// The layout's own checks used to fail on about 1 graded field in 12 (a turn-back leg and an older
+// turning lane drawn on the same line, turns cut off at their corner, a path's lane crossing its end
+// chord twice in a row); refine() then fell back to the chord-uniform layout. Many small graded
+// instances: the general layout passes every Lemma 3-4 check on each, without the fallback.
+TEST_CASE("refine: the general layout succeeds on many graded fields (no fallback)") {
+  std::vector<SurfaceMesh> meshes;
+  meshes.push_back(build(box_surface(3, 2, 2, 3, 2, 2)));
+  meshes.push_back(build(box_surface(2, 2, 2, 2, 2, 2)));
+  meshes.push_back(build(box_surface(4, 3, 2, 2, 1.5, 1)));
+  meshes.push_back(build(cubed_sphere(2)));
+  meshes.push_back(build(cubed_sphere(3)));
+  meshes.push_back(build(o_grid_cylinder(2, 1, 2)));
+  std::size_t turning = 0, paths = 0, splits = 0, failed = 0;
+  // Seeds 409, 7879 and 10027 failed in the sweep until paths were split at alternating turns.
+  std::vector<unsigned> seeds = {409, 7879, 10027};
+  for (unsigned s = 0; s < 90; ++s) seeds.push_back(s);
+  for (unsigned seed : seeds) {
+    const GradedInstance g = graded_instance(meshes, seed);
+    const SurfaceMesh& m = meshes[g.mesh];
+    RefineOptions o;
+    o.fallback = false;
+    CAPTURE(seed);
+    RefineResult r;
+    try {
+      r = refine(m, g.field, o);
+    } catch (const std::exception& e) {
+      ++failed;
+      FAIL_CHECK(e.what());
+      continue;
+    }
+    CHECK(!r.stats.fallback_used);
+    CHECK(check_refinement(m, r.mesh, r.subdivisions).empty());
+    CHECK(r.order.chords.size() == compute_chords(r.mesh).chords.size());
+    turning += r.stats.turning_cycles;
+    paths += r.stats.paths;
+    const detail::Decomposition d = detail::decompose(m, compute_chords(m), r.subdivisions);
+    check_decomposition(m, r.subdivisions, d);
+    CHECK(paths_do_not_alternate(m, d));
+    splits += d.alternating_splits;
+  }
+  MESSAGE("instances " << seeds.size() << ", failed " << failed << ", turning cycles " << turning << ", paths " << paths
+                       << ", alternating paths split " << splits);
+  CHECK(failed == 0);
+  CHECK(turning > 0);
+  CHECK(paths > 0);
+  CHECK(splits > 0);  // alternating paths occur on graded fields
+}
+
+// §3.2.3: "we split all paths with alternating turns into subpaths without alternating turns".
+// A staircase of five quads on the bottom of a 3x3x3 box, every edge between them carrying x = 2
+// and nothing else: the decomposition finds it as one path turning L, R, L (or R, L, R), split at
+// its second and third turns into three pieces; the layout of the pieces is a refinement.
+TEST_CASE("decompose: a path with alternating turns is split into non-alternating pieces") {
+  const SurfaceMesh m = build(box_surface(3, 3, 3, 3, 3, 3));
+  auto quad_at = [&](double px, double py) {
+    for (FaceId f : m.faces()) {
+      Vec3 c{0, 0, 0};
+      HalfedgeId h = m.halfedge(f);
+      for (int k = 0; k < 4; ++k, h = m.next(h)) c = c + m.position(m.from(h)) * 0.25;
+      if (norm(c - Vec3{px, py, 0}) < 1e-9) return f;
+    }
+    FAIL("no quad at the point");
+    return FaceId();
+  };
+  const FaceId stair[] = {quad_at(0.5, 0.5), quad_at(1.5, 0.5), quad_at(1.5, 1.5), quad_at(2.5, 1.5), quad_at(2.5, 2.5)};
+  std::vector<std::int64_t> x(m.num_edges(), 0);
+  for (int i = 0; i + 1 < 5; ++i) {
+    HalfedgeId h = m.halfedge(stair[i]);
+    bool found = false;
+    for (int k = 0; k < 4; ++k, h = m.next(h)) {
+      if (m.face(SurfaceMesh::twin(h)) == stair[i + 1]) {
+        x[SurfaceMesh::edge(h).idx()] = 2;
+        found = true;
+      }
+    }
+    REQUIRE(found);
+  }
+  const ChordSet chords = compute_chords(m);
+  const detail::Decomposition d = detail::decompose(m, chords, x);
+  check_decomposition(m, x, d);
+  REQUIRE(d.curves.size() == 3);
+  CHECK(d.alternating_splits == 2);
+  std::string turns;  // the pieces' passes: quads by staircase index, turns
+  for (const detail::Curve& c : d.curves) {
+    CHECK(c.kind == detail::Curve::Kind::path);
+    CHECK(c.copies == 1);
+    for (const detail::Pass& p : c.passes) {
+      for (int i = 0; i < 5; ++i) {
+        if (p.quad == stair[i]) turns += static_cast<char>('0' + i);
+      }
+      turns += turn_of(m, p);
+    }
+    turns += '|';
+  }
+  CHECK((turns == "0 1L2 |2 3 |3 4 |" || turns == "0 1R2 |2 3 |3 4 |" || turns == "4 3L2 |2 1 |1 0 |" || turns == "4 3R2 |2 1 |1 0 |"));
+  CHECK(paths_do_not_alternate(m, d));
+  const detail::Layout lay = detail::layout(m, chords, x, d);
+  CAPTURE(lay.reason);
+  REQUIRE(lay.ok);
+  CHECK(check_refinement(m, lay.mesh, x).empty());
 }

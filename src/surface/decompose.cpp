@@ -110,8 +110,41 @@ struct Walker {
     }
     for (std::size_t j = k; j + 1 < nodes.size(); ++j) take(exit[j], 2 * r);
     c.copies = r;
-    out.curves.push_back(std::move(c));
+    push_split(std::move(c));
     truncate(k);
+  }
+
+  // §3.2.3: a path with alternating turns is split into subpaths without alternating turns,
+  // each ending (and the next starting) at the quad of a turn against the previous direction.
+  void push_split(Curve c) {
+    std::size_t start = 0;
+    Turn last = Turn::none;
+    auto emit = [&](std::size_t end) {  // passes[start..end] as one path
+      Curve piece;
+      piece.kind = Curve::Kind::path;
+      piece.copies = c.copies;
+      piece.passes.assign(c.passes.begin() + static_cast<long>(start), c.passes.begin() + static_cast<long>(end) + 1);
+      piece.passes.front().in = HalfedgeId();
+      piece.passes.back().out = HalfedgeId();
+      for (const Pass& p : piece.passes) piece.turns += p.in.valid() && p.out.valid() && m.next(m.next(p.in)) != p.out;
+      out.curves.push_back(std::move(piece));
+    };
+    for (std::size_t i = 1; i + 1 < c.passes.size(); ++i) {
+      const Pass& p = c.passes[i];
+      const Turn t = p.out == m.next(p.in) ? Turn::right : p.out == m.prev(p.in) ? Turn::left : Turn::none;
+      if (t == Turn::none) continue;
+      if (last != Turn::none && t != last) {
+        emit(i);
+        start = i;
+        ++out.alternating_splits;
+      }
+      last = t;
+    }
+    if (start == 0) {
+      out.curves.push_back(std::move(c));
+      return;
+    }
+    emit(c.passes.size() - 1);
   }
 
   void run() {

@@ -1,28 +1,45 @@
 // §3.2.3: the layout of a decomposed b-matching as a cycle arrangement and its dual.
 //
-// Ports. Coarse edge e is crossed by its coarse chord A and by x_e inserted curves; each
-// crossing is a port, the midpoint of one refined edge on e. Ports are ordered across e from
-// A's left (from(ref), ref = the halfedge through which A enters a quad over e) to its right:
-//   left copies (outermost first) · phase-2 lanes (oldest first) · A · phase-2 lanes on the right (newest first) · right copies.
-// Copy j of a coarse chord (a first-rule cycle, Fig. 6) runs on the left for even j, on the
-// right for odd j, outward in insertion order. Every later curve runs next to A on its left,
-// between A and the copies inserted before it (Fig. 8: "between e and one of the previously
-// inserted copies"): a turning segment then always crosses A or the nearest copy, which are
-// straight, so it is never cut off at the corner it turns around (the refinement stays a
-// refinement of the coarse quad). A path of multiplicity two is one closed curve with two
-// lanes, out on the path's right and back on its left (offset curves never cross, Fig. 7); at
-// its two end edges the inner lane is moved to A's right so the turn-back crosses A.
+// Levels (the ε of the insertion, made exact). Coarse edge e is crossed by its coarse chord A
+// and by x_e inserted curves; each crossing is a port, the midpoint of one refined edge on e.
+// Every crossing has a level, its signed offset from A (negative on A's left, A's left seen
+// from ref = the halfedge through which A enters a quad over e): A itself 0; the o-th of the N
+// phase-2 lanes N - o (a path's two lanes N - o and N - o - 1, the outer one farther), so a
+// newer curve runs nearer the chord it follows, between it and everything inserted before it
+// (Fig. 8); copy i on a side of a coarse chord ±(N + 1 + i) (copy j of a chord, a first-rule
+// cycle of Fig. 6, on the left for even j, on the right for odd j). Ports are ordered across e
+// by level.
 //
-// Arrangement. Each coarse quad is drawn as the unit square with every segment a polyline
-// that realises the ε-insertion (see "Square picture" below); all their crossings are found
-// geometrically, so the picture is planar by construction (a crossing count of the wrong parity
-// for the ports is reported). Each crossing is a refined quad; the faces of
-// the arrangement (refined vertices) are found by union-find over the four corners of every
-// crossing and the boundary gaps between consecutive ports (subdivision points and coarse
-// corners). A face touching two different gaps would not be a refinement: that is checked.
+// Sides. A phase-2 curve runs on one side of the dual edges it follows per run of straight
+// passes: the outer side of the turn that ends the run (for a path's last run, of the turn
+// before it), so every turn goes around the far side of its quad's centre on at least one of
+// its two runs and is never cut off at the corner it turns around: a turn between runs on the
+// same side crosses both chords of its quad (the insertion "on the left of a right turn" of
+// §3.2.3), one between runs on different sides crosses the chord it came along. Paths are split
+// at alternating turns by the decomposition, so each path runs on one side. A path of
+// multiplicity two is one closed curve: two lanes, outer and inner, on its side (Fig. 7).
+//
+// Picture. Each coarse quad is drawn in level space, the square [-half, half]^2 with its centre
+// where its two chords cross; a segment runs along the lines at its ports' levels (the offsets
+// of the half dual edges it follows): straight through opposite sides, an L through adjacent
+// sides (corner where its two lines meet), and at a path's end a turn-back around the centre:
+// the outer lane to half a level beyond the inner lane's level past the centre, across the
+// chord A' of its side, back on the mirror of the inner lane, across A' again just before the
+// centre into the inner lane (the boundary of a thin neighbourhood of a path that ends at the
+// centre; a path over one edge straddles A there instead, its inner lane on A's other side).
+// All pieces are axis-parallel at distinct coordinates, so every crossing is exact and curves
+// sharing a corridor are nested by level.
+//
+// Arrangement. Each crossing is a refined quad; the faces of the arrangement (refined vertices)
+// are found by union-find over the four corners of every crossing and the boundary gaps between
+// consecutive ports (subdivision points and coarse corners). A face touching two different gaps
+// would not be a refinement: that is checked. Interior vertices are the mean of their corners'
+// crossings, mapped to the coarse quad's (u, v) through the ports' uniform positions.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numeric>
+#include <stdexcept>
 
 #include "core/errors.h"
 #include "surface/refine_detail.h"
@@ -50,20 +67,19 @@ struct UnionFind {
   }
 };
 
-// A lane crossing edge e: which lane, and which of its crossings (index into lane_port).
+// A lane crossing edge e: which lane, which of its crossings (index into lane_port), and its
+// level in the frame of e's chord A (negative on A's left).
 struct Slot {
   std::uint32_t lane, k;
-};
-struct EdgePorts {
-  std::vector<Slot> left_copies, left_p2, right_p2, right_copies;
+  double level;
 };
 
 struct Segment {
   std::uint32_t lane;
-  double s0, s1;           // perimeter coordinates of the two ports (side index + position), jittered
-  double g0, g1;           // the same without jitter (for positions)
+  double s0, s1;            // perimeter coordinates of the two ports (side index + position along it)
   std::uint32_t side0, side1;
   std::int64_t pos0, pos1;  // port positions along the canonical halfedge of the coarse edge
+  double t0, t1;            // the ports' levels along the quad's halfedges (lateral coordinates in level space)
 };
 
 int side_of(const SurfaceMesh& m, FaceId q, HalfedgeId h) {
@@ -74,10 +90,6 @@ int side_of(const SurfaceMesh& m, FaceId q, HalfedgeId h) {
   throw std::logic_error("layout invariant 'a pass halfedge belongs to its quad' broken");
 }
 
-double jitter(std::int64_t p, std::uint32_t q) {
-  const double v = static_cast<double>(p) * 0.6180339887498949 + static_cast<double>(q) * 0.4142135623730950;
-  return 0.3 * (v - std::floor(v) - 0.5);
-}
 
 }  // namespace
 
@@ -91,134 +103,153 @@ Layout layout(const SurfaceMesh& m, const ChordSet& chords, const std::vector<st
   }
   // Lanes: coarse chords first (lane c = chord c), then inserted lanes.
   std::vector<std::vector<std::int64_t>> lane_port;  // per lane, the port position of each of its crossings
-  lane_port.resize(chords.chords.size());
-  for (std::size_t c = 0; c < chords.chords.size(); ++c) lane_port[c].assign(chords.chords[c].crossed.size(), -1);
-  std::vector<EdgePorts> ports(ne);
+  std::vector<std::vector<double>> lane_level;        // per lane, the signed level of each crossing along 2e
+  auto add_lane = [&](std::size_t crossings) {
+    lane_port.emplace_back(crossings, -1);
+    lane_level.emplace_back(crossings, 0.0);
+  };
+  for (std::size_t c = 0; c < chords.chords.size(); ++c) add_lane(chords.chords[c].crossed.size());
+  double phase2_lanes = 0;
+  for (const Curve& cv : d.curves) {
+    if (cv.kind != Curve::Kind::canonical) phase2_lanes += static_cast<double>(cv.copies * (cv.kind == Curve::Kind::path ? 2 : 1));
+  }
+  double next_mag = phase2_lanes;
+  std::vector<std::vector<Slot>> ports(ne);  // per edge, its crossings with their level in A's frame (negative: A's left)
   struct Placed {
     const Curve* curve;
     std::uint32_t lane_r, lane_l;  // path: right and left lanes; otherwise lane_r only
   };
   std::vector<Placed> placed;
   std::vector<std::int64_t> copies_on_chord(chords.chords.size(), 0);
+  std::vector<char> run_left;  // per edge of the current curve: it runs on its left there
   for (const Curve& cv : d.curves) {
+    // Side of travel per run (see "Sides" above): run_left[j] for the edge entering pass j + 1.
+    const bool path = cv.kind == Curve::Kind::path;
+    const std::size_t n = cv.passes.size(), nedges = path ? n - 1 : n;
+    if (cv.kind != Curve::Kind::canonical) {
+      run_left.assign(nedges, 1);
+      auto outer_side = [&](std::size_t i) -> int {  // the outer side of pass i (1 left, 0 right), -1 if it goes straight
+        const Pass& p = cv.passes[i];
+        if (!p.in.valid() || !p.out.valid()) return -1;
+        if (p.out == m.next(p.in)) return 1;  // a right turn: outer on the left
+        if (p.out == m.prev(p.in)) return 0;
+        return -1;
+      };
+      // outer[i]: the outer side of the first turn at or after pass i (cyclically for a cycle; after
+      // a path's last turn, that turn's); the left if the curve never turns.
+      int side = 1;
+      for (std::size_t i = 0; i < n; ++i) side = outer_side(i) >= 0 ? outer_side(i) : side;
+      std::vector<int> outer(n, side);
+      for (std::size_t step = 0; step < (path ? 1 : 2) * n; ++step) {
+        const std::size_t i = n - 1 - step % n;
+        if (outer_side(i) >= 0) side = outer_side(i);
+        outer[i] = side;
+      }
+      for (std::size_t j = 0; j < nedges; ++j) run_left[j] = static_cast<char>(outer[(j + 1) % n]);
+    }
     for (std::int64_t copy = 0; copy < cv.copies; ++copy) {
       const auto lane = static_cast<std::uint32_t>(lane_port.size());
       if (cv.kind == Curve::Kind::canonical) {
-        lane_port.emplace_back(cv.passes.size(), -1);
+        add_lane(n);
         placed.push_back({&cv, lane, kNone});
-        const bool left = copies_on_chord[cv.chord]++ % 2 == 0;
-        for (std::size_t j = 0; j < cv.passes.size(); ++j) {
-          EdgePorts& ep = ports[SurfaceMesh::edge(cv.passes[j].out).idx()];
-          (left ? ep.left_copies : ep.right_copies).push_back({lane, static_cast<std::uint32_t>(j)});
-        }
+        const bool left = copies_on_chord[cv.chord] % 2 == 0;
+        const double level = (phase2_lanes + 1 + static_cast<double>(copies_on_chord[cv.chord]++ / 2)) * (left ? -1 : 1);
+        for (std::size_t j = 0; j < n; ++j) ports[SurfaceMesh::edge(cv.passes[j].out).idx()].push_back({lane, static_cast<std::uint32_t>(j), level});
         continue;
       }
-      // Side of travel: opposite to the curve's (majority) turn direction, so its turns go around
-      // the far side of the crossing they turn at (Fig. 8).
-      std::size_t rights = 0, lefts = 0;
-      for (const Pass& p : cv.passes) {
-        if (!p.in.valid() || !p.out.valid()) continue;
-        rights += p.out == m.next(p.in);
-        lefts += p.out == m.prev(p.in);
-      }
-      const bool travel_left = rights >= lefts;
-      const bool path = cv.kind == Curve::Kind::path;
-      const std::size_t nedges = path ? cv.passes.size() - 1 : cv.passes.size();
-      lane_port.emplace_back(nedges, -1);
-      if (path) lane_port.emplace_back(nedges, -1);
+      // Lanes: `lane` on the path's right, lane + 1 on its left; the one nearer A is inner (newer).
+      add_lane(nedges);
+      if (path) add_lane(nedges);
       placed.push_back({&cv, lane, path ? lane + 1 : kNone});
+      const double mag = next_mag;
+      next_mag -= path ? 2 : 1;
       for (std::size_t j = 0; j < nedges; ++j) {
         const HalfedgeId g = SurfaceMesh::twin(cv.passes[j].out);  // entry into the next quad
         const std::size_t e = SurfaceMesh::edge(g).idx();
-        const bool a_left = travel_left == (g == ref[e]);  // the chosen side in A's frame
-        EdgePorts& ep = ports[e];
-        auto& near = a_left ? ep.left_p2 : ep.right_p2;
-        auto& far = a_left ? ep.right_p2 : ep.left_p2;
+        const bool travel_left = run_left[j] != 0;
+        const double a_sign = travel_left == (g == ref[e]) ? -1 : 1;  // the chosen side in A's frame
         const auto k = static_cast<std::uint32_t>(j);
         if (!path) {
-          near.push_back({lane, k});
+          ports[e].push_back({lane, k, a_sign * mag});
           continue;
         }
-        // Lanes: `lane` on the path's right, lane + 1 on its left; the one nearer A is inner.
         const std::uint32_t inner = travel_left ? lane : lane + 1, outer = travel_left ? lane + 1 : lane;
-        near.push_back({outer, k});
-        if (j == 0 || j + 1 == nedges) {
-          far.push_back({inner, k});
-        } else {
-          near.push_back({inner, k});
-        }
+        ports[e].push_back({outer, k, a_sign * mag});
+        ports[e].push_back({inner, k, (nedges == 1 ? -a_sign : a_sign) * (mag - 1)});  // over one edge: straddling A
       }
     }
   }
-  // Port positions along halfedge 2e.
-  std::vector<std::uint32_t> chord_k(ne, 0);  // index of e in its chord's crossed list
+  // Port positions along halfedge 2e, by level.
   for (const Chord& c : chords.chords) {
-    for (std::size_t i = 0; i < c.crossed.size(); ++i) chord_k[SurfaceMesh::edge(c.crossed[i]).idx()] = static_cast<std::uint32_t>(i);
+    for (std::size_t i = 0; i < c.crossed.size(); ++i) {
+      ports[SurfaceMesh::edge(c.crossed[i]).idx()].push_back({static_cast<std::uint32_t>(&c - chords.chords.data()), static_cast<std::uint32_t>(i), 0});
+    }
   }
   for (std::size_t e = 0; e < ne; ++e) {
-    const EdgePorts& ep = ports[e];
-    std::vector<Slot> seq;
-    seq.reserve(static_cast<std::size_t>(x[e]) + 1);
-    seq.insert(seq.end(), ep.left_copies.rbegin(), ep.left_copies.rend());
-    seq.insert(seq.end(), ep.left_p2.begin(), ep.left_p2.end());
-    seq.push_back({chords.edge_chord[e], chord_k[e]});
-    seq.insert(seq.end(), ep.right_p2.rbegin(), ep.right_p2.rend());
-    seq.insert(seq.end(), ep.right_copies.begin(), ep.right_copies.end());
+    std::vector<Slot>& seq = ports[e];
+    std::sort(seq.begin(), seq.end(), [](const Slot& a, const Slot& b) { return a.level < b.level; });
     if (static_cast<std::int64_t>(seq.size()) != x[e] + 1) {
       out.reason = "layout: edge " + std::to_string(e) + " has " + std::to_string(seq.size()) + " ports, not x_e + 1 = " + std::to_string(x[e] + 1);
       return out;
     }
     const bool forward = ref[e].idx() % 2 == 0;
     for (std::size_t i = 0; i < seq.size(); ++i) {
+      if (i > 0 && seq[i - 1].level == seq[i].level) {
+        throw std::logic_error("layout invariant 'the levels across an edge are distinct' broken at edge " + std::to_string(e));
+      }
       lane_port[seq[i].lane][seq[i].k] = forward ? static_cast<std::int64_t>(i) : x[e] - static_cast<std::int64_t>(i);
+      lane_level[seq[i].lane][seq[i].k] = forward ? seq[i].level : -seq[i].level;
     }
   }
   // Segments per coarse quad.
   std::vector<std::vector<Segment>> segs(m.num_faces());
-  auto add_seg = [&](std::uint32_t lane, FaceId q, HalfedgeId h0, std::int64_t p0, HalfedgeId h1, std::int64_t p1) {
-    Segment s{lane, 0, 0, 0, 0, 0, 0, p0, p1};
-    const int k0 = side_of(m, q, h0), k1 = side_of(m, q, h1);
-    auto perim = [&](HalfedgeId h, int k, std::int64_t p, double jit) {
+  auto add_seg = [&](std::uint32_t lane, FaceId q, HalfedgeId h0, std::uint32_t l0, std::size_t k0, HalfedgeId h1, std::uint32_t l1,
+                     std::size_t k1) {
+    Segment sg{lane, 0, 0, 0, 0, lane_port[l0][k0], lane_port[l1][k1], 0, 0};
+    const int side0 = side_of(m, q, h0), side1 = side_of(m, q, h1);
+    auto perim = [&](HalfedgeId h, int k, std::int64_t p) {
       const std::int64_t xe = x[SurfaceMesh::edge(h).idx()];
-      double t = (static_cast<double>(p) + 0.5 + jit) / static_cast<double>(xe + 1);
+      double t = (static_cast<double>(p) + 0.5) / static_cast<double>(xe + 1);
       if (h.idx() % 2) t = 1 - t;
       return k + t;
     };
-    s.side0 = static_cast<std::uint32_t>(k0);
-    s.side1 = static_cast<std::uint32_t>(k1);
-    s.s0 = perim(h0, k0, p0, jitter(p0, q.idx()));
-    s.s1 = perim(h1, k1, p1, jitter(p1, q.idx()));
-    s.g0 = perim(h0, k0, p0, 0);
-    s.g1 = perim(h1, k1, p1, 0);
-    segs[q.idx()].push_back(s);
+    sg.side0 = static_cast<std::uint32_t>(side0);
+    sg.side1 = static_cast<std::uint32_t>(side1);
+    sg.s0 = perim(h0, side0, sg.pos0);
+    sg.s1 = perim(h1, side1, sg.pos1);
+    sg.t0 = h0.idx() % 2 ? -lane_level[l0][k0] : lane_level[l0][k0];
+    sg.t1 = h1.idx() % 2 ? -lane_level[l1][k1] : lane_level[l1][k1];
+    segs[q.idx()].push_back(sg);
   };
   for (std::size_t c = 0; c < chords.chords.size(); ++c) {
     const Chord& ch = chords.chords[c];
     const std::size_t n = ch.crossed.size();
+    const auto lc = static_cast<std::uint32_t>(c);
     for (std::size_t i = 0; i < n; ++i) {
       const HalfedgeId hin = ch.crossed[i], hout = m.next(m.next(hin));
-      add_seg(static_cast<std::uint32_t>(c), ch.quads[i], hin, lane_port[c][i], hout, lane_port[c][(i + 1) % n]);
+      add_seg(lc, ch.quads[i], hin, lc, i, hout, lc, (i + 1) % n);
     }
   }
   for (const Placed& pl : placed) {
     const Curve& cv = *pl.curve;
     const std::size_t n = cv.passes.size();
+    const std::uint32_t r = pl.lane_r, l = pl.lane_l;
     if (cv.kind != Curve::Kind::path) {
       for (std::size_t j = 0; j < n; ++j) {
         const Pass& p = cv.passes[j];
-        add_seg(pl.lane_r, p.quad, p.in, lane_port[pl.lane_r][(j + n - 1) % n], p.out, lane_port[pl.lane_r][j]);
+        add_seg(r, p.quad, p.in, r, (j + n - 1) % n, p.out, r, j);
       }
       continue;
     }
     for (std::size_t j = 0; j < n; ++j) {
       const Pass& p = cv.passes[j];
       if (j == 0) {
-        add_seg(pl.lane_r, p.quad, p.out, lane_port[pl.lane_l][0], p.out, lane_port[pl.lane_r][0]);
+        add_seg(r, p.quad, p.out, l, 0, p.out, r, 0);
       } else if (j + 1 == n) {
-        add_seg(pl.lane_r, p.quad, p.in, lane_port[pl.lane_r][j - 1], p.in, lane_port[pl.lane_l][j - 1]);
+        add_seg(r, p.quad, p.in, r, j - 1, p.in, l, j - 1);
       } else {
-        add_seg(pl.lane_r, p.quad, p.in, lane_port[pl.lane_r][j - 1], p.out, lane_port[pl.lane_r][j]);
-        add_seg(pl.lane_r, p.quad, p.out, lane_port[pl.lane_l][j], p.in, lane_port[pl.lane_l][j - 1]);  // one closed curve: one id
+        add_seg(r, p.quad, p.in, r, j - 1, p.out, r, j);
+        add_seg(r, p.quad, p.out, l, j, p.in, l, j - 1);  // one closed curve: one id
       }
     }
   }
@@ -283,136 +314,82 @@ Layout layout(const SurfaceMesh& m, const ChordSet& chords, const std::vector<st
         gap_vertex[i] = m.from(hs[kb]).idx();
       }
     }
-    // Square picture (the coarse quad as the unit square, ports at their positions along the
-    // sides, barely jittered): lanes through opposite sides are straight, turns and turn-backs are
-    // polylines (below). This
-    // keeps every curve close to the chords it follows, as the insertion at ε-distance of §3.2.3
-    // does, which decides on which side of a crossing a turning curve passes.
-    auto square = [](double s) {
-      const int k = static_cast<int>(std::floor(s)) & 3;
-      const double t = s - std::floor(s);
-      switch (k) {
-        case 0: return std::array<double, 2>{t, 0};
-        case 1: return std::array<double, 2>{1, t};
-        case 2: return std::array<double, 2>{1 - t, 1};
-        default: return std::array<double, 2>{0, 1 - t};
-      }
-    };
-    // A turn-back is the end of a path of multiplicity two (Fig. 7): the boundary of a thin
-    // neighbourhood of the path, which ends at this quad's centre, the crossing C of its coarse
-    // chords A' (through the turn-back's side) and B'. Its legs run from its ports along the lines
-    // of the straight lanes that flank them to just beyond C, and it crosses A' there, so it
-    // crosses B' twice, A' once, and twice whatever crosses A' between the side and C. (A turn-back that crossed only A' would make a
-    // flat refined quad with all four corners on the coarse edge.) Crossings are then found
-    // geometrically, all of them, so every quad's picture is a planar arrangement.
-    auto pic = [&](std::size_t i, bool end) {
-      const Segment& sg = S[i];
-      return end ? sg.g1 + 0.02 * (sg.s1 - sg.g1) : sg.g0 + 0.02 * (sg.s0 - sg.g0);
-    };
+    // Level space (see the top of the file): side k is w = -half in its frame, where point(k, t, w)
+    // is lateral level t along hs[k] at depth w (w = 0 through the centre).
     using P2 = std::array<double, 2>;
-    auto meet = [](const P2& pa, const P2& pb, const P2& qa, const P2& qb, double* ta, double* tb) {
-      const double dx = pb[0] - pa[0], dy = pb[1] - pa[1], ex = qb[0] - qa[0], ey = qb[1] - qa[1];
-      const double den = dx * ey - dy * ex;
-      if (std::abs(den) < 1e-15) return 0.0;
-      const double rx = qa[0] - pa[0], ry = qa[1] - pa[1];
-      *ta = (rx * ey - ry * ex) / den;
-      *tb = (rx * dy - ry * dx) / den;
-      return den;
-    };
-    // The coarse chord through each side: its segment, its port and its direction into the quad.
-    std::array<std::size_t, 4> chord_seg{ns, ns, ns, ns};
-    std::array<P2, 4> cport{}, cdir{};
-    for (std::uint32_t k = 0; k < 4; ++k) {
-      const std::uint32_t ck = chords.edge_chord[SurfaceMesh::edge(hs[k]).idx()];
-      for (std::size_t j = 0; j < ns; ++j) {
-        if (S[j].lane == ck && S[j].side0 != S[j].side1) chord_seg[k] = j;
+    double half = 0;
+    for (const Segment& sg : S) half = std::max({half, std::abs(sg.t0), std::abs(sg.t1)});
+    half += 2;
+    auto point = [half](std::uint32_t k, double t, double w) -> P2 {
+      switch (k) {
+        case 0: return {t, w};
+        case 1: return {-w, t};
+        case 2: return {-t, -w};
+        default: return {w, -t};
       }
-      if (chord_seg[k] == ns) {
-        out.reason = "layout: coarse quad " + std::to_string(q.idx()) + " lacks the segment of a coarse chord";
-        return out;
-      }
-      const std::size_t j = chord_seg[k];
-      const bool at0 = S[j].side0 == k;
-      cport[k] = square(pic(j, !at0));
-      const P2 o = square(pic(j, at0));
-      cdir[k] = {o[0] - cport[k][0], o[1] - cport[k][1]};
-    }
-    // A lane through two opposite sides is straight. A turn (§3.2.3: inserted at ε-distance along
-    // the chords it follows) leaves each of its sides along the line its straight neighbours
-    // there would take (interpolated between the two that flank its port, the corners standing in
-    // at the ends) and bends where those two lines meet; a turn-back follows the same lines from
-    // its ports to just beyond the centre. So a turning curve passes the centre on the side its
-    // ports put it and never crosses a straight lane that its ports do not interleave with.
-    // Open: about 1 graded run in 12 still fails a check (3-connectivity mostly, sometimes a vertex
-    // touching two boundary points). Seen in one: a turn-back leg and an older turning lane in the
-    // same corridor between two straight lanes got (nearly) the same interpolated line, so they
-    // crossed four times instead of twice and made a bigon around one vertex. The picture gives no
-    // ε-order (newer nearer the chord it follows) to curves sharing a corridor; that is the
-    // missing piece. refine() then falls back to the chord-uniform layout.
-    auto lat = [](double s) { return s - std::floor(s); };
-    auto family_line = [&](std::size_t i, bool end, P2* from, P2* to) {
-      const std::uint32_t k = end ? S[i].side1 : S[i].side0;
-      const double t = lat(end ? S[i].s1 : S[i].s0);
-      double lo = 0, lo_t = 0, hi = 1, hi_t = 1;  // anchors (lateral on k, mirrored lateral on k + 2)
-      for (std::size_t j = 0; j < ns; ++j) {
-        for (int f = 0; f < 2; ++f) {
-          const std::uint32_t kj = f ? S[j].side1 : S[j].side0, ko = f ? S[j].side0 : S[j].side1;
-          if (kj != k || ko != (k + 2) % 4) continue;
-          const double tj = lat(f ? S[j].s1 : S[j].s0), to_j = 1 - lat(f ? S[j].s0 : S[j].s1);
-          if (tj < t && tj > lo) lo = tj, lo_t = to_j;
-          if (tj > t && tj < hi) hi = tj, hi_t = to_j;
-        }
-      }
-      const double tm = lo_t + (hi_t - lo_t) * (t - lo) / (hi - lo);
-      *from = square(k + pic(i, end) - std::floor(pic(i, end)));
-      *to = square((k + 2) % 4 + 1 - tm);
     };
     std::vector<std::vector<P2>> poly_of(ns);
     for (std::size_t i = 0; i < ns; ++i) {
       const Segment& sg = S[i];
-      if (sg.side0 == sg.side1) continue;
       auto& pl = poly_of[i];
-      const P2 pa = square(pic(i, false)), pb = square(pic(i, true));
-      pl.push_back(pa);
-      if ((sg.side0 + 2) % 4 != sg.side1) {
-        P2 a0{}, a1{}, b0{}, b1{};
-        family_line(i, false, &a0, &a1);
-        family_line(i, true, &b0, &b1);
-        double t = 0, u = 0;
-        if (meet(a0, a1, b0, b1, &t, &u) != 0 && t > 0 && t < 1 && u > 0 && u < 1) pl.push_back({a0[0] + t * (a1[0] - a0[0]), a0[1] + t * (a1[1] - a0[1])});
-      }
-      pl.push_back(pb);
-    }
-    for (std::size_t i = 0; i < ns; ++i) {  // turn-backs
-      const Segment& sg = S[i];
-      if (sg.side0 != sg.side1) continue;
-      auto& pl = poly_of[i];
-      const std::uint32_t k = sg.side0;
-      const P2 a0 = cport[k], a1{cport[k][0] + cdir[k][0], cport[k][1] + cdir[k][1]};
-      double tc = 0, tu = 0;
-      const P2 b0 = cport[(k + 1) % 4], b1{b0[0] + cdir[(k + 1) % 4][0], b0[1] + cdir[(k + 1) % 4][1]};
-      meet(a0, a1, b0, b1, &tc, &tu);
-      double tnext = 1;  // the next crossing of A' beyond C
-      for (std::size_t j = 0; j < ns; ++j) {
-        if (j == chord_seg[k] || j == chord_seg[(k + 1) % 4] || S[j].side0 == S[j].side1) continue;  // lanes through two sides
-        for (std::size_t pi = 0; pi + 1 < poly_of[j].size(); ++pi) {
-          double t = 0, w = 0;
-          if (meet(a0, a1, poly_of[j][pi], poly_of[j][pi + 1], &t, &w) != 0 && w >= 0 && w <= 1 && t > tc) tnext = std::min(tnext, t);
+      const std::uint32_t k0 = sg.side0, k1 = sg.side1;
+      pl.push_back(point(k0, sg.t0, -half));
+      if (k0 == k1) {
+        // Turn-back: the outer lane runs to half a level beyond the inner lane's level past the
+        // centre, crosses A' there to the mirror of the inner lane, comes back beside it to just
+        // inside the side (below every other piece) and crosses A' again into the inner lane.
+        const bool outer0 = std::abs(sg.t0) > std::abs(sg.t1);
+        const double to = outer0 ? sg.t0 : sg.t1, ti = outer0 ? sg.t1 : sg.t0;
+        if (std::abs(to) != std::abs(ti) + 1) {
+          out.reason = "layout: a turn-back in coarse quad " + std::to_string(q.idx()) + " has its lanes apart";
+          return out;
         }
+        const double cap = std::abs(ti) + 0.5, low = -cap;
+        if ((to < 0) != (ti < 0)) {  // straddling A (a path over one edge)
+          pl.push_back(point(k0, sg.t0, cap));
+          pl.push_back(point(k0, sg.t1, cap));
+        } else {
+          std::array<P2, 4> mid{point(k0, to, cap), point(k0, -ti, cap), point(k0, -ti, low), point(k0, ti, low)};
+          if (!outer0) std::reverse(mid.begin(), mid.end());
+          pl.insert(pl.end(), mid.begin(), mid.end());
+        }
+      } else if ((k0 + 2) % 4 == k1) {
+        if (sg.t0 != -sg.t1) {
+          out.reason = "layout: a straight lane in coarse quad " + std::to_string(q.idx()) + " changes level";
+          return out;
+        }
+      } else {  // a turn: the lateral lines of its two sides meet (even sides: vertical lines)
+        const P2 a = point(k0, sg.t0, 0), b = point(k1, sg.t1, 0);
+        pl.push_back(k0 % 2 == 0 ? P2{a[0], b[1]} : P2{b[0], a[1]});
       }
-      const double t = tc + 0.5 * (tnext - tc) * std::abs(pic(i, false) - pic(i, true));
-      const P2 c{a0[0] + t * cdir[k][0], a0[1] + t * cdir[k][1]};
-      const P2 c1{c[0] + cdir[(k + 1) % 4][0], c[1] + cdir[(k + 1) % 4][1]};  // the top: B' moved to c
-      pl.push_back(square(pic(i, false)));
-      for (int e = 0; e < 2; ++e) {
-        P2 f0{}, f1{};
-        family_line(i, e != 0, &f0, &f1);
-        double v = 0, w = 0;
-        if (meet(f0, f1, c, c1, &v, &w) == 0) v = 0.5;
-        pl.push_back({f0[0] + v * (f1[0] - f0[0]), f0[1] + v * (f1[1] - f0[1])});
-      }
-      pl.push_back(square(pic(i, true)));
+      pl.push_back(point(k1, sg.t1, -half));
     }
+    // Level space to the quad's (u, v): each side's ports at their uniform positions, linear in
+    // between, and the four sides blended (u from the bottom and top maps, v from the left and right).
+    std::array<std::vector<std::pair<double, double>>, 4> side_map;  // (lateral level, fraction along hs[k])
+    for (const Segment& sg : S) {
+      side_map[sg.side0].push_back({sg.t0, sg.s0 - sg.side0});
+      side_map[sg.side1].push_back({sg.t1, sg.s1 - sg.side1});
+    }
+    for (auto& sm : side_map) {
+      sm.push_back({-half, 0});
+      sm.push_back({half, 1});
+      std::sort(sm.begin(), sm.end());
+    }
+    auto frac = [&](std::uint32_t k, double t) {
+      const auto& sm = side_map[k];
+      auto it = std::upper_bound(sm.begin(), sm.end(), std::pair<double, double>{t, INFINITY});
+      if (it == sm.begin()) return 0.0;
+      if (it == sm.end()) return 1.0;
+      const auto& [t1, f1] = *it;
+      const auto& [t0, f0] = *(it - 1);
+      return f0 + (f1 - f0) * (t - t0) / (t1 - t0);
+    };
+    auto to_uv = [&](double X, double Y) -> P2 {
+      const double a = frac(0, X), b = 1 - frac(2, -X), c = 1 - frac(3, -Y), dd = frac(1, Y);
+      const double u = (a + (b - a) * c) / (1 - (b - a) * (dd - c));
+      return {u, c + (dd - c) * u};
+    };
     struct Cross {
       std::uint32_t a, b;
       double ta, tb;  // positions along the polylines (piece index + fraction)
@@ -420,6 +397,35 @@ Layout layout(const SurfaceMesh& m, const ChordSet& chords, const std::vector<st
       double u, v;    // the crossing point
     };
     std::vector<Cross> X;
+    bool degenerate = false;
+    // Axis-parallel pieces p0-p1 (of a) and q0-q1 (of b): a crossing strictly inside both.
+    auto cross_pieces = [&](const P2& p0, const P2& p1, const P2& q0, const P2& q1, double* ta, double* tb, int* sgn) {
+      const bool pv = p0[0] == p1[0], qv = q0[0] == q1[0];
+      if (pv == qv) {  // parallel: they must not overlap
+        const int c = pv ? 0 : 1;
+        if (p0[c] == q0[c] && std::max(p0[1 - c], p1[1 - c]) > std::min(q0[1 - c], q1[1 - c]) &&
+            std::max(q0[1 - c], q1[1 - c]) > std::min(p0[1 - c], p1[1 - c])) {
+          degenerate = true;
+        }
+        return false;
+      }
+      const P2& h0 = pv ? q0 : p0;  // the horizontal piece
+      const P2& h1 = pv ? q1 : p1;
+      const P2& v0 = pv ? p0 : q0;  // the vertical piece
+      const P2& v1 = pv ? p1 : q1;
+      const double sx = (v0[0] - h0[0]) * (v0[0] - h1[0]), sy = (h0[1] - v0[1]) * (h0[1] - v1[1]);
+      if (sx > 0 || sy > 0) return false;
+      if (sx == 0 || sy == 0) {
+        degenerate = true;
+        return false;
+      }
+      const double fh = (v0[0] - h0[0]) / (h1[0] - h0[0]), fv = (h0[1] - v0[1]) / (v1[1] - v0[1]);
+      *ta = pv ? fv : fh;
+      *tb = pv ? fh : fv;
+      const double den = (p1[0] - p0[0]) * (q1[1] - q0[1]) - (p1[1] - p0[1]) * (q1[0] - q0[0]);
+      *sgn = den > 0 ? 1 : -1;
+      return true;
+    };
     for (std::uint32_t i = 0; i < ns; ++i) {
       const double lo = std::min(S[i].s0, S[i].s1), hi = std::max(S[i].s0, S[i].s1);
       for (std::uint32_t j = i + 1; j < ns; ++j) {
@@ -430,13 +436,17 @@ Layout layout(const SurfaceMesh& m, const ChordSet& chords, const std::vector<st
         for (std::size_t pi = 0; pi + 1 < P.size(); ++pi) {
           for (std::size_t qi = 0; qi + 1 < Q.size(); ++qi) {
             double ta = 0, tb = 0;
-            const double den = meet(P[pi], P[pi + 1], Q[qi], Q[qi + 1], &ta, &tb);
-            if (den == 0 || ta < 0 || tb < 0 || ta > 1 || tb > 1) continue;
-            if ((ta == 1 && pi + 2 < P.size()) || (tb == 1 && qi + 2 < Q.size())) continue;  // counted on the next piece
-            X.push_back({i, j, static_cast<double>(pi) + ta, static_cast<double>(qi) + tb, den > 0 ? 1 : -1,
-                         P[pi][0] + ta * (P[pi + 1][0] - P[pi][0]), P[pi][1] + ta * (P[pi + 1][1] - P[pi][1])});
+            int sgn = 0;
+            if (!cross_pieces(P[pi], P[pi + 1], Q[qi], Q[qi + 1], &ta, &tb, &sgn)) continue;
+            const double cx = P[pi][0] + ta * (P[pi + 1][0] - P[pi][0]), cy = P[pi][1] + ta * (P[pi + 1][1] - P[pi][1]);
+            const P2 uv = to_uv(cx, cy);
+            X.push_back({i, j, static_cast<double>(pi) + ta, static_cast<double>(qi) + tb, sgn, uv[0], uv[1]});
             ++found;
           }
+        }
+        if (degenerate) {
+          out.reason = "layout: the picture of coarse quad " + std::to_string(q.idx()) + " has two curves on one line";
+          return out;
         }
         if (found % 2 != static_cast<std::size_t>(in0 != in1)) {
           out.reason = "layout: the picture of coarse quad " + std::to_string(q.idx()) + " has a crossing count of the wrong parity";

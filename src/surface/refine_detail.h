@@ -37,7 +37,8 @@ struct Curve {
   std::size_t turns = 0;
 };
 struct Decomposition {
-  std::vector<Curve> curves;  // insertion order
+  std::vector<Curve> curves;           // insertion order
+  std::size_t alternating_splits = 0;  // cuts of paths with alternating turns (§3.2.3), with multiplicity 1
 };
 
 // §3.2.2. Phase 1: every coarse chord whose edges all carry x_e >= 1 as a first-rule cycle with
