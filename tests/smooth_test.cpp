@@ -11,6 +11,7 @@
 #include <utility>
 #include <vector>
 
+#include "hex/embed.h"
 #include "hex/hex_mesh.h"
 #include "hex/lbfgs.h"
 #include "hex/quality.h"
@@ -404,6 +405,94 @@ TEST_CASE("cannot untangle an inverted hex whose points are all fixed; says so")
   CHECK_FALSE(s.untangled);
   CHECK(s.fixed_inverted_corners > 0);
   CHECK(s.worst_hexes[0] == 0);
+  CHECK(s.infeasible_hexes == std::vector<std::uint32_t>{0});
+  CHECK(s.untangle_rounds == 0);  // no valid mesh exists: nothing is tried
+  CHECK(s.evaluations == 0);
+}
+
+TEST_CASE("harmonic positions: a box grid's interior is recovered from any start") {
+  Grid g = box_grid(6, 5, 4);
+  const Grid exact = g;
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<double> u(-40, 40);
+  for (std::size_t v = 0; v < g.mesh.points.size(); ++v) {
+    if (!g.boundary[v]) g.mesh.points[v] = Vec3{u(rng), u(rng), u(rng)};
+  }
+  const HarmonicStats st = harmonic_positions(g.mesh, g.boundary);
+  CHECK(st.residual <= 1e-9);
+  CHECK(st.iterations > 0);
+  double err = 0;
+  for (std::size_t v = 0; v < g.mesh.points.size(); ++v) err = std::max(err, norm(g.mesh.points[v] - exact.mesh.points[v]));
+  CHECK(err < 1e-6);  // a uniform grid is harmonic for the uniform Laplacian
+  CHECK(boundary_bit_identical(exact, g.mesh));
+  std::vector<char> short_fixed(3, 1);
+  CHECK_THROWS_AS(harmonic_positions(g.mesh, short_fixed), std::invalid_argument);
+}
+
+// The failure of deep peeling: sheets built off a folded surface throw interior points far
+// outside the solid (models/cylinder.obj --size 0.25 and the Gmsh boss of tests/data/hex had
+// points 10-30 part sizes out, and the untangler alone stalled there; hex_parts_test meshes the
+// boss). smooth_interior then starts from the harmonic embedding, which has fewer inverted hexes.
+TEST_CASE("smooth_interior: interior points thrown far outside start from the harmonic embedding") {
+  Grid g = o_grid_cylinder(4, 3, 4, 1.0);
+  // Boundary points first, as in a hex mesh built by peeling.
+  std::vector<std::uint32_t> order, new_id(g.mesh.points.size());
+  for (int pass = 0; pass < 2; ++pass)
+    for (std::size_t v = 0; v < g.mesh.points.size(); ++v)
+      if (bool(g.boundary[v]) == (pass == 0)) order.push_back(static_cast<std::uint32_t>(v));
+  Grid p;
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    new_id[order[k]] = static_cast<std::uint32_t>(k);
+    p.mesh.points.push_back(g.mesh.points[order[k]]);
+    p.boundary.push_back(g.boundary[order[k]]);
+  }
+  for (auto h : g.mesh.hexes) {
+    for (auto& v : h) v = new_id[v];
+    p.mesh.hexes.push_back(h);
+  }
+  p.mesh.hex_group = g.mesh.hex_group;
+  std::size_t nb = 0;
+  while (nb < p.boundary.size() && p.boundary[nb]) ++nb;
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-12, 12);
+  for (std::size_t v = nb; v < p.mesh.points.size(); ++v) p.mesh.points[v] = Vec3{u(rng), u(rng), u(rng)};
+  const Grid before = p;
+
+  EmbedOptions o;
+  o.smoothing.max_untangle_rounds = 10;
+  o.harmonic_start = false;
+  HexMesh plain = p.mesh;
+  const EmbedResult rp = smooth_interior(plain, nb, o);
+  CHECK(rp.start == EmbedStart::peel);
+  CHECK(rp.attempts == 1);
+  CHECK(rp.harmonic_inverted == 0);  // not computed
+
+  o.harmonic_start = true;
+  HexMesh m = p.mesh;
+  const EmbedResult r = smooth_interior(m, nb, o);
+  CHECK(r.peel_inverted > 0);
+  CHECK(r.harmonic_inverted < r.peel_inverted);
+  CHECK(r.start == EmbedStart::harmonic);
+  CHECK(r.quality.inverted == 0);
+  CHECK(r.attempts == 1);
+  CHECK(r.quality.min_scaled_jacobian > 0.3);
+  CHECK(r.smoothing.untangled);
+  CHECK(r.smoothing.untangle_rounds < rp.smoothing.untangle_rounds);
+  CHECK(boundary_bit_identical(before, m));
+}
+
+TEST_CASE("untangling stops at the first round without inverted corner") {
+  Grid g = box_grid(6, 5, 4);
+  perturb_interior(g, 0.7, 5);
+  Grid h = g;
+  SmoothOptions old_rule;
+  old_rule.stop_when_untangled = false;
+  const SmoothResult a = smooth_hex_mesh(g.mesh, g.boundary);
+  const SmoothResult b = smooth_hex_mesh(h.mesh, h.boundary, old_rule);
+  CHECK(a.untangled);
+  CHECK(b.untangled);
+  CHECK(a.untangle_rounds <= b.untangle_rounds);
+  CHECK(a.min_sj_after > 0.99);  // the quality phase still reaches the grid
 }
 
 TEST_CASE("bad input is rejected") {

@@ -20,19 +20,47 @@ namespace hexcycle::hex {
 std::vector<Vec3> harmonic_extension(const std::vector<std::uint32_t>& start, const std::vector<std::uint32_t>& adj,
                                      const std::vector<char>& fixed, std::vector<Vec3> values, int sweeps);
 
+struct HarmonicStats {
+  int iterations = 0;       // conjugate-gradient iterations (the three coordinates together)
+  double residual = 0;      // final relative residual (max over coordinates)
+};
+
+// Positions of the points with fixed[v] == 0 that minimise Σ over hex edges |x_u - x_v|² (the
+// uniform graph Laplacian of the hex edges, solved by conjugate gradients, from the current
+// positions); fixed and unused points keep their bits. A free point of a component without
+// fixed point stays put. O(iterations · hexes), memory O(points + edges).
+// Throws std::invalid_argument if fixed.size() != points.size() or a hex index is out of range.
+HarmonicStats harmonic_positions(HexMesh& mesh, const std::vector<char>& fixed, int max_iterations = 2000,
+                                 double tolerance = 1e-9);
+
+enum class EmbedStart : std::uint8_t {
+  peel,      // the positions the sheets were built with
+  harmonic,  // harmonic_positions of the interior
+};
+const char* to_string(EmbedStart s);
+
 struct EmbedOptions {
   bool smooth = true;     // run smooth_hex_mesh (false: keep the peeling positions)
+  bool harmonic_start = true;  // a tangled peel embedding: also try the harmonic one (see below)
   SmoothOptions smoothing;
 };
 
 struct EmbedResult {
-  SmoothResult smoothing;   // default-constructed when smoothing was off
+  SmoothResult smoothing;   // of the start that was kept; default-constructed when smoothing was off
   QualitySummary quality;   // of the final positions
+  EmbedStart start = EmbedStart::peel;  // the start the kept positions were smoothed from
+  std::size_t peel_inverted = 0;        // inverted hexes of the peel embedding
+  std::size_t harmonic_inverted = 0;    // of the harmonic one (0 when not computed)
+  int attempts = 0;                     // smoother runs (1, or 2 when the first start failed)
   double seconds = 0;
 };
 
 // Smooths the points with index >= boundary_points (the first boundary_points are the input
-// surface and keep their exact bits), then measures the mesh. O(smoother) + O(hexes log k).
+// surface and keep their exact bits), then measures the mesh. When the peel embedding has an
+// inverted hex (peeling deep sheets off a folded surface can throw points far outside the
+// solid), the harmonic embedding is computed too; the smoother starts from the one with fewer
+// inverted hexes (ties: peel) and, if that fails, from the other; the better result is kept
+// (untangled first, then higher min scaled Jacobian). O(smoother) + O(hexes log k).
 // Throws std::invalid_argument as smooth_hex_mesh does.
 EmbedResult smooth_interior(HexMesh& mesh, std::size_t boundary_points, const EmbedOptions& options);
 

@@ -487,7 +487,12 @@ SmoothResult smooth_hex_mesh(HexMesh& mesh, const std::vector<char>& fixed, cons
       const CornerQuality cq = corner_quality(mesh.points[hex[static_cast<std::size_t>(nb[0])]] - x,
                                               mesh.points[hex[static_cast<std::size_t>(nb[1])]] - x,
                                               mesh.points[hex[static_cast<std::size_t>(nb[2])]] - x);
-      if (cq.scaled_jacobian <= 0) ++res.fixed_inverted_corners;
+      if (cq.scaled_jacobian <= 0) {
+        ++res.fixed_inverted_corners;
+        if (res.infeasible_hexes.size() < 10 && (res.infeasible_hexes.empty() || res.infeasible_hexes.back() != h)) {
+          res.infeasible_hexes.push_back(static_cast<std::uint32_t>(h));
+        }
+      }
     }
     if (mask == 0) continue;
     pb.active.push_back(static_cast<std::uint32_t>(h));
@@ -498,6 +503,11 @@ SmoothResult smooth_hex_mesh(HexMesh& mesh, const std::vector<char>& fixed, cons
     pb.active_corners += static_cast<std::size_t>(__builtin_popcount(mask));
   }
   res.active_hexes = pb.active.size();
+  if (res.fixed_inverted_corners > 0) {  // no valid mesh exists: keep the input, say why
+    res.untangled = false;
+    res.seconds = seconds_since(t0);
+    return res;
+  }
 
   const std::size_t nvar = 3 * pb.free_points.size();
   std::vector<double> y(nvar), g(nvar);
@@ -545,13 +555,14 @@ SmoothResult smooth_hex_mesh(HexMesh& mesh, const std::vector<char>& fixed, cons
       } else {
         pb.eps = 1e-10;
       }
-      if (pb.detmin > 0 && std::abs(e_prev - e) <= options.round_tolerance * std::abs(e)) break;
+      if (pb.detmin > 0 && (options.stop_when_untangled || std::abs(e_prev - e) <= options.round_tolerance * std::abs(e))) break;
     }
   }
   res.untangle_seconds = seconds_since(t1);
 
   // Phase 2: quality with the barrier energy (ε = 0), only from a point without inverted corner.
   const auto t2 = Clock::now();
+  const double untangle_eps = pb.eps;
   pb.barrier = true;
   pb.eps = 0;
   pb.theta = options.quality_theta;
@@ -568,8 +579,9 @@ SmoothResult smooth_hex_mesh(HexMesh& mesh, const std::vector<char>& fixed, cons
     res.quality_iterations = lr.iterations;
     e = pb.evaluate(y, g);
   }
-  if (!std::isfinite(e)) {  // still tangled: report the regularised energy
+  if (!std::isfinite(e)) {  // still tangled: report the regularised energy at the last ε
     pb.barrier = false;
+    pb.eps = untangle_eps;
     pb.theta = options.theta;
     e = pb.evaluate(y, g);
   }

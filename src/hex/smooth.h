@@ -8,8 +8,10 @@
 //   f_ε(J) = (1 - θ) tr(JᵀJ) / χ(det J, ε)^{2/3} + θ (det²J + 1) / χ(det J, ε),
 //   χ(D, ε) = (D + sqrt(ε² + D²)) / 2.
 // Phase 1 (untangling) minimises f_ε with L-BFGS over the free points and lowers ε between
-// rounds by the paper's rule; phase 2 (quality) minimises the limit ε = 0 (a barrier: any
-// corner with det J <= 0 makes the energy infinite), so no corner ever inverts again.
+// rounds by the paper's rule, until no corner is inverted; phase 2 (quality) minimises the limit
+// ε = 0 (a barrier: any corner with det J <= 0 makes the energy infinite), so no corner ever
+// inverts again. An inverted corner whose 4 points are all fixed cannot be repaired: the
+// smoother then reports the hexes concerned and leaves the points as they are.
 // Deterministic: one thread, fixed summation order.
 #include <cstddef>
 #include <cstdint>
@@ -28,7 +30,8 @@ struct SmoothOptions {
   int lbfgs_memory = 7;
   double gradient_tolerance = 1e-6;  // on max |∂E/∂x| in units of the mean edge length
   double relative_decrease = 1e-9;   // L-BFGS stop on relative energy decrease
-  double round_tolerance = 1e-5;     // phase 1 stops when valid and |ΔE|/E below this
+  double round_tolerance = 1e-5;     // with stop_when_untangled off: phase 1 stops when valid and |ΔE|/E below this
+  bool stop_when_untangled = true;   // phase 1 ends at the first round without inverted corner
   bool anisotropic_quality = true;   // quality phase: reference boxes with the hexes' aspect
   int size_smoothing_passes = 5;     // smoothing of the per-hex reference size field
   bool never_worsen = true;  // keep the input when it had no inverted hex and a higher min SJ
@@ -41,6 +44,7 @@ struct SmoothResult {
   std::size_t inverted_before = 0;  // hexes with scaled Jacobian <= 0
   std::size_t inverted_after = 0;
   std::size_t fixed_inverted_corners = 0;  // inverted corners whose 4 points are all fixed
+  std::vector<std::uint32_t> infeasible_hexes;  // hexes with such a corner (ascending; up to 10)
   double min_sj_before = 1, min_sj_after = 1;    // paper scaled Jacobian (min over corners)
   double mean_sj_before = 1, mean_sj_after = 1;
   double energy_before = 0;  // mean corner energy at the start: ε = 0 if valid, else ε = 1
@@ -61,7 +65,8 @@ double corner_energy(const double (&j)[3][3], double eps, double theta, bool bar
                      double& det);
 
 // Moves the points with fixed[v] == 0 that belong to some hex; all other points keep their
-// exact bits. O(rounds · iterations · hexes) time, O(points · lbfgs_memory) memory.
+// exact bits. With an inverted corner whose 4 points are all fixed, nothing moves (no valid
+// mesh exists) and untangled is false. O(rounds · iterations · hexes) time, O(points · lbfgs_memory) memory.
 // Throws std::invalid_argument if fixed.size() != points.size(), a hex references a missing
 // point, a coordinate is not finite, or theta is outside [0, 1).
 SmoothResult smooth_hex_mesh(HexMesh& mesh, const std::vector<char>& fixed, const SmoothOptions& options = {});
