@@ -3,6 +3,7 @@ add_library(hexcycle_hex
   elimination.cpp
   embed.cpp
   scheme.cpp
+  scheme_search.cpp
   complex.cpp
   mesh_component.cpp
   lbfgs.cpp

@@ -10,6 +10,7 @@
 #include "core/chords.h"
 #include "core/errors.h"
 #include "hex/complex.h"
+#include "hex/scheme_search.h"
 
 namespace hexcycle::hex {
 
@@ -331,6 +332,27 @@ PeelResult peel(const SurfaceMesh& surface, const SchemeOptions& options, const 
       return std::move(*b.result);
     }
     why += "; with the external scheme as the order: " + b.failure;
+  }
+  if (!a.result && options.combinatorial) {
+    const SearchResult sr = search_scheme(surface, options.search, external);
+    if (sr.scheme) {
+      std::vector<int> rank(original.chords.size(), static_cast<int>(sr.scheme->order.size()));
+      for (std::size_t k = 0; k < sr.scheme->order.size(); ++k) {
+        rank[*chord_of_edge(surface, original, sr.scheme->order[k])] = static_cast<int>(k);
+      }
+      Attempt c = run_search(surface, original, options, rank);
+      if (!c.result) {
+        throw std::logic_error("peel guarantee 'a combinatorial scheme can be followed' broken: " + c.failure);
+      }
+      c.result->stats.external_used = true;
+      c.result->stats.combinatorial_used = true;
+      c.result->stats.combinatorial_states = sr.stats.states;
+      c.result->stats.combinatorial_seconds = sr.stats.seconds;
+      c.result->stats.search_seconds = since(t0) - c.result->stats.build_seconds;
+      return std::move(*c.result);
+    }
+    why += "; combinatorial search (" + std::to_string(sr.stats.states) + " states, " + std::to_string(sr.stats.restarts) +
+           " descents, " + std::to_string(sr.stats.dead_states) + " dead sets): " + sr.failure;
   }
   if (!a.result) throw MeshingError(component, "hex scheme", why);
   a.result->stats.external_used = use_external_first;

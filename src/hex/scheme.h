@@ -47,12 +47,23 @@ enum class SchemeMode : std::uint8_t {
   external,   // the external order decides (first listed feasible chord), geometry breaks ties
 };
 
+// Budget of the combinatorial search (scheme_search.h), the fallback when the geometric search
+// and the external order both fail.
+struct SearchOptions {
+  std::size_t max_states = 20000;      // states expanded in all descents together
+  std::size_t max_checks = 1000000;    // feasibility checks (the dominant cost: ~0.1 ms each on chords
+                                       // of length 50) in all descents
+  std::size_t restarts = 12;           // descents after the first
+};
+
 struct SchemeOptions {
   SchemeMode mode = SchemeMode::geometric;
   double sharp_angle_deg = 30;  // an edge is sharp when its two face normals differ by more
   int max_backtracks = 200;     // total undone eliminations before giving up
   int max_depth = 16;           // how many eliminations a backtrack can undo
   int sweeps = 40;              // Jacobi sweeps of the initial embedding of each sheet
+  bool combinatorial = true;    // fall back on the combinatorial search (scheme_search.h)
+  SearchOptions search;
 };
 
 struct SchemeStep {
@@ -73,6 +84,9 @@ struct SchemeStats {
   std::size_t feasibility_checks = 0;
   std::size_t options_scored = 0;
   bool external_used = false;  // the external scheme decided the order (mode or fallback)
+  bool combinatorial_used = false;  // the combinatorial search's scheme decided the order
+  std::size_t combinatorial_states = 0;  // states it expanded (when it ran)
+  double combinatorial_seconds = 0;
 };
 
 struct PeelResult {

@@ -8,6 +8,7 @@
 #include "core/chords.h"
 #include "core/errors.h"
 #include "core/topology.h"
+#include "hex/scheme_search.h"
 #include "surface/cancel.h"
 #include "surface/quadrangulate.h"
 #include "surface/refine.h"
@@ -124,6 +125,37 @@ nlohmann::json hex_result_json(const hex::MeshComponentResult& r, bool timings) 
   return j;
 }
 
+hex::Scheme lemma5_scheme(const SurfaceMesh& coarse, const surface::RefineResult& rr, const hex::SearchOptions& search,
+                          const std::string& name, nlohmann::json* report) {
+  hex::Scheme s;
+  for (std::size_t k = 0; k < rr.order.inserted; ++k) s.order.push_back({rr.order.chords[k].first, rr.order.chords[k].second});
+  const ChordSet chords = compute_chords(coarse);
+  std::vector<std::uint32_t> coarse_order;
+  const hex::SearchResult sr = hex::search_scheme(coarse, search, std::nullopt);
+  nlohmann::json j = {{"found", sr.scheme.has_value()}, {"states", sr.stats.states}};
+  if (sr.scheme) {
+    std::vector<char> seen(chords.chords.size(), 0);
+    for (const hex::ChordRef& ref : sr.scheme->order) {
+      const std::uint32_t c = *hex::chord_of_edge(coarse, chords, ref);
+      seen[c] = 1;
+      coarse_order.push_back(c);
+    }
+    for (std::uint32_t c = 0; c < chords.chords.size(); ++c) {
+      if (!seen[c]) coarse_order.push_back(c);  // the final three
+    }
+  } else {
+    spdlog::warn("{}: no elimination scheme of the coarse mesh found ({}); the Lemma 5 order is incomplete", name, sr.failure);
+    j["reason"] = sr.failure;
+    for (std::uint32_t c = 0; c < chords.chords.size(); ++c) coarse_order.push_back(c);
+  }
+  if (report) *report = j;
+  for (std::uint32_t c : coarse_order) {
+    const auto& [u, v] = rr.order.chords[rr.order.inserted + c];
+    s.order.push_back({u, v});
+  }
+  return s;
+}
+
 ComponentOutcome process_component(const SurfaceComponent& c, const std::string& source, const Job& job, int group) {
   ComponentOutcome out;
   nlohmann::json& j = out.json;
@@ -201,9 +233,9 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
                                      {"decomposition", rr.stats.seconds_decomposition},
                                      {"layout", rr.stats.seconds_layout}, {"checks", rr.stats.seconds_checks}};
       }
-      hex::Scheme s;
-      for (const auto& [u, v] : rr.order.chords) s.order.push_back({u, v});
-      lemma5 = std::move(s);
+      if (job.hex.enabled) {
+        lemma5 = lemma5_scheme(mesh, rr, hex_options(job.hex, c.name, group).scheme.search, c.name, &surf["coarse_scheme"]);
+      }
       mesh = std::move(rr.mesh);
       surf["edge_length_over_target"] = length_ratio_summary(mesh, field);
     }

@@ -10,6 +10,7 @@
 #include "io/job.h"
 #include "io/model.h"
 #include "surface/density.h"
+#include "surface/refine.h"
 
 namespace hexcycle::io {
 
@@ -28,6 +29,13 @@ surface::DensityField density_field(const DensitySpec& spec);
 // mesh is returned with failed = true and the stage and reason in json. `group` tags its hexes.
 ComponentOutcome process_component(const SurfaceComponent& component, const std::string& source, const Job& job,
                                    int group);
+
+// Lemma 5: an elimination order of the refined mesh rr.mesh — the refinement's curves in
+// reverse insertion order, completed by a perfect scheme of `coarse` found by the combinatorial
+// search (cheap on a coarse mesh). If that search fails (logged, and in *report), the coarse
+// chords follow in id order and the hex stage's own search decides. O(search on coarse).
+hex::Scheme lemma5_scheme(const SurfaceMesh& coarse, const surface::RefineResult& rr, const hex::SearchOptions& search,
+                          const std::string& name, nlohmann::json* report);
 
 // Options of the hex stage for one component. O(1).
 hex::HexOptions hex_options(const HexStageOptions& stage, const std::string& component, int group);

@@ -1,0 +1,325 @@
+#include "hex/scheme_search.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdint>
+#include <random>
+#include <stdexcept>
+#include <unordered_set>
+
+#include "core/chords.h"
+#include "hex/elimination.h"
+
+namespace hexcycle::hex {
+
+namespace {
+
+std::uint64_t zobrist(std::uint32_t chord) {
+  std::uint64_t z = (static_cast<std::uint64_t>(chord) + 1) * 0x9E3779B97F4A7C15ull;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+// A combinatorial state: the current surface and, per face, the original quad it copies (same
+// side order), so every current chord descends from one original chord.
+struct State {
+  SurfaceMesh mesh;
+  std::vector<std::uint32_t> origin_face;
+  std::uint64_t key = 0;  // Zobrist hash of the set of original chords eliminated
+};
+
+std::uint32_t origin_of(const State& s, const ChordSet& original, const Chord& c) {
+  const HalfedgeId h = c.crossed[0];
+  const FaceId f = s.mesh.face(h);
+  const HalfedgeId h0 = s.mesh.halfedge(f);
+  const std::uint32_t slot = (h == h0 || h == s.mesh.next(s.mesh.next(h0))) ? 0 : 1;
+  return original.face_chords[s.origin_face[f.idx()]][slot];
+}
+
+// The contracted graph does not depend on the side, so when the left side fails (iii) (or
+// makes a face degenerate) the right side fails it too; only (ii) and a ∩ b differ by side.
+bool feasible_either(const SurfaceMesh& m, const Chord& c, SearchStats& st) {
+  ++st.feasibility_checks;
+  const Feasibility left = check_elimination(m, c, Side::left);
+  if (left.feasible()) return true;
+  if (left.blocker != Blocker::side_not_connected && left.blocker != Blocker::sides_touch) return false;
+  ++st.feasibility_checks;
+  return check_elimination(m, c, Side::right).feasible();
+}
+
+State eliminate_state(const State& s, const Chord& c, std::uint32_t origin) {
+  State out;
+  out.mesh = SurfaceMesh::from_poly(contract_chord(s.mesh, c));
+  std::vector<char> strip(s.mesh.num_faces(), 0);
+  for (FaceId q : c.quads) strip[q.idx()] = 1;
+  out.origin_face.reserve(out.mesh.num_faces());
+  for (std::size_t f = 0; f < s.origin_face.size(); ++f) {
+    if (!strip[f]) out.origin_face.push_back(s.origin_face[f]);
+  }
+  out.key = s.key ^ zobrist(origin);
+  return out;
+}
+
+struct Candidate {
+  std::uint32_t chord = 0;   // index in the state's ChordSet
+  std::uint32_t origin = 0;  // original chord
+  long rank = 0;             // position in the hint (0 without one)
+  long lookahead = 0;        // feasible chords after eliminating it (more is better)
+  std::uint64_t noise = 0;   // restart tie-breaker
+};
+
+struct Frame {
+  State state;
+  std::uint32_t eliminated = UINT32_MAX;  // original chord eliminated to reach this state
+  ChordSet chords;
+  std::vector<Candidate> cands;
+  std::size_t next = 0;
+  bool expanded = false;
+  bool complete = true;  // every child was explored to the end (so a failure proves the set dead)
+};
+
+class Searcher {
+ public:
+  Searcher(const SurfaceMesh& surface, const SearchOptions& opt, const std::vector<long>& rank, SearchResult& out)
+      : surface_(surface), opt_(opt), rank_(rank), out_(out), original_(compute_chords(surface)) {}
+
+  const ChordSet& original() const { return original_; }
+
+  // One depth-first descent with a state budget; returns the scheme's original chords, or
+  // nullopt when the budget ran out or the root is dead (root_dead() says which).
+  std::optional<std::vector<std::uint32_t>> descend(std::size_t budget, std::uint64_t seed) {
+    std::mt19937_64 rng(seed);
+    std::vector<Frame> stack;
+    {
+      Frame root;
+      PeelSurface ps = make_peel_surface(surface_);
+      root.state.mesh = std::move(ps.mesh);
+      root.state.origin_face = std::move(ps.origin_face);
+      stack.push_back(std::move(root));
+    }
+    std::size_t spent = 0;
+    while (!stack.empty()) {
+      Frame& F = stack.back();
+      if (!F.expanded) {
+        F.expanded = true;
+        if (F.state.mesh.num_faces() == 6) {
+          std::vector<std::uint32_t> order;
+          for (const Frame& f : stack) {
+            if (f.eliminated != UINT32_MAX) order.push_back(f.eliminated);
+          }
+          return order;
+        }
+        if (spent >= budget || out_.stats.feasibility_checks >= opt_.max_checks) {
+          // Out of budget: unwind without declaring anything dead.
+          return std::nullopt;
+        }
+        ++spent;
+        ++out_.stats.states;
+        expand(F, rng, seed != 0);
+      }
+      if (F.next >= F.cands.size()) {
+        const bool complete = F.complete;
+        if (complete) {
+          dead_.insert(F.state.key);
+          ++out_.stats.dead_states;
+        }
+        stack.pop_back();
+        if (stack.empty()) {
+          root_dead_ = complete;
+        } else if (!complete) {
+          stack.back().complete = false;
+        }
+        continue;
+      }
+      const Candidate cd = F.cands[F.next++];
+      const std::uint64_t key = F.state.key ^ zobrist(cd.origin);
+      if (dead_.count(key) != 0) {
+        ++out_.stats.memo_hits;
+        continue;
+      }
+      Frame child;
+      child.state = eliminate_state(F.state, F.chords.chords[cd.chord], cd.origin);
+      child.eliminated = cd.origin;
+      stack.push_back(std::move(child));
+    }
+    return std::nullopt;
+  }
+
+  bool root_dead() const { return root_dead_; }
+
+ private:
+  // Lists the feasible chords of a state, each scored by a one-step lookahead: how many chords
+  // are feasible after it is eliminated. Feasibility is local (check_elimination reads the
+  // strip, the faces at its vertices and their vertices' faces), so a chord whose strip stays
+  // three face rings away from the eliminated strip keeps its status and is not re-checked.
+  void expand(Frame& F, std::mt19937_64& rng, bool noisy) {
+    const SurfaceMesh& m = F.state.mesh;
+    F.chords = compute_chords(m);
+    if (F.chords.chords.size() <= 3) return;
+    const std::size_t nc = F.chords.chords.size();
+    std::vector<std::uint32_t> origin(nc);
+    std::vector<char> feasible(nc, 0);
+    std::vector<char> feasible_origin(original_.chords.size(), 0);
+    for (std::uint32_t c = 0; c < nc; ++c) {
+      origin[c] = origin_of(F.state, original_, F.chords.chords[c]);
+      feasible[c] = feasible_either(m, F.chords.chords[c], out_.stats);
+      feasible_origin[origin[c]] = feasible[c];
+    }
+    std::vector<std::uint32_t> mark(m.num_vertices(), 0), touched(original_.chords.size(), 0);
+    std::uint32_t stamp = 0;
+    for (std::uint32_t c = 0; c < nc; ++c) {
+      if (!feasible[c]) continue;
+      const Chord& ch = F.chords.chords[c];
+      Candidate cd;
+      cd.chord = c;
+      cd.origin = origin[c];
+      cd.rank = rank_.empty() ? 0 : rank_[cd.origin];
+      if (noisy) cd.noise = rng();
+      // Vertices within three face rings of the strip, then the chords whose strips reach them.
+      ++stamp;
+      std::vector<VertexId> frontier;
+      for (FaceId q : ch.quads) {
+        for (VertexId v : m.face_vertices(q)) {
+          if (mark[v.idx()] != stamp) mark[v.idx()] = stamp, frontier.push_back(v);
+        }
+      }
+      for (int ring = 0; ring < 3; ++ring) {
+        std::vector<VertexId> grown;
+        for (VertexId v : frontier) {
+          const HalfedgeId h0 = m.halfedge(v);
+          HalfedgeId h = h0;
+          do {
+            for (VertexId w : m.face_vertices(m.face(h))) {
+              if (mark[w.idx()] != stamp) mark[w.idx()] = stamp, grown.push_back(w);
+            }
+            h = m.rotate(h);
+          } while (h != h0);
+        }
+        frontier = std::move(grown);
+      }
+      for (std::uint32_t d = 0; d < nc; ++d) {
+        bool near = false;
+        for (FaceId q : F.chords.chords[d].quads) {
+          for (VertexId v : m.face_vertices(q)) near = near || mark[v.idx()] == stamp;
+          if (near) break;
+        }
+        touched[origin[d]] = near ? stamp : 0;
+      }
+      const State child = eliminate_state(F.state, ch, cd.origin);
+      if (child.mesh.num_faces() == 6) {
+        cd.lookahead = 1L << 30;
+      } else {
+        const ChordSet cc = compute_chords(child.mesh);
+        for (const Chord& c2 : cc.chords) {
+          const std::uint32_t o = origin_of(child, original_, c2);
+          const bool ok = touched[o] == stamp ? feasible_either(child.mesh, c2, out_.stats) : feasible_origin[o] != 0;
+          cd.lookahead += ok ? 1 : 0;
+        }
+        if (dead_.count(child.key) != 0) cd.lookahead = -1;
+      }
+      F.cands.push_back(cd);
+    }
+    std::sort(F.cands.begin(), F.cands.end(), [](const Candidate& a, const Candidate& b) {
+      if (a.rank != b.rank) return a.rank < b.rank;
+      if (a.lookahead != b.lookahead) return a.lookahead > b.lookahead;
+      if (a.noise != b.noise) return a.noise < b.noise;
+      return a.origin < b.origin;
+    });
+  }
+
+  const SurfaceMesh& surface_;
+  const SearchOptions& opt_;
+  const std::vector<long>& rank_;
+  SearchResult& out_;
+  ChordSet original_;
+  std::unordered_set<std::uint64_t> dead_;
+  bool root_dead_ = false;
+};
+
+}  // namespace
+
+SearchResult search_scheme(const SurfaceMesh& surface, const SearchOptions& options, const std::optional<Scheme>& hint) {
+  const auto t0 = std::chrono::steady_clock::now();
+  SearchResult out;
+  const ChordSet original = compute_chords(surface);
+  std::vector<long> rank;
+  if (hint) {
+    rank.assign(original.chords.size(), static_cast<long>(hint->order.size()));
+    for (std::size_t k = 0; k < hint->order.size(); ++k) {
+      const auto c = chord_of_edge(surface, original, hint->order[k]);
+      if (!c) throw std::invalid_argument("scheme hint entry " + std::to_string(k) + " is not an edge of the surface");
+      rank[*c] = std::min(rank[*c], static_cast<long>(k));
+    }
+  }
+  Searcher s(surface, options, rank, out);
+  // Restarts: the first descent follows the heuristic exactly; later ones break ties between
+  // equally scored candidates at random (seeded, so runs repeat) with growing budgets. Dead
+  // sets proved in any descent stay dead for all.
+  const std::size_t k = original.chords.size();
+  std::size_t budget = std::max<std::size_t>(2 * k, 16);
+  for (std::size_t restart = 0; restart <= options.restarts; ++restart) {
+    const auto order = s.descend(budget, restart == 0 ? 0 : 0x5eed0000 + restart);
+    ++out.stats.restarts;
+    if (order) {
+      Scheme sc;
+      for (std::uint32_t c : *order) sc.order.push_back(chord_ref(surface, original.chords[c]));
+      out.scheme = std::move(sc);
+      break;
+    }
+    if (s.root_dead()) {
+      out.failure = "every elimination order was tried: the surface has no perfect cycle elimination scheme";
+      break;
+    }
+    if (out.stats.states >= options.max_states || out.stats.feasibility_checks >= options.max_checks) {
+      out.failure = "search budget exhausted (" + std::to_string(out.stats.states) + " states, " +
+                    std::to_string(out.stats.feasibility_checks) + " feasibility checks, " +
+                    std::to_string(out.stats.restarts) + " descents)";
+      break;
+    }
+    budget = std::min(budget * 2, options.max_states - out.stats.states);
+  }
+  if (!out.scheme && out.failure.empty()) {
+    out.failure = "no perfect cycle elimination scheme found in " + std::to_string(out.stats.restarts) + " descents (" +
+                  std::to_string(out.stats.states) + " states)";
+  }
+  out.stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+std::optional<std::string> check_scheme(const SurfaceMesh& surface, const Scheme& scheme) {
+  const ChordSet original = compute_chords(surface);
+  if (original.self_intersecting() > 0) return "the surface has self-intersecting chords";
+  State s;
+  {
+    PeelSurface ps = make_peel_surface(surface);
+    s.mesh = std::move(ps.mesh);
+    s.origin_face = std::move(ps.origin_face);
+  }
+  SearchStats st;
+  for (std::size_t k = 0; k < scheme.order.size(); ++k) {
+    if (s.mesh.num_faces() == 6) return std::nullopt;
+    const ChordRef ref = scheme.order[k];
+    const auto target = chord_of_edge(surface, original, ref);
+    if (!target) return "entry " + std::to_string(k) + " (" + std::to_string(ref.u) + "," + std::to_string(ref.v) + ") is not an edge";
+    const ChordSet cs = compute_chords(s.mesh);
+    const Chord* found = nullptr;
+    for (const Chord& c : cs.chords) {
+      if (origin_of(s, original, c) == *target) found = &c;
+    }
+    if (!found) return "entry " + std::to_string(k) + " names a chord already eliminated";
+    if (cs.chords.size() <= 3) return "entry " + std::to_string(k) + ": only three chords remain but the surface is not a hexahedron's";
+    if (!feasible_either(s.mesh, *found, st)) {
+      return "entry " + std::to_string(k) + " (" + std::to_string(ref.u) + "," + std::to_string(ref.v) +
+             "): the chord cannot be eliminated after the entries before it (neither side is feasible)";
+    }
+    s = eliminate_state(s, *found, *target);
+  }
+  if (s.mesh.num_faces() != 6) {
+    return "after all " + std::to_string(scheme.order.size()) + " entries " + std::to_string(s.mesh.num_faces()) +
+           " quads remain, not a single hexahedron's 6";
+  }
+  return std::nullopt;
+}
+
+}  // namespace hexcycle::hex

@@ -1,0 +1,228 @@
+#define DOCTEST_CONFIG_IMPLEMENT_WITH_MAIN
+#include <doctest/doctest.h>
+
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "core/chords.h"
+#include "core/errors.h"
+#include "core/shapes.h"
+#include "core/surface_mesh.h"
+#include "hex/complex.h"
+#include "hex/elimination.h"
+#include "hex/scheme.h"
+#include "hex/scheme_search.h"
+#include "io/model.h"
+#include "io/pipeline.h"
+#include "surface/cancel.h"
+#include "surface/refine.h"
+#include "test_meshes.h"
+
+using namespace hexcycle;
+using namespace hexcycle::hex;
+
+namespace {
+
+// Reference: does a perfect scheme exist? Breadth-first over the sets of eliminated chords
+// reachable by feasible eliminations, each checked with the full reference check (the real
+// contraction and a global topology check) instead of the local one. Chords are identified
+// across states by the original quad each face copies. O(2^k · k · n).
+bool scheme_exists_by_brute_force(const SurfaceMesh& surface) {
+  const ChordSet original = compute_chords(surface);
+  struct S {
+    SurfaceMesh mesh;
+    std::vector<std::uint32_t> origin_face;
+  };
+  std::map<std::set<std::uint32_t>, S> level;
+  {
+    PeelSurface ps = make_peel_surface(surface);
+    level[{}] = S{ps.mesh, ps.origin_face};
+  }
+  while (!level.empty()) {
+    std::map<std::set<std::uint32_t>, S> next;
+    for (const auto& [set, s] : level) {
+      if (s.mesh.num_faces() == 6) return true;
+      const ChordSet cs = compute_chords(s.mesh);
+      if (cs.chords.size() <= 3) continue;
+      for (const Chord& c : cs.chords) {
+        if (!check_elimination_full(s.mesh, c, Side::left).feasible() &&
+            !check_elimination_full(s.mesh, c, Side::right).feasible()) {
+          continue;
+        }
+        // The original chord of c: both chords through a face are told apart by the side pair.
+        const FaceId f = s.mesh.face(c.crossed[0]);
+        const HalfedgeId h0 = s.mesh.halfedge(f);
+        const bool first_pair = c.crossed[0] == h0 || c.crossed[0] == s.mesh.next(s.mesh.next(h0));
+        const std::uint32_t o = original.face_chords[s.origin_face[f.idx()]][first_pair ? 0 : 1];
+        std::set<std::uint32_t> child = set;
+        child.insert(o);
+        if (next.count(child)) continue;
+        S t;
+        t.mesh = SurfaceMesh::from_poly(contract_chord(s.mesh, c));
+        std::vector<char> strip(s.mesh.num_faces(), 0);
+        for (FaceId q : c.quads) strip[q.idx()] = 1;
+        for (std::size_t g = 0; g < s.origin_face.size(); ++g) {
+          if (!strip[g]) t.origin_face.push_back(s.origin_face[g]);
+        }
+        next.emplace(std::move(child), std::move(t));
+      }
+    }
+    level = std::move(next);
+  }
+  return false;
+}
+
+// A closed quad surface whose chords self-intersect, made simple by §3.1: the radial graph of
+// a randomly cut cube, cancelled.
+SurfaceMesh cancelled_radial(unsigned seed) {
+  const SurfaceMesh m = test::build(test::random_radial_sphere(1, seed));
+  return surface::cancel_self_intersections(m).mesh;
+}
+
+SurfaceMesh no_scheme_mesh() {
+  return io::load_model_file("no_scheme", std::string(HEXCYCLE_SOURCE_DIR) + "/tests/data/scheme/no_scheme.obj", {})
+      .components.at(0)
+      .mesh;
+}
+
+// Follows `scheme` with the geometric peel in external mode and checks the hex complex.
+HexComplexStats build_with(const SurfaceMesh& m, const Scheme& scheme) {
+  SchemeOptions o;
+  o.mode = SchemeMode::external;
+  o.combinatorial = false;
+  const PeelResult r = peel(m, o, scheme, "test");
+  CHECK(r.stats.backtracks == 0);
+  return validate_hex_complex(r.mesh, m);
+}
+
+}  // namespace
+
+TEST_CASE("combinatorial search finds schemes on boxes, the cubed sphere and the O-grid cylinder") {
+  for (const PolyMesh& p : {box_surface(1, 1, 1), box_surface(1, 1, 2), box_surface(3, 2, 2), cubed_sphere(3),
+                            o_grid_cylinder(2, 2, 3)}) {
+    const SurfaceMesh m = test::build(p);
+    const SearchResult r = search_scheme(m, {}, std::nullopt);
+    REQUIRE_MESSAGE(r.scheme, r.failure);
+    CHECK(r.scheme->order.size() + 3 == compute_chords(m).chords.size());
+    CHECK_FALSE(check_scheme(m, *r.scheme));
+    CHECK(build_with(m, *r.scheme).euler == 1);
+  }
+}
+
+TEST_CASE("combinatorial search on surfaces cancelled by §3.1 agrees with brute force and builds valid complexes") {
+  int found = 0, brute = 0;
+  for (unsigned seed : {0u, 1u, 2u, 3u, 6u, 7u, 10u}) {
+    CAPTURE(seed);
+    const SurfaceMesh m = cancelled_radial(seed);
+    REQUIRE(compute_chords(m).self_intersecting() == 0);
+    const SearchResult r = search_scheme(m, {}, std::nullopt);
+    REQUIRE_MESSAGE(r.scheme, r.failure);
+    ++found;
+    CHECK_FALSE(check_scheme(m, *r.scheme));
+    const HexComplexStats st = build_with(m, *r.scheme);
+    CHECK(st.boundary_faces == m.num_faces());
+    if (compute_chords(m).chords.size() <= 16) {
+      CHECK(scheme_exists_by_brute_force(m));
+      ++brute;
+    }
+  }
+  CHECK(found == 7);
+  CHECK(brute >= 4);  // the seeds with 14 and 16 chords
+}
+
+TEST_CASE("a surface without any feasible elimination: the search proves it and brute force agrees") {
+  // A state met while peeling a cancelled Gmsh L-bracket: 54 quads, 8 simple chords, simple and
+  // 3-connected, yet every chord's elimination breaks (ii) or (iii).
+  const SurfaceMesh m = no_scheme_mesh();
+  const ChordSet cs = compute_chords(m);
+  REQUIRE(cs.chords.size() == 8);
+  for (const Chord& c : cs.chords) {
+    CHECK_FALSE(check_elimination_full(m, c, Side::left).feasible());
+    CHECK_FALSE(check_elimination_full(m, c, Side::right).feasible());
+  }
+  const SearchResult r = search_scheme(m, {}, std::nullopt);
+  CHECK_FALSE(r.scheme);
+  CHECK(r.failure.find("every elimination order was tried") != std::string::npos);
+  CHECK_FALSE(scheme_exists_by_brute_force(m));
+  // peel reports the dead end with the combinatorial search's verdict.
+  try {
+    (void)peel(m, {}, std::nullopt, "dead");
+    FAIL("peel should have failed");
+  } catch (const MeshingError& e) {
+    CHECK(std::string(e.what()).find("every elimination order was tried") != std::string::npos);
+  }
+}
+
+TEST_CASE("check_scheme rejects infeasible, unknown, repeated and incomplete entries") {
+  const SurfaceMesh m = cancelled_radial(1);
+  const SearchResult r = search_scheme(m, {}, std::nullopt);
+  REQUIRE(r.scheme);
+  // An entry that cannot be eliminated: on the dead surface every chord is one.
+  const SurfaceMesh dead = no_scheme_mesh();
+  Scheme bad;
+  bad.order.push_back(chord_ref(dead, compute_chords(dead).chords[0]));
+  const auto why = check_scheme(dead, bad);
+  REQUIRE(why);
+  CHECK(why->find("entry 0") != std::string::npos);
+  CHECK(why->find("cannot be eliminated") != std::string::npos);
+  Scheme repeated = *r.scheme;
+  repeated.order.insert(repeated.order.begin() + 1, repeated.order.front());
+  REQUIRE(check_scheme(m, repeated));
+  CHECK(check_scheme(m, repeated)->find("already eliminated") != std::string::npos);
+  Scheme short_one = *r.scheme;
+  short_one.order.pop_back();
+  REQUIRE(check_scheme(m, short_one));
+  CHECK(check_scheme(m, short_one)->find("quads remain") != std::string::npos);
+  Scheme unknown;
+  unknown.order.push_back({0, 0});
+  CHECK(check_scheme(m, unknown)->find("not an edge") != std::string::npos);
+}
+
+TEST_CASE("hints order the search and a bad hint is rejected") {
+  const SurfaceMesh m = test::build(box_surface(2, 2, 2));
+  const ChordSet cs = compute_chords(m);
+  Scheme hint;
+  for (std::size_t k = cs.chords.size(); k-- > 0;) hint.order.push_back(chord_ref(m, cs.chords[k]));
+  const SearchResult r = search_scheme(m, {}, hint);
+  REQUIRE(r.scheme);
+  // Hinted chords are tried in the hint's order: the scheme is a subsequence of the hint that
+  // starts with its first entry (on a box a chord is blocked only once its parallel twin is gone).
+  REQUIRE(!r.scheme->order.empty());
+  CHECK(r.scheme->order.front() == hint.order.front());
+  std::size_t at = 0;
+  for (const ChordRef& ref : r.scheme->order) {
+    while (at < hint.order.size() && !(hint.order[at] == ref)) ++at;
+    CHECK(at < hint.order.size());
+  }
+  CHECK_FALSE(check_scheme(m, *r.scheme));
+  Scheme bad;
+  bad.order.push_back({0, 0});
+  CHECK_THROWS_AS(search_scheme(m, {}, bad), std::invalid_argument);
+}
+
+TEST_CASE("Lemma 5: reversed insertion order completed by the coarse scheme is a perfect scheme of the refinement") {
+  surface::DensityField uniform;
+  uniform.keep = false;
+  uniform.size = 0.25;
+  surface::DensityField graded = uniform;
+  graded.size = 0.4;
+  graded.attractors.push_back({surface::Attractor::Kind::point, {1, 1, 1}, {}, 0.3, 0.1, 1.3});
+  int checked = 0;
+  for (int which = 0; which < 4; ++which) {
+    CAPTURE(which);
+    const SurfaceMesh coarse = which == 0   ? test::build(cubed_sphere(2))
+                               : which == 1 ? test::build(box_surface(2, 2, 2, 2, 2, 2))
+                                            : cancelled_radial(which == 2 ? 0u : 3u);
+    const surface::RefineResult rr = surface::refine(coarse, which == 1 ? graded : uniform);
+    REQUIRE(rr.mesh.num_faces() > coarse.num_faces());
+    nlohmann::json report;
+    const Scheme s = io::lemma5_scheme(coarse, rr, {}, "lemma5", &report);
+    CHECK(report["found"].get<bool>());
+    const auto why = check_scheme(rr.mesh, s);
+    CHECK_MESSAGE(!why, why.value_or(""));
+    if (!why) ++checked;
+  }
+  CHECK(checked == 4);
+}
