@@ -1,14 +1,17 @@
 // bmatch_bench: time and peak memory of solve_bmatching on refinement-model instances (dual
 // graphs of box surfaces, §3.2.1) and on random sparse instances where b binds; optionally
 // LEMON's MaxWeightedPerfectMatching on the standard reduction (node splitting) as a peer.
-//   bmatch_bench [--max-quads N] [--lemon-max-quads N] [--seed S] [--cold] [--box A B C TMAX]
-// (--cold: no jump-start; --box: a single refinement instance)
+//   bmatch_bench [--max-quads N] [--lemon-max-quads N] [--seed S] [--cold] [--stats] [--box A B C TMAX]
+// (--cold: no jump-start; --box: a single refinement instance; --stats: solver counters).
+// seconds = wall clock, cpu_s = process CPU time of the solve (the ratio to LEMON is of CPU
+// times, which a busy shared machine distorts less).
 #include <sys/resource.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <cstdlib>
 #include <cstring>
 #include <random>
@@ -177,10 +180,12 @@ bool g_stats = false;
 
 void run(const std::string& name, const Problem& p, std::size_t lemon_max_nodes) {
   const auto t0 = std::chrono::steady_clock::now();
+  const std::clock_t c0 = std::clock();
   Options opt;
   opt.jumpstart = g_jumpstart;
   const Solution s = solve_bmatching(p, opt);
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double cpu = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
   const double mem = peak_mb();
   std::string peer = "-";
 #ifdef HEXCYCLE_HAVE_LEMON
@@ -191,10 +196,12 @@ void run(const std::string& name, const Problem& p, std::size_t lemon_max_nodes)
     bool ok = false;
     std::size_t ln = 0;
     const auto l0 = std::chrono::steady_clock::now();
+    const std::clock_t lc0 = std::clock();
     const double lc = lemon_solve(p, ok, ln);
     const double lsecs = std::chrono::duration<double>(std::chrono::steady_clock::now() - l0).count();
-    char buf[160];
-    std::snprintf(buf, sizeof buf, "%.3fs (%zu nodes) x%.0f %s", lsecs, ln, lsecs / std::max(secs, 1e-6),
+    const double lcpu = static_cast<double>(std::clock() - lc0) / CLOCKS_PER_SEC;
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "%.3fs cpu %.3fs (%zu nodes) x%.0f cpu %s", lsecs, lcpu, ln, lcpu / std::max(cpu, 1e-6),
                   !ok ? "infeasible" : (std::abs(lc - s.cost_value) < 1e-6 ? "same cost" : "COST DIFFERS"));
     peer = buf;
   } else {
@@ -204,8 +211,8 @@ void run(const std::string& name, const Problem& p, std::size_t lemon_max_nodes)
   (void)lemon_max_nodes;
   peer = "LEMON not found";
 #endif
-  std::printf("%-28s %9u %10zu %9.3f %7.3f %8.3f %8.1f %8s %8zu %8zu  %s\n", name.c_str(), p.num_nodes,
-              p.edges.size(), secs, s.stats.seconds_jumpstart, s.stats.seconds_blossom, mem,
+  std::printf("%-28s %9u %10zu %9.3f %8.3f %7.3f %8.3f %8.1f %8s %8zu %8zu  %s\n", name.c_str(), p.num_nodes,
+              p.edges.size(), secs, cpu, s.stats.seconds_jumpstart, s.stats.seconds_blossom, mem,
               s.status == Status::Optimal ? "optimal" : "infeas", s.stats.deficient_after_jumpstart,
               s.stats.blossoms_formed, peer.c_str());
   if (g_stats)
@@ -240,7 +247,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--seed")) seed = static_cast<unsigned>(std::strtoul(argv[i + 1], nullptr, 10));
   }
   std::mt19937 rng(seed);
-  std::printf("%-28s %9s %10s %9s %7s %8s %8s %8s %8s %8s  %s\n", "instance", "nodes", "edges", "seconds", "jump",
+  std::printf("%-28s %9s %10s %9s %8s %7s %8s %8s %8s %8s %8s  %s\n", "instance", "nodes", "edges", "seconds", "cpu_s", "jump",
               "blossom", "peakMB", "status", "deficit", "blossoms", "LEMON MaxWeightedPerfectMatching on node-split reduction (time, ratio)");
   if (one[0] > 0) {
     const DualGraph dg = box_dual(one[0], one[1], one[2]);

@@ -30,7 +30,8 @@ StartState cold_start(const PieceGraph& g) {
 }
 
 namespace {
-constexpr std::uint32_t kMaxPhases = 16;
+constexpr std::uint32_t kMaxPhases = 100000;
+constexpr std::uint64_t kWorkPerArc = 20;
 }  // namespace
 
 StartState jump_start(const PieceGraph& g) {
@@ -39,7 +40,7 @@ StartState jump_start(const PieceGraph& g) {
   DoubleCoverFlow mcf(g);
   // A phase budget keeps the jump-start cheap when many distinct path lengths occur (random
   // costs); if it runs out, the caller falls back to the cold start.
-  mcf.solve(kMaxPhases);
+  mcf.solve(kMaxPhases, kWorkPerArc * (g.adj.size() + 2 * static_cast<std::uint64_t>(n)));
   st.phases = mcf.phases();
   if (!mcf.complete()) {
     st.budget_exceeded = true;

@@ -10,6 +10,8 @@ namespace hexcycle::matching::detail {
 namespace {
 constexpr std::int64_t kInf = std::numeric_limits<std::int64_t>::max() / 4;
 constexpr std::uint32_t kUnset = 0xffffffffu;
+constexpr std::uint32_t kSettled = 0xfffffffeu;  // level_ during Dijkstra
+constexpr std::uint32_t kDead = 0xfffffffdu;     // level_ of a dead end in a blocking flow round
 }  // namespace
 
 DoubleCoverFlow::DoubleCoverFlow(const PieceGraph& g)
@@ -75,14 +77,31 @@ bool DoubleCoverFlow::balanced() const {
   return true;
 }
 
-void DoubleCoverFlow::solve(std::uint32_t max_phases) {
+void DoubleCoverFlow::refresh_sources() {
+  std::size_t k = 0;
+  for (std::uint32_t x : sources_)
+    if (ex_[x] > 0) sources_[k++] = x;
+  sources_.resize(k);
+}
+
+void DoubleCoverFlow::solve(std::uint32_t max_phases, std::uint64_t max_work) {
   complete_ = false;
+  work_ = 0;
+  // Pushes never create excess (a path's inner nodes stay balanced, a deficit is filled at most
+  // to 0), so the sources are the initial ones, filtered as they drain.
+  sources_.clear();
+  for (std::uint32_t x = 0; x < 2 * n_; ++x)
+    if (ex_[x] > 0) sources_.push_back(x);
+  dist_.assign(2 * static_cast<std::size_t>(n_), kInf);
+  level_.assign(2 * static_cast<std::size_t>(n_), kUnset);
+  it_.assign(2 * static_cast<std::size_t>(n_), 0);
   for (phases_ = 0;;) {
-    if (balanced()) {
+    refresh_sources();
+    if (sources_.empty()) {  // the excesses sum to 0: balanced
       complete_ = true;
       return;
     }
-    if (phases_ == max_phases) return;
+    if (phases_ == max_phases || work_ > max_work) return;
     ++phases_;
     if (!dijkstra()) {
       complete_ = true;
@@ -92,113 +111,140 @@ void DoubleCoverFlow::solve(std::uint32_t max_phases) {
   }
 }
 
-// Shortest reduced-cost distances from all nodes with excess; raises the potentials by them
-// (capped at the largest distance found, which keeps every residual reduced cost >= 0).
+// Shortest reduced-cost distances from all nodes with excess, then potentials raised so that
+// the shortest paths to deficits become tight and every residual reduced cost stays >= 0.
+// With many sources the search runs to the end and raises each potential by min(d, max d)
+// (paths of several lengths become tight at once); with few, it stops at the first deficit
+// (distance D) and lowers each settled node by D - d (equivalent, and it touches only the ball).
 bool DoubleCoverFlow::dijkstra() {
   const std::uint32_t nn = 2 * n_;
-  dist_.assign(nn, kInf);
+  const bool full = sources_.size() * 32 >= nn;
   using Item = std::pair<std::int64_t, std::uint32_t>;
   std::priority_queue<Item, std::vector<Item>, std::greater<>> pq;
-  for (std::uint32_t x = 0; x < nn; ++x)
-    if (ex_[x] > 0) {
-      dist_[x] = 0;
-      pq.push({0, x});
-    }
+  touched_.clear();
+  for (std::uint32_t x : sources_) {
+    dist_[x] = 0;
+    touched_.push_back(x);
+    pq.push({0, x});
+  }
   std::int64_t maxd = 0;
   bool sink_reached = false;
+  settled_.clear();
   while (!pq.empty()) {
     const auto [d, x] = pq.top();
     pq.pop();
     if (d != dist_[x]) continue;
+    if (level_[x] == kSettled) continue;
+    level_[x] = kSettled;
+    settled_.push_back(x);
     maxd = std::max(maxd, d);
-    if (ex_[x] < 0) sink_reached = true;
+    if (ex_[x] < 0) {
+      sink_reached = true;
+      if (!full) break;
+    }
     const std::uint32_t v = x >= n_ ? x - n_ : x;
+    work_ += g_.adj_start[v + 1] - g_.adj_start[v] + 1;
     for (std::uint32_t i = g_.adj_start[v]; i < g_.adj_start[v + 1]; ++i) {
       const Arc a = arc(x, i);
       if (a.residual <= 0) continue;
       const std::int64_t nd = d + a.cost + pot_[x] - pot_[a.head];
       if (nd < dist_[a.head]) {
+        if (dist_[a.head] == kInf) touched_.push_back(a.head);
         dist_[a.head] = nd;
         pq.push({nd, a.head});
       }
     }
   }
-  if (!sink_reached) return false;
-  for (std::uint32_t x = 0; x < nn; ++x) pot_[x] += std::min(dist_[x], maxd);
-  return true;
+  if (sink_reached) {
+    if (full) {
+      for (std::uint32_t x = 0; x < nn; ++x) pot_[x] += std::min(dist_[x], maxd);
+    } else {
+      for (std::uint32_t x : settled_) pot_[x] -= maxd - dist_[x];
+    }
+  }
+  for (std::uint32_t x : touched_) {
+    dist_[x] = kInf;
+    level_[x] = kUnset;
+  }
+  return sink_reached;
 }
 
 // Dinic on the zero-reduced-cost residual arcs, from the nodes with excess to the nodes with a
-// deficit, until no such path remains. Iterative: paths may be long.
+// deficit (levels up to the nearest deficit), until no such path remains. Iterative: paths
+// may be long. Touches only the nodes its searches reach.
 void DoubleCoverFlow::blocking_flow() {
-  const std::uint32_t nn = 2 * n_;
-  std::vector<std::uint32_t> q, path_nodes, path_arcs;
-  q.reserve(nn);
+  std::vector<std::uint32_t>& q = touched_;
+  std::vector<std::uint32_t> path_nodes, path_arcs;
   auto under = [&](std::uint32_t x) { return x >= n_ ? x - n_ : x; };
+  auto visit = [&](std::uint32_t x, std::uint32_t lev) {
+    level_[x] = lev;
+    it_[x] = g_.adj_start[under(x)];
+    q.push_back(x);
+  };
   for (;;) {
-    level_.assign(nn, kUnset);
+    refresh_sources();
     q.clear();
-    for (std::uint32_t x = 0; x < nn; ++x)
-      if (ex_[x] > 0) {
-        level_[x] = 0;
-        q.push_back(x);
-      }
-    const std::size_t num_sources = q.size();
-    bool reached = false;
+    for (std::uint32_t x : sources_) visit(x, 0);
+    std::uint32_t sink_level = kUnset;
     for (std::size_t h = 0; h < q.size(); ++h) {
       const std::uint32_t x = q[h];
-      if (ex_[x] < 0) reached = true;
+      if (level_[x] >= sink_level) break;
+      if (ex_[x] < 0) {
+        sink_level = level_[x];
+        continue;
+      }
       const std::uint32_t v = under(x);
+      work_ += 2 * (g_.adj_start[v + 1] - g_.adj_start[v]) + 1;  // this search and the paths' scans
       for (std::uint32_t i = g_.adj_start[v]; i < g_.adj_start[v + 1]; ++i) {
         const Arc a = arc(x, i);
-        if (a.residual > 0 && level_[a.head] == kUnset && a.cost + pot_[x] - pot_[a.head] == 0) {
-          level_[a.head] = level_[x] + 1;
-          q.push_back(a.head);
-        }
+        if (a.residual > 0 && level_[a.head] == kUnset && a.cost + pot_[x] - pot_[a.head] == 0)
+          visit(a.head, level_[x] + 1);
       }
     }
-    if (!reached) return;
-    it_.resize(nn);
-    for (std::uint32_t x = 0; x < nn; ++x) it_[x] = g_.adj_start[under(x)];
     std::int64_t progress = 0;
-    for (std::size_t k0 = 0; k0 < num_sources; ++k0) {
-      const std::uint32_t s = q[k0];
-      while (ex_[s] > 0 && level_[s] == 0) {
-        path_nodes.assign(1, s);
-        path_arcs.clear();
-        std::int64_t sent = 0;
-        while (!path_nodes.empty()) {
-          const std::uint32_t x = path_nodes.back();
-          if (x != s && ex_[x] < 0) {
-            std::int64_t f = std::min(ex_[s], -ex_[x]);
-            for (std::size_t k = 0; k < path_arcs.size(); ++k)
-              f = std::min(f, arc(path_nodes[k], path_arcs[k]).residual);
-            for (std::size_t k = 0; k < path_arcs.size(); ++k) push(path_nodes[k], path_arcs[k], f);
-            sent = f;
-            break;
-          }
-          const std::uint32_t end = g_.adj_start[under(x) + 1];
-          bool advanced = false;
-          for (; it_[x] < end; ++it_[x]) {
-            const Arc a = arc(x, it_[x]);
-            if (a.residual > 0 && level_[a.head] == level_[x] + 1 && a.cost + pot_[x] - pot_[a.head] == 0) {
-              path_arcs.push_back(it_[x]);
-              path_nodes.push_back(a.head);
-              advanced = true;
+    if (sink_level != kUnset) {
+      for (std::uint32_t s : sources_) {
+        while (ex_[s] > 0 && level_[s] == 0) {
+          path_nodes.assign(1, s);
+          path_arcs.clear();
+          std::int64_t sent = 0;
+          while (!path_nodes.empty()) {
+            const std::uint32_t x = path_nodes.back();
+            if (x != s && ex_[x] < 0) {
+              std::int64_t f = std::min(ex_[s], -ex_[x]);
+              for (std::size_t k = 0; k < path_arcs.size(); ++k)
+                f = std::min(f, arc(path_nodes[k], path_arcs[k]).residual);
+              for (std::size_t k = 0; k < path_arcs.size(); ++k) push(path_nodes[k], path_arcs[k], f);
+              sent = f;
               break;
             }
+            bool advanced = false;
+            if (level_[x] < sink_level) {
+              const std::uint32_t end = g_.adj_start[under(x) + 1];
+              for (; it_[x] < end; ++it_[x]) {
+                const Arc a = arc(x, it_[x]);
+                if (a.residual > 0 && level_[a.head] == level_[x] + 1 && a.cost + pot_[x] - pot_[a.head] == 0) {
+                  path_arcs.push_back(it_[x]);
+                  path_nodes.push_back(a.head);
+                  advanced = true;
+                  break;
+                }
+              }
+            }
+            if (advanced) continue;
+            level_[x] = kDead;  // dead end for this round
+            path_nodes.pop_back();
+            if (path_nodes.empty()) break;
+            path_arcs.pop_back();
+            ++it_[path_nodes.back()];
           }
-          if (advanced) continue;
-          level_[x] = kUnset;  // dead end for this phase
-          path_nodes.pop_back();
-          if (path_nodes.empty()) break;
-          path_arcs.pop_back();
-          ++it_[path_nodes.back()];
+          if (sent == 0) break;
+          progress += sent;
         }
-        if (sent == 0) break;
-        progress += sent;
       }
     }
+    for (std::uint32_t x : q) level_[x] = kUnset;
+    q.clear();
     if (progress == 0) return;
   }
 }

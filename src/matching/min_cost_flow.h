@@ -19,11 +19,13 @@ class DoubleCoverFlow {
  public:
   // Builds the flow state (negative-cost arcs saturated). O(n + m).
   explicit DoubleCoverFlow(const PieceGraph& g);
-  // Routes excess to deficits in at most max_phases phases. O(phases * (m log n + blocking flow)).
-  void solve(std::uint32_t max_phases);
+  // Routes excess to deficits; gives up (complete() false) before a phase when max_phases
+  // phases ran or the arcs scanned exceed max_work. O(phases * (m log n + blocking flow)).
+  void solve(std::uint32_t max_phases, std::uint64_t max_work);
   bool complete() const { return complete_; }  // true if balanced or no augmenting path remained
   bool balanced() const;                       // every supply and demand met
   std::uint32_t phases() const { return phases_; }
+  std::uint64_t work() const { return work_; }  // arcs scanned (searches of every phase)
   // Flow on piece e: arc eu' -> ev'' (a loop's only arc) and arc ev' -> eu''.
   std::int64_t flow_a(std::uint32_t e) const { return fa_[e]; }
   std::int64_t flow_b(std::uint32_t e) const { return fb_[e]; }
@@ -44,13 +46,15 @@ class DoubleCoverFlow {
   void push(std::uint32_t x, std::uint32_t i, std::int64_t amount);
   bool dijkstra();
   void blocking_flow();
+  void refresh_sources();
 
   const PieceGraph& g_;
   std::uint32_t n_;
   std::vector<std::int64_t> fa_, fb_, pot_, ex_, dist_;
-  std::vector<std::uint32_t> level_, it_, heap_nodes_;
+  std::vector<std::uint32_t> level_, it_, sources_, touched_, settled_;
   bool complete_ = false;
   std::uint32_t phases_ = 0;
+  std::uint64_t work_ = 0;
 };
 
 }  // namespace hexcycle::matching::detail
