@@ -465,19 +465,45 @@ char turn_of(const SurfaceMesh& m, const detail::Pass& p) {
   return p.out == m.next(p.in) ? 'R' : p.out == m.prev(p.in) ? 'L' : 'S';
 }
 
-// Every path of the decomposition turns only one way (§3.2.3: alternating paths are split).
-bool paths_do_not_alternate(const SurfaceMesh& m, const detail::Decomposition& d) {
+// Every path of the decomposition goes straight (§3.2.3: turning paths are split at their turns).
+bool paths_are_straight(const SurfaceMesh& m, const detail::Decomposition& d) {
   for (const detail::Curve& c : d.curves) {
     if (c.kind != detail::Curve::Kind::path) continue;
-    char dir = ' ';
+    if (c.turns != 0) return false;
     for (const detail::Pass& p : c.passes) {
-      const char t = turn_of(m, p);
-      if (t != 'R' && t != 'L') continue;
-      if (dir != ' ' && t != dir) return false;
-      dir = t;
+      if (turn_of(m, p) == 'R' || turn_of(m, p) == 'L') return false;
     }
   }
   return true;
+}
+
+// The quad at `c` (the centre of a unit cell on the bottom z = 0 of a box surface).
+FaceId quad_at(const SurfaceMesh& m, double px, double py) {
+  for (FaceId f : m.faces()) {
+    Vec3 c{0, 0, 0};
+    HalfedgeId h = m.halfedge(f);
+    for (int k = 0; k < 4; ++k, h = m.next(h)) c = c + m.position(m.from(h)) * 0.25;
+    if (norm(c - Vec3{px, py, 0}) < 1e-9) return f;
+  }
+  FAIL("no quad at the point");
+  return FaceId();
+}
+
+// x = 2 on the edges between consecutive quads of `chain`, 0 elsewhere.
+std::vector<std::int64_t> chain_x(const SurfaceMesh& m, const std::vector<FaceId>& chain) {
+  std::vector<std::int64_t> x(m.num_edges(), 0);
+  for (std::size_t i = 0; i + 1 < chain.size(); ++i) {
+    HalfedgeId h = m.halfedge(chain[i]);
+    bool found = false;
+    for (int k = 0; k < 4; ++k, h = m.next(h)) {
+      if (m.face(SurfaceMesh::twin(h)) == chain[i + 1]) {
+        x[SurfaceMesh::edge(h).idx()] = 2;
+        found = true;
+      }
+    }
+    REQUIRE(found);
+  }
+  return x;
 }
 
 }  // namespace
@@ -519,67 +545,84 @@ TEST_CASE("refine: the general layout succeeds on many graded fields (no fallbac
     paths += r.stats.paths;
     const detail::Decomposition d = detail::decompose(m, compute_chords(m), r.subdivisions);
     check_decomposition(m, r.subdivisions, d);
-    CHECK(paths_do_not_alternate(m, d));
-    splits += d.alternating_splits;
+    CHECK(paths_are_straight(m, d));
+    splits += d.path_splits;
   }
   MESSAGE("instances " << seeds.size() << ", failed " << failed << ", turning cycles " << turning << ", paths " << paths
-                       << ", alternating paths split " << splits);
+                       << ", turning paths split " << splits);
   CHECK(failed == 0);
   CHECK(turning > 0);
   CHECK(paths > 0);
-  CHECK(splits > 0);  // alternating paths occur on graded fields
+  CHECK(splits > 0);  // turning paths occur on graded fields
 }
 
-// §3.2.3: "we split all paths with alternating turns into subpaths without alternating turns".
-// A staircase of five quads on the bottom of a 3x3x3 box, every edge between them carrying x = 2
-// and nothing else: the decomposition finds it as one path turning L, R, L (or R, L, R), split at
-// its second and third turns into three pieces; the layout of the pieces is a refinement.
-TEST_CASE("decompose: a path with alternating turns is split into non-alternating pieces") {
+// §3.2.3: "we split all paths with alternating turns into subpaths without alternating turns" (we
+// split every turning path at its turns). A staircase of five quads on the bottom of a 3x3x3 box,
+// every edge between them carrying x = 2 and nothing else: the decomposition finds it as one path
+// turning L, R, L (or R, L, R) and splits it at its three turns into four straight pieces; their
+// layout is a refinement.
+TEST_CASE("decompose: a path with alternating turns is split into straight pieces") {
   const SurfaceMesh m = build(box_surface(3, 3, 3, 3, 3, 3));
-  auto quad_at = [&](double px, double py) {
-    for (FaceId f : m.faces()) {
-      Vec3 c{0, 0, 0};
-      HalfedgeId h = m.halfedge(f);
-      for (int k = 0; k < 4; ++k, h = m.next(h)) c = c + m.position(m.from(h)) * 0.25;
-      if (norm(c - Vec3{px, py, 0}) < 1e-9) return f;
-    }
-    FAIL("no quad at the point");
-    return FaceId();
-  };
-  const FaceId stair[] = {quad_at(0.5, 0.5), quad_at(1.5, 0.5), quad_at(1.5, 1.5), quad_at(2.5, 1.5), quad_at(2.5, 2.5)};
-  std::vector<std::int64_t> x(m.num_edges(), 0);
-  for (int i = 0; i + 1 < 5; ++i) {
-    HalfedgeId h = m.halfedge(stair[i]);
-    bool found = false;
-    for (int k = 0; k < 4; ++k, h = m.next(h)) {
-      if (m.face(SurfaceMesh::twin(h)) == stair[i + 1]) {
-        x[SurfaceMesh::edge(h).idx()] = 2;
-        found = true;
-      }
-    }
-    REQUIRE(found);
-  }
+  const std::vector<FaceId> stair = {quad_at(m, 0.5, 0.5), quad_at(m, 1.5, 0.5), quad_at(m, 1.5, 1.5), quad_at(m, 2.5, 1.5),
+                                     quad_at(m, 2.5, 2.5)};
+  const std::vector<std::int64_t> x = chain_x(m, stair);
   const ChordSet chords = compute_chords(m);
   const detail::Decomposition d = detail::decompose(m, chords, x);
   check_decomposition(m, x, d);
-  REQUIRE(d.curves.size() == 3);
-  CHECK(d.alternating_splits == 2);
-  std::string turns;  // the pieces' passes: quads by staircase index, turns
+  REQUIRE(d.curves.size() == 4);
+  CHECK(d.path_splits == 3);
+  std::string pieces;  // the pieces' passes: quads by staircase index and turns
   for (const detail::Curve& c : d.curves) {
     CHECK(c.kind == detail::Curve::Kind::path);
     CHECK(c.copies == 1);
     for (const detail::Pass& p : c.passes) {
-      for (int i = 0; i < 5; ++i) {
-        if (p.quad == stair[i]) turns += static_cast<char>('0' + i);
+      for (std::size_t i = 0; i < stair.size(); ++i) {
+        if (p.quad == stair[i]) pieces += static_cast<char>('0' + i);
       }
-      turns += turn_of(m, p);
+      pieces += turn_of(m, p);
     }
-    turns += '|';
+    pieces += '|';
   }
-  CHECK((turns == "0 1L2 |2 3 |3 4 |" || turns == "0 1R2 |2 3 |3 4 |" || turns == "4 3L2 |2 1 |1 0 |" || turns == "4 3R2 |2 1 |1 0 |"));
-  CHECK(paths_do_not_alternate(m, d));
+  CHECK((pieces == "0 1 |1 2 |2 3 |3 4 |" || pieces == "4 3 |3 2 |2 1 |1 0 |"));
+  CHECK(paths_are_straight(m, d));
   const detail::Layout lay = detail::layout(m, chords, x, d);
   CAPTURE(lay.reason);
   REQUIRE(lay.ok);
   CHECK(check_refinement(m, lay.mesh, x).empty());
+  CHECK(compute_chords(lay.mesh).chords.size() == compute_chords(m).chords.size() + 4);
+}
+
+// The layout still takes a turning path of multiplicity two if given one (Fig. 7 with a turn):
+// both lanes on the outer side of the turn, turn-backs wrapped around the end quads' centres.
+TEST_CASE("layout: a turning path laid out by hand is a refinement") {
+  const SurfaceMesh m = build(box_surface(3, 3, 3, 3, 3, 3));
+  for (int variant = 0; variant < 2; ++variant) {
+    const std::vector<FaceId> chain = variant == 0 ? std::vector<FaceId>{quad_at(m, 0.5, 0.5), quad_at(m, 1.5, 0.5), quad_at(m, 1.5, 1.5)}
+                                                   : std::vector<FaceId>{quad_at(m, 0.5, 0.5), quad_at(m, 1.5, 0.5), quad_at(m, 2.5, 0.5),
+                                                                         quad_at(m, 2.5, 1.5), quad_at(m, 2.5, 2.5)};
+    const std::vector<std::int64_t> x = chain_x(m, chain);
+    detail::Decomposition d;
+    detail::Curve c;
+    c.kind = detail::Curve::Kind::path;
+    for (std::size_t i = 0; i < chain.size(); ++i) {
+      detail::Pass p{chain[i], HalfedgeId(), HalfedgeId()};
+      HalfedgeId h = m.halfedge(chain[i]);
+      for (int k = 0; k < 4; ++k, h = m.next(h)) {
+        const FaceId other = m.face(SurfaceMesh::twin(h));
+        if (i > 0 && other == chain[i - 1]) p.in = h;
+        if (i + 1 < chain.size() && other == chain[i + 1]) p.out = h;
+      }
+      if (p.in.valid() && p.out.valid() && m.next(m.next(p.in)) != p.out) ++c.turns;
+      c.passes.push_back(p);
+    }
+    CHECK(c.turns == 1);
+    d.curves.push_back(c);
+    check_decomposition(m, x, d);
+    const ChordSet chords = compute_chords(m);
+    const detail::Layout lay = detail::layout(m, chords, x, d);
+    CAPTURE(variant);
+    CAPTURE(lay.reason);
+    REQUIRE(lay.ok);
+    CHECK(check_refinement(m, lay.mesh, x).empty());
+  }
 }

@@ -114,11 +114,14 @@ struct Walker {
     truncate(k);
   }
 
-  // §3.2.3: a path with alternating turns is split into subpaths without alternating turns,
-  // each ending (and the next starting) at the quad of a turn against the previous direction.
+  // §3.2.3 splits a path with alternating turns into subpaths without alternating turns. We
+  // split every turning path at each of its turns: each piece ends (and the next starts) at the
+  // quad of a turn, so every path is straight and is laid out as in Fig. 7, straddling its chord.
+  // (A turning path has to run on one side of the chords it follows, and its inner lane must
+  // then cross the chord of an end edge near that edge, a quad with three corners on one coarse
+  // edge unless another curve passes in between.)
   void push_split(Curve c) {
     std::size_t start = 0;
-    Turn last = Turn::none;
     auto emit = [&](std::size_t end) {  // passes[start..end] as one path
       Curve piece;
       piece.kind = Curve::Kind::path;
@@ -131,14 +134,10 @@ struct Walker {
     };
     for (std::size_t i = 1; i + 1 < c.passes.size(); ++i) {
       const Pass& p = c.passes[i];
-      const Turn t = p.out == m.next(p.in) ? Turn::right : p.out == m.prev(p.in) ? Turn::left : Turn::none;
-      if (t == Turn::none) continue;
-      if (last != Turn::none && t != last) {
-        emit(i);
-        start = i;
-        ++out.alternating_splits;
-      }
-      last = t;
+      if (p.out == m.next(m.next(p.in))) continue;  // straight
+      emit(i);
+      start = i;
+      ++out.path_splits;
     }
     if (start == 0) {
       out.curves.push_back(std::move(c));

@@ -175,7 +175,7 @@ Layout layout(const SurfaceMesh& m, const ChordSet& chords, const std::vector<st
         }
         const std::uint32_t inner = travel_left ? lane : lane + 1, outer = travel_left ? lane + 1 : lane;
         ports[e].push_back({outer, k, a_sign * mag});
-        ports[e].push_back({inner, k, (nedges == 1 ? -a_sign : a_sign) * (mag - 1)});  // over one edge: straddling A
+        ports[e].push_back({inner, k, (cv.turns == 0 ? -a_sign : a_sign) * (mag - 1)});  // a straight path straddles A
       }
     }
   }
@@ -298,6 +298,7 @@ Layout layout(const SurfaceMesh& m, const ChordSet& chords, const std::vector<st
     hs[0] = m.halfedge(q);
     for (int k = 1; k < 4; ++k) hs[k] = m.next(hs[k - 1]);
     std::vector<std::uint32_t> gap_vertex(order.size());
+    std::vector<std::array<double, 2>> gap_uv(order.size());
     for (std::size_t i = 0; i < order.size(); ++i) {
       const std::uint32_t a = order[i], b = order[(i + 1) % order.size()];
       const Segment& sa = S[a / 2];
@@ -305,13 +306,18 @@ Layout layout(const SurfaceMesh& m, const ChordSet& chords, const std::vector<st
       const std::uint32_t ka = a % 2 ? sa.side1 : sa.side0, kb = b % 2 ? sb.side1 : sb.side0;
       if (ka == kb && i + 1 < order.size()) {
         const std::int64_t pa = a % 2 ? sa.pos1 : sa.pos0, pb = b % 2 ? sb.pos1 : sb.pos0;
-        gap_vertex[i] = boundary_vertex(SurfaceMesh::edge(hs[ka]).idx(), std::max(pa, pb));
+        const std::size_t e = SurfaceMesh::edge(hs[ka]).idx();
+        gap_vertex[i] = boundary_vertex(e, std::max(pa, pb));
+        const double t0 = static_cast<double>(std::max(pa, pb)) / static_cast<double>(x[e] + 1), t = hs[ka].idx() % 2 ? 1 - t0 : t0;
+        constexpr double kx[4] = {0, 1, 1, 0}, ky[4] = {0, 0, 1, 1}, dx[4] = {1, 0, -1, 0}, dy[4] = {0, 1, 0, -1};
+        gap_uv[i] = {kx[ka] + t * dx[ka], ky[ka] + t * dy[ka]};
       } else {
         if ((ka + 1) % 4 != kb) {
           out.reason = "layout: a side of coarse quad " + std::to_string(q.idx()) + " has no port";
           return out;
         }
         gap_vertex[i] = m.from(hs[kb]).idx();
+        gap_uv[i] = {kb == 1 || kb == 2 ? 1.0 : 0.0, kb >= 2 ? 1.0 : 0.0};
       }
     }
     // Level space (see the top of the file): side k is w = -half in its frame, where point(k, t, w)
@@ -531,20 +537,15 @@ Layout layout(const SurfaceMesh& m, const ChordSet& chords, const std::vector<st
         acc[interior_index[r]][2] += 1;
       }
     }
-    std::array<Vec3, 4> P;
-    for (int k = 0; k < 4; ++k) P[static_cast<std::size_t>(k)] = m.position(m.from(hs[k]));
     const auto first_interior = static_cast<std::uint32_t>(poly.points.size());
-    for (const auto& a : acc) {
-      const double u = a[0] / a[2], v = a[1] / a[2];
-      poly.points.push_back(P[0] * ((1 - u) * (1 - v)) + P[1] * (u * (1 - v)) + P[2] * (u * v) + P[3] * ((1 - u) * v));
-    }
     for (std::size_t r = 0; r < vid.size(); ++r) {
       if (interior_index[r] != kNone) vid[r] = first_interior + interior_index[r];
     }
+    std::vector<std::array<std::uint32_t, 4>> quads(X.size());
     for (std::uint32_t c = 0; c < X.size(); ++c) {
       // Quadrants in ccw order: (+,+), (-,+), (-,-), (+,-) if sgn > 0, reversed otherwise.
-      std::array<std::uint32_t, 4> f{vid[uf.find(corner(c, 1, 1))], vid[uf.find(corner(c, -1, 1))], vid[uf.find(corner(c, -1, -1))],
-                                     vid[uf.find(corner(c, 1, -1))]};
+      std::array<std::uint32_t, 4>& f = quads[c];
+      f = {vid[uf.find(corner(c, 1, 1))], vid[uf.find(corner(c, -1, 1))], vid[uf.find(corner(c, -1, -1))], vid[uf.find(corner(c, 1, -1))]};
       if (X[c].sgn < 0) std::swap(f[1], f[3]);
       for (std::size_t i = 0; i < 4; ++i) {
         for (std::size_t j = i + 1; j < 4; ++j) {
@@ -554,6 +555,72 @@ Layout layout(const SurfaceMesh& m, const ChordSet& chords, const std::vector<st
           }
         }
       }
+    }
+    // Interior (u, v): relaxed towards the mean of their neighbours (Tutte's barycentric
+    // embedding with the boundary fixed on the square, started from the picture's positions).
+    std::vector<std::array<double, 2>> uv(acc.size());
+    for (std::size_t i = 0; i < acc.size(); ++i) uv[i] = {acc[i][0] / acc[i][2], acc[i][1] / acc[i][2]};
+    std::vector<std::uint32_t> nbr_start(acc.size() + 1, 0), nbr;
+    for (const auto& f : quads) {
+      for (std::size_t k = 0; k < 4; ++k) {
+        if (f[k] >= first_interior) nbr_start[f[k] - first_interior + 1] += 2;
+      }
+    }
+    for (std::size_t i = 0; i < acc.size(); ++i) nbr_start[i + 1] += nbr_start[i];
+    nbr.resize(nbr_start.back());
+    std::vector<std::uint32_t> fill(nbr_start.begin(), nbr_start.end() - 1);
+    for (const auto& f : quads) {
+      for (std::size_t k = 0; k < 4; ++k) {
+        if (f[k] < first_interior) continue;
+        const std::uint32_t i = f[k] - first_interior;
+        nbr[fill[i]++] = f[(k + 1) % 4];
+        nbr[fill[i]++] = f[(k + 3) % 4];
+      }
+    }
+    std::vector<std::pair<std::uint32_t, std::array<double, 2>>> fixed;  // boundary vertices of this quad and their (u, v)
+    for (std::size_t i = 0; i < gap_vertex.size(); ++i) fixed.push_back({gap_vertex[i], gap_uv[i]});
+    std::sort(fixed.begin(), fixed.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    auto fixed_uv = [&](std::uint32_t v) {
+      const auto it = std::lower_bound(fixed.begin(), fixed.end(), v, [](const auto& a, std::uint32_t b) { return a.first < b; });
+      return it->second;
+    };
+    std::vector<std::array<double, 2>> nbr_uv(nbr.size());  // boundary neighbours resolved once
+    for (std::size_t k = 0; k < nbr.size(); ++k) {
+      if (nbr[k] < first_interior) nbr_uv[k] = fixed_uv(nbr[k]);
+    }
+    auto uv_of = [&](std::uint32_t v) { return v >= first_interior ? uv[v - first_interior] : fixed_uv(v); };
+    auto folded = [&] {  // a corner with an interior vertex is not strictly convex in (u, v)
+      for (const auto& f : quads) {
+        std::array<std::array<double, 2>, 4> w;
+        for (std::size_t k = 0; k < 4; ++k) w[k] = uv_of(f[k]);
+        for (std::size_t k = 0; k < 4; ++k) {
+          if (f[(k + 3) % 4] < first_interior && f[k] < first_interior && f[(k + 1) % 4] < first_interior) continue;
+          const auto &a = w[(k + 3) % 4], &b = w[k], &c = w[(k + 1) % 4];
+          if ((b[0] - a[0]) * (c[1] - b[1]) - (b[1] - a[1]) * (c[0] - b[0]) <= 1e-14) return true;
+        }
+      }
+      return false;
+    };
+    // Gauss-Seidel sweeps until no fold is left (checked every few sweeps), at most kRelax.
+    constexpr int kRelax = 60, kCheck = 5;
+    for (int it = 0; it < kRelax && (it % kCheck != 0 || folded()); ++it) {
+      for (std::size_t i = 0; i < uv.size(); ++i) {
+        double su = 0, sv = 0;
+        for (std::uint32_t k = nbr_start[i]; k < nbr_start[i + 1]; ++k) {
+          const auto& w = nbr[k] >= first_interior ? uv[nbr[k] - first_interior] : nbr_uv[k];
+          su += w[0];
+          sv += w[1];
+        }
+        const double inv = 1.0 / static_cast<double>(nbr_start[i + 1] - nbr_start[i]);
+        uv[i] = {su * inv, sv * inv};
+      }
+    }
+    std::array<Vec3, 4> P;
+    for (int k = 0; k < 4; ++k) P[static_cast<std::size_t>(k)] = m.position(m.from(hs[k]));
+    for (const auto& [u, v] : uv) {
+      poly.points.push_back(P[0] * ((1 - u) * (1 - v)) + P[1] * (u * (1 - v)) + P[2] * (u * v) + P[3] * ((1 - u) * v));
+    }
+    for (const auto& f : quads) {
       poly.add_face({f[0], f[1], f[2], f[3]}, m.group(q));
       out.coarse_face.push_back(q);
     }

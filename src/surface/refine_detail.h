@@ -38,11 +38,12 @@ struct Curve {
 };
 struct Decomposition {
   std::vector<Curve> curves;           // insertion order
-  std::size_t alternating_splits = 0;  // cuts of paths with alternating turns (§3.2.3), with multiplicity 1
+  std::size_t path_splits = 0;         // cuts of turning paths at their turns (§3.2.3), each counted once
 };
 
 // §3.2.2. Phase 1: every coarse chord whose edges all carry x_e >= 1 as a first-rule cycle with
-// r = min x_e. Phase 2: the rest, walking on the dual graph with both selection rules.
+// r = min x_e. Phase 2: the rest, walking on the dual graph with both selection rules; every path
+// found is split at its turns into straight paths (§3.2.3 splits alternating ones).
 // Precondition: x from a feasible model (even sum per quad). O(Σ x-weighted path lengths).
 Decomposition decompose(const SurfaceMesh& mesh, const ChordSet& chords, std::vector<std::int64_t> x);
 
