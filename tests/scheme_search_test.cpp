@@ -226,3 +226,15 @@ TEST_CASE("Lemma 5: reversed insertion order completed by the coarse scheme is a
   }
   CHECK(checked == 4);
 }
+
+TEST_CASE("job key stages.hex.search_checks sets the combinatorial search budget") {
+  const std::string head = R"({"components": [{"shape": {"type": "box", "cells": [1, 1, 1], "size": [1, 1, 1]}}], "stages": {"hex": )";
+  const io::Job j = io::parse_job(head + R"({"search_checks": 5000}}})", "job.json");
+  CHECK(j.hex.search_checks == 5000);
+  const HexOptions o = io::hex_options(j.hex, "c", 0);
+  CHECK(o.scheme.search.max_checks == 5000);
+  CHECK(o.scheme.combinatorial);
+  CHECK_FALSE(io::hex_options(io::parse_job(head + R"({"search_checks": 0}}})", "job.json").hex, "c", 0).scheme.combinatorial);
+  CHECK_THROWS_WITH_AS(io::parse_job(head + R"({"search_checks": -1}}})", "job.json"),
+                       doctest::Contains("/stages/hex/search_checks"), JobError);
+}

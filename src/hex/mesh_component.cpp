@@ -18,6 +18,7 @@ MeshComponentResult mesh_component(const SurfaceMesh& surface, const HexOptions&
   out.stats.backtracks = p.stats.backtracks;
   out.stats.feasibility_checks = p.stats.feasibility_checks;
   out.stats.external_scheme_used = p.stats.external_used;
+  out.stats.combinatorial_search_used = p.stats.combinatorial_used;
   out.mesh = std::move(p.mesh);
   out.mesh.hex_group.assign(out.mesh.hexes.size(), options.group);
   out.scheme = std::move(p.steps);

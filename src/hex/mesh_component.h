@@ -27,6 +27,7 @@ struct HexStats {
   std::size_t eliminations = 0, backtracks = 0, feasibility_checks = 0;
   std::size_t hexes = 0, points = 0, interior_points = 0;
   bool external_scheme_used = false;
+  bool combinatorial_search_used = false;  // the combinatorial search (scheme_search.h) gave the order
   SmoothResult smoothing;
 };
 

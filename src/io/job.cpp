@@ -244,7 +244,7 @@ Job parse_job(const std::string& text, const std::string& path) {
     }
     if (s.has("hex")) {
       const Node h = s.at("hex");
-      h.expect_object({"enabled", "sharp_angle", "max_backtracks", "max_depth", "sweeps", "smooth"});
+      h.expect_object({"enabled", "sharp_angle", "max_backtracks", "max_depth", "sweeps", "search_checks", "smooth"});
       HexStageOptions& x = job.hex;
       if (h.has("enabled")) x.enabled = h.at("enabled").boolean();
       if (h.has("sharp_angle")) {
@@ -259,6 +259,7 @@ Job parse_job(const std::string& text, const std::string& path) {
       count("max_backtracks", x.max_backtracks);
       count("max_depth", x.max_depth);
       count("sweeps", x.sweeps);
+      count("search_checks", x.search_checks);
       if (h.has("smooth")) x.smooth = h.at("smooth").boolean();
     }
   }

@@ -47,6 +47,7 @@ struct HexStageOptions {
   int max_backtracks = 200; // scheme search budget
   int max_depth = 16;       // eliminations a backtrack can undo
   int sweeps = 40;          // Jacobi sweeps of each sheet's initial embedding
+  int search_checks = 1000000;  // feasibility checks of the combinatorial scheme search (0: off)
   bool smooth = true;       // untangle and smooth the interior points, boundary fixed
 };
 

@@ -76,6 +76,8 @@ hex::HexOptions hex_options(const HexStageOptions& stage, const std::string& com
   o.scheme.max_backtracks = stage.max_backtracks;
   o.scheme.max_depth = stage.max_depth;
   o.scheme.sweeps = stage.sweeps;
+  o.scheme.combinatorial = stage.search_checks > 0;
+  o.scheme.search.max_checks = static_cast<std::size_t>(stage.search_checks);
   o.embed.smooth = stage.smooth;
   return o;
 }
@@ -111,7 +113,8 @@ nlohmann::json hex_result_json(const hex::MeshComponentResult& r, bool timings) 
   j["scheme"] = {{"eliminations", r.stats.eliminations},
                  {"backtracks", r.stats.backtracks},
                  {"feasibility_checks", r.stats.feasibility_checks},
-                 {"external_scheme_used", r.stats.external_scheme_used}};
+                 {"external_scheme_used", r.stats.external_scheme_used},
+                 {"combinatorial_search_used", r.stats.combinatorial_search_used}};
   j["quality"] = quality_json(r.quality);
   j["smoothing"] = {{"untangled", r.stats.smoothing.untangled},
                     {"inverted_before", r.stats.smoothing.inverted_before},
@@ -131,7 +134,12 @@ hex::Scheme lemma5_scheme(const SurfaceMesh& coarse, const surface::RefineResult
   for (std::size_t k = 0; k < rr.order.inserted; ++k) s.order.push_back({rr.order.chords[k].first, rr.order.chords[k].second});
   const ChordSet chords = compute_chords(coarse);
   std::vector<std::uint32_t> coarse_order;
-  const hex::SearchResult sr = hex::search_scheme(coarse, search, std::nullopt);
+  hex::SearchResult sr;
+  if (search.max_checks > 0) {
+    sr = hex::search_scheme(coarse, search, std::nullopt);
+  } else {
+    sr.failure = "the combinatorial search is off (stages.hex.search_checks = 0)";
+  }
   nlohmann::json j = {{"found", sr.scheme.has_value()}, {"states", sr.stats.states}};
   if (sr.scheme) {
     std::vector<char> seen(chords.chords.size(), 0);
