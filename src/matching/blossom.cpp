@@ -124,12 +124,19 @@ bool Phase::solve_all() {
       continue;
     }
     if (key < delta_ || c.slack < 0) throw std::logic_error("blossom: event in the past");
+    if (c.slack % c.rate != 0) throw std::logic_error("blossom: odd slack between tree nodes");
+    Cls now = c;  // the slack falls at the rate per unit of Delta: it is 0 at key
+    now.slack -= c.rate * (key - delta_);
     if (key > delta_) {
       delta_ = key;
       ++res_.dual_updates;
     }
-    if (c.slack % c.rate != 0) throw std::logic_error("blossom: odd slack between tree nodes");
-    if (on_edge(e, classify(e)) == Outcome::Augmented) {
+    if (check_) {
+      const Cls again = classify(e);
+      if (again.rate != now.rate || again.s != now.s || again.slack != now.slack)
+        throw std::logic_error("blossom: slack not linear in Delta on piece " + std::to_string(e));
+    }
+    if (on_edge(e, now) == Outcome::Augmented) {
       ++res_.augmentations;
       left -= 2;
       std::vector<std::uint32_t> roots = std::move(touched_);
@@ -148,7 +155,10 @@ bool Phase::solve_all() {
 void Phase::dissolve_tree(std::uint32_t r, std::uint32_t expand) {
   std::vector<std::uint32_t> mem = std::move(members_[r]);
   members_[r].clear();
-  std::vector<std::uint32_t> tops, freed;
+  std::vector<std::uint32_t>& tops = scratch_tops_;
+  std::vector<std::uint32_t>& freed = scratch_freed_;
+  tops.clear();
+  freed.clear();
   for (std::uint32_t s : mem) {
     if (label_[s] == 0 || tree_[s] != r) continue;
     if (is_blossom(s) && (!B(s).alive || bparent_[s] != kNone)) continue;
@@ -242,11 +252,17 @@ Outcome Phase::form_blossom(std::uint32_t n1, std::uint32_t n2, std::uint32_t e,
       mark_[a2] = stamp_;
     }
   }
-  std::vector<std::uint32_t> p1, p2;
+  std::vector<std::uint32_t>& p1 = scratch_p1_;
+  std::vector<std::uint32_t>& p2 = scratch_p2_;
+  p1.clear();
+  p2.clear();
   for (std::uint32_t a = n1; a != lca; a = parent_surf(a)) p1.push_back(a);
   for (std::uint32_t a = n2; a != lca; a = parent_surf(a)) p2.push_back(a);
   std::vector<std::uint32_t> parts{lca}, edges;
   std::vector<std::int8_t> sign;
+  parts.reserve(p1.size() + p2.size() + 1);
+  edges.reserve(p1.size() + p2.size() + 1);
+  sign.reserve(p1.size() + p2.size() + 1);
   for (auto it = p1.rbegin(); it != p1.rend(); ++it) {
     parts.push_back(*it);
     edges.push_back(pedge_[*it]);

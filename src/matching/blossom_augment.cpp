@@ -70,23 +70,23 @@ void Phase::augment_blossom(std::uint32_t b, std::uint32_t w, int a, std::uint32
     } else {
       forward = cb.sign[j - 1] == -a;
     }
-    std::vector<std::size_t> idx;
-    if (forward) for (std::size_t i = 0; i < j; ++i) idx.push_back(i);
-    else for (std::size_t i = m - 1; i >= j; --i) idx.push_back(i);
+    // the cycle steps walked: 0 .. j-1 forward, m-1 down to j backward
+    const std::size_t count = forward ? j : m - j;
+    auto idx = [&](std::size_t t) { return forward ? t : m - 1 - t; };
     // base part exit
     if (is_blossom(cb.parts[0])) {
-      const std::uint32_t e0 = cb.edges[idx[0]];
+      const std::uint32_t e0 = cb.edges[idx(0)];
       const std::uint32_t at = attach(cb.parts[0], e0);
-      augment_blossom(cb.parts[0], at, cb.sign[idx[0]], e0);
+      augment_blossom(cb.parts[0], at, cb.sign[idx(0)], e0);
     }
     // intermediate parts
-    for (std::size_t t = 1; t < idx.size(); ++t) {
-      const std::size_t ia = idx[t - 1], ib = idx[t];
+    for (std::size_t t = 1; t < count; ++t) {
+      const std::size_t ia = idx(t - 1), ib = idx(t);
       const std::uint32_t p = forward ? cb.parts[ib] : cb.parts[ib + 1];
       traverse_part(p, cb.edges[ia], cb.sign[ia], cb.edges[ib], cb.sign[ib]);
     }
     if (is_blossom(pj)) augment_blossom(pj, w, a, exit_e);
-    for (std::size_t i : idx) step(i);
+    for (std::size_t t = 0; t < count; ++t) step(idx(t));
     std::rotate(cb.parts.begin(), cb.parts.begin() + static_cast<std::ptrdiff_t>(j), cb.parts.end());
     std::rotate(cb.edges.begin(), cb.edges.begin() + static_cast<std::ptrdiff_t>(j), cb.edges.end());
     std::rotate(cb.sign.begin(), cb.sign.begin() + static_cast<std::ptrdiff_t>(j), cb.sign.end());

@@ -44,6 +44,7 @@ class Phase {
     const std::uint32_t n = g.n;
     top_.resize(n);
     for (std::uint32_t v = 0; v < n; ++v) top_[v] = v;
+    bl_.reserve(n);
     grow_ids(n);
     fz_.assign(g.m(), 0);
     fpos_.assign(2 * static_cast<std::size_t>(g.m()), 0);
@@ -286,6 +287,7 @@ class Phase {
   std::vector<std::uint32_t> nsize_, new_nodes_;  // sizes; nodes added to the blossom being formed
   std::vector<std::uint32_t> fpos_;                // per F code (see Blossom::f)
   mutable std::vector<std::uint32_t> walk_;        // for_nodes stack
+  std::vector<std::uint32_t> scratch_p1_, scratch_p2_, scratch_tops_, scratch_freed_;
   std::vector<std::uint32_t> mark_;
   std::uint32_t stamp_ = 0;
   std::vector<Blossom> bl_;
