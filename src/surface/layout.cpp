@@ -82,6 +82,96 @@ struct Segment {
   double t0, t1;            // the ports' levels along the quad's halfedges (lateral coordinates in level space)
 };
 
+// The side of travel of a phase-2 curve per edge (1 = on its left), for the edge entering pass
+// j + 1: one side per run of straight passes (a run follows one coarse chord), chosen by dynamic
+// programming so that every turn has at least one of its two runs on its outer side (else it is
+// cut off at its corner: no refinement), preferring at a turn with only one run outside that the
+// inner run lies on a side of its chord where a copy runs (Fig. 8: "between e and one of the
+// previously inserted copies"; without one, the turn's crossing with a chord is the first thing
+// beside a coarse edge and makes a quad with three corners on it), and then the outer side of
+// the turn ending each run. O(passes).
+std::vector<char> run_sides(const SurfaceMesh& m, const Curve& cv, const ChordSet& chords, const std::vector<HalfedgeId>& ref,
+                            const std::vector<std::int64_t>& copies_on_chord) {
+  const bool path = cv.kind == Curve::Kind::path;
+  const std::size_t n = cv.passes.size(), nedges = path ? n - 1 : n;
+  std::vector<std::size_t> turn_pass;  // passes that turn, in order
+  std::vector<int> outer;              // their outer side (1 left: a right turn)
+  for (std::size_t i = 0; i < n; ++i) {
+    const Pass& p = cv.passes[i];
+    if (!p.in.valid() || !p.out.valid() || p.out == m.next(m.next(p.in))) continue;
+    turn_pass.push_back(i);
+    outer.push_back(p.out == m.next(p.in) ? 1 : 0);
+  }
+  const std::size_t t = turn_pass.size();
+  std::vector<char> side(nedges, 1);
+  if (t == 0) return side;
+  // Runs: run r ends at turn r (run t of a path follows the last turn; a cycle's run 0 also
+  // follows turn t - 1). Edge j enters pass j + 1 and lies on the run ending at the first turn at
+  // or after pass j + 1.
+  const std::size_t runs = path ? t + 1 : t;
+  std::vector<std::size_t> run_of(nedges);
+  for (std::size_t j = 0; j < nedges; ++j) {
+    const std::size_t next = (j + 1) % n;
+    const auto it = std::lower_bound(turn_pass.begin(), turn_pass.end(), next);
+    run_of[j] = it == turn_pass.end() ? (path ? t : 0) : static_cast<std::size_t>(it - turn_pass.begin());
+  }
+  std::vector<std::array<char, 2>> copy_on(runs, {0, 0});  // per run and side of travel: a copy of its chord runs there
+  for (std::size_t j = 0; j < nedges; ++j) {
+    const HalfedgeId g = SurfaceMesh::twin(cv.passes[j].out);
+    const std::size_t e = SurfaceMesh::edge(g).idx();
+    const std::int64_t copies = copies_on_chord[chords.edge_chord[e]];
+    for (int s = 0; s < 2; ++s) {
+      const bool a_left = (s == 1) == (g == ref[e]);
+      copy_on[run_of[j]][static_cast<std::size_t>(s)] = static_cast<char>(copies >= (a_left ? 1 : 2));
+    }
+  }
+  constexpr long kCut = 1L << 40, kFlat = 1L << 20;
+  auto turn_cost = [&](std::size_t k, std::size_t r_in, int s_in, std::size_t r_out, int s_out) -> long {
+    const bool in_out = s_in == outer[k], out_out = s_out == outer[k];
+    if (!in_out && !out_out) return kCut;
+    if (in_out && out_out) return 0;
+    return in_out ? (copy_on[r_out][static_cast<std::size_t>(s_out)] ? 0 : kFlat) : (copy_on[r_in][static_cast<std::size_t>(s_in)] ? 0 : kFlat);
+  };
+  auto run_cost = [&](std::size_t r, int s) -> long {  // prefer the outer side of the turn ending the run
+    const std::size_t k = r < t ? r : t - 1;
+    return s == outer[k] ? 0 : 1;
+  };
+  // best[r][s]: cost of runs 0..r with run r on side s; from[r][s] the side of run r - 1.
+  std::vector<int> choice(runs, 1);
+  long best_total = -1;
+  for (int first = 0; first < 2; ++first) {
+    std::vector<std::array<long, 2>> best(runs);
+    std::vector<std::array<int, 2>> from(runs, {0, 0});
+    for (int s = 0; s < 2; ++s) best[0][static_cast<std::size_t>(s)] = path || s == first ? run_cost(0, s) : kCut * 4;
+    for (std::size_t r = 1; r < runs; ++r) {
+      for (int s = 0; s < 2; ++s) {
+        long b = -1;
+        for (int sp = 0; sp < 2; ++sp) {
+          const long c = best[r - 1][static_cast<std::size_t>(sp)] + turn_cost(r - 1, r - 1, sp, r, s);
+          if (b < 0 || c < b) b = c, from[r][static_cast<std::size_t>(s)] = sp;
+        }
+        best[r][static_cast<std::size_t>(s)] = b + run_cost(r, s);
+      }
+    }
+    int last = 0;
+    long total = -1;
+    for (int s = 0; s < 2; ++s) {
+      const long c = best[runs - 1][static_cast<std::size_t>(s)] + (path ? 0 : turn_cost(t - 1, runs - 1, s, 0, first));
+      if (total < 0 || c < total) total = c, last = s;
+    }
+    if (best_total < 0 || total < best_total) {
+      best_total = total;
+      for (std::size_t r = runs; r-- > 0;) {
+        choice[r] = last;
+        last = from[r][static_cast<std::size_t>(last)];
+      }
+    }
+    if (path) break;
+  }
+  for (std::size_t j = 0; j < nedges; ++j) side[j] = static_cast<char>(choice[run_of[j]]);
+  return side;
+}
+
 int side_of(const SurfaceMesh& m, FaceId q, HalfedgeId h) {
   HalfedgeId g = m.halfedge(q);
   for (int k = 0; k < 4; ++k, g = m.next(g)) {
@@ -126,27 +216,7 @@ Layout layout(const SurfaceMesh& m, const ChordSet& chords, const std::vector<st
     // Side of travel per run (see "Sides" above): run_left[j] for the edge entering pass j + 1.
     const bool path = cv.kind == Curve::Kind::path;
     const std::size_t n = cv.passes.size(), nedges = path ? n - 1 : n;
-    if (cv.kind != Curve::Kind::canonical) {
-      run_left.assign(nedges, 1);
-      auto outer_side = [&](std::size_t i) -> int {  // the outer side of pass i (1 left, 0 right), -1 if it goes straight
-        const Pass& p = cv.passes[i];
-        if (!p.in.valid() || !p.out.valid()) return -1;
-        if (p.out == m.next(p.in)) return 1;  // a right turn: outer on the left
-        if (p.out == m.prev(p.in)) return 0;
-        return -1;
-      };
-      // outer[i]: the outer side of the first turn at or after pass i (cyclically for a cycle; after
-      // a path's last turn, that turn's); the left if the curve never turns.
-      int side = 1;
-      for (std::size_t i = 0; i < n; ++i) side = outer_side(i) >= 0 ? outer_side(i) : side;
-      std::vector<int> outer(n, side);
-      for (std::size_t step = 0; step < (path ? 1 : 2) * n; ++step) {
-        const std::size_t i = n - 1 - step % n;
-        if (outer_side(i) >= 0) side = outer_side(i);
-        outer[i] = side;
-      }
-      for (std::size_t j = 0; j < nedges; ++j) run_left[j] = static_cast<char>(outer[(j + 1) % n]);
-    }
+    if (cv.kind != Curve::Kind::canonical) run_left = run_sides(m, cv, chords, ref, copies_on_chord);
     for (std::int64_t copy = 0; copy < cv.copies; ++copy) {
       const auto lane = static_cast<std::uint32_t>(lane_port.size());
       if (cv.kind == Curve::Kind::canonical) {
