@@ -60,16 +60,25 @@ Phase::Cls Phase::classify(std::uint32_t e) const {
   }
   if (tu == tv) return c;
   const int du = label_[tu], dv = label_[tv];
-  const int su = du ? du * sigma(tu, e) : 0, sv = dv ? dv * sigma(tv, e) : 0;
+  if (du == 0 && dv == 0) return c;
+  // rc(e) inlined, each surface's sign and lazy change looked up once (hot path)
+  const int gu = du ? sigma(tu, e) : 1, gv = dv ? sigma(tv, e) : 1;
+  const int su = du * gu, sv = dv * gv;
   for (int s : {su, sv}) {
     if (s == 0 || !feasible(e, s)) continue;
     int rate;
     if (du == 0 || dv == 0) rate = 1;
     else if (su == sv) rate = 2;
     else continue;
+    const std::int64_t lu = du ? du * (delta_ - tlab_[tu]) : 0, lv = dv ? dv * (delta_ - tlab_[tv]) : 0;
+    const bool bu = is_blossom(tu), bv = is_blossom(tv);
+    std::int64_t r = 4 * g_.slope[e] - (pi_[u] + (bu ? off_[tu] : 0) + lu) - (pi_[v] + (bv ? off_[tv] : 0) + lv) + fz_[e];
+    if (bu && gu < 0) r += 2 * lu;
+    if (bv && gv < 0) r += 2 * lv;
+    if (check_ && r != rc(e)) throw std::logic_error("blossom: inlined reduced cost differs on piece " + std::to_string(e));
     c.rate = rate;
     c.s = s;
-    c.slack = s * rc(e);
+    c.slack = s * r;
     return c;
   }
   return c;
