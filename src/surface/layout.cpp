@@ -10,31 +10,33 @@
 // cycle of Fig. 6, on the left for even j, on the right for odd j). Ports are ordered across e
 // by level.
 //
-// Sides. A phase-2 curve runs on one side of the dual edges it follows per run of straight
-// passes: the outer side of the turn that ends the run (for a path's last run, of the turn
-// before it), so every turn goes around the far side of its quad's centre on at least one of
-// its two runs and is never cut off at the corner it turns around: a turn between runs on the
-// same side crosses both chords of its quad (the insertion "on the left of a right turn" of
-// §3.2.3), one between runs on different sides crosses the chord it came along. Paths are split
-// at alternating turns by the decomposition, so each path runs on one side. A path of
-// multiplicity two is one closed curve: two lanes, outer and inner, on its side (Fig. 7).
+// Sides. A phase-2 cycle runs on one side of the dual edges it follows per run of straight
+// passes (run_sides below): every turn has at least one of its runs on the turn's outer side, so
+// it goes around the far side of its quad's centre and is never cut off at the corner it turns
+// around (a turn with both runs outside crosses both chords of its quad, the insertion "on the
+// left of a right turn" of §3.2.3; one with a single run outside crosses one of them). Paths are
+// split at their turns by the decomposition, so a path is straight: one closed curve with two
+// lanes straddling its chord (Fig. 7), the outer lane on the path's left, the inner one (newer,
+// nearer) on A's other side. A turning path given to the layout runs on one side of its chords.
 //
 // Picture. Each coarse quad is drawn in level space, the square [-half, half]^2 with its centre
 // where its two chords cross; a segment runs along the lines at its ports' levels (the offsets
 // of the half dual edges it follows): straight through opposite sides, an L through adjacent
-// sides (corner where its two lines meet), and at a path's end a turn-back around the centre:
-// the outer lane to half a level beyond the inner lane's level past the centre, across the
-// chord A' of its side, back on the mirror of the inner lane, across A' again just before the
-// centre into the inner lane (the boundary of a thin neighbourhood of a path that ends at the
-// centre; a path over one edge straddles A there instead, its inner lane on A's other side).
+// sides (corner where its two lines meet), and at a path's end a turn-back around the centre
+// capped half a level beyond its inner lane, crossing the chord A' of its side there (the
+// boundary of a thin neighbourhood of a path that ends at the centre); if both lanes are on one
+// side of A' (a turning path), the outer lane crosses A' past the centre, comes back on the
+// mirror of the inner lane and crosses A' again just before the centre into the inner lane.
 // All pieces are axis-parallel at distinct coordinates, so every crossing is exact and curves
 // sharing a corridor are nested by level.
 //
 // Arrangement. Each crossing is a refined quad; the faces of the arrangement (refined vertices)
 // are found by union-find over the four corners of every crossing and the boundary gaps between
 // consecutive ports (subdivision points and coarse corners). A face touching two different gaps
-// would not be a refinement: that is checked. Interior vertices are the mean of their corners'
-// crossings, mapped to the coarse quad's (u, v) through the ports' uniform positions.
+// would not be a refinement: that is checked. Interior vertices start at the mean of their
+// corners' crossings, mapped to the coarse quad's (u, v) through the ports' uniform positions;
+// in a coarse quad where that folds a refined quad, they are relaxed towards the mean of their
+// neighbours (Tutte's embedding, boundary fixed) until nothing folds, at most 60 sweeps.
 #include <algorithm>
 #include <array>
 #include <cmath>
