@@ -7,11 +7,14 @@
 // Each case runs in its own child process so that its peak resident memory is its own.
 // --sweep N instead refines N graded instances (boxes, cubed spheres, an O-grid cylinder; one or
 // two point/box attractors of random place, size, radius and growth, seeded by the instance
-// number) with the fallback off, and prints every one whose general layout fails a check.
+// number) with the fallback off, prints every one whose general layout fails a check, and counts
+// the refined quads with a corner that is not convex on the surface (scaled Jacobian against the
+// coarse quad's normal <= 0) and those with a straight corner on a coarse edge (three corners on it).
 //   surface_bench [--max-quads N] [--sweep N [--first S]]
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -58,6 +61,29 @@ void run_case(const Case& c) {
   std::fflush(stdout);
 }
 
+// Refined quads of r with a non-convex corner (on the coarse quad's plane), and with a flat one.
+std::pair<std::size_t, std::size_t> bad_corners(const SurfaceMesh& coarse, const surface::RefineResult& r) {
+  std::size_t bad = 0, flat = 0;
+  for (FaceId f : r.mesh.faces()) {
+    HalfedgeId g = coarse.halfedge(r.coarse_face[f.idx()]);
+    std::array<Vec3, 4> p, q;
+    for (std::size_t k = 0; k < 4; ++k, g = coarse.next(g)) p[k] = coarse.position(coarse.from(g));
+    const Vec3 normal = cross(p[2] - p[0], p[3] - p[1]);
+    HalfedgeId h = r.mesh.halfedge(f);
+    for (std::size_t k = 0; k < 4; ++k, h = r.mesh.next(h)) q[k] = r.mesh.position(r.mesh.from(h));
+    bool is_bad = false, is_flat = false;
+    for (std::size_t k = 0; k < 4; ++k) {
+      const Vec3 a = q[(k + 1) % 4] - q[k], b = q[(k + 3) % 4] - q[k];
+      const double scale = norm(a) * norm(b) * norm(normal);
+      is_bad = is_bad || !(dot(cross(a, b), normal) > 1e-9 * scale);
+      is_flat = is_flat || (norm(cross(a, b)) <= 1e-9 * norm(a) * norm(b) && dot(a, b) < 0);
+    }
+    bad += is_bad;
+    flat += is_flat;
+  }
+  return {bad, flat};
+}
+
 // Instance `seed` of the sweep: a coarse mesh and a graded field drawn from the seed.
 void sweep(int first, int n) {
   const std::vector<std::pair<std::string, PolyMesh>> shapes = {
@@ -70,7 +96,7 @@ void sweep(int first, int n) {
     orient_outward(q);
     meshes.push_back(SurfaceMesh::from_poly(q));
   }
-  std::size_t failed = 0, quads = 0, turning = 0, paths = 0;
+  std::size_t failed = 0, quads = 0, turning = 0, paths = 0, bad = 0, flat = 0;
   bench::Stopwatch total;
   for (int seed = first; seed < first + n; ++seed) {
     std::mt19937 rng(static_cast<unsigned>(seed));
@@ -97,13 +123,17 @@ void sweep(int first, int n) {
       quads += r.stats.quads;
       turning += r.stats.turning_cycles;
       paths += r.stats.paths;
+      const auto [b, fl] = bad_corners(m, r);
+      bad += b;
+      flat += fl;
     } catch (const std::exception& e) {
       ++failed;
       std::printf("seed %d (%s): %s\n", seed, shapes[mi].first.c_str(), e.what());
     }
   }
-  std::printf("sweep: %d instances, %zu failed, %zu quads, %zu turning cycles, %zu paths, %.2f s\n", n, failed, quads, turning, paths,
-              total.seconds());
+  std::printf("sweep: %d instances, %zu failed, %zu quads, %zu turning cycles, %zu paths, %zu quads with a non-convex corner, "
+              "%zu with a flat corner on a coarse edge, %.2f s\n",
+              n, failed, quads, turning, paths, bad, flat, total.seconds());
 }
 
 }  // namespace
