@@ -521,7 +521,8 @@ TEST_CASE("refine: the general layout succeeds on many graded fields (no fallbac
   meshes.push_back(build(cubed_sphere(3)));
   meshes.push_back(build(o_grid_cylinder(2, 1, 2)));
   std::size_t turning = 0, paths = 0, splits = 0, failed = 0;
-  // Seeds 409, 7879 and 10027 failed in the sweep until paths were split at alternating turns.
+  // Seeds 409, 7879 and 10027 failed at steps of this work (a path's lane crossing its end chord
+  // twice in a row, a degree-2 vertex): kept as regressions.
   std::vector<unsigned> seeds = {409, 7879, 10027};
   for (unsigned s = 0; s < 90; ++s) seeds.push_back(s);
   for (unsigned seed : seeds) {
