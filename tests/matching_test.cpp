@@ -514,3 +514,30 @@ TEST_CASE("refinement model on box surfaces: T-join brute force on small boxes, 
     }
   }
 }
+
+TEST_CASE("long cycle with two terminals: the jump-start's searches run with few sources") {
+  // Nodes 0..n-1 on a cycle; every node but the terminals s and t has b = 2 and a free loop of
+  // capacity 1, the terminals have b = 1 and no loop. The optimum routes one path from s to t
+  // over the cheaper side: its cost is the sum of that side's edge costs. The jump-start's first
+  // search starts from every node, its later ones from the few left with excess (the searches
+  // that stop at the nearest deficit).
+  for (std::uint32_t n : {200u, 3001u}) {
+    Problem p;
+    p.num_nodes = n;
+    p.b.assign(n, 2);
+    const std::uint32_t s = 0, t = n / 3;
+    p.b[s] = p.b[t] = 1;
+    std::int64_t side1 = 0, side2 = 0;
+    for (std::uint32_t v = 0; v < n; ++v) {
+      const std::int64_t c = 1 + (v * 7919u) % 5;
+      p.edges.push_back(plain(v, (v + 1) % n, 0, 1, {{0, 0}, {1, c}}));
+      (v < t ? side1 : side2) += c;
+      if (v != s && v != t) p.edges.push_back(plain(v, v, 0, 1));
+    }
+    const Solution sol = solve_checked(p);
+    REQUIRE(sol.status == Status::Optimal);
+    CHECK(sol.cost == std::min(side1, side2));
+    CHECK(!sol.stats.jumpstart_abandoned);
+    CHECK(sol.stats.jumpstart_phases >= 2);
+  }
+}
