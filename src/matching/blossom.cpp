@@ -509,6 +509,10 @@ BlossomResult Phase::run() {
 }  // namespace bp
 
 BlossomResult blossom_phase(const PieceGraph& g, StartState& st, bool check_invariants) {
+  if (std::all_of(st.def.begin(), st.def.end(), [](std::int64_t d) { return d == 0; })) {
+    for (std::int64_t& p : st.pi) p *= 2;  // nothing to repair; duals in this phase's units
+    return {};
+  }
   bp::Phase ph(g, st, check_invariants);
   return ph.run();
 }
