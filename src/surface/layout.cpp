@@ -234,6 +234,9 @@ Layout layout(const SurfaceMesh& m, const ChordSet& chords, const std::vector<st
       if (path) add_lane(nedges);
       placed.push_back({&cv, lane, path ? lane + 1 : kNone});
       const double mag = next_mag;
+      const bool straight = std::all_of(cv.passes.begin(), cv.passes.end(), [&](const Pass& p) {
+        return !p.in.valid() || !p.out.valid() || p.out == m.next(m.next(p.in));
+      });
       next_mag -= path ? 2 : 1;
       for (std::size_t j = 0; j < nedges; ++j) {
         const HalfedgeId g = SurfaceMesh::twin(cv.passes[j].out);  // entry into the next quad
@@ -247,7 +250,7 @@ Layout layout(const SurfaceMesh& m, const ChordSet& chords, const std::vector<st
         }
         const std::uint32_t inner = travel_left ? lane : lane + 1, outer = travel_left ? lane + 1 : lane;
         ports[e].push_back({outer, k, a_sign * mag});
-        ports[e].push_back({inner, k, (cv.turns == 0 ? -a_sign : a_sign) * (mag - 1)});  // a straight path straddles A
+        ports[e].push_back({inner, k, (straight ? -a_sign : a_sign) * (mag - 1)});  // a straight path straddles A
       }
     }
   }
