@@ -509,3 +509,30 @@ TEST_CASE("bad input is rejected") {
   m.mesh.hexes[0][0] = 1000;
   CHECK_THROWS_AS(smooth_hex_mesh(m.mesh, m.boundary), std::invalid_argument);
 }
+
+TEST_CASE("phase 3 (scaled-Jacobian term) lifts the worst corner and keeps the mesh valid") {
+  Grid g = o_grid_cylinder(4, 3, 3, 1.0);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-0.2, 0.2);
+  for (std::size_t v = 0; v < g.mesh.points.size(); ++v) {
+    if (!g.boundary[v]) g.mesh.points[v] += Vec3{u(rng), u(rng), u(rng) * 0.3};
+  }
+  SmoothOptions without;
+  without.sj_iterations = 0;
+  without.never_worsen = false;
+  SmoothOptions with = without;
+  with.sj_iterations = 300;
+  Grid a = g, b = g;
+  const SmoothResult ra = smooth_hex_mesh(a.mesh, a.boundary, without);
+  const SmoothResult rb = smooth_hex_mesh(b.mesh, b.boundary, with);
+  REQUIRE(ra.untangled);
+  CHECK(ra.sj_iterations == 0);
+  CHECK(rb.untangled);
+  CHECK(rb.sj_iterations > 0);
+  CHECK(rb.min_sj_after > ra.min_sj_after + 0.002);  // a good O-grid: little to gain (the parts of hex_parts_test gain 0.05)
+  CHECK(rb.mean_sj_after >= ra.mean_sj_after - 0.01);
+  CHECK(mesh_quality(b.mesh).max_condition < 2 * mesh_quality(a.mesh).max_condition);  // no collapsed edges
+  CHECK(boundary_bit_identical(g, b.mesh));
+  MESSAGE("O-grid cylinder min SJ " << ra.min_sj_after << " -> " << rb.min_sj_after << ", mean " << ra.mean_sj_after
+                                    << " -> " << rb.mean_sj_after);
+}

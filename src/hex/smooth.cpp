@@ -307,6 +307,58 @@ struct Problem {
     }
   }
 
+  // Σ over the active corners of 1/s, s the corner's scaled Jacobian (+inf once some s <= 0),
+  // and its gradient: ∂s/∂a_i = K_i / (l1 l2 l3) - s a_i / l_i², K_i = ∂det/∂a_i.
+  double evaluate_sj(std::span<const double> y, std::span<double> gy) {
+    ++evaluations;
+    load(y);
+    std::fill(grad.begin(), grad.end(), 0.0);
+    double total = 0;
+    for (std::size_t k = 0; k < active.size(); ++k) {
+      const auto& hex = mesh.hexes[active[k]];
+      const unsigned mask = corner_mask[k];
+      for (std::size_t c = 0; c < 8; ++c) {
+        if (!((mask >> c) & 1u)) continue;
+        const double* x = &pos[3 * static_cast<std::size_t>(hex[c])];
+        double a[3][3], len[3];
+        for (std::size_t col = 0; col < 3; ++col) {
+          const double* q = &pos[3 * static_cast<std::size_t>(hex[static_cast<std::size_t>(kHexCornerNeighbours[c][col])])];
+          for (std::size_t r = 0; r < 3; ++r) a[col][r] = q[r] - x[r];
+          len[col] = std::sqrt(a[col][0] * a[col][0] + a[col][1] * a[col][1] + a[col][2] * a[col][2]);
+        }
+        double kc[3][3];
+        for (std::size_t col = 0; col < 3; ++col) {
+          const std::size_t u = (col + 1) % 3, w = (col + 2) % 3;
+          kc[col][0] = a[u][1] * a[w][2] - a[u][2] * a[w][1];
+          kc[col][1] = a[u][2] * a[w][0] - a[u][0] * a[w][2];
+          kc[col][2] = a[u][0] * a[w][1] - a[u][1] * a[w][0];
+        }
+        const double det = a[0][0] * kc[0][0] + a[0][1] * kc[0][1] + a[0][2] * kc[0][2];
+        const double lll = len[0] * len[1] * len[2];
+        if (!(lll > 0) || !(det > 0)) return std::numeric_limits<double>::infinity();
+        const double sj = det / lll;
+        total += 1 / sj;
+        const double dphi = -1 / (sj * sj);
+        for (std::size_t col = 0; col < 3; ++col) {
+          double* gq = &grad[3 * static_cast<std::size_t>(hex[static_cast<std::size_t>(kHexCornerNeighbours[c][col])])];
+          double* gc = &grad[3 * static_cast<std::size_t>(hex[c])];
+          for (std::size_t r = 0; r < 3; ++r) {
+            const double d = dphi * (kc[col][r] / lll - sj * a[col][r] / (len[col] * len[col]));
+            gq[r] += d;
+            gc[r] -= d;
+          }
+        }
+      }
+    }
+    for (std::size_t f = 0; f < free_points.size(); ++f) {
+      const std::size_t v = free_points[f];
+      gy[3 * f] = grad[3 * v];
+      gy[3 * f + 1] = grad[3 * v + 1];
+      gy[3 * f + 2] = grad[3 * v + 2];
+    }
+    return total;
+  }
+
   // Energy (sum over the active corners) and its gradient with respect to y.
   double evaluate(std::span<const double> y, std::span<double> gy) {
     ++evaluations;
@@ -577,6 +629,25 @@ SmoothResult smooth_hex_mesh(HexMesh& mesh, const std::vector<char>& fixed, cons
     lo.relative_decrease = options.relative_decrease;
     const LbfgsResult lr = minimize_lbfgs(objective, y, lo);
     res.quality_iterations = lr.iterations;
+    e = pb.evaluate(y, g);
+  }
+  if (std::isfinite(e) && options.sj_iterations > 0) {
+    LbfgsOptions lo;
+    lo.memory = options.lbfgs_memory;
+    lo.max_iterations = options.sj_iterations;
+    lo.gradient_tolerance = options.gradient_tolerance;
+    lo.relative_decrease = options.relative_decrease;
+    std::vector<double> g2(nvar);
+    const double mu = options.sj_weight;
+    const LbfgsObjective sj_objective = [&pb, &g2, mu](std::span<const double> x, std::span<double> grad) {
+      const double a = pb.evaluate(x, grad);
+      if (!std::isfinite(a)) return a;
+      const double b = pb.evaluate_sj(x, g2);
+      for (std::size_t i = 0; i < grad.size(); ++i) grad[i] += mu * g2[i];
+      return a + mu * b;
+    };
+    const LbfgsResult lr = minimize_lbfgs(sj_objective, y, lo);
+    res.sj_iterations = lr.iterations;
     e = pb.evaluate(y, g);
   }
   if (!std::isfinite(e)) {  // still tangled: report the regularised energy at the last ε

@@ -10,7 +10,10 @@
 // Phase 1 (untangling) minimises f_ε with L-BFGS over the free points and lowers ε between
 // rounds by the paper's rule, until no corner is inverted; phase 2 (quality) minimises the limit
 // ε = 0 (a barrier: any corner with det J <= 0 makes the energy infinite), so no corner ever
-// inverts again. An inverted corner whose 4 points are all fixed cannot be repaired: the
+// inverts again; phase 3 adds sj_weight · Σ 1/s_c over the corners (s_c the corner's scaled
+// Jacobian, a barrier too) to phase 2's energy, which lifts the worst corners that the shape
+// energy alone leaves low, while the shape energy keeps edges from collapsing (1/s alone is
+// scale-free). An inverted corner whose 4 points are all fixed cannot be repaired: the
 // smoother then reports the hexes concerned and leaves the points as they are.
 // Deterministic: one thread, fixed summation order.
 #include <cstddef>
@@ -27,6 +30,8 @@ struct SmoothOptions {
   int max_untangle_rounds = 60;     // outer ε rounds of phase 1
   int untangle_iterations = 400;    // L-BFGS iterations per round
   int quality_iterations = 300;     // L-BFGS iterations of phase 2 (0 = no quality phase)
+  int sj_iterations = 300;          // L-BFGS iterations of phase 3 (0 = none)
+  double sj_weight = 3.0;           // phase 3: weight of Σ 1/(corner scaled Jacobian) added to phase 2's energy
   int lbfgs_memory = 7;
   double gradient_tolerance = 1e-6;  // on max |∂E/∂x| in units of the mean edge length
   double relative_decrease = 1e-9;   // L-BFGS stop on relative energy decrease
@@ -53,6 +58,7 @@ struct SmoothResult {
   int untangle_rounds = 0;
   int untangle_iterations = 0;  // L-BFGS iterations, all rounds
   int quality_iterations = 0;
+  int sj_iterations = 0;        // phase 3
   int evaluations = 0;          // energy + gradient evaluations
   bool kept_input = false;      // never_worsen restored the input positions
   double untangle_seconds = 0, quality_seconds = 0, seconds = 0;
