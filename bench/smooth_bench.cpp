@@ -64,16 +64,16 @@ void run(int n) {
 
   const SmoothResult r = smooth_hex_mesh(mesh, fixed);
   const QualitySummary q1 = mesh_quality(mesh);
-  const int iterations = r.untangle_iterations + r.quality_iterations;
+  const int iterations = r.untangle_iterations + r.quality_iterations + r.sj_iterations;
   std::printf(
       "hexes %9zu  build %.2fs  quality %.3fs (%.0f ns/hex)\n"
       "  before: inverted %zu  min SJ %.3f  avg SJ %.3f\n"
-      "  smooth %.2fs = untangle %.2fs (%d rounds, %d it) + quality %.2fs (%d it); %d evaluations, %.1f ms/eval, "
+      "  smooth %.2fs = untangle %.2fs (%d rounds, %d it) + quality %.2fs (%d + %d SJ it); %d evaluations, %.1f ms/eval, "
       "%.1f ms/iteration\n"
       "  after:  inverted %zu  min SJ %.4f  avg SJ %.4f  avg cond %.4f  max cond %.4f  (Verdict min SJ %.4f)\n",
       mesh.hexes.size(), build_s, quality_s, 1e9 * quality_s / static_cast<double>(mesh.hexes.size()), q0.inverted,
       q0.min_scaled_jacobian, q0.mean_scaled_jacobian, r.seconds, r.untangle_seconds, r.untangle_rounds,
-      r.untangle_iterations, r.quality_seconds, r.quality_iterations, r.evaluations,
+      r.untangle_iterations, r.quality_seconds, r.quality_iterations, r.sj_iterations, r.evaluations,
       1e3 * (r.untangle_seconds + r.quality_seconds) / std::max(1, r.evaluations),
       1e3 * (r.untangle_seconds + r.quality_seconds) / std::max(1, iterations), q1.inverted, q1.min_scaled_jacobian,
       q1.mean_scaled_jacobian, q1.mean_condition, q1.max_condition, q1.verdict_min_scaled_jacobian);
