@@ -25,9 +25,10 @@
 //    inside their bounds are absorbed (detour part) and a stem with residual >= 2 absorbs the
 //    parent (wrap); after closure kappa = 1 - def(B), so z_B may grow.
 //  * Every deficient node roots an alternating tree; all trees grow against one dual clock Delta
-//    (lazy duals: a labelled surface's change is d * (Delta - tlab)). A binary heap holds edge
+//    (lazy duals: a labelled surface's change is d * (Delta - tlab)). An event queue holds edge
 //    events keyed by the Delta at which their slack reaches 0 (lower bounds, re-checked when
-//    popped) and inner-blossom expansion times. Tight edges between two trees augment; within
+//    popped; at most one queued per piece unless a sooner one is needed) and inner-blossom
+//    expansion times: events at the current Delta in stacks, later ones in a binary heap. Tight edges between two trees augment; within
 //    a tree they form blossoms. After an augmentation the two trees dissolve (their blossoms
 //    with z = 0 too) and regrow from their roots if still deficient; an inner blossom whose
 //    dual reaches 0 is dissolved and its tree regrows. Internal costs are 4 * slope so that, all

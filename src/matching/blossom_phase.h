@@ -218,9 +218,10 @@ class Phase {
     push_event({key, e}, event_class(e, c.rate));
   }
   int event_class(std::uint32_t e, int rate) const { return rate == 1 ? 0 : g_.eu[e] == g_.ev[e] ? 2 : 1; }
-  // The queue: events at the current Delta in two stacks (most events on mesh instances, whose
-  // costs take few distinct values), growth first so that blossoms form from long cycles at
-  // once; later events in a binary heap. Keys are never below Delta.
+  // The queue: events at the current Delta in three stacks (most events on mesh instances, whose
+  // costs take few distinct values): growth first, then other edges and expansions, loops last,
+  // so that blossoms form from long cycles at once; later events in a binary heap. Keys are
+  // never below Delta.
   void push_event(const Event& ev, int cls) {
     ++res_.events;
     if (ev.key == delta_) now_[cls].push_back(ev);

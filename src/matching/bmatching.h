@@ -58,7 +58,7 @@ struct Stats {
   std::size_t events = 0, stale_events = 0;  // event queue pushes; popped events found outdated
   std::size_t jumpstart_phases = 0;    // min-cost flow phases (shortest-path computations)
   bool exact = true;                   // false if slopes had to be rounded (see header comment)
-  bool jumpstart_abandoned = false;    // the min-cost flow exceeded its phase budget (cold start)
+  bool jumpstart_abandoned = false;    // the min-cost flow exceeded its work budget (cold start)
 };
 
 // Dual certificate, in internal units: every piece slope is multiplied by 4 * cost_scale.
@@ -95,7 +95,8 @@ struct Options {
 };
 
 // Solves the problem. Precondition: validate_problem passes (it is called; throws
-// std::invalid_argument otherwise). O(n m log n) worst case, near-linear on mesh instances.
+// std::invalid_argument otherwise). O(n m log n) worst case; on box-surface refinement instances
+// the measured growth is about n^1.35 (bench/bmatch_bench).
 Solution solve_bmatching(const Problem&, const Options& = {});
 
 struct VerifyResult {

@@ -38,8 +38,10 @@ StartState jump_start(const PieceGraph& g) {
   StartState st;
   const std::uint32_t n = g.n;
   DoubleCoverFlow mcf(g);
-  // A phase budget keeps the jump-start cheap when many distinct path lengths occur (random
-  // costs); if it runs out, the caller falls back to the cold start.
+  // A work budget (arcs scanned, kWorkPerArc per arc of the cover) keeps the jump-start cheap
+  // when it would need many phases (random costs: many distinct path lengths, each phase's
+  // searches covering most of the graph); if it runs out, the caller falls back to the cold
+  // start. Mesh instances need one phase of about 3.5 scans per arc.
   mcf.solve(kMaxPhases, kWorkPerArc * (g.adj.size() + 2 * static_cast<std::uint64_t>(n)));
   st.phases = mcf.phases();
   if (!mcf.complete()) {

@@ -16,7 +16,7 @@ struct StartState {
   std::string reason;
   std::vector<std::int64_t> x, pi, def;
   std::uint32_t phases = 0;       // min-cost flow phases of the jump-start
-  bool budget_exceeded = false;  // jump-start gave up (phase budget); use cold_start instead
+  bool budget_exceeded = false;  // jump-start gave up (work budget); use cold_start instead
 };
 
 // Optimal half-integral solution of the relaxation without odd-set constraints (min-cost flow on
