@@ -90,7 +90,7 @@ TEST_CASE("CAD-like Gmsh parts: simple chords, valid hex meshes with the boundar
   }
 }
 
-// models/cylinder.obj refined to --size 0.25 / 0.3: the sheets' initial embedding threw interior
+// models/cylinder.obj refined to --size 0.3 / 0.25: the sheets' initial embedding threw interior
 // points far outside the cylinder and the untangler stalled with inverted hexes; smoothing now
 // starts from the harmonic embedding in that case.
 TEST_CASE("cylinder refined by the surface stage: no inverted hex") {
