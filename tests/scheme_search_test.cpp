@@ -238,3 +238,17 @@ TEST_CASE("job key stages.hex.search_checks sets the combinatorial search budget
   CHECK_THROWS_WITH_AS(io::parse_job(head + R"({"search_checks": -1}}})", "job.json"),
                        doctest::Contains("/stages/hex/search_checks"), JobError);
 }
+
+TEST_CASE("peel: the geometric search retried with the lookahead succeeds where the plain one fails") {
+  // Seed 5 of the cancelled radial surfaces (216 quads): the plain geometric search runs out of
+  // backtracks, the lookahead keeps it out of dead ends; the complex it builds is valid.
+  const SurfaceMesh m = cancelled_radial(5);
+  SchemeOptions plain;
+  plain.lookahead_max_faces = 0;
+  plain.combinatorial = false;
+  CHECK_THROWS_AS(peel(m, plain, std::nullopt, "plain"), MeshingError);
+  const PeelResult r = peel(m, {}, std::nullopt, "lookahead");
+  CHECK(r.stats.lookahead_used);
+  CHECK_FALSE(r.stats.combinatorial_used);
+  CHECK(validate_hex_complex(r.mesh, m).euler == 1);
+}

@@ -29,6 +29,7 @@ struct Option {
   bool sharp = false;
   bool folds = false;  // the new surface would fold back onto itself along the merged edges
   std::size_t side_size = 0;  // |A|, computed when the option's group is reached
+  int la_class = 0;  // lookahead attempt: 0 near the best lookahead, 1 below it (0 otherwise)
 };
 
 // Faces meeting at more than 150° between their normals: the surface folds back onto itself.
@@ -124,16 +125,34 @@ std::vector<Option> score_options(const PeelSurface& s, const ChordSet& cs, cons
       out.push_back(o);
     }
   }
+  return out;
+}
+
+void sort_options(std::vector<Option>& out) {
   std::sort(out.begin(), out.end(), [](const Option& a, const Option& b) {
     if (a.ext_rank != b.ext_rank) return a.ext_rank < b.ext_rank;
+    if (a.la_class != b.la_class) return a.la_class < b.la_class;
     if (a.bucket != b.bucket) return a.bucket > b.bucket;
     if (a.origin != b.origin) return a.origin < b.origin;
     return a.side < b.side;
   });
-  return out;
 }
 
-bool same_group(const Option& a, const Option& b) { return a.ext_rank == b.ext_rank && a.bucket == b.bucket; }
+bool same_group(const Option& a, const Option& b) {
+  return a.ext_rank == b.ext_rank && a.la_class == b.la_class && a.bucket == b.bucket;
+}
+
+// Lookahead classes (scheme.h): chords whose elimination leaves at least 90% of the best
+// lookahead's feasible chords come first, so that geometry chooses only among eliminations
+// that keep the search away from dead ends.
+void classify_by_lookahead(std::vector<Option>& options, const SurfaceMesh& m, const ChordSet& cs, SchemeStats& st) {
+  SearchStats ss;
+  const Lookahead la = lookahead(m, cs, ss);
+  st.feasibility_checks += ss.feasibility_checks;
+  long best = 0;
+  for (std::size_t c = 0; c < cs.chords.size(); ++c) best = std::max(best, la.after[c]);
+  for (Option& o : options) o.la_class = la.after[o.chord] >= best - best / 10 ? 0 : 1;
+}
 
 // The next feasible option of a level (advancing its cursor past it), or nullopt.
 std::optional<Option> next_feasible(Level& L, SchemeStats& st) {
@@ -198,7 +217,7 @@ struct Attempt {
 };
 
 Attempt run_search(const SurfaceMesh& surface, const ChordSet& original, const SchemeOptions& opt,
-                   const std::vector<int>& ext_rank) {
+                   const std::vector<int>& ext_rank, bool with_lookahead = false) {
   Attempt out;
   PeelResult r;
   r.mesh.points = surface.positions().raw();
@@ -210,6 +229,8 @@ Attempt run_search(const SurfaceMesh& surface, const ChordSet& original, const S
     L.surface = std::move(s);
     L.chords = compute_chords(L.surface.mesh);
     L.options = score_options(L.surface, L.chords, original, ext_rank, opt);
+    if (with_lookahead && L.chords.chords.size() > 3) classify_by_lookahead(L.options, L.surface.mesh, L.chords, r.stats);
+    sort_options(L.options);
     r.stats.options_scored += L.options.size();
     L.hexes_before = hexes_before;
     L.points_before = points_before;
@@ -332,6 +353,15 @@ PeelResult peel(const SurfaceMesh& surface, const SchemeOptions& options, const 
       return std::move(*b.result);
     }
     why += "; with the external scheme as the order: " + b.failure;
+  }
+  if (!a.result && options.lookahead_max_faces > 0 && surface.num_faces() <= options.lookahead_max_faces) {
+    Attempt l = run_search(surface, original, options, std::vector<int>{}, true);
+    if (l.result) {
+      l.result->stats.lookahead_used = true;
+      l.result->stats.search_seconds = since(t0) - l.result->stats.build_seconds;
+      return std::move(*l.result);
+    }
+    why += "; with the lookahead: " + l.failure;
   }
   if (!a.result && options.combinatorial) {
     const SearchResult sr = search_scheme(surface, options.search, external);

@@ -62,7 +62,9 @@ struct SchemeOptions {
   int max_backtracks = 200;     // total undone eliminations before giving up
   int max_depth = 16;           // how many eliminations a backtrack can undo
   int sweeps = 40;              // Jacobi sweeps of the initial embedding of each sheet
-  bool combinatorial = true;    // fall back on the combinatorial search (scheme_search.h)
+  std::size_t lookahead_max_faces = 20000;  // then retry the geometric search with a lookahead
+                                            // (scheme.h) on surfaces up to this size (0: never)
+  bool combinatorial = true;    // last, fall back on the combinatorial search (scheme_search.h)
   SearchOptions search;
 };
 
@@ -84,6 +86,7 @@ struct SchemeStats {
   std::size_t feasibility_checks = 0;
   std::size_t options_scored = 0;
   bool external_used = false;  // the external scheme decided the order (mode or fallback)
+  bool lookahead_used = false;      // the geometric search with the lookahead succeeded
   bool combinatorial_used = false;  // the combinatorial search's scheme decided the order
   std::size_t combinatorial_states = 0;  // states it expanded (when it ran)
   double combinatorial_seconds = 0;

@@ -79,6 +79,74 @@ struct Frame {
   bool complete = true;  // every child was explored to the end (so a failure proves the set dead)
 };
 
+}  // namespace
+
+Lookahead lookahead(const SurfaceMesh& m, const ChordSet& cs, SearchStats& stats) {
+  // Parent chords are identified in a child through the faces it keeps (contract_chord keeps
+  // the other faces in order, with their side order): a State whose faces copy themselves.
+  State parent;
+  parent.mesh = m;
+  parent.origin_face.resize(m.num_faces());
+  for (std::uint32_t f = 0; f < m.num_faces(); ++f) parent.origin_face[f] = f;
+  const std::size_t nc = cs.chords.size();
+  Lookahead out;
+  out.feasible.assign(nc, 0);
+  out.after.assign(nc, -1);
+  for (std::uint32_t c = 0; c < nc; ++c) out.feasible[c] = feasible_either(m, cs.chords[c], stats);
+  // Feasibility is local (check_elimination reads the strip, the faces at its vertices and
+  // their vertices' faces), so a chord whose strip stays three face rings away from the
+  // eliminated strip keeps its status and is not re-checked.
+  std::vector<std::uint32_t> mark(m.num_vertices(), 0), touched(nc, 0);
+  std::uint32_t stamp = 0;
+  for (std::uint32_t c = 0; c < nc; ++c) {
+    if (!out.feasible[c]) continue;
+    const Chord& ch = cs.chords[c];
+    ++stamp;
+    std::vector<VertexId> frontier;
+    for (FaceId q : ch.quads) {
+      for (VertexId v : m.face_vertices(q)) {
+        if (mark[v.idx()] != stamp) mark[v.idx()] = stamp, frontier.push_back(v);
+      }
+    }
+    for (int ring = 0; ring < 3; ++ring) {
+      std::vector<VertexId> grown;
+      for (VertexId v : frontier) {
+        const HalfedgeId h0 = m.halfedge(v);
+        HalfedgeId h = h0;
+        do {
+          for (VertexId w : m.face_vertices(m.face(h))) {
+            if (mark[w.idx()] != stamp) mark[w.idx()] = stamp, grown.push_back(w);
+          }
+          h = m.rotate(h);
+        } while (h != h0);
+      }
+      frontier = std::move(grown);
+    }
+    for (std::uint32_t d = 0; d < nc; ++d) {
+      bool near = false;
+      for (FaceId q : cs.chords[d].quads) {
+        for (VertexId v : m.face_vertices(q)) near = near || mark[v.idx()] == stamp;
+        if (near) break;
+      }
+      touched[d] = near ? stamp : 0;
+    }
+    const State child = eliminate_state(parent, ch, c);
+    if (child.mesh.num_faces() == 6) {
+      out.after[c] = 1L << 30;
+      continue;
+    }
+    long count = 0;
+    for (const Chord& c2 : compute_chords(child.mesh).chords) {
+      const std::uint32_t d = origin_of(child, cs, c2);
+      count += (touched[d] == stamp ? feasible_either(child.mesh, c2, stats) : out.feasible[d] != 0) ? 1 : 0;
+    }
+    out.after[c] = count;
+  }
+  return out;
+}
+
+namespace {
+
 class Searcher {
  public:
   Searcher(const SurfaceMesh& surface, const SearchOptions& opt, const std::vector<long>& rank, SearchResult& out)
@@ -149,75 +217,19 @@ class Searcher {
   bool root_dead() const { return root_dead_; }
 
  private:
-  // Lists the feasible chords of a state, each scored by a one-step lookahead: how many chords
-  // are feasible after it is eliminated. Feasibility is local (check_elimination reads the
-  // strip, the faces at its vertices and their vertices' faces), so a chord whose strip stays
-  // three face rings away from the eliminated strip keeps its status and is not re-checked.
+  // Lists the feasible chords of a state with their one-step lookahead (lookahead()).
   void expand(Frame& F, std::mt19937_64& rng, bool noisy) {
-    const SurfaceMesh& m = F.state.mesh;
-    F.chords = compute_chords(m);
+    F.chords = compute_chords(F.state.mesh);
     if (F.chords.chords.size() <= 3) return;
-    const std::size_t nc = F.chords.chords.size();
-    std::vector<std::uint32_t> origin(nc);
-    std::vector<char> feasible(nc, 0);
-    std::vector<char> feasible_origin(original_.chords.size(), 0);
-    for (std::uint32_t c = 0; c < nc; ++c) {
-      origin[c] = origin_of(F.state, original_, F.chords.chords[c]);
-      feasible[c] = feasible_either(m, F.chords.chords[c], out_.stats);
-      feasible_origin[origin[c]] = feasible[c];
-    }
-    std::vector<std::uint32_t> mark(m.num_vertices(), 0), touched(original_.chords.size(), 0);
-    std::uint32_t stamp = 0;
-    for (std::uint32_t c = 0; c < nc; ++c) {
-      if (!feasible[c]) continue;
-      const Chord& ch = F.chords.chords[c];
+    const Lookahead la = lookahead(F.state.mesh, F.chords, out_.stats);
+    for (std::uint32_t c = 0; c < F.chords.chords.size(); ++c) {
+      if (!la.feasible[c]) continue;
       Candidate cd;
       cd.chord = c;
-      cd.origin = origin[c];
+      cd.origin = origin_of(F.state, original_, F.chords.chords[c]);
       cd.rank = rank_.empty() ? 0 : rank_[cd.origin];
       if (noisy) cd.noise = rng();
-      // Vertices within three face rings of the strip, then the chords whose strips reach them.
-      ++stamp;
-      std::vector<VertexId> frontier;
-      for (FaceId q : ch.quads) {
-        for (VertexId v : m.face_vertices(q)) {
-          if (mark[v.idx()] != stamp) mark[v.idx()] = stamp, frontier.push_back(v);
-        }
-      }
-      for (int ring = 0; ring < 3; ++ring) {
-        std::vector<VertexId> grown;
-        for (VertexId v : frontier) {
-          const HalfedgeId h0 = m.halfedge(v);
-          HalfedgeId h = h0;
-          do {
-            for (VertexId w : m.face_vertices(m.face(h))) {
-              if (mark[w.idx()] != stamp) mark[w.idx()] = stamp, grown.push_back(w);
-            }
-            h = m.rotate(h);
-          } while (h != h0);
-        }
-        frontier = std::move(grown);
-      }
-      for (std::uint32_t d = 0; d < nc; ++d) {
-        bool near = false;
-        for (FaceId q : F.chords.chords[d].quads) {
-          for (VertexId v : m.face_vertices(q)) near = near || mark[v.idx()] == stamp;
-          if (near) break;
-        }
-        touched[origin[d]] = near ? stamp : 0;
-      }
-      const State child = eliminate_state(F.state, ch, cd.origin);
-      if (child.mesh.num_faces() == 6) {
-        cd.lookahead = 1L << 30;
-      } else {
-        const ChordSet cc = compute_chords(child.mesh);
-        for (const Chord& c2 : cc.chords) {
-          const std::uint32_t o = origin_of(child, original_, c2);
-          const bool ok = touched[o] == stamp ? feasible_either(child.mesh, c2, out_.stats) : feasible_origin[o] != 0;
-          cd.lookahead += ok ? 1 : 0;
-        }
-        if (dead_.count(child.key) != 0) cd.lookahead = -1;
-      }
+      cd.lookahead = dead_.count(F.state.key ^ zobrist(cd.origin)) != 0 ? -1 : la.after[c];
       F.cands.push_back(cd);
     }
     std::sort(F.cands.begin(), F.cands.end(), [](const Candidate& a, const Candidate& b) {

@@ -19,7 +19,9 @@
 #include <cstddef>
 #include <optional>
 #include <string>
+#include <vector>
 
+#include "core/chords.h"
 #include "core/surface_mesh.h"
 #include "hex/scheme.h"
 
@@ -45,6 +47,16 @@ struct SearchResult {
 // names first, in its order). No throw for a well-formed surface; std::invalid_argument when a
 // hint entry is not an edge. O(states · (n + feasible chords · (n + local check))).
 SearchResult search_scheme(const SurfaceMesh& surface, const SearchOptions& options, const std::optional<Scheme>& hint);
+
+// Feasibility of every chord of `cs` (one side qualifying) and, for each feasible one, how many
+// chords are feasible after eliminating it (1 << 30 when a single hexahedron remains); -1 for
+// infeasible chords. Only chords within three face rings of the eliminated strip are checked
+// again. O(k · (n log n + checks near the strip)) for k chords.
+struct Lookahead {
+  std::vector<char> feasible;
+  std::vector<long> after;
+};
+Lookahead lookahead(const SurfaceMesh& m, const ChordSet& cs, SearchStats& stats);
 
 // Replays `scheme` combinatorially: every entry must name a chord still present and feasible
 // (one side qualifying) after the entries before it, and the surface of a single hexahedron
