@@ -122,6 +122,7 @@ RefineResult refine(const SurfaceMesh& coarse, const DensityField& field, const 
         else r.stats.paths += n;
         r.stats.turns += n * c.turns;
       }
+      r.stats.path_splits = d.path_splits;
       r.mesh = std::move(lay.mesh);
       r.coarse_face = std::move(lay.coarse_face);
       r.subdivisions = x;

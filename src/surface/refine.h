@@ -39,7 +39,8 @@ struct RefineStats {
   std::size_t canonical_cycles = 0;    // first-rule cycles (copies of coarse chords), with multiplicity
   std::size_t turning_cycles = 0;      // other cycles, with multiplicity
   std::size_t paths = 0;               // paths of multiplicity two (each one closed curve), with multiplicity
-  std::size_t turns = 0;               // turns in the inserted curves
+  std::size_t turns = 0;               // turns in the inserted cycles (paths are split at theirs)
+  std::size_t path_splits = 0;         // cuts of turning paths at their turns (§3.2.3)
   bool fallback_used = false;          // the chord-uniform layout replaced the general one
   std::string fallback_reason;         // the check the general layout failed
 };
