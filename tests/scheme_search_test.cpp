@@ -252,3 +252,27 @@ TEST_CASE("peel: the geometric search retried with the lookahead succeeds where 
   CHECK_FALSE(r.stats.combinatorial_used);
   CHECK(validate_hex_complex(r.mesh, m).euler == 1);
 }
+
+TEST_CASE("pinned corners: a sheet whose walk runs across a flat face is flagged and avoided") {
+  // The middle ring of a 3x1x1 box: either side's sheet has corners (a; two points of a face of
+  // A, b across the strip) that all lie in one flat box face: scaled Jacobian 0, fixed forever.
+  const SurfaceMesh box = test::build(box_surface(3, 1, 1));
+  const ChordSet cs = compute_chords(box);
+  std::optional<ChordRef> middle;
+  for (const Chord& c : cs.chords) {
+    if (side_faces(box, c, Side::left).faces.size() == 5 && side_faces(box, c, Side::right).faces.size() == 5) {
+      middle = chord_ref(box, c);
+    }
+  }
+  REQUIRE(middle);
+  SchemeOptions ext;
+  ext.mode = SchemeMode::external;
+  const PeelResult forced = peel(box, ext, Scheme{{*middle}}, "forced");
+  REQUIRE(!forced.steps.empty());
+  CHECK(forced.steps.front().chord == *middle);
+  CHECK(forced.steps.front().pinned);
+  // Left to itself the search peels the caps first and never takes a pinned sheet.
+  const PeelResult free_run = peel(box, {}, std::nullopt, "free");
+  for (const SchemeStep& st : free_run.steps) CHECK_FALSE(st.pinned);
+  CHECK(free_run.mesh.hexes.size() == 3);
+}

@@ -45,10 +45,17 @@ MeshComponentResult mesh_component(const SurfaceMesh& surface, const HexOptions&
                     out.hex_sheet[h]);
       worst += buf;
     }
+    std::string infeasible;
+    if (out.stats.smoothing.fixed_inverted_corners > 0) {
+      infeasible = "; " + std::to_string(out.stats.smoothing.fixed_inverted_corners) +
+                   " inverted corners have all four points on the input surface, so no smoothing can repair them (hexes";
+      for (std::uint32_t h : out.stats.smoothing.infeasible_hexes) infeasible += " " + std::to_string(h);
+      infeasible += ")";
+    }
     throw MeshingError(options.component, "hex smoothing",
                        std::to_string(out.quality.inverted) + " of " + std::to_string(out.quality.hexes) +
                            " hexes are still inverted or degenerate after smoothing" +
-                           (options.embed.smooth ? "" : " (smoothing was off)") + "; worst: " + worst);
+                           (options.embed.smooth ? "" : " (smoothing was off)") + "; worst: " + worst + infeasible);
   }
   return out;
 }

@@ -28,9 +28,13 @@ struct Option {
   double score = 0, alignment = 0;
   bool sharp = false;
   bool folds = false;  // the new surface would fold back onto itself along the merged edges
+  bool pinned = false;  // a hex corner with all four points on the input surface would be flat or inverted
   std::size_t side_size = 0;  // |A|, computed when the option's group is reached
   int la_class = 0;  // lookahead attempt: 0 near the best lookahead, 1 below it (0 otherwise)
 };
+
+// A corner pinned by the fixed boundary scoring below this can never become a good hex corner.
+constexpr double kPinnedSJ = 0.02;
 
 // Faces meeting at more than 150° between their normals: the surface folds back onto itself.
 constexpr double kFoldCos = -0.8660254037844386;
@@ -59,8 +63,39 @@ std::uint32_t origin_chord(const PeelSurface& s, const ChordSet& original, const
 }
 
 // Scores every (chord, side) of a level; see scheme.h.
+// Smallest scaled Jacobian of the sheet's hex corners at the walk vertices of side A whose four
+// points are all input-surface points (hex-mesh ids below `fixed`): smoothing cannot move them,
+// so a corner that is flat or inverted there stays so. At walk vertex a with image b, the hex
+// of a face f of A around a has the corner (a; next in f, previous in f, b); it is valid when b
+// lies inside f's plane. 1 when there is no such corner. O(|C| · degree).
+double pinned_corner_sj(const PeelSurface& s, const Chord& ch, const std::vector<std::uint32_t>& mark, std::uint32_t c,
+                        Side side, std::size_t fixed) {
+  const SurfaceMesh& m = s.mesh;
+  double worst = 1;
+  for (HalfedgeId hc : ch.crossed) {
+    const VertexId a = side == Side::left ? m.from(hc) : m.to(hc);
+    const VertexId b = side == Side::left ? m.to(hc) : m.from(hc);
+    if (s.global[a.idx()] >= fixed || s.global[b.idx()] >= fixed) continue;
+    const HalfedgeId h0 = m.halfedge(a);
+    HalfedgeId h = h0;
+    do {
+      if (mark[m.face(h).idx()] != c) {
+        const VertexId nxt = m.to(h), prv = m.from(m.prev(h));
+        if (s.global[nxt.idx()] < fixed && s.global[prv.idx()] < fixed) {
+          const Vec3 pa = m.position(a);
+          const Vec3 e1 = m.position(nxt) - pa, e2 = m.position(prv) - pa, e3 = m.position(b) - pa;
+          const double den = norm(e1) * norm(e2) * norm(e3);
+          worst = std::min(worst, den > 0 ? -dot(cross(e1, e2), e3) / den : -1.0);
+        }
+      }
+      h = m.rotate(h);
+    } while (h != h0);
+  }
+  return worst;
+}
+
 std::vector<Option> score_options(const PeelSurface& s, const ChordSet& cs, const ChordSet& original,
-                                  const std::vector<int>& ext_rank, const SchemeOptions& opt) {
+                                  const std::vector<int>& ext_rank, const SchemeOptions& opt, std::size_t fixed) {
   const SurfaceMesh& m = s.mesh;
   std::vector<Vec3> normal(m.num_faces());
   for (FaceId f : m.faces()) normal[f.idx()] = face_normal(m, f);
@@ -120,7 +155,8 @@ std::vector<Option> score_options(const PeelSurface& s, const ChordSet& cs, cons
       o.sharp = sharp_l || sharp_r;
       o.alignment = (side == Side::left ? align_l : align_r) / static_cast<double>(ch.length());
       o.folds = (side == Side::left ? fold_l : fold_r) < kFoldCos;
-      o.score = (o.sharp ? 1.0 : 0.0) + o.alignment - (o.folds ? 10.0 : 0.0);
+      o.pinned = pinned_corner_sj(s, ch, mark, c, side, fixed) < kPinnedSJ;
+      o.score = (o.sharp ? 1.0 : 0.0) + o.alignment - (o.folds ? 10.0 : 0.0) - (o.pinned ? 20.0 : 0.0);
       o.bucket = std::lround(o.score * 20);
       out.push_back(o);
     }
@@ -228,7 +264,7 @@ Attempt run_search(const SurfaceMesh& surface, const ChordSet& original, const S
     Level L;
     L.surface = std::move(s);
     L.chords = compute_chords(L.surface.mesh);
-    L.options = score_options(L.surface, L.chords, original, ext_rank, opt);
+    L.options = score_options(L.surface, L.chords, original, ext_rank, opt, surface.num_vertices());
     if (with_lookahead && L.chords.chords.size() > 3) classify_by_lookahead(L.options, L.surface.mesh, L.chords, r.stats);
     sort_options(L.options);
     r.stats.options_scored += L.options.size();
@@ -277,6 +313,7 @@ Attempt run_search(const SurfaceMesh& surface, const ChordSet& original, const S
     step.sharp = o->sharp;
     step.alignment = o->alignment;
     step.folds = o->folds;
+    step.pinned = o->pinned;
     {
       const HalfedgeId h = ch.crossed[0];
       const HalfedgeId a_edge = o->side == Side::left ? L.surface.mesh.prev(h) : L.surface.mesh.next(h);

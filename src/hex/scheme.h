@@ -11,7 +11,9 @@
 // (n_A(a_i): the mean normal of A's faces at a_i), i.e. how well shaped the sheet's hexes
 // would be. An option whose predicted new surface folds back onto itself along the merged
 // edges (normals more than 150° apart: the remaining solid would be flat there, as when both
-// caps of a thin cylinder are peeled towards the same middle ring) loses 10. Scores are
+// caps of a thin cylinder are peeled towards the same middle ring) loses 10. An option whose
+// sheet would have a hex corner with all four points on the input surface (so fixed) and a
+// scaled Jacobian below 0.02 loses 20: no smoothing can repair such a corner. Scores are
 // compared in steps of 0.05; ties go to the smaller side A (a thinner
 // sheet), then to the smallest original chord id. Options are tried in that order and the
 // first feasible one is taken; when none is, the search backtracks (bounded depth and count).
@@ -75,6 +77,8 @@ struct SchemeStep {
   double score = 0;
   bool sharp = false;            // L or R consisted of sharp edges
   bool folds = false;            // predicted to fold the surface (taken as a last resort)
+  bool pinned = false;           // a corner with all four points on the input surface is flat or
+                                 // inverted (taken as a last resort; smoothing cannot repair it)
   double alignment = 0;
 };
 
