@@ -31,17 +31,13 @@ namespace {
 // across states by the original quad each face copies. O(2^k · k · n).
 bool scheme_exists_by_brute_force(const SurfaceMesh& surface) {
   const ChordSet original = compute_chords(surface);
-  struct S {
-    SurfaceMesh mesh;
-    std::vector<std::uint32_t> origin_face;
-  };
-  std::map<std::set<std::uint32_t>, S> level;
+  std::map<std::set<std::uint32_t>, ContractedSurface> level;
   {
     PeelSurface ps = make_peel_surface(surface);
-    level[{}] = S{ps.mesh, ps.origin_face};
+    level[{}] = ContractedSurface{ps.mesh, ps.origin_face};
   }
   while (!level.empty()) {
-    std::map<std::set<std::uint32_t>, S> next;
+    std::map<std::set<std::uint32_t>, ContractedSurface> next;
     for (const auto& [set, s] : level) {
       if (s.mesh.num_faces() == 6) return true;
       const ChordSet cs = compute_chords(s.mesh);
@@ -51,22 +47,9 @@ bool scheme_exists_by_brute_force(const SurfaceMesh& surface) {
             !check_elimination_full(s.mesh, c, Side::right).feasible()) {
           continue;
         }
-        // The original chord of c: both chords through a face are told apart by the side pair.
-        const FaceId f = s.mesh.face(c.crossed[0]);
-        const HalfedgeId h0 = s.mesh.halfedge(f);
-        const bool first_pair = c.crossed[0] == h0 || c.crossed[0] == s.mesh.next(s.mesh.next(h0));
-        const std::uint32_t o = original.face_chords[s.origin_face[f.idx()]][first_pair ? 0 : 1];
         std::set<std::uint32_t> child = set;
-        child.insert(o);
-        if (next.count(child)) continue;
-        S t;
-        t.mesh = SurfaceMesh::from_poly(contract_chord(s.mesh, c));
-        std::vector<char> strip(s.mesh.num_faces(), 0);
-        for (FaceId q : c.quads) strip[q.idx()] = 1;
-        for (std::size_t g = 0; g < s.origin_face.size(); ++g) {
-          if (!strip[g]) t.origin_face.push_back(s.origin_face[g]);
-        }
-        next.emplace(std::move(child), std::move(t));
+        child.insert(origin_chord(s.mesh, s.origin_face, original, c));
+        if (next.count(child) == 0) next.emplace(std::move(child), contract_with_origins(s.mesh, s.origin_face, c));
       }
     }
     level = std::move(next);

@@ -318,6 +318,28 @@ Feasibility check_elimination_full(const SurfaceMesh& m, const Chord& chord, Sid
   return {};
 }
 
+std::uint32_t origin_chord(const SurfaceMesh& mesh, const std::vector<std::uint32_t>& origin_face, const ChordSet& original,
+                           const Chord& c) {
+  const HalfedgeId h = c.crossed[0];
+  const FaceId f = mesh.face(h);
+  const HalfedgeId h0 = mesh.halfedge(f);
+  const std::uint32_t slot = (h == h0 || h == mesh.next(mesh.next(h0))) ? 0 : 1;
+  return original.face_chords[origin_face[f.idx()]][slot];
+}
+
+ContractedSurface contract_with_origins(const SurfaceMesh& mesh, const std::vector<std::uint32_t>& origin_face,
+                                        const Chord& chord) {
+  ContractedSurface out;
+  out.mesh = SurfaceMesh::from_poly(contract_chord(mesh, chord));
+  std::vector<char> strip(mesh.num_faces(), 0);
+  for (FaceId q : chord.quads) strip[q.idx()] = 1;
+  out.origin_face.reserve(out.mesh.num_faces());
+  for (std::size_t f = 0; f < origin_face.size(); ++f) {
+    if (!strip[f]) out.origin_face.push_back(origin_face[f]);
+  }
+  return out;
+}
+
 PeelSurface make_peel_surface(const SurfaceMesh& mesh) {
   PeelSurface s;
   s.mesh = SurfaceMesh::from_poly(mesh.to_poly());

@@ -89,6 +89,21 @@ struct PeelSurface {
   std::vector<std::uint32_t> origin_face;  // original quad each face copies, same side order
 };
 
+// The chord of `original` that chord c of a peeled surface descends from: every face copies an
+// original quad with the same side order (origin_face), so c's first crossed side names it. O(1).
+std::uint32_t origin_chord(const SurfaceMesh& mesh, const std::vector<std::uint32_t>& origin_face, const ChordSet& original,
+                           const Chord& c);
+
+// contract_chord with the faces' origins carried along: face j of `mesh` copies the original quad
+// of the j-th face off the strip. The combinatorial step of an elimination (no fresh points, no
+// sheet). O(n α(n)).
+struct ContractedSurface {
+  SurfaceMesh mesh;
+  std::vector<std::uint32_t> origin_face;
+};
+ContractedSurface contract_with_origins(const SurfaceMesh& mesh, const std::vector<std::uint32_t>& origin_face,
+                                        const Chord& chord);
+
 // A PeelSurface of an input surface: global ids = vertex ids, origin_face = face ids; the mesh
 // is rebuilt so that halfedge(f) is the side from the face's first vertex. O(n).
 PeelSurface make_peel_surface(const SurfaceMesh& mesh);

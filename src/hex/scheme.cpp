@@ -54,15 +54,6 @@ Vec3 face_normal(const SurfaceMesh& m, FaceId f) {
   return normalized(cross(p2 - p0, p3 - p1));
 }
 
-std::uint32_t origin_chord(const PeelSurface& s, const ChordSet& original, const Chord& c) {
-  const HalfedgeId h = c.crossed[0];
-  const FaceId f = s.mesh.face(h);
-  const HalfedgeId h0 = s.mesh.halfedge(f);
-  const std::uint32_t slot = (h == h0 || h == s.mesh.next(s.mesh.next(h0))) ? 0 : 1;
-  return original.face_chords[s.origin_face[f.idx()]][slot];
-}
-
-// Scores every (chord, side) of a level; see scheme.h.
 // Smallest scaled Jacobian of the sheet's hex corners at the walk vertices of side A whose four
 // points are all input-surface points (hex-mesh ids below `fixed`): smoothing cannot move them,
 // so a corner that is flat or inverted there stays so. At walk vertex a with image b, the hex
@@ -94,6 +85,7 @@ double pinned_corner_sj(const PeelSurface& s, const Chord& ch, const std::vector
   return worst;
 }
 
+// Scores every (chord, side) of a level; see scheme.h.
 std::vector<Option> score_options(const PeelSurface& s, const ChordSet& cs, const ChordSet& original,
                                   const std::vector<int>& ext_rank, const SchemeOptions& opt, std::size_t fixed) {
   const SurfaceMesh& m = s.mesh;
@@ -145,7 +137,7 @@ std::vector<Option> score_options(const PeelSurface& s, const ChordSet& cs, cons
         worst = std::min(worst, fold);
       }
     }
-    const std::uint32_t origin = origin_chord(s, original, ch);
+    const std::uint32_t origin = origin_chord(s.mesh, s.origin_face, original, ch);
     for (Side side : {Side::left, Side::right}) {
       Option o;
       o.chord = c;
@@ -229,7 +221,7 @@ std::string dead_end_report(const Level& L, const SurfaceMesh& original, const C
   const std::size_t shown = std::min<std::size_t>(L.chords.chords.size(), 12);
   std::vector<std::pair<std::uint32_t, std::uint32_t>> order;  // (origin, current index)
   for (std::uint32_t c = 0; c < L.chords.chords.size(); ++c) {
-    order.emplace_back(origin_chord(L.surface, ochords, L.chords.chords[c]), c);
+    order.emplace_back(origin_chord(L.surface.mesh, L.surface.origin_face, ochords, L.chords.chords[c]), c);
   }
   std::sort(order.begin(), order.end());
   for (std::size_t k = 0; k < shown; ++k) {
@@ -353,6 +345,20 @@ std::optional<std::uint32_t> chord_of_edge(const SurfaceMesh& surface, const Cho
   return std::nullopt;
 }
 
+std::vector<int> scheme_rank(const SurfaceMesh& surface, const ChordSet& chords, const Scheme& scheme) {
+  std::vector<int> rank(chords.chords.size(), static_cast<int>(scheme.order.size()));
+  for (std::size_t k = 0; k < scheme.order.size(); ++k) {
+    const ChordRef ref = scheme.order[k];
+    const auto c = chord_of_edge(surface, chords, ref);
+    if (!c) {
+      throw std::invalid_argument("scheme entry " + std::to_string(k) + ": (" + std::to_string(ref.u) + "," +
+                                  std::to_string(ref.v) + ") is not an edge of the surface");
+    }
+    rank[*c] = std::min(rank[*c], static_cast<int>(k));
+  }
+  return rank;
+}
+
 ChordRef chord_ref(const SurfaceMesh& surface, const Chord& c) {
   return {surface.from(c.crossed[0]).idx(), surface.to(c.crossed[0]).idx()};
 }
@@ -365,19 +371,7 @@ PeelResult peel(const SurfaceMesh& surface, const SchemeOptions& options, const 
                        std::to_string(original.self_intersecting()) +
                            " chords self-intersect; removing them needs the surface stage (§3.1), not built yet");
   }
-  std::vector<int> ext_rank;
-  if (external) {
-    ext_rank.assign(original.chords.size(), static_cast<int>(external->order.size()));
-    for (std::size_t k = 0; k < external->order.size(); ++k) {
-      const ChordRef ref = external->order[k];
-      const auto c = chord_of_edge(surface, original, ref);
-      if (!c) {
-        throw std::invalid_argument("external scheme entry " + std::to_string(k) + ": (" + std::to_string(ref.u) + "," +
-                                    std::to_string(ref.v) + ") is not an edge of the surface");
-      }
-      ext_rank[*c] = std::min(ext_rank[*c], static_cast<int>(k));
-    }
-  }
+  const std::vector<int> ext_rank = external ? scheme_rank(surface, original, *external) : std::vector<int>{};
   const auto t0 = Clock::now();
   const bool use_external_first = external && options.mode == SchemeMode::external;
   Attempt a = run_search(surface, original, options, use_external_first ? ext_rank : std::vector<int>{});
@@ -403,18 +397,12 @@ PeelResult peel(const SurfaceMesh& surface, const SchemeOptions& options, const 
   if (!a.result && options.combinatorial) {
     const SearchResult sr = search_scheme(surface, options.search, external);
     if (sr.scheme) {
-      std::vector<int> rank(original.chords.size(), static_cast<int>(sr.scheme->order.size()));
-      for (std::size_t k = 0; k < sr.scheme->order.size(); ++k) {
-        rank[*chord_of_edge(surface, original, sr.scheme->order[k])] = static_cast<int>(k);
-      }
-      Attempt c = run_search(surface, original, options, rank);
+      Attempt c = run_search(surface, original, options, scheme_rank(surface, original, *sr.scheme));
       if (!c.result) {
         throw std::logic_error("peel guarantee 'a combinatorial scheme can be followed' broken: " + c.failure);
       }
       c.result->stats.external_used = true;
       c.result->stats.combinatorial_used = true;
-      c.result->stats.combinatorial_states = sr.stats.states;
-      c.result->stats.combinatorial_seconds = sr.stats.seconds;
       c.result->stats.search_seconds = since(t0) - c.result->stats.build_seconds;
       return std::move(*c.result);
     }

@@ -92,8 +92,6 @@ struct SchemeStats {
   bool external_used = false;  // the external scheme decided the order (mode or fallback)
   bool lookahead_used = false;      // the geometric search with the lookahead succeeded
   bool combinatorial_used = false;  // the combinatorial search's scheme decided the order
-  std::size_t combinatorial_states = 0;  // states it expanded (when it ran)
-  double combinatorial_seconds = 0;
 };
 
 struct PeelResult {
@@ -106,6 +104,11 @@ struct PeelResult {
 // The original chord through an edge, for external schemes; nullopt if {u, v} is not an edge.
 // O(degree).
 std::optional<std::uint32_t> chord_of_edge(const SurfaceMesh& surface, const ChordSet& chords, ChordRef ref);
+
+// Rank of every chord of `chords` in `scheme`: the position of its first entry, or
+// scheme.order.size() for a chord the scheme does not name. Throws std::invalid_argument naming
+// the entry that is not an edge of `surface`. O(entries · degree + chords).
+std::vector<int> scheme_rank(const SurfaceMesh& surface, const ChordSet& chords, const Scheme& scheme);
 
 // The ChordRef naming chord c: its smallest edge (Chord::crossed[0]). O(1).
 ChordRef chord_ref(const SurfaceMesh& surface, const Chord& c);

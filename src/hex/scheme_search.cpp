@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdint>
+#include <numeric>
 #include <random>
-#include <stdexcept>
 #include <unordered_set>
 
 #include "core/chords.h"
@@ -23,18 +23,20 @@ std::uint64_t zobrist(std::uint32_t chord) {
 
 // A combinatorial state: the current surface and, per face, the original quad it copies (same
 // side order), so every current chord descends from one original chord.
-struct State {
-  SurfaceMesh mesh;
-  std::vector<std::uint32_t> origin_face;
+struct State : ContractedSurface {
   std::uint64_t key = 0;  // Zobrist hash of the set of original chords eliminated
 };
 
+State root_state(const SurfaceMesh& surface) {
+  PeelSurface ps = make_peel_surface(surface);
+  State s;
+  s.mesh = std::move(ps.mesh);
+  s.origin_face = std::move(ps.origin_face);
+  return s;
+}
+
 std::uint32_t origin_of(const State& s, const ChordSet& original, const Chord& c) {
-  const HalfedgeId h = c.crossed[0];
-  const FaceId f = s.mesh.face(h);
-  const HalfedgeId h0 = s.mesh.halfedge(f);
-  const std::uint32_t slot = (h == h0 || h == s.mesh.next(s.mesh.next(h0))) ? 0 : 1;
-  return original.face_chords[s.origin_face[f.idx()]][slot];
+  return origin_chord(s.mesh, s.origin_face, original, c);
 }
 
 // The contracted graph does not depend on the side, so when the left side fails (iii) (or
@@ -50,13 +52,7 @@ bool feasible_either(const SurfaceMesh& m, const Chord& c, SearchStats& st) {
 
 State eliminate_state(const State& s, const Chord& c, std::uint32_t origin) {
   State out;
-  out.mesh = SurfaceMesh::from_poly(contract_chord(s.mesh, c));
-  std::vector<char> strip(s.mesh.num_faces(), 0);
-  for (FaceId q : c.quads) strip[q.idx()] = 1;
-  out.origin_face.reserve(out.mesh.num_faces());
-  for (std::size_t f = 0; f < s.origin_face.size(); ++f) {
-    if (!strip[f]) out.origin_face.push_back(s.origin_face[f]);
-  }
+  static_cast<ContractedSurface&>(out) = contract_with_origins(s.mesh, s.origin_face, c);
   out.key = s.key ^ zobrist(origin);
   return out;
 }
@@ -64,7 +60,7 @@ State eliminate_state(const State& s, const Chord& c, std::uint32_t origin) {
 struct Candidate {
   std::uint32_t chord = 0;   // index in the state's ChordSet
   std::uint32_t origin = 0;  // original chord
-  long rank = 0;             // position in the hint (0 without one)
+  int rank = 0;              // position in the hint (0 without one)
   long lookahead = 0;        // feasible chords after eliminating it (more is better)
   std::uint64_t noise = 0;   // restart tie-breaker
 };
@@ -82,12 +78,10 @@ struct Frame {
 }  // namespace
 
 Lookahead lookahead(const SurfaceMesh& m, const ChordSet& cs, SearchStats& stats) {
-  // Parent chords are identified in a child through the faces it keeps (contract_chord keeps
-  // the other faces in order, with their side order): a State whose faces copy themselves.
-  State parent;
-  parent.mesh = m;
-  parent.origin_face.resize(m.num_faces());
-  for (std::uint32_t f = 0; f < m.num_faces(); ++f) parent.origin_face[f] = f;
+  // Parent chords are identified in a child through the faces it keeps: faces that copy
+  // themselves, so the child's origin_face names parent faces.
+  std::vector<std::uint32_t> self(m.num_faces());
+  std::iota(self.begin(), self.end(), 0u);
   const std::size_t nc = cs.chords.size();
   Lookahead out;
   out.feasible.assign(nc, 0);
@@ -130,14 +124,14 @@ Lookahead lookahead(const SurfaceMesh& m, const ChordSet& cs, SearchStats& stats
       }
       touched[d] = near ? stamp : 0;
     }
-    const State child = eliminate_state(parent, ch, c);
+    const ContractedSurface child = contract_with_origins(m, self, ch);
     if (child.mesh.num_faces() == 6) {
       out.after[c] = 1L << 30;
       continue;
     }
     long count = 0;
     for (const Chord& c2 : compute_chords(child.mesh).chords) {
-      const std::uint32_t d = origin_of(child, cs, c2);
+      const std::uint32_t d = origin_chord(child.mesh, child.origin_face, cs, c2);
       count += (touched[d] == stamp ? feasible_either(child.mesh, c2, stats) : out.feasible[d] != 0) ? 1 : 0;
     }
     out.after[c] = count;
@@ -149,23 +143,16 @@ namespace {
 
 class Searcher {
  public:
-  Searcher(const SurfaceMesh& surface, const SearchOptions& opt, const std::vector<long>& rank, SearchResult& out)
-      : surface_(surface), opt_(opt), rank_(rank), out_(out), original_(compute_chords(surface)) {}
-
-  const ChordSet& original() const { return original_; }
+  Searcher(const SurfaceMesh& surface, const ChordSet& original, const SearchOptions& opt, const std::vector<int>& rank,
+           SearchResult& out)
+      : surface_(surface), opt_(opt), rank_(rank), out_(out), original_(original) {}
 
   // One depth-first descent with a state budget; returns the scheme's original chords, or
   // nullopt when the budget ran out or the root is dead (root_dead() says which).
   std::optional<std::vector<std::uint32_t>> descend(std::size_t budget, std::uint64_t seed) {
     std::mt19937_64 rng(seed);
-    std::vector<Frame> stack;
-    {
-      Frame root;
-      PeelSurface ps = make_peel_surface(surface_);
-      root.state.mesh = std::move(ps.mesh);
-      root.state.origin_face = std::move(ps.origin_face);
-      stack.push_back(std::move(root));
-    }
+    std::vector<Frame> stack(1);
+    stack[0].state = root_state(surface_);
     std::size_t spent = 0;
     while (!stack.empty()) {
       Frame& F = stack.back();
@@ -242,9 +229,9 @@ class Searcher {
 
   const SurfaceMesh& surface_;
   const SearchOptions& opt_;
-  const std::vector<long>& rank_;
+  const std::vector<int>& rank_;
   SearchResult& out_;
-  ChordSet original_;
+  const ChordSet& original_;
   std::unordered_set<std::uint64_t> dead_;
   bool root_dead_ = false;
 };
@@ -255,16 +242,8 @@ SearchResult search_scheme(const SurfaceMesh& surface, const SearchOptions& opti
   const auto t0 = std::chrono::steady_clock::now();
   SearchResult out;
   const ChordSet original = compute_chords(surface);
-  std::vector<long> rank;
-  if (hint) {
-    rank.assign(original.chords.size(), static_cast<long>(hint->order.size()));
-    for (std::size_t k = 0; k < hint->order.size(); ++k) {
-      const auto c = chord_of_edge(surface, original, hint->order[k]);
-      if (!c) throw std::invalid_argument("scheme hint entry " + std::to_string(k) + " is not an edge of the surface");
-      rank[*c] = std::min(rank[*c], static_cast<long>(k));
-    }
-  }
-  Searcher s(surface, options, rank, out);
+  const std::vector<int> rank = hint ? scheme_rank(surface, original, *hint) : std::vector<int>{};
+  Searcher s(surface, original, options, rank, out);
   // Restarts: the first descent follows the heuristic exactly; later ones break ties between
   // equally scored candidates at random (seeded, so runs repeat) with growing budgets. Dead
   // sets proved in any descent stay dead for all.
@@ -302,12 +281,7 @@ SearchResult search_scheme(const SurfaceMesh& surface, const SearchOptions& opti
 std::optional<std::string> check_scheme(const SurfaceMesh& surface, const Scheme& scheme) {
   const ChordSet original = compute_chords(surface);
   if (original.self_intersecting() > 0) return "the surface has self-intersecting chords";
-  State s;
-  {
-    PeelSurface ps = make_peel_surface(surface);
-    s.mesh = std::move(ps.mesh);
-    s.origin_face = std::move(ps.origin_face);
-  }
+  State s = root_state(surface);
   SearchStats st;
   for (std::size_t k = 0; k < scheme.order.size(); ++k) {
     if (s.mesh.num_faces() == 6) return std::nullopt;
