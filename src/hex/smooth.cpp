@@ -280,6 +280,16 @@ struct Problem {
     }
   }
 
+  // The free points' rows of `grad` into gy (the inverse of load). O(free points).
+  void store_gradient(std::span<double> gy) const {
+    for (std::size_t f = 0; f < free_points.size(); ++f) {
+      const std::size_t v = free_points[f];
+      gy[3 * f] = grad[3 * v];
+      gy[3 * f + 1] = grad[3 * v + 1];
+      gy[3 * f + 2] = grad[3 * v + 2];
+    }
+  }
+
   // Reference boxes for the quality phase: per active hex, the current mean edge length along
   // each hex axis, rescaled to the hex's reference volume s_h³. A rectangular box of any aspect
   // then has J = I at every corner, so the energy improves angles without forcing cubes.
@@ -350,12 +360,7 @@ struct Problem {
         }
       }
     }
-    for (std::size_t f = 0; f < free_points.size(); ++f) {
-      const std::size_t v = free_points[f];
-      gy[3 * f] = grad[3 * v];
-      gy[3 * f + 1] = grad[3 * v + 1];
-      gy[3 * f + 2] = grad[3 * v + 2];
-    }
+    store_gradient(gy);
     return total;
   }
 
@@ -370,12 +375,7 @@ struct Problem {
     inverted = loop.ninv;
     if (!loop.ok) return std::numeric_limits<double>::infinity();
     const double energy = loop.energy;
-    for (std::size_t f = 0; f < free_points.size(); ++f) {
-      const std::size_t v = free_points[f];
-      gy[3 * f] = grad[3 * v];
-      gy[3 * f + 1] = grad[3 * v + 1];
-      gy[3 * f + 2] = grad[3 * v + 2];
-    }
+    store_gradient(gy);
     return energy;
   }
 };
