@@ -22,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "../tests/graded_instances.h"
 #include "bench_util.h"
 #include "core/shapes.h"
 #include "core/surface_mesh.h"
@@ -86,36 +87,13 @@ std::pair<std::size_t, std::size_t> bad_corners(const SurfaceMesh& coarse, const
 
 // Instance `seed` of the sweep: a coarse mesh and a graded field drawn from the seed.
 void sweep(int first, int n) {
-  const std::vector<std::pair<std::string, PolyMesh>> shapes = {
-      {"box 3x2x2", box_surface(3, 2, 2, 3, 2, 2)}, {"box 2^3", box_surface(2, 2, 2, 2, 2, 2)},
-      {"box 4x3x2", box_surface(4, 3, 2, 2, 1.5, 1)}, {"sphere 2", cubed_sphere(2)},
-      {"sphere 3", cubed_sphere(3)}, {"cylinder", o_grid_cylinder(2, 1, 2)}};
-  std::vector<SurfaceMesh> meshes;
-  for (const auto& [name, p] : shapes) {
-    PolyMesh q = p;
-    orient_outward(q);
-    meshes.push_back(SurfaceMesh::from_poly(q));
-  }
+  const auto meshes = test::graded_meshes();
   std::size_t failed = 0, quads = 0, turning = 0, paths = 0, bad = 0, flat = 0;
   bench::Stopwatch total;
   for (int seed = first; seed < first + n; ++seed) {
-    std::mt19937 rng(static_cast<unsigned>(seed));
-    std::uniform_real_distribution<double> u01(0, 1);
-    const std::size_t mi = static_cast<std::size_t>(seed) % meshes.size();
-    const SurfaceMesh& m = meshes[mi];
-    surface::DensityField f = uniform(0.3 + 0.3 * u01(rng));
-    const int na = 1 + (u01(rng) < 0.3);
-    for (int i = 0; i < na; ++i) {
-      surface::Attractor a;
-      a.kind = u01(rng) < 0.5 ? surface::Attractor::Kind::point : surface::Attractor::Kind::box;
-      const Vec3 p = m.position(VertexId(static_cast<std::uint32_t>(rng() % m.num_vertices())));
-      a.a = p + Vec3{0.4 * u01(rng) - 0.2, 0.4 * u01(rng) - 0.2, 0.4 * u01(rng) - 0.2};
-      a.b = a.a + Vec3{0.5 * u01(rng), 0.5 * u01(rng), 0.5 * u01(rng)};
-      a.radius = 0.3 * u01(rng);
-      a.size = 0.03 + 0.12 * u01(rng);
-      a.growth = 1.1 + 0.4 * u01(rng);
-      f.attractors.push_back(a);
-    }
+    const test::GradedInstance g = test::graded_instance(meshes, static_cast<unsigned>(seed));
+    const SurfaceMesh& m = meshes[g.mesh].second;
+    const surface::DensityField& f = g.field;
     surface::RefineOptions o;
     o.fallback = false;
     try {
@@ -128,7 +106,7 @@ void sweep(int first, int n) {
       flat += fl;
     } catch (const std::exception& e) {
       ++failed;
-      std::printf("seed %d (%s): %s\n", seed, shapes[mi].first.c_str(), e.what());
+      std::printf("seed %d (%s): %s\n", seed, meshes[g.mesh].first.c_str(), e.what());
     }
   }
   std::printf("sweep: %d instances, %zu failed, %zu quads, %zu turning cycles, %zu paths, %zu quads with a non-convex corner, "

@@ -13,6 +13,7 @@
 
 #include "surface/cancel.h"
 #include "surface/quadrangulate.h"
+#include "graded_instances.h"
 #include "test_meshes.h"
 
 using namespace hexcycle;
@@ -433,32 +434,6 @@ TEST_CASE("refine: graded fields; every output holds Lemmas 3-4") {
 
 namespace {
 
-// Sweep instance `seed`: one of a few coarse meshes and one or two point/box attractors of random
-// place, size, radius and growth (as bench/surface_bench --sweep, which runs thousands).
-struct GradedInstance {
-  std::size_t mesh;
-  DensityField field;
-};
-GradedInstance graded_instance(const std::vector<SurfaceMesh>& meshes, unsigned seed) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> u01(0, 1);
-  GradedInstance g{seed % meshes.size(), uniform(0.3 + 0.3 * u01(rng))};
-  const SurfaceMesh& m = meshes[g.mesh];
-  const int na = 1 + (u01(rng) < 0.3);
-  for (int i = 0; i < na; ++i) {
-    Attractor a;
-    a.kind = u01(rng) < 0.5 ? Attractor::Kind::point : Attractor::Kind::box;
-    const Vec3 p = m.position(VertexId(static_cast<std::uint32_t>(rng() % m.num_vertices())));
-    a.a = p + Vec3{0.4 * u01(rng) - 0.2, 0.4 * u01(rng) - 0.2, 0.4 * u01(rng) - 0.2};
-    a.b = a.a + Vec3{0.5 * u01(rng), 0.5 * u01(rng), 0.5 * u01(rng)};
-    a.radius = 0.3 * u01(rng);
-    a.size = 0.03 + 0.12 * u01(rng);
-    a.growth = 1.1 + 0.4 * u01(rng);
-    g.field.attractors.push_back(a);
-  }
-  return g;
-}
-
 // Turns of a pass: 'R', 'L', 'S' (straight) or ' ' (a path's end).
 char turn_of(const SurfaceMesh& m, const detail::Pass& p) {
   if (!p.in.valid() || !p.out.valid()) return ' ';
@@ -513,21 +488,15 @@ std::vector<std::int64_t> chain_x(const SurfaceMesh& m, const std::vector<FaceId
 // chord twice in a row); refine() then fell back to the chord-uniform layout. Many small graded
 // instances: the general layout passes every Lemma 3-4 check on each, without the fallback.
 TEST_CASE("refine: the general layout succeeds on many graded fields (no fallback)") {
-  std::vector<SurfaceMesh> meshes;
-  meshes.push_back(build(box_surface(3, 2, 2, 3, 2, 2)));
-  meshes.push_back(build(box_surface(2, 2, 2, 2, 2, 2)));
-  meshes.push_back(build(box_surface(4, 3, 2, 2, 1.5, 1)));
-  meshes.push_back(build(cubed_sphere(2)));
-  meshes.push_back(build(cubed_sphere(3)));
-  meshes.push_back(build(o_grid_cylinder(2, 1, 2)));
+  const auto meshes = test::graded_meshes();
   std::size_t turning = 0, paths = 0, splits = 0, failed = 0;
   // Seeds 409, 7879 and 10027 failed at steps of this work (a path's lane crossing its end chord
   // twice in a row, a degree-2 vertex): kept as regressions.
   std::vector<unsigned> seeds = {409, 7879, 10027};
   for (unsigned s = 0; s < 90; ++s) seeds.push_back(s);
   for (unsigned seed : seeds) {
-    const GradedInstance g = graded_instance(meshes, seed);
-    const SurfaceMesh& m = meshes[g.mesh];
+    const test::GradedInstance g = test::graded_instance(meshes, seed);
+    const SurfaceMesh& m = meshes[g.mesh].second;
     RefineOptions o;
     o.fallback = false;
     CAPTURE(seed);
