@@ -3,8 +3,6 @@
 // and initial embedding), the combinatorial checks and the smoothing, and peak memory. Each case
 // runs in its own child process so that its peak resident memory is its own.
 //   hex_bench [--max-hexes N] [--no-smooth]
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
@@ -66,21 +64,7 @@ int main(int argc, char** argv) {
   std::printf("%-14s %8s %9s %5s %9s %9s %9s %9s %9s %8s %7s %7s %8s\n", "case", "quads", "hexes", "elim", "search_s",
               "build_s", "check_s", "smooth_s", "total_s", "peak_MiB", "min_sj", "avg_sj", "max_cond");
   for (const Case& c : cases) {
-    std::fflush(stdout);
-    const pid_t pid = fork();
-    if (pid == 0) {
-      try {
-        run_case(c, smooth);
-      } catch (const std::exception& e) {
-        std::printf("%-14s failed: %s\n", c.name.c_str(), e.what());
-        std::fflush(stdout);
-        _exit(1);
-      }
-      _exit(0);
-    }
-    int status = 0;
-    waitpid(pid, &status, 0);
-    if (!WIFEXITED(status)) std::printf("%-14s crashed (signal %d)\n", c.name.c_str(), WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+    bench::run_in_child(c.name, 14, [&] { run_case(c, smooth); });
   }
   return 0;
 }

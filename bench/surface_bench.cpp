@@ -11,8 +11,6 @@
 // the refined quads with a corner that is not convex on the surface (scaled Jacobian against the
 // coarse quad's normal <= 0) and those with a straight corner on a coarse edge (three corners on it).
 //   surface_bench [--max-quads N] [--sweep N [--first S]]
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <array>
 #include <cmath>
@@ -154,21 +152,7 @@ int main(int argc, char** argv) {
               "checks_s", "total_s", "peak_MiB", "fallback");
   for (const Case& c : cases) {
     if (c.expected_quads > max_quads) continue;
-    std::fflush(stdout);
-    const pid_t pid = fork();
-    if (pid == 0) {
-      try {
-        run_case(c);
-      } catch (const std::exception& e) {
-        std::printf("%-22s failed: %s\n", c.name.c_str(), e.what());
-        std::fflush(stdout);
-        _exit(1);
-      }
-      _exit(0);
-    }
-    int status = 0;
-    waitpid(pid, &status, 0);
-    if (!WIFEXITED(status)) std::printf("%-22s crashed (signal %d)\n", c.name.c_str(), WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+    bench::run_in_child(c.name, 22, [&] { run_case(c); });
   }
   return 0;
 }
