@@ -230,16 +230,15 @@ TEST_CASE("peel: after the plain geometric search fails, the lookahead retry and
   plain.lookahead_max_faces = 0;
   plain.combinatorial = false;
   CHECK_THROWS_AS(peel(m, plain, std::nullopt, "plain"), MeshingError);
+  // Here the lookahead retry dead-ends too (the failure says so) and the combinatorial search
+  // gives the order.
   SchemeOptions lookahead_only;
   lookahead_only.combinatorial = false;
-  try {
-    const PeelResult r = peel(m, lookahead_only, std::nullopt, "lookahead");
-    CHECK(r.stats.lookahead_used);
-  } catch (const MeshingError& e) {
-    CHECK(std::string(e.what()).find("with the lookahead") != std::string::npos);
-  }
+  CHECK_THROWS_WITH_AS(peel(m, lookahead_only, std::nullopt, "lookahead"), doctest::Contains("with the lookahead"),
+                       MeshingError);
   const PeelResult r = peel(m, {}, std::nullopt, "all");
-  CHECK((r.stats.lookahead_used || r.stats.combinatorial_used));
+  CHECK_FALSE(r.stats.lookahead_used);
+  CHECK(r.stats.combinatorial_used);
   CHECK(validate_hex_complex(r.mesh, m).euler == 1);
 }
 
