@@ -411,6 +411,16 @@ void check_input(const HexMesh& mesh, const std::vector<char>& fixed, const Smoo
   }
 }
 
+// L-BFGS settings of one smoothing phase. O(1).
+LbfgsOptions lbfgs_options(const SmoothOptions& options, int iterations) {
+  LbfgsOptions lo;
+  lo.memory = options.lbfgs_memory;
+  lo.max_iterations = iterations;
+  lo.gradient_tolerance = options.gradient_tolerance;
+  lo.relative_decrease = options.relative_decrease;
+  return lo;
+}
+
 }  // namespace
 
 SmoothResult smooth_hex_mesh(HexMesh& mesh, const std::vector<char>& fixed, const SmoothOptions& options) {
@@ -589,11 +599,7 @@ SmoothResult smooth_hex_mesh(HexMesh& mesh, const std::vector<char>& fixed, cons
   }
   res.energy_before = e / ncorners;
   if (tangled) {
-    LbfgsOptions lo;
-    lo.memory = options.lbfgs_memory;
-    lo.max_iterations = options.untangle_iterations;
-    lo.gradient_tolerance = options.gradient_tolerance;
-    lo.relative_decrease = options.relative_decrease;
+    const LbfgsOptions lo = lbfgs_options(options, options.untangle_iterations);
     for (int round = 0; round < options.max_untangle_rounds; ++round) {
       const double e_prev = pb.evaluate(y, g);
       const LbfgsResult lr = minimize_lbfgs(objective, y, lo);
@@ -622,21 +628,13 @@ SmoothResult smooth_hex_mesh(HexMesh& mesh, const std::vector<char>& fixed, cons
   if (options.anisotropic_quality) pb.set_box_references();
   e = pb.evaluate(y, g);
   if (std::isfinite(e) && options.quality_iterations > 0) {
-    LbfgsOptions lo;
-    lo.memory = options.lbfgs_memory;
-    lo.max_iterations = options.quality_iterations;
-    lo.gradient_tolerance = options.gradient_tolerance;
-    lo.relative_decrease = options.relative_decrease;
+    const LbfgsOptions lo = lbfgs_options(options, options.quality_iterations);
     const LbfgsResult lr = minimize_lbfgs(objective, y, lo);
     res.quality_iterations = lr.iterations;
     e = pb.evaluate(y, g);
   }
   if (std::isfinite(e) && options.sj_iterations > 0) {
-    LbfgsOptions lo;
-    lo.memory = options.lbfgs_memory;
-    lo.max_iterations = options.sj_iterations;
-    lo.gradient_tolerance = options.gradient_tolerance;
-    lo.relative_decrease = options.relative_decrease;
+    const LbfgsOptions lo = lbfgs_options(options, options.sj_iterations);
     std::vector<double> g2(nvar);
     const double mu = options.sj_weight;
     const LbfgsObjective sj_objective = [&pb, &g2, mu](std::span<const double> x, std::span<double> grad) {
