@@ -161,14 +161,17 @@ bool Phase::solve_all() {
 }
 
 // Unlabels the tree of root r (committing its duals), dissolves its blossoms with z = 0 (and
-// `expand`), rescans the freed nodes and regrows the tree if r is still deficient.
+// `expand`), rescans the freed nodes and regrows the tree if r is still deficient. Keeping
+// blossoms with z = 0 as free blossoms instead (Blossom V style, expanding them in place when
+// they become inner) was measured slower: on mesh instances most of them are entered as inner
+// blossoms later and need an expansion, whose cost grows with the blossom.
 void Phase::dissolve_tree(std::uint32_t r, std::uint32_t expand) {
   std::vector<std::uint32_t> mem = std::move(members_[r]);
   members_[r].clear();
-  std::vector<std::uint32_t>& tops = scratch_tops_;
   std::vector<std::uint32_t>& freed = scratch_freed_;
-  tops.clear();
+  std::vector<std::uint32_t>& tops = scratch_tops_;
   freed.clear();
+  tops.clear();
   for (std::uint32_t s : mem) {
     if (label_[s] == 0 || tree_[s] != r) continue;
     if (is_blossom(s) && (!B(s).alive || bparent_[s] != kNone)) continue;
@@ -307,7 +310,7 @@ std::uint32_t Phase::make_blossom(std::vector<std::uint32_t> parts, std::vector<
   for (std::uint32_t p : parts) total += nsize_[p];
   // A part that is absorbed keeps its F only while z > 0 (see Blossom::f).
   for (std::uint32_t p : parts)
-    if (p != keep && is_blossom(p) && B(p).z == 0) B(p).f.clear();
+    if (p != keep && is_blossom(p) && B(p).z == 0) std::vector<std::uint32_t>().swap(B(p).f);
   if (keep == kNone) {
     b = new_blossom();
     for (std::uint32_t p : parts) adopt(p, b, true);
@@ -320,19 +323,16 @@ std::uint32_t Phase::make_blossom(std::vector<std::uint32_t> parts, std::vector<
     mb.parts = std::move(kb.parts);
     mb.edges = std::move(kb.edges);
     mb.sign = std::move(kb.sign);
-    // kb.f stays with b as the start of the new F (its positions stay valid); the moved
-    // content keeps a copy only if its dual is positive.
-    if (kb.z > 0) mb.f = kb.f;
+    // the moved content keeps its F only if its dual is positive; b starts with z = 0, no F
+    if (kb.z > 0) mb.f = std::move(kb.f);
     mb.stem = kb.stem;
     mb.stem_s = kb.stem_s;
     mb.d0 = kb.d0;
     mb.z = kb.z;
     nsize_[moved] = nsize_[b];
     for (std::uint32_t q : mb.parts) bparent_[q] = moved;
-    std::vector<std::uint32_t> f = std::move(kb.f);
     kb = Blossom{};
     kb.alive = true;
-    kb.f = std::move(f);
     if (was_inner) for_nodes(moved, [&](std::uint32_t v) { new_nodes_.push_back(v); });
     for (std::uint32_t& p : parts) {
       if (p == b) p = moved;
@@ -449,7 +449,6 @@ Outcome Phase::close(std::uint32_t b, std::uint32_t* out) {
     }
     if (!changed) break;
   }
-  compute_f(b);
   for (std::uint32_t v : new_nodes_)
     for (std::uint32_t i = g_.adj_start[v]; i < g_.adj_start[v + 1]; ++i) push_edge(g_.adj[i]);
   new_nodes_.clear();
@@ -457,32 +456,20 @@ Outcome Phase::close(std::uint32_t b, std::uint32_t* out) {
   return Outcome::Continue;
 }
 
-// F of a closed blossom: boundary pieces at capacity, and the stem if its entry step is +1.
-// Starts from the F of the reused part (its list is B(b).f already) and corrects it at the
-// pieces of the nodes added by this formation: O(degree of the new nodes), independent of |F|.
-void Phase::compute_f(std::uint32_t b) {
-  Blossom& cb = B(b);
-  auto visit = [&](std::uint32_t e) {
-    const std::uint32_t u = g_.eu[e], v = g_.ev[e];
-    if (u == v) return;
-    const bool iu = top_[u] == b, iv = top_[v] == b;
-    bool want = false;
-    if (iu != iv) {
-      if (e == cb.stem) want = cb.stem_s > 0;
-      else if (x_[e] == g_.cap[e]) want = true;
-      else if (x_[e] != 0) throw std::logic_error("blossom: boundary piece strictly inside its bounds after closure");
+// Materialises F of surface blossom b (z == 0, about to become positive) from the state (see
+// sigma()): O(sum of the degrees of its nodes). Done once per blossom while z stays positive.
+void Phase::materialize_f(std::uint32_t b) {
+  std::vector<std::uint32_t>& f = B(b).f;
+  f.clear();
+  for_nodes(b, [&](std::uint32_t v) {
+    for (std::uint32_t i = g_.adj_start[v]; i < g_.adj_start[v + 1]; ++i) {
+      const std::uint32_t e = g_.adj[i];
+      if (g_.eu[e] == g_.ev[e] || top_[g_.other(e, v)] == b) continue;
+      if (e != B(b).stem && x_[e] != 0 && x_[e] != g_.cap[e])
+        throw std::logic_error("blossom: boundary piece strictly inside its bounds on piece " + std::to_string(e));
+      if (sigma(b, e) < 0) f.push_back(e);
     }
-    for (std::uint32_t side = 0; side < 2; ++side) {
-      if (!(side == 0 ? iu : iv)) continue;
-      const std::uint32_t code = 2 * e + side;
-      const bool present = in_f(b, code);
-      if (want && !present) f_add(b, code);
-      else if (!want && present) f_remove(b, code);
-    }
-  };
-  for (std::uint32_t v : new_nodes_)
-    for (std::uint32_t i = g_.adj_start[v]; i < g_.adj_start[v + 1]; ++i) visit(g_.adj[i]);
-  if (cb.stem != kNone) visit(cb.stem);
+  });
 }
 
 BlossomResult Phase::run() {
@@ -497,8 +484,7 @@ BlossomResult Phase::run() {
     BlossomDual d;
     for_nodes(g_.n + static_cast<std::uint32_t>(i), [&](std::uint32_t v) { d.nodes.push_back(v); });
     std::sort(d.nodes.begin(), d.nodes.end());
-    std::vector<std::uint32_t> pieces;
-    for (std::uint32_t code : cb.f) pieces.push_back(code >> 1);
+    std::vector<std::uint32_t> pieces = cb.f;
     std::sort(pieces.begin(), pieces.end());
     for (std::uint32_t e : pieces) d.f.push_back({e, 0});
     d.z = cb.z;

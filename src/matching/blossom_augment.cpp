@@ -39,8 +39,21 @@ void Phase::augment_up(std::uint32_t t, std::uint32_t w, int a, std::uint32_t ex
 
 // Applies the internal walk of blossom b from its base to original node w arriving with local
 // sign -a (so that an external step a at w balances it), then makes w's part the base and
-// exit_e (step a) the stem. See the representation invariants above.
+// exit_e (step a) the stem. See the representation invariants above. Iterative (an explicit
+// stack of per-blossom calls), so nesting depth costs no machine stack: each call reads only its
+// own blossom and the stems of its parts, and the calls it issues touch disjoint sub-blossoms.
 void Phase::augment_blossom(std::uint32_t b, std::uint32_t w, int a, std::uint32_t exit_e) {
+  if (!aug_stack_.empty()) throw std::logic_error("blossom: augment_blossom is not reentrant");
+  aug_stack_.push_back({b, w, a, exit_e});
+  while (!aug_stack_.empty()) {
+    const AugCall c = aug_stack_.back();
+    aug_stack_.pop_back();
+    augment_one(c.b, c.w, c.a, c.exit_e);
+  }
+}
+
+// One level of augment_blossom: b's own cycle; sub-blossoms are queued on aug_stack_.
+void Phase::augment_one(std::uint32_t b, std::uint32_t w, int a, std::uint32_t exit_e) {
   Blossom& cb = B(b);
   const std::size_t m = cb.parts.size();
   const std::uint32_t pj = part_of(b, w);
@@ -52,7 +65,7 @@ void Phase::augment_blossom(std::uint32_t b, std::uint32_t w, int a, std::uint32
   };
   if (j == 0) {
     if (is_blossom(pj)) {
-      augment_blossom(pj, w, a, exit_e);
+      aug_stack_.push_back({pj, w, a, exit_e});
     } else if (a != cb.d0) {
       // full cycle: +2 d0 at the base
       for (std::size_t i = 0; i < m; ++i) {
@@ -77,7 +90,7 @@ void Phase::augment_blossom(std::uint32_t b, std::uint32_t w, int a, std::uint32
     if (is_blossom(cb.parts[0])) {
       const std::uint32_t e0 = cb.edges[idx(0)];
       const std::uint32_t at = attach(cb.parts[0], e0);
-      augment_blossom(cb.parts[0], at, cb.sign[idx(0)], e0);
+      aug_stack_.push_back({cb.parts[0], at, cb.sign[idx(0)], e0});
     }
     // intermediate parts
     for (std::size_t t = 1; t < count; ++t) {
@@ -85,7 +98,7 @@ void Phase::augment_blossom(std::uint32_t b, std::uint32_t w, int a, std::uint32
       const std::uint32_t p = forward ? cb.parts[ib] : cb.parts[ib + 1];
       traverse_part(p, cb.edges[ia], cb.sign[ia], cb.edges[ib], cb.sign[ib]);
     }
-    if (is_blossom(pj)) augment_blossom(pj, w, a, exit_e);
+    if (is_blossom(pj)) aug_stack_.push_back({pj, w, a, exit_e});
     for (std::size_t t = 0; t < count; ++t) step(idx(t));
     std::rotate(cb.parts.begin(), cb.parts.begin() + static_cast<std::ptrdiff_t>(j), cb.parts.end());
     std::rotate(cb.edges.begin(), cb.edges.begin() + static_cast<std::ptrdiff_t>(j), cb.edges.end());
@@ -107,51 +120,59 @@ void Phase::traverse_part(std::uint32_t p, std::uint32_t e_in, int s_in, std::ui
   if (!in_is_stem && !out_is_stem) throw std::logic_error("blossom: part traversed without its stem");
   const std::uint32_t ex = in_is_stem ? e_out : e_in;
   const int sx = in_is_stem ? s_out : s_in;
-  augment_blossom(p, attach(p, ex), sx, ex);
+  aug_stack_.push_back({p, attach(p, ex), sx, ex});
 }
 
-// Dissolves surface blossom b (z = 0, duals committed): its parts become surface nodes. The
-// largest blossom part takes over b's id (small-to-large); parts with z = 0 dissolve as well.
+// Splits the top level of surface blossom b (z = 0, duals committed, unlabelled): its parts
+// become unlabelled surfaces, blossom parts keep their structure. The largest blossom part takes
+// over b's id so its nodes keep their top and offset (small-to-large); the others' nodes move.
+// Returns the former id of the largest blossom part (now b), or kNone if b had no blossom part.
+// O(parts + nodes of the parts other than the largest).
+std::uint32_t Phase::split_top(std::uint32_t b) {
+  std::vector<std::uint32_t> parts = std::move(B(b).parts);
+  std::uint32_t big = kNone;
+  for (std::uint32_t p : parts)
+    if (is_blossom(p) && (big == kNone || nsize_[p] > nsize_[big])) big = p;
+  const std::int64_t o = off_[b];
+  for (std::uint32_t p : parts) {
+    if (p == big) continue;
+    bparent_[p] = kNone;
+    label_[p] = 0;
+    for_nodes(p, [&](std::uint32_t v) {
+      pi_[v] += o;
+      top_[v] = p;
+    });
+    if (is_blossom(p)) off_[p] = 0;
+  }
+  if (big == kNone) {
+    B(b) = Blossom{};
+    free_ids_.push_back(b);
+    return kNone;
+  }
+  // big's content moves into b's id; b's nodes keep their top and offset.
+  B(b) = std::move(B(big));
+  nsize_[b] = nsize_[big];
+  for (std::uint32_t q : B(b).parts) bparent_[q] = b;
+  B(big) = Blossom{};
+  free_ids_.push_back(big);
+  bparent_[b] = kNone;
+  label_[b] = 0;
+  return big;
+}
+
+// Dissolves surface blossom b (z = 0, duals committed, unlabelled) and, level by level, every
+// blossom part with z = 0 that surfaces (those are not tight in general: closure may have
+// absorbed pieces strictly inside their bounds). Iterative.
 void Phase::dissolve(std::uint32_t b) {
-  for (;;) {
-    std::vector<std::uint32_t> parts = std::move(B(b).parts);
-    B(b).f.clear();
-    std::uint32_t big = kNone;
-    for (std::uint32_t p : parts)
-      if (is_blossom(p) && (big == kNone || nsize_[p] > nsize_[big])) big = p;
-    std::vector<std::uint32_t> again;
+  std::vector<std::uint32_t> work{b}, parts;
+  while (!work.empty()) {
+    const std::uint32_t t = work.back();
+    work.pop_back();
+    parts = B(t).parts;
+    const std::uint32_t big = split_top(t);
     for (std::uint32_t p : parts) {
-      if (p == big) continue;
-      bparent_[p] = kNone;
-      label_[p] = 0;
-      const std::int64_t o = off_[b];
-      for_nodes(p, [&](std::uint32_t v) {
-        pi_[v] += o;
-        top_[v] = p;
-      });
-      if (is_blossom(p)) {
-        off_[p] = 0;
-        if (B(p).z == 0) again.push_back(p);
-        else f_reindex(p);
-      }
-    }
-    for (std::uint32_t p : again) dissolve(p);
-    if (big == kNone) {
-      B(b) = Blossom{};
-      free_ids_.push_back(b);
-      return;
-    }
-    // big's content moves into b's id; b's nodes keep their top and offset.
-    B(b) = std::move(B(big));
-    nsize_[b] = nsize_[big];
-    for (std::uint32_t q : B(b).parts) bparent_[q] = b;
-    B(big) = Blossom{};
-    free_ids_.push_back(big);
-    bparent_[b] = kNone;
-    label_[b] = 0;
-    if (B(b).z != 0) {
-      f_reindex(b);
-      return;
+      if (p == big) p = t;
+      if (is_blossom(p) && B(p).z == 0) work.push_back(p);
     }
   }
 }

@@ -16,11 +16,9 @@ namespace hexcycle::matching::detail::bp {
 struct Blossom {
   std::vector<std::uint32_t> parts, edges;
   std::vector<std::int8_t> sign;
-  // F as codes 2 * piece + side (side 0: the piece's eu is inside, 1: its ev), unsorted. For a
-  // surface blossom, fpos_[code] is the code's index here (membership test in O(1)); a
-  // non-surface blossom keeps its list only while z > 0 (F is fixed then) and its positions are
-  // re-indexed when it surfaces again; with z == 0 it dissolves with its parent, so its list is
-  // dropped when it is absorbed.
+  // F (pieces leaving the blossom that are in F), unsorted, materialised only while z > 0: it is
+  // needed to commit dual changes into fz_ and for the certificate. Membership is read off the
+  // state instead (see sigma()), which needs no per-piece index.
   std::vector<std::uint32_t> f;
   std::uint32_t stem = kNone;
   std::int8_t stem_s = 0;
@@ -47,7 +45,6 @@ class Phase {
     bl_.reserve(n);
     grow_ids(n);
     fz_.assign(g.m(), 0);
-    fpos_.assign(2 * static_cast<std::size_t>(g.m()), 0);
     pending_.assign(g.m(), kNoEvent);
     members_.resize(n);
   }
@@ -102,28 +99,6 @@ class Phase {
       }
     }
   }
-  // F list operations on a surface blossom b (see Blossom::f).
-  bool in_f(std::uint32_t b, std::uint32_t code) const {
-    const auto& f = B(b).f;
-    const std::uint32_t i = fpos_[code];
-    return i < f.size() && f[i] == code;
-  }
-  void f_add(std::uint32_t b, std::uint32_t code) {
-    auto& f = B(b).f;
-    fpos_[code] = static_cast<std::uint32_t>(f.size());
-    f.push_back(code);
-  }
-  void f_remove(std::uint32_t b, std::uint32_t code) {
-    auto& f = B(b).f;
-    const std::uint32_t i = fpos_[code], last = f.back();
-    f[i] = last;
-    fpos_[last] = i;
-    f.pop_back();
-  }
-  void f_reindex(std::uint32_t b) {
-    const auto& f = B(b).f;
-    for (std::uint32_t i = 0; i < f.size(); ++i) fpos_[f[i]] = i;
-  }
   // The child of blossom b that contains original node v.
   std::uint32_t part_of(std::uint32_t b, std::uint32_t v) const {
     std::uint32_t c = v;
@@ -143,11 +118,16 @@ class Phase {
     if (!is_blossom(p)) return p;
     return inside(p, g_.eu[e]) ? g_.eu[e] : g_.ev[e];
   }
-  // Local sign of piece e at surface surf: -1 iff e is in F of the surface blossom surf.
+  // Local sign of piece e at surface surf: -1 iff e is in F of the surface blossom surf. A closed
+  // blossom is tight: its boundary pieces other than the stem are at a bound and F is the set of
+  // those at capacity, plus the stem iff its entry step is +1 (kappa(B, F) = 1 - def(B)). F stays
+  // fixed under augmentations (they change boundary pieces only at the stem's entry and exit), so
+  // the state gives membership in O(1).
   std::int8_t sigma(std::uint32_t surf, std::uint32_t e) const {
     if (!is_blossom(surf)) return 1;
-    const std::uint32_t code = 2 * e + (top_[g_.eu[e]] == surf ? 0u : 1u);
-    return in_f(surf, code) ? -1 : 1;
+    const Blossom& cb = B(surf);
+    if (e == cb.stem) return cb.stem_s > 0 ? -1 : 1;
+    return x_[e] == g_.cap[e] ? -1 : 1;
   }
   bool feasible(std::uint32_t e, int s) const { return s > 0 ? x_[e] < g_.cap[e] : x_[e] > 0; }
   std::int64_t residual(std::uint32_t e, int s) const { return s > 0 ? g_.cap[e] - x_[e] : x_[e]; }
@@ -177,9 +157,10 @@ class Phase {
     const std::int64_t d = lazy(surf);
     if (d != 0) {
       if (is_blossom(surf)) {
+        if (B(surf).z == 0) materialize_f(surf);
         off_[surf] += d;
         B(surf).z += 2 * d;
-        for (std::uint32_t code : B(surf).f) fz_[code >> 1] += 2 * d;
+        for (std::uint32_t e : B(surf).f) fz_[e] += 2 * d;
       } else {
         pi_[surf] += d;
       }
@@ -270,10 +251,12 @@ class Phase {
                              std::vector<std::int8_t> sign, std::uint32_t base_surf);
   Outcome check_deficient(std::uint32_t b);
   Outcome close(std::uint32_t b, std::uint32_t* out);
-  void compute_f(std::uint32_t b);
+  void materialize_f(std::uint32_t b);
   void augment_up(std::uint32_t t, std::uint32_t w, int a, std::uint32_t exit_e);
   void augment_blossom(std::uint32_t b, std::uint32_t w, int a, std::uint32_t exit_e);
+  void augment_one(std::uint32_t b, std::uint32_t w, int a, std::uint32_t exit_e);
   void traverse_part(std::uint32_t p, std::uint32_t e_in, int s_in, std::uint32_t e_out, int s_out);
+  std::uint32_t split_top(std::uint32_t b);
   void dissolve(std::uint32_t b);
   void check_state() const;
 
@@ -286,7 +269,12 @@ class Phase {
   std::vector<std::int8_t> label_, ps_;
   std::vector<std::int64_t> tlab_, fz_, off_;
   std::vector<std::uint32_t> nsize_, new_nodes_;  // sizes; nodes added to the blossom being formed
-  std::vector<std::uint32_t> fpos_;                // per F code (see Blossom::f)
+  struct AugCall {
+    std::uint32_t b, w;
+    int a;
+    std::uint32_t exit_e;
+  };
+  std::vector<AugCall> aug_stack_;  // pending augment_one calls (augment_blossom is iterative)
   mutable std::vector<std::uint32_t> walk_;        // for_nodes stack
   std::vector<std::uint32_t> scratch_p1_, scratch_p2_, scratch_tops_, scratch_freed_;
   std::vector<std::uint32_t> mark_;
@@ -300,7 +288,6 @@ class Phase {
   std::vector<std::uint32_t> tree_;                  // root node of the tree of a labelled surface
   std::vector<std::vector<std::uint32_t>> members_;  // per root: surfaces labelled in its tree
   std::vector<std::uint32_t> touched_;               // roots of the last augmentation
-  BlossomResult res_;
-};
+  BlossomResult res_;};
 
 }  // namespace hexcycle::matching::detail::bp
