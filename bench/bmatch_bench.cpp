@@ -216,9 +216,9 @@ void run(const std::string& name, const Problem& p, std::size_t lemon_max_nodes)
               s.status == Status::Optimal ? "optimal" : "infeas", s.stats.deficient_after_jumpstart,
               s.stats.blossoms_formed, peer.c_str());
   if (g_stats)
-    std::printf("  stats: pieces %zu augmentations %zu dual_updates %zu formed %zu expanded %zu restarts %zu final %zu events %zu stale %zu jump %.3f (%zu phases) blossom %.3f%s\n",
+    std::printf("  stats: pieces %zu augmentations %zu dual_updates %zu formed %zu expanded %zu restarts %zu final %zu events %zu stale %zu nesting %zu jump %.3f (%zu phases) blossom %.3f%s\n",
                 s.stats.pieces, s.stats.augmentations, s.stats.dual_updates, s.stats.blossoms_formed,
-                s.stats.blossoms_expanded, s.stats.search_restarts, s.stats.final_blossoms, s.stats.events, s.stats.stale_events, s.stats.seconds_jumpstart, s.stats.jumpstart_phases,
+                s.stats.blossoms_expanded, s.stats.search_restarts, s.stats.final_blossoms, s.stats.events, s.stats.stale_events, s.stats.max_nesting, s.stats.seconds_jumpstart, s.stats.jumpstart_phases,
                 s.stats.seconds_blossom, s.stats.jumpstart_abandoned ? " (jump-start abandoned)" : "");
   std::fflush(stdout);
 }

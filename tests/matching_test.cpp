@@ -3,6 +3,7 @@
 // checked with verify() (primal feasibility and the dual certificate).
 #define DOCTEST_CONFIG_IMPLEMENT_WITH_MAIN
 #include <doctest/doctest.h>
+#include <pthread.h>
 
 #include <algorithm>
 #include <array>
@@ -540,4 +541,67 @@ TEST_CASE("long cycle with two terminals: the jump-start's searches run with few
     CHECK(!sol.stats.jumpstart_abandoned);
     CHECK(sol.stats.jumpstart_phases >= 2);
   }
+}
+
+namespace {
+
+// Chain of triangles (x_{k-1}, u_k, v_k) with x_0 = r, x_k = v_k, and a terminal t hanging off
+// v_K; b = 1 everywhere, the triangle edges u_k v_k are free, all others cost 10. The unique
+// perfect matching takes r u_1, v_1 u_2, ..., v_K t. From a cold start the cheap edges match
+// first, then the trees of r and t each nest one blossom per triangle (one dual update per
+// level) and the final augmentation walks through all the levels of one side.
+Problem triangle_chain(std::uint32_t k_max) {
+  Problem p;
+  p.num_nodes = 2 * k_max + 2;
+  p.b.assign(p.num_nodes, 1);
+  for (std::uint32_t k = 1; k <= k_max; ++k) {
+    const std::uint32_t x = k == 1 ? 0 : 2 * (k - 1), u = 2 * k - 1, v = 2 * k;
+    p.edges.push_back(plain(x, u, 0, 1, {{0, 0}, {1, 10}}));
+    p.edges.push_back(plain(x, v, 0, 1, {{0, 0}, {1, 10}}));
+    p.edges.push_back(plain(u, v, 0, 1));
+  }
+  p.edges.push_back(plain(2 * k_max, 2 * k_max + 1, 0, 1, {{0, 0}, {1, 10}}));
+  return p;
+}
+
+struct ThreadSolve {
+  const Problem* p;
+  Options opt;
+  Solution sol;
+  bool threw = false;
+};
+
+void* solve_in_thread(void* arg) {
+  auto* t = static_cast<ThreadSolve*>(arg);
+  try {
+    t->sol = solve_bmatching(*t->p, t->opt);
+  } catch (...) {
+    t->threw = true;
+  }
+  return nullptr;
+}
+
+}  // namespace
+
+TEST_CASE("deep blossom nesting: an augmentation through 3000 levels runs on a 256 KB stack") {
+  // The augmentation used to recurse once per nesting level (about 170 bytes a level: this
+  // instance overflowed a 256 KB stack); it now keeps its own stack.
+  const std::uint32_t k_max = 6000;
+  const Problem p = triangle_chain(k_max);
+  ThreadSolve t{&p, {}, {}, false};
+  t.opt.jumpstart = false;
+  pthread_attr_t attr;
+  REQUIRE(pthread_attr_init(&attr) == 0);
+  REQUIRE(pthread_attr_setstacksize(&attr, 256 * 1024) == 0);
+  pthread_t th;
+  REQUIRE(pthread_create(&th, &attr, solve_in_thread, &t) == 0);
+  REQUIRE(pthread_join(th, nullptr) == 0);
+  pthread_attr_destroy(&attr);
+  REQUIRE(!t.threw);
+  REQUIRE(t.sol.status == Status::Optimal);
+  CHECK(t.sol.cost == 10 * (static_cast<std::int64_t>(k_max) + 1));
+  CHECK(t.sol.stats.max_nesting >= k_max / 2 - 1);
+  const VerifyResult v = verify(p, t.sol);
+  INFO(v.message);
+  CHECK(v.ok);
 }

@@ -44,19 +44,36 @@ void Phase::augment_up(std::uint32_t t, std::uint32_t w, int a, std::uint32_t ex
 // own blossom and the stems of its parts, and the calls it issues touch disjoint sub-blossoms.
 void Phase::augment_blossom(std::uint32_t b, std::uint32_t w, int a, std::uint32_t exit_e) {
   if (!aug_stack_.empty()) throw std::logic_error("blossom: augment_blossom is not reentrant");
-  aug_stack_.push_back({b, w, a, exit_e});
+  chain_.clear();
+  aug_stack_.push_back({b, w, a, exit_e, kNone, 0});
   while (!aug_stack_.empty()) {
     const AugCall c = aug_stack_.back();
     aug_stack_.pop_back();
-    augment_one(c.b, c.w, c.a, c.exit_e);
+    res_.max_depth = std::max<std::size_t>(res_.max_depth, c.depth);
+    augment_one(c);
   }
 }
 
-// One level of augment_blossom: b's own cycle; sub-blossoms are queued on aug_stack_.
-void Phase::augment_one(std::uint32_t b, std::uint32_t w, int a, std::uint32_t exit_e) {
+// One level of augment_blossom: b's own cycle; sub-blossoms are queued on aug_stack_. The part
+// holding w comes from w's blossom chain, computed once per walk endpoint (a call for w's part
+// reuses it one level down), so a walk through d nested levels costs O(d), not O(d^2).
+void Phase::augment_one(const AugCall& c) {
+  const std::uint32_t b = c.b, w = c.w, exit_e = c.exit_e, below = c.depth + 1;
+  const int a = c.a;
+  std::uint32_t pos = c.pos;
+  if (pos == kNone) {
+    const std::size_t start = chain_.size();
+    for (std::uint32_t q = w; q != b; q = bparent_[q]) {
+      if (q == kNone) throw std::logic_error("blossom: node not inside blossom");
+      chain_.push_back(q);
+    }
+    if (chain_.size() == start) throw std::logic_error("blossom: walk endpoint is the blossom itself");
+    chain_.push_back(b);
+    pos = static_cast<std::uint32_t>(chain_.size() - 1);
+  }
   Blossom& cb = B(b);
   const std::size_t m = cb.parts.size();
-  const std::uint32_t pj = part_of(b, w);
+  const std::uint32_t pj = chain_[pos - 1];
   std::size_t j = 0;
   while (cb.parts[j] != pj) ++j;
   auto step = [&](std::size_t i) {
@@ -65,12 +82,12 @@ void Phase::augment_one(std::uint32_t b, std::uint32_t w, int a, std::uint32_t e
   };
   if (j == 0) {
     if (is_blossom(pj)) {
-      aug_stack_.push_back({pj, w, a, exit_e});
+      aug_stack_.push_back({pj, w, a, exit_e, pos - 1, below});
     } else if (a != cb.d0) {
       // full cycle: +2 d0 at the base
       for (std::size_t i = 0; i < m; ++i) {
         const std::uint32_t ein = i == 0 ? kNone : cb.edges[i - 1];
-        if (i > 0) traverse_part(cb.parts[i], ein, cb.sign[i - 1] * -1, cb.edges[i], cb.sign[i]);
+        if (i > 0) traverse_part(cb.parts[i], ein, cb.sign[i - 1] * -1, cb.edges[i], cb.sign[i], below);
         step(i);
       }
       cb.d0 = static_cast<std::int8_t>(a);
@@ -90,15 +107,15 @@ void Phase::augment_one(std::uint32_t b, std::uint32_t w, int a, std::uint32_t e
     if (is_blossom(cb.parts[0])) {
       const std::uint32_t e0 = cb.edges[idx(0)];
       const std::uint32_t at = attach(cb.parts[0], e0);
-      aug_stack_.push_back({cb.parts[0], at, cb.sign[idx(0)], e0});
+      aug_stack_.push_back({cb.parts[0], at, cb.sign[idx(0)], e0, kNone, below});
     }
     // intermediate parts
     for (std::size_t t = 1; t < count; ++t) {
       const std::size_t ia = idx(t - 1), ib = idx(t);
       const std::uint32_t p = forward ? cb.parts[ib] : cb.parts[ib + 1];
-      traverse_part(p, cb.edges[ia], cb.sign[ia], cb.edges[ib], cb.sign[ib]);
+      traverse_part(p, cb.edges[ia], cb.sign[ia], cb.edges[ib], cb.sign[ib], below);
     }
-    if (is_blossom(pj)) aug_stack_.push_back({pj, w, a, exit_e});
+    if (is_blossom(pj)) aug_stack_.push_back({pj, w, a, exit_e, pos - 1, below});
     for (std::size_t t = 0; t < count; ++t) step(idx(t));
     std::rotate(cb.parts.begin(), cb.parts.begin() + static_cast<std::ptrdiff_t>(j), cb.parts.end());
     std::rotate(cb.edges.begin(), cb.edges.begin() + static_cast<std::ptrdiff_t>(j), cb.edges.end());
@@ -112,7 +129,8 @@ void Phase::augment_one(std::uint32_t b, std::uint32_t w, int a, std::uint32_t e
 // A walk passes through part p over cycle steps (e_in, s_in) and (e_out, s_out) (steps as
 // applied, before flipping). If p is a blossom, route inside it from the stem entry to the
 // other step's endpoint and make that step p's stem.
-void Phase::traverse_part(std::uint32_t p, std::uint32_t e_in, int s_in, std::uint32_t e_out, int s_out) {
+void Phase::traverse_part(std::uint32_t p, std::uint32_t e_in, int s_in, std::uint32_t e_out, int s_out,
+                          std::uint32_t depth) {
   if (!is_blossom(p)) return;
   const Blossom& pb = B(p);
   const bool in_is_stem = e_in == pb.stem && s_in == pb.stem_s;
@@ -120,7 +138,7 @@ void Phase::traverse_part(std::uint32_t p, std::uint32_t e_in, int s_in, std::ui
   if (!in_is_stem && !out_is_stem) throw std::logic_error("blossom: part traversed without its stem");
   const std::uint32_t ex = in_is_stem ? e_out : e_in;
   const int sx = in_is_stem ? s_out : s_in;
-  aug_stack_.push_back({p, attach(p, ex), sx, ex});
+  aug_stack_.push_back({p, attach(p, ex), sx, ex, kNone, depth});
 }
 
 // Splits the top level of surface blossom b (z = 0, duals committed, unlabelled): its parts

@@ -99,24 +99,18 @@ class Phase {
       }
     }
   }
-  // The child of blossom b that contains original node v.
-  std::uint32_t part_of(std::uint32_t b, std::uint32_t v) const {
-    std::uint32_t c = v;
-    while (bparent_[c] != b) {
-      c = bparent_[c];
-      if (c == kNone) throw std::logic_error("blossom: node not inside blossom");
-    }
-    return c;
-  }
-  bool inside(std::uint32_t b, std::uint32_t v) const {
-    for (std::uint32_t c = v; c != kNone; c = bparent_[c])
-      if (c == b) return true;
-    return false;
-  }
-  // Endpoint of e inside part p (an original node or a blossom).
+  // Endpoint of e inside part p (an original node or a blossom): both endpoints climb their
+  // blossom chains in lockstep, so the cost is the depth of the inner endpoint below p, not the
+  // depth of the outer one below the surface.
   std::uint32_t attach(std::uint32_t p, std::uint32_t e) const {
     if (!is_blossom(p)) return p;
-    return inside(p, g_.eu[e]) ? g_.eu[e] : g_.ev[e];
+    for (std::uint32_t a = g_.eu[e], c = g_.ev[e];;) {
+      if (a == p) return g_.eu[e];
+      if (c == p) return g_.ev[e];
+      if (a == kNone && c == kNone) throw std::logic_error("blossom: piece does not touch the part");
+      if (a != kNone) a = bparent_[a];
+      if (c != kNone) c = bparent_[c];
+    }
   }
   // Local sign of piece e at surface surf: -1 iff e is in F of the surface blossom surf. A closed
   // blossom is tight: its boundary pieces other than the stem are at a bound and F is the set of
@@ -254,8 +248,9 @@ class Phase {
   void materialize_f(std::uint32_t b);
   void augment_up(std::uint32_t t, std::uint32_t w, int a, std::uint32_t exit_e);
   void augment_blossom(std::uint32_t b, std::uint32_t w, int a, std::uint32_t exit_e);
-  void augment_one(std::uint32_t b, std::uint32_t w, int a, std::uint32_t exit_e);
-  void traverse_part(std::uint32_t p, std::uint32_t e_in, int s_in, std::uint32_t e_out, int s_out);
+  struct AugCall;
+  void augment_one(const AugCall& c);
+  void traverse_part(std::uint32_t p, std::uint32_t e_in, int s_in, std::uint32_t e_out, int s_out, std::uint32_t depth);
   std::uint32_t split_top(std::uint32_t b);
   void dissolve(std::uint32_t b);
   void check_state() const;
@@ -273,8 +268,11 @@ class Phase {
     std::uint32_t b, w;
     int a;
     std::uint32_t exit_e;
+    std::uint32_t pos;    // chain_[pos] == b and chain_[pos - 1] is b's part holding w, or kNone
+    std::uint32_t depth;  // nesting level below the blossom augment_blossom started at
   };
   std::vector<AugCall> aug_stack_;  // pending augment_one calls (augment_blossom is iterative)
+  std::vector<std::uint32_t> chain_;  // blossom chains of the walk's nodes: w, its parent, ...
   mutable std::vector<std::uint32_t> walk_;        // for_nodes stack
   std::vector<std::uint32_t> scratch_p1_, scratch_p2_, scratch_tops_, scratch_freed_;
   std::vector<std::uint32_t> mark_;

@@ -56,6 +56,7 @@ struct Stats {
   std::size_t search_restarts = 0;     // searches restarted after an inner blossom expansion
   std::size_t final_blossoms = 0;      // blossoms with positive dual in the certificate
   std::size_t events = 0, stale_events = 0;  // event queue pushes; popped events found outdated
+  std::size_t max_nesting = 0;         // deepest blossom nesting an augmentation walked through
   std::size_t jumpstart_phases = 0;    // min-cost flow phases (shortest-path computations)
   bool exact = true;                   // false if slopes had to be rounded (see header comment)
   bool jumpstart_abandoned = false;    // the min-cost flow exceeded its work budget (cold start)

@@ -33,6 +33,7 @@ struct BlossomResult {
   std::vector<BlossomDual> blossoms;  // z > 0, nodes sorted, f as piece ids in PieceRef::edge
   std::size_t blossoms_formed = 0, dual_updates = 0, augmentations = 0, expanded = 0, restarts = 0;
   std::size_t events = 0, stale_events = 0;  // heap pushes; pops that were outdated
+  std::size_t max_depth = 0;  // deepest blossom nesting an augmentation walked through
 };
 
 // Repairs all deficiencies keeping dual feasibility and complementary slackness (see

@@ -56,6 +56,7 @@ Solution solve_bmatching(const Problem& p, const Options& opt) {
   sol.stats.search_restarts = br.restarts;
   sol.stats.events = br.events;
   sol.stats.stale_events = br.stale_events;
+  sol.stats.max_nesting = br.max_depth;
   if (!br.feasible) {
     sol.infeasibility_reason = br.reason;
     sol.stats.seconds_total = seconds_since(t0);
