@@ -37,7 +37,6 @@
 //    content moves to a fresh child id) and dissolving hands the id to the largest part;
 //    node duals are pi_[v] + off_[top] so that only the nodes of the smaller parts move.
 #include <algorithm>
-#include <queue>
 #include <stdexcept>
 #include <string>
 
@@ -166,8 +165,9 @@ bool Phase::solve_all() {
 // they become inner) was measured slower: on mesh instances most of them are entered as inner
 // blossoms later and need an expansion, whose cost grows with the blossom.
 void Phase::dissolve_tree(std::uint32_t r, std::uint32_t expand) {
-  std::vector<std::uint32_t> mem = std::move(members_[r]);
-  members_[r].clear();
+  std::vector<std::uint32_t>& mem = scratch_mem_;  // swapped, so buffers are reused, not freed
+  mem.clear();
+  mem.swap(members_[r]);
   std::vector<std::uint32_t>& freed = scratch_freed_;
   std::vector<std::uint32_t>& tops = scratch_tops_;
   freed.clear();
@@ -271,24 +271,24 @@ Outcome Phase::form_blossom(std::uint32_t n1, std::uint32_t n2, std::uint32_t e,
   p2.clear();
   for (std::uint32_t a = n1; a != lca; a = parent_surf(a)) p1.push_back(a);
   for (std::uint32_t a = n2; a != lca; a = parent_surf(a)) p2.push_back(a);
-  std::vector<std::uint32_t> parts{lca}, edges;
-  std::vector<std::int8_t> sign;
-  parts.reserve(p1.size() + p2.size() + 1);
-  edges.reserve(p1.size() + p2.size() + 1);
-  sign.reserve(p1.size() + p2.size() + 1);
-  for (auto it = p1.rbegin(); it != p1.rend(); ++it) {
-    parts.push_back(*it);
-    edges.push_back(pedge_[*it]);
-    sign.push_back(ps_[*it]);
+  // parts: lca, p1 from the top down, p2 upwards; edges: p1's parent edges, e, p2's parent edges
+  std::vector<CycleStep> cyc(p1.size() + p2.size() + 1);
+  std::size_t k = 0;
+  cyc[k++].part = lca;
+  for (auto it = p1.rbegin(); it != p1.rend(); ++it) cyc[k++].part = *it;
+  for (std::uint32_t a : p2) cyc[k++].part = a;
+  k = 0;
+  for (auto it = p1.rbegin(); it != p1.rend(); ++it, ++k) {
+    cyc[k].edge = pedge_[*it];
+    cyc[k].sign = ps_[*it];
   }
-  edges.push_back(e);
-  sign.push_back(static_cast<std::int8_t>(s));
+  cyc[k].edge = e;
+  cyc[k++].sign = static_cast<std::int8_t>(s);
   for (std::uint32_t a : p2) {
-    parts.push_back(a);
-    edges.push_back(pedge_[a]);
-    sign.push_back(ps_[a]);
+    cyc[k].edge = pedge_[a];
+    cyc[k++].sign = ps_[a];
   }
-  const std::uint32_t b = make_blossom(std::move(parts), std::move(edges), std::move(sign), lca);
+  const std::uint32_t b = make_blossom(std::move(cyc), lca);
   if (check_deficient(b) == Outcome::Augmented) return Outcome::Augmented;
   return close(b, out);
 }
@@ -296,33 +296,31 @@ Outcome Phase::form_blossom(std::uint32_t n1, std::uint32_t n2, std::uint32_t e,
 // Creates an outer blossom from a cycle whose base part takes over the tree position of
 // base_surf. The largest labelled blossom part keeps its id (its content moves to a fresh child
 // id), so forming costs O(parts + nodes of the other parts) (small-to-large).
-std::uint32_t Phase::make_blossom(std::vector<std::uint32_t> parts, std::vector<std::uint32_t> edges,
-                                  std::vector<std::int8_t> sign, std::uint32_t base_surf) {
-  for (std::uint32_t p : parts) commit(p);
+std::uint32_t Phase::make_blossom(std::vector<CycleStep> cyc, std::uint32_t base_surf) {
+  for (const CycleStep& c : cyc) commit(c.part);
   const std::uint32_t pe = pedge_[base_surf];
   const int pes = ps_[base_surf];
-  const int d0 = is_blossom(parts[0]) ? 0 : label_[parts[0]] != 0 ? label_[parts[0]] : 1;
+  const std::uint32_t p0 = cyc[0].part;
+  const int d0 = is_blossom(p0) ? 0 : label_[p0] != 0 ? label_[p0] : 1;
   std::uint32_t keep = kNone;
-  for (std::uint32_t p : parts)
-    if (is_blossom(p) && label_[p] != 0 && (keep == kNone || nsize_[p] > nsize_[keep])) keep = p;
+  for (const CycleStep& c : cyc)
+    if (is_blossom(c.part) && label_[c.part] != 0 && (keep == kNone || nsize_[c.part] > nsize_[keep])) keep = c.part;
   std::uint32_t b;
   std::uint32_t total = 0;
-  for (std::uint32_t p : parts) total += nsize_[p];
+  for (const CycleStep& c : cyc) total += nsize_[c.part];
   // A part that is absorbed keeps its F only while z > 0 (see Blossom::f).
-  for (std::uint32_t p : parts)
-    if (p != keep && is_blossom(p) && B(p).z == 0) std::vector<std::uint32_t>().swap(B(p).f);
+  for (const CycleStep& c : cyc)
+    if (c.part != keep && is_blossom(c.part) && B(c.part).z == 0) std::vector<std::uint32_t>().swap(B(c.part).f);
   if (keep == kNone) {
     b = new_blossom();
-    for (std::uint32_t p : parts) adopt(p, b, true);
+    for (const CycleStep& c : cyc) adopt(c.part, b, true);
   } else {
     b = keep;
     const bool was_inner = label_[keep] < 0;
     const std::uint32_t moved = new_blossom();
     Blossom& kb = B(b);
     Blossom& mb = B(moved);
-    mb.parts = std::move(kb.parts);
-    mb.edges = std::move(kb.edges);
-    mb.sign = std::move(kb.sign);
+    mb.cyc = std::move(kb.cyc);
     // the moved content keeps its F only if its dual is positive; b starts with z = 0, no F
     if (kb.z > 0) mb.f = std::move(kb.f);
     mb.stem = kb.stem;
@@ -330,26 +328,24 @@ std::uint32_t Phase::make_blossom(std::vector<std::uint32_t> parts, std::vector<
     mb.d0 = kb.d0;
     mb.z = kb.z;
     nsize_[moved] = nsize_[b];
-    for (std::uint32_t q : mb.parts) bparent_[q] = moved;
+    for (const CycleStep& c : mb.cyc) bparent_[c.part] = moved;
     kb = Blossom{};
     kb.alive = true;
     if (was_inner) for_nodes(moved, [&](std::uint32_t v) { new_nodes_.push_back(v); });
-    for (std::uint32_t& p : parts) {
-      if (p == b) p = moved;
-      else adopt(p, b, true);
+    for (CycleStep& c : cyc) {
+      if (c.part == b) c.part = moved;
+      else adopt(c.part, b, true);
     }
   }
   Blossom& nb = B(b);
-  nb.parts = std::move(parts);
-  nb.edges = std::move(edges);
-  nb.sign = std::move(sign);
+  nb.cyc = std::move(cyc);
   nb.stem = pe;
   nb.stem_s = static_cast<std::int8_t>(pes);
   nb.d0 = static_cast<std::int8_t>(d0);
   nb.z = 0;
-  for (std::uint32_t p : nb.parts) {
-    bparent_[p] = b;
-    label_[p] = 0;
+  for (const CycleStep& c : nb.cyc) {
+    bparent_[c.part] = b;
+    label_[c.part] = 0;
   }
   nsize_[b] = total;
   bparent_[b] = kNone;
@@ -368,8 +364,8 @@ std::uint32_t Phase::make_blossom(std::vector<std::uint32_t> parts, std::vector<
 // outer base) is reachable with arrival +1: augment.
 Outcome Phase::check_deficient(std::uint32_t b) {
   const Blossom& nb = B(b);
-  for (std::size_t i = 0; i < nb.parts.size(); ++i) {
-    const std::uint32_t p = nb.parts[i];
+  for (std::size_t i = 0; i < nb.cyc.size(); ++i) {
+    const std::uint32_t p = nb.cyc[i].part;
     if (is_blossom(p) || def_[p] == 0) continue;
     if (p == tree_[b]) {
       if (def_[p] < 2 || i != 0 || nb.d0 != 1) continue;
@@ -386,15 +382,15 @@ Outcome Phase::check_deficient(std::uint32_t b) {
 }
 
 // Closure: absorbs the parent over a stem of residual >= 2 and the far ends of boundary edges
-// strictly inside their bounds, until kappa(B) = 1 - def(B). Then computes F and scans.
+// strictly inside their bounds, until kappa(B) = 1 - def(B). Then scans the new nodes.
 Outcome Phase::close(std::uint32_t b, std::uint32_t* out) {
   for (;;) {
     Blossom& cb = B(b);
-    if (cb.stem != kNone && !is_blossom(cb.parts[0]) && residual(cb.stem, cb.stem_s) >= 2) {
+    if (cb.stem != kNone && !is_blossom(cb.cyc[0].part) && residual(cb.stem, cb.stem_s) >= 2) {
       const std::uint32_t p = parent_surf(b);
       const std::uint32_t st = cb.stem;
       const auto ss = cb.stem_s;
-      const std::uint32_t nb = make_blossom({p, b}, {st, st}, {ss, ss}, p);
+      const std::uint32_t nb = make_blossom({{p, st, ss}, {b, st, ss}}, p);
       if (check_deficient(nb) == Outcome::Augmented) return Outcome::Augmented;
       b = nb;
       continue;
@@ -444,7 +440,7 @@ Outcome Phase::close(std::uint32_t b, std::uint32_t* out) {
       }
       int c1 = 1;
       if (is_blossom(m) && B(m).stem == e) c1 = B(m).stem_s;
-      const std::uint32_t nb = make_blossom({b, m}, {e, e}, {static_cast<std::int8_t>(c1), static_cast<std::int8_t>(-c1)}, b);
+      const std::uint32_t nb = make_blossom({{b, e, static_cast<std::int8_t>(c1)}, {m, e, static_cast<std::int8_t>(-c1)}}, b);
       b = nb;
     }
     if (!changed) break;

@@ -72,13 +72,13 @@ void Phase::augment_one(const AugCall& c) {
     pos = static_cast<std::uint32_t>(chain_.size() - 1);
   }
   Blossom& cb = B(b);
-  const std::size_t m = cb.parts.size();
+  const std::size_t m = cb.cyc.size();
   const std::uint32_t pj = chain_[pos - 1];
   std::size_t j = 0;
-  while (cb.parts[j] != pj) ++j;
+  while (cb.cyc[j].part != pj) ++j;
   auto step = [&](std::size_t i) {
-    x_[cb.edges[i]] += cb.sign[i];
-    cb.sign[i] = static_cast<std::int8_t>(-cb.sign[i]);
+    x_[cb.cyc[i].edge] += cb.cyc[i].sign;
+    cb.cyc[i].sign = static_cast<std::int8_t>(-cb.cyc[i].sign);
   };
   if (j == 0) {
     if (is_blossom(pj)) {
@@ -86,8 +86,8 @@ void Phase::augment_one(const AugCall& c) {
     } else if (a != cb.d0) {
       // full cycle: +2 d0 at the base
       for (std::size_t i = 0; i < m; ++i) {
-        const std::uint32_t ein = i == 0 ? kNone : cb.edges[i - 1];
-        if (i > 0) traverse_part(cb.parts[i], ein, cb.sign[i - 1] * -1, cb.edges[i], cb.sign[i], below);
+        const std::uint32_t ein = i == 0 ? kNone : cb.cyc[i - 1].edge;
+        if (i > 0) traverse_part(cb.cyc[i].part, ein, cb.cyc[i - 1].sign * -1, cb.cyc[i].edge, cb.cyc[i].sign, below);
         step(i);
       }
       cb.d0 = static_cast<std::int8_t>(a);
@@ -96,30 +96,28 @@ void Phase::augment_one(const AugCall& c) {
     bool forward;
     if (is_blossom(pj)) {
       const Blossom& pb = B(pj);
-      forward = cb.edges[j - 1] == pb.stem && cb.sign[j - 1] == pb.stem_s;
+      forward = cb.cyc[j - 1].edge == pb.stem && cb.cyc[j - 1].sign == pb.stem_s;
     } else {
-      forward = cb.sign[j - 1] == -a;
+      forward = cb.cyc[j - 1].sign == -a;
     }
     // the cycle steps walked: 0 .. j-1 forward, m-1 down to j backward
     const std::size_t count = forward ? j : m - j;
     auto idx = [&](std::size_t t) { return forward ? t : m - 1 - t; };
     // base part exit
-    if (is_blossom(cb.parts[0])) {
-      const std::uint32_t e0 = cb.edges[idx(0)];
-      const std::uint32_t at = attach(cb.parts[0], e0);
-      aug_stack_.push_back({cb.parts[0], at, cb.sign[idx(0)], e0, kNone, below});
+    if (is_blossom(cb.cyc[0].part)) {
+      const std::uint32_t e0 = cb.cyc[idx(0)].edge;
+      const std::uint32_t at = attach(cb.cyc[0].part, e0);
+      aug_stack_.push_back({cb.cyc[0].part, at, cb.cyc[idx(0)].sign, e0, kNone, below});
     }
     // intermediate parts
     for (std::size_t t = 1; t < count; ++t) {
       const std::size_t ia = idx(t - 1), ib = idx(t);
-      const std::uint32_t p = forward ? cb.parts[ib] : cb.parts[ib + 1];
-      traverse_part(p, cb.edges[ia], cb.sign[ia], cb.edges[ib], cb.sign[ib], below);
+      const std::uint32_t p = forward ? cb.cyc[ib].part : cb.cyc[ib + 1].part;
+      traverse_part(p, cb.cyc[ia].edge, cb.cyc[ia].sign, cb.cyc[ib].edge, cb.cyc[ib].sign, below);
     }
     if (is_blossom(pj)) aug_stack_.push_back({pj, w, a, exit_e, pos - 1, below});
     for (std::size_t t = 0; t < count; ++t) step(idx(t));
-    std::rotate(cb.parts.begin(), cb.parts.begin() + static_cast<std::ptrdiff_t>(j), cb.parts.end());
-    std::rotate(cb.edges.begin(), cb.edges.begin() + static_cast<std::ptrdiff_t>(j), cb.edges.end());
-    std::rotate(cb.sign.begin(), cb.sign.begin() + static_cast<std::ptrdiff_t>(j), cb.sign.end());
+    std::rotate(cb.cyc.begin(), cb.cyc.begin() + static_cast<std::ptrdiff_t>(j), cb.cyc.end());
     cb.d0 = is_blossom(pj) ? 0 : static_cast<std::int8_t>(a);
   }
   cb.stem = exit_e;
@@ -147,12 +145,13 @@ void Phase::traverse_part(std::uint32_t p, std::uint32_t e_in, int s_in, std::ui
 // Returns the former id of the largest blossom part (now b), or kNone if b had no blossom part.
 // O(parts + nodes of the parts other than the largest).
 std::uint32_t Phase::split_top(std::uint32_t b) {
-  std::vector<std::uint32_t> parts = std::move(B(b).parts);
+  const std::vector<CycleStep> cyc = std::move(B(b).cyc);
   std::uint32_t big = kNone;
-  for (std::uint32_t p : parts)
-    if (is_blossom(p) && (big == kNone || nsize_[p] > nsize_[big])) big = p;
+  for (const CycleStep& c : cyc)
+    if (is_blossom(c.part) && (big == kNone || nsize_[c.part] > nsize_[big])) big = c.part;
   const std::int64_t o = off_[b];
-  for (std::uint32_t p : parts) {
+  for (const CycleStep& c : cyc) {
+    const std::uint32_t p = c.part;
     if (p == big) continue;
     bparent_[p] = kNone;
     label_[p] = 0;
@@ -170,7 +169,7 @@ std::uint32_t Phase::split_top(std::uint32_t b) {
   // big's content moves into b's id; b's nodes keep their top and offset.
   B(b) = std::move(B(big));
   nsize_[b] = nsize_[big];
-  for (std::uint32_t q : B(b).parts) bparent_[q] = b;
+  for (const CycleStep& c : B(b).cyc) bparent_[c.part] = b;
   B(big) = Blossom{};
   free_ids_.push_back(big);
   bparent_[b] = kNone;
@@ -182,11 +181,14 @@ std::uint32_t Phase::split_top(std::uint32_t b) {
 // blossom part with z = 0 that surfaces (those are not tight in general: closure may have
 // absorbed pieces strictly inside their bounds). Iterative.
 void Phase::dissolve(std::uint32_t b) {
-  std::vector<std::uint32_t> work{b}, parts;
+  std::vector<std::uint32_t>& work = scratch_work_;
+  std::vector<std::uint32_t>& parts = scratch_parts_;
+  work.assign(1, b);
   while (!work.empty()) {
     const std::uint32_t t = work.back();
     work.pop_back();
-    parts = B(t).parts;
+    parts.clear();
+    for (const CycleStep& c : B(t).cyc) parts.push_back(c.part);
     const std::uint32_t big = split_top(t);
     for (std::uint32_t p : parts) {
       if (p == big) p = t;

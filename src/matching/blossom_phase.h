@@ -2,9 +2,10 @@
 // Internal: state of the primal-dual blossom phase (see blossom.cpp for the formulation and the
 // representation invariants). Split over blossom.cpp (trees, events, blossom formation and
 // closure) and blossom_augment.cpp (augmentation through blossoms, dissolution, checks).
+#include <algorithm>
 #include <cstdint>
+#include <functional>
 #include <limits>
-#include <queue>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -13,9 +14,15 @@
 
 namespace hexcycle::matching::detail::bp {
 
+// One step of a blossom's cycle: part, the edge to the next part and its step sign (see the
+// representation invariants in blossom.cpp); one vector per blossom, so one allocation.
+struct CycleStep {
+  std::uint32_t part, edge;
+  std::int8_t sign;
+};
+
 struct Blossom {
-  std::vector<std::uint32_t> parts, edges;
-  std::vector<std::int8_t> sign;
+  std::vector<CycleStep> cyc;
   // F (pieces leaving the blossom that are in F), unsorted, materialised only while z > 0: it is
   // needed to commit dual changes into fz_ and for the certificate. Membership is read off the
   // state instead (see sigma()), which needs no per-piece index.
@@ -42,7 +49,13 @@ class Phase {
     const std::uint32_t n = g.n;
     top_.resize(n);
     for (std::uint32_t v = 0; v < n; ++v) top_[v] = v;
+    // Reserved, not touched: a laminar family has fewer than n blossoms, and regrowing these
+    // arrays (and the heap) by doubling would fault fresh pages in on every copy.
     bl_.reserve(n);
+    for (auto* a : {&bparent_, &pedge_, &mark_, &nsize_, &tree_}) a->reserve(2 * static_cast<std::size_t>(n));
+    for (auto* a : {&label_, &ps_}) a->reserve(2 * static_cast<std::size_t>(n));
+    for (auto* a : {&tlab_, &off_}) a->reserve(2 * static_cast<std::size_t>(n));
+    heap_.reserve(g.m());
     grow_ids(n);
     fz_.assign(g.m(), 0);
     pending_.assign(g.m(), kNoEvent);
@@ -94,8 +107,8 @@ class Phase {
     while (walk_.size() > base) {
       const std::uint32_t b = walk_.back();
       walk_.pop_back();
-      for (std::uint32_t p : B(b).parts) {
-        if (is_blossom(p)) walk_.push_back(p); else f(p);
+      for (const CycleStep& c : B(b).cyc) {
+        if (is_blossom(c.part)) walk_.push_back(c.part); else f(c.part);
       }
     }
   }
@@ -200,7 +213,10 @@ class Phase {
   void push_event(const Event& ev, int cls) {
     ++res_.events;
     if (ev.key == delta_) now_[cls].push_back(ev);
-    else heap_.push(ev);
+    else {
+      heap_.push_back(ev);
+      std::push_heap(heap_.begin(), heap_.end(), std::greater<>());
+    }
   }
   bool queue_empty() const { return now_[0].empty() && now_[1].empty() && now_[2].empty() && heap_.empty(); }
   Event pop_event() {
@@ -210,8 +226,9 @@ class Phase {
       s->pop_back();
       return ev;
     }
-    const Event ev = heap_.top();
-    heap_.pop();
+    std::pop_heap(heap_.begin(), heap_.end(), std::greater<>());
+    const Event ev = heap_.back();
+    heap_.pop_back();
     return ev;
   }
   void scan(std::uint32_t surf) {
@@ -241,8 +258,7 @@ class Phase {
   void dissolve_tree(std::uint32_t r, std::uint32_t expand);
   Outcome on_edge(std::uint32_t e, const Cls& c);
   Outcome form_blossom(std::uint32_t n1, std::uint32_t n2, std::uint32_t e, int s, std::uint32_t* out);
-  std::uint32_t make_blossom(std::vector<std::uint32_t> parts, std::vector<std::uint32_t> edges,
-                             std::vector<std::int8_t> sign, std::uint32_t base_surf);
+  std::uint32_t make_blossom(std::vector<CycleStep> cyc, std::uint32_t base_surf);
   Outcome check_deficient(std::uint32_t b);
   Outcome close(std::uint32_t b, std::uint32_t* out);
   void materialize_f(std::uint32_t b);
@@ -274,17 +290,18 @@ class Phase {
   std::vector<AugCall> aug_stack_;  // pending augment_one calls (augment_blossom is iterative)
   std::vector<std::uint32_t> chain_;  // blossom chains of the walk's nodes: w, its parent, ...
   mutable std::vector<std::uint32_t> walk_;        // for_nodes stack
-  std::vector<std::uint32_t> scratch_p1_, scratch_p2_, scratch_tops_, scratch_freed_;
+  std::vector<std::uint32_t> scratch_p1_, scratch_p2_, scratch_tops_, scratch_freed_, scratch_work_, scratch_parts_;
   std::vector<std::uint32_t> mark_;
   std::uint32_t stamp_ = 0;
   std::vector<Blossom> bl_;
-  std::priority_queue<Event, std::vector<Event>, std::greater<>> heap_;
+  std::vector<Event> heap_;  // binary min-heap (std::push_heap / pop_heap with greater)
   std::vector<Event> now_[3];  // growth, other edges and blossom expansions, loops
   static constexpr std::int64_t kNoEvent = std::numeric_limits<std::int64_t>::max();
   std::vector<std::int64_t> pending_;  // per piece: key of its queued event (kNoEvent if none)
   std::int64_t delta_ = 0;
   std::vector<std::uint32_t> tree_;                  // root node of the tree of a labelled surface
   std::vector<std::vector<std::uint32_t>> members_;  // per root: surfaces labelled in its tree
+  std::vector<std::uint32_t> scratch_mem_;           // dissolve_tree swaps buffers with members_
   std::vector<std::uint32_t> touched_;               // roots of the last augmentation
   BlossomResult res_;};
 
