@@ -28,8 +28,8 @@
 //    (lazy duals: a labelled surface's change is d * (Delta - tlab)). An event queue holds edge
 //    events keyed by the Delta at which their slack reaches 0 (lower bounds, re-checked when
 //    popped; at most one queued per piece unless a sooner one is needed) and inner-blossom
-//    expansion times: events at the current Delta in stacks, later ones in a binary heap. Tight edges between two trees augment; within
-//    a tree they form blossoms. After an augmentation the two trees dissolve (their blossoms
+//    expansion times: events at the current Delta in stacks, later ones in buckets by key.
+//    Tight edges between two trees augment; within a tree they form blossoms. After an augmentation the two trees dissolve (their blossoms
 //    with z = 0 too) and regrow from their roots if still deficient; an inner blossom whose
 //    dual reaches 0 is dissolved and its tree regrows. Internal costs are 4 * slope so that, all
 //    duals starting even, every event time is an integer.

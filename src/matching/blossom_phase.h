@@ -4,8 +4,8 @@
 // closure) and blossom_augment.cpp (augmentation through blossoms, dissolution, checks).
 #include <algorithm>
 #include <cstdint>
-#include <functional>
 #include <limits>
+#include <map>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -50,12 +50,11 @@ class Phase {
     top_.resize(n);
     for (std::uint32_t v = 0; v < n; ++v) top_[v] = v;
     // Reserved, not touched: a laminar family has fewer than n blossoms, and regrowing these
-    // arrays (and the heap) by doubling would fault fresh pages in on every copy.
+    // arrays by doubling would fault fresh pages in on every copy.
     bl_.reserve(n);
     for (auto* a : {&bparent_, &pedge_, &mark_, &nsize_, &tree_}) a->reserve(2 * static_cast<std::size_t>(n));
     for (auto* a : {&label_, &ps_}) a->reserve(2 * static_cast<std::size_t>(n));
     for (auto* a : {&tlab_, &off_}) a->reserve(2 * static_cast<std::size_t>(n));
-    heap_.reserve(g.m());
     grow_ids(n);
     fz_.assign(g.m(), 0);
     pending_.assign(g.m(), kNoEvent);
@@ -208,17 +207,25 @@ class Phase {
   int event_class(std::uint32_t e, int rate) const { return rate == 1 ? 0 : g_.eu[e] == g_.ev[e] ? 2 : 1; }
   // The queue: events at the current Delta in three stacks (most events on mesh instances, whose
   // costs take few distinct values): growth first, then other edges and expansions, loops last,
-  // so that blossoms form from long cycles at once; later events in a binary heap. Keys are
+  // so that blossoms form from long cycles at once; later events in buckets by key. Keys are
   // never below Delta.
   void push_event(const Event& ev, int cls) {
     ++res_.events;
     if (ev.key == delta_) now_[cls].push_back(ev);
-    else {
-      heap_.push_back(ev);
-      std::push_heap(heap_.begin(), heap_.end(), std::greater<>());
-    }
+    else later(ev.key).push_back(ev);
   }
-  bool queue_empty() const { return now_[0].empty() && now_[1].empty() && now_[2].empty() && heap_.empty(); }
+  // The bucket of key k > Delta (created from a recycled vector if new).
+  std::vector<Event>& later(std::int64_t k) {
+    auto it = buckets_.find(k);
+    if (it != buckets_.end()) return it->second;
+    std::vector<Event> v;
+    if (!spare_.empty()) {
+      v.swap(spare_.back());
+      spare_.pop_back();
+    }
+    return buckets_.emplace(k, std::move(v)).first->second;
+  }
+  bool queue_empty() const { return now_[0].empty() && now_[1].empty() && now_[2].empty() && buckets_.empty(); }
   Event pop_event() {
     for (std::vector<Event>* s : {&now_[0], &now_[1], &now_[2]}) {
       if (s->empty()) continue;
@@ -226,9 +233,13 @@ class Phase {
       s->pop_back();
       return ev;
     }
-    std::pop_heap(heap_.begin(), heap_.end(), std::greater<>());
-    const Event ev = heap_.back();
-    heap_.pop_back();
+    auto it = buckets_.begin();
+    const Event ev = it->second.back();
+    it->second.pop_back();
+    if (it->second.empty()) {
+      spare_.push_back(std::move(it->second));
+      buckets_.erase(it);
+    }
     return ev;
   }
   void scan(std::uint32_t surf) {
@@ -294,7 +305,11 @@ class Phase {
   std::vector<std::uint32_t> mark_;
   std::uint32_t stamp_ = 0;
   std::vector<Blossom> bl_;
-  std::vector<Event> heap_;  // binary min-heap (std::push_heap / pop_heap with greater)
+  // Events after Delta by key (a monotone bucket queue: keys never fall below Delta, and on mesh
+  // instances they take few distinct values, so this beats a binary heap's cache misses);
+  // emptied buckets' vectors are kept for reuse.
+  std::map<std::int64_t, std::vector<Event>> buckets_;
+  std::vector<std::vector<Event>> spare_;
   std::vector<Event> now_[3];  // growth, other edges and blossom expansions, loops
   static constexpr std::int64_t kNoEvent = std::numeric_limits<std::int64_t>::max();
   std::vector<std::int64_t> pending_;  // per piece: key of its queued event (kNoEvent if none)
