@@ -8,6 +8,7 @@ add_library(hexcycle_hex
   mesh_component.cpp
   lbfgs.cpp
   smooth.cpp
+  split.cpp
 )
 target_link_libraries(hexcycle_hex PUBLIC hexcycle_core hexcycle_flow hexcycle_surface)
 hexcycle_strict(hexcycle_hex)

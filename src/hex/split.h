@@ -1,0 +1,98 @@
+#pragma once
+// §4 of the paper: splitting a surface component along a primal cycle C into two closed
+// sub-components that share a quad mesh of the disc bounded by C ("internal two-manifold").
+//
+// §4.1 (find_separator). Dual graph: one node per quad, one arc pair per primal edge with the
+// integer capacity round(scale · length · weight), weight 1 for an edge whose face normals differ
+// by less than sharp_angle_deg, concave_weight for a sharper reflex edge and convex_weight for a
+// sharper convex edge (the paper's zero cost for flat and concave edges would make the cut
+// arbitrary; the length term makes it the shortest such cycle). Per pair of chords D1, D2 with
+// no common quad, chosen far apart (farthest-point sampling over chords, dual BFS distance),
+// the source is D1 with its side away from D2 (so side 0 holds D1 completely, condition iii),
+// the sink likewise; both are grown by BFS to min_side_fraction of the faces (balance, iv), and
+// the minimum cut between them is taken. Components of the sink side that do not hold the sink
+// are moved to the source side, which makes the cut a bond, so C is a simple cycle (i, Fact 6).
+// Both sides then hold ≥ min_side_fraction of the faces. The cheapest pair by
+// cost · (1 + balance_weight · |F0 − F1| / F) wins.
+//
+// §4.2 (split_along, Algorithm 1). Edge e_i of C = (c_i, c_{i+1}) has label L_i, its chord. The
+// disc is an outer ring of |C| quads (c_i, c_{i+1}, a_{i+1}, a_i) (the paper's outer cycle) around
+// the dual of an arrangement of paths inside the inner cycle a_0 … a_{2k-1}: Algorithm 1 pairs each
+// first unprocessed end with the next unprocessed end of the same label; a path laid later hugs
+// the boundary more closely and crosses each earlier path with exactly one end inside its
+// interval once, near that end. Crossings become quads, regions become vertices. Same-label paths
+// never cross (the pairing is non-crossing per label), so every chord of each part is simple.
+//
+// Neighbouring equal labels (L_i == L_{i+1}, cyclically): the path between those two ends is
+// crossed by nothing, so ring quads i and i+1 would share their inner edge (a degree-2 vertex)
+// and no quad mesh of the disc can be made from pieces of chords alone (every other path crosses
+// it an even number of times). We do not insert the paper's extra cycle: split_along rejects such
+// a cycle (std::invalid_argument) and find_separator avoids it by multiplying the capacity of the
+// offending edges by 8 and re-cutting, at most max_recuts times per pair; a pair that still
+// yields one is dropped. Without equal neighbours every path is crossed at least once (an
+// uncrossed path encloses a smaller uncrossed path, down to two neighbouring ends), which is what
+// Lemma 9's proof needs; split_along checks Lemma 9 on its output anyway.
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "core/chords.h"
+#include "core/surface_mesh.h"
+
+namespace hexcycle::hex {
+
+struct SplitOptions {
+  double sharp_angle_deg = 30;    // an edge whose face normals differ by more is sharp
+  double convex_weight = 20;      // cost multiplier of convex sharp edges (cutting them makes bad wedges)
+  double concave_weight = 0.5;    // cost multiplier of reflex sharp edges: the best place to cut
+  std::size_t max_pairs = 16;     // chord pairs tried
+  double min_side_fraction = 0.3; // each side holds at least this fraction of the faces
+  double balance_weight = 1;      // score = cost · (1 + balance_weight · |F0 − F1| / F)
+  std::size_t max_recuts = 6;     // re-cuts per pair to get rid of neighbouring equal labels
+};
+
+struct Separator {
+  std::vector<HalfedgeId> cycle;        // C: consecutive halfedges, face(h) on side 0, face(twin(h)) on side 1
+  std::vector<std::uint8_t> face_side;  // 0 or 1 per face of the surface
+  double cost = 0;                      // Σ length · weight over C (real-valued, not the integer capacity)
+  std::size_t faces[2] = {0, 0};        // faces per side
+  std::uint32_t chord[2] = {0, 0};      // the chord held completely by each side (D1, D2)
+};
+
+struct SplitStats {
+  std::size_t pairs_tried = 0, flows = 0, recuts = 0, rejected_pairs = 0;
+  double seconds = 0;
+};
+
+// Edge cost of §4.1 for every edge (length · weight, see the file comment). O(n).
+std::vector<double> separator_edge_costs(const SurfaceMesh& surface, const SplitOptions& options);
+
+// §4.1: the cheapest balanced simple separating cycle over up to max_pairs chord pairs, or
+// nullopt when no pair gives one (no two chords without a common quad, balance impossible, or
+// every cut has neighbouring equal labels). Precondition: closed quad mesh with `chords` its
+// chords. O(max_pairs · (n + max-flow)) .
+std::optional<Separator> find_separator(const SurfaceMesh& surface, const ChordSet& chords,
+                                        const SplitOptions& options, SplitStats& stats);
+
+// Why `sep` is not a valid input of split_along (not simple, not the whole boundary of side 0,
+// odd label count, neighbouring equal labels, sizes), or "" if it is. O(n).
+std::string check_separator(const SurfaceMesh& surface, const ChordSet& chords, const Separator& sep);
+
+struct SplitParts {
+  SurfaceMesh part[2];                        // closed quad surfaces: faces of side k + the disc, outward
+  std::vector<std::uint32_t> global[2];       // per part vertex: 0..n-1 input vertices, n.. disc vertices
+  std::size_t disc_points = 0;                // new vertices: ids n .. n+disc_points-1
+  std::vector<std::uint32_t> input_face[2];   // per part face: the input face, or UINT32_MAX for a disc face
+  std::vector<Vec3> disc_positions;           // position of disc vertex n+i (harmonic interpolation of C)
+  std::size_t disc_quads = 0;                 // quads of the disc (ring + crossings)
+  std::size_t harmonic_iterations = 0;        // conjugate-gradient iterations
+};
+
+// §4.2: meshes the disc bounded by sep.cycle by Algorithm 1 (file comment) and builds the two
+// parts (side-k faces first in input order, then the disc; disc faces get group 0). Throws
+// std::invalid_argument with check_separator's reason; std::logic_error "split check '<name>'
+// failed: ..." if a part breaks Lemma 9 (manifold quads, genus 0, simple, 3-connected, chords
+// simple, C in both parts, shared disc, faces partitioned). O(n + |C|² + disc quads · CG iterations).
+SplitParts split_along(const SurfaceMesh& surface, const ChordSet& chords, const Separator& sep);
+
+}  // namespace hexcycle::hex

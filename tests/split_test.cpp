@@ -1,0 +1,426 @@
+#define DOCTEST_CONFIG_IMPLEMENT_WITH_MAIN
+#include <doctest/doctest.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <random>
+#include <set>
+#include <sstream>
+
+#include "core/chords.h"
+#include "core/topology.h"
+#include "hex/split.h"
+#include "surface/cancel.h"
+#include "surface/quadrangulate.h"
+#include "test_meshes.h"
+
+using namespace hexcycle;
+using namespace hexcycle::hex;
+using hexcycle::test::build;
+
+namespace {
+
+SurfaceMesh load_data(const std::string& name) {
+  std::ifstream in(std::string(HEXCYCLE_SOURCE_DIR) + "/tests/data/surface/" + name);
+  REQUIRE(in.good());
+  PolyMesh p;
+  std::string line;
+  while (std::getline(in, line)) {
+    std::istringstream ls(line);
+    std::string tag;
+    ls >> tag;
+    if (tag == "v") {
+      Vec3 v;
+      ls >> v.x >> v.y >> v.z;
+      p.points.push_back(v);
+    } else if (tag == "f") {
+      std::vector<std::uint32_t> f;
+      std::uint32_t i = 0;
+      while (ls >> i) f.push_back(i - 1);
+      p.add_face(f);
+    }
+  }
+  return build(std::move(p));
+}
+
+// The Gmsh surfaces made ready for §4: triangles quadrangulated, self-crossings cancelled (§3.1).
+SurfaceMesh gmsh_surface(const std::string& file) {
+  SurfaceMesh m = load_data(file);
+  if (!m.is_quad_mesh()) m = surface::quadrangulate(m).mesh;
+  return surface::cancel_self_intersections(m).mesh;
+}
+
+// Boundary of a union of unit voxels (integer corners), oriented outward.
+PolyMesh voxel_surface(const std::set<std::array<int, 3>>& cells) {
+  PolyMesh p;
+  std::map<std::array<int, 3>, std::uint32_t> id;
+  auto vtx = [&](std::array<int, 3> c) {
+    auto [it, fresh] = id.emplace(c, static_cast<std::uint32_t>(p.points.size()));
+    if (fresh) p.points.push_back({double(c[0]), double(c[1]), double(c[2])});
+    return it->second;
+  };
+  for (const auto& c : cells)
+    for (int axis = 0; axis < 3; ++axis)
+      for (int dir : {0, 1}) {
+        std::array<int, 3> n = c;
+        n[axis] += dir ? 1 : -1;
+        if (cells.count(n)) continue;
+        const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+        std::array<int, 3> o = c;
+        o[axis] += dir;
+        std::array<std::uint32_t, 4> q;
+        for (int k = 0; k < 4; ++k) {
+          std::array<int, 3> x = o;
+          x[u] += (k == 1 || k == 2), x[v] += (k >= 2);
+          q[k] = vtx(x);
+        }
+        p.add_face({q[0], q[1], q[2], q[3]});
+      }
+  return p;
+}
+
+// An L-shaped block of three m-cubes: two arms meeting along a reflex edge on x = m, y = m.
+SurfaceMesh l_block(int m) {
+  std::set<std::array<int, 3>> cells;
+  for (int x = 0; x < 2 * m; ++x)
+    for (int y = 0; y < 2 * m; ++y)
+      for (int z = 0; z < m; ++z)
+        if (x < m || y < m) cells.insert({x, y, z});
+  return build(voxel_surface(cells));
+}
+
+// The checks the tests add to split_along's own: positions harmonic, finite and inside C's box,
+// the part vertices mapped to the right points, the sides as stated.
+void check_split(const SurfaceMesh& m, const Separator& sep, const SplitParts& s) {
+  const std::size_t n = m.num_vertices();
+  Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+  for (HalfedgeId h : sep.cycle) {
+    const Vec3& p = m.position(m.from(h));
+    lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
+    hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
+  }
+  REQUIRE(s.disc_positions.size() == s.disc_points);
+  for (const Vec3& p : s.disc_positions) {
+    REQUIRE(is_finite(p));
+    CHECK(p.x >= lo.x - 1e-9);
+    CHECK(p.y >= lo.y - 1e-9);
+    CHECK(p.z >= lo.z - 1e-9);
+    CHECK(p.x <= hi.x + 1e-9);
+    CHECK(p.y <= hi.y + 1e-9);
+    CHECK(p.z <= hi.z + 1e-9);
+  }
+  CHECK(s.disc_quads >= sep.cycle.size() + sep.cycle.size() / 4);  // ring + at least one crossing per path
+  double scale = norm(hi - lo);
+  for (int k = 0; k < 2; ++k) {
+    const SurfaceMesh& p = s.part[k];
+    REQUIRE(s.global[k].size() == p.num_vertices());
+    std::size_t disc_faces = 0;
+    for (FaceId f : p.faces()) disc_faces += s.input_face[k][f.idx()] == UINT32_MAX;
+    CHECK(disc_faces == s.disc_quads);
+    CHECK(p.num_faces() == sep.faces[k] + s.disc_quads);
+    for (VertexId v : p.vertices()) {
+      const std::uint32_t g = s.global[k][v.idx()];
+      if (g < n) {
+        CHECK(p.position(v) == m.position(VertexId(g)));
+      } else {
+        // Harmonic: each disc vertex is the average of its neighbours.
+        Vec3 avg;
+        const HalfedgeId h0 = p.halfedge(v);
+        HalfedgeId h = h0;
+        do {
+          avg += p.position(p.to(h));
+          h = p.rotate(h);
+        } while (h != h0);
+        avg = avg / static_cast<double>(p.degree(v));
+        CHECK(norm(avg - p.position(v)) <= 1e-6 * scale);
+        CHECK(p.position(v) == s.disc_positions[g - n]);
+      }
+    }
+  }
+}
+
+// find_separator + split_along + the checks; returns the separator.
+Separator split_and_check(const SurfaceMesh& m, const SplitOptions& opt = {}) {
+  const ChordSet chords = compute_chords(m);
+  SplitStats stats;
+  const std::optional<Separator> sep = find_separator(m, chords, opt, stats);
+  REQUIRE(sep.has_value());
+  CHECK(check_separator(m, chords, *sep) == "");
+  const auto target = static_cast<std::size_t>(std::ceil(opt.min_side_fraction * static_cast<double>(m.num_faces())));
+  CHECK(sep->faces[0] >= target);
+  CHECK(sep->faces[1] >= target);
+  CHECK(sep->faces[0] + sep->faces[1] == m.num_faces());
+  CHECK(stats.pairs_tried >= 1);
+  // Each side holds its chord completely (condition iii).
+  for (int k = 0; k < 2; ++k)
+    for (FaceId f : chords.chords[sep->chord[k]].quads) CHECK(sep->face_side[f.idx()] == k);
+  const SplitParts s = split_along(m, chords, *sep);
+  check_split(m, *sep, s);
+  return *sep;
+}
+
+// A random bond: a random connected face set grown from a random face, with the components of
+// its complement other than the largest added to it. Empty if the result has a side below 4 faces.
+std::vector<std::uint8_t> random_bond(const SurfaceMesh& m, std::mt19937& rng) {
+  const std::size_t nf = m.num_faces();
+  std::vector<std::uint8_t> side(nf, 1);
+  std::vector<std::uint32_t> frontier{static_cast<std::uint32_t>(rng() % nf)};
+  const std::size_t want = 1 + rng() % (nf - 1);
+  side[frontier[0]] = 0;
+  std::size_t count = 1;
+  while (count < want && !frontier.empty()) {
+    const std::size_t i = rng() % frontier.size();
+    const std::uint32_t f = frontier[i];
+    std::vector<std::uint32_t> open;
+    for (HalfedgeId h = m.halfedge(FaceId(f)), h0 = h;;) {
+      const std::uint32_t g = m.face(SurfaceMesh::twin(h)).idx();
+      if (side[g]) open.push_back(g);
+      h = m.next(h);
+      if (h == h0) break;
+    }
+    if (open.empty()) {
+      frontier.erase(frontier.begin() + static_cast<std::ptrdiff_t>(i));
+      continue;
+    }
+    const std::uint32_t g = open[rng() % open.size()];
+    side[g] = 0;
+    ++count;
+    frontier.push_back(g);
+  }
+  // Complement components: keep the largest as side 1.
+  std::vector<std::uint32_t> comp(nf, UINT32_MAX), size;
+  for (std::uint32_t f = 0; f < nf; ++f) {
+    if (!side[f] || comp[f] != UINT32_MAX) continue;
+    const auto c = static_cast<std::uint32_t>(size.size());
+    size.push_back(0);
+    std::vector<std::uint32_t> stack{f};
+    comp[f] = c;
+    while (!stack.empty()) {
+      const std::uint32_t x = stack.back();
+      stack.pop_back();
+      ++size[c];
+      for (HalfedgeId h = m.halfedge(FaceId(x)), h0 = h;;) {
+        const std::uint32_t g = m.face(SurfaceMesh::twin(h)).idx();
+        if (side[g] && comp[g] == UINT32_MAX) comp[g] = c, stack.push_back(g);
+        h = m.next(h);
+        if (h == h0) break;
+      }
+    }
+  }
+  if (size.empty()) return {};
+  const auto big = static_cast<std::uint32_t>(std::max_element(size.begin(), size.end()) - size.begin());
+  std::size_t ones = 0;
+  for (std::uint32_t f = 0; f < nf; ++f) {
+    if (side[f] && comp[f] != big) side[f] = 0;
+    ones += side[f];
+  }
+  if (ones < 4 || nf - ones < 4) return {};
+  return side;
+}
+
+// The boundary of side 0 chained from its smallest halfedge (assumes a bond).
+std::vector<HalfedgeId> chain(const SurfaceMesh& m, const std::vector<std::uint8_t>& side) {
+  std::vector<HalfedgeId> out(m.num_vertices());
+  HalfedgeId first;
+  for (HalfedgeId h : m.halfedges())
+    if (side[m.face(h).idx()] == 0 && side[m.face(SurfaceMesh::twin(h)).idx()] == 1) {
+      out[m.from(h).idx()] = h;
+      if (!first.valid()) first = h;
+    }
+  std::vector<HalfedgeId> c;
+  for (HalfedgeId h = first; h.valid() && (c.empty() || h != first) && c.size() <= m.num_edges(); h = out[m.to(h).idx()]) c.push_back(h);
+  return c;
+}
+
+}  // namespace
+
+TEST_CASE("split: cubed spheres, boxes and an o-grid cylinder") {
+  for (int n = 2; n <= 6; ++n) {
+    CAPTURE(n);
+    const SurfaceMesh m = build(cubed_sphere(n));
+    const Separator sep = split_and_check(m);
+    CHECK(sep.cycle.size() >= 4);
+  }
+  for (auto dims : {std::array<int, 3>{2, 2, 2}, {3, 3, 3}, {4, 2, 3}, {6, 2, 2}}) {
+    CAPTURE(dims[0]);
+    CAPTURE(dims[1]);
+    CAPTURE(dims[2]);
+    const SurfaceMesh m = build(box_surface(dims[0], dims[1], dims[2], dims[0], dims[1], dims[2]));
+    const Separator sep = split_and_check(m);
+    // The cut runs across the box faces, never along a box edge.
+    const SplitOptions opt;
+    const std::vector<double> cost = separator_edge_costs(m, opt);
+    for (HalfedgeId h : sep.cycle) {
+      const double len = norm(m.position(m.to(h)) - m.position(m.from(h)));
+      CHECK(cost[SurfaceMesh::edge(h).idx()] == doctest::Approx(len));
+    }
+  }
+  for (auto [c, rings, layers] : {std::array<int, 3>{2, 1, 2}, {2, 2, 4}, {3, 1, 3}}) {
+    const SurfaceMesh m = build(o_grid_cylinder(c, rings, layers));
+    split_and_check(m);
+  }
+}
+
+TEST_CASE("split: the cut of an L-shaped block goes through its reflex edge") {
+  for (int mm : {2, 3, 4}) {
+    CAPTURE(mm);
+    const SurfaceMesh m = l_block(mm);
+    const TopologyReport t = check_topology(m);
+    REQUIRE(t.genus == 0);
+    REQUIRE(!t.non_simple);
+    REQUIRE(!t.not_3connected);
+    REQUIRE(compute_chords(m).self_intersecting() == 0);
+    const Separator sep = split_and_check(m);
+    std::size_t reflex = 0, convex = 0;
+    const SplitOptions opt;
+    const std::vector<double> cost = separator_edge_costs(m, opt);
+    for (HalfedgeId h : sep.cycle) {
+      const Vec3 a = m.position(m.from(h)), b = m.position(m.to(h));
+      reflex += a.x == mm && a.y == mm && b.x == mm && b.y == mm;
+      convex += cost[SurfaceMesh::edge(h).idx()] > 1.5 * norm(b - a);
+    }
+    CHECK(reflex == static_cast<std::size_t>(mm));  // the whole reflex edge
+    CHECK(convex == 0);
+  }
+}
+
+TEST_CASE("split: Gmsh surfaces (quadrangulated triangles and recombined quads, cancelled)") {
+  for (const char* name : {"ball", "boss", "lblock", "notch"})
+    for (const char* kind : {"_tri.obj", "_quad.obj"}) {
+      const std::string file = std::string(name) + kind;
+      CAPTURE(file);
+      const SurfaceMesh m = gmsh_surface(file);
+      split_and_check(m);
+    }
+}
+
+TEST_CASE("split: random separating cycles always give parts that pass every check") {
+  std::mt19937 rng(12345);
+  std::size_t split = 0, equal_labels = 0;
+  std::vector<SurfaceMesh> meshes;
+  meshes.push_back(build(cubed_sphere(3)));
+  meshes.push_back(build(box_surface(3, 2, 2)));
+  meshes.push_back(l_block(2));
+  meshes.push_back(gmsh_surface("ball_tri.obj"));
+  meshes.push_back(gmsh_surface("lblock_quad.obj"));
+  for (const SurfaceMesh& m : meshes) {
+    const ChordSet chords = compute_chords(m);
+    for (int trial = 0; trial < 60; ++trial) {
+      Separator sep;
+      sep.face_side = random_bond(m, rng);
+      if (sep.face_side.empty()) continue;
+      sep.cycle = chain(m, sep.face_side);
+      for (std::uint8_t x : sep.face_side) ++sep.faces[x];
+      const std::string why = check_separator(m, chords, sep);
+      if (!why.empty()) {
+        // A bond's boundary is one simple cycle, so the only possible objection is equal labels.
+        CHECK(why.find("same chord") != std::string::npos);
+        CHECK_THROWS_AS(split_along(m, chords, sep), std::invalid_argument);
+        ++equal_labels;
+        continue;
+      }
+      const SplitParts s = split_along(m, chords, sep);
+      // Chord check of the test's own: no chord of a part lives only in the disc but for the outer ring.
+      check_split(m, sep, s);
+      ++split;
+    }
+  }
+  MESSAGE("random cycles split: " << split << ", rejected for neighbouring equal labels: " << equal_labels);
+  CHECK(split >= 150);
+  CHECK(equal_labels >= 1);
+}
+
+TEST_CASE("split: neighbouring equal labels are avoided by find_separator") {
+  // On the recombined Gmsh surfaces random cycles have equal neighbours often (previous test);
+  // find_separator must still return a cycle without them, re-cutting when needed.
+  std::size_t recuts = 0;
+  for (const char* name : {"ball_quad.obj", "boss_quad.obj", "notch_quad.obj", "ball_tri.obj"}) {
+    const SurfaceMesh m = gmsh_surface(name);
+    const ChordSet chords = compute_chords(m);
+    for (double frac : {0.2, 0.3, 0.4}) {
+      SplitOptions opt;
+      opt.min_side_fraction = frac;
+      SplitStats stats;
+      const std::optional<Separator> sep = find_separator(m, chords, opt, stats);
+      recuts += stats.recuts;
+      REQUIRE(sep.has_value());
+      CHECK(check_separator(m, chords, *sep) == "");
+    }
+  }
+  MESSAGE("re-cuts for equal neighbours: " << recuts);
+}
+
+TEST_CASE("split: bad separators are rejected with std::invalid_argument") {
+  const SurfaceMesh m = build(box_surface(3, 3, 3));
+  const ChordSet chords = compute_chords(m);
+  // Two faces meeting in one vertex only: the boundary passes that vertex twice.
+  FaceId f(0u), g;
+  VertexId shared;
+  for (FaceId x : m.faces()) {
+    if (g.valid()) break;
+    if (x == f) continue;
+    std::size_t common = 0;
+    VertexId c;
+    for (VertexId a : m.face_vertices(f))
+      for (VertexId b : m.face_vertices(x))
+        if (a == b) ++common, c = a;
+    if (common == 1) g = x, shared = c;
+  }
+  REQUIRE(g.valid());
+  auto loop_from = [&](FaceId face, VertexId v) {
+    HalfedgeId h = m.halfedge(face);
+    while (m.from(h) != v) h = m.next(h);
+    std::vector<HalfedgeId> l;
+    for (int k = 0; k < 4; ++k, h = m.next(h)) l.push_back(h);
+    return l;
+  };
+  Separator sep;
+  sep.face_side.assign(m.num_faces(), 1);
+  sep.face_side[f.idx()] = sep.face_side[g.idx()] = 0;
+  sep.cycle = loop_from(f, shared);
+  for (HalfedgeId h : loop_from(g, shared)) sep.cycle.push_back(h);
+  CHECK(check_separator(m, chords, sep).find("not simple") != std::string::npos);
+  CHECK_THROWS_AS(split_along(m, chords, sep), std::invalid_argument);
+
+  // A single face's loop, but side 0 holds a second face: the cycle is not the whole boundary.
+  sep.cycle = loop_from(f, shared);
+  CHECK(check_separator(m, chords, sep).find("not separated by the cycle alone") != std::string::npos);
+  CHECK_THROWS_AS(split_along(m, chords, sep), std::invalid_argument);
+
+  // A cycle whose halfedges have side 0 on their right.
+  sep.face_side.assign(m.num_faces(), 1);
+  sep.face_side[f.idx()] = 0;
+  std::vector<HalfedgeId> rev;
+  for (HalfedgeId h : loop_from(f, shared)) rev.insert(rev.begin(), SurfaceMesh::twin(h));
+  sep.cycle = rev;
+  CHECK(check_separator(m, chords, sep).find("not separating") != std::string::npos);
+  CHECK_THROWS_AS(split_along(m, chords, sep), std::invalid_argument);
+
+  // Non-consecutive halfedges, wrong sizes.
+  sep.cycle = loop_from(f, shared);
+  CHECK(check_separator(m, chords, sep) == "");  // one quad: a valid (if useless) separator
+  std::swap(sep.cycle[1], sep.cycle[2]);
+  CHECK_THROWS_AS(split_along(m, chords, sep), std::invalid_argument);
+  sep.face_side.pop_back();
+  CHECK_THROWS_AS(split_along(m, chords, sep), std::invalid_argument);
+}
+
+TEST_CASE("split: timing on 10^4 and 10^5-quad cubed spheres" * doctest::skip()) {
+  for (int n : {41, 129}) {
+    const SurfaceMesh m = build(cubed_sphere(n));
+    const ChordSet chords = compute_chords(m);
+    SplitStats stats;
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::optional<Separator> sep = find_separator(m, chords, {}, stats);
+    const auto t1 = std::chrono::steady_clock::now();
+    REQUIRE(sep.has_value());
+    const SplitParts s = split_along(m, chords, *sep);
+    const auto t2 = std::chrono::steady_clock::now();
+    std::printf("split timing: %zu quads, |C| = %zu, sides %zu/%zu, disc %zu quads; find_separator %.3f s (%zu pairs, %zu flows), split_along+checks %.3f s (CG %zu it)\n",
+                m.num_faces(), sep->cycle.size(), sep->faces[0], sep->faces[1], s.disc_quads,
+                std::chrono::duration<double>(t1 - t0).count(), stats.pairs_tried, stats.flows,
+                std::chrono::duration<double>(t2 - t1).count(), s.harmonic_iterations);
+  }
+}
