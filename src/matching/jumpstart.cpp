@@ -31,7 +31,7 @@ StartState cold_start(const PieceGraph& g) {
 
 namespace {
 constexpr std::uint32_t kMaxPhases = 100000;
-constexpr std::uint64_t kWorkPerArc = 20;
+constexpr std::uint64_t kWorkPerArc = 8;
 }  // namespace
 
 StartState jump_start(const PieceGraph& g) {
@@ -41,7 +41,8 @@ StartState jump_start(const PieceGraph& g) {
   // A work budget (arcs scanned, kWorkPerArc per arc of the cover) keeps the jump-start cheap
   // when it would need many phases (random costs: many distinct path lengths, each phase's
   // searches covering most of the graph); if it runs out, the caller falls back to the cold
-  // start. Mesh instances need one phase of about 3.5 scans per arc.
+  // start. Mesh instances need one phase of about 3.5 scans per arc; random sparse ones spend
+  // about as much per phase and need ~100 phases, so 8 stops them after the first.
   mcf.solve(kMaxPhases, kWorkPerArc * (g.adj.size() + 2 * static_cast<std::uint64_t>(n)));
   st.phases = mcf.phases();
   if (!mcf.complete()) {
