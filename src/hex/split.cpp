@@ -129,7 +129,7 @@ struct PairCut {
 
 // §4.1 for one chord pair: forced sets, min cut, bond, re-cuts against equal neighbours.
 std::optional<PairCut> cut_pair(const SurfaceMesh& m, const DualGraph& g, const ChordSet& chords,
-                                std::vector<std::int64_t> caps, std::uint32_t d1, std::uint32_t d2,
+                                std::vector<std::int64_t> caps, std::uint32_t d1, std::uint32_t d2, double fraction,
                                 const SplitOptions& opt, SplitStats& stats) {
   const std::size_t nf = m.num_faces();
   std::vector<char> in1(nf, 0), in2(nf, 0), none(nf, 0);
@@ -140,7 +140,7 @@ std::optional<PairCut> cut_pair(const SurfaceMesh& m, const DualGraph& g, const 
   std::vector<char> s0(nf, 1), t0(nf, 1);
   for (std::uint32_t f : bfs(g, q2, in1)) s0[f] = 0;
   for (std::uint32_t f : bfs(g, q1, in2)) t0[f] = 0;
-  const auto target = static_cast<std::size_t>(std::ceil(opt.min_side_fraction * static_cast<double>(nf)));
+  const auto target = static_cast<std::size_t>(std::ceil(fraction * static_cast<double>(nf)));
   std::vector<std::uint32_t> s0_list, t0_list;
   for (std::uint32_t f = 0; f < nf; ++f) {
     if (s0[f] && t0[f]) return std::nullopt;
@@ -328,21 +328,25 @@ std::optional<Separator> find_separator(const SurfaceMesh& m, const ChordSet& ch
   for (const Pair& pr : pairs) {
     const std::uint32_t d1 = pr.a, d2 = pr.b;
     ++stats.pairs_tried;
-    std::optional<PairCut> cut = cut_pair(m, g, chords, caps, d1, d2, opt, stats);
-    if (!cut) {
-      ++stats.rejected_pairs;
-      continue;
+    std::vector<double> fractions{opt.min_side_fraction};
+    if (opt.tight_side_fraction > opt.min_side_fraction) fractions.push_back(opt.tight_side_fraction);
+    bool any = false;
+    for (double fraction : fractions) {
+      std::optional<PairCut> cut = cut_pair(m, g, chords, caps, d1, d2, fraction, opt, stats);
+      if (!cut) continue;
+      any = true;
+      Separator s;
+      s.face_side = std::move(cut->side);
+      s.cycle = std::move(cut->cycle);
+      for (HalfedgeId h : s.cycle) s.cost += cost[SurfaceMesh::edge(h).idx()];
+      for (std::uint8_t x : s.face_side) ++s.faces[x];
+      s.chord[0] = d1;
+      s.chord[1] = d2;
+      const double imbalance = std::abs(static_cast<double>(s.faces[0]) - static_cast<double>(s.faces[1])) / static_cast<double>(nf);
+      const double score = s.cost * (1 + opt.balance_weight * imbalance);
+      if (score < best_score) best_score = score, best = std::move(s);
     }
-    Separator s;
-    s.face_side = std::move(cut->side);
-    s.cycle = std::move(cut->cycle);
-    for (HalfedgeId h : s.cycle) s.cost += cost[SurfaceMesh::edge(h).idx()];
-    for (std::uint8_t x : s.face_side) ++s.faces[x];
-    s.chord[0] = d1;
-    s.chord[1] = d2;
-    const double imbalance = std::abs(static_cast<double>(s.faces[0]) - static_cast<double>(s.faces[1])) / static_cast<double>(nf);
-    const double score = s.cost * (1 + opt.balance_weight * imbalance);
-    if (score < best_score) best_score = score, best = std::move(s);
+    if (!any) ++stats.rejected_pairs;
   }
   stats.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return best;

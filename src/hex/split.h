@@ -10,7 +10,8 @@
 // no common quad, chosen far apart (farthest-point sampling over chords, dual BFS distance),
 // the source is D1 with its side away from D2 (so side 0 holds D1 completely, condition iii),
 // the sink likewise; both are grown by BFS to min_side_fraction of the faces (balance, iv), and
-// the minimum cut between them is taken. Components of the sink side that do not hold the sink
+// the minimum cut between them is taken; a second cut with tight_side_fraction (the band is then
+// only 10% of the faces) gives the score a nearly balanced candidate too. Components of the sink side that do not hold the sink
 // are moved to the source side, which makes the cut a bond, so C is a simple cycle (i, Fact 6).
 // Both sides then hold ≥ min_side_fraction of the faces. The cheapest pair by
 // cost · (1 + balance_weight · |F0 − F1| / F) wins.
@@ -47,6 +48,7 @@ struct SplitOptions {
   double concave_weight = 0.5;    // cost multiplier of reflex sharp edges: the best place to cut
   std::size_t max_pairs = 16;     // chord pairs tried
   double min_side_fraction = 0.3; // each side holds at least this fraction of the faces
+  double tight_side_fraction = 0.45;  // a second cut per pair with this fraction (nearly halves); ≤ min: none
   double balance_weight = 1;      // score = cost · (1 + balance_weight · |F0 − F1| / F)
   std::size_t max_recuts = 6;     // re-cuts per pair to get rid of neighbouring equal labels
 };
