@@ -182,6 +182,8 @@ void Phase::dissolve_tree(std::uint32_t r, std::uint32_t expand) {
     if (is_blossom(s)) tops.push_back(s);
   }
   new_nodes_.clear();
+  new_full_.clear();
+  open_nodes_.clear();
   if (expand != kNone) {
     if (B(expand).z != 0) throw std::logic_error("blossom: expanding blossom with z != 0");
     dissolve(expand);
@@ -331,7 +333,11 @@ std::uint32_t Phase::make_blossom(std::vector<CycleStep> cyc, std::uint32_t base
     for (const CycleStep& c : mb.cyc) bparent_[c.part] = moved;
     kb = Blossom{};
     kb.alive = true;
-    if (was_inner) for_nodes(moved, [&](std::uint32_t v) { new_nodes_.push_back(v); });
+    if (was_inner)
+      for_nodes(moved, [&](std::uint32_t v) {
+        new_nodes_.push_back(v);
+        new_full_.push_back(1);
+      });
     for (CycleStep& c : cyc) {
       if (c.part == b) c.part = moved;
       else adopt(c.part, b, true);
@@ -382,8 +388,14 @@ Outcome Phase::check_deficient(std::uint32_t b) {
 }
 
 // Closure: absorbs the parent over a stem of residual >= 2 and the far ends of boundary edges
-// strictly inside their bounds, until kappa(B) = 1 - def(B). Then scans the new nodes.
+// strictly inside their bounds, until kappa(B) = 1 - def(B). Only original nodes can have such
+// pieces (a blossom part is tight: its boundary is at its bounds but for its stem, a cycle piece
+// or B's stem), and a node checked once stays clean (absorptions only make pieces internal), so
+// the scan of open_nodes_ resumes where it stopped. Then pushes the pieces that change class:
+// all pieces of nodes that were inner or free; for nodes that were outer (their duals keep their
+// rate) only those whose F membership can change, at capacity or B's stem.
 Outcome Phase::close(std::uint32_t b, std::uint32_t* out) {
+  std::size_t scanned = 0;
   for (;;) {
     Blossom& cb = B(b);
     if (cb.stem != kNone && !is_blossom(cb.cyc[0].part) && residual(cb.stem, cb.stem_s) >= 2) {
@@ -397,8 +409,8 @@ Outcome Phase::close(std::uint32_t b, std::uint32_t* out) {
     }
     bool changed = false;
     std::uint32_t found_e = kNone, found_w = kNone;
-    for (std::uint32_t v : new_nodes_) {
-      if (found_e != kNone) break;
+    for (; scanned < open_nodes_.size(); ++scanned) {
+      const std::uint32_t v = open_nodes_[scanned];
       for (std::uint32_t i = g_.adj_start[v]; i < g_.adj_start[v + 1]; ++i) {
         const std::uint32_t e = g_.adj[i];
         if (e == cb.stem || g_.eu[e] == g_.ev[e]) continue;
@@ -410,6 +422,7 @@ Outcome Phase::close(std::uint32_t b, std::uint32_t* out) {
           break;
         }
       }
+      if (found_e != kNone) break;
     }
     if (found_e != kNone) {
       const std::uint32_t e = found_e, w = found_w;
@@ -445,9 +458,18 @@ Outcome Phase::close(std::uint32_t b, std::uint32_t* out) {
     }
     if (!changed) break;
   }
-  for (std::uint32_t v : new_nodes_)
-    for (std::uint32_t i = g_.adj_start[v]; i < g_.adj_start[v + 1]; ++i) push_edge(g_.adj[i]);
+  const std::uint32_t stem = B(b).stem;
+  for (std::size_t k = 0; k < new_nodes_.size(); ++k) {
+    const std::uint32_t v = new_nodes_[k];
+    for (std::uint32_t i = g_.adj_start[v]; i < g_.adj_start[v + 1]; ++i) {
+      const std::uint32_t e = g_.adj[i];
+      if (new_full_[k] || x_[e] == g_.cap[e] || e == stem) push_edge(e);
+    }
+  }
+  if (stem != kNone) push_edge(stem);
   new_nodes_.clear();
+  new_full_.clear();
+  open_nodes_.clear();
   *out = b;
   return Outcome::Continue;
 }

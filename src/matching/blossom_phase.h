@@ -174,13 +174,21 @@ class Phase {
     tlab_[surf] = delta_;
   }
   // Moves the nodes of former part `part` (its offset already pushed into pi) under surface `surf`.
+  // With record, notes them for the scans after closure (see close()): all their pieces change
+  // class unless the part was outer, and an original node is checked for pieces strictly inside
+  // their bounds.
   void adopt(std::uint32_t part, std::uint32_t surf, bool record) {
     const std::int64_t delta = (is_blossom(part) ? off_[part] : 0) - (is_blossom(surf) ? off_[surf] : 0);
+    const std::uint8_t full = label_[part] == 1 ? 0 : 1;
     for_nodes(part, [&](std::uint32_t v) {
       pi_[v] += delta;
       top_[v] = surf;
-      if (record) new_nodes_.push_back(v);
+      if (record) {
+        new_nodes_.push_back(v);
+        new_full_.push_back(full);
+      }
     });
+    if (record && !is_blossom(part)) open_nodes_.push_back(part);
     if (is_blossom(part)) off_[part] = 0;
   }
   std::uint32_t parent_surf(std::uint32_t surf) const {
@@ -291,6 +299,8 @@ class Phase {
   std::vector<std::int8_t> label_, ps_;
   std::vector<std::int64_t> tlab_, fz_, off_;
   std::vector<std::uint32_t> nsize_, new_nodes_;  // sizes; nodes added to the blossom being formed
+  std::vector<std::uint8_t> new_full_;             // per new node: all its pieces change class
+  std::vector<std::uint32_t> open_nodes_;          // new original nodes, for the closure scan
   struct AugCall {
     std::uint32_t b, w;
     int a;
