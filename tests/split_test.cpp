@@ -424,3 +424,93 @@ TEST_CASE("split: timing on 10^4 and 10^5-quad cubed spheres" * doctest::skip())
                 std::chrono::duration<double>(t2 - t1).count(), s.harmonic_iterations);
   }
 }
+
+TEST_CASE("split: Algorithm 1 on known cycles (one quad, a box's equator)") {
+  // One face of a cube: labels a b a b, one crossing; part 0 is a cube again.
+  {
+    const SurfaceMesh m = build(box_surface(1, 1, 1));
+    const ChordSet chords = compute_chords(m);
+    SplitStats stats;
+    CHECK_FALSE(find_separator(m, chords, {}, stats).has_value());  // every two chords cross
+    Separator sep;
+    sep.face_side.assign(m.num_faces(), 1);
+    sep.face_side[0] = 0;
+    for (HalfedgeId h = m.halfedge(FaceId(0u)); sep.cycle.size() < 4; h = m.next(h)) sep.cycle.push_back(h);
+    sep.faces[0] = 1, sep.faces[1] = 5;
+    const SplitParts s = split_along(m, chords, sep);
+    check_split(m, sep, s);
+    CHECK(s.disc_quads == 5);
+    CHECK(s.disc_points == 4);
+    CHECK(s.part[0].num_faces() == 6);
+    CHECK(s.part[0].num_vertices() == 8);
+    CHECK(s.part[1].num_faces() == 10);
+  }
+  // The equator of an n×n×n box: the x-rings pair up nested, the y-rings too, every x-path
+  // crosses every y-path once: the disc is the ring plus an n×n grid.
+  for (int n : {2, 3, 4, 6}) {
+    CAPTURE(n);
+    const SurfaceMesh m = build(box_surface(n, n, n, n, n, n));
+    const ChordSet chords = compute_chords(m);
+    Separator sep;
+    sep.face_side.resize(m.num_faces());
+    for (FaceId f : m.faces()) {
+      sep.face_side[f.idx()] = 0;
+      for (VertexId v : m.face_vertices(f)) sep.face_side[f.idx()] |= m.position(v).z > n / 2 + 0.5;
+      ++sep.faces[sep.face_side[f.idx()]];
+    }
+    sep.cycle = chain(m, sep.face_side);
+    REQUIRE(sep.cycle.size() == static_cast<std::size_t>(4 * n));
+    const SplitParts s = split_along(m, chords, sep);
+    check_split(m, sep, s);
+    CHECK(s.disc_quads == static_cast<std::size_t>(4 * n + n * n));
+    CHECK(s.disc_points == static_cast<std::size_t>((n + 1) * (n + 1)));
+    for (int k = 0; k < 2; ++k) CHECK(s.part[k].num_faces() == sep.faces[k] + s.disc_quads);
+    // The disc is flat: every disc point at the equator's height.
+    for (const Vec3& p : s.disc_positions) CHECK(p.z == doctest::Approx(n / 2));
+  }
+}
+
+TEST_CASE("split: a cycle through two edges of one chord at a vertex is rejected, and avoided") {
+  // A vertex v whose edges e1, e2 (not neighbours around v) lie on the same chord; side 0 = the
+  // faces of v's fan from e1 to e2: its boundary turns at v from e1 to e2, so two neighbouring
+  // edges of C have the same label. The path joining them in the disc would be crossed by
+  // nothing, so split_along must refuse.
+  std::size_t found = 0, pairs_with_recut_needed = 0;
+  for (const char* name : {"ball_quad.obj", "boss_quad.obj", "notch_quad.obj", "lblock_tri.obj"}) {
+    const SurfaceMesh m = gmsh_surface(name);
+    const ChordSet chords = compute_chords(m);
+    for (VertexId v : m.vertices()) {
+      std::vector<HalfedgeId> fan;  // outgoing halfedges of v in rotation order
+      for (HalfedgeId h = m.halfedge(v), h0 = h;;) {
+        fan.push_back(h);
+        h = m.rotate(h);
+        if (h == h0) break;
+      }
+      for (std::size_t i = 0; i < fan.size() && found < 40; ++i)
+        for (std::size_t j = i + 2; j + (i == 0 ? 1 : 0) < fan.size(); ++j) {  // e1, e2 not neighbours
+          if (chords.edge_chord[SurfaceMesh::edge(fan[i]).idx()] != chords.edge_chord[SurfaceMesh::edge(fan[j]).idx()]) continue;
+          Separator sep;
+          sep.face_side.assign(m.num_faces(), 1);
+          for (std::size_t k = i; k < j; ++k) sep.face_side[m.face(fan[k]).idx()] = 0;
+          sep.cycle = chain(m, sep.face_side);
+          const std::string why = check_separator(m, chords, sep);
+          if (why.find("same chord") == std::string::npos) continue;  // e.g. the sector's boundary is not simple
+          CHECK_THROWS_AS(split_along(m, chords, sep), std::invalid_argument);
+          ++found;
+        }
+    }
+    SplitOptions opt;
+    opt.max_recuts = 0;
+    SplitStats no_recut, with_recut;
+    find_separator(m, chords, opt, no_recut);
+    const std::optional<Separator> sep = find_separator(m, chords, {}, with_recut);
+    REQUIRE(sep.has_value());
+    CHECK(check_separator(m, chords, *sep) == "");
+    pairs_with_recut_needed += with_recut.recuts > 0;
+    // Re-cutting rescues pairs that a single cut loses.
+    CHECK(with_recut.rejected_pairs <= no_recut.rejected_pairs);
+  }
+  MESSAGE("fan sectors with equal neighbouring labels: " << found);
+  CHECK(found >= 1);
+  CHECK(pairs_with_recut_needed >= 1);
+}
