@@ -190,8 +190,12 @@ void Phase::dissolve_tree(std::uint32_t r, std::uint32_t expand) {
   }
   for (std::uint32_t t : tops)
     if (t != expand && B(t).alive && bparent_[t] == kNone && B(t).z == 0) dissolve(t);
+  // only pieces to labelled surfaces (other trees) can have events now
   for (std::uint32_t v : freed)
-    for (std::uint32_t i = g_.adj_start[v]; i < g_.adj_start[v + 1]; ++i) push_edge(g_.adj[i]);
+    for (std::uint32_t i = g_.adj_start[v]; i < g_.adj_start[v + 1]; ++i) {
+      const std::uint32_t e = g_.adj[i];
+      if (label_[top_[g_.other(e, v)]] != 0) push_edge(e);
+    }
   if (def_[r] > 0) new_tree(r);
 }
 
