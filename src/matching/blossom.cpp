@@ -148,8 +148,9 @@ bool Phase::solve_all() {
     if (on_edge(e, now) == Outcome::Augmented) {
       ++res_.augmentations;
       left -= 2;
-      std::vector<std::uint32_t> roots = std::move(touched_);
-      touched_.clear();
+      std::vector<std::uint32_t>& roots = scratch_roots_;  // swapped, so both buffers are reused
+      roots.clear();
+      roots.swap(touched_);
       std::sort(roots.begin(), roots.end());
       roots.erase(std::unique(roots.begin(), roots.end()), roots.end());
       for (std::uint32_t r : roots) dissolve_tree(r, kNone);

@@ -328,6 +328,7 @@ class Phase {
   std::vector<std::vector<std::uint32_t>> members_;  // per root: surfaces labelled in its tree
   std::vector<std::uint32_t> scratch_mem_;           // dissolve_tree swaps buffers with members_
   std::vector<std::uint32_t> touched_;               // roots of the last augmentation
+  std::vector<std::uint32_t> scratch_roots_;
   BlossomResult res_;};
 
 }  // namespace hexcycle::matching::detail::bp

@@ -81,20 +81,26 @@ PieceGraph build_piece_graph(const Problem& p) {
   g.scale = scale;
   g.exact = exact;
   g.first_piece.reserve(p.edges.size() + 1);
+  // reserved to an upper bound, so the arrays are not copied while they grow
+  std::size_t max_pieces = 0;
+  for (const Edge& e : p.edges) max_pieces += e.cost.size() > 2 ? e.cost.size() - 1 : 1;
+  for (auto* a : {&g.eu, &g.ev, &g.src_edge, &g.src_piece}) a->reserve(max_pieces);
+  for (auto* a : {&g.cap, &g.slope}) a->reserve(max_pieces);
   for (std::size_t ei = 0; ei < p.edges.size(); ++ei) {
     const Edge& e = p.edges[ei];
     g.first_piece.push_back(g.m());
     g.b[e.u] -= e.lower;  // a loop subtracts twice, as it counts twice
     g.b[e.v] -= e.lower;
-    std::vector<CostPoint> pts = e.cost;
-    if (pts.empty()) pts = {{e.lower, 0}, {e.upper, 0}};
+    const CostPoint flat[2] = {{e.lower, 0}, {e.upper, 0}};
+    const CostPoint* pts = e.cost.empty() ? flat : e.cost.data();
+    const std::size_t npts = e.cost.empty() ? 2 : e.cost.size();
     std::uint32_t piece = 0;
     std::size_t i = 1;
-    while (i < pts.size()) {
+    while (i < npts) {
       // merge collinear pieces
       std::size_t j = i;
       const std::int64_t dc0 = pts[i].cost - pts[i - 1].cost, dx0 = pts[i].x - pts[i - 1].x;
-      while (j + 1 < pts.size() &&
+      while (j + 1 < npts &&
              i128(pts[j + 1].cost - pts[j].cost) * dx0 == i128(dc0) * (pts[j + 1].x - pts[j].x))
         ++j;
       const std::int64_t cap = pts[j].x - pts[i - 1].x;
