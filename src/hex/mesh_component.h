@@ -14,12 +14,25 @@
 
 namespace hexcycle::hex {
 
+// A pillow layer (one hexahedron per input quad between the surface and an inner copy of it)
+// frees the first sheets from the input surface: without it, a sheet whose side walls are
+// almost coplanar with its outer faces has corners with all four points on the surface (fixed),
+// which no smoothing can repair (scheme.h, "pinned").
+enum class PillowMode : std::uint8_t {
+  automatic,  // when the scheme has pinned sheets, or smoothing without it leaves inverted hexes
+  always,
+  never,
+};
+const char* to_string(PillowMode m);
+
 struct HexOptions {
   std::string component = "component";  // names the component in MeshingError
   SchemeOptions scheme;
   EmbedOptions embed;
   bool validate = true;  // run validate_hex_complex on the result (a failure is our bug)
   int group = 0;         // hex_group of every hex
+  PillowMode pillow = PillowMode::automatic;
+  double pillow_depth = 0.3;  // inner copy's offset, in mean lengths of the vertex's edges
 };
 
 struct HexStats {
@@ -28,6 +41,8 @@ struct HexStats {
   std::size_t hexes = 0, points = 0, interior_points = 0;
   bool external_scheme_used = false;
   bool combinatorial_search_used = false;  // the combinatorial search (scheme_search.h) gave the order
+  bool pillowed = false;    // a pillow layer was inserted (sheet 0 of hex_sheet)
+  std::string pillow_reason;
   SmoothResult smoothing;
 };
 
@@ -39,10 +54,15 @@ struct MeshComponentResult {
   std::vector<std::uint32_t> hex_sheet;  // elimination step of each hex (the last one: the final cube)
 };
 
+// The inner copy of a pillow layer: the same mesh with every vertex moved inward along its
+// area-weighted normal by `depth` times the mean length of its edges. O(n).
+SurfaceMesh pillow_inner_surface(const SurfaceMesh& surface, double depth);
+
 // Meshes a closed all-quad genus-0 surface that is simple and 3-connected (run_job checks
 // that). Throws MeshingError(options.component, stage, why) when a chord self-intersects ("needs
 // the surface stage"), when no elimination scheme is found (naming the blocked chords), or when
-// some hex is still inverted after smoothing (naming the worst hexes); std::invalid_argument for
+// some hex is still inverted after smoothing (naming the worst hexes; with PillowMode::automatic
+// a pillow layer is tried first, see above); std::invalid_argument for
 // a bad external scheme; std::logic_error if a combinatorial check fails (a bug).
 // O(peel) + O(smoother) + O(hexes log hexes).
 MeshComponentResult mesh_component(const SurfaceMesh& surface, const HexOptions& options,

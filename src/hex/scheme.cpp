@@ -5,6 +5,7 @@
 #include <cmath>
 #include <deque>
 #include <numbers>
+#include <unordered_map>
 #include <stdexcept>
 
 #include "core/chords.h"
@@ -29,6 +30,7 @@ struct Option {
   bool sharp = false;
   bool folds = false;  // the new surface would fold back onto itself along the merged edges
   bool pinned = false;  // a hex corner with all four points on the input surface would be flat or inverted
+  double valence = 0;   // valence_deviation
   std::size_t side_size = 0;  // |A|, computed when the option's group is reached
   int la_class = 0;  // lookahead attempt: 0 near the best lookahead, 1 below it (0 otherwise)
 };
@@ -38,6 +40,79 @@ constexpr double kPinnedSJ = 0.02;
 
 // Faces meeting at more than 150° between their normals: the surface folds back onto itself.
 constexpr double kFoldCos = -0.8660254037844386;
+
+// Edge valences of the hex complex built so far, for the valence term of the score (scheme.h):
+// hexes per edge (by hex-mesh point ids) and the target valence of the input surface's edges.
+class Valences {
+ public:
+  static std::uint64_t key(std::uint32_t u, std::uint32_t v) {
+    return u < v ? (std::uint64_t{u} << 32) | v : (std::uint64_t{v} << 32) | u;
+  }
+  // Target of every input edge: its interior dihedral angle over 90°, so a flat edge wants two
+  // hexes and a right-angled convex one a single hex. O(n).
+  explicit Valences(const SurfaceMesh& m) {
+    for (EdgeId e : m.edges()) {
+      const HalfedgeId h = SurfaceMesh::halfedge(e);
+      const FaceId f = m.face(h), g = m.face(SurfaceMesh::twin(h));
+      const Vec3 nf = normal(m, f), ng = normal(m, g);
+      const double turn = std::acos(std::clamp(dot(nf, ng), -1.0, 1.0));  // 0 when flat
+      // Convex when g's far side lies below f's plane.
+      const Vec3 far = m.position(m.to(m.next(SurfaceMesh::twin(h))));
+      const bool convex = dot(far - m.position(m.from(h)), nf) < 0;
+      const double angle = convex ? std::numbers::pi - turn : std::numbers::pi + turn;
+      target_[key(m.from(h).idx(), m.to(h).idx())] = std::clamp(angle / (std::numbers::pi / 2), 0.5, 3.5);
+    }
+  }
+  void add(const std::array<std::uint32_t, 8>& hx, int sign) {
+    for (const auto& e : kHexEdges) count_[key(hx[static_cast<std::size_t>(e[0])], hx[static_cast<std::size_t>(e[1])])] += sign;
+  }
+  int hexes(std::uint32_t u, std::uint32_t v) const {
+    const auto it = count_.find(key(u, v));
+    return it == count_.end() ? 0 : it->second;
+  }
+  double target(std::uint32_t u, std::uint32_t v) const {
+    const auto it = target_.find(key(u, v));
+    return it == target_.end() ? 4.0 : it->second;
+  }
+
+ private:
+  static Vec3 normal(const SurfaceMesh& m, FaceId f) {
+    const HalfedgeId h0 = m.halfedge(f);
+    const Vec3 p0 = m.position(m.from(h0)), p1 = m.position(m.to(h0));
+    const Vec3 p2 = m.position(m.to(m.next(h0))), p3 = m.position(m.to(m.next(m.next(h0))));
+    return normalized(cross(p2 - p0, p3 - p1));
+  }
+  std::unordered_map<std::uint64_t, int> count_;     // looked up only: its order reaches nothing
+  std::unordered_map<std::uint64_t, double> target_;
+};
+
+// Mean deviation of the final valences from their targets over the edges the sheet on `side`
+// completes (the A walk: +1 hex; the contracted rungs a_i b_i: + the faces of A at a_i) and the
+// overshoot on the B walk (+1 hex, stays on the surface). O(|C| · degree).
+double valence_deviation(const PeelSurface& s, const Chord& ch, const std::vector<std::uint32_t>& mark, std::uint32_t c,
+                         Side side, const Valences& val) {
+  const SurfaceMesh& m = s.mesh;
+  const std::size_t n = ch.length();
+  double dev = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const HalfedgeId h = ch.crossed[i], hn = ch.crossed[(i + 1) % n];
+    const VertexId a = side == Side::left ? m.from(h) : m.to(h), b = side == Side::left ? m.to(h) : m.from(h);
+    const VertexId a2 = side == Side::left ? m.from(hn) : m.to(hn), b2 = side == Side::left ? m.to(hn) : m.from(hn);
+    const std::uint32_t ga = s.global[a.idx()], gb = s.global[b.idx()];
+    const std::uint32_t ga2 = s.global[a2.idx()], gb2 = s.global[b2.idx()];
+    int faces_a = 0;
+    const HalfedgeId h0 = m.halfedge(a);
+    HalfedgeId g = h0;
+    do {
+      faces_a += mark[m.face(g).idx()] != c;
+      g = m.rotate(g);
+    } while (g != h0);
+    dev += std::abs(val.hexes(ga, gb) + faces_a - val.target(ga, gb));
+    if (ga != ga2) dev += std::abs(val.hexes(ga, ga2) + 1 - val.target(ga, ga2));
+    if (gb != gb2) dev += std::max(0.0, val.hexes(gb, gb2) + 1 - val.target(gb, gb2));
+  }
+  return dev / static_cast<double>(3 * n);
+}
 
 struct Level {
   PeelSurface surface;
@@ -87,7 +162,8 @@ double pinned_corner_sj(const PeelSurface& s, const Chord& ch, const std::vector
 
 // Scores every (chord, side) of a level; see scheme.h.
 std::vector<Option> score_options(const PeelSurface& s, const ChordSet& cs, const ChordSet& original,
-                                  const std::vector<int>& ext_rank, const SchemeOptions& opt, std::size_t fixed) {
+                                  const std::vector<int>& ext_rank, const SchemeOptions& opt, std::size_t fixed,
+                                  const Valences& val) {
   const SurfaceMesh& m = s.mesh;
   std::vector<Vec3> normal(m.num_faces());
   for (FaceId f : m.faces()) normal[f.idx()] = face_normal(m, f);
@@ -148,7 +224,9 @@ std::vector<Option> score_options(const PeelSurface& s, const ChordSet& cs, cons
       o.alignment = (side == Side::left ? align_l : align_r) / static_cast<double>(ch.length());
       o.folds = (side == Side::left ? fold_l : fold_r) < kFoldCos;
       o.pinned = pinned_corner_sj(s, ch, mark, c, side, fixed) < kPinnedSJ;
-      o.score = (o.sharp ? 1.0 : 0.0) + o.alignment - (o.folds ? 10.0 : 0.0) - (o.pinned ? 20.0 : 0.0);
+      o.valence = valence_deviation(s, ch, mark, c, side, val);
+      o.score = (o.sharp ? 1.0 : 0.0) + o.alignment - opt.valence_weight * o.valence - (o.folds ? 10.0 : 0.0) -
+                (o.pinned ? 20.0 : 0.0);
       o.bucket = std::lround(o.score * 20);
       out.push_back(o);
     }
@@ -252,11 +330,12 @@ Attempt run_search(const SurfaceMesh& surface, const ChordSet& original, const S
   std::vector<SchemeStep> steps;
   std::deque<Level> levels;
   auto t = Clock::now();
+  Valences val(surface);
   auto open_level = [&](PeelSurface s, std::size_t hexes_before, std::size_t points_before) {
     Level L;
     L.surface = std::move(s);
     L.chords = compute_chords(L.surface.mesh);
-    L.options = score_options(L.surface, L.chords, original, ext_rank, opt, surface.num_vertices());
+    L.options = score_options(L.surface, L.chords, original, ext_rank, opt, opt.fixed_boundary ? surface.num_vertices() : 0, val);
     if (with_lookahead && L.chords.chords.size() > 3) classify_by_lookahead(L.options, L.surface.mesh, L.chords, r.stats);
     sort_options(L.options);
     r.stats.options_scored += L.options.size();
@@ -288,6 +367,7 @@ Attempt run_search(const SurfaceMesh& surface, const ChordSet& original, const S
                       std::to_string(r.stats.feasibility_checks) + " feasibility checks); the first dead end: " + first_dead_end;
         return out;
       }
+      for (std::size_t k = L.hexes_before; k < r.mesh.hexes.size(); ++k) val.add(r.mesh.hexes[k], -1);
       r.mesh.hexes.resize(L.hexes_before);
       r.hex_sheet.resize(L.hexes_before);
       r.mesh.points.resize(L.points_before);
@@ -315,6 +395,7 @@ Attempt run_search(const SurfaceMesh& surface, const ChordSet& original, const S
     Sheet sh = eliminate(L.surface, ch, o->side, static_cast<std::uint32_t>(points_before), opt.sweeps);
     step.sheet_hexes = sh.hexes.size();
     for (const auto& hx : sh.hexes) {
+      val.add(hx, 1);
       r.mesh.hexes.push_back(hx);
       r.hex_sheet.push_back(static_cast<std::uint32_t>(steps.size()));
     }

@@ -67,6 +67,10 @@ struct SchemeOptions {
   std::size_t lookahead_max_faces = 20000;  // then retry the geometric search with a lookahead
                                             // (scheme.h) on surfaces up to this size (0: never)
   bool combinatorial = true;    // last, fall back on the combinatorial search (scheme_search.h)
+  double valence_weight = 1;    // weight of the valence term of the score (0: geometry only)
+  bool fixed_boundary = true;   // the surface's points are fixed (the input surface), so the pinned-corner
+                                // penalty applies; false for a surface whose points may move (the inner
+                                // copy of a pillow layer, mesh_component.h)
   SearchOptions search;
 };
 

@@ -244,7 +244,8 @@ Job parse_job(const std::string& text, const std::string& path) {
     }
     if (s.has("hex")) {
       const Node h = s.at("hex");
-      h.expect_object({"enabled", "sharp_angle", "max_backtracks", "max_depth", "sweeps", "search_checks", "smooth"});
+      h.expect_object({"enabled", "sharp_angle", "max_backtracks", "max_depth", "sweeps", "search_checks", "smooth",
+                       "pillow", "valence_weight"});
       HexStageOptions& x = job.hex;
       if (h.has("enabled")) x.enabled = h.at("enabled").boolean();
       if (h.has("sharp_angle")) {
@@ -261,6 +262,16 @@ Job parse_job(const std::string& text, const std::string& path) {
       count("sweeps", x.sweeps);
       count("search_checks", x.search_checks);
       if (h.has("smooth")) x.smooth = h.at("smooth").boolean();
+      if (h.has("pillow")) {
+        x.pillow = h.at("pillow").str();
+        if (x.pillow != "auto" && x.pillow != "always" && x.pillow != "never") {
+          h.at("pillow").fail("must be \"auto\", \"always\" or \"never\"");
+        }
+      }
+      if (h.has("valence_weight")) {
+        x.valence_weight = h.at("valence_weight").number();
+        if (!(x.valence_weight >= 0 && x.valence_weight <= 100)) h.at("valence_weight").fail("must be in [0, 100]");
+      }
     }
   }
   if (root.has("output")) {

@@ -79,6 +79,10 @@ hex::HexOptions hex_options(const HexStageOptions& stage, const std::string& com
   o.scheme.combinatorial = stage.search_checks > 0;
   o.scheme.search.max_checks = static_cast<std::size_t>(stage.search_checks);
   o.embed.smooth = stage.smooth;
+  o.scheme.valence_weight = stage.valence_weight;
+  o.pillow = stage.pillow == "always" ? hex::PillowMode::always
+             : stage.pillow == "never" ? hex::PillowMode::never
+                                       : hex::PillowMode::automatic;
   return o;
 }
 
@@ -115,6 +119,8 @@ nlohmann::json hex_result_json(const hex::MeshComponentResult& r, bool timings) 
                  {"feasibility_checks", r.stats.feasibility_checks},
                  {"external_scheme_used", r.stats.external_scheme_used},
                  {"combinatorial_search_used", r.stats.combinatorial_search_used}};
+  j["pillow"] = {{"used", r.stats.pillowed}};
+  if (r.stats.pillowed) j["pillow"]["reason"] = r.stats.pillow_reason;
   j["quality"] = quality_json(r.quality);
   j["smoothing"] = {{"untangled", r.stats.smoothing.untangled},
                     {"inverted_before", r.stats.smoothing.inverted_before},

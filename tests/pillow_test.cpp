@@ -1,0 +1,138 @@
+#define DOCTEST_CONFIG_IMPLEMENT_WITH_MAIN
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <string>
+
+#include "core/errors.h"
+#include "core/shapes.h"
+#include "core/surface_mesh.h"
+#include "hex/complex.h"
+#include "hex/mesh_component.h"
+#include "hex/scheme.h"
+#include "io/surface_io.h"
+#include "surface/quadrangulate.h"
+
+#include "test_meshes.h"
+
+using namespace hexcycle;
+using namespace hexcycle::hex;
+
+namespace {
+
+// Hexes per edge of a hex mesh, by point pair.
+std::map<std::pair<std::uint32_t, std::uint32_t>, int> edge_valences(const HexMesh& m) {
+  std::map<std::pair<std::uint32_t, std::uint32_t>, int> ev;
+  for (const auto& h : m.hexes) {
+    for (const auto& e : kHexEdges) {
+      const std::uint32_t a = h[static_cast<std::size_t>(e[0])], b = h[static_cast<std::size_t>(e[1])];
+      ++ev[{std::min(a, b), std::max(a, b)}];
+    }
+  }
+  return ev;
+}
+
+// A Gmsh-made triangulated ball (tests/data/surface, 114 triangles) split into 342 quads: a
+// smooth surface whose chords all run around one of its corners, so first sheets have walls
+// almost coplanar with their outer faces.
+SurfaceMesh gmsh_ball() {
+  PolyMesh p = io::read_surface(std::string(HEXCYCLE_SOURCE_DIR) + "/tests/data/surface/ball_tri.obj");
+  return surface::quadrangulate(test::build(std::move(p))).mesh;
+}
+
+// Interior edges (an end off the surface) of a peel's complex in other than four hexes.
+std::size_t irregular_interior_edges(const SurfaceMesh& s, double valence_weight) {
+  SchemeOptions so;
+  so.valence_weight = valence_weight;
+  const PeelResult p = peel(s, so, std::nullopt, "x");
+  std::size_t k = 0;
+  for (const auto& [e, c] : edge_valences(p.mesh)) k += (e.first >= s.num_vertices() || e.second >= s.num_vertices()) && c != 4;
+  return k;
+}
+
+}  // namespace
+
+TEST_CASE("pillow_inner_surface: same connectivity, every vertex moved inward by depth times its mean edge") {
+  const SurfaceMesh s = test::build(o_grid_cylinder(4, 2, 3));
+  const SurfaceMesh in = pillow_inner_surface(s, 0.3);
+  REQUIRE(in.num_vertices() == s.num_vertices());
+  REQUIRE(in.num_faces() == s.num_faces());
+  for (FaceId f : s.faces()) CHECK(in.face_vertices(f) == s.face_vertices(f));
+  for (VertexId v : s.vertices()) {
+    double mean = 0;
+    int k = 0;
+    const HalfedgeId h0 = s.halfedge(v);
+    HalfedgeId h = h0;
+    do {
+      mean += norm(s.position(s.to(h)) - s.position(v));
+      ++k;
+      h = s.rotate(h);
+    } while (h != h0);
+    CHECK(norm(in.position(v) - s.position(v)) == doctest::Approx(0.3 * mean / k));
+    // Inward: below the plane of every face at v, the cylinder being convex.
+    h = h0;
+    do {
+      const HalfedgeId f = s.halfedge(s.face(h));
+      const Vec3 n = cross(s.position(s.to(s.next(f))) - s.position(s.from(f)),
+                           s.position(s.to(s.next(s.next(f)))) - s.position(s.to(f)));
+      CHECK(dot(in.position(v) - s.position(v), n) < 0);
+      h = s.rotate(h);
+    } while (h != h0);
+  }
+}
+
+TEST_CASE("pillow always: one layer hex per quad on top of the inner mesh, a valid complex, boundary exact") {
+  const SurfaceMesh s = test::build(box_surface(2, 3, 4));
+  HexOptions o;
+  o.pillow = PillowMode::always;
+  const MeshComponentResult r = mesh_component(s, o, std::nullopt);
+  CHECK(r.stats.pillowed);
+  CHECK(r.stats.pillow_reason == "asked for");
+  CHECK(r.mesh.hexes.size() == s.num_faces() + 2 * 3 * 4);
+  CHECK(r.quality.inverted == 0);
+  CHECK(r.quality.min_scaled_jacobian > 0.2);
+  for (VertexId v : s.vertices()) CHECK(r.mesh.points[v.idx()] == s.position(v));
+  // The first |Q| hexes are the layer: top face = an input quad, in sheet 0.
+  for (FaceId f : s.faces()) {
+    const auto& hx = r.mesh.hexes[f.idx()];
+    const std::vector<VertexId> fv = s.face_vertices(f);
+    for (std::size_t k = 0; k < 4; ++k) CHECK(hx[k + 4] == fv[k].idx());
+    CHECK(r.hex_sheet[f.idx()] == 0);
+  }
+  validate_hex_complex(r.mesh, s);  // mesh_component checked it; once more on the result handed out
+  // No layer point is on the input surface but the top corners.
+  for (std::size_t h = 0; h < s.num_faces(); ++h) {
+    for (std::size_t k = 0; k < 4; ++k) CHECK(r.mesh.hexes[h][k] >= s.num_vertices());
+  }
+}
+
+TEST_CASE("pillow auto: a smooth ball pins a first sheet; with the pillow the mesh is valid") {
+  const SurfaceMesh s = gmsh_ball();
+  REQUIRE(s.num_faces() == 342);
+  const PeelResult plain = peel(s, SchemeOptions{}, std::nullopt, "ball");
+  CHECK(std::any_of(plain.steps.begin(), plain.steps.end(), [](const SchemeStep& st) { return st.pinned; }));
+  HexOptions o;
+  o.component = "ball";
+  const MeshComponentResult r = mesh_component(s, o, std::nullopt);
+  CHECK(r.stats.pillowed);
+  CHECK(r.stats.pillow_reason.find("pinned") != std::string::npos);
+  CHECK(r.quality.inverted == 0);
+  CHECK(r.quality.min_scaled_jacobian > 0.05);
+  for (VertexId v : s.vertices()) CHECK(r.mesh.points[v.idx()] == s.position(v));
+}
+
+TEST_CASE("valence term: fewer irregular interior edges over a family of cylinders, none on cubed spheres") {
+  std::size_t with = 0, without = 0;
+  for (int n = 1; n <= 4; ++n) {
+    for (int rings = 1; rings <= 3; ++rings) {
+      const SurfaceMesh s = test::build(o_grid_cylinder(n, rings, 3));
+      with += irregular_interior_edges(s, 1);
+      without += irregular_interior_edges(s, 0);
+    }
+  }
+  INFO("irregular interior edges with the valence term ", with, ", without ", without);
+  CHECK(with < without);
+  for (int n = 2; n <= 4; ++n) CHECK(irregular_interior_edges(test::build(cubed_sphere(n)), 1) == 0);
+}
