@@ -13,8 +13,14 @@
 // edges (normals more than 150° apart: the remaining solid would be flat there, as when both
 // caps of a thin cylinder are peeled towards the same middle ring) loses 10. An option whose
 // sheet would have a hex corner with all four points on the input surface (so fixed) and a
-// scaled Jacobian below 0.02 loses 20: no smoothing can repair such a corner. Scores are
-// compared in steps of 0.05; ties go to the smaller side A (a thinner
+// scaled Jacobian below 0.02 loses 20: no smoothing can repair such a corner.
+// Valence term: an option loses valence_weight times the mean deviation of the edge valences
+// it settles from their targets — the A walk's edges leave the surface with one more hex, each
+// contracted edge a_i b_i with as many more as A has faces at a_i, the B walk's edges gain one
+// (only an overshoot counts there). The target is 4 for an edge inside the solid and, for an
+// input edge, its interior dihedral angle over 90° (2 flat, 1 at a right-angled convex edge).
+// On a deeply peeled surface the geometry is the initial embedding's guess; valences are exact.
+// Scores are compared in steps of 0.05; ties go to the smaller side A (a thinner
 // sheet), then to the smallest original chord id. Options are tried in that order and the
 // first feasible one is taken; when none is, the search backtracks (bounded depth and count).
 //
