@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <fstream>
 #include <random>
 #include <set>
@@ -413,15 +414,19 @@ TEST_CASE("split: timing on 10^4 and 10^5-quad cubed spheres" * doctest::skip())
     const ChordSet chords = compute_chords(m);
     SplitStats stats;
     const auto t0 = std::chrono::steady_clock::now();
+    const std::clock_t c0 = std::clock();
     const std::optional<Separator> sep = find_separator(m, chords, {}, stats);
     const auto t1 = std::chrono::steady_clock::now();
+    const std::clock_t c1 = std::clock();
     REQUIRE(sep.has_value());
     const SplitParts s = split_along(m, chords, *sep);
     const auto t2 = std::chrono::steady_clock::now();
-    std::printf("split timing: %zu quads, |C| = %zu, sides %zu/%zu, disc %zu quads; find_separator %.3f s (%zu pairs, %zu flows), split_along+checks %.3f s (CG %zu it)\n",
+    const std::clock_t c2 = std::clock();
+    std::printf("split timing: %zu quads, |C| = %zu, sides %zu/%zu, disc %zu quads; find_separator %.3f s wall %.3f s cpu (%zu pairs, %zu flows %.3f s), split_along+checks %.3f s wall %.3f s cpu (CG %zu it)\n",
                 m.num_faces(), sep->cycle.size(), sep->faces[0], sep->faces[1], s.disc_quads,
-                std::chrono::duration<double>(t1 - t0).count(), stats.pairs_tried, stats.flows,
-                std::chrono::duration<double>(t2 - t1).count(), s.harmonic_iterations);
+                std::chrono::duration<double>(t1 - t0).count(), double(c1 - c0) / CLOCKS_PER_SEC, stats.pairs_tried,
+                stats.flows, stats.flow_seconds, std::chrono::duration<double>(t2 - t1).count(), double(c2 - c1) / CLOCKS_PER_SEC,
+                s.harmonic_iterations);
   }
 }
 
@@ -467,6 +472,18 @@ TEST_CASE("split: Algorithm 1 on known cycles (one quad, a box's equator)") {
     for (int k = 0; k < 2; ++k) CHECK(s.part[k].num_faces() == sep.faces[k] + s.disc_quads);
     // The disc is flat: every disc point at the equator's height.
     for (const Vec3& p : s.disc_positions) CHECK(p.z == doctest::Approx(n / 2));
+    // C is convex and planar, so the harmonic disc is a Tutte embedding: every disc quad of part
+    // 0 (the lower part) faces up (+z, outward for it) with a positive area, none is folded.
+    for (FaceId f : s.part[0].faces()) {
+      if (s.input_face[0][f.idx()] != UINT32_MAX) continue;
+      const std::vector<VertexId> vs = s.part[0].face_vertices(f);
+      double area2 = 0;
+      for (std::size_t k = 0; k < 4; ++k) {
+        const Vec3 a = s.part[0].position(vs[k]), b = s.part[0].position(vs[(k + 1) % 4]);
+        area2 += a.x * b.y - a.y * b.x;
+      }
+      CHECK(area2 > 1e-6);
+    }
   }
 }
 

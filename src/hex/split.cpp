@@ -163,30 +163,32 @@ std::optional<PairCut> cut_pair(const SurfaceMesh& m, const DualGraph& g, const 
     if (order.size() < take) return std::nullopt;
     for (std::size_t i = 0; i < take; ++i) forced[order[i]] = 2;
   }
+  // The flow graph holds only the free band: forced faces are contracted into the source (node
+  // 0) and the sink (node 1), free face f is node node_of[f] ≥ 2.
+  std::vector<std::uint32_t> node_of(nf);
+  std::uint32_t nodes = 2;
+  for (std::uint32_t f = 0; f < nf; ++f) node_of[f] = forced[f] == 1 ? 0 : forced[f] == 2 ? 1 : nodes++;
   for (std::size_t round = 0; round <= opt.max_recuts; ++round) {
     flow::FlowProblem p;
-    p.num_nodes = static_cast<std::uint32_t>(nf + 2);
-    p.source = static_cast<std::uint32_t>(nf);
-    p.sink = static_cast<std::uint32_t>(nf + 1);
-    std::int64_t total = 1;
-    for (std::int64_t c : caps) total += 2 * c;
+    p.num_nodes = nodes;
+    p.source = 0;
+    p.sink = 1;
     for (EdgeId e : m.edges()) {
-      const std::uint32_t a = m.face(SurfaceMesh::halfedge(e, 0)).idx(), b = m.face(SurfaceMesh::halfedge(e, 1)).idx();
+      const std::uint32_t a = node_of[m.face(SurfaceMesh::halfedge(e, 0)).idx()];
+      const std::uint32_t b = node_of[m.face(SurfaceMesh::halfedge(e, 1)).idx()];
+      if (a == b) continue;
       p.arcs.push_back({a, b, caps[e.idx()]});
       p.arcs.push_back({b, a, caps[e.idx()]});
     }
-    for (std::uint32_t f = 0; f < nf; ++f) {
-      if (forced[f] == 1) p.arcs.push_back({p.source, f, total});
-      if (forced[f] == 2) p.arcs.push_back({f, p.sink, total});
-    }
     const flow::FlowResult r = flow::max_flow(p);
     ++stats.flows;
+    stats.flow_seconds += r.stats.seconds;
     // Bond: the sink side's components other than the one holding the sink go to the source side.
     std::vector<std::uint8_t> side(nf);
     std::vector<char> is_s(nf);
     std::uint32_t a_sink = kNone;
     for (std::uint32_t f = 0; f < nf; ++f) {
-      is_s[f] = r.source_side[f] ? 1 : 0;
+      is_s[f] = r.source_side[node_of[f]] ? 1 : 0;
       if (forced[f] == 2 && a_sink == kNone) a_sink = f;
     }
     std::vector<char> t_keep(nf, 0);

@@ -63,7 +63,7 @@ struct Separator {
 
 struct SplitStats {
   std::size_t pairs_tried = 0, flows = 0, recuts = 0, rejected_pairs = 0;
-  double seconds = 0;
+  double seconds = 0, flow_seconds = 0;  // all of find_separator, the max flows in it
 };
 
 // Edge cost of §4.1 for every edge (length · weight, see the file comment). O(n).
