@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "matching/huge_pages.h"
 #include "matching/phases.h"
 
 namespace hexcycle::matching::detail::bp {
@@ -47,17 +48,17 @@ class Phase {
  public:
   Phase(const PieceGraph& g, StartState& st, bool check) : g_(g), x_(st.x), pi_(st.pi), def_(st.def), check_(check) {
     const std::uint32_t n = g.n;
-    top_.resize(n);
+    assign_huge(top_, n, 0u);
     for (std::uint32_t v = 0; v < n; ++v) top_[v] = v;
     // Reserved, not touched: a laminar family has fewer than n blossoms, and regrowing these
     // arrays by doubling would fault fresh pages in on every copy.
     bl_.reserve(n);
-    for (auto* a : {&bparent_, &pedge_, &mark_, &nsize_, &tree_}) a->reserve(2 * static_cast<std::size_t>(n));
-    for (auto* a : {&label_, &ps_}) a->reserve(2 * static_cast<std::size_t>(n));
-    for (auto* a : {&tlab_, &off_}) a->reserve(2 * static_cast<std::size_t>(n));
+    for (auto* a : {&bparent_, &pedge_, &mark_, &nsize_, &tree_}) reserve_huge(*a, 2 * static_cast<std::size_t>(n));
+    for (auto* a : {&label_, &ps_}) reserve_huge(*a, 2 * static_cast<std::size_t>(n));
+    for (auto* a : {&tlab_, &off_}) reserve_huge(*a, 2 * static_cast<std::size_t>(n));
     grow_ids(n);
-    fz_.assign(g.m(), 0);
-    pending_.assign(g.m(), kNoEvent);
+    assign_huge(fz_, g.m(), std::int64_t{0});
+    assign_huge(pending_, g.m(), kNoEvent);
     members_.resize(n);
   }
 

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <string>
 
+#include "matching/huge_pages.h"
 #include "matching/min_cost_flow.h"
 #include "matching/phases.h"
 
@@ -42,7 +43,7 @@ StartState jump_start(const PieceGraph& g) {
   // when it would need many phases (random costs: many distinct path lengths, each phase's
   // searches covering most of the graph); if it runs out, the caller falls back to the cold
   // start. Mesh instances need one phase of about 3.5 scans per arc; random sparse ones spend
-  // about as much per phase and need ~100 phases, so 8 stops them after the first.
+  // more than 8 in their first phase and would need ~100 phases, so they stop after one.
   mcf.solve(kMaxPhases, kWorkPerArc * (g.adj.size() + 2 * static_cast<std::uint64_t>(n)));
   st.phases = mcf.phases();
   if (!mcf.complete()) {
@@ -67,8 +68,9 @@ StartState jump_start(const PieceGraph& g) {
     }
     return st;
   }
-  st.x.resize(g.m());
-  std::vector<std::int64_t> x2(g.m());
+  assign_huge(st.x, g.m(), std::int64_t{0});
+  std::vector<std::int64_t> x2;
+  assign_huge(x2, g.m(), std::int64_t{0});
   for (std::uint32_t e = 0; e < g.m(); ++e) x2[e] = mcf.flow_a(e) + mcf.flow_b(e);
   st.pi.resize(n);
   for (std::uint32_t v = 0; v < n; ++v) st.pi[v] = mcf.potential(n + v) - mcf.potential(v);

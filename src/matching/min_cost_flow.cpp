@@ -6,6 +6,8 @@
 #include <queue>
 #include <utility>
 
+#include "matching/huge_pages.h"
+
 namespace hexcycle::matching::detail {
 namespace {
 constexpr std::int64_t kInf = std::numeric_limits<std::int64_t>::max() / 4;
@@ -14,9 +16,9 @@ constexpr std::uint32_t kSettled = 0xfffffffeu;  // level_ during Dijkstra
 constexpr std::uint32_t kDead = 0xfffffffdu;     // level_ of a dead end in a blocking flow round
 }  // namespace
 
-DoubleCoverFlow::DoubleCoverFlow(const PieceGraph& g)
-    : g_(g), n_(g.n), fa_(g.m(), 0), fb_(g.m(), 0), pot_(2 * static_cast<std::size_t>(g.n), 0),
-      ex_(2 * static_cast<std::size_t>(g.n), 0) {
+DoubleCoverFlow::DoubleCoverFlow(const PieceGraph& g) : g_(g), n_(g.n) {
+  for (auto* a : {&fa_, &fb_}) assign_huge(*a, g.m(), std::int64_t{0});
+  for (auto* a : {&pot_, &ex_}) assign_huge(*a, 2 * static_cast<std::size_t>(g.n), std::int64_t{0});
   for (std::uint32_t v = 0; v < n_; ++v) {
     ex_[v] = g.b[v];
     ex_[n_ + v] = -g.b[v];
@@ -92,9 +94,9 @@ void DoubleCoverFlow::solve(std::uint32_t max_phases, std::uint64_t max_work) {
   sources_.clear();
   for (std::uint32_t x = 0; x < 2 * n_; ++x)
     if (ex_[x] > 0) sources_.push_back(x);
-  dist_.assign(2 * static_cast<std::size_t>(n_), kInf);
-  level_.assign(2 * static_cast<std::size_t>(n_), kUnset);
-  it_.assign(2 * static_cast<std::size_t>(n_), 0);
+  assign_huge(dist_, 2 * static_cast<std::size_t>(n_), kInf);
+  assign_huge(level_, 2 * static_cast<std::size_t>(n_), kUnset);
+  assign_huge(it_, 2 * static_cast<std::size_t>(n_), 0u);
   for (phases_ = 0;;) {
     refresh_sources();
     if (sources_.empty()) {  // the excesses sum to 0: balanced

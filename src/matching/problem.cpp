@@ -5,6 +5,7 @@
 #include <string>
 
 #include "matching/graph.h"
+#include "matching/huge_pages.h"
 
 namespace hexcycle::matching {
 namespace {
@@ -84,8 +85,8 @@ PieceGraph build_piece_graph(const Problem& p) {
   // reserved to an upper bound, so the arrays are not copied while they grow
   std::size_t max_pieces = 0;
   for (const Edge& e : p.edges) max_pieces += e.cost.size() > 2 ? e.cost.size() - 1 : 1;
-  for (auto* a : {&g.eu, &g.ev, &g.src_edge, &g.src_piece}) a->reserve(max_pieces);
-  for (auto* a : {&g.cap, &g.slope}) a->reserve(max_pieces);
+  for (auto* a : {&g.eu, &g.ev, &g.src_edge, &g.src_piece}) reserve_huge(*a, max_pieces);
+  for (auto* a : {&g.cap, &g.slope}) reserve_huge(*a, max_pieces);
   for (std::size_t ei = 0; ei < p.edges.size(); ++ei) {
     const Edge& e = p.edges[ei];
     g.first_piece.push_back(g.m());
@@ -134,7 +135,7 @@ PieceGraph build_piece_graph(const Problem& p) {
     if (g.ev[e] != g.eu[e]) ++g.adj_start[g.ev[e] + 1];
   }
   for (std::uint32_t v = 0; v < g.n; ++v) g.adj_start[v + 1] += g.adj_start[v];
-  g.adj.resize(g.adj_start[g.n]);
+  assign_huge(g.adj, g.adj_start[g.n], 0u);
   std::vector<std::uint32_t> pos(g.adj_start.begin(), g.adj_start.end() - 1);
   for (std::uint32_t e = 0; e < g.m(); ++e) {
     g.adj[pos[g.eu[e]]++] = e;
