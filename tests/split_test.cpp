@@ -531,3 +531,32 @@ TEST_CASE("split: a cycle through two edges of one chord at a vertex is rejected
   CHECK(found >= 1);
   CHECK(pairs_with_recut_needed >= 1);
 }
+
+TEST_CASE("split: the parts can be split again (recursion keeps every invariant)") {
+  for (const char* name : {"sphere", "ball"}) {
+    CAPTURE(std::string(name));
+    std::vector<SurfaceMesh> level{std::string(name) == "ball" ? gmsh_surface("ball_tri.obj") : build(cubed_sphere(8))};
+    const std::size_t quads = level[0].num_faces();
+    std::size_t splits = 0;
+    for (int depth = 0; depth < 3; ++depth) {
+      std::vector<SurfaceMesh> next;
+      for (const SurfaceMesh& m : level) {
+        const ChordSet chords = compute_chords(m);
+        SplitStats stats;
+        const std::optional<Separator> sep = find_separator(m, chords, {}, stats);
+        if (!sep) continue;  // e.g. a part too small to hold two disjoint chords
+        const SplitParts s = split_along(m, chords, *sep);
+        check_split(m, *sep, s);
+        ++splits;
+        next.push_back(s.part[0]);
+        next.push_back(s.part[1]);
+      }
+      level = std::move(next);
+    }
+    MESSAGE(std::string(name) << ": " << quads << " quads, " << splits << " splits over 3 levels, " << level.size() << " parts at the last");
+    CHECK(splits >= 5);
+  }
+  SplitStats stats;
+  const SurfaceMesh m = build(cubed_sphere(2));
+  CHECK_THROWS_AS(find_separator(m, compute_chords(build(cubed_sphere(3))), {}, stats), std::invalid_argument);
+}

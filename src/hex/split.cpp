@@ -270,6 +270,8 @@ std::optional<Separator> find_separator(const SurfaceMesh& m, const ChordSet& ch
                                         SplitStats& stats) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::size_t nf = m.num_faces(), nc = chords.chords.size();
+  if (chords.edge_chord.size() != m.num_edges() || chords.face_chords.size() != nf)
+    throw std::invalid_argument("find_separator: the chord set is not the surface's");
   std::optional<Separator> best;
   double best_score = std::numeric_limits<double>::infinity();
   if (nc < 2 || nf < 8) return best;

@@ -72,7 +72,7 @@ std::vector<double> separator_edge_costs(const SurfaceMesh& surface, const Split
 // §4.1: the cheapest balanced simple separating cycle over up to max_pairs chord pairs, or
 // nullopt when no pair gives one (no two chords without a common quad, balance impossible, or
 // every cut has neighbouring equal labels). Precondition: closed quad mesh with `chords` its
-// chords. O(max_pairs · (n + max-flow)) .
+// chords (std::invalid_argument if the sizes disagree). O(max_pairs · (n + max-flow on the band)).
 std::optional<Separator> find_separator(const SurfaceMesh& surface, const ChordSet& chords,
                                         const SplitOptions& options, SplitStats& stats);
 
