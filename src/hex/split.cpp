@@ -132,7 +132,7 @@ std::optional<PairCut> cut_pair(const SurfaceMesh& m, const DualGraph& g, const 
                                 std::vector<std::int64_t> caps, std::uint32_t d1, std::uint32_t d2, double fraction,
                                 const SplitOptions& opt, SplitStats& stats) {
   const std::size_t nf = m.num_faces();
-  std::vector<char> in1(nf, 0), in2(nf, 0), none(nf, 0);
+  std::vector<char> in1(nf, 0), in2(nf, 0);
   std::vector<std::uint32_t> q1, q2;
   for (FaceId f : chords.chords[d1].quads) in1[f.idx()] = 1, q1.push_back(f.idx());
   for (FaceId f : chords.chords[d2].quads) in2[f.idx()] = 1, q2.push_back(f.idx());
