@@ -314,21 +314,16 @@ TEST_CASE("split: random separating cycles always give parts that pass every che
       if (sep.face_side.empty()) continue;
       sep.cycle = chain(m, sep.face_side);
       for (std::uint8_t x : sep.face_side) ++sep.faces[x];
-      const std::string why = check_separator(m, chords, sep);
-      if (!why.empty()) {
-        // A bond's boundary is one simple cycle, so the only possible objection is equal labels.
-        CHECK(why.find("same chord") != std::string::npos);
-        CHECK_THROWS_AS(split_along(m, chords, sep), std::invalid_argument);
-        ++equal_labels;
-        continue;
-      }
+      // A bond's boundary is one simple cycle: always a valid separator.
+      REQUIRE(check_separator(m, chords, sep) == "");
       const SplitParts s = split_along(m, chords, sep);
-      // Chord check of the test's own: no chord of a part lives only in the disc but for the outer ring.
       check_split(m, sep, s);
       ++split;
+      if (s.corner_quads > 0) ++equal_labels;
+      CHECK(s.corner_quads != 1);
     }
   }
-  MESSAGE("random cycles split: " << split << ", rejected for neighbouring equal labels: " << equal_labels);
+  MESSAGE("random cycles split: " << split << ", with neighbouring equal labels (corner quads): " << equal_labels);
   CHECK(split >= 150);
   CHECK(equal_labels >= 1);
 }
@@ -487,12 +482,13 @@ TEST_CASE("split: Algorithm 1 on known cycles (one quad, a box's equator)") {
   }
 }
 
-TEST_CASE("split: a cycle through two edges of one chord at a vertex is rejected, and avoided") {
+TEST_CASE("split: cycles through two edges of one chord at a vertex get corner quads") {
   // A vertex v whose edges e1, e2 (not neighbours around v) lie on the same chord; side 0 = the
-  // faces of v's fan from e1 to e2: its boundary turns at v from e1 to e2, so two neighbouring
-  // edges of C have the same label. The path joining them in the disc would be crossed by
-  // nothing, so split_along must refuse.
-  std::size_t found = 0, pairs_with_recut_needed = 0;
+  // faces of v's fan from e1 to e2 (and, for more cases, that fan grown by random faces): C turns
+  // at v from e1 to e2, two neighbouring edges of C with the same label. Without the corner quads
+  // the path joining them in the disc would be crossed by nothing (a degree-2 vertex).
+  std::mt19937 rng(7);
+  std::size_t found = 0, grown = 0, pairs_with_recut_needed = 0;
   for (const char* name : {"ball_quad.obj", "boss_quad.obj", "notch_quad.obj", "lblock_tri.obj"}) {
     const SurfaceMesh m = gmsh_surface(name);
     const ChordSet chords = compute_chords(m);
@@ -503,32 +499,55 @@ TEST_CASE("split: a cycle through two edges of one chord at a vertex is rejected
         h = m.rotate(h);
         if (h == h0) break;
       }
-      for (std::size_t i = 0; i < fan.size() && found < 40; ++i)
+      for (std::size_t i = 0; i < fan.size(); ++i)
         for (std::size_t j = i + 2; j + (i == 0 ? 1 : 0) < fan.size(); ++j) {  // e1, e2 not neighbours
           if (chords.edge_chord[SurfaceMesh::edge(fan[i]).idx()] != chords.edge_chord[SurfaceMesh::edge(fan[j]).idx()]) continue;
-          Separator sep;
-          sep.face_side.assign(m.num_faces(), 1);
-          for (std::size_t k = i; k < j; ++k) sep.face_side[m.face(fan[k]).idx()] = 0;
-          sep.cycle = chain(m, sep.face_side);
-          const std::string why = check_separator(m, chords, sep);
-          if (why.find("same chord") == std::string::npos) continue;  // e.g. the sector's boundary is not simple
-          CHECK_THROWS_AS(split_along(m, chords, sep), std::invalid_argument);
-          ++found;
+          for (int variant = 0; variant < 4; ++variant) {
+            Separator sep;
+            sep.face_side.assign(m.num_faces(), 1);
+            for (std::size_t k = i; k < j; ++k) sep.face_side[m.face(fan[k]).idx()] = 0;
+            // Variants 1..3: grow side 0 by random faces away from v, keeping it a bond.
+            for (int extra = 0; extra < variant * 5; ++extra) {
+              const auto f = static_cast<std::uint32_t>(rng() % m.num_faces());
+              bool touches = false, at_v = false;
+              for (VertexId u : m.face_vertices(FaceId(f))) at_v = at_v || u == v;
+              for (HalfedgeId h = m.halfedge(FaceId(f)), h0 = h;;) {
+                touches = touches || sep.face_side[m.face(SurfaceMesh::twin(h)).idx()] == 0;
+                h = m.next(h);
+                if (h == h0) break;
+              }
+              if (touches && !at_v) sep.face_side[f] = 0;
+            }
+            sep.cycle = chain(m, sep.face_side);
+            for (std::uint8_t x : sep.face_side) ++sep.faces[x];
+            if (!check_separator(m, chords, sep).empty()) continue;  // e.g. the boundary is not simple
+            const std::size_t at = static_cast<std::size_t>(
+                std::find_if(sep.cycle.begin(), sep.cycle.end(), [&](HalfedgeId h) { return m.to(h) == v; }) - sep.cycle.begin());
+            if (at == sep.cycle.size()) continue;
+            const HalfedgeId in = sep.cycle[at], out = sep.cycle[(at + 1) % sep.cycle.size()];
+            if (chords.edge_chord[SurfaceMesh::edge(in).idx()] != chords.edge_chord[SurfaceMesh::edge(out).idx()]) continue;
+            const SplitParts s = split_along(m, chords, sep);
+            check_split(m, sep, s);
+            CHECK(s.corner_quads >= 2);
+            ++found;
+            grown += variant > 0;
+          }
         }
     }
     SplitOptions opt;
     opt.max_recuts = 0;
     SplitStats no_recut, with_recut;
-    find_separator(m, chords, opt, no_recut);
+    const std::optional<Separator> first = find_separator(m, chords, opt, no_recut);
+    REQUIRE(first.has_value());
+    split_along(m, chords, *first);  // equal neighbours allowed: still passes the checks
     const std::optional<Separator> sep = find_separator(m, chords, {}, with_recut);
     REQUIRE(sep.has_value());
-    CHECK(check_separator(m, chords, *sep) == "");
+    CHECK(split_along(m, chords, *sep).part[0].num_faces() == sep->faces[0] + split_along(m, chords, *sep).disc_quads);
     pairs_with_recut_needed += with_recut.recuts > 0;
-    // Re-cutting rescues pairs that a single cut loses.
-    CHECK(with_recut.rejected_pairs <= no_recut.rejected_pairs);
   }
-  MESSAGE("fan sectors with equal neighbouring labels: " << found);
-  CHECK(found >= 1);
+  MESSAGE("cycles with equal neighbouring labels split: " << found << " (" << grown << " grown from a fan sector)");
+  CHECK(found >= 20);
+  CHECK(grown >= 5);
   CHECK(pairs_with_recut_needed >= 1);
 }
 

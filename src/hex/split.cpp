@@ -198,8 +198,7 @@ std::optional<PairCut> cut_pair(const SurfaceMesh& m, const DualGraph& g, const 
     std::vector<HalfedgeId> cycle = boundary_cycle(m, side, &why);
     if (cycle.empty()) return std::nullopt;
     const std::vector<std::size_t> bad = equal_neighbours(chords, cycle);
-    if (bad.empty()) return PairCut{std::move(side), std::move(cycle)};
-    if (round == opt.max_recuts) break;
+    if (bad.empty() || round == opt.max_recuts) return PairCut{std::move(side), std::move(cycle)};
     ++stats.recuts;
     for (std::size_t i : bad) {
       for (std::size_t j : {i, (i + 1) % cycle.size()}) {
@@ -208,7 +207,7 @@ std::optional<PairCut> cut_pair(const SurfaceMesh& m, const DualGraph& g, const 
       }
     }
   }
-  return std::nullopt;
+  return std::nullopt;  // max_recuts + 1 rounds always return above
 }
 
 }  // namespace
@@ -259,10 +258,6 @@ std::string check_separator(const SurfaceMesh& m, const ChordSet& chords, const 
   for (HalfedgeId h : sep.cycle) ++count[chords.edge_chord[SurfaceMesh::edge(h).idx()]];
   for (std::size_t c = 0; c < count.size(); ++c)
     if (count[c] % 2) return "chord " + std::to_string(c) + " crosses the cycle an odd number of times";
-  const std::vector<std::size_t> bad = equal_neighbours(chords, sep.cycle);
-  if (!bad.empty())
-    return "cycle edges " + std::to_string(bad[0]) + " and " + std::to_string((bad[0] + 1) % sep.cycle.size()) +
-           " have the same chord (neighbouring equal labels are not supported)";
   return "";
 }
 
@@ -381,9 +376,14 @@ constexpr std::uint32_t kRegion = 1u << 31;
 struct Disc {
   std::vector<std::array<std::uint32_t, 4>> quads;
   std::uint32_t regions = 0;
+  std::size_t corner_quads = 0;
 };
 
-Disc mesh_disc(const std::vector<std::uint32_t>& label) {
+// The inner disc: the dual of Algorithm 1's path arrangement for the inner cycle's labels.
+// Returns the crossing quads (region codes, counter-clockwise) and, per inner edge t, the region
+// of its start vertex b_t in *inner.
+std::vector<std::array<std::uint32_t, 4>> arrangement(const std::vector<std::uint32_t>& label,
+                                                      std::vector<std::uint32_t>* inner, std::uint32_t* regions) {
   const std::size_t m = label.size();
   // Pairing: each first unprocessed end with the next unprocessed end of its label.
   std::vector<std::uint32_t> partner(m, kNone), next_same(m, kNone), last(*std::max_element(label.begin(), label.end()) + 1, kNone);
@@ -439,19 +439,63 @@ Disc mesh_disc(const std::vector<std::uint32_t>& label) {
     uf.unite(left, end_r(path[p][1]));
     uf.unite(right, end_l(path[p][1]));
   }
-  Disc d;
   std::vector<std::uint32_t> region(base + 2 * m, kNone);
+  *regions = 0;
   auto reg = [&](std::uint32_t corner) {
     std::uint32_t& r = region[uf.find(corner)];
-    if (r == kNone) r = d.regions++;
+    if (r == kNone) r = (*regions)++;
     return kRegion + r;
   };
-  for (std::uint32_t i = 0; i < m; ++i) reg(end_l(i));  // a_0, a_1, … first
-  for (std::uint32_t i = 0; i < m; ++i) {
-    const auto j = static_cast<std::uint32_t>((i + 1) % m);
-    d.quads.push_back({i, j, reg(end_l(j)), reg(end_l(i))});  // ring quad (c_i, c_{i+1}, a_{i+1}, a_i)
+  inner->clear();
+  for (std::uint32_t i = 0; i < m; ++i) inner->push_back(reg(end_l(i)));  // b_0, b_1, … first
+  std::vector<std::array<std::uint32_t, 4>> quads;
+  for (std::uint32_t x = 0; x < nx; ++x) quads.push_back({reg(4 * x), reg(4 * x + 1), reg(4 * x + 2), reg(4 * x + 3)});
+  return quads;
+}
+
+// The whole disc. Ring quad i is (c_i, c_{i+1}, b_{t+1}, b_t) for its inner edge t, labelled L_i.
+// Neighbouring equal labels L_i == L_{i+1} get a corner quad K = (c_{i+1}, k2, x, k1) between
+// ring quads i and i+1 (k1 = b_{t+1}, x = b_{t+2}, k2 = b_{t+3}), which breaks the outer cycle
+// into arcs A_0 … A_{r-1} (A_j from the j-th corner quad to the next, counter-clockwise; r ≥ 2,
+// one more corner quad opposite when only one is needed, else the single arc would pass its
+// corner quad twice). K's inner edges carry A_j (right) and A_{j-1} (left), so the inner labels
+// read L_i, A_j, A_{j-1}, L_{i+1}: no two neighbours are equal any more, and the paths of A_j,
+// A_{j-1} (whose other ends are at other corner quads) cross the path of L_i.
+Disc mesh_disc(const std::vector<std::uint32_t>& label) {
+  const std::size_t m = label.size();
+  const std::uint32_t arc0 = *std::max_element(label.begin(), label.end()) + 1;
+  std::vector<char> corner(m, 0);  // corner quad after ring quad i
+  std::size_t r = 0;
+  for (std::size_t i = 0; i < m; ++i) r += corner[i] = label[i] == label[(i + 1) % m];
+  if (r == 1) {
+    const std::size_t i = static_cast<std::size_t>(std::find(corner.begin(), corner.end(), 1) - corner.begin());
+    corner[(i + m / 2) % m] = 1;
+    r = 2;
   }
-  for (std::uint32_t x = 0; x < nx; ++x) d.quads.push_back({reg(4 * x), reg(4 * x + 1), reg(4 * x + 2), reg(4 * x + 3)});
+  std::vector<std::uint32_t> inner_label, ring_edge(m);
+  std::uint32_t j = 0;
+  for (std::size_t i = 0; i < m; ++i) {
+    ring_edge[i] = static_cast<std::uint32_t>(inner_label.size());
+    inner_label.push_back(label[i]);
+    if (!corner[i]) continue;
+    inner_label.push_back(arc0 + j);
+    inner_label.push_back(arc0 + static_cast<std::uint32_t>((j + r - 1) % r));
+    ++j;
+  }
+  Disc d;
+  std::vector<std::uint32_t> b;
+  std::vector<std::array<std::uint32_t, 4>> crossings = arrangement(inner_label, &b, &d.regions);
+  const std::size_t mi = inner_label.size();
+  for (std::uint32_t i = 0; i < m; ++i) {
+    const auto next = static_cast<std::uint32_t>((i + 1) % m);
+    const std::size_t t = ring_edge[i];
+    d.quads.push_back({i, next, b[(t + 1) % mi], b[t]});
+    if (corner[i]) {
+      d.quads.push_back({next, b[(t + 3) % mi], b[(t + 2) % mi], b[(t + 1) % mi]});
+      ++d.corner_quads;
+    }
+  }
+  d.quads.insert(d.quads.end(), crossings.begin(), crossings.end());
   return d;
 }
 
@@ -580,6 +624,7 @@ SplitParts split_along(const SurfaceMesh& m, const ChordSet& chords, const Separ
   SplitParts s;
   s.disc_points = disc.regions;
   s.disc_quads = disc.quads.size();
+  s.corner_quads = disc.corner_quads;
   auto global = [&](std::uint32_t code) {
     return code >= kRegion ? static_cast<std::uint32_t>(n + (code - kRegion)) : cycle_global[code];
   };

@@ -24,15 +24,21 @@
 // interval once, near that end. Crossings become quads, regions become vertices. Same-label paths
 // never cross (the pairing is non-crossing per label), so every chord of each part is simple.
 //
-// Neighbouring equal labels (L_i == L_{i+1}, cyclically): the path between those two ends is
-// crossed by nothing, so ring quads i and i+1 would share their inner edge (a degree-2 vertex)
-// and no quad mesh of the disc can be made from pieces of chords alone (every other path crosses
-// it an even number of times). We do not insert the paper's extra cycle: split_along rejects such
-// a cycle (std::invalid_argument) and find_separator avoids it by multiplying the capacity of the
-// offending edges by 8 and re-cutting, at most max_recuts times per pair; a pair that still
-// yields one is dropped. Without equal neighbours every path is crossed at least once (an
-// uncrossed path encloses a smaller uncrossed path, down to two neighbouring ends), which is what
-// Lemma 9's proof needs; split_along checks Lemma 9 on its output anyway.
+// Neighbouring equal labels (L_i == L_{i+1}, cyclically; the paper's "parallel edges"): the path
+// between those two ends would be crossed by nothing (ring quads i and i+1 would share their
+// inner edge around a degree-2 vertex), and no closed curve inside the inner cycle can help (it
+// crosses that path an even number of times and leaves the region across it joined). The fix is
+// the paper's additional cycle, built here by breaking the outer cycle: a corner quad
+// (c_{i+1}, k2, x, k1) between ring quads i and i+1 turns the ring chord into the interior, so
+// the outer cycle becomes arcs A_0 … A_{r-1} between consecutive corner quads (r ≥ 2: with a
+// single U-turn a second corner quad goes opposite it, else the one arc would pass its corner
+// quad twice). The inner labels then read L_i, A_j, A_{j-1}, L_{i+1}; the A paths end at other
+// corner quads, so they cross the L_i path and no two neighbours are equal. Without equal
+// neighbours every path is crossed at least once (an uncrossed path encloses a smaller uncrossed
+// path, down to two neighbouring ends), which Lemma 9's proof needs; split_along checks Lemma 9
+// on its output anyway. find_separator still prefers cycles without equal neighbours (they keep
+// the plain ring): it multiplies the capacity of the offending edges by 8 and re-cuts, at most
+// max_recuts times per pair, and then accepts the cycle.
 #include <cstdint>
 #include <optional>
 #include <vector>
@@ -50,7 +56,7 @@ struct SplitOptions {
   double min_side_fraction = 0.3; // each side holds at least this fraction of the faces
   double tight_side_fraction = 0.45;  // a second cut per pair with this fraction (nearly halves); ≤ min: none
   double balance_weight = 1;      // score = cost · (1 + balance_weight · |F0 − F1| / F)
-  std::size_t max_recuts = 6;     // re-cuts per pair to get rid of neighbouring equal labels
+  std::size_t max_recuts = 6;     // re-cuts per pair to avoid neighbouring equal labels (then accepted)
 };
 
 struct Separator {
@@ -70,14 +76,13 @@ struct SplitStats {
 std::vector<double> separator_edge_costs(const SurfaceMesh& surface, const SplitOptions& options);
 
 // §4.1: the cheapest balanced simple separating cycle over up to max_pairs chord pairs, or
-// nullopt when no pair gives one (no two chords without a common quad, balance impossible, or
-// every cut has neighbouring equal labels). Precondition: closed quad mesh with `chords` its
+// nullopt when no pair gives one (no two chords without a common quad, or balance impossible). Precondition: closed quad mesh with `chords` its
 // chords (std::invalid_argument if the sizes disagree). O(max_pairs · (n + max-flow on the band)).
 std::optional<Separator> find_separator(const SurfaceMesh& surface, const ChordSet& chords,
                                         const SplitOptions& options, SplitStats& stats);
 
 // Why `sep` is not a valid input of split_along (not simple, not the whole boundary of side 0,
-// odd label count, neighbouring equal labels, sizes), or "" if it is. O(n).
+// odd label count, sizes), or "" if it is. O(n).
 std::string check_separator(const SurfaceMesh& surface, const ChordSet& chords, const Separator& sep);
 
 struct SplitParts {
@@ -86,7 +91,8 @@ struct SplitParts {
   std::size_t disc_points = 0;                // new vertices: ids n .. n+disc_points-1
   std::vector<std::uint32_t> input_face[2];   // per part face: the input face, or UINT32_MAX for a disc face
   std::vector<Vec3> disc_positions;           // position of disc vertex n+i (harmonic interpolation of C)
-  std::size_t disc_quads = 0;                 // quads of the disc (ring + crossings)
+  std::size_t disc_quads = 0;                 // quads of the disc (ring + corner quads + crossings)
+  std::size_t corner_quads = 0;               // corner quads for neighbouring equal labels (0 or ≥ 2)
   std::size_t harmonic_iterations = 0;        // conjugate-gradient iterations
 };
 
