@@ -328,24 +328,30 @@ TEST_CASE("split: random separating cycles always give parts that pass every che
   CHECK(equal_labels >= 1);
 }
 
-TEST_CASE("split: neighbouring equal labels are avoided by find_separator") {
-  // On the recombined Gmsh surfaces random cycles have equal neighbours often (previous test);
-  // find_separator must still return a cycle without them, re-cutting when needed.
-  std::size_t recuts = 0;
+TEST_CASE("split: find_separator re-cuts to avoid neighbouring equal labels") {
+  // On the recombined Gmsh surfaces min cuts often turn between two edges of one chord; the
+  // re-cuts with raised capacities find a cycle without (so the plain ring suffices).
+  std::size_t recuts = 0, with_uturns = 0, runs = 0;
   for (const char* name : {"ball_quad.obj", "boss_quad.obj", "notch_quad.obj", "ball_tri.obj"}) {
     const SurfaceMesh m = gmsh_surface(name);
     const ChordSet chords = compute_chords(m);
     for (double frac : {0.2, 0.3, 0.4}) {
       SplitOptions opt;
       opt.min_side_fraction = frac;
+      opt.tight_side_fraction = 0;
       SplitStats stats;
       const std::optional<Separator> sep = find_separator(m, chords, opt, stats);
       recuts += stats.recuts;
       REQUIRE(sep.has_value());
       CHECK(check_separator(m, chords, *sep) == "");
+      const SplitParts s = split_along(m, chords, *sep);
+      with_uturns += s.corner_quads > 0;
+      ++runs;
     }
   }
-  MESSAGE("re-cuts for equal neighbours: " << recuts);
+  MESSAGE("re-cuts for equal neighbours: " << recuts << "; separators still with equal neighbours: " << with_uturns << " of " << runs);
+  CHECK(recuts >= 1);
+  CHECK(with_uturns == 0);
 }
 
 TEST_CASE("split: bad separators are rejected with std::invalid_argument") {
@@ -578,4 +584,35 @@ TEST_CASE("split: the parts can be split again (recursion keeps every invariant)
   SplitStats stats;
   const SurfaceMesh m = build(cubed_sphere(2));
   CHECK_THROWS_AS(find_separator(m, compute_chords(build(cubed_sphere(3))), {}, stats), std::invalid_argument);
+}
+
+TEST_CASE("split: random cycles with neighbouring equal labels (one or several U-turns)") {
+  // Random bonds on the Gmsh surfaces; the ones whose boundary turns at a vertex between two
+  // edges of one chord are split (the rest are covered by the random test above).
+  std::mt19937 rng(99);
+  std::map<std::size_t, std::size_t> hist;  // U-turns per cycle → cycles split
+  for (const char* name : {"ball_quad.obj", "boss_quad.obj", "notch_quad.obj", "lblock_quad.obj", "boss_tri.obj"}) {
+    const SurfaceMesh m = gmsh_surface(name);
+    const ChordSet chords = compute_chords(m);
+    for (int t = 0; t < 400; ++t) {
+      Separator sep;
+      sep.face_side = random_bond(m, rng);
+      if (sep.face_side.empty()) continue;
+      sep.cycle = chain(m, sep.face_side);
+      for (std::uint8_t x : sep.face_side) ++sep.faces[x];
+      std::size_t u = 0;
+      for (std::size_t i = 0; i < sep.cycle.size(); ++i)
+        u += chords.edge_chord[SurfaceMesh::edge(sep.cycle[i]).idx()] == chords.edge_chord[SurfaceMesh::edge(sep.cycle[(i + 1) % sep.cycle.size()]).idx()];
+      if (u == 0) continue;
+      const SplitParts s = split_along(m, chords, sep);
+      check_split(m, sep, s);
+      CHECK(s.corner_quads == std::max<std::size_t>(u, 2));
+      ++hist[u];
+    }
+  }
+  std::size_t total = 0, several = 0;
+  for (auto [k, v] : hist) total += v, several += k >= 2 ? v : 0;
+  MESSAGE("random cycles with U-turns split: " << total << ", with several: " << several);
+  CHECK(total >= 40);
+  CHECK(several >= 2);
 }
