@@ -6,14 +6,15 @@
 // integer capacity round(scale · length · weight), weight 1 for an edge whose face normals differ
 // by less than sharp_angle_deg, concave_weight for a sharper reflex edge and convex_weight for a
 // sharper convex edge (the paper's zero cost for flat and concave edges would make the cut
-// arbitrary; the length term makes it the shortest such cycle). Per pair of chords D1, D2 with
-// no common quad, chosen far apart (farthest-point sampling over chords, dual BFS distance),
-// the source is D1 with its side away from D2 (so side 0 holds D1 completely, condition iii),
-// the sink likewise; both are grown by BFS to min_side_fraction of the faces (balance, iv), and
-// the minimum cut between them is taken; a second cut with tight_side_fraction (the band is then
-// only 10% of the faces) gives the score a nearly balanced candidate too. Components of the sink side that do not hold the sink
-// are moved to the source side, which makes the cut a bond, so C is a simple cycle (i, Fact 6).
-// Both sides then hold ≥ min_side_fraction of the faces. The cheapest pair by
+// arbitrary; the length term makes it the shortest such cycle). Candidate chords are picked by
+// farthest-point sampling (mean dual BFS distance of their quads); pairs D1, D2 of candidates
+// with no common quad are tried farthest first. The source is D1 with its side away from D2 (so
+// side 0 holds D1 completely, condition iii), the sink likewise; both are grown by BFS to
+// min_side_fraction of the faces (balance, iv) and contracted, and the minimum cut of the band
+// between them is taken; a second cut with tight_side_fraction (a band of 10% of the faces)
+// gives the score a nearly balanced candidate too. Components of the sink side that do not hold
+// the sink are moved to the source side, which makes the cut a bond, so C is a simple cycle (i,
+// Fact 6). Both sides hold ≥ min_side_fraction of the faces. The cheapest candidate by
 // cost · (1 + balance_weight · |F0 − F1| / F) wins.
 //
 // §4.2 (split_along, Algorithm 1). Edge e_i of C = (c_i, c_{i+1}) has label L_i, its chord. The
