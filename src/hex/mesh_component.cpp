@@ -6,6 +6,9 @@
 
 #include "core/errors.h"
 #include "hex/complex.h"
+#include "hex/split.h"
+#include "core/chords.h"
+#include <numeric>
 
 namespace hexcycle::hex {
 
@@ -18,15 +21,8 @@ Vec3 face_area_normal(const SurfaceMesh& m, FaceId f) {
   return cross(p2 - p0, p3 - p1) * 0.5;
 }
 
-// The peel's mesh and bookkeeping moved into the result.
+// The complex's mesh and bookkeeping moved into the result (stats: build_complex).
 void take_peel(MeshComponentResult& out, PeelResult&& p) {
-  out.stats.search_seconds += p.stats.search_seconds;
-  out.stats.build_seconds += p.stats.build_seconds;
-  out.stats.eliminations = p.stats.eliminations;
-  out.stats.backtracks += p.stats.backtracks;
-  out.stats.feasibility_checks += p.stats.feasibility_checks;
-  out.stats.external_scheme_used = p.stats.external_used;
-  out.stats.combinatorial_search_used = p.stats.combinatorial_used;
   out.mesh = std::move(p.mesh);
   out.scheme = std::move(p.steps);
   out.hex_sheet = std::move(p.hex_sheet);
@@ -83,6 +79,127 @@ Scheme scheme_of(const std::vector<SchemeStep>& steps) {
   return s;
 }
 
+
+// A part of a split renumbered by ascending parent id, so that the parent's fixed vertices
+// (its smallest ids) come first; parent[i] is the parent id of vertex i. O(n log n).
+struct Renumbered {
+  SurfaceMesh mesh;
+  std::vector<std::uint32_t> parent;
+};
+Renumbered renumber_part(const SurfaceMesh& part, const std::vector<std::uint32_t>& global) {
+  std::vector<std::uint32_t> order(part.num_vertices());
+  std::iota(order.begin(), order.end(), 0u);
+  std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return global[a] < global[b]; });
+  std::vector<std::uint32_t> id(order.size());
+  for (std::uint32_t k = 0; k < order.size(); ++k) id[order[k]] = k;
+  const PolyMesh p = part.to_poly();
+  PolyMesh q;
+  for (std::uint32_t v : order) q.points.push_back(p.points[v]);
+  for (std::size_t f = 0; f < p.num_faces(); ++f) {
+    std::vector<std::uint32_t> fv;
+    for (std::uint32_t v : p.face(f)) fv.push_back(id[v]);
+    q.add_face(fv, p.face_group[f]);
+  }
+  Renumbered r{SurfaceMesh::from_poly(q), {}};
+  for (std::uint32_t v : order) r.parent.push_back(global[v]);
+  return r;
+}
+
+void add_peel_stats(HexStats& st, const SchemeStats& p) {
+  st.search_seconds += p.search_seconds;
+  st.build_seconds += p.build_seconds;
+  st.eliminations += p.eliminations;
+  st.backtracks += p.backtracks;
+  st.feasibility_checks += p.feasibility_checks;
+  st.external_scheme_used = st.external_scheme_used || p.external_used;
+  st.combinatorial_search_used = st.combinatorial_search_used || p.combinatorial_used;
+}
+
+// The hex complex of `s` (points 0..n-1 its vertices; vertices below `fixed` are fixed points):
+// when no chord is attractive (§4) and the split is allowed, `s` is cut along a separating cycle
+// (split.h), both parts are built recursively and glued along the disc; otherwise, or when a
+// part finds no scheme, one peel. The peel's stats are added to `st`. Throws as peel does.
+PeelResult build_complex(const SurfaceMesh& s, std::size_t fixed, const HexOptions& options,
+                         const std::optional<Scheme>& external, int depth, HexStats& st) {
+  SchemeOptions so = options.scheme;
+  so.fixed_vertices = fixed;
+  const bool may_split = options.split != SplitMode::never && depth < options.max_split_depth &&
+                         s.num_faces() >= options.min_split_faces &&
+                         !(external && options.scheme.mode == SchemeMode::external);
+  if (may_split) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::optional<SchemeStep> first = best_first_step(s, so);
+    const bool attractive = first && !first->pinned && first->score >= options.attractive_score;
+    std::optional<Separator> sep;
+    const ChordSet chords = compute_chords(s);
+    if (!attractive) {
+      SplitStats ss;
+      sep = find_separator(s, chords, options.split_options, ss);
+    }
+    st.split_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (sep) {
+      const SplitParts parts = split_along(s, chords, *sep);
+      PeelResult out;
+      out.mesh.points = s.positions().raw();
+      out.mesh.points.insert(out.mesh.points.end(), parts.disc_positions.begin(), parts.disc_positions.end());
+      HexStats sub_stats;
+      std::uint32_t sheet_base = 0;
+      bool ok = true;
+      for (int k = 0; k < 2 && ok; ++k) {
+        const Renumbered part = renumber_part(parts.part[k], parts.global[k]);
+        const std::size_t part_fixed = static_cast<std::size_t>(
+            std::count_if(part.parent.begin(), part.parent.end(), [&](std::uint32_t g) { return g < fixed; }));
+        PeelResult sub;
+        try {
+          sub = build_complex(part.mesh, part_fixed, options, std::nullopt, depth + 1, sub_stats);
+        } catch (const MeshingError&) {
+          ok = false;  // this part has no scheme within the budget: peel `s` whole instead
+          break;
+        }
+        std::vector<std::uint32_t> map(sub.mesh.points.size());
+        for (std::size_t i = 0; i < map.size(); ++i) {
+          if (i < part.parent.size()) {
+            map[i] = part.parent[i];
+          } else {
+            map[i] = static_cast<std::uint32_t>(out.mesh.points.size());
+            out.mesh.points.push_back(sub.mesh.points[i]);
+          }
+        }
+        for (auto hx : sub.mesh.hexes) {
+          for (auto& i : hx) i = map[i];
+          out.mesh.hexes.push_back(hx);
+        }
+        std::uint32_t top = 0;
+        for (std::uint32_t h : sub.hex_sheet) {
+          out.hex_sheet.push_back(sheet_base + h);
+          top = std::max(top, h + 1);
+        }
+        sheet_base += top;
+        for (SchemeStep step : sub.steps) {
+          step.chord = {part.parent[step.chord.u], part.parent[step.chord.v]};
+          out.steps.push_back(step);
+        }
+      }
+      if (ok) {
+        out.mesh.hex_group.assign(out.mesh.hexes.size(), 0);
+        if (options.validate) validate_hex_complex(out.mesh, s);  // the two parts glue into a ball bounded by s
+        st.search_seconds += sub_stats.search_seconds;
+        st.build_seconds += sub_stats.build_seconds;
+        st.eliminations += sub_stats.eliminations;
+        st.backtracks += sub_stats.backtracks;
+        st.feasibility_checks += sub_stats.feasibility_checks;
+        st.split_seconds += sub_stats.split_seconds;
+        st.splits += 1 + sub_stats.splits;
+        st.external_scheme_used = st.external_scheme_used || sub_stats.external_scheme_used;
+        st.combinatorial_search_used = st.combinatorial_search_used || sub_stats.combinatorial_search_used;
+        return out;
+      }
+    }
+  }
+  PeelResult p = peel(s, so, external, options.component);
+  add_peel_stats(st, p.stats);
+  return p;
+}
 }  // namespace
 
 const char* to_string(PillowMode m) {
@@ -118,7 +235,7 @@ SurfaceMesh pillow_inner_surface(const SurfaceMesh& surface, double depth) {
 MeshComponentResult mesh_component(const SurfaceMesh& surface, const HexOptions& options,
                                    const std::optional<Scheme>& external) {
   MeshComponentResult out;
-  PeelResult p = peel(surface, options.scheme, external, options.component);
+  PeelResult p = build_complex(surface, surface.num_vertices(), options, external, 0, out.stats);
   const std::size_t pinned = static_cast<std::size_t>(
       std::count_if(p.steps.begin(), p.steps.end(), [](const SchemeStep& s) { return s.pinned; }));
   const Scheme found = scheme_of(p.steps);
@@ -134,7 +251,10 @@ MeshComponentResult mesh_component(const SurfaceMesh& surface, const HexOptions&
     if (bad == 0) return out;
     if (options.pillow != PillowMode::automatic) throw_smoothing_failure(out, options);
     reason = std::to_string(bad) + " hexes stayed inverted without it";
+    const HexStats keep = out.stats;
     out = MeshComponentResult{};
+    out.stats = keep;
+    out.stats.smoothing = SmoothResult{};
   }
 
   // Pillow layer: one hex per input quad between the surface and an inner copy of it whose
@@ -142,10 +262,10 @@ MeshComponentResult mesh_component(const SurfaceMesh& surface, const HexOptions&
   // for it and serves as the fallback of its own (geometric) search.
   const std::size_t n = surface.num_vertices();
   const SurfaceMesh inner = pillow_inner_surface(surface, options.pillow_depth);
-  SchemeOptions so = options.scheme;
-  so.fixed_boundary = false;
-  const bool keep_external = external && so.mode == SchemeMode::external;
-  PeelResult q = peel(inner, so, keep_external ? external : std::optional<Scheme>(found), options.component);
+  const bool keep_external = external && options.scheme.mode == SchemeMode::external;
+  const bool split_before = out.stats.splits > 0;
+  PeelResult q = build_complex(inner, 0, options, keep_external ? external : split_before ? std::nullopt : std::optional<Scheme>(found),
+                               0, out.stats);
   HexMesh mesh;
   mesh.points = surface.positions().raw();
   mesh.points.insert(mesh.points.end(), q.mesh.points.begin(), q.mesh.points.end());
@@ -167,9 +287,7 @@ MeshComponentResult mesh_component(const SurfaceMesh& surface, const HexOptions&
   for (std::uint32_t s : q.hex_sheet) sheet.push_back(s + 1);
   q.mesh = std::move(mesh);
   q.hex_sheet = std::move(sheet);
-  const double search_before = out.stats.search_seconds;
   take_peel(out, std::move(q));
-  out.stats.search_seconds += search_before;
   out.stats.pillowed = true;
   out.stats.pillow_reason = reason;
   if (check_and_smooth(out, surface, options) > 0) throw_smoothing_failure(out, options);

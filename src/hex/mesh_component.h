@@ -11,6 +11,7 @@
 #include "hex/hex_mesh.h"
 #include "hex/quality.h"
 #include "hex/scheme.h"
+#include "hex/split.h"
 
 namespace hexcycle::hex {
 
@@ -25,6 +26,12 @@ enum class PillowMode : std::uint8_t {
 };
 const char* to_string(PillowMode m);
 
+// §4: a component where no chord is attractive is split along a separating cycle (split.h).
+enum class SplitMode : std::uint8_t {
+  automatic,  // when the best first elimination scores below attractive_score or is pinned
+  never,
+};
+
 struct HexOptions {
   std::string component = "component";  // names the component in MeshingError
   SchemeOptions scheme;
@@ -33,6 +40,11 @@ struct HexOptions {
   int group = 0;         // hex_group of every hex
   PillowMode pillow = PillowMode::automatic;
   double pillow_depth = 0.3;  // inner copy's offset, in mean lengths of the vertex's edges
+  SplitMode split = SplitMode::automatic;
+  double attractive_score = 0.5;    // a first elimination scoring this (scheme.h) needs no split
+  int max_split_depth = 3;          // splits of splits (up to 2^depth parts)
+  std::size_t min_split_faces = 48; // smaller surfaces are peeled whole
+  SplitOptions split_options;
 };
 
 struct HexStats {
@@ -41,6 +53,8 @@ struct HexStats {
   std::size_t hexes = 0, points = 0, interior_points = 0;
   bool external_scheme_used = false;
   bool combinatorial_search_used = false;  // the combinatorial search (scheme_search.h) gave the order
+  std::size_t splits = 0;   // §4 splits (each makes two parts of one surface)
+  double split_seconds = 0; // attractiveness tests, separators and disc meshes
   bool pillowed = false;    // a pillow layer was inserted (sheet 0 of hex_sheet)
   std::string pillow_reason;
   SmoothResult smoothing;

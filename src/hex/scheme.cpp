@@ -335,7 +335,7 @@ Attempt run_search(const SurfaceMesh& surface, const ChordSet& original, const S
     Level L;
     L.surface = std::move(s);
     L.chords = compute_chords(L.surface.mesh);
-    L.options = score_options(L.surface, L.chords, original, ext_rank, opt, opt.fixed_boundary ? surface.num_vertices() : 0, val);
+    L.options = score_options(L.surface, L.chords, original, ext_rank, opt, std::min(opt.fixed_vertices, surface.num_vertices()), val);
     if (with_lookahead && L.chords.chords.size() > 3) classify_by_lookahead(L.options, L.surface.mesh, L.chords, r.stats);
     sort_options(L.options);
     r.stats.options_scored += L.options.size();
@@ -442,6 +442,29 @@ std::vector<int> scheme_rank(const SurfaceMesh& surface, const ChordSet& chords,
 
 ChordRef chord_ref(const SurfaceMesh& surface, const Chord& c) {
   return {surface.from(c.crossed[0]).idx(), surface.to(c.crossed[0]).idx()};
+}
+
+std::optional<SchemeStep> best_first_step(const SurfaceMesh& surface, const SchemeOptions& options) {
+  const ChordSet original = compute_chords(surface);
+  if (original.self_intersecting() > 0) return std::nullopt;
+  const Valences val(surface);
+  Level L;
+  L.surface = make_peel_surface(surface);
+  L.chords = compute_chords(L.surface.mesh);
+  L.options = score_options(L.surface, L.chords, original, {}, options, std::min(options.fixed_vertices, surface.num_vertices()), val);
+  sort_options(L.options);
+  SchemeStats st;
+  const std::optional<Option> o = L.chords.chords.size() > 3 ? next_feasible(L, st) : std::nullopt;
+  if (!o) return std::nullopt;
+  SchemeStep step;
+  step.chord = chord_ref(surface, original.chords[o->origin]);
+  step.score = o->score;
+  step.sharp = o->sharp;
+  step.alignment = o->alignment;
+  step.folds = o->folds;
+  step.pinned = o->pinned;
+  step.sheet_hexes = o->side_size;
+  return step;
 }
 
 PeelResult peel(const SurfaceMesh& surface, const SchemeOptions& options, const std::optional<Scheme>& external,

@@ -74,9 +74,10 @@ struct SchemeOptions {
                                             // (scheme.h) on surfaces up to this size (0: never)
   bool combinatorial = true;    // last, fall back on the combinatorial search (scheme_search.h)
   double valence_weight = 1;    // weight of the valence term of the score (0: geometry only)
-  bool fixed_boundary = true;   // the surface's points are fixed (the input surface), so the pinned-corner
-                                // penalty applies; false for a surface whose points may move (the inner
-                                // copy of a pillow layer, mesh_component.h)
+  std::size_t fixed_vertices = SIZE_MAX;  // surface vertices with a smaller index are fixed points (the
+                                // input surface's), so the pinned-corner penalty applies to them; 0 for a
+                                // surface whose points may all move (the inner copy of a pillow layer),
+                                // a part's count of input vertices after a split (mesh_component.h)
   SearchOptions search;
 };
 
@@ -122,6 +123,11 @@ std::vector<int> scheme_rank(const SurfaceMesh& surface, const ChordSet& chords,
 
 // The ChordRef naming chord c: its smallest edge (Chord::crossed[0]). O(1).
 ChordRef chord_ref(const SurfaceMesh& surface, const Chord& c);
+
+// The first elimination the geometric search would take on `surface` (its score tells whether
+// any chord is attractive, §4), or nullopt when no chord is feasible or a chord self-intersects.
+// O(options · scoring) + feasibility checks of the options ahead of the first feasible one.
+std::optional<SchemeStep> best_first_step(const SurfaceMesh& surface, const SchemeOptions& options);
 
 // Finds a perfect elimination scheme of a closed all-quad genus-0 surface whose chords are
 // simple, building the hex complex on the way. Precondition: the surface is simple and

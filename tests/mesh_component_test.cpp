@@ -108,13 +108,14 @@ TEST_CASE("pillow always: one layer hex per quad on top of the inner mesh, a val
   }
 }
 
-TEST_CASE("pillow auto: a smooth ball pins a first sheet; with the pillow the mesh is valid") {
+TEST_CASE("pillow auto, no split: a smooth ball pins a first sheet; with the pillow the mesh is valid") {
   const SurfaceMesh s = gmsh_ball();
   REQUIRE(s.num_faces() == 342);
   const PeelResult plain = peel(s, SchemeOptions{}, std::nullopt, "ball");
   CHECK(std::any_of(plain.steps.begin(), plain.steps.end(), [](const SchemeStep& st) { return st.pinned; }));
   HexOptions o;
   o.component = "ball";
+  o.split = SplitMode::never;  // (the split of §4 avoids the pins: next test)
   const MeshComponentResult r = mesh_component(s, o, std::nullopt);
   CHECK(r.stats.pillowed);
   CHECK(r.stats.pillow_reason.find("pinned") != std::string::npos);
@@ -135,4 +136,40 @@ TEST_CASE("valence term: fewer irregular interior edges over a family of cylinde
   INFO("irregular interior edges with the valence term ", with, ", without ", without);
   CHECK(with < without);
   for (int n = 2; n <= 4; ++n) CHECK(irregular_interior_edges(test::build(cubed_sphere(n)), 1) == 0);
+}
+
+TEST_CASE("split (§4): balls are cut where no chord is attractive; the glued complex is valid and better") {
+  // The bundled cubed sphere: no chord is attractive (no sharp edge), one split into halves.
+  const SurfaceMesh cubed = test::build(cubed_sphere(4));
+  HexOptions o;
+  o.component = "cubed";
+  const std::optional<SchemeStep> first = best_first_step(cubed, o.scheme);
+  REQUIRE(first);
+  CHECK(first->score < o.attractive_score);
+  const MeshComponentResult split = mesh_component(cubed, o, std::nullopt);
+  CHECK(split.stats.splits >= 1);
+  CHECK_FALSE(split.stats.pillowed);
+  CHECK(split.quality.inverted == 0);
+  for (VertexId v : cubed.vertices()) CHECK(split.mesh.points[v.idx()] == cubed.position(v));
+  validate_hex_complex(split.mesh, cubed);
+  o.split = SplitMode::never;
+  const MeshComponentResult whole = mesh_component(cubed, o, std::nullopt);
+  CHECK(whole.stats.splits == 0);
+  INFO("min scaled Jacobian split ", split.quality.min_scaled_jacobian, ", whole ", whole.quality.min_scaled_jacobian);
+  CHECK(split.quality.min_scaled_jacobian > whole.quality.min_scaled_jacobian + 0.2);
+  CHECK(split.quality.mean_scaled_jacobian > whole.quality.mean_scaled_jacobian);
+
+  // The Gmsh ball: split instead of pillowed, valid.
+  const SurfaceMesh ball = gmsh_ball();
+  o.split = SplitMode::automatic;
+  const MeshComponentResult r = mesh_component(ball, o, std::nullopt);
+  CHECK(r.stats.splits >= 1);
+  CHECK(r.quality.inverted == 0);
+  validate_hex_complex(r.mesh, ball);
+
+  // A box has attractive chords (its edges are sharp): never split.
+  const SurfaceMesh box = test::build(box_surface(3, 4, 5));
+  const MeshComponentResult b = mesh_component(box, o, std::nullopt);
+  CHECK(b.stats.splits == 0);
+  CHECK(b.mesh.hexes.size() == 60);
 }
