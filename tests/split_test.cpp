@@ -584,6 +584,11 @@ TEST_CASE("split: the parts can be split again (recursion keeps every invariant)
   SplitStats stats;
   const SurfaceMesh m = build(cubed_sphere(2));
   CHECK_THROWS_AS(find_separator(m, compute_chords(build(cubed_sphere(3))), {}, stats), std::invalid_argument);
+  // A surface with self-intersecting chords (before §3.1) is refused.
+  const SurfaceMesh raw = load_data("ball_quad.obj");
+  const ChordSet raw_chords = compute_chords(raw);
+  REQUIRE(raw_chords.self_intersecting() > 0);
+  CHECK_THROWS_AS(find_separator(raw, raw_chords, {}, stats), std::invalid_argument);
 }
 
 TEST_CASE("split: random cycles with neighbouring equal labels (one or several U-turns)") {

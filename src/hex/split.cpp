@@ -235,6 +235,8 @@ std::string check_separator(const SurfaceMesh& m, const ChordSet& chords, const 
   if (sep.face_side.size() != m.num_faces())
     return "face_side has " + std::to_string(sep.face_side.size()) + " entries for " + std::to_string(m.num_faces()) + " faces";
   if (chords.edge_chord.size() != m.num_edges()) return "the chord set is not the surface's";
+  if (const std::size_t bad = chords.self_intersecting(); bad > 0)
+    return "the surface has " + std::to_string(bad) + " self-intersecting chords (cancel them first, §3.1)";
   for (std::size_t f = 0; f < sep.face_side.size(); ++f)
     if (sep.face_side[f] > 1) return "face_side of face " + std::to_string(f) + " is neither 0 nor 1";
   if (sep.cycle.size() < 4) return "the cycle has " + std::to_string(sep.cycle.size()) + " edges (at least 4 needed)";
@@ -267,6 +269,9 @@ std::optional<Separator> find_separator(const SurfaceMesh& m, const ChordSet& ch
   const std::size_t nf = m.num_faces(), nc = chords.chords.size();
   if (chords.edge_chord.size() != m.num_edges() || chords.face_chords.size() != nf)
     throw std::invalid_argument("find_separator: the chord set is not the surface's");
+  if (const std::size_t bad = chords.self_intersecting(); bad > 0)
+    throw std::invalid_argument("find_separator: the surface has " + std::to_string(bad) +
+                                " self-intersecting chords (cancel them first, §3.1)");
   std::optional<Separator> best;
   double best_score = std::numeric_limits<double>::infinity();
   if (nc < 2 || nf < 8) return best;

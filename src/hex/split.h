@@ -78,16 +78,18 @@ std::vector<double> separator_edge_costs(const SurfaceMesh& surface, const Split
 
 // §4.1: the cheapest balanced simple separating cycle over up to max_pairs chord pairs, or
 // nullopt when no pair gives one (no two chords without a common quad, or balance impossible). Precondition: closed quad mesh with `chords` its
-// chords (std::invalid_argument if the sizes disagree). O(max_pairs · (n + max-flow on the band)).
+// chords, all simple (std::invalid_argument if the sizes disagree or a chord self-intersects). O(max_pairs · (n + max-flow on the band)).
 std::optional<Separator> find_separator(const SurfaceMesh& surface, const ChordSet& chords,
                                         const SplitOptions& options, SplitStats& stats);
 
 // Why `sep` is not a valid input of split_along (not simple, not the whole boundary of side 0,
-// odd label count, sizes), or "" if it is. O(n).
+// odd label count, sizes, a self-intersecting chord), or "" if it is. O(n).
 std::string check_separator(const SurfaceMesh& surface, const ChordSet& chords, const Separator& sep);
 
 struct SplitParts {
-  SurfaceMesh part[2];                        // closed quad surfaces: faces of side k + the disc, outward
+  // Part k: the faces of side k in input order, then the disc quads (disc quad j is face
+  // faces[k] + j in both parts, reversed in part 0), oriented outward; disc faces get group 0.
+  SurfaceMesh part[2];
   std::vector<std::uint32_t> global[2];       // per part vertex: 0..n-1 input vertices, n.. disc vertices
   std::size_t disc_points = 0;                // new vertices: ids n .. n+disc_points-1
   std::vector<std::uint32_t> input_face[2];   // per part face: the input face, or UINT32_MAX for a disc face
