@@ -2,7 +2,9 @@
 // graphs of box surfaces, §3.2.1) and on random sparse instances where b binds; optionally
 // LEMON's MaxWeightedPerfectMatching on the standard reduction (node splitting) as a peer.
 //   bmatch_bench [--max-quads N] [--lemon-max-quads N] [--seed S] [--cold] [--stats] [--box A B C TMAX]
-// (--cold: no jump-start; --box: a single refinement instance; --stats: solver counters).
+//                [--random N]
+// (--cold: no jump-start; --box: a single refinement instance; --random: a single random sparse
+// instance of N nodes; --stats: solver counters).
 // seconds = wall clock, cpu_s = process CPU time of the solve (the ratio to LEMON is of CPU
 // times, which a busy shared machine distorts less).
 #include <sys/resource.h>
@@ -229,6 +231,7 @@ int main(int argc, char** argv) {
   std::size_t max_quads = 1000000, lemon_max = 3000;
   unsigned seed = 1;
   int one[4] = {0, 0, 0, 4};
+  std::uint32_t one_random = 0;
   for (int i = 1; i < argc; ++i)
     if (!std::strcmp(argv[i], "--cold")) g_jumpstart = false;
     else if (!std::strcmp(argv[i], "--stats")) g_stats = true;
@@ -242,13 +245,18 @@ int main(int argc, char** argv) {
       i += 2;
       continue;
     }
-    if (!std::strcmp(argv[i], "--max-quads")) max_quads = std::strtoull(argv[i + 1], nullptr, 10);
+    if (!std::strcmp(argv[i], "--random")) one_random = static_cast<std::uint32_t>(std::strtoul(argv[i + 1], nullptr, 10));
+    else if (!std::strcmp(argv[i], "--max-quads")) max_quads = std::strtoull(argv[i + 1], nullptr, 10);
     else if (!std::strcmp(argv[i], "--lemon-max-quads")) lemon_max = std::strtoull(argv[i + 1], nullptr, 10);
     else if (!std::strcmp(argv[i], "--seed")) seed = static_cast<unsigned>(std::strtoul(argv[i + 1], nullptr, 10));
   }
   std::mt19937 rng(seed);
   std::printf("%-28s %9s %10s %9s %8s %7s %8s %8s %8s %8s %8s  %s\n", "instance", "nodes", "edges", "seconds", "cpu_s", "jump",
               "blossom", "peakMB", "status", "deficit", "blossoms", "LEMON MaxWeightedPerfectMatching on node-split reduction (time, ratio)");
+  if (one_random > 0) {
+    run("random sparse n=" + std::to_string(one_random), random_sparse(one_random, rng), lemon_max);
+    return 0;
+  }
   if (one[0] > 0) {
     const DualGraph dg = box_dual(one[0], one[1], one[2]);
     run("box", refinement(dg, one[3], rng), lemon_max);
