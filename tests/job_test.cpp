@@ -9,6 +9,7 @@
 #include "core/errors.h"
 #include "core/shapes.h"
 #include "io/job.h"
+#include "io/pipeline.h"
 #include "io/obj.h"
 #include "io/run_job.h"
 #include "test_meshes.h"
@@ -183,4 +184,24 @@ TEST_CASE("the executable maps errors to exit codes and messages") {
 
   r = run_binary("frobnicate");
   CHECK(r.exit_code == 2);
+}
+
+TEST_CASE("stages.hex pillow, split and valence_weight reach the hex options; bad values name their path") {
+  const std::string head = R"({"components": [{"file": "a.obj"}], "stages": {"hex": )";
+  const io::Job dflt = io::parse_job(head + "{}}}", "job.json");
+  CHECK(dflt.hex.pillow == "auto");
+  CHECK(dflt.hex.split == "auto");
+  CHECK(dflt.hex.valence_weight == 1);
+  const io::Job j = io::parse_job(head + R"({"pillow": "always", "split": "never", "valence_weight": 2.5}}})", "job.json");
+  const hex::HexOptions o = io::hex_options(j.hex, "c", 0);
+  CHECK(o.pillow == hex::PillowMode::always);
+  CHECK(o.split == hex::SplitMode::never);
+  CHECK(o.scheme.valence_weight == 2.5);
+  CHECK(io::hex_options(io::parse_job(head + R"({"pillow": "never"}}})", "j").hex, "c", 0).pillow == hex::PillowMode::never);
+  CHECK(io::hex_options(dflt.hex, "c", 0).pillow == hex::PillowMode::automatic);
+  CHECK(io::hex_options(dflt.hex, "c", 0).split == hex::SplitMode::automatic);
+  CHECK(job_error_path(head + R"({"pillow": "sometimes"}}})") == "/stages/hex/pillow");
+  CHECK(job_error_path(head + R"({"split": true}}})") == "/stages/hex/split");
+  CHECK(job_error_path(head + R"({"split": "always"}}})") == "/stages/hex/split");
+  CHECK(job_error_path(head + R"({"valence_weight": -1}}})") == "/stages/hex/valence_weight");
 }

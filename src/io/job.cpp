@@ -245,7 +245,7 @@ Job parse_job(const std::string& text, const std::string& path) {
     if (s.has("hex")) {
       const Node h = s.at("hex");
       h.expect_object({"enabled", "sharp_angle", "max_backtracks", "max_depth", "sweeps", "search_checks", "smooth",
-                       "pillow", "valence_weight"});
+                       "pillow", "valence_weight", "split"});
       HexStageOptions& x = job.hex;
       if (h.has("enabled")) x.enabled = h.at("enabled").boolean();
       if (h.has("sharp_angle")) {
@@ -267,6 +267,10 @@ Job parse_job(const std::string& text, const std::string& path) {
         if (x.pillow != "auto" && x.pillow != "always" && x.pillow != "never") {
           h.at("pillow").fail("must be \"auto\", \"always\" or \"never\"");
         }
+      }
+      if (h.has("split")) {
+        x.split = h.at("split").str();
+        if (x.split != "auto" && x.split != "never") h.at("split").fail("must be \"auto\" or \"never\"");
       }
       if (h.has("valence_weight")) {
         x.valence_weight = h.at("valence_weight").number();

@@ -51,6 +51,7 @@ struct HexStageOptions {
   bool smooth = true;       // untangle and smooth the interior points, boundary fixed
   std::string pillow = "auto";  // "auto", "always", "never": a pillow layer under the surface (hex/mesh_component.h)
   double valence_weight = 1;    // weight of the edge-valence term of the scheme score (0: geometry only)
+  std::string split = "auto";   // "auto", "never": §4 splits where no chord is attractive (hex/mesh_component.h)
 };
 
 struct OutputSpec {

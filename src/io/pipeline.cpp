@@ -80,6 +80,7 @@ hex::HexOptions hex_options(const HexStageOptions& stage, const std::string& com
   o.scheme.search.max_checks = static_cast<std::size_t>(stage.search_checks);
   o.embed.smooth = stage.smooth;
   o.scheme.valence_weight = stage.valence_weight;
+  o.split = stage.split == "never" ? hex::SplitMode::never : hex::SplitMode::automatic;
   o.pillow = stage.pillow == "always" ? hex::PillowMode::always
              : stage.pillow == "never" ? hex::PillowMode::never
                                        : hex::PillowMode::automatic;
@@ -119,6 +120,7 @@ nlohmann::json hex_result_json(const hex::MeshComponentResult& r, bool timings) 
                  {"feasibility_checks", r.stats.feasibility_checks},
                  {"external_scheme_used", r.stats.external_scheme_used},
                  {"combinatorial_search_used", r.stats.combinatorial_search_used}};
+  j["splits"] = r.stats.splits;
   j["pillow"] = {{"used", r.stats.pillowed}};
   if (r.stats.pillowed) j["pillow"]["reason"] = r.stats.pillow_reason;
   j["quality"] = quality_json(r.quality);
@@ -129,6 +131,7 @@ nlohmann::json hex_result_json(const hex::MeshComponentResult& r, bool timings) 
     j["seconds"] = {{"search", r.stats.search_seconds},
                     {"build", r.stats.build_seconds},
                     {"check", r.stats.check_seconds},
+                    {"split", r.stats.split_seconds},
                     {"smooth", r.stats.smooth_seconds}};
   }
   return j;
