@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <limits>
 #include <map>
+#include <utility>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -221,10 +222,10 @@ class Phase {
   void push_event(const Event& ev, int cls) {
     ++res_.events;
     if (ev.key == delta_) now_[cls].push_back(ev);
-    else later(ev.key).push_back(ev);
+    else later({ev.key, (ev.id & kBlossomEvent) != 0}).push_back(ev);
   }
-  // The bucket of key k > Delta (created from a recycled vector if new).
-  std::vector<Event>& later(std::int64_t k) {
+  // The bucket of (key k > Delta, expansion?) (created from a recycled vector if new).
+  std::vector<Event>& later(std::pair<std::int64_t, bool> k) {
     auto it = buckets_.find(k);
     if (it != buckets_.end()) return it->second;
     std::vector<Event> v;
@@ -317,9 +318,10 @@ class Phase {
   std::uint32_t stamp_ = 0;
   std::vector<Blossom> bl_;
   // Events after Delta by key (a monotone bucket queue: keys never fall below Delta, and on mesh
-  // instances they take few distinct values, so this beats a binary heap's cache misses);
-  // emptied buckets' vectors are kept for reuse.
-  std::map<std::int64_t, std::vector<Event>> buckets_;
+  // instances they take few distinct values, so this beats a binary heap's cache misses); at
+  // equal keys blossom expansions come after edges (an augmentation first can spare the
+  // expansion's tree restart); emptied buckets' vectors are kept for reuse.
+  std::map<std::pair<std::int64_t, bool>, std::vector<Event>> buckets_;
   std::vector<std::vector<Event>> spare_;
   std::vector<Event> now_[3];  // growth, other edges and blossom expansions, loops
   static constexpr std::int64_t kNoEvent = std::numeric_limits<std::int64_t>::max();
