@@ -74,6 +74,7 @@ PieceGraph build_piece_graph(const Problem& p) {
   for (const Edge& e : p.edges)
     for (std::size_t i = 1; i < e.cost.size() && exact; ++i) {
       const std::int64_t dc = e.cost[i].cost - e.cost[i - 1].cost, dx = e.cost[i].x - e.cost[i - 1].x;
+      if (dc % dx == 0) continue;  // integer slope (the common case: no gcd)
       const std::int64_t den = dx / std::gcd(dc < 0 ? -dc : dc, dx);
       const std::int64_t l = std::lcm(scale, den);
       if (l > kMaxScale) exact = false; else scale = l;
@@ -111,7 +112,10 @@ PieceGraph build_piece_graph(const Problem& p) {
         continue;
       }
       std::int64_t slope;
-      if (exact) {
+      std::int64_t scaled;
+      if (exact && !__builtin_mul_overflow(dc, scale, &scaled)) {
+        slope = scaled / cap;  // exact: scale clears the slope's denominator
+      } else if (exact) {
         slope = static_cast<std::int64_t>(i128(dc) * scale / cap);
       } else {
         const long double s = static_cast<long double>(dc) * scale / static_cast<long double>(cap);
