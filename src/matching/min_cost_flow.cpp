@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <functional>
 #include <limits>
-#include <queue>
+#include <map>
 #include <utility>
 
 #include "matching/huge_pages.h"
@@ -121,20 +121,28 @@ void DoubleCoverFlow::solve(std::uint32_t max_phases, std::uint64_t max_work) {
 bool DoubleCoverFlow::dijkstra() {
   const std::uint32_t nn = 2 * n_;
   const bool full = sources_.size() * 32 >= nn;
-  using Item = std::pair<std::int64_t, std::uint32_t>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<>> pq;
+  // Monotone bucket queue by distance (reduced costs are >= 0): mesh instances have few distinct
+  // distances, so buckets beat a binary heap; stale entries are skipped when popped.
+  std::map<std::int64_t, std::vector<std::uint32_t>> buckets;
   touched_.clear();
+  std::vector<std::uint32_t>& first = buckets[0];
   for (std::uint32_t x : sources_) {
     dist_[x] = 0;
     touched_.push_back(x);
-    pq.push({0, x});
+    first.push_back(x);
   }
   std::int64_t maxd = 0;
   bool sink_reached = false;
   settled_.clear();
-  while (!pq.empty()) {
-    const auto [d, x] = pq.top();
-    pq.pop();
+  while (!buckets.empty()) {
+    auto it = buckets.begin();
+    if (it->second.empty()) {
+      buckets.erase(it);
+      continue;
+    }
+    const std::int64_t d = it->first;
+    const std::uint32_t x = it->second.back();
+    it->second.pop_back();
     if (d != dist_[x]) continue;
     if (level_[x] == kSettled) continue;
     level_[x] = kSettled;
@@ -153,7 +161,7 @@ bool DoubleCoverFlow::dijkstra() {
       if (nd < dist_[a.head]) {
         if (dist_[a.head] == kInf) touched_.push_back(a.head);
         dist_[a.head] = nd;
-        pq.push({nd, a.head});
+        buckets[nd].push_back(a.head);
       }
     }
   }
