@@ -259,7 +259,9 @@ class Phase {
   }
   void label(std::uint32_t surf, int d, std::uint32_t pe, int s, std::uint32_t tree) {
     tree_[surf] = tree;
-    members_[tree].push_back(surf);
+    std::vector<std::uint32_t>& mv = members_[tree];
+    if (mv.capacity() == 0) mv.reserve(16);  // trees regrow often: skip the smallest doublings
+    mv.push_back(surf);
     label_[surf] = static_cast<std::int8_t>(d);
     tlab_[surf] = delta_;
     pedge_[surf] = pe;
