@@ -206,6 +206,8 @@ class Phase {
   };
   Cls classify(std::uint32_t e) const;
   void push_edge(std::uint32_t e) {
+    // keys are never below Delta: an event queued at Delta re-checks the piece when popped
+    if (pending_[e] <= delta_) return;
     const Cls c = classify(e);
     if (c.rate == 0) return;
     if (c.slack < 0) throw std::logic_error("blossom: negative slack on piece " + std::to_string(e));
