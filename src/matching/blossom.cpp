@@ -468,6 +468,7 @@ Outcome Phase::close(std::uint32_t b, std::uint32_t* out) {
     const std::uint32_t v = new_nodes_[k];
     for (std::uint32_t i = g_.adj_start[v]; i < g_.adj_start[v + 1]; ++i) {
       const std::uint32_t e = g_.adj[i];
+      if (top_[g_.other(e, v)] == b) continue;  // inside (loops too): no event
       if (new_full_[k] || x_[e] == g_.cap[e] || e == stem) push_edge(e);
     }
   }

@@ -256,7 +256,11 @@ class Phase {
   }
   void scan(std::uint32_t surf) {
     for_nodes(surf, [&](std::uint32_t v) {
-      for (std::uint32_t i = g_.adj_start[v]; i < g_.adj_start[v + 1]; ++i) push_edge(g_.adj[i]);
+      for (std::uint32_t i = g_.adj_start[v]; i < g_.adj_start[v + 1]; ++i) {
+        const std::uint32_t e = g_.adj[i], o = g_.other(e, v);
+        if (o != v && top_[o] == surf) continue;  // inside the blossom: no event
+        push_edge(e);
+      }
     });
   }
   void label(std::uint32_t surf, int d, std::uint32_t pe, int s, std::uint32_t tree) {
