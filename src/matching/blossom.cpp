@@ -16,23 +16,27 @@
 //    through pedge[N] whose step ps[N] arrives at N with local sign -d_N. Outer duals rise,
 //    inner duals fall: pi += d * delta, z_B += 2 d delta.
 //  * A blossom is a cycle parts[0..k] (parts[0] the base part), edges[i] joining parts[i] and
-//    parts[i+1 mod k+1] with step sign[i] (feasible: residual >= 1 in that direction, and an
-//    edge listed twice with the same sign has residual >= 2). At an original non-base part the
-//    two cycle steps have opposite signs; at a blossom part one of them is the part's stem entry
-//    (stem, stem_s); at an original base both have sign d0. Every part is reachable from the
-//    base with either parity, so routes exist to any node with the required parity.
+//    parts[i+1 mod k+1] with step sign[i], stored as cyc[i] = {part, edge, sign} (feasible:
+//    residual >= 1 in that direction, and an edge listed twice with the same sign has residual
+//    >= 2). At an original non-base part the two cycle steps have opposite signs; at a blossom
+//    part one of them is the part's stem entry (stem, stem_s); at an original base both have
+//    sign d0. Every part is reachable from the base with either parity, so routes exist to any
+//    node with the required parity.
 //  * A blossom formed in a search is closed before any dual change: boundary edges strictly
 //    inside their bounds are absorbed (detour part) and a stem with residual >= 2 absorbs the
-//    parent (wrap); after closure kappa = 1 - def(B), so z_B may grow.
+//    parent (wrap); after closure kappa = 1 - def(B), so z_B may grow. A closed blossom stays
+//    tight, so F_B is read off the state (sigma()); its piece list exists only while z_B > 0.
 //  * Every deficient node roots an alternating tree; all trees grow against one dual clock Delta
 //    (lazy duals: a labelled surface's change is d * (Delta - tlab)). An event queue holds edge
 //    events keyed by the Delta at which their slack reaches 0 (lower bounds, re-checked when
 //    popped; at most one queued per piece unless a sooner one is needed) and inner-blossom
 //    expansion times: events at the current Delta in stacks, later ones in buckets by key.
-//    Tight edges between two trees augment; within a tree they form blossoms. After an augmentation the two trees dissolve (their blossoms
-//    with z = 0 too) and regrow from their roots if still deficient; an inner blossom whose
-//    dual reaches 0 is dissolved and its tree regrows. Internal costs are 4 * slope so that, all
-//    duals starting even, every event time is an integer.
+//    Tight edges between two trees augment; within a tree they form blossoms. After an
+//    augmentation the two trees dissolve (their blossoms with z = 0 too) and regrow from their
+//    roots if still deficient; an inner blossom whose dual reaches 0 is dissolved and its tree
+//    regrows. Augmentations walk nested blossoms with an explicit stack (blossom_augment.cpp).
+//    Internal costs are 4 * slope so that, all duals starting even, every event time is an
+//    integer.
 //  * Small-to-large: forming a blossom keeps the id of its largest labelled blossom part (whose
 //    content moves to a fresh child id) and dissolving hands the id to the largest part;
 //    node duals are pi_[v] + off_[top] so that only the nodes of the smaller parts move.

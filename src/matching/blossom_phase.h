@@ -6,9 +6,9 @@
 #include <cstdint>
 #include <limits>
 #include <map>
-#include <utility>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "matching/huge_pages.h"
