@@ -97,7 +97,7 @@ struct Options {
 
 // Solves the problem. Precondition: validate_problem passes (it is called; throws
 // std::invalid_argument otherwise). O(n m log n) worst case; on box-surface refinement instances
-// the measured growth is about n^1.35 (bench/bmatch_bench).
+// the measured growth is n^1.2 to n^1.5 between 10^4 and 10^6 quads (bench/bmatch_bench).
 Solution solve_bmatching(const Problem&, const Options& = {});
 
 struct VerifyResult {
