@@ -232,10 +232,15 @@ SurfaceMesh pillow_inner_surface(const SurfaceMesh& surface, double depth) {
   return inner;
 }
 
-MeshComponentResult mesh_component(const SurfaceMesh& surface, const HexOptions& options,
-                                   const std::optional<Scheme>& external) {
+namespace {
+
+// One attempt: the complex (with the splits options.split allows), then the pillow as
+// PillowMode says. `splits` is set to the number of splits made, also when it throws.
+MeshComponentResult mesh_once(const SurfaceMesh& surface, const HexOptions& options, const std::optional<Scheme>& external,
+                              std::size_t& splits) {
   MeshComponentResult out;
   PeelResult p = build_complex(surface, surface.num_vertices(), options, external, 0, out.stats);
+  splits = out.stats.splits;
   const std::size_t pinned = static_cast<std::size_t>(
       std::count_if(p.steps.begin(), p.steps.end(), [](const SchemeStep& s) { return s.pinned; }));
   const Scheme found = scheme_of(p.steps);
@@ -263,9 +268,11 @@ MeshComponentResult mesh_component(const SurfaceMesh& surface, const HexOptions&
   const std::size_t n = surface.num_vertices();
   const SurfaceMesh inner = pillow_inner_surface(surface, options.pillow_depth);
   const bool keep_external = external && options.scheme.mode == SchemeMode::external;
-  const bool split_before = out.stats.splits > 0;
-  PeelResult q = build_complex(inner, 0, options, keep_external ? external : split_before ? std::nullopt : std::optional<Scheme>(found),
-                               0, out.stats);
+  // Any order of `surface` is valid for its copy: the external one, else the one found above
+  // (unless that came from split parts, whose steps do not name chords of `surface`).
+  const std::optional<Scheme> order = external ? external : out.stats.splits > 0 ? std::nullopt : std::optional<Scheme>(found);
+  PeelResult q = build_complex(inner, 0, options, keep_external ? external : order, 0, out.stats);
+  splits = out.stats.splits;
   HexMesh mesh;
   mesh.points = surface.positions().raw();
   mesh.points.insert(mesh.points.end(), q.mesh.points.begin(), q.mesh.points.end());
@@ -292,6 +299,29 @@ MeshComponentResult mesh_component(const SurfaceMesh& surface, const HexOptions&
   out.stats.pillow_reason = reason;
   if (check_and_smooth(out, surface, options) > 0) throw_smoothing_failure(out, options);
   return out;
+}
+
+}  // namespace
+
+MeshComponentResult mesh_component(const SurfaceMesh& surface, const HexOptions& options,
+                                   const std::optional<Scheme>& external) {
+  std::size_t splits = 0;
+  try {
+    return mesh_once(surface, options, external, splits);
+  } catch (const MeshingError& first) {
+    if (splits == 0) throw;
+    // The split parts did not give a valid mesh: the whole component without splits.
+    HexOptions whole = options;
+    whole.split = SplitMode::never;
+    try {
+      MeshComponentResult r = mesh_once(surface, whole, external, splits);
+      r.stats.split_failure = first.what();
+      return r;
+    } catch (const MeshingError& second) {
+      throw MeshingError(options.component, second.stage(),
+                         std::string(second.what()) + "; with the §4 split it failed too: " + first.what());
+    }
+  }
 }
 
 }  // namespace hexcycle::hex

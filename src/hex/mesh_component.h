@@ -55,6 +55,7 @@ struct HexStats {
   bool combinatorial_search_used = false;  // the combinatorial search (scheme_search.h) gave the order
   std::size_t splits = 0;   // §4 splits (each makes two parts of one surface)
   double split_seconds = 0; // attractiveness tests, separators and disc meshes
+  std::string split_failure; // why the attempt with splits failed, when the whole component was meshed instead
   bool pillowed = false;    // a pillow layer was inserted (sheet 0 of hex_sheet)
   std::string pillow_reason;
   SmoothResult smoothing;
@@ -76,7 +77,8 @@ SurfaceMesh pillow_inner_surface(const SurfaceMesh& surface, double depth);
 // that). Throws MeshingError(options.component, stage, why) when a chord self-intersects ("needs
 // the surface stage"), when no elimination scheme is found (naming the blocked chords), or when
 // some hex is still inverted after smoothing (naming the worst hexes; with PillowMode::automatic
-// a pillow layer is tried first, see above); std::invalid_argument for
+// a pillow layer is tried first, see above; when the attempt with §4 splits fails, the whole
+// component is meshed again without them); std::invalid_argument for
 // a bad external scheme; std::logic_error if a combinatorial check fails (a bug).
 // O(peel) + O(smoother) + O(hexes log hexes).
 MeshComponentResult mesh_component(const SurfaceMesh& surface, const HexOptions& options,
