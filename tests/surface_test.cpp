@@ -229,28 +229,8 @@ TEST_CASE("cancel: the radial graph of an odd polygon (one chord through every q
 }
 
 namespace {
-// The test data are plain OBJ files ("v x y z", "f a b c [d]"), read here without the io library.
 SurfaceMesh load_data(const std::string& name) {
-  std::ifstream in(std::string(HEXCYCLE_SOURCE_DIR) + "/tests/data/surface/" + name);
-  REQUIRE(in.good());
-  PolyMesh p;
-  std::string line;
-  while (std::getline(in, line)) {
-    std::istringstream ls(line);
-    std::string tag;
-    ls >> tag;
-    if (tag == "v") {
-      Vec3 v;
-      ls >> v.x >> v.y >> v.z;
-      p.points.push_back(v);
-    } else if (tag == "f") {
-      std::vector<std::uint32_t> f;
-      std::uint32_t i = 0;
-      while (ls >> i) f.push_back(i - 1);
-      p.add_face(f);
-    }
-  }
-  return build(std::move(p));
+  return build(test::read_test_obj(std::string(HEXCYCLE_SOURCE_DIR) + "/tests/data/surface/" + name));
 }
 }  // namespace
 

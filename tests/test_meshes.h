@@ -1,6 +1,10 @@
 #pragma once
 // Small meshes built by hand for the tests.
 #include <array>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <string>
 #include <cmath>
 #include <map>
 #include <numbers>
@@ -10,6 +14,31 @@
 #include "core/surface_mesh.h"
 
 namespace hexcycle::test {
+
+// The test data are plain OBJ files ("v x y z", "f a b c [d]"), read without the io library so
+// that tests of the lower modules need not link it. Throws std::runtime_error if the file is missing.
+inline PolyMesh read_test_obj(const std::string& path) {
+  std::ifstream in(path);
+  if (!in.good()) throw std::runtime_error("cannot open test data " + path);
+  PolyMesh p;
+  std::string line;
+  while (std::getline(in, line)) {
+    std::istringstream ls(line);
+    std::string tag;
+    ls >> tag;
+    if (tag == "v") {
+      Vec3 v;
+      ls >> v.x >> v.y >> v.z;
+      p.points.push_back(v);
+    } else if (tag == "f") {
+      std::vector<std::uint32_t> f;
+      std::uint32_t i = 0;
+      while (ls >> i) f.push_back(i - 1);
+      p.add_face(f);
+    }
+  }
+  return p;
+}
 
 // A checked half-edge mesh of a soup: checks it, orients it outward, builds and validates.
 inline SurfaceMesh build(PolyMesh p) {

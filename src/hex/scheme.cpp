@@ -317,6 +317,18 @@ std::string dead_end_report(const Level& L, const SurfaceMesh& original, const C
   return s;
 }
 
+// What a step records of the option taken (chord, scores, flags; not the sheet). O(1).
+SchemeStep step_of(const Option& o, const SurfaceMesh& surface, const ChordSet& original) {
+  SchemeStep step;
+  step.chord = chord_ref(surface, original.chords[o.origin]);
+  step.score = o.score;
+  step.sharp = o.sharp;
+  step.alignment = o.alignment;
+  step.folds = o.folds;
+  step.pinned = o.pinned;
+  return step;
+}
+
 struct Attempt {
   std::optional<PeelResult> result;
   std::string failure;
@@ -379,13 +391,7 @@ Attempt run_search(const SurfaceMesh& surface, const ChordSet& original, const S
     r.stats.search_seconds += since(t);
     t = Clock::now();
     const Chord& ch = L.chords.chords[o->chord];
-    SchemeStep step;
-    step.chord = chord_ref(surface, original.chords[o->origin]);
-    step.score = o->score;
-    step.sharp = o->sharp;
-    step.alignment = o->alignment;
-    step.folds = o->folds;
-    step.pinned = o->pinned;
+    SchemeStep step = step_of(*o, surface, original);
     {
       const HalfedgeId h = ch.crossed[0];
       const HalfedgeId a_edge = o->side == Side::left ? L.surface.mesh.prev(h) : L.surface.mesh.next(h);
@@ -456,13 +462,7 @@ std::optional<SchemeStep> best_first_step(const SurfaceMesh& surface, const Sche
   SchemeStats st;
   const std::optional<Option> o = L.chords.chords.size() > 3 ? next_feasible(L, st) : std::nullopt;
   if (!o) return std::nullopt;
-  SchemeStep step;
-  step.chord = chord_ref(surface, original.chords[o->origin]);
-  step.score = o->score;
-  step.sharp = o->sharp;
-  step.alignment = o->alignment;
-  step.folds = o->folds;
-  step.pinned = o->pinned;
+  SchemeStep step = step_of(*o, surface, original);
   step.sheet_hexes = o->side_size;
   return step;
 }
