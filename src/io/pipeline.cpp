@@ -123,6 +123,7 @@ nlohmann::json hex_result_json(const hex::MeshComponentResult& r, bool timings) 
   j["splits"] = r.stats.splits;
   j["pillow"] = {{"used", r.stats.pillowed}};
   if (r.stats.pillowed) j["pillow"]["reason"] = r.stats.pillow_reason;
+  if (!r.stats.split_failure.empty()) j["split_failure"] = r.stats.split_failure;
   j["quality"] = quality_json(r.quality);
   j["smoothing"] = {{"untangled", r.stats.smoothing.untangled},
                     {"inverted_before", r.stats.smoothing.inverted_before},
