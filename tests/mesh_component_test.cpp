@@ -166,6 +166,13 @@ TEST_CASE("split (§4): balls are cut where no chord is attractive; the glued co
   CHECK(r.stats.splits >= 1);
   CHECK(r.quality.inverted == 0);
   validate_hex_complex(r.mesh, ball);
+  for (const MeshComponentResult* m : {&split, &r}) {
+    for (const SchemeStep& st : m->scheme) {
+      CHECK(st.chord.u < m->mesh.points.size());
+      CHECK(st.chord.v < m->mesh.points.size());
+      CHECK(st.chord.u != st.chord.v);
+    }
+  }
 
   // A box has attractive chords (its edges are sharp): never split.
   const SurfaceMesh box = test::build(box_surface(3, 4, 5));

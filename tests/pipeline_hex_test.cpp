@@ -41,6 +41,11 @@ void check_meshed(const io::ComponentOutcome& r) {
   CHECK(r.json["chords"]["self_intersecting"] == 0);
   for (VertexId v : r.surface.vertices()) CHECK(r.hex->mesh.points[v.idx()] == r.surface.position(v));
   hex::validate_hex_complex(r.hex->mesh, r.surface);
+  for (const hex::SchemeStep& st : r.hex->scheme) {  // refs name surface vertices or hex-mesh points
+    CHECK(st.chord.u < r.hex->mesh.points.size());
+    CHECK(st.chord.v < r.hex->mesh.points.size());
+  }
+  INFO("splits ", r.hex->stats.splits, ", pillow ", r.hex->stats.pillowed);
 }
 
 SurfaceMesh gmsh(const std::string& file) {

@@ -176,7 +176,9 @@ PeelResult build_complex(const SurfaceMesh& s, std::size_t fixed, const HexOptio
         }
         sheet_base += top;
         for (SchemeStep step : sub.steps) {
-          step.chord = {part.parent[step.chord.u], part.parent[step.chord.v]};
+          // A sub-part's steps name its own points (its disc points too, when it was split
+          // again): map them like the points.
+          step.chord = {map[step.chord.u], map[step.chord.v]};
           out.steps.push_back(step);
         }
       }
@@ -294,6 +296,10 @@ MeshComponentResult mesh_once(const SurfaceMesh& surface, const HexOptions& opti
   for (std::uint32_t s : q.hex_sheet) sheet.push_back(s + 1);
   q.mesh = std::move(mesh);
   q.hex_sheet = std::move(sheet);
+  for (SchemeStep& step : q.steps) {  // disc points of a split inner copy: hex-mesh ids
+    if (step.chord.u >= n) step.chord.u += static_cast<std::uint32_t>(n);
+    if (step.chord.v >= n) step.chord.v += static_cast<std::uint32_t>(n);
+  }
   take_peel(out, std::move(q));
   out.stats.pillowed = true;
   out.stats.pillow_reason = reason;

@@ -65,7 +65,9 @@ struct MeshComponentResult {
   HexMesh mesh;  // points 0..n-1 are the surface's vertices, exactly
   HexStats stats;
   QualitySummary quality;
-  std::vector<SchemeStep> scheme;        // the eliminations, in order
+  std::vector<SchemeStep> scheme;        // the eliminations, in order (per part after a split); chord
+                                         // refs below the surface's vertex count name its vertices, the
+                                         // others hex-mesh points (disc vertices of a split)
   std::vector<std::uint32_t> hex_sheet;  // elimination step of each hex (the last one: the final cube)
 };
 
