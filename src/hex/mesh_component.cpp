@@ -115,10 +115,74 @@ void add_peel_stats(HexStats& st, const SchemeStats& p) {
   st.combinatorial_search_used = st.combinatorial_search_used || p.combinatorial_used;
 }
 
+PeelResult build_complex(const SurfaceMesh& s, std::size_t fixed, const HexOptions& options,
+                         const std::optional<Scheme>& external, int depth, HexStats& st);
+
+// Splits `s` along `sep` and builds both parts (build_complex, one level deeper), glued along
+// the disc and checked against `s`; nullopt when a part finds no scheme. Throws as split_along.
+std::optional<PeelResult> split_complex(const SurfaceMesh& s, const ChordSet& chords, const Separator& sep,
+                                        std::size_t fixed, const HexOptions& options, int depth, HexStats& st) {
+  const SplitParts parts = split_along(s, chords, sep);
+  PeelResult out;
+  out.mesh.points = s.positions().raw();
+  out.mesh.points.insert(out.mesh.points.end(), parts.disc_positions.begin(), parts.disc_positions.end());
+  HexStats sub_stats;
+  std::uint32_t sheet_base = 0;
+  for (int k = 0; k < 2; ++k) {
+    const Renumbered part = renumber_part(parts.part[k], parts.global[k]);
+    const std::size_t part_fixed = static_cast<std::size_t>(
+        std::count_if(part.parent.begin(), part.parent.end(), [&](std::uint32_t g) { return g < fixed; }));
+    PeelResult sub;
+    try {
+      sub = build_complex(part.mesh, part_fixed, options, std::nullopt, depth + 1, sub_stats);
+    } catch (const MeshingError&) {
+      return std::nullopt;  // this part has no scheme within the budget: the caller peels `s` whole
+    }
+    std::vector<std::uint32_t> map(sub.mesh.points.size());
+    for (std::size_t i = 0; i < map.size(); ++i) {
+      if (i < part.parent.size()) {
+        map[i] = part.parent[i];
+      } else {
+        map[i] = static_cast<std::uint32_t>(out.mesh.points.size());
+        out.mesh.points.push_back(sub.mesh.points[i]);
+      }
+    }
+    for (auto hx : sub.mesh.hexes) {
+      for (auto& i : hx) i = map[i];
+      out.mesh.hexes.push_back(hx);
+    }
+    std::uint32_t top = 0;
+    for (std::uint32_t h : sub.hex_sheet) {
+      out.hex_sheet.push_back(sheet_base + h);
+      top = std::max(top, h + 1);
+    }
+    sheet_base += top;
+    for (SchemeStep step : sub.steps) {
+      // A sub-part's steps name its own points (its disc points too, when it was split
+      // again): map them like the points.
+      step.chord = {map[step.chord.u], map[step.chord.v]};
+      out.steps.push_back(step);
+    }
+  }
+  out.mesh.hex_group.assign(out.mesh.hexes.size(), 0);
+  if (options.validate) validate_hex_complex(out.mesh, s);  // the two parts glue into a ball bounded by s
+  st.search_seconds += sub_stats.search_seconds;
+  st.build_seconds += sub_stats.build_seconds;
+  st.eliminations += sub_stats.eliminations;
+  st.backtracks += sub_stats.backtracks;
+  st.feasibility_checks += sub_stats.feasibility_checks;
+  st.split_seconds += sub_stats.split_seconds;
+  st.splits += 1 + sub_stats.splits;
+  st.external_scheme_used = st.external_scheme_used || sub_stats.external_scheme_used;
+  st.combinatorial_search_used = st.combinatorial_search_used || sub_stats.combinatorial_search_used;
+  return out;
+}
+
 // The hex complex of `s` (points 0..n-1 its vertices; vertices below `fixed` are fixed points):
-// when no chord is attractive (§4) and the split is allowed, `s` is cut along a separating cycle
-// (split.h), both parts are built recursively and glued along the disc; otherwise, or when a
-// part finds no scheme, one peel. The peel's stats are added to `st`. Throws as peel does.
+// when no chord is attractive (§4), or when the whole component's peel finds no scheme, and
+// the split is allowed, `s` is cut along a separating cycle (split.h) and both parts are built recursively;
+// otherwise, or when a part finds no scheme, one peel. The stats are added to `st`. Throws as
+// peel does.
 PeelResult build_complex(const SurfaceMesh& s, std::size_t fixed, const HexOptions& options,
                          const std::optional<Scheme>& external, int depth, HexStats& st) {
   SchemeOptions so = options.scheme;
@@ -126,82 +190,39 @@ PeelResult build_complex(const SurfaceMesh& s, std::size_t fixed, const HexOptio
   const bool may_split = options.split != SplitMode::never && depth < options.max_split_depth &&
                          s.num_faces() >= options.min_split_faces &&
                          !(external && options.scheme.mode == SchemeMode::external);
+  bool split_tried = false;
+  auto try_split = [&]() -> std::optional<PeelResult> {
+    split_tried = true;
+    const auto t0 = std::chrono::steady_clock::now();
+    const ChordSet chords = compute_chords(s);
+    SplitStats ss;
+    const std::optional<Separator> sep = find_separator(s, chords, options.split_options, ss);
+    st.split_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (!sep) return std::nullopt;
+    return split_complex(s, chords, *sep, fixed, options, depth, st);
+  };
   if (may_split) {
     const auto t0 = std::chrono::steady_clock::now();
     const std::optional<SchemeStep> first = best_first_step(s, so);
-    const bool attractive = first && !first->pinned && first->score >= options.attractive_score;
-    std::optional<Separator> sep;
-    const ChordSet chords = compute_chords(s);
-    if (!attractive) {
-      SplitStats ss;
-      sep = find_separator(s, chords, options.split_options, ss);
-    }
     st.split_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (sep) {
-      const SplitParts parts = split_along(s, chords, *sep);
-      PeelResult out;
-      out.mesh.points = s.positions().raw();
-      out.mesh.points.insert(out.mesh.points.end(), parts.disc_positions.begin(), parts.disc_positions.end());
-      HexStats sub_stats;
-      std::uint32_t sheet_base = 0;
-      bool ok = true;
-      for (int k = 0; k < 2 && ok; ++k) {
-        const Renumbered part = renumber_part(parts.part[k], parts.global[k]);
-        const std::size_t part_fixed = static_cast<std::size_t>(
-            std::count_if(part.parent.begin(), part.parent.end(), [&](std::uint32_t g) { return g < fixed; }));
-        PeelResult sub;
-        try {
-          sub = build_complex(part.mesh, part_fixed, options, std::nullopt, depth + 1, sub_stats);
-        } catch (const MeshingError&) {
-          ok = false;  // this part has no scheme within the budget: peel `s` whole instead
-          break;
-        }
-        std::vector<std::uint32_t> map(sub.mesh.points.size());
-        for (std::size_t i = 0; i < map.size(); ++i) {
-          if (i < part.parent.size()) {
-            map[i] = part.parent[i];
-          } else {
-            map[i] = static_cast<std::uint32_t>(out.mesh.points.size());
-            out.mesh.points.push_back(sub.mesh.points[i]);
-          }
-        }
-        for (auto hx : sub.mesh.hexes) {
-          for (auto& i : hx) i = map[i];
-          out.mesh.hexes.push_back(hx);
-        }
-        std::uint32_t top = 0;
-        for (std::uint32_t h : sub.hex_sheet) {
-          out.hex_sheet.push_back(sheet_base + h);
-          top = std::max(top, h + 1);
-        }
-        sheet_base += top;
-        for (SchemeStep step : sub.steps) {
-          // A sub-part's steps name its own points (its disc points too, when it was split
-          // again): map them like the points.
-          step.chord = {map[step.chord.u], map[step.chord.v]};
-          out.steps.push_back(step);
-        }
-      }
-      if (ok) {
-        out.mesh.hex_group.assign(out.mesh.hexes.size(), 0);
-        if (options.validate) validate_hex_complex(out.mesh, s);  // the two parts glue into a ball bounded by s
-        st.search_seconds += sub_stats.search_seconds;
-        st.build_seconds += sub_stats.build_seconds;
-        st.eliminations += sub_stats.eliminations;
-        st.backtracks += sub_stats.backtracks;
-        st.feasibility_checks += sub_stats.feasibility_checks;
-        st.split_seconds += sub_stats.split_seconds;
-        st.splits += 1 + sub_stats.splits;
-        st.external_scheme_used = st.external_scheme_used || sub_stats.external_scheme_used;
-        st.combinatorial_search_used = st.combinatorial_search_used || sub_stats.combinatorial_search_used;
-        return out;
-      }
+    if (!(first && !first->pinned && first->score >= options.attractive_score)) {
+      if (std::optional<PeelResult> r = try_split()) return std::move(*r);
     }
   }
-  PeelResult p = peel(s, so, external, options.component);
-  add_peel_stats(st, p.stats);
-  return p;
+  try {
+    PeelResult p = peel(s, so, external, options.component);
+    add_peel_stats(st, p.stats);
+    return p;
+  } catch (const MeshingError& e) {
+    if (!may_split || split_tried || depth > 0 || e.stage() != "hex scheme") throw;
+    // No scheme for the whole component: smaller parts are easier to search (§4: a balanced
+    // partition also speeds meshing up). Only at the top, so that failing searches do not
+    // multiply down the levels.
+    if (std::optional<PeelResult> r = try_split()) return std::move(*r);
+    throw;
+  }
 }
+
 }  // namespace
 
 const char* to_string(PillowMode m) {
