@@ -232,23 +232,39 @@ int main(int argc, char** argv) {
   unsigned seed = 1;
   int one[4] = {0, 0, 0, 4};
   std::uint32_t one_random = 0;
-  for (int i = 1; i < argc; ++i)
-    if (!std::strcmp(argv[i], "--cold")) g_jumpstart = false;
-    else if (!std::strcmp(argv[i], "--stats")) g_stats = true;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    if (!std::strcmp(argv[i], "--cold") || !std::strcmp(argv[i], "--stats")) {
-      --i;
-      continue;
+  const char* usage =
+      "usage: bmatch_bench [--max-quads N] [--lemon-max-quads N] [--seed S] [--box A B C TMAX] [--random N]"
+      " [--cold] [--stats]\n";
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    const int rest = argc - i - 1;  // arguments after this one
+    auto number = [&](int k) { return std::strtoull(argv[i + k], nullptr, 10); };
+    if (a == "--cold") {
+      g_jumpstart = false;
+    } else if (a == "--stats") {
+      g_stats = true;
+    } else if (a == "--box" && rest >= 4) {  // one instance only
+      for (int k = 0; k < 4; ++k) one[k] = static_cast<int>(number(1 + k));
+      i += 4;
+    } else if (a == "--random" && rest >= 1) {
+      one_random = static_cast<std::uint32_t>(number(1));
+      ++i;
+    } else if (a == "--max-quads" && rest >= 1) {
+      max_quads = number(1);
+      ++i;
+    } else if (a == "--lemon-max-quads" && rest >= 1) {
+      lemon_max = number(1);
+      ++i;
+    } else if (a == "--seed" && rest >= 1) {
+      seed = static_cast<unsigned>(number(1));
+      ++i;
+    } else if (a == "--help" || a == "-h") {
+      std::printf("%s", usage);
+      return 0;
+    } else {
+      std::fprintf(stderr, "bmatch_bench: unknown or incomplete option '%s'\n%s", a.c_str(), usage);
+      return 2;
     }
-    if (!std::strcmp(argv[i], "--box") && i + 3 < argc) {  // --box A B C TMAX: one instance only
-      for (int k = 0; k < 4; ++k) one[k] = std::atoi(argv[i + 1 + k]);
-      i += 2;
-      continue;
-    }
-    if (!std::strcmp(argv[i], "--random")) one_random = static_cast<std::uint32_t>(std::strtoul(argv[i + 1], nullptr, 10));
-    else if (!std::strcmp(argv[i], "--max-quads")) max_quads = std::strtoull(argv[i + 1], nullptr, 10);
-    else if (!std::strcmp(argv[i], "--lemon-max-quads")) lemon_max = std::strtoull(argv[i + 1], nullptr, 10);
-    else if (!std::strcmp(argv[i], "--seed")) seed = static_cast<unsigned>(std::strtoul(argv[i + 1], nullptr, 10));
   }
   std::mt19937 rng(seed);
   std::printf("%-28s %9s %10s %9s %8s %7s %8s %8s %8s %8s %8s  %s\n", "instance", "nodes", "edges", "seconds", "cpu_s", "jump",
