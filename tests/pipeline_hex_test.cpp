@@ -71,8 +71,12 @@ TEST_CASE("sweep: random radial spheres, cancelled, meshed" * doctest::skip()) {
     ++tried;
     const io::ComponentOutcome r = run(m, "radial" + std::to_string(seed), 0);
     const bool ok = !r.failed && r.hex && r.hex->quality.inverted == 0;
-    MESSAGE("seed ", seed, ": ", ok ? "meshed" : r.json["failure"]["reason"].get<std::string>().substr(0, 200));
+    MESSAGE("seed ", seed, ": ", ok ? "meshed" : r.json["failure"]["reason"].get<std::string>().substr(0, 600));
     if (ok) check_meshed(r);
+    if (!ok) {  // one message: the component is named once, the stages of both attempts are given
+      const std::string why = r.json["failure"]["reason"].get<std::string>();
+      CHECK(why.find("component '") == why.rfind("component '"));
+    }
     meshed += ok;
   }
   MESSAGE(meshed, " of ", tried, " meshed");

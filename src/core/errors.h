@@ -53,13 +53,15 @@ class MeshingError : public std::runtime_error {
  public:
   MeshingError(std::string component, std::string stage, const std::string& why)
       : std::runtime_error("component '" + component + "', stage " + stage + ": " + why),
-        component_(std::move(component)), stage_(std::move(stage)) {}
+        component_(std::move(component)), stage_(std::move(stage)), why_(why) {}
   const std::string& component() const { return component_; }
   const std::string& stage() const { return stage_; }
+  const std::string& why() const { return why_; }  // what() without the component and stage
 
  private:
   std::string component_;
   std::string stage_;
+  std::string why_;
 };
 
 }  // namespace hexcycle

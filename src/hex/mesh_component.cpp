@@ -342,11 +342,11 @@ MeshComponentResult mesh_component(const SurfaceMesh& surface, const HexOptions&
     whole.split = SplitMode::never;
     try {
       MeshComponentResult r = mesh_once(surface, whole, external, splits);
-      r.stats.split_failure = first.what();
+      r.stats.split_failure = "stage " + first.stage() + ": " + first.why();
       return r;
     } catch (const MeshingError& second) {
       throw MeshingError(options.component, second.stage(),
-                         std::string(second.what()) + "; with the §4 split it failed too: " + first.what());
+                         second.why() + "; before that, with §4 splits, stage " + first.stage() + ": " + first.why());
     }
   }
 }
