@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <ctime>
 #include <fstream>
+#include <optional>
 #include <random>
 #include <set>
 #include <sstream>
@@ -216,6 +217,16 @@ std::vector<HalfedgeId> chain(const SurfaceMesh& m, const std::vector<std::uint8
   return c;
 }
 
+// A separator made from random_bond, or nullopt when the bond came out too small.
+std::optional<Separator> random_separator(const SurfaceMesh& m, std::mt19937& rng) {
+  Separator sep;
+  sep.face_side = random_bond(m, rng);
+  if (sep.face_side.empty()) return std::nullopt;
+  sep.cycle = chain(m, sep.face_side);
+  for (std::uint8_t x : sep.face_side) ++sep.faces[x];
+  return sep;
+}
+
 }  // namespace
 
 TEST_CASE("split: cubed spheres, boxes and an o-grid cylinder") {
@@ -290,11 +301,9 @@ TEST_CASE("split: random separating cycles always give parts that pass every che
   for (const SurfaceMesh& m : meshes) {
     const ChordSet chords = compute_chords(m);
     for (int trial = 0; trial < 60; ++trial) {
-      Separator sep;
-      sep.face_side = random_bond(m, rng);
-      if (sep.face_side.empty()) continue;
-      sep.cycle = chain(m, sep.face_side);
-      for (std::uint8_t x : sep.face_side) ++sep.faces[x];
+      std::optional<Separator> bond = random_separator(m, rng);
+      if (!bond) continue;
+      Separator& sep = *bond;
       // A bond's boundary is one simple cycle: always a valid separator.
       REQUIRE(check_separator(m, chords, sep) == "");
       const SplitParts s = split_along(m, chords, sep);
@@ -581,11 +590,9 @@ TEST_CASE("split: random cycles with neighbouring equal labels (one or several U
     const SurfaceMesh m = gmsh_surface(name);
     const ChordSet chords = compute_chords(m);
     for (int t = 0; t < 400; ++t) {
-      Separator sep;
-      sep.face_side = random_bond(m, rng);
-      if (sep.face_side.empty()) continue;
-      sep.cycle = chain(m, sep.face_side);
-      for (std::uint8_t x : sep.face_side) ++sep.faces[x];
+      std::optional<Separator> bond = random_separator(m, rng);
+      if (!bond) continue;
+      Separator& sep = *bond;
       std::size_t u = 0;
       for (std::size_t i = 0; i < sep.cycle.size(); ++i)
         u += chords.edge_chord[SurfaceMesh::edge(sep.cycle[i]).idx()] == chords.edge_chord[SurfaceMesh::edge(sep.cycle[(i + 1) % sep.cycle.size()]).idx()];
