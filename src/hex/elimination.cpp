@@ -11,6 +11,18 @@
 
 namespace hexcycle::hex {
 
+namespace {
+Vec3 diagonal_cross(const SurfaceMesh& m, FaceId f) {
+  const HalfedgeId h0 = m.halfedge(f);
+  const Vec3 p0 = m.position(m.from(h0)), p1 = m.position(m.to(h0));
+  const Vec3 p2 = m.position(m.to(m.next(h0))), p3 = m.position(m.to(m.next(m.next(h0))));
+  return cross(p2 - p0, p3 - p1);
+}
+}  // namespace
+
+Vec3 quad_area_normal(const SurfaceMesh& mesh, FaceId f) { return diagonal_cross(mesh, f) * 0.5; }
+Vec3 quad_normal(const SurfaceMesh& mesh, FaceId f) { return normalized(diagonal_cross(mesh, f)); }
+
 const char* side_name(Side s) { return s == Side::left ? "left" : "right"; }
 
 const char* blocker_name(Blocker b) {
@@ -440,11 +452,7 @@ Sheet eliminate(const PeelSurface& surface, const Chord& chord, Side side, std::
     const HalfedgeId h0 = m.halfedge(a_verts[i]);
     HalfedgeId h = h0;
     do {
-      const FaceId f = m.face(h);
-      const HalfedgeId k = m.halfedge(f);
-      const Vec3 p0 = m.position(m.from(k)), p1 = m.position(m.to(k));
-      const Vec3 p2 = m.position(m.to(m.next(k))), p3 = m.position(m.to(m.next(m.next(k))));
-      nrm += normalized(cross(p2 - p0, p3 - p1));
+      nrm += quad_normal(m, m.face(h));
       h = m.rotate(h);
     } while (h != h0);
     const Vec3 inward = -normalized(nrm);

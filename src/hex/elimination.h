@@ -54,6 +54,11 @@ struct Feasibility {
   bool feasible() const { return blocker == Blocker::none; }
 };
 
+// Area vector of quad f: half the cross product of its diagonals (well defined for a non-planar
+// quad), and its direction. O(1).
+Vec3 quad_area_normal(const SurfaceMesh& mesh, FaceId f);
+Vec3 quad_normal(const SurfaceMesh& mesh, FaceId f);
+
 // The vertex walk of one side of a chord's strip: from(h_i) for the left side, to(h_i) for
 // the right one. O(|C|).
 std::vector<VertexId> boundary_walk(const SurfaceMesh& mesh, const Chord& chord, Side side);

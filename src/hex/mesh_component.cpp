@@ -3,23 +3,16 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <numeric>
 
+#include "core/chords.h"
 #include "core/errors.h"
 #include "hex/complex.h"
 #include "hex/split.h"
-#include "core/chords.h"
-#include <numeric>
 
 namespace hexcycle::hex {
 
 namespace {
-
-Vec3 face_area_normal(const SurfaceMesh& m, FaceId f) {
-  const HalfedgeId h0 = m.halfedge(f);
-  const Vec3 p0 = m.position(m.from(h0)), p1 = m.position(m.to(h0));
-  const Vec3 p2 = m.position(m.to(m.next(h0))), p3 = m.position(m.to(m.next(m.next(h0))));
-  return cross(p2 - p0, p3 - p1) * 0.5;
-}
 
 // The complex's mesh and bookkeeping moved into the result (stats: build_complex).
 void take_peel(MeshComponentResult& out, PeelResult&& p) {
@@ -105,7 +98,8 @@ Renumbered renumber_part(const SurfaceMesh& part, const std::vector<std::uint32_
   return r;
 }
 
-void add_peel_stats(HexStats& st, const SchemeStats& p) {
+// The search and build counters of a peel (or of split parts) added to `st`.
+void add_stats(HexStats& st, const SchemeStats& p) {
   st.search_seconds += p.search_seconds;
   st.build_seconds += p.build_seconds;
   st.eliminations += p.eliminations;
@@ -113,6 +107,19 @@ void add_peel_stats(HexStats& st, const SchemeStats& p) {
   st.feasibility_checks += p.feasibility_checks;
   st.external_scheme_used = st.external_scheme_used || p.external_used;
   st.combinatorial_search_used = st.combinatorial_search_used || p.combinatorial_used;
+}
+void add_stats(HexStats& st, const HexStats& parts) {
+  SchemeStats p;
+  p.search_seconds = parts.search_seconds;
+  p.build_seconds = parts.build_seconds;
+  p.eliminations = parts.eliminations;
+  p.backtracks = parts.backtracks;
+  p.feasibility_checks = parts.feasibility_checks;
+  p.external_used = parts.external_scheme_used;
+  p.combinatorial_used = parts.combinatorial_search_used;
+  add_stats(st, p);
+  st.split_seconds += parts.split_seconds;
+  st.splits += parts.splits;
 }
 
 PeelResult build_complex(const SurfaceMesh& s, std::size_t fixed, const HexOptions& options,
@@ -166,15 +173,8 @@ std::optional<PeelResult> split_complex(const SurfaceMesh& s, const ChordSet& ch
   }
   out.mesh.hex_group.assign(out.mesh.hexes.size(), 0);
   if (options.validate) validate_hex_complex(out.mesh, s);  // the two parts glue into a ball bounded by s
-  st.search_seconds += sub_stats.search_seconds;
-  st.build_seconds += sub_stats.build_seconds;
-  st.eliminations += sub_stats.eliminations;
-  st.backtracks += sub_stats.backtracks;
-  st.feasibility_checks += sub_stats.feasibility_checks;
-  st.split_seconds += sub_stats.split_seconds;
-  st.splits += 1 + sub_stats.splits;
-  st.external_scheme_used = st.external_scheme_used || sub_stats.external_scheme_used;
-  st.combinatorial_search_used = st.combinatorial_search_used || sub_stats.combinatorial_search_used;
+  add_stats(st, sub_stats);
+  ++st.splits;
   return out;
 }
 
@@ -211,7 +211,7 @@ PeelResult build_complex(const SurfaceMesh& s, std::size_t fixed, const HexOptio
   }
   try {
     PeelResult p = peel(s, so, external, options.component);
-    add_peel_stats(st, p.stats);
+    add_stats(st, p.stats);
     return p;
   } catch (const MeshingError& e) {
     if (!may_split || split_tried || depth > 0 || e.stage() != "hex scheme") throw;
@@ -237,7 +237,7 @@ const char* to_string(PillowMode m) {
 SurfaceMesh pillow_inner_surface(const SurfaceMesh& surface, double depth) {
   SurfaceMesh inner = surface;
   std::vector<Vec3> normal(surface.num_faces());
-  for (FaceId f : surface.faces()) normal[f.idx()] = face_area_normal(surface, f);
+  for (FaceId f : surface.faces()) normal[f.idx()] = quad_area_normal(surface, f);
   for (VertexId v : surface.vertices()) {
     Vec3 n;
     double length = 0;

@@ -54,7 +54,7 @@ class Valences {
     for (EdgeId e : m.edges()) {
       const HalfedgeId h = SurfaceMesh::halfedge(e);
       const FaceId f = m.face(h), g = m.face(SurfaceMesh::twin(h));
-      const Vec3 nf = normal(m, f), ng = normal(m, g);
+      const Vec3 nf = quad_normal(m, f), ng = quad_normal(m, g);
       const double turn = std::acos(std::clamp(dot(nf, ng), -1.0, 1.0));  // 0 when flat
       // Convex when g's far side lies below f's plane.
       const Vec3 far = m.position(m.to(m.next(SurfaceMesh::twin(h))));
@@ -76,12 +76,6 @@ class Valences {
   }
 
  private:
-  static Vec3 normal(const SurfaceMesh& m, FaceId f) {
-    const HalfedgeId h0 = m.halfedge(f);
-    const Vec3 p0 = m.position(m.from(h0)), p1 = m.position(m.to(h0));
-    const Vec3 p2 = m.position(m.to(m.next(h0))), p3 = m.position(m.to(m.next(m.next(h0))));
-    return normalized(cross(p2 - p0, p3 - p1));
-  }
   std::unordered_map<std::uint64_t, int> count_;     // looked up only: its order reaches nothing
   std::unordered_map<std::uint64_t, double> target_;
 };
@@ -122,13 +116,6 @@ struct Level {
   std::size_t hexes_before = 0, points_before = 0;  // output sizes before the sheet that made this level
 };
 
-Vec3 face_normal(const SurfaceMesh& m, FaceId f) {
-  const HalfedgeId h0 = m.halfedge(f);
-  const Vec3 p0 = m.position(m.from(h0)), p1 = m.position(m.to(h0));
-  const Vec3 p2 = m.position(m.to(m.next(h0))), p3 = m.position(m.to(m.next(m.next(h0))));
-  return normalized(cross(p2 - p0, p3 - p1));
-}
-
 // Smallest scaled Jacobian of the sheet's hex corners at the walk vertices of side A whose four
 // points are all input-surface points (hex-mesh ids below `fixed`): smoothing cannot move them,
 // so a corner that is flat or inverted there stays so. At walk vertex a with image b, the hex
@@ -166,7 +153,7 @@ std::vector<Option> score_options(const PeelSurface& s, const ChordSet& cs, cons
                                   const Valences& val) {
   const SurfaceMesh& m = s.mesh;
   std::vector<Vec3> normal(m.num_faces());
-  for (FaceId f : m.faces()) normal[f.idx()] = face_normal(m, f);
+  for (FaceId f : m.faces()) normal[f.idx()] = quad_normal(m, f);
   const double cos_sharp = std::cos(opt.sharp_angle_deg * std::numbers::pi / 180);
   std::vector<std::uint32_t> mark(m.num_faces(), UINT32_MAX);
   std::vector<Option> out;
