@@ -316,6 +316,20 @@ SchemeStep step_of(const Option& o, const SurfaceMesh& surface, const ChordSet& 
   return step;
 }
 
+// A level of the peel: the surface, its chords and its options scored (with the lookahead
+// classes if asked) and sorted. `input_vertices`: the peeled input's vertex count. O(scoring).
+Level make_level(PeelSurface s, const ChordSet& original, const std::vector<int>& ext_rank, const SchemeOptions& opt,
+                 std::size_t input_vertices, const Valences& val, bool with_lookahead, SchemeStats& st) {
+  Level L;
+  L.surface = std::move(s);
+  L.chords = compute_chords(L.surface.mesh);
+  L.options = score_options(L.surface, L.chords, original, ext_rank, opt, std::min(opt.fixed_vertices, input_vertices), val);
+  if (with_lookahead && L.chords.chords.size() > 3) classify_by_lookahead(L.options, L.surface.mesh, L.chords, st);
+  sort_options(L.options);
+  st.options_scored += L.options.size();
+  return L;
+}
+
 struct Attempt {
   std::optional<PeelResult> result;
   std::string failure;
@@ -331,13 +345,7 @@ Attempt run_search(const SurfaceMesh& surface, const ChordSet& original, const S
   auto t = Clock::now();
   Valences val(surface);
   auto open_level = [&](PeelSurface s, std::size_t hexes_before, std::size_t points_before) {
-    Level L;
-    L.surface = std::move(s);
-    L.chords = compute_chords(L.surface.mesh);
-    L.options = score_options(L.surface, L.chords, original, ext_rank, opt, std::min(opt.fixed_vertices, surface.num_vertices()), val);
-    if (with_lookahead && L.chords.chords.size() > 3) classify_by_lookahead(L.options, L.surface.mesh, L.chords, r.stats);
-    sort_options(L.options);
-    r.stats.options_scored += L.options.size();
+    Level L = make_level(std::move(s), original, ext_rank, opt, surface.num_vertices(), val, with_lookahead, r.stats);
     L.hexes_before = hexes_before;
     L.points_before = points_before;
     levels.push_back(std::move(L));
@@ -441,12 +449,8 @@ std::optional<SchemeStep> best_first_step(const SurfaceMesh& surface, const Sche
   const ChordSet original = compute_chords(surface);
   if (original.self_intersecting() > 0) return std::nullopt;
   const Valences val(surface);
-  Level L;
-  L.surface = make_peel_surface(surface);
-  L.chords = compute_chords(L.surface.mesh);
-  L.options = score_options(L.surface, L.chords, original, {}, options, std::min(options.fixed_vertices, surface.num_vertices()), val);
-  sort_options(L.options);
   SchemeStats st;
+  Level L = make_level(make_peel_surface(surface), original, {}, options, surface.num_vertices(), val, false, st);
   const std::optional<Option> o = L.chords.chords.size() > 3 ? next_feasible(L, st) : std::nullopt;
   if (!o) return std::nullopt;
   SchemeStep step = step_of(*o, surface, original);
