@@ -385,6 +385,9 @@ PeelResult peel_checked(const SurfaceMesh& m, const SchemeOptions& o = {}, const
   CHECK(st.boundary_faces == m.num_faces());
   CHECK(r.mesh.hexes.size() == r.hex_sheet.size());
   CHECK(r.steps.size() == compute_chords(m).chords.size() - 3);
+  // A peel's sheets never leave an interior edge in fewer than three hexes: a later hex meets
+  // an earlier one only across the one face the earlier hex has on the surface.
+  CHECK_FALSE(find_thin_interior_edge(r.mesh, m));
   return r;
 }
 
@@ -430,6 +433,34 @@ TEST_CASE("hex complex checks reject broken complexes") {
   HexMesh one = r.mesh;
   one.hexes.pop_back();
   CHECK_THROWS_AS(validate_hex_complex(one, block), std::logic_error);
+}
+
+TEST_CASE("find_thin_interior_edge: two hexes sharing two faces have no embedding") {
+  // Hex A is the unit cube 0..7; hex B, mirrored onto A's faces x = 1 and y = 1, shares them
+  // (and so their common edge 2-6, in these two hexes only); points 8 and 9 are B's own.
+  HexMesh h;
+  h.points = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}, {2, 2, 0}, {2, 2, 1}};
+  h.hexes = {{0, 1, 2, 3, 4, 5, 6, 7}, {8, 3, 2, 1, 9, 7, 6, 5}};
+  PolyMesh b;
+  b.points = h.points;
+  for (const std::array<std::uint32_t, 4>& f : std::vector<std::array<std::uint32_t, 4>>{
+           {0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4}, {3, 0, 4, 7}, {8, 1, 2, 3}, {9, 7, 6, 5}, {8, 3, 7, 9}, {1, 8, 9, 5}})
+    b.add_face({f[0], f[1], f[2], f[3]});
+  const SurfaceMesh boundary = build(b);
+  validate_hex_complex(h, boundary);  // a valid complex all the same: a ball bounded by `boundary`
+  const std::optional<std::string> thin = find_thin_interior_edge(h, boundary);
+  REQUIRE(thin);
+  CHECK(thin->find("(2, 6) lies in 2 hexes only: hex 0 hex 1") != std::string::npos);
+  // Against the whole surface of two boxes side by side there is no interior edge at all.
+  const SurfaceMesh block = build(box_surface(2, 1, 1));
+  CHECK_FALSE(find_thin_interior_edge(peel(block, {}, std::nullopt, "test").mesh, block));
+  // The 2x2x1 block: its one interior edge lies in four hexes.
+  const SurfaceMesh quad_block = build(box_surface(2, 2, 1, 2, 2, 1));
+  const PeelResult four = peel(quad_block, {}, std::nullopt, "test");
+  REQUIRE(four.mesh.hexes.size() == 4);
+  CHECK_FALSE(find_thin_interior_edge(four.mesh, quad_block));
+  // Checked against a surface that lacks the block's middle edges, those count as interior.
+  CHECK(find_thin_interior_edge(four.mesh, build(box_surface(1, 1, 1))));
 }
 
 TEST_CASE("an n x m x k box surface gives exactly n*m*k hexes") {

@@ -6,13 +6,18 @@
 #include <cstdio>
 #include <ctime>
 #include <fstream>
+#include <map>
+#include <numeric>
 #include <optional>
 #include <random>
 #include <set>
 #include <sstream>
 
 #include "core/chords.h"
+#include "core/errors.h"
 #include "core/topology.h"
+#include "hex/complex.h"
+#include "hex/scheme.h"
 #include "hex/split.h"
 #include "surface/cancel.h"
 #include "surface/quadrangulate.h"
@@ -579,6 +584,80 @@ TEST_CASE("split: the parts can be split again (recursion keeps every invariant)
   const ChordSet raw_chords = compute_chords(raw);
   REQUIRE(raw_chords.self_intersecting() > 0);
   CHECK_THROWS_AS(find_separator(raw, raw_chords, {}, stats), std::invalid_argument);
+}
+
+TEST_CASE("split parts: sheets that leave a disc edge in a single hex are flagged and avoided") {
+  // Gluing two parts that both leave a disc edge in one hex gives an interior edge of two
+  // hexes, which no embedding has (complex.h). The scheme knows the disc by the vertex numbering
+  // (SchemeOptions::original_vertices): the part renumbered with its input vertices first.
+  std::size_t singles_with = 0, singles_without = 0;
+  for (unsigned seed : {5u, 26u, 29u}) {
+    CAPTURE(seed);
+    const SurfaceMesh m = surface::cancel_self_intersections(build(test::random_radial_sphere(1, seed))).mesh;
+    const ChordSet chords = compute_chords(m);
+    SplitStats stats;
+    const std::vector<Separator> seps = find_separators(m, chords, {}, stats, 3);
+    REQUIRE(!seps.empty());
+    const std::optional<Separator> first = find_separator(m, chords, {}, stats);
+    CHECK(first->face_side == seps[0].face_side);
+    for (std::size_t k = 1; k < seps.size(); ++k) CHECK(seps[k].face_side != seps[k - 1].face_side);
+    const SplitParts parts = split_along(m, chords, seps[0]);
+    for (int k = 0; k < 2; ++k) {
+      const std::vector<std::uint32_t>& g = parts.global[k];
+      std::vector<std::uint32_t> order(g.size());
+      std::iota(order.begin(), order.end(), 0u);
+      std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return g[a] < g[b]; });
+      std::vector<std::uint32_t> id(order.size());
+      for (std::uint32_t i = 0; i < order.size(); ++i) id[order[i]] = i;
+      const PolyMesh p = parts.part[k].to_poly();
+      PolyMesh q;
+      for (std::uint32_t v : order) q.points.push_back(p.points[v]);
+      for (std::size_t f = 0; f < p.num_faces(); ++f) {
+        std::vector<std::uint32_t> fv;
+        for (std::uint32_t v : p.face(f)) fv.push_back(id[v]);
+        q.add_face(fv);
+      }
+      const SurfaceMesh part = build(q);
+      const std::size_t original = static_cast<std::size_t>(
+          std::count_if(g.begin(), g.end(), [&](std::uint32_t x) { return x < m.num_vertices(); }));
+      for (const bool penalty : {false, true}) {
+        hex::SchemeOptions o;
+        o.fixed_vertices = original;
+        o.original_vertices = penalty ? original : SIZE_MAX;
+        o.lookahead_max_faces = 0;  // only the geometric search: a part without a scheme fails fast
+        o.combinatorial = false;
+        hex::PeelResult r;
+        try {
+          r = hex::peel(part, o, std::nullopt, "part");
+        } catch (const MeshingError&) {
+          continue;  // some parts have no scheme (the hex stage then splits or peels the whole)
+        }
+        std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<std::uint32_t>> hexes_of;
+        for (std::uint32_t h = 0; h < r.mesh.hexes.size(); ++h) {
+          for (const auto& e : hex::kHexEdges) {
+            std::uint32_t u = r.mesh.hexes[h][static_cast<std::size_t>(e[0])], v = r.mesh.hexes[h][static_cast<std::size_t>(e[1])];
+            hexes_of[{std::min(u, v), std::max(u, v)}].push_back(h);
+          }
+        }
+        for (const auto& [e, hs] : hexes_of) {
+          const bool disc = e.second < part.num_vertices() && e.second >= original;
+          if (!disc || hs.size() != 1) continue;
+          ++(penalty ? singles_with : singles_without);
+          // Every such edge comes from a step the scheme flagged (taken as a last resort).
+          const std::uint32_t sheet = r.hex_sheet[hs[0]];
+          if (penalty) {
+            INFO("edge (", e.first, ", ", e.second, "), sheet ", sheet);
+            CHECK((sheet < r.steps.size() && r.steps[sheet].disc_single));
+          }
+        }
+        if (!penalty) {
+          for (const hex::SchemeStep& st : r.steps) CHECK_FALSE(st.disc_single);
+        }
+      }
+    }
+  }
+  MESSAGE("disc edges in a single hex: " << singles_without << " without the penalty, " << singles_with << " with it");
+  CHECK(singles_with < singles_without);  // 0 against 8 when this was written
 }
 
 TEST_CASE("split: random cycles with neighbouring equal labels (one or several U-turns)") {

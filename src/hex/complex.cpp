@@ -1,6 +1,7 @@
 #include "hex/complex.h"
 
 #include <algorithm>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -38,6 +39,43 @@ bool reversed_cycle(const FaceRec& a, const FaceRec& b) {
 std::string cell_name(std::uint32_t c) { return "hex " + std::to_string(c); }
 
 }  // namespace
+
+std::optional<std::string> find_thin_interior_edge(const HexMesh& mesh, const SurfaceMesh& boundary) {
+  // (edge key, hex) pairs, sorted: the hexes of an edge are one run.
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> eh;
+  eh.reserve(mesh.hexes.size() * 12);
+  const auto key = [](std::uint32_t u, std::uint32_t v) {
+    return u < v ? (std::uint64_t{u} << 32) | v : (std::uint64_t{v} << 32) | u;
+  };
+  for (std::size_t c = 0; c < mesh.hexes.size(); ++c) {
+    const auto& h = mesh.hexes[c];
+    for (const auto& e : kHexEdges) {
+      eh.emplace_back(key(h[static_cast<std::size_t>(e[0])], h[static_cast<std::size_t>(e[1])]), static_cast<std::uint32_t>(c));
+    }
+  }
+  std::sort(eh.begin(), eh.end());
+  std::vector<std::uint64_t> surface_edges;
+  for (EdgeId e : boundary.edges()) {
+    const HalfedgeId h = SurfaceMesh::halfedge(e);
+    surface_edges.push_back(key(boundary.from(h).idx(), boundary.to(h).idx()));
+  }
+  std::sort(surface_edges.begin(), surface_edges.end());
+  for (std::size_t i = 0; i < eh.size();) {
+    std::size_t j = i;
+    while (j < eh.size() && eh[j].first == eh[i].first) ++j;
+    if (j - i < 3) {
+      const auto u = static_cast<std::uint32_t>(eh[i].first >> 32), v = static_cast<std::uint32_t>(eh[i].first);
+      if (!std::binary_search(surface_edges.begin(), surface_edges.end(), eh[i].first)) {
+        std::string s = "interior edge (" + std::to_string(u) + ", " + std::to_string(v) + ") lies in " +
+                        std::to_string(j - i) + " hexes only:";
+        for (std::size_t k = i; k < j; ++k) s += " " + cell_name(eh[k].second);
+        return s;
+      }
+    }
+    i = j;
+  }
+  return std::nullopt;
+}
 
 HexComplexStats validate_hex_complex(const HexMesh& mesh, const SurfaceMesh& boundary) {
   HexComplexStats st;

@@ -32,6 +32,13 @@ struct HexComplexStats {
 // O(C log C).
 HexComplexStats validate_hex_complex(const HexMesh& mesh, const SurfaceMesh& boundary);
 
+// A necessary condition for an embedding with every hex corner positive: an interior edge (an
+// edge of some hex that is not an edge of `boundary`) lies in at least three hexes. With two,
+// their dihedral angles at the edge sum to 360°, so one corner at each end is flat or inverted
+// whatever the points (two hexes sharing two faces make such an edge). Returns the first such
+// edge and its hexes, or nullopt. Surface vertex i is hex-mesh point i. O(C log C).
+std::optional<std::string> find_thin_interior_edge(const HexMesh& mesh, const SurfaceMesh& boundary);
+
 // The single hexahedron bounded by a cube surface (6 quads, 8 vertices of degree 3), in VTK
 // order, as surface vertex ids, with face 0 as its bottom; nullopt if the surface is not a cube.
 // O(1).

@@ -22,16 +22,19 @@ void take_peel(MeshComponentResult& out, PeelResult&& p) {
 }
 
 // Checks the complex, smooths the interior and measures; returns the number of hexes still
-// inverted or degenerate (0: done).
+// inverted or degenerate (0: done). Throws MeshingError (stage "hex complex") without smoothing
+// when an interior edge lies in fewer than three hexes (find_thin_interior_edge).
 std::size_t check_and_smooth(MeshComponentResult& out, const SurfaceMesh& surface, const HexOptions& options) {
   out.mesh.hex_group.assign(out.mesh.hexes.size(), options.group);
   out.stats.hexes = out.mesh.hexes.size();
   out.stats.points = out.mesh.points.size();
   out.stats.interior_points = out.mesh.points.size() - surface.num_vertices();
-  if (options.validate) {
+  {
     const auto t0 = std::chrono::steady_clock::now();
-    validate_hex_complex(out.mesh, surface);
+    if (options.validate) validate_hex_complex(out.mesh, surface);
+    const std::optional<std::string> thin = find_thin_interior_edge(out.mesh, surface);
     out.stats.check_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (thin) throw MeshingError(options.component, "hex complex", "no embedding exists: " + *thin);
   }
   EmbedResult e = smooth_interior(out.mesh, surface.num_vertices(), options.embed);
   out.stats.smooth_seconds += e.seconds;
@@ -120,15 +123,18 @@ void add_stats(HexStats& st, const HexStats& parts) {
   add_stats(st, p);
   st.split_seconds += parts.split_seconds;
   st.splits += parts.splits;
+  st.splits_rejected += parts.splits_rejected;
 }
 
-PeelResult build_complex(const SurfaceMesh& s, std::size_t fixed, const HexOptions& options,
+PeelResult build_complex(const SurfaceMesh& s, std::size_t fixed, std::size_t original, const HexOptions& options,
                          const std::optional<Scheme>& external, int depth, HexStats& st);
 
 // Splits `s` along `sep` and builds both parts (build_complex, one level deeper), glued along
-// the disc and checked against `s`; nullopt when a part finds no scheme. Throws as split_along.
+// the disc and checked against `s`; nullopt when a part finds no scheme or the glued complex
+// has an interior edge in fewer than three hexes. Throws as split_along.
 std::optional<PeelResult> split_complex(const SurfaceMesh& s, const ChordSet& chords, const Separator& sep,
-                                        std::size_t fixed, const HexOptions& options, int depth, HexStats& st) {
+                                        std::size_t fixed, std::size_t original, const HexOptions& options, int depth,
+                                        HexStats& st) {
   const SplitParts parts = split_along(s, chords, sep);
   PeelResult out;
   out.mesh.points = s.positions().raw();
@@ -137,11 +143,13 @@ std::optional<PeelResult> split_complex(const SurfaceMesh& s, const ChordSet& ch
   std::uint32_t sheet_base = 0;
   for (int k = 0; k < 2; ++k) {
     const Renumbered part = renumber_part(parts.part[k], parts.global[k]);
-    const std::size_t part_fixed = static_cast<std::size_t>(
-        std::count_if(part.parent.begin(), part.parent.end(), [&](std::uint32_t g) { return g < fixed; }));
+    const auto below = [&](std::size_t bound) {
+      return static_cast<std::size_t>(
+          std::count_if(part.parent.begin(), part.parent.end(), [&](std::uint32_t g) { return g < bound; }));
+    };
     PeelResult sub;
     try {
-      sub = build_complex(part.mesh, part_fixed, options, std::nullopt, depth + 1, sub_stats);
+      sub = build_complex(part.mesh, below(fixed), below(original), options, std::nullopt, depth + 1, sub_stats);
     } catch (const MeshingError&) {
       return std::nullopt;  // this part has no scheme within the budget: the caller peels `s` whole
     }
@@ -173,35 +181,58 @@ std::optional<PeelResult> split_complex(const SurfaceMesh& s, const ChordSet& ch
   }
   out.mesh.hex_group.assign(out.mesh.hexes.size(), 0);
   if (options.validate) validate_hex_complex(out.mesh, s);  // the two parts glue into a ball bounded by s
+  // Both parts may have left a disc edge in a single hex (scheme.h makes that a last resort):
+  // the glued complex has no embedding, and the caller peels `s` whole.
+  if (find_thin_interior_edge(out.mesh, s)) {
+    ++st.splits_rejected;
+    return std::nullopt;
+  }
   add_stats(st, sub_stats);
   ++st.splits;
   return out;
 }
 
-// The hex complex of `s` (points 0..n-1 its vertices; vertices below `fixed` are fixed points):
-// when no chord is attractive (§4), or when the whole component's peel finds no scheme, and
-// the split is allowed, `s` is cut along a separating cycle (split.h) and both parts are built recursively;
-// otherwise, or when a part finds no scheme, one peel. The stats are added to `st`. Throws as
-// peel does.
-PeelResult build_complex(const SurfaceMesh& s, std::size_t fixed, const HexOptions& options,
+// The hex complex of `s` (points 0..n-1 its vertices; vertices below `fixed` are fixed points,
+// vertices from `original` on lie inside the discs of enclosing splits).
+// When the split is allowed (options.split, depth, size), the order of attempts is:
+//  1. when no chord is attractive (§4), a split along a separating cycle (split.h), both parts
+//     built recursively;
+//  2. the geometric peel (with the lookahead retry) without its most expensive fallback, the
+//     combinatorial search (scheme.h);
+//  3. when that finds no scheme, the split (if 1 did not try it): smaller parts are easier to
+//     search (§4: a balanced partition also speeds meshing up), and a part that finds no scheme
+//     is split again, down to max_split_depth;
+//  4. the whole peel with the combinatorial search.
+// Without the split, the whole peel only. The stats are added to `st`. Throws as peel does.
+PeelResult build_complex(const SurfaceMesh& s, std::size_t fixed, std::size_t original, const HexOptions& options,
                          const std::optional<Scheme>& external, int depth, HexStats& st) {
   SchemeOptions so = options.scheme;
   so.fixed_vertices = fixed;
+  so.original_vertices = original;
   const bool may_split = options.split != SplitMode::never && depth < options.max_split_depth &&
                          s.num_faces() >= options.min_split_faces &&
                          !(external && options.scheme.mode == SchemeMode::external);
+  auto full_peel = [&]() {
+    PeelResult p = peel(s, so, external, options.component);
+    add_stats(st, p.stats);
+    return p;
+  };
+  if (!may_split) return full_peel();
   bool split_tried = false;
   auto try_split = [&]() -> std::optional<PeelResult> {
     split_tried = true;
     const auto t0 = std::chrono::steady_clock::now();
     const ChordSet chords = compute_chords(s);
     SplitStats ss;
-    const std::optional<Separator> sep = find_separator(s, chords, options.split_options, ss);
+    const std::vector<Separator> seps =
+        find_separators(s, chords, options.split_options, ss, static_cast<std::size_t>(std::max(options.split_candidates, 0)));
     st.split_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (!sep) return std::nullopt;
-    return split_complex(s, chords, *sep, fixed, options, depth, st);
+    for (const Separator& sep : seps) {
+      if (std::optional<PeelResult> r = split_complex(s, chords, sep, fixed, original, options, depth, st)) return r;
+    }
+    return std::nullopt;
   };
-  if (may_split) {
+  {
     const auto t0 = std::chrono::steady_clock::now();
     const std::optional<SchemeStep> first = best_first_step(s, so);
     st.split_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -209,18 +240,20 @@ PeelResult build_complex(const SurfaceMesh& s, std::size_t fixed, const HexOptio
       if (std::optional<PeelResult> r = try_split()) return std::move(*r);
     }
   }
+  SchemeOptions cheap = so;
+  cheap.combinatorial = false;
   try {
-    PeelResult p = peel(s, so, external, options.component);
+    PeelResult p = peel(s, cheap, external, options.component);
     add_stats(st, p.stats);
     return p;
   } catch (const MeshingError& e) {
-    if (!may_split || split_tried || depth > 0 || e.stage() != "hex scheme") throw;
-    // No scheme for the whole component: smaller parts are easier to search (§4: a balanced
-    // partition also speeds meshing up). Only at the top, so that failing searches do not
-    // multiply down the levels.
-    if (std::optional<PeelResult> r = try_split()) return std::move(*r);
-    throw;
+    if (e.stage() != "hex scheme") throw;
   }
+  if (!split_tried) {
+    if (std::optional<PeelResult> r = try_split()) return std::move(*r);
+  }
+  so.lookahead_max_faces = 0;  // it failed above; the geometric search is cheap to repeat
+  return full_peel();
 }
 
 }  // namespace
@@ -262,7 +295,7 @@ namespace {
 MeshComponentResult mesh_once(const SurfaceMesh& surface, const HexOptions& options, const std::optional<Scheme>& external,
                               std::size_t& splits) {
   MeshComponentResult out;
-  PeelResult p = build_complex(surface, surface.num_vertices(), options, external, 0, out.stats);
+  PeelResult p = build_complex(surface, surface.num_vertices(), surface.num_vertices(), options, external, 0, out.stats);
   splits = out.stats.splits;
   const std::size_t pinned = static_cast<std::size_t>(
       std::count_if(p.steps.begin(), p.steps.end(), [](const SchemeStep& s) { return s.pinned; }));
@@ -275,10 +308,16 @@ MeshComponentResult mesh_once(const SurfaceMesh& surface, const HexOptions& opti
              " sheets would have corners pinned flat by the input surface";
   } else {
     take_peel(out, std::move(p));
-    const std::size_t bad = check_and_smooth(out, surface, options);
-    if (bad == 0) return out;
-    if (options.pillow != PillowMode::automatic) throw_smoothing_failure(out, options);
-    reason = std::to_string(bad) + " hexes stayed inverted without it";
+    std::size_t bad = 0;
+    try {
+      bad = check_and_smooth(out, surface, options);
+    } catch (const MeshingError& e) {
+      if (options.pillow != PillowMode::automatic || e.stage() != "hex complex") throw;
+      reason = "without it " + e.why();
+    }
+    if (reason.empty() && bad == 0) return out;
+    if (reason.empty() && options.pillow != PillowMode::automatic) throw_smoothing_failure(out, options);
+    if (reason.empty()) reason = std::to_string(bad) + " hexes stayed inverted without it";
     const HexStats keep = out.stats;
     out = MeshComponentResult{};
     out.stats = keep;
@@ -294,7 +333,7 @@ MeshComponentResult mesh_once(const SurfaceMesh& surface, const HexOptions& opti
   // Any order of `surface` is valid for its copy: the external one, else the one found above
   // (unless that came from split parts, whose steps do not name chords of `surface`).
   const std::optional<Scheme> order = external ? external : out.stats.splits > 0 ? std::nullopt : std::optional<Scheme>(found);
-  PeelResult q = build_complex(inner, 0, options, keep_external ? external : order, 0, out.stats);
+  PeelResult q = build_complex(inner, 0, n, options, keep_external ? external : order, 0, out.stats);
   splits = out.stats.splits;
   HexMesh mesh;
   mesh.points = surface.positions().raw();

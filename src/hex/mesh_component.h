@@ -44,6 +44,7 @@ struct HexOptions {
   double attractive_score = 0.5;    // a first elimination scoring this (scheme.h) needs no split
   int max_split_depth = 3;          // splits of splits (up to 2^depth parts)
   std::size_t min_split_faces = 48; // smaller surfaces are peeled whole
+  int split_candidates = 3;         // separators tried, cheapest first, until one gives two parts with schemes
   SplitOptions split_options;
 };
 
@@ -54,6 +55,8 @@ struct HexStats {
   bool external_scheme_used = false;
   bool combinatorial_search_used = false;  // the combinatorial search (scheme_search.h) gave the order
   std::size_t splits = 0;   // §4 splits (each makes two parts of one surface)
+  std::size_t splits_rejected = 0;  // splits given up because the glued parts left an interior edge in
+                                    // fewer than three hexes (complex.h, find_thin_interior_edge)
   double split_seconds = 0; // attractiveness tests, separators and disc meshes
   std::string split_failure; // why the attempt with splits failed, when the whole component was meshed instead
   bool pillowed = false;    // a pillow layer was inserted (sheet 0 of hex_sheet)

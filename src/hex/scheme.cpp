@@ -30,6 +30,7 @@ struct Option {
   bool sharp = false;
   bool folds = false;  // the new surface would fold back onto itself along the merged edges
   bool pinned = false;  // a hex corner with all four points on the input surface would be flat or inverted
+  bool disc_single = false;  // an edge of a split's disc would end in a single hex (valence_deviation)
   double valence = 0;   // valence_deviation
   std::size_t side_size = 0;  // |A|, computed when the option's group is reached
   int la_class = 0;  // lookahead attempt: 0 near the best lookahead, 1 below it (0 otherwise)
@@ -82,9 +83,13 @@ class Valences {
 
 // Mean deviation of the final valences from their targets over the edges the sheet on `side`
 // completes (the A walk: +1 hex; the contracted rungs a_i b_i: + the faces of A at a_i) and the
-// overshoot on the B walk (+1 hex, stays on the surface). O(|C| · degree).
+// overshoot on the B walk (+1 hex, stays on the surface). Sets `disc_single` when a completed
+// edge of the peeled surface with an endpoint at or above `original` (a vertex of a split's
+// disc, SchemeOptions::original_vertices) ends in a single hex: the part glued on the disc's
+// other side then must give it at least two (an interior edge of fewer than three hexes cannot
+// be embedded), and one hex spanning the flat disc has a flat corner. O(|C| · degree).
 double valence_deviation(const PeelSurface& s, const Chord& ch, const std::vector<std::uint32_t>& mark, std::uint32_t c,
-                         Side side, const Valences& val) {
+                         Side side, const Valences& val, std::size_t original, bool& disc_single) {
   const SurfaceMesh& m = s.mesh;
   const std::size_t n = ch.length();
   double dev = 0;
@@ -101,8 +106,12 @@ double valence_deviation(const PeelSurface& s, const Chord& ch, const std::vecto
       faces_a += mark[m.face(g).idx()] != c;
       g = m.rotate(g);
     } while (g != h0);
-    dev += std::abs(val.hexes(ga, gb) + faces_a - val.target(ga, gb));
-    if (ga != ga2) dev += std::abs(val.hexes(ga, ga2) + 1 - val.target(ga, ga2));
+    const int rung = val.hexes(ga, gb) + faces_a, walk = val.hexes(ga, ga2) + 1;
+    dev += std::abs(rung - val.target(ga, gb));
+    if (ga != ga2) dev += std::abs(walk - val.target(ga, ga2));
+    // An edge still in no hex is an edge of the peeled surface (points 0..n-1).
+    const auto on_disc = [&](std::uint32_t u, std::uint32_t v) { return u >= original || v >= original; };
+    disc_single = disc_single || (rung == 1 && on_disc(ga, gb)) || (ga != ga2 && walk == 1 && on_disc(ga, ga2));
     if (gb != gb2) dev += std::max(0.0, val.hexes(gb, gb2) + 1 - val.target(gb, gb2));
   }
   return dev / static_cast<double>(3 * n);
@@ -211,9 +220,9 @@ std::vector<Option> score_options(const PeelSurface& s, const ChordSet& cs, cons
       o.alignment = (side == Side::left ? align_l : align_r) / static_cast<double>(ch.length());
       o.folds = (side == Side::left ? fold_l : fold_r) < kFoldCos;
       o.pinned = pinned_corner_sj(s, ch, mark, c, side, fixed) < kPinnedSJ;
-      o.valence = valence_deviation(s, ch, mark, c, side, val);
+      o.valence = valence_deviation(s, ch, mark, c, side, val, opt.original_vertices, o.disc_single);
       o.score = (o.sharp ? 1.0 : 0.0) + o.alignment - opt.valence_weight * o.valence - (o.folds ? 10.0 : 0.0) -
-                (o.pinned ? 20.0 : 0.0);
+                (o.pinned ? 20.0 : 0.0) - (o.disc_single ? 20.0 : 0.0);
       o.bucket = std::lround(o.score * 20);
       out.push_back(o);
     }
@@ -313,6 +322,7 @@ SchemeStep step_of(const Option& o, const SurfaceMesh& surface, const ChordSet& 
   step.alignment = o.alignment;
   step.folds = o.folds;
   step.pinned = o.pinned;
+  step.disc_single = o.disc_single;
   return step;
 }
 

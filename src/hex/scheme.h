@@ -13,7 +13,10 @@
 // edges (normals more than 150° apart: the remaining solid would be flat there, as when both
 // caps of a thin cylinder are peeled towards the same middle ring) loses 10. An option whose
 // sheet would have a hex corner with all four points on the input surface (so fixed) and a
-// scaled Jacobian below 0.02 loses 20: no smoothing can repair such a corner.
+// scaled Jacobian below 0.02 loses 20: no smoothing can repair such a corner. On a part of a §4
+// split, an option that leaves an edge inside the disc in a single hex loses 20 as well: if the
+// part on the other side did the same, the glued edge would lie in two hexes only, and no
+// embedding has that (mesh_component.h checks the glued complex).
 // Valence term: an option loses valence_weight times the mean deviation of the edge valences
 // it settles from their targets — the A walk's edges leave the surface with one more hex, each
 // contracted edge a_i b_i with as many more as A has faces at a_i, the B walk's edges gain one
@@ -78,6 +81,9 @@ struct SchemeOptions {
                                 // input surface's), so the pinned-corner penalty applies to them; 0 for a
                                 // surface whose points may all move (the inner copy of a pillow layer),
                                 // a part's count of input vertices after a split (mesh_component.h)
+  std::size_t original_vertices = SIZE_MAX;  // surface vertices with this index or above lie inside a
+                                // split's disc (mesh_component.h): an option that leaves an edge with such
+                                // an end in a single hex is taken only as a last resort (scheme.cpp)
   SearchOptions search;
 };
 
@@ -90,6 +96,7 @@ struct SchemeStep {
   bool folds = false;            // predicted to fold the surface (taken as a last resort)
   bool pinned = false;           // a corner with all four points on the input surface is flat or
                                  // inverted (taken as a last resort; smoothing cannot repair it)
+  bool disc_single = false;      // an edge inside a split's disc ends in a single hex (last resort)
   double alignment = 0;
 };
 

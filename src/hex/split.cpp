@@ -263,8 +263,8 @@ std::string check_separator(const SurfaceMesh& m, const ChordSet& chords, const 
   return "";
 }
 
-std::optional<Separator> find_separator(const SurfaceMesh& m, const ChordSet& chords, const SplitOptions& opt,
-                                        SplitStats& stats) {
+std::vector<Separator> find_separators(const SurfaceMesh& m, const ChordSet& chords, const SplitOptions& opt,
+                                       SplitStats& stats, std::size_t max_count) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::size_t nf = m.num_faces(), nc = chords.chords.size();
   if (chords.edge_chord.size() != m.num_edges() || chords.face_chords.size() != nf)
@@ -272,9 +272,8 @@ std::optional<Separator> find_separator(const SurfaceMesh& m, const ChordSet& ch
   if (const std::size_t bad = chords.self_intersecting(); bad > 0)
     throw std::invalid_argument("find_separator: the surface has " + std::to_string(bad) +
                                 " self-intersecting chords (cancel them first, §3.1)");
-  std::optional<Separator> best;
-  double best_score = std::numeric_limits<double>::infinity();
-  if (nc < 2 || nf < 8) return best;
+  std::vector<std::pair<double, Separator>> found;  // (score, separator) in the order met
+  if (nc < 2 || nf < 8 || max_count == 0) return {};
   const std::vector<double> cost = separator_edge_costs(m, opt);
   double mean = 0;
   for (double c : cost) mean += c;
@@ -348,12 +347,24 @@ std::optional<Separator> find_separator(const SurfaceMesh& m, const ChordSet& ch
       s.chord[1] = d2;
       const double imbalance = std::abs(static_cast<double>(s.faces[0]) - static_cast<double>(s.faces[1])) / static_cast<double>(nf);
       const double score = s.cost * (1 + opt.balance_weight * imbalance);
-      if (score < best_score) best_score = score, best = std::move(s);
+      const bool seen = std::any_of(found.begin(), found.end(), [&](const auto& f) { return f.second.face_side == s.face_side; });
+      if (!seen) found.emplace_back(score, std::move(s));
     }
     if (!any) ++stats.rejected_pairs;
   }
+  // Cheapest first; equal scores keep the order met (pairs farthest first), so results repeat.
+  std::stable_sort(found.begin(), found.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<Separator> out;
+  for (std::size_t k = 0; k < found.size() && k < max_count; ++k) out.push_back(std::move(found[k].second));
   stats.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return best;
+  return out;
+}
+
+std::optional<Separator> find_separator(const SurfaceMesh& m, const ChordSet& chords, const SplitOptions& opt,
+                                        SplitStats& stats) {
+  std::vector<Separator> all = find_separators(m, chords, opt, stats, 1);
+  if (all.empty()) return std::nullopt;
+  return std::move(all.front());
 }
 
 // ---------------------------------------------------------------------------------- §4.2

@@ -82,6 +82,11 @@ std::vector<double> separator_edge_costs(const SurfaceMesh& surface, const Split
 std::optional<Separator> find_separator(const SurfaceMesh& surface, const ChordSet& chords,
                                         const SplitOptions& options, SplitStats& stats);
 
+// The up to `max_count` cheapest distinct separators of the same search (different sides of the
+// faces), cheapest first: the first is find_separator's. O(find_separator).
+std::vector<Separator> find_separators(const SurfaceMesh& surface, const ChordSet& chords, const SplitOptions& options,
+                                       SplitStats& stats, std::size_t max_count);
+
 // Why `sep` is not a valid input of split_along (not simple, not the whole boundary of side 0,
 // odd label count, sizes, a self-intersecting chord), or "" if it is. O(n).
 std::string check_separator(const SurfaceMesh& surface, const ChordSet& chords, const Separator& sep);

@@ -121,6 +121,7 @@ nlohmann::json hex_result_json(const hex::MeshComponentResult& r, bool timings) 
                  {"external_scheme_used", r.stats.external_scheme_used},
                  {"combinatorial_search_used", r.stats.combinatorial_search_used}};
   j["splits"] = r.stats.splits;
+  j["splits_rejected"] = r.stats.splits_rejected;
   j["pillow"] = {{"used", r.stats.pillowed}};
   if (r.stats.pillowed) j["pillow"]["reason"] = r.stats.pillow_reason;
   if (!r.stats.split_failure.empty()) j["split_failure"] = r.stats.split_failure;
