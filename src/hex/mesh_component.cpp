@@ -209,6 +209,11 @@ PeelResult build_complex(const SurfaceMesh& s, std::size_t fixed, std::size_t or
   SchemeOptions so = options.scheme;
   so.fixed_vertices = fixed;
   so.original_vertices = original;
+  // The combinatorial search's budget shrinks 4× per split level: the 2^depth parts of a level
+  // share half of the level above's, so all levels together cost less than twice the top's
+  // (parts whose search fails would otherwise multiply the most expensive fallback).
+  so.search.max_checks >>= 2 * depth;
+  so.search.max_states >>= 2 * depth;
   const bool may_split = options.split != SplitMode::never && depth < options.max_split_depth &&
                          s.num_faces() >= options.min_split_faces &&
                          !(external && options.scheme.mode == SchemeMode::external);
@@ -224,8 +229,9 @@ PeelResult build_complex(const SurfaceMesh& s, std::size_t fixed, std::size_t or
     const auto t0 = std::chrono::steady_clock::now();
     const ChordSet chords = compute_chords(s);
     SplitStats ss;
-    const std::vector<Separator> seps =
-        find_separators(s, chords, options.split_options, ss, static_cast<std::size_t>(std::max(options.split_candidates, 0)));
+    // Several separators at the top only: below, each would multiply the searches of the levels under it.
+    const std::vector<Separator> seps = find_separators(
+        s, chords, options.split_options, ss, depth == 0 ? static_cast<std::size_t>(std::max(options.split_candidates, 0)) : 1);
     st.split_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     for (const Separator& sep : seps) {
       if (std::optional<PeelResult> r = split_complex(s, chords, sep, fixed, original, options, depth, st)) return r;

@@ -44,7 +44,8 @@ struct HexOptions {
   double attractive_score = 0.5;    // a first elimination scoring this (scheme.h) needs no split
   int max_split_depth = 3;          // splits of splits (up to 2^depth parts)
   std::size_t min_split_faces = 48; // smaller surfaces are peeled whole
-  int split_candidates = 3;         // separators tried, cheapest first, until one gives two parts with schemes
+  int split_candidates = 3;         // top-level separators tried, cheapest first, until one gives two parts
+                                    // with schemes (one below the top)
   SplitOptions split_options;
 };
 
