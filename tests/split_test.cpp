@@ -7,7 +7,6 @@
 #include <ctime>
 #include <fstream>
 #include <map>
-#include <numeric>
 #include <optional>
 #include <random>
 #include <set>
@@ -589,7 +588,8 @@ TEST_CASE("split: the parts can be split again (recursion keeps every invariant)
 TEST_CASE("split parts: sheets that leave a disc edge in a single hex are flagged and avoided") {
   // Gluing two parts that both leave a disc edge in one hex gives an interior edge of two
   // hexes, which no embedding has (complex.h). The scheme knows the disc by the vertex numbering
-  // (SchemeOptions::original_vertices): the part renumbered with its input vertices first.
+  // (SchemeOptions::original_vertices): the part renumbered with its input vertices first
+  // (renumber_part, as the hex stage does).
   std::size_t singles_with = 0, singles_without = 0;
   for (unsigned seed : {5u, 26u, 29u}) {
     CAPTURE(seed);
@@ -604,20 +604,7 @@ TEST_CASE("split parts: sheets that leave a disc edge in a single hex are flagge
     const SplitParts parts = split_along(m, chords, seps[0]);
     for (int k = 0; k < 2; ++k) {
       const std::vector<std::uint32_t>& g = parts.global[k];
-      std::vector<std::uint32_t> order(g.size());
-      std::iota(order.begin(), order.end(), 0u);
-      std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return g[a] < g[b]; });
-      std::vector<std::uint32_t> id(order.size());
-      for (std::uint32_t i = 0; i < order.size(); ++i) id[order[i]] = i;
-      const PolyMesh p = parts.part[k].to_poly();
-      PolyMesh q;
-      for (std::uint32_t v : order) q.points.push_back(p.points[v]);
-      for (std::size_t f = 0; f < p.num_faces(); ++f) {
-        std::vector<std::uint32_t> fv;
-        for (std::uint32_t v : p.face(f)) fv.push_back(id[v]);
-        q.add_face(fv);
-      }
-      const SurfaceMesh part = build(q);
+      const SurfaceMesh part = renumber_part(parts.part[k], g).mesh;
       const std::size_t original = static_cast<std::size_t>(
           std::count_if(g.begin(), g.end(), [&](std::uint32_t x) { return x < m.num_vertices(); }));
       for (const bool penalty : {false, true}) {

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <numeric>
 
 #include "core/chords.h"
 #include "core/errors.h"
@@ -75,31 +74,6 @@ Scheme scheme_of(const std::vector<SchemeStep>& steps) {
   return s;
 }
 
-
-// A part of a split renumbered by ascending parent id, so that the parent's fixed vertices
-// (its smallest ids) come first; parent[i] is the parent id of vertex i. O(n log n).
-struct Renumbered {
-  SurfaceMesh mesh;
-  std::vector<std::uint32_t> parent;
-};
-Renumbered renumber_part(const SurfaceMesh& part, const std::vector<std::uint32_t>& global) {
-  std::vector<std::uint32_t> order(part.num_vertices());
-  std::iota(order.begin(), order.end(), 0u);
-  std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return global[a] < global[b]; });
-  std::vector<std::uint32_t> id(order.size());
-  for (std::uint32_t k = 0; k < order.size(); ++k) id[order[k]] = k;
-  const PolyMesh p = part.to_poly();
-  PolyMesh q;
-  for (std::uint32_t v : order) q.points.push_back(p.points[v]);
-  for (std::size_t f = 0; f < p.num_faces(); ++f) {
-    std::vector<std::uint32_t> fv;
-    for (std::uint32_t v : p.face(f)) fv.push_back(id[v]);
-    q.add_face(fv, p.face_group[f]);
-  }
-  Renumbered r{SurfaceMesh::from_poly(q), {}};
-  for (std::uint32_t v : order) r.parent.push_back(global[v]);
-  return r;
-}
 
 // The search and build counters of a peel (or of split parts) added to `st`.
 void add_stats(HexStats& st, const SchemeStats& p) {
@@ -217,12 +191,12 @@ PeelResult build_complex(const SurfaceMesh& s, std::size_t fixed, std::size_t or
   const bool may_split = options.split != SplitMode::never && depth < options.max_split_depth &&
                          s.num_faces() >= options.min_split_faces &&
                          !(external && options.scheme.mode == SchemeMode::external);
-  auto full_peel = [&]() {
-    PeelResult p = peel(s, so, external, options.component);
+  auto peel_with = [&](const SchemeOptions& o) {
+    PeelResult p = peel(s, o, external, options.component);
     add_stats(st, p.stats);
     return p;
   };
-  if (!may_split) return full_peel();
+  if (!may_split) return peel_with(so);
   bool split_tried = false;
   auto try_split = [&]() -> std::optional<PeelResult> {
     split_tried = true;
@@ -249,17 +223,16 @@ PeelResult build_complex(const SurfaceMesh& s, std::size_t fixed, std::size_t or
   SchemeOptions cheap = so;
   cheap.combinatorial = false;
   try {
-    PeelResult p = peel(s, cheap, external, options.component);
-    add_stats(st, p.stats);
-    return p;
+    return peel_with(cheap);
   } catch (const MeshingError& e) {
     if (e.stage() != "hex scheme") throw;
   }
   if (!split_tried) {
     if (std::optional<PeelResult> r = try_split()) return std::move(*r);
   }
-  so.lookahead_max_faces = 0;  // it failed above; the geometric search is cheap to repeat
-  return full_peel();
+  SchemeOptions last = so;
+  last.lookahead_max_faces = 0;  // it failed above; the geometric search is cheap to repeat
+  return peel_with(last);
 }
 
 }  // namespace

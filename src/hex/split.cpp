@@ -706,4 +706,23 @@ SplitParts split_along(const SurfaceMesh& m, const ChordSet& chords, const Separ
   return s;
 }
 
+Renumbered renumber_part(const SurfaceMesh& part, const std::vector<std::uint32_t>& global) {
+  std::vector<std::uint32_t> order(part.num_vertices());
+  std::iota(order.begin(), order.end(), 0u);
+  std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return global[a] < global[b]; });
+  std::vector<std::uint32_t> id(order.size());
+  for (std::uint32_t k = 0; k < order.size(); ++k) id[order[k]] = k;
+  const PolyMesh p = part.to_poly();
+  PolyMesh q;
+  for (std::uint32_t v : order) q.points.push_back(p.points[v]);
+  for (std::size_t f = 0; f < p.num_faces(); ++f) {
+    std::vector<std::uint32_t> fv;
+    for (std::uint32_t v : p.face(f)) fv.push_back(id[v]);
+    q.add_face(fv, p.face_group[f]);
+  }
+  Renumbered r{SurfaceMesh::from_poly(q), {}};
+  for (std::uint32_t v : order) r.parent.push_back(global[v]);
+  return r;
+}
+
 }  // namespace hexcycle::hex

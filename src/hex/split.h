@@ -111,4 +111,13 @@ struct SplitParts {
 // simple, C in both parts, shared disc, faces partitioned). O(n + |C|² + disc quads · CG iterations).
 SplitParts split_along(const SurfaceMesh& surface, const ChordSet& chords, const Separator& sep);
 
+// A part of a split renumbered by ascending parent id (SplitParts::global), so that the
+// parent's vertices come first and keep their order (the fixed input vertices, then earlier
+// splits' disc vertices, then this split's); parent[i] is the parent id of vertex i. O(n log n).
+struct Renumbered {
+  SurfaceMesh mesh;
+  std::vector<std::uint32_t> parent;
+};
+Renumbered renumber_part(const SurfaceMesh& part, const std::vector<std::uint32_t>& global);
+
 }  // namespace hexcycle::hex
