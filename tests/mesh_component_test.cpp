@@ -25,12 +25,7 @@ namespace {
 // Hexes per edge of a hex mesh, by point pair.
 std::map<std::pair<std::uint32_t, std::uint32_t>, int> edge_valences(const HexMesh& m) {
   std::map<std::pair<std::uint32_t, std::uint32_t>, int> ev;
-  for (const auto& h : m.hexes) {
-    for (const auto& e : kHexEdges) {
-      const std::uint32_t a = h[static_cast<std::size_t>(e[0])], b = h[static_cast<std::size_t>(e[1])];
-      ++ev[{std::min(a, b), std::max(a, b)}];
-    }
-  }
+  for (const EdgeHex& e : edge_hexes(m)) ++ev[{e.u, e.v}];
   return ev;
 }
 

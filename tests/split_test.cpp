@@ -620,12 +620,7 @@ TEST_CASE("split parts: sheets that leave a disc edge in a single hex are flagge
           continue;  // some parts have no scheme (the hex stage then splits or peels the whole)
         }
         std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<std::uint32_t>> hexes_of;
-        for (std::uint32_t h = 0; h < r.mesh.hexes.size(); ++h) {
-          for (const auto& e : hex::kHexEdges) {
-            std::uint32_t u = r.mesh.hexes[h][static_cast<std::size_t>(e[0])], v = r.mesh.hexes[h][static_cast<std::size_t>(e[1])];
-            hexes_of[{std::min(u, v), std::max(u, v)}].push_back(h);
-          }
-        }
+        for (const hex::EdgeHex& e : hex::edge_hexes(r.mesh)) hexes_of[{e.u, e.v}].push_back(e.hex);
         for (const auto& [e, hs] : hexes_of) {
           const bool disc = e.second < part.num_vertices() && e.second >= original;
           if (!disc || hs.size() != 1) continue;

@@ -40,37 +40,36 @@ std::string cell_name(std::uint32_t c) { return "hex " + std::to_string(c); }
 
 }  // namespace
 
-std::optional<std::string> find_thin_interior_edge(const HexMesh& mesh, const SurfaceMesh& boundary) {
-  // (edge key, hex) pairs, sorted: the hexes of an edge are one run.
-  std::vector<std::pair<std::uint64_t, std::uint32_t>> eh;
-  eh.reserve(mesh.hexes.size() * 12);
-  const auto key = [](std::uint32_t u, std::uint32_t v) {
-    return u < v ? (std::uint64_t{u} << 32) | v : (std::uint64_t{v} << 32) | u;
-  };
+std::vector<EdgeHex> edge_hexes(const HexMesh& mesh) {
+  std::vector<EdgeHex> out;
+  out.reserve(mesh.hexes.size() * 12);
   for (std::size_t c = 0; c < mesh.hexes.size(); ++c) {
-    const auto& h = mesh.hexes[c];
     for (const auto& e : kHexEdges) {
-      eh.emplace_back(key(h[static_cast<std::size_t>(e[0])], h[static_cast<std::size_t>(e[1])]), static_cast<std::uint32_t>(c));
+      const std::uint32_t a = mesh.hexes[c][static_cast<std::size_t>(e[0])], b = mesh.hexes[c][static_cast<std::size_t>(e[1])];
+      out.push_back({std::min(a, b), std::max(a, b), static_cast<std::uint32_t>(c)});
     }
   }
-  std::sort(eh.begin(), eh.end());
-  std::vector<std::uint64_t> surface_edges;
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+std::optional<std::string> find_thin_interior_edge(const HexMesh& mesh, const SurfaceMesh& boundary) {
+  const std::vector<EdgeHex> eh = edge_hexes(mesh);
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> surface_edges;
   for (EdgeId e : boundary.edges()) {
     const HalfedgeId h = SurfaceMesh::halfedge(e);
-    surface_edges.push_back(key(boundary.from(h).idx(), boundary.to(h).idx()));
+    const std::uint32_t a = boundary.from(h).idx(), b = boundary.to(h).idx();
+    surface_edges.emplace_back(std::min(a, b), std::max(a, b));
   }
   std::sort(surface_edges.begin(), surface_edges.end());
   for (std::size_t i = 0; i < eh.size();) {
     std::size_t j = i;
-    while (j < eh.size() && eh[j].first == eh[i].first) ++j;
-    if (j - i < 3) {
-      const auto u = static_cast<std::uint32_t>(eh[i].first >> 32), v = static_cast<std::uint32_t>(eh[i].first);
-      if (!std::binary_search(surface_edges.begin(), surface_edges.end(), eh[i].first)) {
-        std::string s = "interior edge (" + std::to_string(u) + ", " + std::to_string(v) + ") lies in " +
-                        std::to_string(j - i) + " hexes only:";
-        for (std::size_t k = i; k < j; ++k) s += " " + cell_name(eh[k].second);
-        return s;
-      }
+    while (j < eh.size() && eh[j].u == eh[i].u && eh[j].v == eh[i].v) ++j;
+    if (j - i < 3 && !std::binary_search(surface_edges.begin(), surface_edges.end(), std::pair{eh[i].u, eh[i].v})) {
+      std::string s = "interior edge (" + std::to_string(eh[i].u) + ", " + std::to_string(eh[i].v) + ") lies in " +
+                      std::to_string(j - i) + " hexes only:";
+      for (std::size_t k = i; k < j; ++k) s += " " + cell_name(eh[k].hex);
+      return s;
     }
     i = j;
   }
@@ -165,16 +164,8 @@ HexComplexStats validate_hex_complex(const HexMesh& mesh, const SurfaceMesh& bou
     }
   }
 
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> edges;
-  edges.reserve(12 * nc);
-  for (const auto& h : mesh.hexes) {
-    for (const auto& e : kHexEdges) {
-      const std::uint32_t a = h[static_cast<std::size_t>(e[0])], b = h[static_cast<std::size_t>(e[1])];
-      edges.emplace_back(std::min(a, b), std::max(a, b));
-    }
-  }
-  std::sort(edges.begin(), edges.end());
-  st.edges = static_cast<std::size_t>(std::unique(edges.begin(), edges.end()) - edges.begin());
+  const std::vector<EdgeHex> eh = edge_hexes(mesh);
+  for (std::size_t i = 0; i < eh.size(); ++i) st.edges += i == 0 || eh[i].u != eh[i - 1].u || eh[i].v != eh[i - 1].v;
   st.euler = static_cast<long>(st.vertices) - static_cast<long>(st.edges) + static_cast<long>(st.faces) - static_cast<long>(st.cells);
   if (st.euler != 1) fail("Euler characteristic of a ball", "V - E + F - C = " + std::to_string(st.euler));
   return st;

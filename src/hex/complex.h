@@ -2,8 +2,11 @@
 // Combinatorial checks of a hex complex built by cycle elimination (§2: the sheets form a
 // shelling of a ball whose boundary is the input surface).
 #include <array>
+#include <compare>
 #include <cstdint>
 #include <optional>
+#include <string>
+#include <vector>
 
 #include "core/surface_mesh.h"
 #include "hex/hex_mesh.h"
@@ -31,6 +34,15 @@ struct HexComplexStats {
 // Euler characteristic V - E + F - C is 1. Surface vertex i is hex-mesh point i.
 // O(C log C).
 HexComplexStats validate_hex_complex(const HexMesh& mesh, const SurfaceMesh& boundary);
+
+// One (edge, hex) incidence: the edge's two points, smaller first.
+struct EdgeHex {
+  std::uint32_t u = 0, v = 0, hex = 0;
+  auto operator<=>(const EdgeHex&) const = default;
+};
+// Every (edge, hex) incidence of `mesh` (12 per hex), sorted, so that the hexes of one edge
+// form one run. O(C log C).
+std::vector<EdgeHex> edge_hexes(const HexMesh& mesh);
 
 // A necessary condition for an embedding with every hex corner positive: an interior edge (an
 // edge of some hex that is not an edge of `boundary`) lies in at least three hexes. With two,
