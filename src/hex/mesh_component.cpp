@@ -4,6 +4,8 @@
 #include <chrono>
 #include <cstdio>
 
+#include <spdlog/spdlog.h>
+
 #include "core/chords.h"
 #include "core/errors.h"
 #include "hex/complex.h"
@@ -124,7 +126,9 @@ std::optional<PeelResult> split_complex(const SurfaceMesh& s, const ChordSet& ch
     PeelResult sub;
     try {
       sub = build_complex(part.mesh, below(fixed), below(original), options, std::nullopt, depth + 1, sub_stats);
-    } catch (const MeshingError&) {
+    } catch (const MeshingError& e) {
+      spdlog::debug("{}: split level {}: part {} ({} quads) failed: stage {}", options.component, depth + 1, k,
+                    part.mesh.num_faces(), e.stage());
       return std::nullopt;  // this part has no scheme within the budget: the caller peels `s` whole
     }
     std::vector<std::uint32_t> map(sub.mesh.points.size());
@@ -158,6 +162,8 @@ std::optional<PeelResult> split_complex(const SurfaceMesh& s, const ChordSet& ch
   // Both parts may have left a disc edge in a single hex (scheme.h makes that a last resort):
   // the glued complex has no embedding, and the caller peels `s` whole.
   if (find_thin_interior_edge(out.mesh, s)) {
+    spdlog::debug("{}: split level {}: the glued parts leave an interior edge in fewer than three hexes",
+                  options.component, depth);
     ++st.splits_rejected;
     return std::nullopt;
   }
@@ -192,9 +198,17 @@ PeelResult build_complex(const SurfaceMesh& s, std::size_t fixed, std::size_t or
                          s.num_faces() >= options.min_split_faces &&
                          !(external && options.scheme.mode == SchemeMode::external);
   auto peel_with = [&](const SchemeOptions& o) {
-    PeelResult p = peel(s, o, external, options.component);
-    add_stats(st, p.stats);
-    return p;
+    const auto t0 = std::chrono::steady_clock::now();
+    try {
+      PeelResult p = peel(s, o, external, options.component);
+      add_stats(st, p.stats);
+      return p;
+    } catch (const MeshingError& e) {
+      spdlog::debug("{}: split level {}: peel of {} quads ({}) failed after {:.1f} s", options.component, depth,
+                    s.num_faces(), o.combinatorial ? "with the combinatorial search" : "geometric and lookahead",
+                    std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      throw;
+    }
   };
   if (!may_split) return peel_with(so);
   bool split_tried = false;
@@ -207,6 +221,7 @@ PeelResult build_complex(const SurfaceMesh& s, std::size_t fixed, std::size_t or
     const std::vector<Separator> seps = find_separators(
         s, chords, options.split_options, ss, depth == 0 ? static_cast<std::size_t>(std::max(options.split_candidates, 0)) : 1);
     st.split_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    spdlog::debug("{}: split level {}: {} quads, {} separators", options.component, depth, s.num_faces(), seps.size());
     for (const Separator& sep : seps) {
       if (std::optional<PeelResult> r = split_complex(s, chords, sep, fixed, original, options, depth, st)) return r;
     }
