@@ -175,3 +175,33 @@ TEST_CASE("split (§4): balls are cut where no chord is attractive; the glued co
   CHECK(b.stats.splits == 0);
   CHECK(b.mesh.hexes.size() == 60);
 }
+
+TEST_CASE("pillow after a split: the inner copy takes the split complex as it is, no second search") {
+  const SurfaceMesh s = test::build(cubed_sphere(4));
+  HexOptions o;
+  o.component = "cubed";
+  const MeshComponentResult split = mesh_component(s, o, std::nullopt);
+  REQUIRE(split.stats.splits >= 1);
+  REQUIRE_FALSE(split.stats.pillowed);
+  o.pillow = PillowMode::always;
+  const MeshComponentResult r = mesh_component(s, o, std::nullopt);
+  CHECK(r.stats.pillowed);
+  CHECK(r.stats.pillow_reused_split);
+  CHECK(r.stats.splits == split.stats.splits);  // the splits of the one search, none for the copy
+  // Layer first (one hex per quad), then the split complex on the copy's points (ids + n).
+  const auto n = static_cast<std::uint32_t>(s.num_vertices());
+  REQUIRE(r.mesh.hexes.size() == s.num_faces() + split.mesh.hexes.size());
+  for (std::size_t k = 0; k < split.mesh.hexes.size(); ++k) {
+    auto expect = split.mesh.hexes[k];
+    for (auto& i : expect) i += n;
+    CHECK(r.mesh.hexes[s.num_faces() + k] == expect);
+  }
+  validate_hex_complex(r.mesh, s);
+  CHECK_FALSE(find_thin_interior_edge(r.mesh, s));
+  CHECK(r.quality.inverted == 0);
+  for (VertexId v : s.vertices()) CHECK(r.mesh.points[v.idx()] == s.position(v));
+  // The copy's points are free: none of the layer's bottom points is on the input surface.
+  for (std::size_t h = 0; h < s.num_faces(); ++h) {
+    for (std::size_t k = 0; k < 4; ++k) CHECK(r.mesh.hexes[h][k] >= n);
+  }
+}

@@ -83,7 +83,7 @@ TEST_CASE("sweep: random radial spheres, cancelled, meshed" * doctest::skip()) {
   // Refined (§3.2, with the Lemma 5 order) as well.
   const SurfaceMesh m = test::build(test::random_radial_sphere(2, 1));
   check_meshed(run(m, "radial1-refined", 0.5));
-  CHECK(meshed >= 5);  // seeds 1, 2, 4, 5 and 8 meshed when this was written (README, "Known gaps")
+  CHECK(meshed >= 7);  // all seeds but 3 meshed when this was written (README, "Known gaps")
 }
 
 TEST_CASE("Gmsh triangle ball (quadrangulated)") {

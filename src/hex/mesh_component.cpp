@@ -294,6 +294,11 @@ MeshComponentResult mesh_once(const SurfaceMesh& surface, const HexOptions& opti
   const std::size_t pinned = static_cast<std::size_t>(
       std::count_if(p.steps.begin(), p.steps.end(), [](const SchemeStep& s) { return s.pinned; }));
   const Scheme found = scheme_of(p.steps);
+  // A complex built from split parts is valid for any surface with the same connectivity, but
+  // its order is not one of the surface's (the parts' steps name their own chords): kept, so
+  // that the pillow's inner copy reuses it instead of searching from scratch.
+  std::optional<PeelResult> split_complex_kept;
+  if (out.stats.splits > 0) split_complex_kept = p;
   std::string reason;
   if (options.pillow == PillowMode::always) {
     reason = "asked for";
@@ -308,6 +313,7 @@ MeshComponentResult mesh_once(const SurfaceMesh& surface, const HexOptions& opti
     } catch (const MeshingError& e) {
       if (options.pillow != PillowMode::automatic || e.stage() != "hex complex") throw;
       reason = "without it " + e.why();
+      split_complex_kept.reset();  // no embedding: an interior edge in too few hexes stays so under a pillow
     }
     if (reason.empty() && bad == 0) return out;
     if (reason.empty() && options.pillow != PillowMode::automatic) throw_smoothing_failure(out, options);
@@ -326,8 +332,18 @@ MeshComponentResult mesh_once(const SurfaceMesh& surface, const HexOptions& opti
   const bool keep_external = external && options.scheme.mode == SchemeMode::external;
   // Any order of `surface` is valid for its copy: the external one, else the one found above
   // (unless that came from split parts, whose steps do not name chords of `surface`).
-  const std::optional<Scheme> order = external ? external : out.stats.splits > 0 ? std::nullopt : std::optional<Scheme>(found);
-  PeelResult q = build_complex(inner, 0, n, options, keep_external ? external : order, 0, out.stats);
+  PeelResult q;
+  if (split_complex_kept && !keep_external) {
+    // The split complex of `surface` bounded by the inner copy: its surface points take the
+    // copy's positions, its interior points keep the initial embedding (smoothing moves them).
+    q = std::move(*split_complex_kept);
+    std::copy(inner.positions().raw().begin(), inner.positions().raw().end(), q.mesh.points.begin());
+    out.stats.pillow_reused_split = true;
+  } else {
+    const std::optional<Scheme> order =
+        external ? external : out.stats.splits > 0 ? std::nullopt : std::optional<Scheme>(found);
+    q = build_complex(inner, 0, n, options, keep_external ? external : order, 0, out.stats);
+  }
   splits = out.stats.splits;
   HexMesh mesh;
   mesh.points = surface.positions().raw();

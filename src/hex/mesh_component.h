@@ -18,7 +18,11 @@ namespace hexcycle::hex {
 // A pillow layer (one hexahedron per input quad between the surface and an inner copy of it)
 // frees the first sheets from the input surface: without it, a sheet whose side walls are
 // almost coplanar with its outer faces has corners with all four points on the surface (fixed),
-// which no smoothing can repair (scheme.h, "pinned").
+// which no smoothing can repair (scheme.h, "pinned"). The inner copy has the surface's
+// connectivity, so any complex of the surface bounds it too: a complex glued from §4 split parts
+// is reused as it is (its points on the copy's positions); otherwise the copy is searched again
+// with the order found for the surface as its fallback (the split parts' orders name their own
+// chords, which is why a split complex is reused rather than re-searched).
 enum class PillowMode : std::uint8_t {
   automatic,  // when the scheme has pinned sheets, or smoothing without it leaves inverted hexes
   always,
@@ -62,6 +66,7 @@ struct HexStats {
   std::string split_failure; // why the attempt with splits failed, when the whole component was meshed instead
   bool pillowed = false;    // a pillow layer was inserted (sheet 0 of hex_sheet)
   std::string pillow_reason;
+  bool pillow_reused_split = false;  // the pillow's inner copy took the complex of the split parts (no new search)
   SmoothResult smoothing;
 };
 

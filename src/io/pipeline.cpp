@@ -123,7 +123,10 @@ nlohmann::json hex_result_json(const hex::MeshComponentResult& r, bool timings) 
   j["splits"] = r.stats.splits;
   j["splits_rejected"] = r.stats.splits_rejected;
   j["pillow"] = {{"used", r.stats.pillowed}};
-  if (r.stats.pillowed) j["pillow"]["reason"] = r.stats.pillow_reason;
+  if (r.stats.pillowed) {
+    j["pillow"]["reason"] = r.stats.pillow_reason;
+    j["pillow"]["reused_split_complex"] = r.stats.pillow_reused_split;
+  }
   if (!r.stats.split_failure.empty()) j["split_failure"] = r.stats.split_failure;
   j["quality"] = quality_json(r.quality);
   j["smoothing"] = {{"untangled", r.stats.smoothing.untangled},
