@@ -295,10 +295,11 @@ MeshComponentResult mesh_once(const SurfaceMesh& surface, const HexOptions& opti
       std::count_if(p.steps.begin(), p.steps.end(), [](const SchemeStep& s) { return s.pinned; }));
   const Scheme found = scheme_of(p.steps);
   // A complex built from split parts is valid for any surface with the same connectivity, but
-  // its order is not one of the surface's (the parts' steps name their own chords): kept, so
-  // that the pillow's inner copy reuses it instead of searching from scratch.
-  std::optional<PeelResult> split_complex_kept;
-  if (out.stats.splits > 0) split_complex_kept = p;
+  // its order is not one of the surface's (the parts' steps name their own chords): `p` stays
+  // intact on every way to the pillow, whose inner copy then reuses it instead of searching again.
+  // (An external order in external mode never splits: build_complex's may_split.)
+  const bool reuse_split = out.stats.splits > 0;
+  bool embeddable = true;  // no interior edge in fewer than three hexes
   std::string reason;
   if (options.pillow == PillowMode::always) {
     reason = "asked for";
@@ -306,14 +307,15 @@ MeshComponentResult mesh_once(const SurfaceMesh& surface, const HexOptions& opti
     reason = std::to_string(pinned) + " of " + std::to_string(p.steps.size()) +
              " sheets would have corners pinned flat by the input surface";
   } else {
-    take_peel(out, std::move(p));
+    // Smoothing may fail and send the complex under a pillow: then it is reused, so `out` gets a copy.
+    take_peel(out, reuse_split && options.pillow == PillowMode::automatic ? PeelResult(p) : std::move(p));
     std::size_t bad = 0;
     try {
       bad = check_and_smooth(out, surface, options);
     } catch (const MeshingError& e) {
       if (options.pillow != PillowMode::automatic || e.stage() != "hex complex") throw;
       reason = "without it " + e.why();
-      split_complex_kept.reset();  // no embedding: an interior edge in too few hexes stays so under a pillow
+      embeddable = false;  // an interior edge in too few hexes stays so under a pillow
     }
     if (reason.empty() && bad == 0) return out;
     if (reason.empty() && options.pillow != PillowMode::automatic) throw_smoothing_failure(out, options);
@@ -325,24 +327,21 @@ MeshComponentResult mesh_once(const SurfaceMesh& surface, const HexOptions& opti
   }
 
   // Pillow layer: one hex per input quad between the surface and an inner copy of it whose
-  // points are free; the copy has the same connectivity, so the order found above is valid
-  // for it and serves as the fallback of its own (geometric) search.
+  // points are free. The copy has the same connectivity, so the split complex bounds it as it
+  // is: its surface points take the copy's positions, its interior points keep the initial
+  // embedding (smoothing moves them). Otherwise the copy is searched, with any order of
+  // `surface` as the fallback: the external one, else the one found above (not after a split
+  // whose glued complex had no embedding: the parts' steps do not name chords of `surface`).
   const std::size_t n = surface.num_vertices();
   const SurfaceMesh inner = pillow_inner_surface(surface, options.pillow_depth);
-  const bool keep_external = external && options.scheme.mode == SchemeMode::external;
-  // Any order of `surface` is valid for its copy: the external one, else the one found above
-  // (unless that came from split parts, whose steps do not name chords of `surface`).
   PeelResult q;
-  if (split_complex_kept && !keep_external) {
-    // The split complex of `surface` bounded by the inner copy: its surface points take the
-    // copy's positions, its interior points keep the initial embedding (smoothing moves them).
-    q = std::move(*split_complex_kept);
+  if (reuse_split && embeddable) {
+    q = std::move(p);
     std::copy(inner.positions().raw().begin(), inner.positions().raw().end(), q.mesh.points.begin());
     out.stats.pillow_reused_split = true;
   } else {
-    const std::optional<Scheme> order =
-        external ? external : out.stats.splits > 0 ? std::nullopt : std::optional<Scheme>(found);
-    q = build_complex(inner, 0, n, options, keep_external ? external : order, 0, out.stats);
+    const std::optional<Scheme> order = external ? external : reuse_split ? std::nullopt : std::optional<Scheme>(found);
+    q = build_complex(inner, 0, n, options, order, 0, out.stats);
   }
   splits = out.stats.splits;
   HexMesh mesh;
