@@ -192,8 +192,9 @@ PeelResult build_complex(const SurfaceMesh& s, std::size_t fixed, std::size_t or
   // The combinatorial search's budget shrinks 4× per split level: the 2^depth parts of a level
   // share half of the level above's, so all levels together cost less than twice the top's
   // (parts whose search fails would otherwise multiply the most expensive fallback).
-  so.search.max_checks >>= 2 * depth;
-  so.search.max_states >>= 2 * depth;
+  const int shift = std::min(2 * depth, 63);  // (a shift by the width or more is undefined)
+  so.search.max_checks >>= shift;
+  so.search.max_states >>= shift;
   const bool may_split = options.split != SplitMode::never && depth < options.max_split_depth &&
                          s.num_faces() >= options.min_split_faces &&
                          !(external && options.scheme.mode == SchemeMode::external);
