@@ -551,7 +551,7 @@ TEST_CASE("external scheme: order followed, bad edge rejected, self-intersecting
   CHECK(r.steps[0].chord == s.order[0]);
   CHECK(r.steps[1].chord == s.order[1]);
   CHECK(r.mesh.hexes.size() == 12);
-  Scheme bad{{ChordRef{0, 0}}};
+  Scheme bad{{ChordRef{0, 0}}, 0, {}, {}};
   CHECK_THROWS_AS(peel(m, o, bad, "x"), std::invalid_argument);
   PolyMesh rad;  // the radial graph of a triangle: one chord passing every quad twice
   for (int i = 0; i < 3; ++i) rad.points.push_back({std::cos(2.1 * i), std::sin(2.1 * i), 0});

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <set>
 #include <string>
 
 #include "core/errors.h"
@@ -11,9 +12,12 @@
 #include "core/surface_mesh.h"
 #include "hex/complex.h"
 #include "hex/mesh_component.h"
+#include "core/chords.h"
 #include "hex/scheme.h"
+#include "io/pipeline.h"
 #include "io/surface_io.h"
 #include "surface/quadrangulate.h"
+#include "surface/refine.h"
 
 #include "test_meshes.h"
 
@@ -204,4 +208,48 @@ TEST_CASE("pillow after a split: the inner copy takes the split complex as it is
   for (std::size_t h = 0; h < s.num_faces(); ++h) {
     for (std::size_t k = 0; k < 4; ++k) CHECK(r.mesh.hexes[h][k] >= n);
   }
+}
+
+TEST_CASE("Lemma 5 with a split coarse complex: the inserted curves peeled, the coarse surface left split and glued") {
+  // The cubed sphere meshes only through a §4 split (no chord is attractive), so no order of its
+  // chords is a scheme to hand over. Its refinement's inserted curves, peeled in reverse insertion
+  // order, leave the cubed sphere's connectivity, which is split and glued on.
+  const SurfaceMesh coarse = test::build(cubed_sphere(4));
+  surface::DensityField uniform;
+  uniform.keep = false;
+  uniform.size = 0.2;
+  const surface::RefineResult rr = surface::refine(coarse, uniform);
+  const Scheme order = io::lemma5_scheme(coarse, rr, {0, 0, 0}, "lemma5", nullptr);  // coarse part: no scheme
+  REQUIRE(order.inserted > 0);
+  HexOptions o;
+  o.component = "lemma5";
+  HexStats st;
+  const std::optional<PeelResult> p = lemma5_complex(rr.mesh, o, order, st);
+  REQUIRE(p);
+  CHECK(st.lemma5_glued);
+  CHECK(st.splits >= 1);
+  CHECK(validate_hex_complex(p->mesh, rr.mesh).euler == 1);
+  CHECK_FALSE(find_thin_interior_edge(p->mesh, rr.mesh));
+  // The first steps eliminate exactly the inserted curves.
+  const ChordSet cs = compute_chords(rr.mesh);
+  std::set<std::uint32_t> inserted, peeled;
+  for (std::size_t k = 0; k < order.inserted; ++k) inserted.insert(*chord_of_edge(rr.mesh, cs, order.order[k]));
+  REQUIRE(p->steps.size() > order.inserted);
+  for (std::size_t k = 0; k < order.inserted; ++k) peeled.insert(*chord_of_edge(rr.mesh, cs, p->steps[k].chord));
+  CHECK(peeled == inserted);
+  // Without the coarse mesh the peeled surface itself is searched (its geometry is the initial
+  // embedding's). There a level-2 split's parts both join points 32 and 42 of C by an edge (an
+  // input edge on one side, inside the other): glued, a face lies in three hexes. That split is
+  // given up (meet_outside_disc), and another one glues.
+  Scheme bare = order;
+  bare.coarse = SurfaceMesh{};
+  bare.coarse_face.clear();
+  HexStats bare_stats;
+  const std::optional<PeelResult> q = lemma5_complex(rr.mesh, o, bare, bare_stats);
+  REQUIRE(q);
+  CHECK(bare_stats.lemma5_glued);
+  CHECK(bare_stats.splits_rejected >= 1);
+  CHECK(validate_hex_complex(q->mesh, rr.mesh).euler == 1);
+  CHECK_FALSE(find_thin_interior_edge(q->mesh, rr.mesh));
+  CHECK_THROWS_AS(lemma5_complex(rr.mesh, o, Scheme{order.order, 0, {}, {}}, st), std::invalid_argument);
 }

@@ -210,6 +210,71 @@ TEST_CASE("Lemma 5: reversed insertion order completed by the coarse scheme is a
   CHECK(checked == 4);
 }
 
+TEST_CASE("Lemma 5: peeling the inserted curves in reverse insertion order leaves exactly the coarse mesh") {
+  // peel_prefix eliminates the refinement's curves only; every face of the surface left copies a
+  // refined quad, which lies in one coarse quad (RefineResult::coarse_face). The claim of the
+  // proof is that this is an isomorphism: one face left per coarse quad, neighbours to neighbours.
+  surface::DensityField uniform;
+  uniform.keep = false;
+  uniform.size = 0.25;
+  surface::DensityField graded = uniform;
+  graded.size = 0.4;
+  graded.attractors.push_back({surface::Attractor::Kind::point, {1, 1, 1}, {}, 0.3, 0.1, 1.3});
+  for (int which = 0; which < 4; ++which) {
+    CAPTURE(which);
+    const SurfaceMesh coarse = which == 0   ? test::build(cubed_sphere(2))
+                               : which == 1 ? test::build(box_surface(2, 2, 2, 2, 2, 2))
+                                            : cancelled_radial(which == 2 ? 0u : 3u);
+    const surface::RefineResult rr = surface::refine(coarse, which == 1 ? graded : uniform);
+    // The search is off: the order's coarse part is the chords in id order, not a scheme.
+    const Scheme s = io::lemma5_scheme(coarse, rr, {0, 0, 0}, "lemma5", nullptr);
+    REQUIRE(s.inserted > 0);
+    const PrefixPeel pre = peel_prefix(rr.mesh, {}, s, s.inserted, "prefix");
+    CHECK(pre.complex.steps.size() == s.inserted);
+    const SurfaceMesh& rest = pre.rest.mesh;
+    REQUIRE(rest.num_faces() == coarse.num_faces());
+    CHECK(rest.num_vertices() == coarse.num_vertices());
+    std::vector<std::uint32_t> image(rest.num_faces());
+    std::vector<int> hit(coarse.num_faces(), 0);
+    for (FaceId f : rest.faces()) {
+      image[f.idx()] = rr.coarse_face[pre.rest.origin_face[f.idx()]].idx();
+      ++hit[image[f.idx()]];
+    }
+    CHECK(std::count(hit.begin(), hit.end(), 1) == static_cast<long>(coarse.num_faces()));
+    auto neighbours = [](const SurfaceMesh& m, FaceId f) {
+      std::set<std::uint32_t> n;
+      const HalfedgeId h0 = m.halfedge(f);
+      HalfedgeId h = h0;
+      do {
+        n.insert(m.face(SurfaceMesh::twin(h)).idx());
+        h = m.next(h);
+      } while (h != h0);
+      return n;
+    };
+    std::size_t kept = 0;
+    for (FaceId f : rest.faces()) {
+      std::set<std::uint32_t> mapped;
+      for (std::uint32_t g : neighbours(rest, f)) mapped.insert(image[g]);
+      if (mapped == neighbours(coarse, FaceId(image[f.idx()]))) ++kept;
+    }
+    CHECK(kept == rest.num_faces());
+    CHECK(pre.complex.mesh.hexes.size() > 0);
+    for (VertexId v : rest.vertices()) CHECK(pre.rest.global[v.idx()] < pre.complex.mesh.points.size());
+  }
+}
+
+TEST_CASE("peel_prefix: a bad prefix is refused") {
+  const SurfaceMesh box = test::build(box_surface(2, 2, 2));
+  const ChordSet cs = compute_chords(box);
+  const Scheme twice{{chord_ref(box, cs.chords[0]), chord_ref(box, cs.chords[0])}, 2, {}, {}};
+  CHECK_THROWS_WITH_AS(peel_prefix(box, {}, twice, 2, "box"), doctest::Contains("different chords"), std::invalid_argument);
+  CHECK_THROWS_AS(peel_prefix(box, {}, twice, 3, "box"), std::invalid_argument);
+  const Scheme one{{chord_ref(box, cs.chords[0])}, 1, {}, {}};
+  const PrefixPeel p = peel_prefix(box, {}, one, 1, "box");
+  CHECK(p.complex.steps.size() == 1);
+  CHECK(p.rest.mesh.num_faces() == 16);  // a 2x2x1 box: one layer of the 2x2x2 box peeled
+}
+
 TEST_CASE("job key stages.hex.search_checks sets the combinatorial search budget") {
   const std::string head = R"({"components": [{"shape": {"type": "box", "cells": [1, 1, 1], "size": [1, 1, 1]}}], "stages": {"hex": )";
   const io::Job j = io::parse_job(head + R"({"search_checks": 5000}}})", "job.json");
@@ -256,7 +321,7 @@ TEST_CASE("pinned corners: a sheet whose walk runs across a flat face is flagged
   REQUIRE(middle);
   SchemeOptions ext;
   ext.mode = SchemeMode::external;
-  const PeelResult forced = peel(box, ext, Scheme{{*middle}}, "forced");
+  const PeelResult forced = peel(box, ext, Scheme{{*middle}, 0, {}, {}}, "forced");
   REQUIRE(!forced.steps.empty());
   CHECK(forced.steps.front().chord == *middle);
   CHECK(forced.steps.front().pinned);

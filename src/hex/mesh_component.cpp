@@ -1,8 +1,11 @@
 #include "hex/mesh_component.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cstdio>
+#include <iterator>
+#include <stdexcept>
 
 #include <spdlog/spdlog.h>
 
@@ -105,9 +108,203 @@ void add_stats(HexStats& st, const HexStats& parts) {
 PeelResult build_complex(const SurfaceMesh& s, std::size_t fixed, std::size_t original, const HexOptions& options,
                          const std::optional<Scheme>& external, int depth, HexStats& st);
 
+// Appends `sub`, the complex of a surface whose vertex i is point parent[i] of `out`: its other
+// points are appended, its hexes and steps renamed (a sub-complex's steps name its own points,
+// its disc points too when it was split), its sheets numbered from `sheet_base`. Returns the
+// first sheet number after them. O(|sub|).
+std::uint32_t append_complex(PeelResult& out, const PeelResult& sub, const std::vector<std::uint32_t>& parent,
+                             std::uint32_t sheet_base) {
+  std::vector<std::uint32_t> map(sub.mesh.points.size());
+  for (std::size_t i = 0; i < map.size(); ++i) {
+    if (i < parent.size()) {
+      map[i] = parent[i];
+    } else {
+      map[i] = static_cast<std::uint32_t>(out.mesh.points.size());
+      out.mesh.points.push_back(sub.mesh.points[i]);
+    }
+  }
+  for (auto hx : sub.mesh.hexes) {
+    for (auto& i : hx) i = map[i];
+    out.mesh.hexes.push_back(hx);
+  }
+  std::uint32_t top = sheet_base;
+  for (std::uint32_t h : sub.hex_sheet) {
+    out.hex_sheet.push_back(sheet_base + h);
+    top = std::max(top, sheet_base + h + 1);
+  }
+  for (SchemeStep step : sub.steps) {
+    step.chord = {map[step.chord.u], map[step.chord.v]};
+    out.steps.push_back(step);
+  }
+  return top;
+}
+
+// The coarse vertex of every vertex of the surface left by a Lemma 5 prefix: every face of
+// `rest` copies a quad of the refinement (origin_face), which lies in one coarse quad; this map
+// is an isomorphism (Lemma 5's proof; tests check it), and the rotation of each face is the one
+// that maps its neighbours to the coarse quad's. Throws std::logic_error naming the broken
+// guarantee when a face maps to no coarse quad or the vertex map is not a bijection. O(n).
+std::vector<std::uint32_t> coarse_vertices(const PeelSurface& rest, const Scheme& order) {
+  const SurfaceMesh& m = rest.mesh;
+  const SurfaceMesh& c = order.coarse;
+  auto broken = [](const std::string& why) {
+    return std::logic_error("Lemma 5 guarantee 'the inserted curves leave the coarse mesh' broken: " + why);
+  };
+  if (m.num_faces() != c.num_faces() || m.num_vertices() != c.num_vertices()) {
+    throw broken(std::to_string(m.num_faces()) + " quads and " + std::to_string(m.num_vertices()) + " vertices left for " +
+                 std::to_string(c.num_faces()) + " and " + std::to_string(c.num_vertices()));
+  }
+  std::vector<std::uint32_t> image(m.num_faces());
+  for (FaceId f : m.faces()) {
+    const std::uint32_t o = rest.origin_face[f.idx()];
+    if (o >= order.coarse_face.size() || order.coarse_face[o] >= c.num_faces()) throw broken("face without a coarse quad");
+    image[f.idx()] = order.coarse_face[o];
+  }
+  constexpr std::uint32_t kUnset = UINT32_MAX;
+  std::vector<std::uint32_t> to_coarse(m.num_vertices(), kUnset);
+  for (FaceId f : m.faces()) {
+    std::array<HalfedgeId, 4> h{}, g{};
+    h[0] = m.halfedge(f);
+    g[0] = c.halfedge(FaceId(image[f.idx()]));
+    for (std::size_t i = 1; i < 4; ++i) h[i] = m.next(h[i - 1]), g[i] = c.next(g[i - 1]);
+    int rotation = -1;
+    for (int k = 0; k < 4 && rotation < 0; ++k) {
+      bool all = true;
+      for (std::size_t i = 0; i < 4 && all; ++i) {
+        all = image[m.face(SurfaceMesh::twin(h[i])).idx()] ==
+              c.face(SurfaceMesh::twin(g[(i + static_cast<std::size_t>(k)) % 4])).idx();
+      }
+      if (all) rotation = k;
+    }
+    if (rotation < 0) throw broken("the neighbours of face " + std::to_string(f.idx()) + " are not its coarse quad's");
+    for (std::size_t i = 0; i < 4; ++i) {
+      const std::uint32_t v = m.from(h[i]).idx(), w = c.from(g[(i + static_cast<std::size_t>(rotation)) % 4]).idx();
+      if (to_coarse[v] != kUnset && to_coarse[v] != w) throw broken("vertex " + std::to_string(v) + " maps to two coarse vertices");
+      to_coarse[v] = w;
+    }
+  }
+  std::vector<char> hit(c.num_vertices(), 0);
+  for (std::uint32_t v = 0; v < m.num_vertices(); ++v) {
+    if (to_coarse[v] == kUnset || hit[to_coarse[v]]++) throw broken("the vertex map is not a bijection");
+  }
+  return to_coarse;
+}
+
+// Lemma 5 with any complex of the coarse mesh: the refinement's curves (the first
+// external.inserted entries) are peeled in that order (peel_prefix); the surface left has the
+// coarse mesh's connectivity and is meshed as a component of its own (build_complex, with its
+// splits and searches), its complex glued on. The proof of Lemma 5 needs nothing of the coarse
+// complex but that it exists, so this meshes whenever the coarse mesh does, also when its complex
+// comes from split parts (whose orders are not schemes of the refinement). nullopt when a part
+// fails or the glued complex has an interior edge in fewer than three hexes.
+std::optional<PeelResult> glue_lemma5(const SurfaceMesh& s, std::size_t fixed, const HexOptions& options,
+                                      const Scheme& external, int depth, HexStats& st) {
+  const auto t0 = std::chrono::steady_clock::now();
+  SchemeOptions so = options.scheme;
+  so.fixed_vertices = fixed;
+  so.original_vertices = s.num_vertices();
+  PrefixPeel pre;
+  try {
+    pre = peel_prefix(s, so, external, external.inserted, options.component);
+  } catch (const MeshingError& e) {
+    spdlog::debug("{}: Lemma 5: the {} inserted curves could not be peeled: {}", options.component, external.inserted,
+                  e.why());
+    return std::nullopt;
+  }
+  add_stats(st, pre.complex.stats);
+  // With the coarse mesh in the order, the coarse surface left is the coarse mesh itself (same
+  // connectivity, coarse_vertices): its complex is the one mesh_component would search on it, on
+  // its own geometry and with its points fixed (the peeled surface's geometry is only the initial
+  // embedding's guess). The glued complex keeps the peeled positions of its boundary, and the
+  // smoother moves the rest. Without it, the peeled surface is searched.
+  Renumbered rest;
+  std::size_t rest_fixed = 0;
+  const SurfaceMesh* coarse = &rest.mesh;
+  if (external.coarse.num_faces() > 0) {
+    const std::vector<std::uint32_t> to_coarse = coarse_vertices(pre.rest, external);
+    rest.parent.assign(to_coarse.size(), 0);
+    for (std::size_t v = 0; v < to_coarse.size(); ++v) rest.parent[to_coarse[v]] = pre.rest.global[v];
+    coarse = &external.coarse;
+    rest_fixed = coarse->num_vertices();
+  } else {
+    rest = renumber_part(pre.rest.mesh, pre.rest.global);  // input points first
+    rest_fixed = static_cast<std::size_t>(
+        std::count_if(rest.parent.begin(), rest.parent.end(), [&](std::uint32_t g) { return g < fixed; }));
+  }
+  spdlog::debug("{}: Lemma 5: {} inserted curves peeled in {:.1f} s ({} hexes); the coarse surface left has {} quads",
+                options.component, external.inserted,
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
+                pre.complex.mesh.hexes.size(), coarse->num_faces());
+  HexStats sub_stats;
+  PeelResult sub;
+  try {
+    sub = build_complex(*coarse, rest_fixed, coarse->num_vertices(), options, std::nullopt, depth, sub_stats);
+  } catch (const MeshingError& e) {
+    spdlog::debug("{}: Lemma 5: the coarse surface left ({} quads) failed: stage {}", options.component,
+                  coarse->num_faces(), e.stage());
+    return std::nullopt;
+  }
+  for (std::size_t i = 0; i < rest.parent.size(); ++i) sub.mesh.points[i] = pre.complex.mesh.points[rest.parent[i]];
+  PeelResult out = std::move(pre.complex);
+  append_complex(out, sub, rest.parent, static_cast<std::uint32_t>(out.steps.size()));
+  out.mesh.hex_group.assign(out.mesh.hexes.size(), 0);
+  if (options.validate) validate_hex_complex(out.mesh, s);
+  if (find_thin_interior_edge(out.mesh, s)) {
+    spdlog::debug("{}: Lemma 5: the glued complex leaves an interior edge in fewer than three hexes", options.component);
+    return std::nullopt;
+  }
+  add_stats(st, sub_stats);
+  st.lemma5_glued = true;
+  return out;
+}
+
+// The two parts' complexes of a split may share only the disc's edges: both were built alone,
+// and either may join two points of C by an edge inside it, which the other may also have (inside
+// it, or as an input edge between two points of C off C). Glued, that edge is one edge of both:
+// the union is no ball (its Euler characteristic is 2 instead of 1, and a face with all four
+// points on C may lie in three hexes). Returns such an edge, or nullopt. Part k's hexes are
+// mesh.hexes[first_hex[k] .. first_hex[k + 1]); the disc is the last faces of parts.part[0].
+// O(C log C).
+std::optional<std::string> meet_outside_disc(const HexMesh& mesh, const std::size_t first_hex[3], const SplitParts& parts) {
+  using Edge = std::pair<std::uint32_t, std::uint32_t>;
+  auto edges_of = [&](int k) {
+    std::vector<Edge> e;
+    for (std::size_t h = first_hex[k]; h < first_hex[k + 1]; ++h) {
+      for (const auto& [a, b] : kHexEdges) {
+        const std::uint32_t u = mesh.hexes[h][static_cast<std::size_t>(a)], v = mesh.hexes[h][static_cast<std::size_t>(b)];
+        e.emplace_back(std::min(u, v), std::max(u, v));
+      }
+    }
+    std::sort(e.begin(), e.end());
+    e.erase(std::unique(e.begin(), e.end()), e.end());
+    return e;
+  };
+  const std::vector<Edge> e0 = edges_of(0), e1 = edges_of(1);
+  std::vector<Edge> both;
+  std::set_intersection(e0.begin(), e0.end(), e1.begin(), e1.end(), std::back_inserter(both));
+  std::vector<Edge> disc;
+  const SurfaceMesh& p0 = parts.part[0];
+  const std::size_t first_disc = p0.num_faces() - parts.disc_quads;
+  for (std::size_t f = first_disc; f < p0.num_faces(); ++f) {
+    const std::vector<VertexId> fv = p0.face_vertices(FaceId(static_cast<std::uint32_t>(f)));
+    for (std::size_t i = 0; i < fv.size(); ++i) {
+      const std::uint32_t u = parts.global[0][fv[i].idx()], v = parts.global[0][fv[(i + 1) % fv.size()].idx()];
+      disc.emplace_back(std::min(u, v), std::max(u, v));
+    }
+  }
+  std::sort(disc.begin(), disc.end());
+  for (const Edge& e : both) {
+    if (!std::binary_search(disc.begin(), disc.end(), e)) {
+      return "points " + std::to_string(e.first) + " and " + std::to_string(e.second) + " are joined in both parts";
+    }
+  }
+  return std::nullopt;
+}
+
 // Splits `s` along `sep` and builds both parts (build_complex, one level deeper), glued along
-// the disc and checked against `s`; nullopt when a part finds no scheme or the glued complex
-// has an interior edge in fewer than three hexes. Throws as split_along.
+// the disc and checked against `s`; nullopt when a part finds no scheme, the parts' complexes
+// meet outside the disc (meet_outside_disc) or the glued complex has an interior edge in fewer
+// than three hexes. Throws as split_along.
 std::optional<PeelResult> split_complex(const SurfaceMesh& s, const ChordSet& chords, const Separator& sep,
                                         std::size_t fixed, std::size_t original, const HexOptions& options, int depth,
                                         HexStats& st) {
@@ -117,6 +314,7 @@ std::optional<PeelResult> split_complex(const SurfaceMesh& s, const ChordSet& ch
   out.mesh.points.insert(out.mesh.points.end(), parts.disc_positions.begin(), parts.disc_positions.end());
   HexStats sub_stats;
   std::uint32_t sheet_base = 0;
+  std::size_t first_hex[3] = {0, 0, 0};  // part k's hexes: [first_hex[k], first_hex[k + 1])
   for (int k = 0; k < 2; ++k) {
     const Renumbered part = renumber_part(parts.part[k], parts.global[k]);
     const auto below = [&](std::size_t bound) {
@@ -131,33 +329,15 @@ std::optional<PeelResult> split_complex(const SurfaceMesh& s, const ChordSet& ch
                     part.mesh.num_faces(), e.stage());
       return std::nullopt;  // this part has no scheme within the budget: the caller peels `s` whole
     }
-    std::vector<std::uint32_t> map(sub.mesh.points.size());
-    for (std::size_t i = 0; i < map.size(); ++i) {
-      if (i < part.parent.size()) {
-        map[i] = part.parent[i];
-      } else {
-        map[i] = static_cast<std::uint32_t>(out.mesh.points.size());
-        out.mesh.points.push_back(sub.mesh.points[i]);
-      }
-    }
-    for (auto hx : sub.mesh.hexes) {
-      for (auto& i : hx) i = map[i];
-      out.mesh.hexes.push_back(hx);
-    }
-    std::uint32_t top = 0;
-    for (std::uint32_t h : sub.hex_sheet) {
-      out.hex_sheet.push_back(sheet_base + h);
-      top = std::max(top, h + 1);
-    }
-    sheet_base += top;
-    for (SchemeStep step : sub.steps) {
-      // A sub-part's steps name its own points (its disc points too, when it was split
-      // again): map them like the points.
-      step.chord = {map[step.chord.u], map[step.chord.v]};
-      out.steps.push_back(step);
-    }
+    first_hex[k + 1] = out.mesh.hexes.size() + sub.mesh.hexes.size();
+    sheet_base = append_complex(out, sub, part.parent, sheet_base);
   }
   out.mesh.hex_group.assign(out.mesh.hexes.size(), 0);
+  if (const std::optional<std::string> why = meet_outside_disc(out.mesh, first_hex, parts)) {
+    spdlog::debug("{}: split level {}: the parts' complexes meet outside the disc: {}", options.component, depth, *why);
+    ++st.splits_rejected;
+    return std::nullopt;
+  }
   if (options.validate) validate_hex_complex(out.mesh, s);  // the two parts glue into a ball bounded by s
   // Both parts may have left a disc edge in a single hex (scheme.h makes that a last resort):
   // the glued complex has no embedding, and the caller peels `s` whole.
@@ -179,11 +359,16 @@ std::optional<PeelResult> split_complex(const SurfaceMesh& s, const ChordSet& ch
 //     built recursively;
 //  2. the geometric peel (with the lookahead retry) without its most expensive fallback, the
 //     combinatorial search (scheme.h);
+//  2b. when that fails and `external` names a refinement's inserted curves (Scheme::inserted):
+//     Lemma 5 with the coarse mesh meshed on its own (glue_lemma5), which has a guarantee;
 //  3. when that finds no scheme, the split (if 1 did not try it): smaller parts are easier to
 //     search (§4: a balanced partition also speeds meshing up), and a part that finds no scheme
 //     is split again, down to max_split_depth;
 //  4. the whole peel with the combinatorial search.
-// Without the split, the whole peel only. The stats are added to `st`. Throws as peel does.
+// Without the split: 2, 2b, then 4 (with no inserted curves, the whole peel only). The geometric
+// peel goes first because it gives better hexes when it succeeds (boss_tri.obj --size 0.1:
+// average scaled Jacobian 0.81 against 0.67 with 2b first). The stats are added to `st`.
+// Throws as peel does.
 PeelResult build_complex(const SurfaceMesh& s, std::size_t fixed, std::size_t original, const HexOptions& options,
                          const std::optional<Scheme>& external, int depth, HexStats& st) {
   SchemeOptions so = options.scheme;
@@ -211,7 +396,27 @@ PeelResult build_complex(const SurfaceMesh& s, std::size_t fixed, std::size_t or
       throw;
     }
   };
-  if (!may_split) return peel_with(so);
+  SchemeOptions cheap = so;
+  cheap.combinatorial = false;
+  SchemeOptions last = so;
+  last.lookahead_max_faces = 0;  // when the cheap peel failed; the geometric search is cheap to repeat
+  // Lemma 5 with the coarse mesh meshed on its own, when the order's coarse part is not a scheme
+  // (the pipeline's search found none) or the geometric peel fails: before the splits and the
+  // combinatorial search, which have no guarantee.
+  const bool lemma5 = external && external->inserted > 0;
+  auto cheap_then_lemma5 = [&]() -> std::optional<PeelResult> {
+    try {
+      return peel_with(cheap);
+    } catch (const MeshingError& e) {
+      if (e.stage() != "hex scheme") throw;
+    }
+    return glue_lemma5(s, fixed, options, *external, depth, st);
+  };
+  if (!may_split) {
+    if (!lemma5) return peel_with(so);
+    if (std::optional<PeelResult> r = cheap_then_lemma5()) return std::move(*r);
+    return peel_with(last);
+  }
   bool split_tried = false;
   auto try_split = [&]() -> std::optional<PeelResult> {
     split_tried = true;
@@ -236,18 +441,18 @@ PeelResult build_complex(const SurfaceMesh& s, std::size_t fixed, std::size_t or
       if (std::optional<PeelResult> r = try_split()) return std::move(*r);
     }
   }
-  SchemeOptions cheap = so;
-  cheap.combinatorial = false;
-  try {
-    return peel_with(cheap);
-  } catch (const MeshingError& e) {
-    if (e.stage() != "hex scheme") throw;
+  if (lemma5) {
+    if (std::optional<PeelResult> r = cheap_then_lemma5()) return std::move(*r);
+  } else {
+    try {
+      return peel_with(cheap);
+    } catch (const MeshingError& e) {
+      if (e.stage() != "hex scheme") throw;
+    }
   }
   if (!split_tried) {
     if (std::optional<PeelResult> r = try_split()) return std::move(*r);
   }
-  SchemeOptions last = so;
-  last.lookahead_max_faces = 0;  // it failed above; the geometric search is cheap to repeat
   return peel_with(last);
 }
 
@@ -299,7 +504,7 @@ MeshComponentResult mesh_once(const SurfaceMesh& surface, const HexOptions& opti
   // its order is not one of the surface's (the parts' steps name their own chords): `p` stays
   // intact on every way to the pillow, whose inner copy then reuses it instead of searching again.
   // (An external order in external mode never splits: build_complex's may_split.)
-  const bool reuse_split = out.stats.splits > 0;
+  const bool reuse_split = out.stats.splits > 0 || out.stats.lemma5_glued;
   bool embeddable = true;  // no interior edge in fewer than three hexes
   std::string reason;
   if (options.pillow == PillowMode::always) {
@@ -378,6 +583,12 @@ MeshComponentResult mesh_once(const SurfaceMesh& surface, const HexOptions& opti
 }
 
 }  // namespace
+
+std::optional<PeelResult> lemma5_complex(const SurfaceMesh& refined, const HexOptions& options, const Scheme& order,
+                                         HexStats& stats) {
+  if (order.inserted == 0) throw std::invalid_argument("lemma5_complex: the order names no inserted curve");
+  return glue_lemma5(refined, refined.num_vertices(), options, order, 0, stats);
+}
 
 MeshComponentResult mesh_component(const SurfaceMesh& surface, const HexOptions& options,
                                    const std::optional<Scheme>& external) {

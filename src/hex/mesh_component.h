@@ -66,7 +66,9 @@ struct HexStats {
   std::string split_failure; // why the attempt with splits failed, when the whole component was meshed instead
   bool pillowed = false;    // a pillow layer was inserted (sheet 0 of hex_sheet)
   std::string pillow_reason;
-  bool pillow_reused_split = false;  // the pillow's inner copy took the complex of the split parts (no new search)
+  bool pillow_reused_split = false;  // the pillow's inner copy took the glued complex (split parts, Lemma 5; no new search)
+  bool lemma5_glued = false;  // the refinement's curves were peeled in reverse insertion order and a complex of
+                              // the coarse surface left glued on (Scheme::inserted)
   SmoothResult smoothing;
 };
 
@@ -83,6 +85,19 @@ struct MeshComponentResult {
 // The inner copy of a pillow layer: the same mesh with every vertex moved inward along its
 // area-weighted normal by `depth` times the mean length of its edges. O(n).
 SurfaceMesh pillow_inner_surface(const SurfaceMesh& surface, double depth);
+
+// Lemma 5 with any complex of the coarse mesh (Scheme::inserted): the refinement's curves are
+// peeled in reverse insertion order (peel_prefix), the coarse surface left is meshed as a
+// component of its own (§4 splits and every search, as options allow) and its complex glued on,
+// checked against `refined` (validate_hex_complex). The proof of Lemma 5 needs of the coarse
+// complex only that it exists, so this meshes whenever the coarse mesh does, also when the coarse
+// complex comes from split parts (whose orders are not schemes of the refinement). mesh_component
+// takes this way when the geometric peel fails, before its splits and the combinatorial search.
+// nullopt (logged at debug) when the prefix or the coarse surface fails, or the glued complex
+// has an interior edge in fewer than three hexes. The stats are added to `stats`;
+// std::invalid_argument when order.inserted is 0. O(peel) on both parts.
+std::optional<PeelResult> lemma5_complex(const SurfaceMesh& refined, const HexOptions& options, const Scheme& order,
+                                         HexStats& stats);
 
 // Meshes a closed all-quad genus-0 surface that is simple and 3-connected (run_job checks
 // that). Throws MeshingError(options.component, stage, why) when a chord self-intersects ("needs

@@ -328,12 +328,17 @@ SchemeStep step_of(const Option& o, const SurfaceMesh& surface, const ChordSet& 
 
 // A level of the peel: the surface, its chords and its options scored (with the lookahead
 // classes if asked) and sorted. `input_vertices`: the peeled input's vertex count. O(scoring).
+// With prefix > 0 only the options of chords ranked below it are kept (peel_prefix).
 Level make_level(PeelSurface s, const ChordSet& original, const std::vector<int>& ext_rank, const SchemeOptions& opt,
-                 std::size_t input_vertices, const Valences& val, bool with_lookahead, SchemeStats& st) {
+                 std::size_t input_vertices, const Valences& val, bool with_lookahead, SchemeStats& st,
+                 std::size_t prefix = 0) {
   Level L;
   L.surface = std::move(s);
   L.chords = compute_chords(L.surface.mesh);
   L.options = score_options(L.surface, L.chords, original, ext_rank, opt, std::min(opt.fixed_vertices, input_vertices), val);
+  if (prefix > 0) {
+    std::erase_if(L.options, [&](const Option& o) { return static_cast<std::size_t>(o.ext_rank) >= prefix; });
+  }
   if (with_lookahead && L.chords.chords.size() > 3) classify_by_lookahead(L.options, L.surface.mesh, L.chords, st);
   sort_options(L.options);
   st.options_scored += L.options.size();
@@ -343,10 +348,13 @@ Level make_level(PeelSurface s, const ChordSet& original, const std::vector<int>
 struct Attempt {
   std::optional<PeelResult> result;
   std::string failure;
+  PeelSurface rest;  // prefix mode: the surface left after the prefix
 };
 
+// The geometric peel (with the external ranks first when given). Prefix mode (prefix > 0): only
+// the chords ranked below `prefix` are eliminated, and the search stops when none is left.
 Attempt run_search(const SurfaceMesh& surface, const ChordSet& original, const SchemeOptions& opt,
-                   const std::vector<int>& ext_rank, bool with_lookahead = false) {
+                   const std::vector<int>& ext_rank, bool with_lookahead = false, std::size_t prefix = 0) {
   Attempt out;
   PeelResult r;
   r.mesh.points = surface.positions().raw();
@@ -355,7 +363,7 @@ Attempt run_search(const SurfaceMesh& surface, const ChordSet& original, const S
   auto t = Clock::now();
   Valences val(surface);
   auto open_level = [&](PeelSurface s, std::size_t hexes_before, std::size_t points_before) {
-    Level L = make_level(std::move(s), original, ext_rank, opt, surface.num_vertices(), val, with_lookahead, r.stats);
+    Level L = make_level(std::move(s), original, ext_rank, opt, surface.num_vertices(), val, with_lookahead, r.stats, prefix);
     L.hexes_before = hexes_before;
     L.points_before = points_before;
     levels.push_back(std::move(L));
@@ -365,7 +373,11 @@ Attempt run_search(const SurfaceMesh& surface, const ChordSet& original, const S
   std::string first_dead_end;
   while (true) {
     Level& L = levels.back();
-    if (L.surface.mesh.num_faces() == 6) {
+    if (prefix > 0 && L.options.empty()) {  // every chord of the prefix is eliminated
+      out.rest = std::move(L.surface);
+      break;
+    }
+    if (prefix == 0 && L.surface.mesh.num_faces() == 6) {
       if (const auto cube = cube_hex(L.surface.mesh)) {
         std::array<std::uint32_t, 8> hx{};
         for (int k = 0; k < 8; ++k) hx[static_cast<std::size_t>(k)] = L.surface.global[(*cube)[static_cast<std::size_t>(k)]];
@@ -375,7 +387,7 @@ Attempt run_search(const SurfaceMesh& surface, const ChordSet& original, const S
       }
     }
     std::optional<Option> o;
-    if (L.chords.chords.size() > 3) o = next_feasible(L, r.stats);
+    if (L.chords.chords.size() > 3 || prefix > 0) o = next_feasible(L, r.stats);
     if (!o) {
       if (first_dead_end.empty()) first_dead_end = dead_end_report(L, surface, original, steps.size());
       if (levels.size() <= 1 || r.stats.backtracks >= static_cast<std::size_t>(std::max(opt.max_backtracks, 0))) {
@@ -517,6 +529,33 @@ PeelResult peel(const SurfaceMesh& surface, const SchemeOptions& options, const 
   if (!a.result) throw MeshingError(component, "hex scheme", why);
   a.result->stats.external_used = use_external_first;
   return std::move(*a.result);
+}
+
+PrefixPeel peel_prefix(const SurfaceMesh& surface, const SchemeOptions& options, const Scheme& order, std::size_t count,
+                       const std::string& component) {
+  const ChordSet original = compute_chords(surface);
+  if (original.self_intersecting() > 0) {
+    throw MeshingError(component, "hex scheme", std::to_string(original.self_intersecting()) + " chords self-intersect");
+  }
+  if (count == 0 || count > order.order.size()) {
+    throw std::invalid_argument("peel_prefix: prefix of " + std::to_string(count) + " entries of an order of " +
+                                std::to_string(order.order.size()));
+  }
+  const std::vector<int> rank = scheme_rank(surface, original, order);
+  const std::size_t named = static_cast<std::size_t>(
+      std::count_if(rank.begin(), rank.end(), [&](int r) { return static_cast<std::size_t>(r) < count; }));
+  if (named != count) {
+    throw std::invalid_argument("peel_prefix: the first " + std::to_string(count) + " entries name " +
+                                std::to_string(named) + " different chords");
+  }
+  const auto t0 = Clock::now();
+  Attempt a = run_search(surface, original, options, rank, false, count);
+  if (!a.result) {
+    throw MeshingError(component, "hex scheme", "the first " + std::to_string(count) + " chords of the order: " + a.failure);
+  }
+  a.result->stats.external_used = true;
+  a.result->stats.search_seconds = since(t0) - a.result->stats.build_seconds;
+  return PrefixPeel{std::move(*a.result), std::move(a.rest)};
 }
 
 }  // namespace hexcycle::hex

@@ -48,9 +48,17 @@ struct ChordRef {
   auto operator<=>(const ChordRef&) const = default;
 };
 
-// An elimination order, earliest first; it need not name every chord.
+// An elimination order, earliest first; it need not name every chord. The first `inserted`
+// entries may be a refinement's curves in reverse insertion order (Lemma 5, surface/refine.h):
+// peeled first, they leave the coarse mesh's connectivity (peel_prefix), which mesh_component
+// then meshes on its own when the rest of the order fails — on the coarse mesh's geometry when
+// `coarse` is given with the coarse quad of every quad of the surface (`coarse_face`), else on
+// the peeled surface's.
 struct Scheme {
   std::vector<ChordRef> order;
+  std::size_t inserted = 0;
+  SurfaceMesh coarse;
+  std::vector<std::uint32_t> coarse_face;
 };
 
 enum class SchemeMode : std::uint8_t {
@@ -144,5 +152,20 @@ std::optional<SchemeStep> best_first_step(const SurfaceMesh& surface, const Sche
 // O(eliminations · (n + options' feasibility checks)) plus backtracking.
 PeelResult peel(const SurfaceMesh& surface, const SchemeOptions& options, const std::optional<Scheme>& external,
                 const std::string& component);
+
+// Lemma 5, first part: eliminates exactly the chords named by the first `count` entries of
+// `order` (count different chords), the earliest listed feasible one first, geometry choosing the
+// side and breaking ties (as SchemeMode::external), with backtracking; no other chord is
+// eliminated. For a refinement's inserted curves in reverse insertion order (surface/refine.h)
+// the rest has the coarse mesh's connectivity, and any hex complex of it completes the sheets.
+// Throws MeshingError(component, "hex scheme", …) when the prefix cannot be eliminated within the
+// budget, std::invalid_argument when an entry is not an edge or the entries repeat a chord.
+// O(count · (n + options' feasibility checks)) plus backtracking.
+struct PrefixPeel {
+  PeelResult complex;  // the prefix's sheets (no final cube); steps name the surface's vertices
+  PeelSurface rest;    // the surface left; rest.global: its points in complex.mesh
+};
+PrefixPeel peel_prefix(const SurfaceMesh& surface, const SchemeOptions& options, const Scheme& order, std::size_t count,
+                       const std::string& component);
 
 }  // namespace hexcycle::hex

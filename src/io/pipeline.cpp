@@ -119,7 +119,8 @@ nlohmann::json hex_result_json(const hex::MeshComponentResult& r, bool timings) 
                  {"backtracks", r.stats.backtracks},
                  {"feasibility_checks", r.stats.feasibility_checks},
                  {"external_scheme_used", r.stats.external_scheme_used},
-                 {"combinatorial_search_used", r.stats.combinatorial_search_used}};
+                 {"combinatorial_search_used", r.stats.combinatorial_search_used},
+                 {"lemma5_coarse_complex", r.stats.lemma5_glued}};
   j["splits"] = r.stats.splits;
   j["splits_rejected"] = r.stats.splits_rejected;
   j["pillow"] = {{"used", r.stats.pillowed}};
@@ -145,6 +146,9 @@ nlohmann::json hex_result_json(const hex::MeshComponentResult& r, bool timings) 
 hex::Scheme lemma5_scheme(const SurfaceMesh& coarse, const surface::RefineResult& rr, const hex::SearchOptions& search,
                           const std::string& name, nlohmann::json* report) {
   hex::Scheme s;
+  s.inserted = rr.order.inserted;
+  s.coarse = coarse;
+  for (FaceId f : rr.coarse_face) s.coarse_face.push_back(f.idx());
   for (std::size_t k = 0; k < rr.order.inserted; ++k) s.order.push_back({rr.order.chords[k].first, rr.order.chords[k].second});
   const ChordSet chords = compute_chords(coarse);
   std::vector<std::uint32_t> coarse_order;

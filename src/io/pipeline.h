@@ -31,9 +31,11 @@ ComponentOutcome process_component(const SurfaceComponent& component, const std:
                                    int group);
 
 // Lemma 5: an elimination order of the refined mesh rr.mesh — the refinement's curves in
-// reverse insertion order, completed by a perfect scheme of `coarse` found by the combinatorial
-// search (cheap on a coarse mesh). If that search fails (logged, and in *report), the coarse
-// chords follow in id order and the hex stage's own search decides. O(search on coarse).
+// reverse insertion order (Scheme::inserted of them), completed by a perfect scheme of `coarse`
+// found by the combinatorial search (cheap on a coarse mesh). If that search fails (logged, and
+// in *report), the coarse chords follow in id order; the order also carries `coarse` and the
+// coarse quad of every refined quad, so that the hex stage can peel the curves and glue any
+// complex of the coarse mesh (hex::lemma5_complex). O(search on coarse + size of coarse).
 hex::Scheme lemma5_scheme(const SurfaceMesh& coarse, const surface::RefineResult& rr, const hex::SearchOptions& search,
                           const std::string& name, nlohmann::json* report);
 
