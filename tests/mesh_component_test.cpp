@@ -237,6 +237,11 @@ TEST_CASE("Lemma 5 with a split coarse complex: the inserted curves peeled, the 
   REQUIRE(p->steps.size() > order.inserted);
   for (std::size_t k = 0; k < order.inserted; ++k) peeled.insert(*chord_of_edge(rr.mesh, cs, p->steps[k].chord));
   CHECK(peeled == inserted);
+  HexStats again_stats;
+  const std::optional<PeelResult> again = lemma5_complex(rr.mesh, o, order, again_stats);  // deterministic
+  REQUIRE(again);
+  CHECK(again->mesh.hexes == p->mesh.hexes);
+  CHECK(again->mesh.points == p->mesh.points);
   // Without the coarse mesh the peeled surface itself is searched (its geometry is the initial
   // embedding's). There a level-2 split's parts both join points 32 and 42 of C by an edge (an
   // input edge on one side, inside the other): glued, a face lies in three hexes. That split is

@@ -359,16 +359,18 @@ std::optional<PeelResult> split_complex(const SurfaceMesh& s, const ChordSet& ch
 //     built recursively;
 //  2. the geometric peel (with the lookahead retry) without its most expensive fallback, the
 //     combinatorial search (scheme.h);
-//  2b. when that fails and `external` names a refinement's inserted curves (Scheme::inserted):
-//     Lemma 5 with the coarse mesh meshed on its own (glue_lemma5), which has a guarantee;
 //  3. when that finds no scheme, the split (if 1 did not try it): smaller parts are easier to
 //     search (§4: a balanced partition also speeds meshing up), and a part that finds no scheme
 //     is split again, down to max_split_depth;
 //  4. the whole peel with the combinatorial search.
-// Without the split: 2, 2b, then 4 (with no inserted curves, the whole peel only). The geometric
-// peel goes first because it gives better hexes when it succeeds (boss_tri.obj --size 0.1:
-// average scaled Jacobian 0.81 against 0.67 with 2b first). The stats are added to `st`.
-// Throws as peel does.
+// Without the split, the whole peel only. When `external` names a refinement's inserted curves
+// (Scheme::inserted), Lemma 5 with the coarse mesh meshed on its own (glue_lemma5) has a
+// guarantee, and the attempts ahead of it are only the cheap ones: in 1 the parts search
+// geometrically only (no lookahead, no combinatorial search, also in their splits), and 2 is the
+// geometric peel, then glue_lemma5, then the lookahead retry; 3 and 4 follow as above (without
+// the split: the geometric peel, glue_lemma5, then the whole peel). The geometric peel goes ahead
+// of glue_lemma5 because it gives better hexes when it succeeds (boss_tri.obj --size 0.1:
+// average scaled Jacobian 0.81 against 0.67). The stats are added to `st`. Throws as peel does.
 PeelResult build_complex(const SurfaceMesh& s, std::size_t fixed, std::size_t original, const HexOptions& options,
                          const std::optional<Scheme>& external, int depth, HexStats& st) {
   SchemeOptions so = options.scheme;
@@ -391,45 +393,69 @@ PeelResult build_complex(const SurfaceMesh& s, std::size_t fixed, std::size_t or
       return p;
     } catch (const MeshingError& e) {
       spdlog::debug("{}: split level {}: peel of {} quads ({}) failed after {:.1f} s", options.component, depth,
-                    s.num_faces(), o.combinatorial ? "with the combinatorial search" : "geometric and lookahead",
+                    s.num_faces(),
+                    o.combinatorial                ? "with the combinatorial search"
+                    : o.lookahead_max_faces > 0    ? "geometric and lookahead"
+                                                   : "geometric",
                     std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
       throw;
     }
   };
-  SchemeOptions cheap = so;
-  cheap.combinatorial = false;
-  SchemeOptions last = so;
-  last.lookahead_max_faces = 0;  // when the cheap peel failed; the geometric search is cheap to repeat
-  // Lemma 5 with the coarse mesh meshed on its own, when the order's coarse part is not a scheme
-  // (the pipeline's search found none) or the geometric peel fails: before the splits and the
-  // combinatorial search, which have no guarantee.
-  const bool lemma5 = external && external->inserted > 0;
-  auto cheap_then_lemma5 = [&]() -> std::optional<PeelResult> {
+  std::optional<MeshingError> failed;  // the last peel that found no scheme
+  auto try_peel = [&](const SchemeOptions& o) -> std::optional<PeelResult> {
     try {
-      return peel_with(cheap);
+      return peel_with(o);
     } catch (const MeshingError& e) {
       if (e.stage() != "hex scheme") throw;
+      failed = e;
     }
-    return glue_lemma5(s, fixed, options, *external, depth, st);
+    return std::nullopt;
+  };
+  SchemeOptions cheap = so;  // no combinatorial search
+  cheap.combinatorial = false;
+  SchemeOptions geometric = cheap;  // nor the lookahead retry
+  geometric.lookahead_max_faces = 0;
+  SchemeOptions last = so;
+  last.lookahead_max_faces = 0;  // when the cheap peel failed; the geometric search is cheap to repeat
+  // The last attempt: the whole peel with the combinatorial search; without that search it would
+  // only repeat the geometric peel that failed above (the parts of a quick split).
+  auto last_peel = [&]() {
+    if (!so.combinatorial && failed) throw *failed;
+    return peel_with(last);
+  };
+  // With a refinement's inserted curves, Lemma 5 with the coarse mesh meshed on its own
+  // (glue_lemma5) has a guarantee: the attempts ahead of it are the cheap ones (the geometric
+  // peel without its lookahead retry, and an up-front split whose parts search that way), so that
+  // a large refinement does not spend its time on searches that fail before the guaranteed way.
+  const bool lemma5 = external && external->inserted > 0;
+  HexOptions quick = options;
+  quick.scheme.lookahead_max_faces = 0;
+  quick.scheme.combinatorial = false;
+  auto lemma5_way = [&]() -> std::optional<PeelResult> {
+    if (std::optional<PeelResult> r = try_peel(geometric)) return r;
+    if (std::optional<PeelResult> r = glue_lemma5(s, fixed, options, *external, depth, st)) return r;
+    if (so.lookahead_max_faces > 0) return try_peel(cheap);
+    return std::nullopt;
   };
   if (!may_split) {
     if (!lemma5) return peel_with(so);
-    if (std::optional<PeelResult> r = cheap_then_lemma5()) return std::move(*r);
-    return peel_with(last);
+    if (std::optional<PeelResult> r = lemma5_way()) return std::move(*r);
+    return last_peel();
   }
-  bool split_tried = false;
-  auto try_split = [&]() -> std::optional<PeelResult> {
-    split_tried = true;
+  bool split_tried = false;  // with the full searches in the parts
+  auto try_split = [&](const HexOptions& o) -> std::optional<PeelResult> {
+    split_tried = split_tried || &o == &options;
     const auto t0 = std::chrono::steady_clock::now();
     const ChordSet chords = compute_chords(s);
     SplitStats ss;
     // Several separators at the top only: below, each would multiply the searches of the levels under it.
     const std::vector<Separator> seps = find_separators(
-        s, chords, options.split_options, ss, depth == 0 ? static_cast<std::size_t>(std::max(options.split_candidates, 0)) : 1);
+        s, chords, o.split_options, ss, depth == 0 ? static_cast<std::size_t>(std::max(o.split_candidates, 0)) : 1);
     st.split_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    spdlog::debug("{}: split level {}: {} quads, {} separators", options.component, depth, s.num_faces(), seps.size());
+    spdlog::debug("{}: split level {}: {} quads, {} separators{}", options.component, depth, s.num_faces(), seps.size(),
+                  &o == &options ? "" : " (parts: geometric search only)");
     for (const Separator& sep : seps) {
-      if (std::optional<PeelResult> r = split_complex(s, chords, sep, fixed, original, options, depth, st)) return r;
+      if (std::optional<PeelResult> r = split_complex(s, chords, sep, fixed, original, o, depth, st)) return r;
     }
     return std::nullopt;
   };
@@ -438,22 +464,14 @@ PeelResult build_complex(const SurfaceMesh& s, std::size_t fixed, std::size_t or
     const std::optional<SchemeStep> first = best_first_step(s, so);
     st.split_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (!(first && !first->pinned && first->score >= options.attractive_score)) {
-      if (std::optional<PeelResult> r = try_split()) return std::move(*r);
+      if (std::optional<PeelResult> r = try_split(lemma5 ? quick : options)) return std::move(*r);
     }
   }
-  if (lemma5) {
-    if (std::optional<PeelResult> r = cheap_then_lemma5()) return std::move(*r);
-  } else {
-    try {
-      return peel_with(cheap);
-    } catch (const MeshingError& e) {
-      if (e.stage() != "hex scheme") throw;
-    }
-  }
+  if (std::optional<PeelResult> r = lemma5 ? lemma5_way() : try_peel(cheap)) return std::move(*r);
   if (!split_tried) {
-    if (std::optional<PeelResult> r = try_split()) return std::move(*r);
+    if (std::optional<PeelResult> r = try_split(options)) return std::move(*r);
   }
-  return peel_with(last);
+  return last_peel();
 }
 
 }  // namespace
