@@ -428,6 +428,9 @@ PeelResult build_complex(const SurfaceMesh& s, std::size_t fixed, std::size_t or
   // peel without its lookahead retry, and an up-front split whose parts search that way), so that
   // a large refinement does not spend its time on searches that fail before the guaranteed way.
   const bool lemma5 = external && external->inserted > 0;
+  if (lemma5 && options.lemma5_first) {
+    if (std::optional<PeelResult> r = glue_lemma5(s, fixed, options, *external, depth, st)) return std::move(*r);
+  }
   HexOptions quick = options;
   quick.scheme.lookahead_max_faces = 0;
   quick.scheme.combinatorial = false;
@@ -511,10 +514,11 @@ namespace {
 // One attempt: the complex (with the splits options.split allows), then the pillow as
 // PillowMode says. `splits` is set to the number of splits made, also when it throws.
 MeshComponentResult mesh_once(const SurfaceMesh& surface, const HexOptions& options, const std::optional<Scheme>& external,
-                              std::size_t& splits) {
+                              std::size_t& splits, bool& glued5) {
   MeshComponentResult out;
   PeelResult p = build_complex(surface, surface.num_vertices(), surface.num_vertices(), options, external, 0, out.stats);
   splits = out.stats.splits;
+  glued5 = out.stats.lemma5_glued;
   const std::size_t pinned = static_cast<std::size_t>(
       std::count_if(p.steps.begin(), p.steps.end(), [](const SchemeStep& s) { return s.pinned; }));
   const Scheme found = scheme_of(p.steps);
@@ -611,20 +615,36 @@ std::optional<PeelResult> lemma5_complex(const SurfaceMesh& refined, const HexOp
 MeshComponentResult mesh_component(const SurfaceMesh& surface, const HexOptions& options,
                                    const std::optional<Scheme>& external) {
   std::size_t splits = 0;
+  bool glued5 = false;
   try {
-    return mesh_once(surface, options, external, splits);
+    return mesh_once(surface, options, external, splits, glued5);
   } catch (const MeshingError& first) {
+    std::string before = "stage " + first.stage() + ": " + first.why();
+    if (external && external->inserted > 0 && !glued5 && !options.lemma5_first) {
+      // A complex whose smoothing failed (or no complex): the Lemma 5 one is another complex.
+      HexOptions l5 = options;
+      l5.lemma5_first = true;
+      std::size_t l5_splits = 0;
+      try {
+        MeshComponentResult r = mesh_once(surface, l5, external, l5_splits, glued5);
+        r.stats.lemma5_retry = before;
+        return r;
+      } catch (const MeshingError& second) {
+        before = "stage " + second.stage() + ": " + second.why() + "; before that, without the Lemma 5 complex, " + before;
+        if (splits == 0) throw MeshingError(options.component, second.stage(), before);
+      }
+    }
     if (splits == 0) throw;
     // The split parts did not give a valid mesh: the whole component without splits.
     HexOptions whole = options;
     whole.split = SplitMode::never;
     try {
-      MeshComponentResult r = mesh_once(surface, whole, external, splits);
-      r.stats.split_failure = "stage " + first.stage() + ": " + first.why();
+      MeshComponentResult r = mesh_once(surface, whole, external, splits, glued5);
+      r.stats.split_failure = before;
       return r;
     } catch (const MeshingError& second) {
       throw MeshingError(options.component, second.stage(),
-                         second.why() + "; before that, with §4 splits, stage " + first.stage() + ": " + first.why());
+                         second.why() + "; before that, with §4 splits, " + before);
     }
   }
 }

@@ -51,6 +51,9 @@ struct HexOptions {
   int split_candidates = 3;         // top-level separators tried, cheapest first, until one gives two parts
                                     // with schemes (one below the top)
   SplitOptions split_options;
+  bool lemma5_first = false;  // with a refinement's inserted curves (Scheme::inserted): the Lemma 5
+                              // complex before any other attempt (mesh_component retries so when the
+                              // first attempt fails)
 };
 
 struct HexStats {
@@ -67,6 +70,7 @@ struct HexStats {
   bool pillowed = false;    // a pillow layer was inserted (sheet 0 of hex_sheet)
   std::string pillow_reason;
   bool pillow_reused_split = false;  // the pillow's inner copy took the glued complex (split parts, Lemma 5; no new search)
+  std::string lemma5_retry;   // why the first attempt failed when the retry with the Lemma 5 complex meshed
   bool lemma5_glued = false;  // the refinement's curves were peeled in reverse insertion order and a complex of
                               // the coarse surface left glued on (Scheme::inserted)
   SmoothResult smoothing;
@@ -103,8 +107,10 @@ std::optional<PeelResult> lemma5_complex(const SurfaceMesh& refined, const HexOp
 // that). Throws MeshingError(options.component, stage, why) when a chord self-intersects ("needs
 // the surface stage"), when no elimination scheme is found (naming the blocked chords), or when
 // some hex is still inverted after smoothing (naming the worst hexes; with PillowMode::automatic
-// a pillow layer is tried first, see above; when the attempt with §4 splits fails, the whole
-// component is meshed again without them); std::invalid_argument for
+// a pillow layer is tried first, see above; when the first attempt fails and `external` names a
+// refinement's inserted curves, the Lemma 5 complex is tried (lemma5_first) if it was not the one
+// that failed; then, when the attempt with §4 splits failed, the whole component is meshed again
+// without them); std::invalid_argument for
 // a bad external scheme; std::logic_error if a combinatorial check fails (a bug).
 // O(peel) + O(smoother) + O(hexes log hexes).
 MeshComponentResult mesh_component(const SurfaceMesh& surface, const HexOptions& options,

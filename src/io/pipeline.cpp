@@ -129,6 +129,7 @@ nlohmann::json hex_result_json(const hex::MeshComponentResult& r, bool timings) 
     j["pillow"]["reused_split_complex"] = r.stats.pillow_reused_split;
   }
   if (!r.stats.split_failure.empty()) j["split_failure"] = r.stats.split_failure;
+  if (!r.stats.lemma5_retry.empty()) j["lemma5_retry"] = r.stats.lemma5_retry;
   j["quality"] = quality_json(r.quality);
   j["smoothing"] = {{"untangled", r.stats.smoothing.untangled},
                     {"inverted_before", r.stats.smoothing.inverted_before},
