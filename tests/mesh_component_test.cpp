@@ -225,11 +225,14 @@ TEST_CASE("Lemma 5 with a split coarse complex: the inserted curves peeled, the 
   o.component = "lemma5";
   HexStats st;
   const std::optional<PeelResult> p = lemma5_complex(rr.mesh, o, order, st);
-  REQUIRE(p);
-  CHECK(st.lemma5_glued);
+  auto valid = [&](const std::optional<PeelResult>& c, const HexStats& s) {
+    REQUIRE(c);
+    CHECK(s.lemma5_glued);
+    CHECK(validate_hex_complex(c->mesh, rr.mesh).euler == 1);
+    CHECK_FALSE(find_thin_interior_edge(c->mesh, rr.mesh));
+  };
+  valid(p, st);
   CHECK(st.splits >= 1);
-  CHECK(validate_hex_complex(p->mesh, rr.mesh).euler == 1);
-  CHECK_FALSE(find_thin_interior_edge(p->mesh, rr.mesh));
   // The first steps eliminate exactly the inserted curves.
   const ChordSet cs = compute_chords(rr.mesh);
   std::set<std::uint32_t> inserted, peeled;
@@ -251,10 +254,7 @@ TEST_CASE("Lemma 5 with a split coarse complex: the inserted curves peeled, the 
   bare.coarse_face.clear();
   HexStats bare_stats;
   const std::optional<PeelResult> q = lemma5_complex(rr.mesh, o, bare, bare_stats);
-  REQUIRE(q);
-  CHECK(bare_stats.lemma5_glued);
+  valid(q, bare_stats);
   CHECK(bare_stats.splits_rejected >= 1);
-  CHECK(validate_hex_complex(q->mesh, rr.mesh).euler == 1);
-  CHECK_FALSE(find_thin_interior_edge(q->mesh, rr.mesh));
   CHECK_THROWS_AS(lemma5_complex(rr.mesh, o, Scheme{order.order, 0, {}, {}}, st), std::invalid_argument);
 }

@@ -4,6 +4,7 @@
 #include <map>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/chords.h"
@@ -185,20 +186,27 @@ TEST_CASE("hints order the search and a bad hint is rejected") {
   CHECK_THROWS_AS(search_scheme(m, {}, bad), std::invalid_argument);
 }
 
-TEST_CASE("Lemma 5: reversed insertion order completed by the coarse scheme is a perfect scheme of the refinement") {
+// Refinement `which` (0..3) of the Lemma 5 tests and its coarse mesh: the cubed sphere (n = 2) at
+// size 0.25, a graded box (point attractor), two cancelled random surfaces at size 0.25.
+std::pair<SurfaceMesh, surface::RefineResult> lemma5_refinement(int which) {
   surface::DensityField uniform;
   uniform.keep = false;
   uniform.size = 0.25;
   surface::DensityField graded = uniform;
   graded.size = 0.4;
   graded.attractors.push_back({surface::Attractor::Kind::point, {1, 1, 1}, {}, 0.3, 0.1, 1.3});
+  SurfaceMesh coarse = which == 0   ? test::build(cubed_sphere(2))
+                       : which == 1 ? test::build(box_surface(2, 2, 2, 2, 2, 2))
+                                    : cancelled_radial(which == 2 ? 0u : 3u);
+  surface::RefineResult rr = surface::refine(coarse, which == 1 ? graded : uniform);
+  return {std::move(coarse), std::move(rr)};
+}
+
+TEST_CASE("Lemma 5: reversed insertion order completed by the coarse scheme is a perfect scheme of the refinement") {
   int checked = 0;
   for (int which = 0; which < 4; ++which) {
     CAPTURE(which);
-    const SurfaceMesh coarse = which == 0   ? test::build(cubed_sphere(2))
-                               : which == 1 ? test::build(box_surface(2, 2, 2, 2, 2, 2))
-                                            : cancelled_radial(which == 2 ? 0u : 3u);
-    const surface::RefineResult rr = surface::refine(coarse, which == 1 ? graded : uniform);
+    const auto [coarse, rr] = lemma5_refinement(which);
     REQUIRE(rr.mesh.num_faces() > coarse.num_faces());
     nlohmann::json report;
     const Scheme s = io::lemma5_scheme(coarse, rr, {}, "lemma5", &report);
@@ -214,18 +222,9 @@ TEST_CASE("Lemma 5: peeling the inserted curves in reverse insertion order leave
   // peel_prefix eliminates the refinement's curves only; every face of the surface left copies a
   // refined quad, which lies in one coarse quad (RefineResult::coarse_face). The claim of the
   // proof is that this is an isomorphism: one face left per coarse quad, neighbours to neighbours.
-  surface::DensityField uniform;
-  uniform.keep = false;
-  uniform.size = 0.25;
-  surface::DensityField graded = uniform;
-  graded.size = 0.4;
-  graded.attractors.push_back({surface::Attractor::Kind::point, {1, 1, 1}, {}, 0.3, 0.1, 1.3});
   for (int which = 0; which < 4; ++which) {
     CAPTURE(which);
-    const SurfaceMesh coarse = which == 0   ? test::build(cubed_sphere(2))
-                               : which == 1 ? test::build(box_surface(2, 2, 2, 2, 2, 2))
-                                            : cancelled_radial(which == 2 ? 0u : 3u);
-    const surface::RefineResult rr = surface::refine(coarse, which == 1 ? graded : uniform);
+    const auto [coarse, rr] = lemma5_refinement(which);
     // The search is off: the order's coarse part is the chords in id order, not a scheme.
     const Scheme s = io::lemma5_scheme(coarse, rr, {0, 0, 0}, "lemma5", nullptr);
     REQUIRE(s.inserted > 0);
