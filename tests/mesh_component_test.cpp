@@ -16,6 +16,7 @@
 #include "hex/scheme.h"
 #include "io/pipeline.h"
 #include "io/surface_io.h"
+#include "surface/cancel.h"
 #include "surface/quadrangulate.h"
 #include "surface/refine.h"
 
@@ -257,4 +258,32 @@ TEST_CASE("Lemma 5 with a split coarse complex: the inserted curves peeled, the 
   valid(q, bare_stats);
   CHECK(bare_stats.splits_rejected >= 1);
   CHECK_THROWS_AS(lemma5_complex(rr.mesh, o, Scheme{order.order, 0, {}, {}}, st), std::invalid_argument);
+}
+
+TEST_CASE("mesh_component takes the Lemma 5 way when the geometric peel of a refinement fails") {
+  // A cancelled random radial sphere (seed 7, 120 quads) refined to 0.35: without backtracking
+  // the geometric peel of the refinement dead-ends, and the order names only the inserted curves
+  // (no coarse scheme to follow). The Lemma 5 complex meshes it: the coarse surface's own complex
+  // (with a §4 split) glued under the inserted curves' sheets.
+  const SurfaceMesh coarse = surface::cancel_self_intersections(test::build(test::random_radial_sphere(1, 7))).mesh;
+  surface::DensityField field;
+  field.keep = false;
+  field.size = 0.35;
+  const surface::RefineResult rr = surface::refine(coarse, field);
+  Scheme order = io::lemma5_scheme(coarse, rr, {0, 0, 0}, "lemma5", nullptr);
+  order.order.resize(order.inserted);
+  HexOptions o;
+  o.component = "radial7";
+  o.scheme.max_backtracks = 0;
+  SchemeOptions plain = o.scheme;
+  plain.lookahead_max_faces = 0;
+  plain.combinatorial = false;
+  CHECK_THROWS_AS(peel(rr.mesh, plain, std::nullopt, "plain"), MeshingError);
+  const MeshComponentResult r = mesh_component(rr.mesh, o, order);
+  CHECK(r.stats.lemma5_glued);
+  CHECK(r.stats.splits >= 1);
+  CHECK(r.quality.inverted == 0);
+  validate_hex_complex(r.mesh, rr.mesh);
+  CHECK_FALSE(find_thin_interior_edge(r.mesh, rr.mesh));
+  for (VertexId v : rr.mesh.vertices()) CHECK(r.mesh.points[v.idx()] == rr.mesh.position(v));
 }
