@@ -630,8 +630,9 @@ MeshComponentResult mesh_component(const SurfaceMesh& surface, const HexOptions&
         r.stats.lemma5_retry = before;
         return r;
       } catch (const MeshingError& second) {
-        before = "stage " + second.stage() + ": " + second.why() + "; before that, without the Lemma 5 complex, " + before;
-        if (splits == 0) throw MeshingError(options.component, second.stage(), before);
+        const std::string both = second.why() + "; before that, without the Lemma 5 complex, " + before;
+        if (splits == 0) throw MeshingError(options.component, second.stage(), both);
+        before = "stage " + second.stage() + ": " + both;
       }
     }
     if (splits == 0) throw;
