@@ -1,7 +1,9 @@
 #define DOCTEST_CONFIG_IMPLEMENT_WITH_MAIN
 #include <doctest/doctest.h>
 
+#include <array>
 #include <map>
+#include <numeric>
 #include <set>
 #include <string>
 #include <utility>
@@ -257,8 +259,35 @@ TEST_CASE("Lemma 5: peeling the inserted curves in reverse insertion order leave
       if (mapped == neighbours(coarse, FaceId(image[f.idx()]))) ++kept;
     }
     CHECK(kept == rest.num_faces());
-    CHECK(pre.complex.mesh.hexes.size() > 0);
-    for (VertexId v : rest.vertices()) CHECK(pre.rest.global[v.idx()] < pre.complex.mesh.points.size());
+    // The sheets fill the shell between the refinement and the surface left: the faces in one hex
+    // only are exactly the refined quads and the rest's quads (by their points).
+    auto key = [](std::array<std::uint32_t, 4> q) {
+      std::sort(q.begin(), q.end());
+      return q;
+    };
+    std::map<std::array<std::uint32_t, 4>, int> in_hexes;
+    for (const auto& hx : pre.complex.mesh.hexes) {
+      for (const auto& f : kHexFaces) {
+        ++in_hexes[key({hx[static_cast<std::size_t>(f[0])], hx[static_cast<std::size_t>(f[1])],
+                        hx[static_cast<std::size_t>(f[2])], hx[static_cast<std::size_t>(f[3])]})];
+      }
+    }
+    std::set<std::array<std::uint32_t, 4>> shell;
+    for (const auto& [q, n] : in_hexes) {
+      if (n == 1) shell.insert(q);
+    }
+    std::set<std::array<std::uint32_t, 4>> expected;
+    auto add_quads = [&](const SurfaceMesh& m, const std::vector<std::uint32_t>& point) {
+      for (FaceId f : m.faces()) {
+        const std::vector<VertexId> fv = m.face_vertices(f);
+        expected.insert(key({point[fv[0].idx()], point[fv[1].idx()], point[fv[2].idx()], point[fv[3].idx()]}));
+      }
+    };
+    std::vector<std::uint32_t> same(rr.mesh.num_vertices());
+    std::iota(same.begin(), same.end(), 0u);
+    add_quads(rr.mesh, same);
+    add_quads(rest, pre.rest.global);
+    CHECK(shell == expected);
   }
 }
 

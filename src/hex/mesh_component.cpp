@@ -431,9 +431,6 @@ PeelResult build_complex(const SurfaceMesh& s, std::size_t fixed, std::size_t or
   if (lemma5 && options.lemma5_first) {
     if (std::optional<PeelResult> r = glue_lemma5(s, fixed, options, *external, depth, st)) return std::move(*r);
   }
-  HexOptions quick = options;
-  quick.scheme.lookahead_max_faces = 0;
-  quick.scheme.combinatorial = false;
   auto lemma5_way = [&]() -> std::optional<PeelResult> {
     if (std::optional<PeelResult> r = try_peel(geometric)) return r;
     if (std::optional<PeelResult> r = glue_lemma5(s, fixed, options, *external, depth, st)) return r;
@@ -446,8 +443,14 @@ PeelResult build_complex(const SurfaceMesh& s, std::size_t fixed, std::size_t or
     return last_peel();
   }
   bool split_tried = false;  // with the full searches in the parts
-  auto try_split = [&](const HexOptions& o) -> std::optional<PeelResult> {
-    split_tried = split_tried || &o == &options;
+  // A split whose parts search with the full options, or geometrically only (`full` false: no
+  // lookahead, no combinatorial search, also in their own splits).
+  auto try_split = [&](bool full) -> std::optional<PeelResult> {
+    split_tried = split_tried || full;
+    HexOptions quick = options;
+    quick.scheme.lookahead_max_faces = 0;
+    quick.scheme.combinatorial = false;
+    const HexOptions& o = full ? options : quick;
     const auto t0 = std::chrono::steady_clock::now();
     const ChordSet chords = compute_chords(s);
     SplitStats ss;
@@ -456,7 +459,7 @@ PeelResult build_complex(const SurfaceMesh& s, std::size_t fixed, std::size_t or
         s, chords, o.split_options, ss, depth == 0 ? static_cast<std::size_t>(std::max(o.split_candidates, 0)) : 1);
     st.split_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     spdlog::debug("{}: split level {}: {} quads, {} separators{}", options.component, depth, s.num_faces(), seps.size(),
-                  &o == &options ? "" : " (parts: geometric search only)");
+                  full ? "" : " (parts: geometric search only)");
     for (const Separator& sep : seps) {
       if (std::optional<PeelResult> r = split_complex(s, chords, sep, fixed, original, o, depth, st)) return r;
     }
@@ -467,12 +470,12 @@ PeelResult build_complex(const SurfaceMesh& s, std::size_t fixed, std::size_t or
     const std::optional<SchemeStep> first = best_first_step(s, so);
     st.split_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (!(first && !first->pinned && first->score >= options.attractive_score)) {
-      if (std::optional<PeelResult> r = try_split(lemma5 ? quick : options)) return std::move(*r);
+      if (std::optional<PeelResult> r = try_split(!lemma5)) return std::move(*r);
     }
   }
   if (std::optional<PeelResult> r = lemma5 ? lemma5_way() : try_peel(cheap)) return std::move(*r);
   if (!split_tried) {
-    if (std::optional<PeelResult> r = try_split(options)) return std::move(*r);
+    if (std::optional<PeelResult> r = try_split(true)) return std::move(*r);
   }
   return last_peel();
 }
