@@ -1,6 +1,7 @@
 #define DOCTEST_CONFIG_IMPLEMENT_WITH_MAIN
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -493,6 +494,89 @@ TEST_CASE("untangling stops at the first round without inverted corner") {
   CHECK(b.untangled);
   CHECK(a.untangle_rounds <= b.untangle_rounds);
   CHECK(a.min_sj_after > 0.99);  // the quality phase still reaches the grid
+}
+
+TEST_CASE("untangling records its inverted corners per round and can give up at a given round") {
+  Grid g = box_grid(5, 5, 5);
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<double> u(0.5, 4.5);
+  for (std::size_t v = 0; v < g.mesh.points.size(); ++v) {
+    if (!g.boundary[v]) g.mesh.points[v] = {u(rng), u(rng), u(rng)};
+  }
+  Grid full = g, early = g, late = g;
+  SmoothOptions o;
+  o.untangle_iterations = 10;  // several rounds
+  const SmoothResult a = smooth_hex_mesh(full.mesh, full.boundary, o);
+  REQUIRE(a.untangled);
+  REQUIRE(a.untangle_rounds > 1);
+  CHECK(a.inverted_corners.size() == static_cast<std::size_t>(a.untangle_rounds));
+  CHECK(a.inverted_corners.front() > 0);
+  CHECK(a.inverted_corners.back() == 0);
+  CHECK_FALSE(a.abandoned);
+
+  o.abandon_round = 1;
+  o.abandon_above = a.inverted_corners.front() - 1;  // round 1 ends above it: give up
+  const SmoothResult b = smooth_hex_mesh(early.mesh, early.boundary, o);
+  CHECK(b.abandoned);
+  CHECK(b.untangle_rounds == 1);
+  CHECK_FALSE(b.untangled);
+  CHECK(b.quality_iterations == 0);  // no quality phase from a tangled point
+  CHECK(b.inverted_corners == std::vector<std::size_t>{a.inverted_corners.front()});
+
+  o.abandon_above = a.inverted_corners.front();  // not above: the run goes on exactly as without the option
+  const SmoothResult c = smooth_hex_mesh(late.mesh, late.boundary, o);
+  CHECK_FALSE(c.abandoned);
+  CHECK(c.untangle_rounds == a.untangle_rounds);
+  CHECK(late.mesh.points == full.mesh.points);
+}
+
+// A surface that folds through itself (a boundary point pushed out through the opposite face)
+// bounds no valid mesh, whatever the start. Both starts fail; the second (the peel embedding, its
+// interior points thrown far outside) is far behind the first after the probe rounds and is
+// dropped there, so the failing run costs one smoothing, with the same outcome.
+TEST_CASE("smooth_interior: a second start far behind the first is dropped after the probe") {
+  Grid g = box_grid(6, 6, 6);
+  for (std::size_t v = 0; v < g.mesh.points.size(); ++v) {
+    const Vec3 p = g.mesh.points[v];
+    if (p.x == 3 && p.y == 3 && p.z == 0) g.mesh.points[v].z = 7.5;  // through the top face z = 6
+  }
+  std::vector<std::uint32_t> order, new_id(g.mesh.points.size());
+  for (int pass = 0; pass < 2; ++pass)
+    for (std::size_t v = 0; v < g.mesh.points.size(); ++v)
+      if (bool(g.boundary[v]) == (pass == 0)) order.push_back(static_cast<std::uint32_t>(v));
+  HexMesh m;
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    new_id[order[k]] = static_cast<std::uint32_t>(k);
+    m.points.push_back(g.mesh.points[order[k]]);
+  }
+  for (auto h : g.mesh.hexes) {
+    for (auto& v : h) v = new_id[v];
+    m.hexes.push_back(h);
+  }
+  m.hex_group = g.mesh.hex_group;
+  const auto nb = static_cast<std::size_t>(std::count(g.boundary.begin(), g.boundary.end(), 1));
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<double> u(-30, 30);
+  for (std::size_t v = nb; v < m.points.size(); ++v) m.points[v] = Vec3{u(rng), u(rng), u(rng)};
+
+  EmbedOptions o;
+  o.smoothing.max_untangle_rounds = 20;
+  HexMesh probed = m, both = m;
+  const EmbedResult r = smooth_interior(probed, nb, o);
+  REQUIRE(r.harmonic_inverted < r.peel_inverted);
+  CHECK(r.start == EmbedStart::harmonic);
+  CHECK(r.attempts == 2);
+  CHECK(r.second_abandoned);
+  CHECK(r.quality.inverted > 0);
+  CHECK_FALSE(r.smoothing.untangled);
+
+  o.second_start_probe = 0;  // the second start runs all its rounds, and loses
+  const EmbedResult s = smooth_interior(both, nb, o);
+  CHECK(s.attempts == 2);
+  CHECK_FALSE(s.second_abandoned);
+  CHECK(s.start == EmbedStart::harmonic);
+  CHECK(s.quality.inverted == r.quality.inverted);
+  CHECK(both.points == probed.points);
 }
 
 TEST_CASE("bad input is rejected") {

@@ -195,9 +195,16 @@ EmbedResult smooth_interior(HexMesh& mesh, std::size_t boundary_points, const Em
       r.attempts = 1;
       std::size_t keep = 0;
       if (!first.untangled && first.fixed_inverted_corners == 0) {
-        SmoothResult second = smooth_hex_mesh(starts[1].second, fixed, options.smoothing);
+        SmoothOptions so = options.smoothing;
+        const auto probe = static_cast<std::size_t>(options.second_start_probe);
+        if (probe > 0 && first.inverted_corners.size() >= probe) {  // the first start's count at that round
+          so.abandon_round = options.second_start_probe;
+          so.abandon_above = 2 * first.inverted_corners[probe - 1];
+        }
+        SmoothResult second = smooth_hex_mesh(starts[1].second, fixed, so);
         r.attempts = 2;
-        if (second.untangled || second.inverted_after < first.inverted_after) {
+        r.second_abandoned = second.abandoned;
+        if (!second.abandoned && (second.untangled || second.inverted_after < first.inverted_after)) {
           keep = 1;
           first = std::move(second);
         }

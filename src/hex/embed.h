@@ -43,6 +43,9 @@ struct EmbedOptions {
   bool smooth = true;     // run smooth_hex_mesh (false: keep the peeling positions)
   bool harmonic_start = true;  // a tangled peel embedding: also try the harmonic one (see below)
   SmoothOptions smoothing;
+  // When the first start fails, the second is dropped after this many untangling rounds if it
+  // then has more than twice as many inverted corners as the first had after as many (0: never).
+  int second_start_probe = 8;
 };
 
 struct EmbedResult {
@@ -52,6 +55,7 @@ struct EmbedResult {
   std::size_t peel_inverted = 0;        // inverted hexes of the peel embedding
   std::size_t harmonic_inverted = 0;    // of the harmonic one (0 when not computed)
   int attempts = 0;                     // smoother runs (1, or 2 when the first start failed)
+  bool second_abandoned = false;        // the second start was dropped at EmbedOptions::second_start_probe
   double seconds = 0;
 };
 
@@ -59,8 +63,9 @@ struct EmbedResult {
 // surface and keep their exact bits), then measures the mesh. When the peel embedding has an
 // inverted hex (peeling deep sheets off a folded surface can throw points far outside the
 // solid), the harmonic embedding is computed too; the smoother starts from the one with fewer
-// inverted hexes (ties: peel) and, if that fails, from the other; the better result is kept
-// (untangled first, then higher min scaled Jacobian). O(smoother) + O(hexes log k).
+// inverted hexes (ties: peel) and, if that fails, from the other, unless the other is far behind
+// after second_start_probe rounds (a failing run then costs one smoothing, not two); the better
+// result is kept (untangled first, then fewer inverted hexes). O(smoother) + O(hexes log k).
 // Throws std::invalid_argument as smooth_hex_mesh does.
 EmbedResult smooth_interior(HexMesh& mesh, std::size_t boundary_points, const EmbedOptions& options);
 

@@ -613,7 +613,12 @@ SmoothResult smooth_hex_mesh(HexMesh& mesh, const std::vector<char>& fixed, cons
       } else {
         pb.eps = 1e-10;
       }
+      res.inverted_corners.push_back(pb.inverted);
       if (pb.detmin > 0 && (options.stop_when_untangled || std::abs(e_prev - e) <= options.round_tolerance * std::abs(e))) break;
+      if (options.abandon_round > 0 && round + 1 == options.abandon_round && pb.inverted > options.abandon_above) {
+        res.abandoned = true;
+        break;
+      }
     }
   }
   res.untangle_seconds = seconds_since(t1);

@@ -40,6 +40,11 @@ struct SmoothOptions {
   bool anisotropic_quality = true;   // quality phase: reference boxes with the hexes' aspect
   int size_smoothing_passes = 5;     // smoothing of the per-hex reference size field
   bool never_worsen = true;  // keep the input when it had no inverted hex and a higher min SJ
+  // Giving up early: phase 1 stops after round abandon_round (> 0) when more than abandon_above
+  // corners are still inverted, and the result says `abandoned` (smooth_interior uses it to drop a
+  // second start that is far behind the first). 0: never.
+  int abandon_round = 0;
+  std::size_t abandon_above = 0;
 };
 
 struct SmoothResult {
@@ -56,6 +61,8 @@ struct SmoothResult {
   double energy_after = 0;   // mean corner energy at the end: ε = 0 if valid, else final ε
   double final_epsilon = 0;
   int untangle_rounds = 0;
+  std::vector<std::size_t> inverted_corners;  // after each phase-1 round: active corners with det J <= 0
+  bool abandoned = false;                     // phase 1 stopped at options.abandon_round
   int untangle_iterations = 0;  // L-BFGS iterations, all rounds
   int quality_iterations = 0;
   int sj_iterations = 0;        // phase 3
