@@ -205,3 +205,13 @@ TEST_CASE("stages.hex pillow, split and valence_weight reach the hex options; ba
   CHECK(job_error_path(head + R"({"split": "always"}}})") == "/stages/hex/split");
   CHECK(job_error_path(head + R"({"valence_weight": -1}}})") == "/stages/hex/valence_weight");
 }
+
+TEST_CASE("stages.hex.untangle_rounds reaches the smoother; bad values name their path") {
+  const std::string head = R"({"components": [{"file": "a.obj"}], "stages": {"hex": )";
+  CHECK(io::hex_options(io::parse_job(head + "{}}}", "j").hex, "c", 0).embed.smoothing.max_untangle_rounds == 60);
+  const io::Job j = io::parse_job(head + R"({"untangle_rounds": 250}}})", "j");
+  CHECK(io::hex_options(j.hex, "c", 0).embed.smoothing.max_untangle_rounds == 250);
+  CHECK(job_error_path(head + R"({"untangle_rounds": -1}}})") == "/stages/hex/untangle_rounds");
+  CHECK(job_error_path(head + R"({"untangle_rounds": 2.5}}})") == "/stages/hex/untangle_rounds");
+  CHECK(job_error_path(head + R"({"untangle_round": 5}}})") == "/stages/hex/untangle_round");
+}

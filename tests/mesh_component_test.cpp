@@ -287,3 +287,36 @@ TEST_CASE("mesh_component takes the Lemma 5 way when the geometric peel of a ref
   CHECK_FALSE(find_thin_interior_edge(r.mesh, rr.mesh));
   for (VertexId v : rr.mesh.vertices()) CHECK(r.mesh.points[v.idx()] == rr.mesh.position(v));
 }
+
+// A failed smoothing says how the untangling went, so that a user can tell whether more rounds
+// (stages.hex.untangle_rounds) might help. Starved of iterations, the boss (tests/data/hex, whose
+// peel embedding has inverted hexes) is still untangling when the rounds run out.
+TEST_CASE("a smoothing failure gives the untangling's inverted corners, first and last round") {
+  const io::LoadedModel model =
+      io::load_model_file("boss", std::string(HEXCYCLE_SOURCE_DIR) + "/tests/data/hex/boss.obj", {});
+  const SurfaceMesh& s = model.components[0].mesh;
+  HexOptions o = io::hex_options(io::HexStageOptions{}, "boss", 1);
+  o.pillow = PillowMode::never;
+  o.split = SplitMode::never;
+  o.embed.smoothing.max_untangle_rounds = 12;
+  o.embed.smoothing.untangle_iterations = 1;
+  std::string why;
+  try {
+    (void)mesh_component(s, o, std::nullopt);
+  } catch (const MeshingError& e) {
+    CHECK(e.stage() == "hex smoothing");
+    why = e.why();
+  }
+  INFO(why);
+  REQUIRE_FALSE(why.empty());
+  const std::size_t at = why.find("; untangling: ");
+  REQUIRE(at != std::string::npos);
+  const std::size_t first = std::stoul(why.substr(at + 14));
+  const std::size_t mid = why.find(" inverted corners after round 1, ", at);
+  REQUIRE(mid != std::string::npos);
+  const std::size_t last = std::stoul(why.substr(mid + 33));
+  CHECK(why.find(" after round 12 (still falling: more rounds, stages.hex.untangle_rounds, may help)", mid) !=
+        std::string::npos);
+  CHECK(last < first);
+  CHECK(last > 0);
+}

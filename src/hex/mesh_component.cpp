@@ -64,11 +64,24 @@ std::size_t check_and_smooth(MeshComponentResult& out, const SurfaceMesh& surfac
     for (std::uint32_t h : out.stats.smoothing.infeasible_hexes) infeasible += " " + std::to_string(h);
     infeasible += ")";
   }
+  // How the untangling went: whether more rounds might have helped.
+  std::string trend;
+  const std::vector<std::size_t>& ic = out.stats.smoothing.inverted_corners;
+  if (!ic.empty()) {
+    trend = "; untangling: " + std::to_string(ic.front()) + " inverted corners after round 1, " +
+            std::to_string(ic.back()) + " after round " + std::to_string(ic.size());
+    constexpr std::size_t kWindow = 10;
+    if (ic.size() > kWindow) {
+      trend += ic.back() < ic[ic.size() - 1 - kWindow]
+                   ? " (still falling: more rounds, stages.hex.untangle_rounds, may help)"
+                   : " (not falling over the last " + std::to_string(kWindow) + " rounds)";
+    }
+  }
   throw MeshingError(options.component, "hex smoothing",
                      std::to_string(out.quality.inverted) + " of " + std::to_string(out.quality.hexes) +
                          " hexes are still inverted or degenerate after smoothing" +
                          (out.stats.pillowed ? " (with a pillow layer)" : "") +
-                         (options.embed.smooth ? "" : " (smoothing was off)") + "; worst: " + worst + infeasible);
+                         (options.embed.smooth ? "" : " (smoothing was off)") + "; worst: " + worst + infeasible + trend);
 }
 
 // The order a peel followed, as an external scheme (ChordRefs name surface vertices, so it is

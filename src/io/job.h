@@ -49,6 +49,7 @@ struct HexStageOptions {
   int sweeps = 40;          // Jacobi sweeps of each sheet's initial embedding
   int search_checks = 1000000;  // feasibility checks of the combinatorial scheme search (0: off)
   bool smooth = true;       // untangle and smooth the interior points, boundary fixed
+  int untangle_rounds = 60; // ε rounds of the untangling phase (hex/smooth.h; each up to 400 L-BFGS iterations)
   std::string pillow = "auto";  // "auto", "always", "never": a pillow layer under the surface (hex/mesh_component.h)
   double valence_weight = 1;    // weight of the edge-valence term of the scheme score (0: geometry only)
   std::string split = "auto";   // "auto", "never": §4 splits where no chord is attractive (hex/mesh_component.h)

@@ -79,6 +79,7 @@ hex::HexOptions hex_options(const HexStageOptions& stage, const std::string& com
   o.scheme.combinatorial = stage.search_checks > 0;
   o.scheme.search.max_checks = static_cast<std::size_t>(stage.search_checks);
   o.embed.smooth = stage.smooth;
+  o.embed.smoothing.max_untangle_rounds = stage.untangle_rounds;
   o.scheme.valence_weight = stage.valence_weight;
   o.split = stage.split == "never" ? hex::SplitMode::never : hex::SplitMode::automatic;
   o.pillow = stage.pillow == "always" ? hex::PillowMode::always
