@@ -64,12 +64,43 @@ Grid box_grid(int n, int m, int k) {
   return g;
 }
 
+// The same mesh with its boundary points numbered first, as in a hex mesh built by peeling.
+Grid boundary_first(const Grid& g) {
+  std::vector<std::uint32_t> order, new_id(g.mesh.points.size());
+  for (int pass = 0; pass < 2; ++pass)
+    for (std::size_t v = 0; v < g.mesh.points.size(); ++v)
+      if (bool(g.boundary[v]) == (pass == 0)) order.push_back(static_cast<std::uint32_t>(v));
+  Grid p;
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    new_id[order[k]] = static_cast<std::uint32_t>(k);
+    p.mesh.points.push_back(g.mesh.points[order[k]]);
+    p.boundary.push_back(g.boundary[order[k]]);
+  }
+  for (auto h : g.mesh.hexes) {
+    for (auto& v : h) v = new_id[v];
+    p.mesh.hexes.push_back(h);
+  }
+  p.mesh.hex_group = g.mesh.hex_group;
+  return p;
+}
+
 void perturb_interior(Grid& g, double amplitude, unsigned seed) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(-amplitude, amplitude);
   for (std::size_t v = 0; v < g.mesh.points.size(); ++v) {
     if (!g.boundary[v]) g.mesh.points[v] += Vec3{u(rng), u(rng), u(rng)};
   }
+}
+
+// A 5×5×5 box whose interior points are thrown at random points inside it (badly tangled).
+Grid collapsed_box() {
+  Grid g = box_grid(5, 5, 5);
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<double> u(0.5, 4.5);
+  for (std::size_t v = 0; v < g.mesh.points.size(); ++v) {
+    if (!g.boundary[v]) g.mesh.points[v] = {u(rng), u(rng), u(rng)};
+  }
+  return g;
 }
 
 // O-grid cylinder of radius 1 and height h: a central square block of n×n cells and four outer
@@ -300,12 +331,7 @@ TEST_CASE("perturbed box: untangles to all SJ > 0, boundary bit-identical") {
 }
 
 TEST_CASE("strongly tangled box: interior collapsed to random points inside") {
-  Grid g = box_grid(5, 5, 5);
-  std::mt19937 rng(2);
-  std::uniform_real_distribution<double> u(0.5, 4.5);
-  for (std::size_t v = 0; v < g.mesh.points.size(); ++v) {
-    if (!g.boundary[v]) g.mesh.points[v] = {u(rng), u(rng), u(rng)};
-  }
+  Grid g = collapsed_box();
   const Grid before = g;
   const SmoothResult r = smooth_hex_mesh(g.mesh, g.boundary);
   CHECK(r.inverted_before > 20);
@@ -435,23 +461,7 @@ TEST_CASE("harmonic positions: a box grid's interior is recovered from any start
 // points 10-30 part sizes out, and the untangler alone stalled there; hex_parts_test meshes the
 // boss). smooth_interior then starts from the harmonic embedding, which has fewer inverted hexes.
 TEST_CASE("smooth_interior: interior points thrown far outside start from the harmonic embedding") {
-  Grid g = o_grid_cylinder(4, 3, 4, 1.0);
-  // Boundary points first, as in a hex mesh built by peeling.
-  std::vector<std::uint32_t> order, new_id(g.mesh.points.size());
-  for (int pass = 0; pass < 2; ++pass)
-    for (std::size_t v = 0; v < g.mesh.points.size(); ++v)
-      if (bool(g.boundary[v]) == (pass == 0)) order.push_back(static_cast<std::uint32_t>(v));
-  Grid p;
-  for (std::size_t k = 0; k < order.size(); ++k) {
-    new_id[order[k]] = static_cast<std::uint32_t>(k);
-    p.mesh.points.push_back(g.mesh.points[order[k]]);
-    p.boundary.push_back(g.boundary[order[k]]);
-  }
-  for (auto h : g.mesh.hexes) {
-    for (auto& v : h) v = new_id[v];
-    p.mesh.hexes.push_back(h);
-  }
-  p.mesh.hex_group = g.mesh.hex_group;
+  Grid p = boundary_first(o_grid_cylinder(4, 3, 4, 1.0));
   std::size_t nb = 0;
   while (nb < p.boundary.size() && p.boundary[nb]) ++nb;
   std::mt19937 rng(3);
@@ -497,12 +507,7 @@ TEST_CASE("untangling stops at the first round without inverted corner") {
 }
 
 TEST_CASE("untangling records its inverted corners per round and can give up at a given round") {
-  Grid g = box_grid(5, 5, 5);
-  std::mt19937 rng(2);
-  std::uniform_real_distribution<double> u(0.5, 4.5);
-  for (std::size_t v = 0; v < g.mesh.points.size(); ++v) {
-    if (!g.boundary[v]) g.mesh.points[v] = {u(rng), u(rng), u(rng)};
-  }
+  Grid g = collapsed_box();
   Grid full = g, early = g, late = g;
   SmoothOptions o;
   o.untangle_iterations = 10;  // several rounds
@@ -540,20 +545,7 @@ TEST_CASE("smooth_interior: a second start far behind the first is dropped after
     const Vec3 p = g.mesh.points[v];
     if (p.x == 3 && p.y == 3 && p.z == 0) g.mesh.points[v].z = 7.5;  // through the top face z = 6
   }
-  std::vector<std::uint32_t> order, new_id(g.mesh.points.size());
-  for (int pass = 0; pass < 2; ++pass)
-    for (std::size_t v = 0; v < g.mesh.points.size(); ++v)
-      if (bool(g.boundary[v]) == (pass == 0)) order.push_back(static_cast<std::uint32_t>(v));
-  HexMesh m;
-  for (std::size_t k = 0; k < order.size(); ++k) {
-    new_id[order[k]] = static_cast<std::uint32_t>(k);
-    m.points.push_back(g.mesh.points[order[k]]);
-  }
-  for (auto h : g.mesh.hexes) {
-    for (auto& v : h) v = new_id[v];
-    m.hexes.push_back(h);
-  }
-  m.hex_group = g.mesh.hex_group;
+  HexMesh m = boundary_first(g).mesh;
   const auto nb = static_cast<std::size_t>(std::count(g.boundary.begin(), g.boundary.end(), 1));
   std::mt19937 rng(4);
   std::uniform_real_distribution<double> u(-30, 30);
