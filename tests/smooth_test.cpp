@@ -345,7 +345,7 @@ TEST_CASE("already good meshes do not get worse") {
     Grid g = box_grid(4, 4, 4);
     const Grid before = g;
     const SmoothResult r = smooth_hex_mesh(g.mesh, g.boundary);
-    CHECK(r.untangle_rounds == 0);
+    CHECK(r.untangle_rounds() == 0);
     CHECK(r.min_sj_after == doctest::Approx(1.0).epsilon(1e-9));
     for (std::size_t v = 0; v < g.mesh.points.size(); ++v) {
       CHECK(norm(g.mesh.points[v] - before.mesh.points[v]) < 1e-7);
@@ -357,7 +357,7 @@ TEST_CASE("already good meshes do not get worse") {
     const QualitySummary q0 = mesh_quality(g.mesh);
     REQUIRE(q0.inverted == 0);
     const SmoothResult r = smooth_hex_mesh(g.mesh, g.boundary);
-    CHECK(r.untangle_rounds == 0);
+    CHECK(r.untangle_rounds() == 0);
     CHECK(r.min_sj_after >= q0.min_scaled_jacobian);
     CHECK(r.mean_sj_after > q0.mean_scaled_jacobian);
     CHECK(r.min_sj_after > 0.99);
@@ -433,7 +433,7 @@ TEST_CASE("cannot untangle an inverted hex whose points are all fixed; says so")
   CHECK(s.fixed_inverted_corners > 0);
   CHECK(s.worst_hexes[0] == 0);
   CHECK(s.infeasible_hexes == std::vector<std::uint32_t>{0});
-  CHECK(s.untangle_rounds == 0);  // no valid mesh exists: nothing is tried
+  CHECK(s.untangle_rounds() == 0);  // no valid mesh exists: nothing is tried
   CHECK(s.evaluations == 0);
 }
 
@@ -488,7 +488,7 @@ TEST_CASE("smooth_interior: interior points thrown far outside start from the ha
   CHECK(r.attempts == 1);
   CHECK(r.quality.min_scaled_jacobian > 0.3);
   CHECK(r.smoothing.untangled);
-  CHECK(r.smoothing.untangle_rounds < rp.smoothing.untangle_rounds);
+  CHECK(r.smoothing.untangle_rounds() < rp.smoothing.untangle_rounds());
   CHECK(boundary_bit_identical(before, m));
 }
 
@@ -502,7 +502,7 @@ TEST_CASE("untangling stops at the first round without inverted corner") {
   const SmoothResult b = smooth_hex_mesh(h.mesh, h.boundary, old_rule);
   CHECK(a.untangled);
   CHECK(b.untangled);
-  CHECK(a.untangle_rounds <= b.untangle_rounds);
+  CHECK(a.untangle_rounds() <= b.untangle_rounds());
   CHECK(a.min_sj_after > 0.99);  // the quality phase still reaches the grid
 }
 
@@ -513,8 +513,7 @@ TEST_CASE("untangling records its inverted corners per round and can give up at 
   o.untangle_iterations = 10;  // several rounds
   const SmoothResult a = smooth_hex_mesh(full.mesh, full.boundary, o);
   REQUIRE(a.untangled);
-  REQUIRE(a.untangle_rounds > 1);
-  CHECK(a.inverted_corners.size() == static_cast<std::size_t>(a.untangle_rounds));
+  REQUIRE(a.untangle_rounds() > 1);
   CHECK(a.inverted_corners.front() > 0);
   CHECK(a.inverted_corners.back() == 0);
   CHECK_FALSE(a.abandoned);
@@ -523,7 +522,7 @@ TEST_CASE("untangling records its inverted corners per round and can give up at 
   o.abandon_above = a.inverted_corners.front() - 1;  // round 1 ends above it: give up
   const SmoothResult b = smooth_hex_mesh(early.mesh, early.boundary, o);
   CHECK(b.abandoned);
-  CHECK(b.untangle_rounds == 1);
+  CHECK(b.untangle_rounds() == 1);
   CHECK_FALSE(b.untangled);
   CHECK(b.quality_iterations == 0);  // no quality phase from a tangled point
   CHECK(b.inverted_corners == std::vector<std::size_t>{a.inverted_corners.front()});
@@ -531,7 +530,7 @@ TEST_CASE("untangling records its inverted corners per round and can give up at 
   o.abandon_above = a.inverted_corners.front();  // not above: the run goes on exactly as without the option
   const SmoothResult c = smooth_hex_mesh(late.mesh, late.boundary, o);
   CHECK_FALSE(c.abandoned);
-  CHECK(c.untangle_rounds == a.untangle_rounds);
+  CHECK(c.untangle_rounds() == a.untangle_rounds());
   CHECK(late.mesh.points == full.mesh.points);
 }
 

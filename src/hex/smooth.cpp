@@ -604,7 +604,6 @@ SmoothResult smooth_hex_mesh(HexMesh& mesh, const std::vector<char>& fixed, cons
       const double e_prev = pb.evaluate(y, g);
       const LbfgsResult lr = minimize_lbfgs(objective, y, lo);
       res.untangle_iterations += lr.iterations;
-      ++res.untangle_rounds;
       e = pb.evaluate(y, g);  // also refreshes detmin at the accepted point
       const double sigma = std::max(1.0 - e / e_prev, 0.1);
       const double mu = (1 - sigma) * chi(pb.detmin, pb.eps);

@@ -60,8 +60,8 @@ struct SmoothResult {
   double energy_before = 0;  // mean corner energy at the start: ε = 0 if valid, else ε = 1
   double energy_after = 0;   // mean corner energy at the end: ε = 0 if valid, else final ε
   double final_epsilon = 0;
-  int untangle_rounds = 0;
   std::vector<std::size_t> inverted_corners;  // after each phase-1 round: active corners with det J <= 0
+  int untangle_rounds() const { return static_cast<int>(inverted_corners.size()); }
   bool abandoned = false;                     // phase 1 stopped at options.abandon_round
   int untangle_iterations = 0;  // L-BFGS iterations, all rounds
   int quality_iterations = 0;
