@@ -309,12 +309,13 @@ TEST_CASE("a smoothing failure gives the untangling's inverted corners, first an
   }
   INFO(why);
   REQUIRE_FALSE(why.empty());
-  const std::size_t at = why.find("; untangling: ");
+  const std::string head = "; untangling: ", after_first = " inverted corners after round 1, ";
+  const std::size_t at = why.find(head);
   REQUIRE(at != std::string::npos);
-  const std::size_t first = std::stoul(why.substr(at + 14));
-  const std::size_t mid = why.find(" inverted corners after round 1, ", at);
+  const std::size_t first = std::stoul(why.substr(at + head.size()));
+  const std::size_t mid = why.find(after_first, at);
   REQUIRE(mid != std::string::npos);
-  const std::size_t last = std::stoul(why.substr(mid + 33));
+  const std::size_t last = std::stoul(why.substr(mid + after_first.size()));
   CHECK(why.find(" after round 12 (still falling: more rounds, stages.hex.untangle_rounds, may help)", mid) !=
         std::string::npos);
   CHECK(last < first);
