@@ -1,8 +1,12 @@
 find_package(doctest REQUIRED)
 
+# doctest's main, built once and linked into every suite.
+add_library(hexcycle_test_main OBJECT test_main.cpp)
+target_link_libraries(hexcycle_test_main PRIVATE doctest::doctest)
+
 # One doctest executable per module; ctest runs each as one test.
 function(hexcycle_test name)
-  add_executable(${name}_test ${name}_test.cpp)
+  add_executable(${name}_test ${name}_test.cpp $<TARGET_OBJECTS:hexcycle_test_main>)
   target_link_libraries(${name}_test PRIVATE ${ARGN} doctest::doctest)
   target_compile_definitions(${name}_test PRIVATE HEXCYCLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" HEXCYCLE_BINARY="$<TARGET_FILE:hexcycle>")
   hexcycle_strict(${name}_test)

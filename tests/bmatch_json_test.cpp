@@ -1,6 +1,5 @@
 // Tests for the `hexcycle bmatch` JSON front end: parsing, cost scaling, solution JSON, and the
 // real binary on bad inputs (exit 2, message naming the JSON path).
-#define DOCTEST_CONFIG_IMPLEMENT_WITH_MAIN
 #include <doctest/doctest.h>
 
 #include <sys/wait.h>

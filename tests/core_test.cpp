@@ -1,4 +1,3 @@
-#define DOCTEST_CONFIG_IMPLEMENT_WITH_MAIN
 #include <doctest/doctest.h>
 
 #include <map>
@@ -10,7 +9,6 @@
 #include "core/surface_mesh.h"
 #include "core/topology.h"
 #include "test_meshes.h"
-#define DOCTEST_CONFIG_IMPLEMENT_WITH_MAIN
 
 using namespace hexcycle;
 

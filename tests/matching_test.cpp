@@ -1,7 +1,6 @@
 // Tests for the b-matching solver: brute force on tiny random instances, structured cases with
 // known optima, refinement-model instances on box-surface dual graphs. Every optimal solution is
 // checked with verify() (primal feasibility and the dual certificate).
-#define DOCTEST_CONFIG_IMPLEMENT_WITH_MAIN
 #include <doctest/doctest.h>
 #include <pthread.h>
 

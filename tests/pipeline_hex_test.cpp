@@ -1,4 +1,3 @@
-#define DOCTEST_CONFIG_IMPLEMENT_WITH_MAIN
 #include <doctest/doctest.h>
 
 // End to end (issue "surface stage", done-when): every surface-stage output is meshed by the hex

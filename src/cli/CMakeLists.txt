@@ -13,3 +13,6 @@ target_link_libraries(hexcycle PRIVATE hexcycle_io hexcycle_hex hexcycle_surface
 hexcycle_strict(hexcycle)
 target_compile_definitions(hexcycle PRIVATE HEXCYCLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 set_target_properties(hexcycle PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+# Every command includes CLI11 (header-only) and nlohmann-json; as one translation unit the
+# target compiles in about a sixth of the time it takes file by file.
+set_target_properties(hexcycle PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)

@@ -48,7 +48,7 @@ void only_keys(const json& obj, std::initializer_list<const char*> keys, const s
   }
 }
 
-constexpr std::int64_t kMaxCount = std::int64_t{1} << 31;
+constexpr std::int64_t kMaxNodes = std::int64_t{1} << 31;
 constexpr std::int64_t kMaxValue = std::int64_t{1} << 40;
 constexpr double kMaxCost = 4.0e12;
 
@@ -59,7 +59,7 @@ BmatchInstance parse_bmatch(const json& j) {
   only_keys(j, {"nodes", "b", "edges"}, "");
   BmatchInstance inst;
   matching::Problem& p = inst.problem;
-  p.num_nodes = static_cast<std::uint32_t>(integer(need(j, "nodes", "/"), "/nodes", "nodes", 0, kMaxCount));
+  p.num_nodes = static_cast<std::uint32_t>(integer(need(j, "nodes", "/"), "/nodes", "nodes", 0, kMaxNodes));
   const json& b = need(j, "b", "/");
   if (!b.is_array()) fail("/b", "must be an array");
   if (b.size() != p.num_nodes)

@@ -36,8 +36,6 @@ void write_hex_medit(const std::string& path, const hex::HexMesh& mesh, const He
 
 namespace {
 
-constexpr long long kMaxCount = static_cast<long long>(UINT32_MAX) - 1;
-
 // k 1-based vertex indices then a reference; returns the reference.
 int read_element(TextScanner& in, std::uint32_t* out, int k, std::size_t nv, const char* what) {
   for (int i = 0; i < k; ++i) {

@@ -117,8 +117,6 @@ class NodeMap {
   std::vector<std::pair<long long, std::uint32_t>> sorted_;
 };
 
-constexpr long long kMaxCount = static_cast<long long>(UINT32_MAX) - 1;
-
 // Reads the line closing a section; a different line usually means a wrong count.
 void expect_end(TextScanner& in, std::string_view end, std::string_view hint) {
   if (in.at_end()) in.fail("file ends before " + std::string(end));

@@ -50,8 +50,6 @@ bool vtk_cell_is_volume(int type) {
 
 namespace {
 
-constexpr long long kMaxCount = static_cast<long long>(UINT32_MAX) - 1;
-
 struct Cells {
   std::vector<std::uint32_t> start{0};
   std::vector<std::uint32_t> verts;
