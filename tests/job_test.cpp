@@ -214,3 +214,16 @@ TEST_CASE("stages.hex.untangle_rounds reaches the smoother; bad values name thei
   CHECK(job_error_path(head + R"({"untangle_rounds": 2.5}}})") == "/stages/hex/untangle_rounds");
   CHECK(job_error_path(head + R"({"untangle_round": 5}}})") == "/stages/hex/untangle_round");
 }
+
+TEST_CASE("stages.hex.lookahead_checks bounds the lookahead retry; 0 turns it off") {
+  const std::string head = R"({"components": [{"file": "a.obj"}], "stages": {"hex": )";
+  const hex::HexOptions dflt = io::hex_options(io::parse_job(head + "{}}}", "j").hex, "c", 0);
+  CHECK(dflt.scheme.lookahead_max_checks == hex::SchemeOptions{}.lookahead_max_checks);
+  CHECK(dflt.scheme.lookahead_max_faces == hex::SchemeOptions{}.lookahead_max_faces);
+  const hex::HexOptions some = io::hex_options(io::parse_job(head + R"({"lookahead_checks": 500}}})", "j").hex, "c", 0);
+  CHECK(some.scheme.lookahead_max_checks == 500);
+  CHECK(some.scheme.lookahead_max_faces == hex::SchemeOptions{}.lookahead_max_faces);
+  CHECK(io::hex_options(io::parse_job(head + R"({"lookahead_checks": 0}}})", "j").hex, "c", 0).scheme.lookahead_max_faces == 0);
+  CHECK(job_error_path(head + R"({"lookahead_checks": -3}}})") == "/stages/hex/lookahead_checks");
+  CHECK(job_error_path(head + R"({"lookahead_checks": "many"}}})") == "/stages/hex/lookahead_checks");
+}

@@ -334,6 +334,37 @@ TEST_CASE("peel: after the plain geometric search fails, the lookahead retry and
   CHECK(validate_hex_complex(r.mesh, m).euler == 1);
 }
 
+TEST_CASE("peel: the lookahead retry stops when its budget of feasibility checks is spent") {
+  // Seed 5 again: with the full budget the retry ends at a dead end after its backtracks; with a
+  // budget below what it spends, it stops at the budget, and the failure says so.
+  const SurfaceMesh m = cancelled_radial(5);
+  SchemeOptions o;
+  o.combinatorial = false;
+  std::string full;
+  try {
+    peel(m, o, std::nullopt, "full");
+  } catch (const MeshingError& e) {
+    full = e.why();
+  }
+  const std::size_t at = full.find("with the lookahead: ");
+  REQUIRE(at != std::string::npos);
+  CHECK(full.find("budget", at) == std::string::npos);
+  // The retry's own count of checks, from its message "(B backtracks, N feasibility checks)".
+  const std::size_t open = full.find(" backtracks, ", at), close = full.find(" feasibility checks)", at);
+  REQUIRE(open != std::string::npos);
+  REQUIRE(close != std::string::npos);
+  const std::size_t spent = std::stoul(full.substr(open + 13, close - open - 13));
+  CHECK(spent > 100);
+  o.lookahead_max_checks = spent / 2;
+  const std::string stopped =
+      "with the lookahead: the lookahead's budget of " + std::to_string(spent / 2) + " feasibility checks is spent after ";
+  CHECK_THROWS_WITH_AS(peel(m, o, std::nullopt, "half"), doctest::Contains(stopped.c_str()), MeshingError);
+  // The budget is met exactly: the retry runs as without it.
+  o.lookahead_max_checks = spent;
+  const std::string same = full.substr(at);
+  CHECK_THROWS_WITH_AS(peel(m, o, std::nullopt, "exact"), doctest::Contains(same.c_str()), MeshingError);
+}
+
 TEST_CASE("pinned corners: a sheet whose walk runs across a flat face is flagged and avoided") {
   // The middle ring of a 3x1x1 box: either side's sheet has corners (a; two points of a face of
   // A, b across the strip) that all lie in one flat box face: scaled Jacobian 0, fixed forever.

@@ -372,6 +372,14 @@ Attempt run_search(const SurfaceMesh& surface, const ChordSet& original, const S
   open_level(make_peel_surface(surface), 0, r.mesh.points.size());
   std::string first_dead_end;
   while (true) {
+    if (with_lookahead && r.stats.feasibility_checks > opt.lookahead_max_checks) {
+      r.stats.search_seconds += since(t);
+      out.failure = "the lookahead's budget of " + std::to_string(opt.lookahead_max_checks) +
+                    " feasibility checks is spent after " + std::to_string(steps.size()) + " eliminations (" +
+                    std::to_string(r.stats.backtracks) + " backtracks)" +
+                    (first_dead_end.empty() ? "" : "; the first dead end: " + first_dead_end);
+      return out;
+    }
     Level& L = levels.back();
     if (prefix > 0 && L.options.empty()) {  // every chord of the prefix is eliminated
       out.rest = std::move(L.surface);

@@ -83,6 +83,8 @@ struct SchemeOptions {
   int sweeps = 40;              // Jacobi sweeps of the initial embedding of each sheet
   std::size_t lookahead_max_faces = 20000;  // then retry the geometric search with a lookahead
                                             // (scheme.h) on surfaces up to this size (0: never)
+  std::size_t lookahead_max_checks = 1000000;  // the retry gives up after this many feasibility
+                                            // checks (its lookaheads' included): a bound on its time
   bool combinatorial = true;    // last, fall back on the combinatorial search (scheme_search.h)
   double valence_weight = 1;    // weight of the valence term of the score (0: geometry only)
   std::size_t fixed_vertices = SIZE_MAX;  // surface vertices with a smaller index are fixed points (the

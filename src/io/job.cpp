@@ -244,8 +244,8 @@ Job parse_job(const std::string& text, const std::string& path) {
     }
     if (s.has("hex")) {
       const Node h = s.at("hex");
-      h.expect_object({"enabled", "sharp_angle", "max_backtracks", "max_depth", "sweeps", "search_checks", "smooth",
-                       "untangle_rounds", "pillow", "valence_weight", "split"});
+      h.expect_object({"enabled", "sharp_angle", "max_backtracks", "max_depth", "sweeps", "search_checks",
+                       "lookahead_checks", "smooth", "untangle_rounds", "pillow", "valence_weight", "split"});
       HexStageOptions& x = job.hex;
       if (h.has("enabled")) x.enabled = h.at("enabled").boolean();
       if (h.has("sharp_angle")) {
@@ -261,6 +261,7 @@ Job parse_job(const std::string& text, const std::string& path) {
       count("max_depth", x.max_depth);
       count("sweeps", x.sweeps);
       count("search_checks", x.search_checks);
+      count("lookahead_checks", x.lookahead_checks);
       count("untangle_rounds", x.untangle_rounds);
       if (h.has("smooth")) x.smooth = h.at("smooth").boolean();
       if (h.has("pillow")) {

@@ -48,6 +48,7 @@ struct HexStageOptions {
   int max_depth = 16;       // eliminations a backtrack can undo
   int sweeps = 40;          // Jacobi sweeps of each sheet's initial embedding
   int search_checks = 1000000;  // feasibility checks of the combinatorial scheme search (0: off)
+  int lookahead_checks = 1000000;  // feasibility checks of the lookahead retry (hex/scheme.h; 0: no retry)
   bool smooth = true;       // untangle and smooth the interior points, boundary fixed
   int untangle_rounds = 60; // ε rounds of the untangling phase (hex/smooth.h; each up to 400 L-BFGS iterations)
   std::string pillow = "auto";  // "auto", "always", "never": a pillow layer under the surface (hex/mesh_component.h)

@@ -78,6 +78,8 @@ hex::HexOptions hex_options(const HexStageOptions& stage, const std::string& com
   o.scheme.sweeps = stage.sweeps;
   o.scheme.combinatorial = stage.search_checks > 0;
   o.scheme.search.max_checks = static_cast<std::size_t>(stage.search_checks);
+  if (stage.lookahead_checks == 0) o.scheme.lookahead_max_faces = 0;
+  o.scheme.lookahead_max_checks = static_cast<std::size_t>(stage.lookahead_checks);
   o.embed.smooth = stage.smooth;
   o.embed.smoothing.max_untangle_rounds = stage.untangle_rounds;
   o.scheme.valence_weight = stage.valence_weight;
