@@ -320,3 +320,38 @@ TEST_CASE("a smoothing failure gives the untangling's inverted corners, first an
   CHECK(last < first);
   CHECK(last > 0);
 }
+
+TEST_CASE("without a complex of the coarse mesh the Lemma 5 retry is skipped, and the failure says why") {
+  // The 54-quad surface without any feasible elimination (tests/data/scheme), refined: its
+  // Lemma 5 order has the inserted curves but no coarse scheme, and the coarse mesh itself finds
+  // no complex. A retry with the Lemma 5 complex first would repeat the attempt that failed.
+  const SurfaceMesh coarse =
+      io::load_model_file("no_scheme", std::string(HEXCYCLE_SOURCE_DIR) + "/tests/data/scheme/no_scheme.obj", {})
+          .components.at(0)
+          .mesh;
+  surface::DensityField field;
+  field.keep = false;
+  field.size = 0.5;
+  const surface::RefineResult rr = surface::refine(coarse, field);
+  const Scheme order = io::lemma5_scheme(coarse, rr, {0, 0, 0}, "no_scheme", nullptr);
+  REQUIRE(order.inserted > 0);
+  REQUIRE(order.coarse.num_faces() == coarse.num_faces());
+  HexOptions o;
+  o.component = "no_scheme";
+  o.split = SplitMode::never;
+  o.pillow = PillowMode::never;
+  o.scheme.max_backtracks = 0;
+  o.scheme.lookahead_max_faces = 0;
+  o.scheme.combinatorial = false;
+  std::string why;
+  try {
+    mesh_component(rr.mesh, o, order);
+  } catch (const MeshingError& e) {
+    why = e.why();
+  }
+  CHECK(why.find("no retry with the Lemma 5 complex first: the coarse mesh found no complex") != std::string::npos);
+  CHECK(why.find("without the Lemma 5 complex") == std::string::npos);
+  HexStats st;
+  CHECK_FALSE(lemma5_complex(rr.mesh, o, order, st));
+  CHECK(st.lemma5_coarse_failed);
+}

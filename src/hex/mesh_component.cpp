@@ -209,9 +209,17 @@ std::vector<std::uint32_t> coarse_vertices(const PeelSurface& rest, const Scheme
 // splits and searches), its complex glued on. The proof of Lemma 5 needs nothing of the coarse
 // complex but that it exists, so this meshes whenever the coarse mesh does, also when its complex
 // comes from split parts (whose orders are not schemes of the refinement). nullopt when a part
-// fails or the glued complex has an interior edge in fewer than three hexes.
+// fails or the glued complex has an interior edge in fewer than three hexes. The coarse mesh's
+// complex depends on neither `s` nor `fixed` (its points are fixed as they are), so once it has
+// failed (st.lemma5_coarse_failed) the next call returns nullopt at once: under a pillow, or in
+// mesh_component's retry, it would repeat the same search.
 std::optional<PeelResult> glue_lemma5(const SurfaceMesh& s, std::size_t fixed, const HexOptions& options,
                                       const Scheme& external, int depth, HexStats& st) {
+  const bool by_coarse = external.coarse.num_faces() > 0;
+  if (by_coarse && st.lemma5_coarse_failed) {
+    spdlog::debug("{}: Lemma 5: not tried again (the coarse mesh found no complex before)", options.component);
+    return std::nullopt;
+  }
   const auto t0 = std::chrono::steady_clock::now();
   SchemeOptions so = options.scheme;
   so.fixed_vertices = fixed;
@@ -233,7 +241,7 @@ std::optional<PeelResult> glue_lemma5(const SurfaceMesh& s, std::size_t fixed, c
   Renumbered rest;
   std::size_t rest_fixed = 0;
   const SurfaceMesh* coarse = &rest.mesh;
-  if (external.coarse.num_faces() > 0) {
+  if (by_coarse) {
     const std::vector<std::uint32_t> to_coarse = coarse_vertices(pre.rest, external);
     rest.parent.assign(to_coarse.size(), 0);
     for (std::size_t v = 0; v < to_coarse.size(); ++v) rest.parent[to_coarse[v]] = pre.rest.global[v];
@@ -255,6 +263,7 @@ std::optional<PeelResult> glue_lemma5(const SurfaceMesh& s, std::size_t fixed, c
   } catch (const MeshingError& e) {
     spdlog::debug("{}: Lemma 5: the coarse surface left ({} quads) failed: stage {}", options.component,
                   coarse->num_faces(), e.stage());
+    st.lemma5_coarse_failed = st.lemma5_coarse_failed || by_coarse;
     return std::nullopt;
   }
   for (std::size_t i = 0; i < rest.parent.size(); ++i) sub.mesh.points[i] = pre.complex.mesh.points[rest.parent[i]];
@@ -528,10 +537,16 @@ SurfaceMesh pillow_inner_surface(const SurfaceMesh& surface, double depth) {
 namespace {
 
 // One attempt: the complex (with the splits options.split allows), then the pillow as
-// PillowMode says. `splits` is set to the number of splits made, also when it throws.
+// PillowMode says. `splits` is set to the number of splits made, also when it throws;
+// `coarse_failed` to HexStats::lemma5_coarse_failed, also when it throws.
 MeshComponentResult mesh_once(const SurfaceMesh& surface, const HexOptions& options, const std::optional<Scheme>& external,
-                              std::size_t& splits, bool& glued5) {
+                              std::size_t& splits, bool& glued5, bool& coarse_failed) {
   MeshComponentResult out;
+  struct Report {  // runs on every way out, the throws included
+    const HexStats& stats;
+    bool& flag;
+    ~Report() { flag = stats.lemma5_coarse_failed; }
+  } report{out.stats, coarse_failed};
   PeelResult p = build_complex(surface, surface.num_vertices(), surface.num_vertices(), options, external, 0, out.stats);
   splits = out.stats.splits;
   glued5 = out.stats.lemma5_glued;
@@ -631,18 +646,25 @@ std::optional<PeelResult> lemma5_complex(const SurfaceMesh& refined, const HexOp
 MeshComponentResult mesh_component(const SurfaceMesh& surface, const HexOptions& options,
                                    const std::optional<Scheme>& external) {
   std::size_t splits = 0;
-  bool glued5 = false;
+  bool glued5 = false, coarse_failed = false;
   try {
-    return mesh_once(surface, options, external, splits, glued5);
+    return mesh_once(surface, options, external, splits, glued5, coarse_failed);
   } catch (const MeshingError& first) {
     std::string before = "stage " + first.stage() + ": " + first.why();
-    if (external && external->inserted > 0 && !glued5 && !options.lemma5_first) {
+    // Without the coarse mesh's complex there is no Lemma 5 complex: a retry that puts it
+    // first would repeat the attempt that just failed.
+    if (external && external->inserted > 0 && !glued5 && !options.lemma5_first && coarse_failed) {
+      const std::string no_retry = "; no retry with the Lemma 5 complex first: the coarse mesh found no complex";
+      if (splits == 0) throw MeshingError(options.component, first.stage(), first.why() + no_retry);
+      before += no_retry;
+    } else if (external && external->inserted > 0 && !glued5 && !options.lemma5_first) {
       // A complex whose smoothing failed (or no complex): the Lemma 5 one is another complex.
       HexOptions l5 = options;
       l5.lemma5_first = true;
       std::size_t l5_splits = 0;
+      bool l5_coarse_failed = false;
       try {
-        MeshComponentResult r = mesh_once(surface, l5, external, l5_splits, glued5);
+        MeshComponentResult r = mesh_once(surface, l5, external, l5_splits, glued5, l5_coarse_failed);
         r.stats.lemma5_retry = before;
         return r;
       } catch (const MeshingError& second) {
@@ -656,7 +678,7 @@ MeshComponentResult mesh_component(const SurfaceMesh& surface, const HexOptions&
     HexOptions whole = options;
     whole.split = SplitMode::never;
     try {
-      MeshComponentResult r = mesh_once(surface, whole, external, splits, glued5);
+      MeshComponentResult r = mesh_once(surface, whole, external, splits, glued5, coarse_failed);
       r.stats.split_failure = before;
       return r;
     } catch (const MeshingError& second) {

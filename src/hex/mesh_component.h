@@ -73,6 +73,8 @@ struct HexStats {
   std::string lemma5_retry;   // why the first attempt failed when the retry with the Lemma 5 complex meshed
   bool lemma5_glued = false;  // the refinement's curves were peeled in reverse insertion order and a complex of
                               // the coarse surface left glued on (Scheme::inserted)
+  bool lemma5_coarse_failed = false;  // the coarse mesh (Scheme::coarse) found no complex: the Lemma 5 way
+                                      // is not tried again in this attempt, nor in a retry
   SmoothResult smoothing;
 };
 
