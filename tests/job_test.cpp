@@ -227,3 +227,13 @@ TEST_CASE("stages.hex.lookahead_checks bounds the lookahead retry; 0 turns it of
   CHECK(job_error_path(head + R"({"lookahead_checks": -3}}})") == "/stages/hex/lookahead_checks");
   CHECK(job_error_path(head + R"({"lookahead_checks": "many"}}})") == "/stages/hex/lookahead_checks");
 }
+
+TEST_CASE("stages.hex.valence_retry sets the weight of the retry after a smoothing failure") {
+  const std::string head = R"({"components": [{"file": "a.obj"}], "stages": {"hex": )";
+  CHECK(io::hex_options(io::parse_job(head + "{}}}", "j").hex, "c", 0).valence_retry == 5);
+  CHECK(io::hex_options(io::parse_job(head + R"({"valence_retry": 8}}})", "j").hex, "c", 0).valence_retry == 8);
+  CHECK(io::hex_options(io::parse_job(head + R"({"valence_retry": 0}}})", "j").hex, "c", 0).valence_retry == 0);
+  CHECK(job_error_path(head + R"({"valence_retry": -1}}})") == "/stages/hex/valence_retry");
+  CHECK(job_error_path(head + R"({"valence_retry": 1000}}})") == "/stages/hex/valence_retry");
+  CHECK(job_error_path(head + R"({"valence_retry": "yes"}}})") == "/stages/hex/valence_retry");
+}

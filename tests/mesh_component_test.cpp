@@ -355,3 +355,38 @@ TEST_CASE("without a complex of the coarse mesh the Lemma 5 retry is skipped, an
   CHECK_FALSE(lemma5_complex(rr.mesh, o, order, st));
   CHECK(st.lemma5_coarse_failed);
 }
+
+TEST_CASE("a complex that does not smooth is retried once with the larger valence weight") {
+  // The flange (tests/data/hex) with the untangling starved to 8 rounds of 5 iterations: the
+  // complex of the default weight (1) keeps inverted hexes, the one of weight 5 untangles.
+  const io::LoadedModel model =
+      io::load_model_file("flange", std::string(HEXCYCLE_SOURCE_DIR) + "/tests/data/hex/flange.obj", {});
+  const SurfaceMesh& s = model.components[0].mesh;
+  HexOptions o = io::hex_options(io::HexStageOptions{}, "flange", 1);
+  o.pillow = PillowMode::never;
+  o.split = SplitMode::never;
+  o.embed.smoothing.max_untangle_rounds = 8;
+  o.embed.smoothing.untangle_iterations = 5;
+  REQUIRE(o.scheme.valence_weight == 1);
+  REQUIRE(o.valence_retry == 5);
+  const MeshComponentResult r = mesh_component(s, o, std::nullopt);
+  CHECK(r.stats.valence_retry.rfind("stage hex smoothing: ", 0) == 0);
+  CHECK(r.quality.inverted == 0);
+  validate_hex_complex(r.mesh, s);
+  // The same as asking for weight 5 from the start (the retry is that attempt).
+  HexOptions five = o;
+  five.scheme.valence_weight = 5;
+  const MeshComponentResult direct = mesh_component(s, five, std::nullopt);
+  CHECK(direct.stats.valence_retry.empty());
+  CHECK(direct.mesh.hexes == r.mesh.hexes);
+  CHECK(direct.mesh.points == r.mesh.points);
+  // Without the retry the first failure stands; with both failing, the message has both.
+  HexOptions none = o;
+  none.valence_retry = 0;
+  CHECK_THROWS_WITH_AS(mesh_component(s, none, std::nullopt), doctest::Contains("stage hex smoothing"), MeshingError);
+  HexOptions starved = o;
+  starved.embed.smoothing.max_untangle_rounds = 4;
+  starved.embed.smoothing.untangle_iterations = 1;
+  CHECK_THROWS_WITH_AS(mesh_component(s, starved, std::nullopt),
+                       doctest::Contains("; before that, with the valence weight 1, stage hex smoothing: "), MeshingError);
+}

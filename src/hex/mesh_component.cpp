@@ -650,13 +650,32 @@ MeshComponentResult mesh_component(const SurfaceMesh& surface, const HexOptions&
   try {
     return mesh_once(surface, options, external, splits, glued5, coarse_failed);
   } catch (const MeshingError& first) {
-    std::string before = "stage " + first.stage() + ": " + first.why();
+    // The latest failure; each retry that fails puts its own in front of it.
+    std::string stage = first.stage(), why = first.why();
+    const auto before = [&]() { return "stage " + stage + ": " + why; };
+    // A complex that does not smooth: a larger valence weight gives sheets that settle the edge
+    // valences closer to their targets (fewer, less squeezed layers; notch_tri.obj --size 0.1
+    // meshes so, README), a complex of its own. One attempt: its own retries would double a
+    // failing run again.
+    if (first.stage() == "hex smoothing" && options.valence_retry > options.scheme.valence_weight) {
+      HexOptions v = options;
+      v.scheme.valence_weight = options.valence_retry;
+      std::size_t v_splits = 0;
+      bool v_glued5 = false, v_coarse_failed = false;
+      try {
+        MeshComponentResult r = mesh_once(surface, v, external, v_splits, v_glued5, v_coarse_failed);
+        r.stats.valence_retry = before();
+        return r;
+      } catch (const MeshingError& second) {
+        why = second.why() + "; before that, with the valence weight " + fmt::format("{:g}", options.scheme.valence_weight) +
+              ", " + before();
+        stage = second.stage();
+      }
+    }
     // Without the coarse mesh's complex there is no Lemma 5 complex: a retry that puts it
     // first would repeat the attempt that just failed.
     if (external && external->inserted > 0 && !glued5 && !options.lemma5_first && coarse_failed) {
-      const std::string no_retry = "; no retry with the Lemma 5 complex first: the coarse mesh found no complex";
-      if (splits == 0) throw MeshingError(options.component, first.stage(), first.why() + no_retry);
-      before += no_retry;
+      why += "; no retry with the Lemma 5 complex first: the coarse mesh found no complex";
     } else if (external && external->inserted > 0 && !glued5 && !options.lemma5_first) {
       // A complex whose smoothing failed (or no complex): the Lemma 5 one is another complex.
       HexOptions l5 = options;
@@ -665,25 +684,23 @@ MeshComponentResult mesh_component(const SurfaceMesh& surface, const HexOptions&
       bool l5_coarse_failed = false;
       try {
         MeshComponentResult r = mesh_once(surface, l5, external, l5_splits, glued5, l5_coarse_failed);
-        r.stats.lemma5_retry = before;
+        r.stats.lemma5_retry = before();
         return r;
       } catch (const MeshingError& second) {
-        const std::string both = second.why() + "; before that, without the Lemma 5 complex, " + before;
-        if (splits == 0) throw MeshingError(options.component, second.stage(), both);
-        before = "stage " + second.stage() + ": " + both;
+        why = second.why() + "; before that, without the Lemma 5 complex, " + before();
+        stage = second.stage();
       }
     }
-    if (splits == 0) throw;
+    if (splits == 0) throw MeshingError(options.component, stage, why);
     // The split parts did not give a valid mesh: the whole component without splits.
     HexOptions whole = options;
     whole.split = SplitMode::never;
     try {
       MeshComponentResult r = mesh_once(surface, whole, external, splits, glued5, coarse_failed);
-      r.stats.split_failure = before;
+      r.stats.split_failure = before();
       return r;
     } catch (const MeshingError& second) {
-      throw MeshingError(options.component, second.stage(),
-                         second.why() + "; before that, with §4 splits, " + before);
+      throw MeshingError(options.component, second.stage(), second.why() + "; before that, with §4 splits, " + before());
     }
   }
 }

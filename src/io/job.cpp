@@ -245,7 +245,8 @@ Job parse_job(const std::string& text, const std::string& path) {
     if (s.has("hex")) {
       const Node h = s.at("hex");
       h.expect_object({"enabled", "sharp_angle", "max_backtracks", "max_depth", "sweeps", "search_checks",
-                       "lookahead_checks", "smooth", "untangle_rounds", "pillow", "valence_weight", "split"});
+                       "lookahead_checks", "smooth", "untangle_rounds", "pillow", "valence_weight", "valence_retry",
+                       "split"});
       HexStageOptions& x = job.hex;
       if (h.has("enabled")) x.enabled = h.at("enabled").boolean();
       if (h.has("sharp_angle")) {
@@ -277,6 +278,10 @@ Job parse_job(const std::string& text, const std::string& path) {
       if (h.has("valence_weight")) {
         x.valence_weight = h.at("valence_weight").number();
         if (!(x.valence_weight >= 0 && x.valence_weight <= 100)) h.at("valence_weight").fail("must be in [0, 100]");
+      }
+      if (h.has("valence_retry")) {
+        x.valence_retry = h.at("valence_retry").number();
+        if (!(x.valence_retry >= 0 && x.valence_retry <= 100)) h.at("valence_retry").fail("must be in [0, 100]");
       }
     }
   }
