@@ -655,15 +655,15 @@ MeshComponentResult mesh_component(const SurfaceMesh& surface, const HexOptions&
     const auto before = [&]() { return "stage " + stage + ": " + why; };
     // A complex that does not smooth: a larger valence weight gives sheets that settle the edge
     // valences closer to their targets (fewer, less squeezed layers; notch_tri.obj --size 0.1
-    // meshes so, README), a complex of its own. One attempt: its own retries would double a
-    // failing run again.
+    // meshes so, README), a complex of its own. The retry is mesh_component with that weight,
+    // with its own Lemma 5 and split retries but no further valence retry (the notch at 0.11
+    // meshes only through the Lemma 5 complex of weight 5).
     if (first.stage() == "hex smoothing" && options.valence_retry > options.scheme.valence_weight) {
       HexOptions v = options;
       v.scheme.valence_weight = options.valence_retry;
-      std::size_t v_splits = 0;
-      bool v_glued5 = false, v_coarse_failed = false;
+      v.valence_retry = 0;
       try {
-        MeshComponentResult r = mesh_once(surface, v, external, v_splits, v_glued5, v_coarse_failed);
+        MeshComponentResult r = mesh_component(surface, v, external);
         r.stats.valence_retry = before();
         return r;
       } catch (const MeshingError& second) {

@@ -54,7 +54,7 @@ struct HexOptions {
   bool lemma5_first = false;  // with a refinement's inserted curves (Scheme::inserted): the Lemma 5
                               // complex before any other attempt (mesh_component retries so when the
                               // first attempt fails)
-  double valence_retry = 5;   // when smoothing fails: one more attempt with this valence weight of the
+  double valence_retry = 5;   // when smoothing fails: mesh_component again with this valence weight of the
                               // scheme score (SchemeOptions::valence_weight), if it is larger (0: none)
 };
 
@@ -112,8 +112,8 @@ std::optional<PeelResult> lemma5_complex(const SurfaceMesh& refined, const HexOp
 // that). Throws MeshingError(options.component, stage, why) when a chord self-intersects ("needs
 // the surface stage"), when no elimination scheme is found (naming the blocked chords), or when
 // some hex is still inverted after smoothing (naming the worst hexes; with PillowMode::automatic
-// a pillow layer is tried first, see above; when the first attempt fails in smoothing, one attempt
-// with the valence weight HexOptions::valence_retry follows; when that fails too and `external` names a
+// a pillow layer is tried first, see above; when the first attempt fails in smoothing, the whole
+// of this with the valence weight HexOptions::valence_retry follows; when that fails too and `external` names a
 // refinement's inserted curves, the Lemma 5 complex is tried (lemma5_first) if it was not the one
 // that failed; then, when the attempt with §4 splits failed, the whole component is meshed again
 // without them); std::invalid_argument for
