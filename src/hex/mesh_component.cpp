@@ -672,12 +672,13 @@ MeshComponentResult mesh_component(const SurfaceMesh& surface, const HexOptions&
         stage = second.stage();
       }
     }
-    // Without the coarse mesh's complex there is no Lemma 5 complex: a retry that puts it
-    // first would repeat the attempt that just failed.
-    if (external && external->inserted > 0 && !glued5 && !options.lemma5_first && coarse_failed) {
+    // A complex whose smoothing failed (or no complex): the Lemma 5 one is another complex.
+    // Without the coarse mesh's complex there is none, and a retry that puts it first would
+    // repeat the attempt that just failed.
+    const bool lemma5_retry = external && external->inserted > 0 && !glued5 && !options.lemma5_first;
+    if (lemma5_retry && coarse_failed) {
       why += "; no retry with the Lemma 5 complex first: the coarse mesh found no complex";
-    } else if (external && external->inserted > 0 && !glued5 && !options.lemma5_first) {
-      // A complex whose smoothing failed (or no complex): the Lemma 5 one is another complex.
+    } else if (lemma5_retry) {
       HexOptions l5 = options;
       l5.lemma5_first = true;
       std::size_t l5_splits = 0;
