@@ -33,6 +33,22 @@ std::map<std::pair<std::uint32_t, std::uint32_t>, int> edge_valences(const HexMe
   return ev;
 }
 
+// The first component of a file under tests/data (`rel`: "hex/boss.obj"), as the job loads it.
+SurfaceMesh data_surface(const std::string& rel) {
+  return io::load_model_file(rel, std::string(HEXCYCLE_SOURCE_DIR) + "/tests/data/" + rel, {}).components.at(0).mesh;
+}
+
+// Default job options with the untangling starved to `rounds` rounds of `iterations`
+// iterations, no pillow and no split: a complex that is hard to untangle then fails.
+HexOptions starved_options(const std::string& component, int rounds, int iterations) {
+  HexOptions o = io::hex_options(io::HexStageOptions{}, component, 1);
+  o.pillow = PillowMode::never;
+  o.split = SplitMode::never;
+  o.embed.smoothing.max_untangle_rounds = rounds;
+  o.embed.smoothing.untangle_iterations = iterations;
+  return o;
+}
+
 // A Gmsh-made triangulated ball (tests/data/surface, 114 triangles) split into 342 quads: a
 // smooth surface whose chords all run around one of its corners, so first sheets have walls
 // almost coplanar with their outer faces.
@@ -291,14 +307,8 @@ TEST_CASE("mesh_component takes the Lemma 5 way when the geometric peel of a ref
 // (stages.hex.untangle_rounds) might help. Starved of iterations, the boss (tests/data/hex, whose
 // peel embedding has inverted hexes) is still untangling when the rounds run out.
 TEST_CASE("a smoothing failure gives the untangling's inverted corners, first and last round") {
-  const io::LoadedModel model =
-      io::load_model_file("boss", std::string(HEXCYCLE_SOURCE_DIR) + "/tests/data/hex/boss.obj", {});
-  const SurfaceMesh& s = model.components[0].mesh;
-  HexOptions o = io::hex_options(io::HexStageOptions{}, "boss", 1);
-  o.pillow = PillowMode::never;
-  o.split = SplitMode::never;
-  o.embed.smoothing.max_untangle_rounds = 12;
-  o.embed.smoothing.untangle_iterations = 1;
+  const SurfaceMesh s = data_surface("hex/boss.obj");
+  HexOptions o = starved_options("boss", 12, 1);
   std::string why;
   try {
     (void)mesh_component(s, o, std::nullopt);
@@ -325,10 +335,7 @@ TEST_CASE("without a complex of the coarse mesh the Lemma 5 retry is skipped, an
   // The 54-quad surface without any feasible elimination (tests/data/scheme), refined: its
   // Lemma 5 order has the inserted curves but no coarse scheme, and the coarse mesh itself finds
   // no complex. A retry with the Lemma 5 complex first would repeat the attempt that failed.
-  const SurfaceMesh coarse =
-      io::load_model_file("no_scheme", std::string(HEXCYCLE_SOURCE_DIR) + "/tests/data/scheme/no_scheme.obj", {})
-          .components.at(0)
-          .mesh;
+  const SurfaceMesh coarse = data_surface("scheme/no_scheme.obj");
   surface::DensityField field;
   field.keep = false;
   field.size = 0.5;
@@ -359,14 +366,8 @@ TEST_CASE("without a complex of the coarse mesh the Lemma 5 retry is skipped, an
 TEST_CASE("a complex that does not smooth is retried once with the larger valence weight") {
   // The flange (tests/data/hex) with the untangling starved to 8 rounds of 5 iterations: the
   // complex of the default weight (1) keeps inverted hexes, the one of weight 5 untangles.
-  const io::LoadedModel model =
-      io::load_model_file("flange", std::string(HEXCYCLE_SOURCE_DIR) + "/tests/data/hex/flange.obj", {});
-  const SurfaceMesh& s = model.components[0].mesh;
-  HexOptions o = io::hex_options(io::HexStageOptions{}, "flange", 1);
-  o.pillow = PillowMode::never;
-  o.split = SplitMode::never;
-  o.embed.smoothing.max_untangle_rounds = 8;
-  o.embed.smoothing.untangle_iterations = 5;
+  const SurfaceMesh s = data_surface("hex/flange.obj");
+  const HexOptions o = starved_options("flange", 8, 5);
   REQUIRE(o.scheme.valence_weight == 1);
   REQUIRE(o.valence_retry == 5);
   const MeshComponentResult r = mesh_component(s, o, std::nullopt);
@@ -384,9 +385,6 @@ TEST_CASE("a complex that does not smooth is retried once with the larger valenc
   HexOptions none = o;
   none.valence_retry = 0;
   CHECK_THROWS_WITH_AS(mesh_component(s, none, std::nullopt), doctest::Contains("stage hex smoothing"), MeshingError);
-  HexOptions starved = o;
-  starved.embed.smoothing.max_untangle_rounds = 4;
-  starved.embed.smoothing.untangle_iterations = 1;
-  CHECK_THROWS_WITH_AS(mesh_component(s, starved, std::nullopt),
+  CHECK_THROWS_WITH_AS(mesh_component(s, starved_options("flange", 4, 1), std::nullopt),
                        doctest::Contains("; before that, with the valence weight 1, stage hex smoothing: "), MeshingError);
 }
