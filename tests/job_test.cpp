@@ -237,3 +237,45 @@ TEST_CASE("stages.hex.valence_retry sets the weight of the retry after a smoothi
   CHECK(job_error_path(head + R"({"valence_retry": 1000}}})") == "/stages/hex/valence_retry");
   CHECK(job_error_path(head + R"({"valence_retry": "yes"}}})") == "/stages/hex/valence_retry");
 }
+
+TEST_CASE("stages.surface.sparsify merges coplanar faces of a refined quad input with self-intersecting chords") {
+  const std::string head = R"({"components": [{"file": "a.obj"}], "stages": {"surface": )";
+  const io::Job dflt = io::parse_job(head + "{}}}", "j");
+  CHECK(dflt.surface.sparsify == "auto");
+  CHECK(dflt.surface.plane_angle == 0.01);
+  CHECK(dflt.surface.sparsify_min_angle == 20);
+  const io::Job j = io::parse_job(head + R"({"sparsify": "never", "plane_angle": 0.5, "sparsify_min_angle": 10}}})", "j");
+  CHECK(j.surface.sparsify == "never");
+  CHECK(j.surface.plane_angle == 0.5);
+  CHECK(j.surface.sparsify_min_angle == 10);
+  CHECK(job_error_path(head + R"({"sparsify": true}}})") == "/stages/surface/sparsify");
+  CHECK(job_error_path(head + R"({"sparsify": "sometimes"}}})") == "/stages/surface/sparsify");
+  CHECK(job_error_path(head + R"({"plane_angle": -1}}})") == "/stages/surface/plane_angle");
+  CHECK(job_error_path(head + R"({"sparsify_min_angle": 50}}})") == "/stages/surface/sparsify_min_angle");
+
+  // The Gmsh boss (556 quads, 202 self-crossings): "auto" sparsifies it before refining, "never"
+  // cancels the crossings of the whole input; "keep" leaves the surface alone.
+  const fs::path dir = fresh_dir("sparsify");
+  const std::string boss = std::string(HEXCYCLE_SOURCE_DIR) + "/tests/data/surface/boss_quad.obj";
+  auto run = [&](const std::string& density, const std::string& mode) {
+    return io::run_job(io::parse_job("{\"components\": [{\"file\": \"" + boss + "\"}], \"density\": " + density +
+                                         ", \"stages\": {\"surface\": {\"sparsify\": \"" + mode +
+                                         "\"}, \"hex\": {\"enabled\": false}}, \"output\": {\"directory\": \"" +
+                                         (dir / "out").string() + "\", \"pictures\": false}}",
+                                     (dir / "job.json").string()));
+  };
+  const std::string uniform = R"({"type": "uniform", "size": 0.3})";
+  const nlohmann::json a = run(uniform, "auto").report["components"][0];
+  CHECK(a["surface"]["sparsify"]["used"] == true);
+  CHECK(a["surface"]["sparsify"]["vertices"].get<std::size_t>() * 3 < 558);
+  CHECK(a["surface"]["sparsify"]["coarse_quads"] < a["surface"]["sparsify"]["coarse_quads_without"]);
+  CHECK(a["surface"]["refine"]["coarse_quads"] == a["surface"]["sparsify"]["coarse_quads"]);
+  CHECK(a["surface"]["cancel"]["crossings_cancelled"] == 0);
+  CHECK(a["chords"]["self_intersecting"] == 0);
+  const nlohmann::json n = run(uniform, "never").report["components"][0];
+  CHECK_FALSE(n["surface"].contains("sparsify"));
+  CHECK(n["surface"]["cancel"]["crossings_cancelled"] == 202);
+  CHECK(a["quads"] < n["quads"]);
+  const nlohmann::json k = run(R"({"type": "keep"})", "always").report["components"][0];
+  CHECK_FALSE(k["surface"].contains("sparsify"));
+}

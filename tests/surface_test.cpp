@@ -575,3 +575,144 @@ TEST_CASE("layout: a turning path laid out by hand is a refinement") {
     CHECK(check_refinement(m, lay.mesh, x).empty());
   }
 }
+
+// ---------------------------------------------------------------- sparsification (§3.4)
+#include "surface/sparsify.h"
+
+namespace {
+
+double point_segment_distance(const Vec3& p, const Vec3& a, const Vec3& b) {
+  const Vec3 d = b - a;
+  const double t = std::clamp(dot(p - a, d) / dot(d, d), 0.0, 1.0);
+  return norm(p - (a + d * t));
+}
+
+// Distance from p to triangle abc (brute force: the plane when the foot is inside, else the sides).
+double point_triangle_distance(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
+  const Vec3 n = normalized(cross(b - a, c - a));
+  const Vec3 foot = p - n * dot(p - a, n);
+  const bool inside = dot(cross(b - a, foot - a), n) >= 0 && dot(cross(c - b, foot - b), n) >= 0 &&
+                      dot(cross(a - c, foot - c), n) >= 0;
+  if (inside) return std::abs(dot(p - a, n));
+  return std::min({point_segment_distance(p, a, b), point_segment_distance(p, b, c), point_segment_distance(p, c, a)});
+}
+
+double dihedral_deg(const SurfaceMesh& m, EdgeId e) {
+  const HalfedgeId h = SurfaceMesh::halfedge(e);
+  const auto normal = [&](FaceId f) {
+    Vec3 n;
+    const std::vector<VertexId> vs = m.face_vertices(f);
+    for (std::size_t k = 0; k < vs.size(); ++k) n += cross(m.position(vs[k]), m.position(vs[(k + 1) % vs.size()]));
+    return normalized(n);
+  };
+  const double c = std::clamp(dot(normal(m.face(h)), normal(m.face(SurfaceMesh::twin(h)))), -1.0, 1.0);
+  return std::acos(c) * 180 / 3.141592653589793;
+}
+
+// The guarantees of sparsify, checked by brute force: a closed simple genus-0 triangle mesh whose
+// points are input points; every input point on the output surface; every input feature edge
+// (dihedral above 1°) on an output edge; the quadrangulation's chords all simple.
+void check_sparsified(const SurfaceMesh& in, const SparsifyResult& r, double tolerance) {
+  const SurfaceMesh& out = r.mesh;
+  out.validate();
+  CHECK(genus(out) == 0);
+  CHECK(!find_non_simple(out));
+  std::set<std::array<double, 3>> input_points;
+  for (VertexId v : in.vertices()) input_points.insert({in.position(v).x, in.position(v).y, in.position(v).z});
+  for (VertexId v : out.vertices()) CHECK(input_points.count({out.position(v).x, out.position(v).y, out.position(v).z}) == 1);
+  std::vector<std::array<Vec3, 3>> tris;
+  for (FaceId f : out.faces()) {
+    const std::vector<VertexId> vs = out.face_vertices(f);
+    REQUIRE(vs.size() == 3);
+    tris.push_back({out.position(vs[0]), out.position(vs[1]), out.position(vs[2])});
+  }
+  double worst_point = 0;
+  for (VertexId v : in.vertices()) {
+    double best = 1e300;
+    for (const auto& t : tris) best = std::min(best, point_triangle_distance(in.position(v), t[0], t[1], t[2]));
+    worst_point = std::max(worst_point, best);
+  }
+  CHECK(worst_point <= tolerance);
+  double worst_feature = 0;
+  for (EdgeId e : in.edges()) {
+    if (dihedral_deg(in, e) <= 1) continue;
+    const HalfedgeId h = SurfaceMesh::halfedge(e);
+    const Vec3 mid = (in.position(in.from(h)) + in.position(in.to(h))) * 0.5;
+    double best = 1e300;
+    for (EdgeId g : out.edges()) {
+      const HalfedgeId k = SurfaceMesh::halfedge(g);
+      best = std::min(best, point_segment_distance(mid, out.position(out.from(k)), out.position(out.to(k))));
+    }
+    worst_feature = std::max(worst_feature, best);
+  }
+  CHECK(worst_feature <= tolerance);
+  CHECK(r.stats.area_change <= 1e-9);
+  CHECK(r.stats.volume_change <= 1e-9);
+  check_lemma1(quadrangulate(out).mesh);
+}
+
+}  // namespace
+
+TEST_CASE("sparsify: a grid box becomes its eight corners, a curved sphere keeps every vertex") {
+  const SurfaceMesh box = build(box_surface(6, 4, 3, 2, 1.5, 1));
+  const SparsifyResult r = sparsify(box);
+  CHECK(r.stats.vertices == 8);
+  CHECK(r.stats.triangles == 12);
+  CHECK(r.stats.min_angle_deg >= 20);
+  check_sparsified(box, r, 1e-12);
+  for (VertexId v : r.mesh.vertices()) {
+    const Vec3 p = r.mesh.position(v);
+    CHECK(((p.x == 0 || p.x == 2) && (p.y == 0 || p.y == 1.5) && (p.z == 0 || p.z == 1)));
+  }
+
+  const SurfaceMesh sphere = build(cubed_sphere(4));
+  const SparsifyResult s = sparsify(sphere);
+  CHECK(s.stats.removed == 0);
+  CHECK(s.stats.vertices == sphere.num_vertices());
+  CHECK(s.stats.triangles == 2 * sphere.num_faces());
+  check_sparsified(sphere, s, 1e-12);
+}
+
+TEST_CASE("sparsify: group boundaries are feature lines") {
+  SurfaceMesh box = build(box_surface(4, 4, 4));
+  // Group 7: the quads of the top face's half x < 0.5, so the line x = 0.5 across it is kept.
+  for (FaceId f : box.faces()) {
+    bool top = true, left = true;
+    for (VertexId v : box.face_vertices(f)) {
+      top = top && box.position(v).z == 1;
+      left = left && box.position(v).x <= 0.5;
+    }
+    if (top && left) box.set_group(f, 7);
+  }
+  const SparsifyResult r = sparsify(box);
+  check_sparsified(box, r, 1e-12);
+  CHECK(r.stats.vertices == 10);  // the corners and the two ends of the line
+  double group_area = 0;
+  for (FaceId f : r.mesh.faces()) {
+    if (r.mesh.group(f) != 7) continue;
+    const std::vector<VertexId> vs = r.mesh.face_vertices(f);
+    group_area += 0.5 * norm(cross(r.mesh.position(vs[1]) - r.mesh.position(vs[0]), r.mesh.position(vs[2]) - r.mesh.position(vs[0])));
+  }
+  CHECK(group_area == doctest::Approx(0.5).epsilon(1e-12));
+}
+
+TEST_CASE("sparsify: Gmsh parts keep their geometry and lose most planar vertices") {
+  for (const char* name : {"boss_quad", "notch_quad", "lblock_quad", "ball_quad", "boss_tri", "notch_tri"}) {
+    CAPTURE(std::string(name));
+    const SurfaceMesh in = load_data(std::string(name) + ".obj");
+    const SparsifyResult r = sparsify(in);
+    check_sparsified(in, r, 1e-7);
+    if (std::string(name) != "ball_quad") CHECK(r.stats.vertices * 3 < in.num_vertices());
+    // Deterministic: the same input gives the same mesh.
+    const SparsifyResult again = sparsify(in);
+    CHECK(again.mesh.to_poly().face_verts == r.mesh.to_poly().face_verts);
+  }
+}
+
+TEST_CASE("sparsify: rejects a surface that is not one ball") {
+  PolyMesh two = box_surface(1, 1, 1);
+  PolyMesh other = box_surface(1, 1, 1);
+  for (Vec3& p : other.points) p.x += 3;
+  two.append(other);
+  CHECK_THROWS_AS(sparsify(build(two)), MeshingError);
+}

@@ -234,8 +234,24 @@ Job parse_job(const std::string& text, const std::string& path) {
     s.expect_object({"load", "surface", "hex"});
     if (s.has("surface")) {
       const Node su = s.at("surface");
-      su.expect_object({"modify"});
+      su.expect_object({"modify", "sparsify", "plane_angle", "sparsify_min_angle"});
       if (su.has("modify")) job.surface.modify = su.at("modify").boolean();
+      if (su.has("sparsify")) {
+        job.surface.sparsify = su.at("sparsify").str();
+        if (job.surface.sparsify != "auto" && job.surface.sparsify != "always" && job.surface.sparsify != "never") {
+          su.at("sparsify").fail("must be \"auto\", \"always\" or \"never\"");
+        }
+      }
+      if (su.has("plane_angle")) {
+        job.surface.plane_angle = su.at("plane_angle").number();
+        if (!(job.surface.plane_angle >= 0 && job.surface.plane_angle <= 10)) su.at("plane_angle").fail("must be in [0, 10] degrees");
+      }
+      if (su.has("sparsify_min_angle")) {
+        job.surface.sparsify_min_angle = su.at("sparsify_min_angle").number();
+        if (!(job.surface.sparsify_min_angle >= 0 && job.surface.sparsify_min_angle <= 40)) {
+          su.at("sparsify_min_angle").fail("must be in [0, 40] degrees");
+        }
+      }
     }
     if (s.has("load")) {
       const Node l = s.at("load");

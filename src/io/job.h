@@ -35,6 +35,10 @@ struct DensitySpec {
 
 struct SurfaceStageOptions {
   bool modify = true;  // false: the surface must already be all quads with simple chords (kept exactly)
+  std::string sparsify = "auto";  // "auto", "always", "never": merge coplanar faces before refining
+                                  // (surface/sparsify.h); auto: quad inputs with self-intersecting chords
+  double plane_angle = 0.01;      // degrees: faces lie in one plane for sparsify when their normals differ less
+  double sparsify_min_angle = 20; // degrees: sparsify makes no triangle angle below this
 };
 
 struct LoadStageOptions {

@@ -12,6 +12,7 @@
 #include "surface/cancel.h"
 #include "surface/quadrangulate.h"
 #include "surface/refine.h"
+#include "surface/sparsify.h"
 
 namespace hexcycle::io {
 
@@ -228,15 +229,54 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
   SurfaceMesh mesh = c.mesh;
   std::optional<hex::Scheme> lemma5;
   nlohmann::json surf = nlohmann::json::object();
+  const surface::DensityField field = density_field(job.density);
   try {
-    if (!quads) {
+    // §3.4: with a refinement coming, coplanar faces may be merged first (surface/sparsify.h).
+    // "auto" does so for a quad input with self-intersecting chords when the quadrangulated
+    // sparsified mesh is smaller than the cancelled input.
+    bool sparsify = false;
+    const bool crossings = quads && compute_chords(c.mesh).self_intersecting() > 0;
+    if (!field.keep && (job.surface.sparsify == "always" || (job.surface.sparsify == "auto" && crossings))) {
+      surface::SparsifyOptions so;
+      so.name = c.name;
+      so.plane_angle_deg = job.surface.plane_angle;
+      so.min_angle_deg = job.surface.sparsify_min_angle;
+      surface::SparsifyResult sr = surface::sparsify(mesh, so);
+      const std::size_t sparse_quads = 3 * sr.stats.triangles;
+      std::size_t other_quads = 0;
+      if (job.surface.sparsify == "always") {
+        sparsify = true;
+      } else {
+        surface::CancelOptions co;
+        co.name = c.name;
+        other_quads = surface::cancel_self_intersections(mesh, co).stats.quads_after;
+        sparsify = sparse_quads < other_quads;
+      }
+      surf["sparsify"] = {{"used", sparsify}, {"vertices_before", sr.stats.input_vertices},
+                          {"faces_before", sr.stats.input_faces}, {"vertices", sr.stats.vertices},
+                          {"triangles", sr.stats.triangles}, {"coarse_quads", sparse_quads},
+                          {"removed", sr.stats.removed}, {"flips", sr.stats.flips},
+                          {"min_angle", sr.stats.min_angle_deg}, {"area_change", sr.stats.area_change},
+                          {"volume_change", sr.stats.volume_change}};
+      if (other_quads > 0) surf["sparsify"]["coarse_quads_without"] = other_quads;
+      if (job.output.timings) surf["sparsify"]["seconds"] = sr.stats.seconds;
+      if (sparsify) {
+        spdlog::info("{}: sparsified {} faces to {} triangles ({} of {} vertices kept, smallest angle {:.1f} deg)", c.name,
+                     sr.stats.input_faces, sr.stats.triangles, sr.stats.vertices, sr.stats.input_vertices,
+                     sr.stats.min_angle_deg);
+        mesh = std::move(sr.mesh);
+      } else {
+        spdlog::info("{}: not sparsified: {} coarse quads, {} without", c.name, sparse_quads, other_quads);
+      }
+    }
+    if (!quads || sparsify) {
       surface::QuadrangulateOptions qo;
       qo.name = c.name;
       surface::QuadrangulateResult q = surface::quadrangulate(mesh, qo);
       surf["quadrangulate"] = {{"triangles", q.stats.input_triangles}, {"polygons", q.stats.input_polygons},
                                {"quads", q.stats.output_quads}};
       mesh = std::move(q.mesh);
-      j["chords_before"] = chord_summary(mesh);
+      if (!quads) j["chords_before"] = chord_summary(mesh);  // a quad input's own chords stay the "before"
     }
     surface::CancelOptions co;
     co.name = c.name;
@@ -250,7 +290,6 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
                    cr.stats.quads_before, cr.stats.quads_after);
     }
     mesh = std::move(cr.mesh);
-    const surface::DensityField field = density_field(job.density);
     if (!field.keep) {
       surface::RefineOptions ro;
       ro.name = c.name;

@@ -1,0 +1,477 @@
+#include "surface/sparsify.h"
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+#include <tuple>
+
+#include "core/errors.h"
+#include "core/topology.h"
+
+namespace hexcycle::surface {
+
+namespace {
+
+using Tri = std::array<std::uint32_t, 3>;
+
+double angle_at(const Vec3& a, const Vec3& b, const Vec3& c) {
+  const Vec3 u = b - a, w = c - a;
+  const double n = norm(u) * norm(w);
+  if (n <= 0) return 0;
+  return std::acos(std::clamp(dot(u, w) / n, -1.0, 1.0));
+}
+
+// A triangle soup with vertex-to-triangle lists, edited in place by vertex removals and flips. Triangles
+// keep their orientation; a dead triangle stays in `tris` with alive = 0.
+class TriSurface {
+ public:
+  std::vector<Vec3> p;
+  std::vector<Tri> tris;
+  std::vector<int> group;
+  std::vector<char> alive;
+  std::vector<std::vector<std::uint32_t>> at;  // alive triangles at each vertex
+  std::vector<char> vertex_alive;
+  std::size_t vertices_alive = 0;
+
+  void add(Tri t, int g) {
+    const auto id = static_cast<std::uint32_t>(tris.size());
+    tris.push_back(t);
+    group.push_back(g);
+    alive.push_back(1);
+    for (std::uint32_t v : t) at[v].push_back(id);
+  }
+
+  Vec3 area_vector(const Tri& t) const { return cross(p[t[1]] - p[t[0]], p[t[2]] - p[t[0]]); }
+
+  double min_angle(const Tri& t) const {
+    return std::min({angle_at(p[t[0]], p[t[1]], p[t[2]]), angle_at(p[t[1]], p[t[2]], p[t[0]]),
+                     angle_at(p[t[2]], p[t[0]], p[t[1]])});
+  }
+
+  std::vector<std::uint32_t> neighbours(std::uint32_t u) const {
+    std::vector<std::uint32_t> n;
+    for (std::uint32_t t : at[u]) {
+      for (std::uint32_t w : tris[t]) {
+        if (w != u) n.push_back(w);
+      }
+    }
+    std::sort(n.begin(), n.end());
+    n.erase(std::unique(n.begin(), n.end()), n.end());
+    return n;
+  }
+
+  // The alive triangle with the directed edge a -> b, or UINT32_MAX.
+  std::uint32_t triangle_with(std::uint32_t a, std::uint32_t b) const {
+    for (std::uint32_t t : at[a]) {
+      const Tri& x = tris[t];
+      for (int k = 0; k < 3; ++k) {
+        if (x[k] == a && x[(k + 1) % 3] == b) return t;
+      }
+    }
+    return UINT32_MAX;
+  }
+
+  static bool contains(const Tri& t, std::uint32_t v) { return t[0] == v || t[1] == v || t[2] == v; }
+
+  void detach(std::uint32_t v, std::uint32_t t) {
+    auto& l = at[v];
+    l.erase(std::find(l.begin(), l.end(), t));
+  }
+};
+
+enum class VertexKind : std::uint8_t { flat, crease, corner };
+
+class Sparsifier {
+ public:
+  Sparsifier(TriSurface& s, const SparsifyOptions& o)
+      : s_(s),
+        cos_plane_(std::cos(o.plane_angle_deg * std::numbers::pi / 180)),
+        min_angle_(o.min_angle_deg * std::numbers::pi / 180) {}
+
+  bool same_plane(std::uint32_t t1, std::uint32_t t2) const {
+    if (s_.group[t1] != s_.group[t2]) return false;
+    return dot(normalized(s_.area_vector(s_.tris[t1])), normalized(s_.area_vector(s_.tris[t2]))) >= cos_plane_;
+  }
+
+  bool is_feature(std::uint32_t u, std::uint32_t w) const {
+    const std::uint32_t t1 = s_.triangle_with(u, w), t2 = s_.triangle_with(w, u);
+    if (t1 == UINT32_MAX || t2 == UINT32_MAX) throw std::logic_error("sparsify: edge without two triangles");
+    return !same_plane(t1, t2);
+  }
+
+  // The kind of u and, for a crease, its two feature neighbours.
+  VertexKind classify(std::uint32_t u, std::uint32_t* a, std::uint32_t* b) const {
+    std::vector<std::uint32_t> features;
+    for (std::uint32_t w : s_.neighbours(u)) {
+      if (is_feature(u, w)) features.push_back(w);
+    }
+    if (features.empty()) return VertexKind::flat;
+    if (features.size() != 2) return VertexKind::corner;
+    *a = features[0];
+    *b = features[1];
+    const Vec3 d1 = normalized(s_.p[u] - s_.p[*a]), d2 = normalized(s_.p[*b] - s_.p[u]);
+    return dot(d1, d2) >= cos_plane_ ? VertexKind::crease : VertexKind::corner;
+  }
+
+  // The neighbours of u in counter-clockwise order seen from outside (triangle (u, x, y) gives
+  // x before y), starting at the smallest. O(d log d).
+  std::vector<std::uint32_t> link(std::uint32_t u) const {
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> next;
+    for (std::uint32_t t : s_.at[u]) {
+      const Tri& x = s_.tris[t];
+      const int k = x[0] == u ? 0 : (x[1] == u ? 1 : 2);
+      next.emplace_back(x[(k + 1) % 3], x[(k + 2) % 3]);
+    }
+    std::sort(next.begin(), next.end());
+    std::vector<std::uint32_t> ring;
+    std::uint32_t w = next.front().first;
+    for (std::size_t step = 0; step < next.size(); ++step) {
+      ring.push_back(w);
+      const auto it = std::lower_bound(next.begin(), next.end(), std::make_pair(w, std::uint32_t{0}));
+      if (it == next.end() || it->first != w) throw std::logic_error("sparsify: the link of a vertex is not a cycle");
+      w = it->second;
+    }
+    if (w != ring.front()) throw std::logic_error("sparsify: the link of a vertex is not one cycle");
+    return ring;
+  }
+
+  // Removes u (when `apply`) and fills its hole (flat: the whole link; crease: the two sides of
+  // the new feature edge a-b) with the triangulation of largest smallest angle, when that angle
+  // is at least min(min_angle, the smallest angle around u). Returns that angle, or -1 when u
+  // cannot be removed.
+  double try_remove(std::uint32_t u, bool apply) {
+    if (s_.vertices_alive <= 4) return -1;
+    std::uint32_t a = 0, b = 0;
+    const VertexKind kind = classify(u, &a, &b);
+    if (kind == VertexKind::corner) return -1;
+    const std::vector<std::uint32_t> ring = link(u);
+    if (ring.size() > kMaxHole) return -1;
+    std::vector<std::vector<std::uint32_t>> holes;
+    if (kind == VertexKind::flat) {
+      holes.push_back(ring);
+    } else {
+      const std::vector<std::uint32_t> na = s_.neighbours(a);
+      if (std::binary_search(na.begin(), na.end(), b)) return -1;  // a-b would be a second edge
+      const auto ia = static_cast<std::size_t>(std::find(ring.begin(), ring.end(), a) - ring.begin());
+      const auto ib = static_cast<std::size_t>(std::find(ring.begin(), ring.end(), b) - ring.begin());
+      for (const auto& [from, to] : {std::pair{ia, ib}, std::pair{ib, ia}}) {
+        std::vector<std::uint32_t> h;
+        for (std::size_t i = from;; i = (i + 1) % ring.size()) {
+          h.push_back(ring[i]);
+          if (i == to) break;
+        }
+        holes.push_back(h);
+      }
+    }
+    double old_min = std::numbers::pi;
+    for (std::uint32_t t : s_.at[u]) old_min = std::min(old_min, s_.min_angle(s_.tris[t]));
+    const double bound = std::min(min_angle_, old_min) - 1e-12;
+    std::vector<std::pair<std::vector<Tri>, int>> fills;
+    double worst = std::numbers::pi;
+    for (const std::vector<std::uint32_t>& h : holes) {
+      // The triangles of u over this hole give its plane and group.
+      Vec3 normal;
+      int group = 0;
+      for (std::uint32_t t : s_.at[u]) {
+        const Tri& x = s_.tris[t];
+        const int k = x[0] == u ? 0 : (x[1] == u ? 1 : 2);
+        const auto pos = std::find(h.begin(), h.end(), x[(k + 1) % 3]);
+        if (pos == h.end() || pos + 1 == h.end() || *(pos + 1) != x[(k + 2) % 3]) continue;
+        normal += s_.area_vector(x);
+        group = s_.group[t];
+      }
+      std::vector<Tri> tris;
+      const double angle = fill(h, normalized(normal), &tris);
+      if (angle < bound) return -1;
+      worst = std::min(worst, angle);
+      fills.emplace_back(std::move(tris), group);
+    }
+    if (!apply) return worst;
+    for (std::uint32_t t : std::vector<std::uint32_t>(s_.at[u])) {
+      s_.alive[t] = 0;
+      for (std::uint32_t w : s_.tris[t]) {
+        if (w != u) s_.detach(w, t);
+      }
+    }
+    s_.at[u].clear();
+    for (const auto& [tris, group] : fills) {
+      for (const Tri& t : tris) s_.add(t, group);
+    }
+    s_.vertex_alive[u] = 0;
+    --s_.vertices_alive;
+    return worst;
+  }
+
+  // One pass over the vertices, those with the shortest edge first. Returns the removals.
+  std::size_t remove_round() {
+    std::vector<std::pair<double, std::uint32_t>> cand;
+    for (std::uint32_t u = 0; u < s_.p.size(); ++u) {
+      if (!s_.vertex_alive[u]) continue;
+      double shortest = 1e300;
+      for (std::uint32_t w : s_.neighbours(u)) shortest = std::min(shortest, norm(s_.p[u] - s_.p[w]));
+      cand.emplace_back(shortest, u);
+    }
+    std::sort(cand.begin(), cand.end());
+    std::size_t done = 0;
+    for (const auto& [angle, u] : cand) {
+      if (s_.vertex_alive[u] && try_remove(u, true) >= 0) ++done;
+    }
+    return done;
+  }
+
+  // Delaunay flips of edges inside a plane until none applies (at most `passes` passes).
+  std::size_t flip_rounds(int passes) {
+    std::size_t total = 0;
+    for (int pass = 0; pass < passes; ++pass) {
+      std::size_t flips = 0;
+      for (std::uint32_t t = 0; t < s_.tris.size(); ++t) {
+        for (int k = 0; k < 3 && s_.alive[t]; ++k) {
+          if (try_flip(t, k)) {
+            ++flips;
+            break;
+          }
+        }
+      }
+      total += flips;
+      if (flips == 0) break;
+    }
+    return total;
+  }
+
+ private:
+  static constexpr std::size_t kMaxHole = 24;  // larger holes are left for later rounds
+
+  // The triangulation of the polygon h (counter-clockwise about `normal`, its closing side
+  // h.back() -> h.front() included) that maximises the smallest angle: dynamic programming over
+  // sub-polygons h[i..j], each triangle positively oriented in the plane, empty of the other
+  // polygon points, its new sides crossing no polygon side and not already mesh edges. Returns
+  // the smallest angle (-1 when no triangulation exists) and the triangles. O(k⁴).
+  double fill(const std::vector<std::uint32_t>& h, const Vec3& normal, std::vector<Tri>* out) const {
+    const std::size_t k = h.size();
+    if (k < 3) return -1;
+    const Vec3 axis = std::abs(normal.x) < 0.9 ? Vec3{1, 0, 0} : Vec3{0, 1, 0};
+    const Vec3 e1 = normalized(cross(normal, axis)), e2 = cross(normal, e1);
+    std::vector<std::array<double, 2>> q(k);
+    double scale = 0;
+    for (std::size_t i = 0; i < k; ++i) {
+      const Vec3 d = s_.p[h[i]] - s_.p[h[0]];
+      q[i] = {dot(d, e1), dot(d, e2)};
+      scale = std::max(scale, dot(d, d));
+    }
+    const auto orient = [&](std::size_t i, std::size_t j, std::size_t m) {
+      return (q[j][0] - q[i][0]) * (q[m][1] - q[i][1]) - (q[j][1] - q[i][1]) * (q[m][0] - q[i][0]);
+    };
+    const double eps = 1e-12 * scale;
+    // A new side i-j: not a mesh edge, crossing no polygon side.
+    const auto side_ok = [&](std::size_t i, std::size_t j) {
+      if (j == i + 1 || (i == 0 && j == k - 1)) return true;
+      const std::vector<std::uint32_t> n = s_.neighbours(h[i]);
+      if (std::binary_search(n.begin(), n.end(), h[j])) return false;
+      for (std::size_t p = 0; p < k; ++p) {
+        const std::size_t r = (p + 1) % k;
+        if (p == i || p == j || r == i || r == j) continue;
+        const double o1 = orient(i, j, p), o2 = orient(i, j, r), o3 = orient(p, r, i), o4 = orient(p, r, j);
+        if (((o1 > -eps && o2 < eps) || (o1 < eps && o2 > -eps)) && ((o3 > -eps && o4 < eps) || (o3 < eps && o4 > -eps))) {
+          return false;
+        }
+      }
+      return true;
+    };
+    const auto triangle_ok = [&](std::size_t i, std::size_t m, std::size_t j) {
+      if (orient(i, m, j) <= eps) return false;
+      for (std::size_t p = 0; p < k; ++p) {
+        if (p == i || p == m || p == j) continue;
+        if (orient(i, m, p) > -eps && orient(m, j, p) > -eps && orient(j, i, p) > -eps) return false;
+      }
+      return true;
+    };
+    std::vector<double> best(k * k, -1);
+    std::vector<std::size_t> split(k * k, 0);
+    std::vector<char> ok(k * k, 0);
+    for (std::size_t i = 0; i < k; ++i) {
+      for (std::size_t j = i + 1; j < k; ++j) ok[i * k + j] = side_ok(i, j) ? 1 : 0;
+    }
+    for (std::size_t i = 0; i + 1 < k; ++i) best[i * k + i + 1] = std::numbers::pi;
+    for (std::size_t len = 2; len < k; ++len) {
+      for (std::size_t i = 0; i + len < k; ++i) {
+        const std::size_t j = i + len;
+        if (!ok[i * k + j]) continue;
+        for (std::size_t m = i + 1; m < j; ++m) {
+          const double v = std::min(best[i * k + m], best[m * k + j]);
+          if (v <= best[i * k + j] || !triangle_ok(i, m, j)) continue;
+          const double a = std::min(v, s_.min_angle({h[i], h[m], h[j]}));
+          if (a > best[i * k + j]) {
+            best[i * k + j] = a;
+            split[i * k + j] = m;
+          }
+        }
+      }
+    }
+    const double result = best[k - 1];
+    if (result < 0) return -1;
+    std::vector<std::pair<std::size_t, std::size_t>> stack{{0, k - 1}};
+    while (!stack.empty()) {
+      const auto [i, j] = stack.back();
+      stack.pop_back();
+      if (j < i + 2) continue;
+      const std::size_t m = split[i * k + j];
+      out->push_back({h[i], h[m], h[j]});
+      stack.emplace_back(i, m);
+      stack.emplace_back(m, j);
+    }
+    return result;
+  }
+
+  // Flips the edge a -> b of triangle t = (a, b, c) with its twin triangle (b, a, d) into
+  // (c, a, d), (d, b, c) when both lie in one plane and the angles at c and d sum above π.
+  bool try_flip(std::uint32_t t, int k) {
+    const Tri x = s_.tris[t];
+    const std::uint32_t a = x[k], b = x[(k + 1) % 3], c = x[(k + 2) % 3];
+    const std::uint32_t t2 = s_.triangle_with(b, a);
+    if (t2 == UINT32_MAX) throw std::logic_error("sparsify: edge without two triangles");
+    const Tri& y = s_.tris[t2];
+    std::uint32_t d = y[0];
+    for (std::uint32_t w : y) {
+      if (w != a && w != b) d = w;
+    }
+    if (!same_plane(t, t2)) return false;
+    if (s_.at[a].size() <= 3 || s_.at[b].size() <= 3) return false;
+    const double sum = angle_at(s_.p[c], s_.p[a], s_.p[b]) + angle_at(s_.p[d], s_.p[a], s_.p[b]);
+    if (sum <= std::numbers::pi + 1e-9) return false;
+    const std::vector<std::uint32_t> nc = s_.neighbours(c);
+    if (std::binary_search(nc.begin(), nc.end(), d)) return false;
+    const Tri n1{c, a, d}, n2{d, b, c};
+    const Vec3 n_old = normalized(s_.area_vector(x));
+    for (const Tri& n : {n1, n2}) {
+      const Vec3 an = s_.area_vector(n);
+      if (norm(an) <= 1e-12 * norm(s_.area_vector(x))) return false;
+      if (dot(normalized(an), n_old) < cos_plane_) return false;
+    }
+    s_.tris[t] = n1;
+    s_.tris[t2] = n2;
+    s_.detach(b, t);
+    s_.at[d].push_back(t);
+    s_.detach(a, t2);
+    s_.at[c].push_back(t2);
+    return true;
+  }
+
+  TriSurface& s_;
+  double cos_plane_;
+  double min_angle_;
+};
+
+TriSurface triangulate(const SurfaceMesh& m) {
+  TriSurface s;
+  for (VertexId v : m.vertices()) s.p.push_back(m.position(v));
+  std::size_t extra = 0;
+  for (FaceId f : m.faces()) extra += m.valence(f) > 4 ? 1 : 0;
+  s.at.resize(s.p.size() + extra);
+  for (FaceId f : m.faces()) {
+    const std::vector<VertexId> vs = m.face_vertices(f);
+    const int g = m.group(f);
+    if (vs.size() == 3) {
+      s.add({vs[0].idx(), vs[1].idx(), vs[2].idx()}, g);
+    } else if (vs.size() == 4) {
+      const std::uint32_t a = vs[0].idx(), b = vs[1].idx(), c = vs[2].idx(), d = vs[3].idx();
+      const Vec3 n = cross(s.p[c] - s.p[a], s.p[d] - s.p[b]);
+      const auto faces_along = [&](Tri t1, Tri t2) { return dot(s.area_vector(t1), n) > 0 && dot(s.area_vector(t2), n) > 0; };
+      const bool ac_ok = faces_along({a, b, c}, {a, c, d}), bd_ok = faces_along({a, b, d}, {b, c, d});
+      const bool ac_shorter = norm(s.p[c] - s.p[a]) <= norm(s.p[d] - s.p[b]);
+      if (ac_ok == bd_ok ? ac_shorter : ac_ok) {
+        s.add({a, b, c}, g);
+        s.add({a, c, d}, g);
+      } else {
+        s.add({a, b, d}, g);
+        s.add({b, c, d}, g);
+      }
+    } else {
+      Vec3 centre;
+      for (VertexId v : vs) centre += s.p[v.idx()];
+      const auto id = static_cast<std::uint32_t>(s.p.size());
+      s.p.push_back(centre / static_cast<double>(vs.size()));
+      for (std::size_t k = 0; k < vs.size(); ++k) s.add({vs[k].idx(), vs[(k + 1) % vs.size()].idx(), id}, g);
+    }
+  }
+  s.vertex_alive.assign(s.p.size(), 1);
+  s.vertices_alive = s.p.size();
+  return s;
+}
+
+double area(const TriSurface& s) {
+  double a = 0;
+  for (std::size_t t = 0; t < s.tris.size(); ++t) {
+    if (s.alive[t]) a += 0.5 * norm(s.area_vector(s.tris[t]));
+  }
+  return a;
+}
+
+double volume(const TriSurface& s) {
+  double v = 0;
+  for (std::size_t t = 0; t < s.tris.size(); ++t) {
+    if (s.alive[t]) v += dot(s.p[s.tris[t][0]], cross(s.p[s.tris[t][1]], s.p[s.tris[t][2]])) / 6;
+  }
+  return v;
+}
+
+}  // namespace
+
+SparsifyResult sparsify(const SurfaceMesh& input, const SparsifyOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (!is_connected(input)) throw MeshingError(options.name, "sparsify", "the surface is not connected");
+  if (genus(input) != 0) {
+    throw MeshingError(options.name, "sparsify",
+                       "the surface has genus " + std::to_string(genus(input)) + "; only balls (genus 0) can be meshed");
+  }
+  SparsifyResult r;
+  r.stats.input_vertices = input.num_vertices();
+  r.stats.input_faces = input.num_faces();
+  TriSurface s = triangulate(input);
+  r.stats.triangles_before = s.tris.size();
+  const double area0 = area(s), volume0 = volume(s);
+  Sparsifier sp(s, options);
+  r.stats.flips += sp.flip_rounds(50);
+  for (int round = 0; round < options.max_rounds; ++round) {
+    const std::size_t c = sp.remove_round();
+    r.stats.removed += c;
+    r.stats.flips += sp.flip_rounds(50);
+    ++r.stats.rounds;
+    if (c == 0) break;
+  }
+
+  PolyMesh out;
+  std::vector<std::uint32_t> id(s.p.size(), UINT32_MAX);
+  for (std::uint32_t v = 0; v < s.p.size(); ++v) {
+    if (!s.vertex_alive[v]) continue;
+    id[v] = static_cast<std::uint32_t>(out.points.size());
+    out.points.push_back(s.p[v]);
+  }
+  double min_angle = std::numbers::pi;
+  for (std::size_t t = 0; t < s.tris.size(); ++t) {
+    if (!s.alive[t]) continue;
+    const Tri& x = s.tris[t];
+    out.add_face({id[x[0]], id[x[1]], id[x[2]]}, s.group[t]);
+    min_angle = std::min(min_angle, s.min_angle(x));
+  }
+  try {
+    r.mesh = SurfaceMesh::from_poly(out);
+  } catch (const std::exception& e) {
+    throw std::logic_error(std::string("sparsify: the output is not a closed manifold surface: ") + e.what());
+  }
+  r.mesh.validate();
+  if (r.mesh.euler_characteristic() != 2) throw std::logic_error("sparsify: the output is not of genus 0");
+  if (auto bad = find_non_simple(r.mesh)) throw std::logic_error("sparsify: the output is not simple: " + *bad);
+  if (min_angle <= 0) throw std::logic_error("sparsify: the output has a degenerate triangle");
+  r.stats.vertices = r.mesh.num_vertices();
+  r.stats.triangles = r.mesh.num_faces();
+  r.stats.min_angle_deg = min_angle * 180 / std::numbers::pi;
+  r.stats.area_change = area0 > 0 ? std::abs(area(s) - area0) / area0 : 0;
+  r.stats.volume_change = volume0 != 0 ? std::abs(volume(s) - volume0) / std::abs(volume0) : 0;
+  r.stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+}  // namespace hexcycle::surface

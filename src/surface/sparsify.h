@@ -1,0 +1,59 @@
+#pragma once
+// §3.4, last paragraph: sparsification. When the surface may change (a refinement replaces it
+// anyway), the faces lying in one plane are assembled into large macro elements before step 1,
+// so the coarse mesh M2 is small and free of self-intersecting chords.
+//
+// Method. Every face is triangulated (a quad along a diagonal whose two triangles face the
+// quad's way, the shorter one when both do; an n-gon as a fan around its centroid). Then
+// vertices that carry no geometry are removed, those with the shortest edge first:
+//  - a flat vertex: no feature edge at u (an edge is a feature when its two triangles lie in
+//    different face groups or their normals differ by more than plane_angle_deg);
+//  - a crease vertex: exactly two feature edges u-a, u-b on a straight line; a-b becomes an edge.
+// Corners (one or more than two feature edges, or a bent crease) are never removed. The hole
+// (for a crease, each side of a-b) is filled, in its plane, with the triangulation of largest
+// smallest angle (dynamic programming over the hole polygon); the removal is taken only when
+// that angle is at least min(min_angle_deg, the smallest angle around u) and no new edge
+// already exists. Every survivor keeps its position. Between rounds, Delaunay flips inside
+// planes (never across a feature edge) improve the triangles.
+//
+// The output is a triangle mesh: the quadrangulation of step 1 turns it into quads whose chords
+// run around the triangle mesh's vertices, all simple. The surface is unchanged up to the
+// tolerance: planes stay planes, feature lines stay where they were, and curved regions keep
+// every input vertex (their dihedral angles exceed the tolerance).
+#include <cstddef>
+#include <string>
+
+#include "core/surface_mesh.h"
+
+namespace hexcycle::surface {
+
+struct SparsifyOptions {
+  std::string name = "surface";  // names the component in errors
+  double plane_angle_deg = 0.01;  // faces whose normals differ by at most this lie in one plane
+  double min_angle_deg = 20;      // removals make no triangle angle below this (unless one was there)
+  int max_rounds = 100;           // rounds of removals and flips
+};
+
+struct SparsifyStats {
+  std::size_t input_vertices = 0, input_faces = 0;
+  std::size_t triangles_before = 0;  // after triangulating the input faces
+  std::size_t vertices = 0, triangles = 0;  // output
+  std::size_t removed = 0, flips = 0, rounds = 0;  // vertices removed
+  double min_angle_deg = 0;          // smallest triangle angle of the output
+  double area_change = 0;            // |area(out) - area(in)| / area(in)
+  double volume_change = 0;          // |volume(out) - volume(in)| / |volume(in)|
+  double seconds = 0;
+};
+
+struct SparsifyResult {
+  SurfaceMesh mesh;  // triangles; every vertex is an input vertex (or an n-gon's centroid), same position
+  SparsifyStats stats;
+};
+
+// Sparsifies one closed, oriented, genus-0 polygon surface (see above). Groups are kept (a group
+// boundary is a feature line). Throws MeshingError (stage "sparsify") when the surface is not
+// connected or not of genus 0; std::logic_error naming the check when the output is not a
+// closed simple genus-0 triangle mesh. O(rounds · n · d²) for maximum degree d.
+SparsifyResult sparsify(const SurfaceMesh& input, const SparsifyOptions& options = {});
+
+}  // namespace hexcycle::surface
