@@ -4,6 +4,8 @@
 // model build, the b-matching, the decomposition, the layout and the Lemma 3-4 checks, peak
 // memory, the turning cycles and paths laid out, and whether the general layout failed a check
 // and the chord-uniform fallback was used.
+// A second table times the sparsification (§3.4) of fine box grids (every point but the corners
+// and a few on the edges removed) and cubed spheres (none removed) of about 1e4, 1e5 and 1e6 quads.
 // Each case runs in its own child process so that its peak resident memory is its own.
 // --sweep N instead refines N graded instances (boxes, cubed spheres, an O-grid cylinder; one or
 // two point/box attractors of random place, size, radius and growth, seeded by the instance
@@ -25,6 +27,7 @@
 #include "core/shapes.h"
 #include "core/surface_mesh.h"
 #include "surface/refine.h"
+#include "surface/sparsify.h"
 
 using namespace hexcycle;
 
@@ -57,6 +60,17 @@ void run_case(const Case& c) {
               s.turning_cycles, s.paths,
               s.seconds_model, s.seconds_matching, s.seconds_decomposition, s.seconds_layout, s.seconds_checks, total.seconds(),
               bench::peak_rss_mib(), s.fallback_used ? ("yes (" + s.fallback_reason + ")").c_str() : "no");
+  std::fflush(stdout);
+}
+
+void run_sparsify_case(const std::string& name, PolyMesh p) {
+  bench::Stopwatch total;
+  orient_outward(p);
+  const SurfaceMesh m = SurfaceMesh::from_poly(p);
+  const surface::SparsifyResult r = surface::sparsify(m);
+  const surface::SparsifyStats& s = r.stats;
+  std::printf("%-22s %9zu %9zu %9zu %9zu %7.2f %8.3f %8.3f %9.0f\n", name.c_str(), s.input_faces, s.triangles_before, s.triangles,
+              s.vertices, s.min_angle_deg, s.seconds, total.seconds(), bench::peak_rss_mib());
   std::fflush(stdout);
 }
 
@@ -153,6 +167,15 @@ int main(int argc, char** argv) {
   for (const Case& c : cases) {
     if (c.expected_quads > max_quads) continue;
     bench::run_in_child(c.name, 22, [&] { run_case(c); });
+  }
+  std::printf("\n%-22s %9s %9s %9s %9s %7s %8s %8s %9s\n", "sparsify", "faces", "tris_in", "tris_out", "vertices", "min_deg",
+              "sparse_s", "total_s", "peak_MiB");
+  for (int n : {41, 129, 408}) {
+    if (static_cast<std::size_t>(6 * n * n) > max_quads * 11 / 10) continue;
+    const std::string box = "box " + std::to_string(n) + "^3 grid";
+    bench::run_in_child(box, 22, [&] { run_sparsify_case(box, box_surface(n, n, n)); });
+    const std::string sphere = "sphere n=" + std::to_string(n);
+    bench::run_in_child(sphere, 22, [&] { run_sparsify_case(sphere, cubed_sphere(n)); });
   }
   return 0;
 }

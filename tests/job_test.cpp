@@ -279,3 +279,36 @@ TEST_CASE("stages.surface.sparsify merges coplanar faces of a refined quad input
   const nlohmann::json k = run(R"({"type": "keep"})", "always").report["components"][0];
   CHECK_FALSE(k["surface"].contains("sparsify"));
 }
+
+TEST_CASE("density type input: the input's own edge lengths times a scale; a quad input is sparsified and refined") {
+  const std::string head = R"({"components": [{"file": "a.obj"}], "density": )";
+  const io::Job j = io::parse_job(head + R"({"type": "input", "scale": 0.5}})", "j");
+  CHECK(j.density.type == "input");
+  CHECK(j.density.scale == 0.5);
+  CHECK(io::parse_job(head + R"({"type": "input"}})", "j").density.scale == 1);
+  CHECK(job_error_path(head + R"({"type": "input", "scale": 0}})") == "/density/scale");
+  CHECK(job_error_path(head + R"({"type": "input", "size": 1}})") == "/density/size");
+  CHECK(job_error_path(head + R"({"type": "uniform", "size": 1, "scale": 2}})") == "/density/scale");
+  CHECK(job_error_path(head + R"({"type": "keep", "scale": 2}})") == "/density");
+
+  const fs::path dir = fresh_dir("input_density");
+  const std::string boss = std::string(HEXCYCLE_SOURCE_DIR) + "/tests/data/surface/boss_quad.obj";
+  const io::RunResult r = io::run_job(io::parse_job(
+      "{\"components\": [{\"file\": \"" + boss + "\"}], \"density\": {\"type\": \"input\"}, \"stages\": "
+      "{\"hex\": {\"enabled\": false}}, \"output\": {\"directory\": \"" + (dir / "out").string() + "\", \"pictures\": false}}",
+      (dir / "job.json").string()));
+  const nlohmann::json c = r.report["components"][0];
+  CHECK(c["surface"]["sparsify"]["used"] == true);
+  CHECK(c["chords"]["self_intersecting"] == 0);
+  // More quads than the input's 556 (curved parts end up finer than the input: the coarse mesh of
+  // triangles halves their edges, and a refinement splits every edge of a chord it refines), but
+  // fewer than cancelling the input's crossings gives (3840).
+  CHECK(c["quads"] > 556);
+  CHECK(c["quads"] < 3840);
+  CHECK(c["surface"]["edge_length_over_target"]["median"] > 0.4);
+  CHECK(c["surface"]["edge_length_over_target"]["median"] < 1.25);
+
+  const Cmd both = run_binary("mesh " + boss + " --size 0.1 --input-density");
+  CHECK(both.exit_code == 2);
+  CHECK(both.err.find("excludes") != std::string::npos);
+}

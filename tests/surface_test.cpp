@@ -716,3 +716,48 @@ TEST_CASE("sparsify: rejects a surface that is not one ball") {
   two.append(other);
   CHECK_THROWS_AS(sparsify(build(two)), MeshingError);
 }
+
+// ---------------------------------------------------------------- sampled density ("input")
+#include "surface/density.h"
+
+TEST_CASE("input density: the nearest sample's size, as brute force finds it") {
+  PolyMesh p = cubed_sphere(6, 2.0);
+  for (Vec3& q : p.points) q = {q.x * 3, q.y, q.z * 0.5};  // anisotropic, so sizes differ
+  const SurfaceMesh m = build(p);
+  const SizeSamples samples(m, 0.5);
+  REQUIRE(samples.size() == m.num_vertices());
+  std::vector<double> size(m.num_vertices());
+  for (VertexId v : m.vertices()) {
+    double sum = 0;
+    int n = 0;
+    for (HalfedgeId h : m.halfedges()) {
+      if (m.from(h) == v) {
+        sum += norm(m.position(m.to(h)) - m.position(v));
+        ++n;
+      }
+    }
+    size[v.idx()] = 0.5 * sum / n;
+  }
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-7, 7);
+  for (int i = 0; i < 2000; ++i) {
+    const Vec3 q{u(rng), u(rng) / 3, u(rng) / 6};  // inside and outside the samples' box
+    double best = 1e300, want = 0;
+    for (VertexId v : m.vertices()) {
+      const double d = norm(m.position(v) - q);
+      if (d < best) {
+        best = d;
+        want = size[v.idx()];
+      }
+    }
+    CHECK(samples.at(q) == doctest::Approx(want).epsilon(1e-12));
+  }
+  for (VertexId v : m.vertices()) CHECK(samples.at(m.position(v)) == doctest::Approx(size[v.idx()]).epsilon(1e-12));
+
+  DensityField f;
+  f.keep = false;
+  f.samples = std::make_shared<const SizeSamples>(samples);
+  f.group_size[3] = 0.125;
+  CHECK(f.size_at(m.position(VertexId(0)), 0) == doctest::Approx(size[0]).epsilon(1e-12));
+  CHECK(f.size_at(m.position(VertexId(0)), 3) == 0.125);
+}

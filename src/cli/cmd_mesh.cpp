@@ -1,4 +1,4 @@
-// `hexcycle mesh SURFACE [--size H] [-o OUT] [--surface-out S] [--json]`: the one-shot form of a
+// `hexcycle mesh SURFACE [--size H | --input-density] [-o OUT] [--surface-out S] [--json]`: the one-shot form of a
 // job for one model file (DESIGN.md): every closed component goes through the stages of
 // io/pipeline.h; the hex meshes go to OUT (.vtk .vtu .msh .mesh), the final quad surfaces to S
 // (.obj .vtk), a JSON summary to stdout with --json. Exit 0 ok, 1 a component failed to mesh
@@ -25,6 +25,7 @@ void add_mesh_command(CLI::App& root, std::vector<Command>& out) {
   struct Args {
     std::string path;
     std::optional<double> size;
+    bool input_density = false;
     std::string output;
     std::string surface_out;
     bool json = false;
@@ -32,7 +33,11 @@ void add_mesh_command(CLI::App& root, std::vector<Command>& out) {
   auto args = std::make_shared<Args>();
   CLI::App* app = root.add_subcommand("mesh", "Hexahedral mesh of every closed component of one surface file");
   app->add_option("SURFACE", args->path, "Surface file (.obj .off .msh .vtk)")->required();
-  app->add_option("--size", args->size, "Uniform target edge length (omitted: keep the input density, only remove self-intersections)");
+  CLI::Option* size = app->add_option("--size", args->size,
+                                      "Uniform target edge length (omitted: keep the input density, only remove self-intersections)");
+  app->add_flag("--input-density", args->input_density,
+                "Refine to the input's own local edge length (sparsified first, so a Lemma 5 scheme exists)")
+      ->excludes(size);
   app->add_option("-o,--output", args->output, "Hex mesh file (.vtk .vtu .msh .mesh)");
   app->add_option("--surface-out", args->surface_out, "Final quad surface (.obj .vtk)");
   app->add_flag("--json", args->json, "JSON summary on stdout");
@@ -56,6 +61,7 @@ void add_mesh_command(CLI::App& root, std::vector<Command>& out) {
                      job.density.type = "uniform";
                      job.density.size = *args->size;
                    }
+                   if (args->input_density) job.density.type = "input";
                    job.output.timings = true;
                    using Clock = std::chrono::steady_clock;
                    const auto t0 = Clock::now();

@@ -163,12 +163,19 @@ Job parse_job(const std::string& text, const std::string& path) {
   }
   if (root.has("density")) {
     const Node d = root.at("density");
-    d.expect_object({"type", "size", "groups", "attractors"});
+    d.expect_object({"type", "size", "scale", "groups", "attractors"});
     if (d.has("type")) job.density.type = d.at("type").str();
-    if (job.density.type == "uniform") {
-      if (!d.has("size")) d.fail("a uniform density needs 'size' (target edge length)");
-      job.density.size = d.at("size").number();
-      if (!(job.density.size > 0)) d.at("size").fail("the target edge length must be positive");
+    if (job.density.type == "uniform" || job.density.type == "input") {
+      if (job.density.type == "uniform") {
+        if (!d.has("size")) d.fail("a uniform density needs 'size' (target edge length)");
+        if (d.has("scale")) d.at("scale").fail("'scale' belongs to the input density; a uniform one takes 'size'");
+        job.density.size = d.at("size").number();
+        if (!(job.density.size > 0)) d.at("size").fail("the target edge length must be positive");
+      } else {
+        if (d.has("size")) d.at("size").fail("the input density takes its sizes from the input's edges ('scale' multiplies them)");
+        if (d.has("scale")) job.density.scale = d.at("scale").number();
+        if (!(job.density.scale > 0)) d.at("scale").fail("the scale must be positive");
+      }
       if (d.has("groups")) {
         const Node g = d.at("groups");
         if (!g.value.is_object()) g.fail("expected an object {\"GROUP\": size, ...}");
@@ -224,9 +231,9 @@ Job parse_job(const std::string& text, const std::string& path) {
         }
       }
     } else if (job.density.type == "keep") {
-      if (d.has("size") || d.has("groups") || d.has("attractors")) d.fail("'keep' takes no size, groups or attractors");
+      if (d.has("size") || d.has("scale") || d.has("groups") || d.has("attractors")) d.fail("'keep' takes no size, scale, groups or attractors");
     } else {
-      d.at("type").fail("unknown density type '" + job.density.type + "' (known: keep, uniform)");
+      d.at("type").fail("unknown density type '" + job.density.type + "' (known: keep, uniform, input)");
     }
   }
   if (root.has("stages")) {

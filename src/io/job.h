@@ -27,8 +27,10 @@ struct AttractorSpec {
 };
 
 struct DensitySpec {
-  std::string type = "keep";         // "keep" (input density) or "uniform"
+  std::string type = "keep";         // "keep" (input density, only self-intersections removed), "uniform",
+                                     // or "input" (refined to the input's local edge length × scale)
   double size = 0;                   // background target edge length for "uniform"
+  double scale = 1;                  // "input": factor on the input's mean edge length at each vertex
   std::map<int, double> group_size;  // per face group, overriding size
   std::vector<AttractorSpec> attractors;
 };

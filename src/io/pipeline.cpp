@@ -229,7 +229,8 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
   SurfaceMesh mesh = c.mesh;
   std::optional<hex::Scheme> lemma5;
   nlohmann::json surf = nlohmann::json::object();
-  const surface::DensityField field = density_field(job.density);
+  surface::DensityField field = density_field(job.density);
+  if (job.density.type == "input") field.samples = std::make_shared<const surface::SizeSamples>(c.mesh, job.density.scale);
   try {
     // §3.4: with a refinement coming, coplanar faces may be merged first (surface/sparsify.h).
     // "auto" does so for a quad input with self-intersecting chords when the quadrangulated
@@ -340,6 +341,16 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
       j["status"] = "failed";
       j["failure"] = {{"stage", e.stage()}, {"reason", e.what()}};
       spdlog::error("{}", e.what());
+      if (field.keep && surf.contains("cancel") && surf["cancel"]["crossings_cancelled"].get<std::size_t>() > 0) {
+        // A refinement comes with an elimination scheme by construction (Lemma 5); keeping the
+        // density of a cancelled surface does not.
+        const std::string hint =
+            "the surface had self-intersecting chords, so §3.1 split it and no Lemma 5 scheme exists; a refinement has "
+            "one: density {\"type\": \"input\"} (hexcycle mesh --input-density) or a uniform size (--size) sparsifies "
+            "and refines the input instead (its nodes are then not kept)";
+        j["failure"]["hint"] = hint;
+        spdlog::info("{}: {}", c.name, hint);
+      }
     }
   }
   out.surface = std::move(mesh);
