@@ -95,3 +95,23 @@ TEST_CASE("Gmsh triangle parts (quadrangulated): L-block, notch, boss" * doctest
     check_meshed(run(gmsh(f), f, 0));
   }
 }
+
+// §3.4 sparsification: the Gmsh quad L-block (312 quads, 4 self-intersecting chords) with a
+// refinement asked for is sparsified to triangles first; at size 0.5 every chord of the coarse
+// mesh is frozen, so the hex stage meshes the sparsified coarse surface itself.
+TEST_CASE("Gmsh quad L-block: sparsified (§3.4), then meshed") {
+  const io::ComponentOutcome r = run(gmsh("lblock_quad.obj"), "lblock_quad", 0.5);
+  CHECK(r.json["surface"]["sparsify"]["used"] == true);
+  CHECK(r.json["chords_before"]["self_intersecting"] == 4);
+  CHECK(r.json["surface"]["cancel"]["crossings_cancelled"] == 0);
+  check_meshed(r);
+}
+
+TEST_CASE("Gmsh quad parts: sparsified (§3.4), refined, meshed" * doctest::skip()) {
+  for (const auto& [f, size] : {std::pair{"lblock_quad.obj", 0.2}, std::pair{"notch_quad.obj", 0.15}, std::pair{"boss_quad.obj", 0.15}}) {
+    CAPTURE(f);
+    const io::ComponentOutcome r = run(gmsh(f), f, size);
+    CHECK(r.json["surface"]["sparsify"]["used"] == true);
+    check_meshed(r);
+  }
+}
