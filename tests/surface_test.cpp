@@ -761,3 +761,58 @@ TEST_CASE("input density: the nearest sample's size, as brute force finds it") {
   CHECK(f.size_at(m.position(VertexId(0)), 0) == doctest::Approx(size[0]).epsilon(1e-12));
   CHECK(f.size_at(m.position(VertexId(0)), 3) == 0.125);
 }
+
+namespace {
+
+// The smallest and the mean sine of the quad corner angles at the vertices the quadrangulation
+// added (ids from `first`): 0 for a flat or folded corner, 1 for a right angle.
+std::pair<double, double> added_corner_sine(const SurfaceMesh& m, std::size_t first) {
+  double worst = 1, sum = 0;
+  std::size_t n = 0;
+  for (FaceId f : m.faces()) {
+    const std::vector<VertexId> vs = m.face_vertices(f);
+    for (std::size_t i = 0; i < vs.size(); ++i) {
+      if (vs[i].idx() < first) continue;
+      const Vec3 a = m.position(vs[(i + 1) % vs.size()]) - m.position(vs[i]);
+      const Vec3 b = m.position(vs[(i + vs.size() - 1) % vs.size()]) - m.position(vs[i]);
+      const double sine = norm(cross(a, b)) / (norm(a) * norm(b));
+      worst = std::min(worst, sine);
+      sum += sine;
+      ++n;
+    }
+  }
+  return {worst, sum / static_cast<double>(n)};
+}
+
+}  // namespace
+
+TEST_CASE("quadrangulate: shaped triangles give their quads better angles at the added points than centroids") {
+  // One long triangle: the centroid's spoke to the long side's midpoint leans over; the shaped
+  // centre's quads stay convex and in the plane.
+  const Vec3 a{0, 0, 0}, b{4, 0, 0}, c{1.2, 1, 0};
+  const Vec3 p = triangle_centre(a, b, c);
+  CHECK(p.z == 0);
+  CHECK(dot(cross(b - a, p - a), Vec3{0, 0, 1}) > 0);
+  CHECK(dot(cross(c - b, p - b), Vec3{0, 0, 1}) > 0);
+  CHECK(dot(cross(a - c, p - c), Vec3{0, 0, 1}) > 0);
+  // An equilateral triangle's centres coincide.
+  const Vec3 q = triangle_centre({0, 0, 0}, {2, 0, 0}, {1, std::sqrt(3.0), 0});
+  CHECK(q.x == doctest::Approx(1));
+  CHECK(q.y == doctest::Approx(1 / std::sqrt(3.0)));
+
+  for (const char* name : {"boss_quad", "notch_quad", "lblock_quad"}) {
+    CAPTURE(std::string(name));
+    const SparsifyResult r = sparsify(load_data(std::string(name) + ".obj"));
+    QuadrangulateOptions plain, shaped;
+    shaped.shaped_triangles = true;
+    const SurfaceMesh qp = quadrangulate(r.mesh, plain).mesh, qs = quadrangulate(r.mesh, shaped).mesh;
+    check_lemma1(qs);
+    CHECK(qs.num_faces() == qp.num_faces());
+    // The triangles' own angles stay; the angles at the side midpoints and the centre improve.
+    const auto [worst_p, mean_p] = added_corner_sine(qp, r.mesh.num_vertices());
+    const auto [worst_s, mean_s] = added_corner_sine(qs, r.mesh.num_vertices());
+    MESSAGE(std::string(name), ": sine at added corners, smallest / mean: ", worst_p, " / ", mean_p, " (centroids), ", worst_s, " / ", mean_s, " (shaped)");
+    CHECK(worst_s >= worst_p);
+    CHECK(mean_s > mean_p);
+  }
+}

@@ -273,6 +273,7 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
     if (!quads || sparsify) {
       surface::QuadrangulateOptions qo;
       qo.name = c.name;
+      qo.shaped_triangles = sparsify;  // its triangles can be long: spokes to the circumcentre keep right angles
       surface::QuadrangulateResult q = surface::quadrangulate(mesh, qo);
       surf["quadrangulate"] = {{"triangles", q.stats.input_triangles}, {"polygons", q.stats.input_polygons},
                                {"quads", q.stats.output_quads}};

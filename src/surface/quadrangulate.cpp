@@ -1,6 +1,9 @@
 #include "surface/quadrangulate.h"
 
+#include <algorithm>
+#include <array>
 #include <chrono>
+#include <vector>
 
 #include "core/errors.h"
 #include "core/topology.h"
@@ -19,7 +22,54 @@ void check_coarse(const SurfaceMesh& m, const std::string& name, const char* wha
   if (auto bad = find_3connectivity_violation(m)) throw MeshingError(name, "quadrangulate", std::string(what) + ": " + *bad);
 }
 
+// The smallest sine of the corner angles of the three quads (corner, side midpoint, c, previous
+// side midpoint) of triangle p at the points they add (the midpoints and c; the triangle's own
+// angles are the same for every c); 0 when a quad is not convex in the triangle's plane.
+double split_quality(const std::array<Vec3, 3>& p, const Vec3& c) {
+  const Vec3 n = cross(p[1] - p[0], p[2] - p[0]);
+  double worst = 1;
+  for (int k = 0; k < 3; ++k) {
+    const std::array<Vec3, 4> q{p[k], (p[k] + p[(k + 1) % 3]) * 0.5, c, (p[k] + p[(k + 2) % 3]) * 0.5};
+    for (int i = 0; i < 4; ++i) {
+      const Vec3 a = q[(i + 1) % 4] - q[i], b = q[(i + 3) % 4] - q[i];
+      const Vec3 x = cross(a, b);
+      if (!(dot(x, n) > 0)) return 0;
+      if (i > 0) worst = std::min(worst, norm(x) / (norm(a) * norm(b)));
+    }
+  }
+  return worst;
+}
+
 }  // namespace
+
+Vec3 triangle_centre(const Vec3& a, const Vec3& b, const Vec3& c) {
+  const std::array<Vec3, 3> p{a, b, c};
+  const Vec3 centroid = (a + b + c) / 3.0;
+  // Incentre: the sides' lengths as weights. Circumcentre: the point whose spokes to the side
+  // midpoints are perpendicular to the sides (inside only for an acute triangle).
+  const double la = norm(b - c), lb = norm(c - a), lc = norm(a - b);
+  const Vec3 incentre = (a * la + b * lb + c * lc) / (la + lb + lc);
+  const Vec3 u = b - a, v = c - a, n = cross(u, v);
+  const double nn = dot(n, n);
+  std::vector<Vec3> candidates{centroid, incentre};
+  if (nn > 0) {
+    const Vec3 circum = a + (cross(n, u) * dot(v, v) + cross(v, n) * dot(u, u)) / (2 * nn);
+    for (double t : {1.0, 0.75, 0.5, 0.25}) {
+      candidates.push_back(circum * t + centroid * (1 - t));
+      candidates.push_back(circum * t + incentre * (1 - t));
+    }
+  }
+  Vec3 best = centroid;
+  double best_q = split_quality(p, centroid);
+  for (const Vec3& x : candidates) {
+    const double q = split_quality(p, x);
+    if (q > best_q) {
+      best_q = q;
+      best = x;
+    }
+  }
+  return best;
+}
 
 QuadrangulateResult quadrangulate(const SurfaceMesh& input, const QuadrangulateOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -52,7 +102,11 @@ QuadrangulateResult quadrangulate(const SurfaceMesh& input, const QuadrangulateO
       Vec3 c;
       const std::vector<VertexId> vs = input.face_vertices(f);
       for (VertexId v : vs) c += input.position(v);
-      p.points.push_back(c / static_cast<double>(vs.size()));
+      c = c / static_cast<double>(vs.size());
+      if (vs.size() == 3 && options.shaped_triangles) {
+        c = triangle_centre(input.position(vs[0]), input.position(vs[1]), input.position(vs[2]));
+      }
+      p.points.push_back(c);
     }
     for (FaceId f : input.faces()) {
       const auto centre = static_cast<std::uint32_t>(nv + ne + f.idx());
