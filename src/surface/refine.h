@@ -61,6 +61,7 @@ struct RefineResult {
 RefineResult refine(const SurfaceMesh& coarse, const DensityField& field, const RefineOptions& options = {});
 
 // The checks of Lemmas 3–4 on a refinement: refined simple, 3-connected, every chord simple,
+// no quad corner straight (three corners on one coarse edge: no valid hex has such a corner),
 // coarse vertices kept and every coarse edge e split into subdivisions[e] + 1 refined edges.
 // Returns the first broken check, or "" . O(n) for bounded degree.
 std::string check_refinement(const SurfaceMesh& coarse, const SurfaceMesh& refined, const std::vector<std::int64_t>& subdivisions);
