@@ -491,6 +491,7 @@ TEST_CASE("refine: the general layout succeeds on many graded fields (no fallbac
         r = refine(m, g.field, o);
         CHECK(r.stats.fallback_used);
         CHECK(check_refinement(m, r.mesh, r.subdivisions).empty());
+        CHECK(find_straight_corner(m, r.mesh).empty());
         continue;
       }
       ++failed;
@@ -499,6 +500,7 @@ TEST_CASE("refine: the general layout succeeds on many graded fields (no fallbac
     }
     CHECK(!r.stats.fallback_used);
     CHECK(check_refinement(m, r.mesh, r.subdivisions).empty());
+    CHECK(find_straight_corner(m, r.mesh).empty());
     CHECK(r.order.chords.size() == compute_chords(r.mesh).chords.size());
     turning += r.stats.turning_cycles;
     paths += r.stats.paths;
@@ -585,7 +587,8 @@ TEST_CASE("layout: a turning path laid out by hand is a refinement") {
     REQUIRE(lay.ok);
     // A refinement, but with a straight quad corner at the turn: the reason decompose splits
     // paths at every turn.
-    CHECK(check_refinement(m, lay.mesh, x) == "no refined quad has a straight corner (its hex could not be valid)");
+    CHECK(check_refinement(m, lay.mesh, x).empty());
+    CHECK_FALSE(find_straight_corner(m, lay.mesh).empty());
   }
 }
 

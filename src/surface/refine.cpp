@@ -41,18 +41,6 @@ std::string check_refinement(const SurfaceMesh& coarse, const SurfaceMesh& refin
   if (find_non_simple(refined)) return "the refinement is simple (Lemma 3)";
   if (find_3connectivity_violation(refined)) return "the refinement is 3-connected (Lemma 3)";
   if (compute_chords(refined).self_intersecting() != 0) return "every chord of the refinement is simple (Lemma 4)";
-  // A quad corner whose two sides run on in one straight line (three corners on one coarse edge)
-  // cannot be the corner of a valid hexahedron: the hex stage keeps the surface's points fixed.
-  for (FaceId f : refined.faces()) {
-    HalfedgeId h = refined.halfedge(f);
-    for (int k = 0; k < 4; ++k, h = refined.next(h)) {
-      const Vec3 p = refined.position(refined.from(h));
-      const Vec3 a = refined.position(refined.to(h)) - p, b = refined.position(refined.from(refined.prev(h))) - p;
-      if (norm(cross(a, b)) <= 1e-9 * norm(a) * norm(b) && dot(a, b) < 0) {
-        return "no refined quad has a straight corner (its hex could not be valid)";
-      }
-    }
-  }
   if (refined.num_vertices() < coarse.num_vertices()) return "the coarse vertices are kept";
   for (VertexId v : coarse.vertices()) {
     if (refined.position(v) != coarse.position(v)) return "the coarse vertices are kept";
@@ -71,6 +59,21 @@ std::string check_refinement(const SurfaceMesh& coarse, const SurfaceMesh& refin
       prev = next_id++;
     }
     if (!adjacent(prev, coarse.to(h).idx())) return "every coarse edge is split into x_e + 1 refined edges";
+  }
+  return {};
+}
+
+std::string find_straight_corner(const SurfaceMesh& coarse, const SurfaceMesh& refined) {
+  for (FaceId f : refined.faces()) {
+    HalfedgeId h = refined.halfedge(f);
+    for (int k = 0; k < 4; ++k, h = refined.next(h)) {
+      if (refined.from(h).idx() < coarse.num_vertices()) continue;  // a coarse corner keeps its angle
+      const Vec3 p = refined.position(refined.from(h));
+      const Vec3 a = refined.position(refined.to(h)) - p, b = refined.position(refined.from(refined.prev(h))) - p;
+      if (norm(cross(a, b)) <= 1e-9 * norm(a) * norm(b) && dot(a, b) < 0) {
+        return "quad " + std::to_string(f.idx()) + " at vertex " + std::to_string(refined.from(h).idx());
+      }
+    }
   }
   return {};
 }
@@ -124,6 +127,12 @@ RefineResult refine(const SurfaceMesh& coarse, const DensityField& field, const 
       t = Clock::now();
       broken = check_refinement(coarse, lay.mesh, x);
       r.stats.seconds_checks += since(t);
+    }
+    if (broken.empty() && attempt == 0) {
+      // A straight corner at an added point (three corners on one coarse edge) cannot be the
+      // corner of a valid hexahedron with the surface fixed: the general layout is not used then.
+      const std::string straight = find_straight_corner(coarse, lay.mesh);
+      if (!straight.empty()) broken = "no refined quad has a straight corner at an added point (" + straight + ")";
     }
     if (broken.empty()) {
       r.stats.canonical_cycles = r.stats.turning_cycles = r.stats.paths = r.stats.turns = 0;

@@ -61,9 +61,14 @@ struct RefineResult {
 RefineResult refine(const SurfaceMesh& coarse, const DensityField& field, const RefineOptions& options = {});
 
 // The checks of Lemmas 3–4 on a refinement: refined simple, 3-connected, every chord simple,
-// no quad corner straight (three corners on one coarse edge: no valid hex has such a corner),
 // coarse vertices kept and every coarse edge e split into subdivisions[e] + 1 refined edges.
 // Returns the first broken check, or "" . O(n) for bounded degree.
 std::string check_refinement(const SurfaceMesh& coarse, const SurfaceMesh& refined, const std::vector<std::int64_t>& subdivisions);
+
+// The first refined quad corner at an added point (not a coarse vertex) whose two sides run on in a
+// straight line, as "quad Q at vertex V", or "". No hexahedron with the surface's points fixed can
+// have such a corner, so refine does not use a general layout that has one (the chord-uniform
+// refinement, a grid in every coarse quad, has none unless a coarse quad is degenerate). O(n).
+std::string find_straight_corner(const SurfaceMesh& coarse, const SurfaceMesh& refined);
 
 }  // namespace hexcycle::surface
