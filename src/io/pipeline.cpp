@@ -236,8 +236,8 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
     // "auto" does so for a quad input with self-intersecting chords when the quadrangulated
     // sparsified mesh is smaller than the cancelled input.
     bool sparsify = false;
-    const bool crossings = quads && compute_chords(c.mesh).self_intersecting() > 0;
-    if (!field.keep && (job.surface.sparsify == "always" || (job.surface.sparsify == "auto" && crossings))) {
+    const auto crossings = [&] { return quads && compute_chords(c.mesh).self_intersecting() > 0; };
+    if (!field.keep && (job.surface.sparsify == "always" || (job.surface.sparsify == "auto" && crossings()))) {
       surface::SparsifyOptions so;
       so.name = c.name;
       so.plane_angle_deg = job.surface.plane_angle;
