@@ -312,3 +312,22 @@ TEST_CASE("density type input: the input's own edge lengths times a scale; a qua
   CHECK(both.exit_code == 2);
   CHECK(both.err.find("excludes") != std::string::npos);
 }
+
+TEST_CASE("a cancelled surface kept at its density that fails to mesh gets a hint towards a refinement") {
+  // A random radial sphere (self-intersecting chords, so §3.1 splits it) with the scheme search
+  // starved: it fails in the hex stage, and the failure names the way that has a Lemma 5 scheme.
+  const fs::path dir = fresh_dir("hint");
+  io::write_obj((dir / "radial.obj").string(), test::random_radial_sphere(2, 1));
+  const std::string common = "\"stages\": {\"hex\": {\"max_backtracks\": 0, \"search_checks\": 0, \"lookahead_checks\": 0,"
+                             " \"split\": \"never\", \"pillow\": \"never\"}}, \"output\": {\"directory\": \"" +
+                             (dir / "out").string() + "\", \"pictures\": false}}";
+  const io::RunResult r = io::run_job(io::parse_job("{\"components\": [{\"file\": \"radial.obj\"}], " + common, (dir / "job.json").string()));
+  const nlohmann::json c = r.report["components"][0];
+  REQUIRE(c["status"] == "failed");
+  CHECK(c["surface"]["cancel"]["crossings_cancelled"].get<int>() > 0);
+  CHECK(c["failure"]["hint"].get<std::string>().find("--input-density") != std::string::npos);
+  // A surface that was not split gets no hint.
+  io::write_obj((dir / "box.obj").string(), box_surface(1, 1, 1));
+  const io::RunResult b = io::run_job(io::parse_job("{\"components\": [{\"file\": \"box.obj\"}], " + common, (dir / "job.json").string()));
+  CHECK_FALSE(b.report["components"][0].contains("failure"));
+}
