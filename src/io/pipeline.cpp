@@ -236,6 +236,7 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
     // "auto" does so for a quad input with self-intersecting chords when the quadrangulated
     // sparsified mesh is smaller than the cancelled input.
     bool sparsify = false;
+    std::optional<surface::CancelResult> cancelled;  // auto's comparison, reused when it keeps the input
     const auto crossings = [&] { return quads && compute_chords(c.mesh).self_intersecting() > 0; };
     if (!field.keep && (job.surface.sparsify == "always" || (job.surface.sparsify == "auto" && crossings()))) {
       surface::SparsifyOptions so;
@@ -250,8 +251,10 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
       } else {
         surface::CancelOptions co;
         co.name = c.name;
-        other_quads = surface::cancel_self_intersections(mesh, co).stats.quads_after;
+        cancelled = surface::cancel_self_intersections(mesh, co);
+        other_quads = cancelled->stats.quads_after;
         sparsify = sparse_quads < other_quads;
+        if (sparsify) cancelled.reset();
       }
       surf["sparsify"] = {{"used", sparsify}, {"vertices_before", sr.stats.input_vertices},
                           {"faces_before", sr.stats.input_faces}, {"vertices", sr.stats.vertices},
@@ -282,7 +285,7 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
     }
     surface::CancelOptions co;
     co.name = c.name;
-    surface::CancelResult cr = surface::cancel_self_intersections(mesh, co);
+    surface::CancelResult cr = cancelled ? std::move(*cancelled) : surface::cancel_self_intersections(mesh, co);
     surf["cancel"] = {{"crossings_cancelled", cr.stats.crossings_cancelled},
                       {"self_intersecting_before", cr.stats.self_intersecting_before},
                       {"self_intersecting_after", cr.stats.self_intersecting_after},
