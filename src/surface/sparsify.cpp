@@ -6,7 +6,6 @@
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
-#include <tuple>
 
 #include "core/errors.h"
 #include "core/topology.h"
@@ -75,6 +74,11 @@ class TriSurface {
   }
 
   static bool contains(const Tri& t, std::uint32_t v) { return t[0] == v || t[1] == v || t[2] == v; }
+  // The two corners after v in triangle t (which contains v), in its order.
+  static std::pair<std::uint32_t, std::uint32_t> after(const Tri& t, std::uint32_t v) {
+    const int k = t[0] == v ? 0 : (t[1] == v ? 1 : 2);
+    return {t[(k + 1) % 3], t[(k + 2) % 3]};
+  }
 
   void detach(std::uint32_t v, std::uint32_t t) {
     auto& l = at[v];
@@ -120,11 +124,7 @@ class Sparsifier {
   // x before y), starting at the smallest. O(d log d).
   std::vector<std::uint32_t> link(std::uint32_t u) const {
     std::vector<std::pair<std::uint32_t, std::uint32_t>> next;
-    for (std::uint32_t t : s_.at[u]) {
-      const Tri& x = s_.tris[t];
-      const int k = x[0] == u ? 0 : (x[1] == u ? 1 : 2);
-      next.emplace_back(x[(k + 1) % 3], x[(k + 2) % 3]);
-    }
+    for (std::uint32_t t : s_.at[u]) next.push_back(TriSurface::after(s_.tris[t], u));
     std::sort(next.begin(), next.end());
     std::vector<std::uint32_t> ring;
     std::uint32_t w = next.front().first;
@@ -138,23 +138,22 @@ class Sparsifier {
     return ring;
   }
 
-  // Removes u (when `apply`) and fills its hole (flat: the whole link; crease: the two sides of
-  // the new feature edge a-b) with the triangulation of largest smallest angle, when that angle
-  // is at least min(min_angle, the smallest angle around u). Returns that angle, or -1 when u
-  // cannot be removed.
-  double try_remove(std::uint32_t u, bool apply) {
-    if (s_.vertices_alive <= 4) return -1;
+  // Removes u and fills its hole (flat: the whole link; crease: the two sides of the new feature
+  // edge a-b) with the triangulation of largest smallest angle, when that angle is at least
+  // min(min_angle, the smallest angle around u). Returns whether u was removed.
+  bool try_remove(std::uint32_t u) {
+    if (s_.vertices_alive <= 4) return false;
     std::uint32_t a = 0, b = 0;
     const VertexKind kind = classify(u, &a, &b);
-    if (kind == VertexKind::corner) return -1;
+    if (kind == VertexKind::corner) return false;
     const std::vector<std::uint32_t> ring = link(u);
-    if (ring.size() > kMaxHole) return -1;
+    if (ring.size() > kMaxHole) return false;
     std::vector<std::vector<std::uint32_t>> holes;
     if (kind == VertexKind::flat) {
       holes.push_back(ring);
     } else {
       const std::vector<std::uint32_t> na = s_.neighbours(a);
-      if (std::binary_search(na.begin(), na.end(), b)) return -1;  // a-b would be a second edge
+      if (std::binary_search(na.begin(), na.end(), b)) return false;  // a-b would be a second edge
       const auto ia = static_cast<std::size_t>(std::find(ring.begin(), ring.end(), a) - ring.begin());
       const auto ib = static_cast<std::size_t>(std::find(ring.begin(), ring.end(), b) - ring.begin());
       for (const auto& [from, to] : {std::pair{ia, ib}, std::pair{ib, ia}}) {
@@ -170,26 +169,21 @@ class Sparsifier {
     for (std::uint32_t t : s_.at[u]) old_min = std::min(old_min, s_.min_angle(s_.tris[t]));
     const double bound = std::min(min_angle_, old_min) - 1e-12;
     std::vector<std::pair<std::vector<Tri>, int>> fills;
-    double worst = std::numbers::pi;
     for (const std::vector<std::uint32_t>& h : holes) {
       // The triangles of u over this hole give its plane and group.
       Vec3 normal;
       int group = 0;
       for (std::uint32_t t : s_.at[u]) {
-        const Tri& x = s_.tris[t];
-        const int k = x[0] == u ? 0 : (x[1] == u ? 1 : 2);
-        const auto pos = std::find(h.begin(), h.end(), x[(k + 1) % 3]);
-        if (pos == h.end() || pos + 1 == h.end() || *(pos + 1) != x[(k + 2) % 3]) continue;
-        normal += s_.area_vector(x);
+        const auto [x, y] = TriSurface::after(s_.tris[t], u);
+        const auto pos = std::find(h.begin(), h.end(), x);
+        if (pos == h.end() || pos + 1 == h.end() || *(pos + 1) != y) continue;
+        normal += s_.area_vector(s_.tris[t]);
         group = s_.group[t];
       }
       std::vector<Tri> tris;
-      const double angle = fill(h, normalized(normal), &tris);
-      if (angle < bound) return -1;
-      worst = std::min(worst, angle);
+      if (fill(h, normalized(normal), &tris) < bound) return false;
       fills.emplace_back(std::move(tris), group);
     }
-    if (!apply) return worst;
     for (std::uint32_t t : std::vector<std::uint32_t>(s_.at[u])) {
       s_.alive[t] = 0;
       for (std::uint32_t w : s_.tris[t]) {
@@ -202,7 +196,7 @@ class Sparsifier {
     }
     s_.vertex_alive[u] = 0;
     --s_.vertices_alive;
-    return worst;
+    return true;
   }
 
   // One pass over the vertices, those with the shortest edge first. Returns the removals.
@@ -216,8 +210,8 @@ class Sparsifier {
     }
     std::sort(cand.begin(), cand.end());
     std::size_t done = 0;
-    for (const auto& [angle, u] : cand) {
-      if (s_.vertex_alive[u] && try_remove(u, true) >= 0) ++done;
+    for (const auto& [len, u] : cand) {
+      if (s_.vertex_alive[u] && try_remove(u)) ++done;
     }
     return done;
   }
@@ -265,11 +259,12 @@ class Sparsifier {
       return (q[j][0] - q[i][0]) * (q[m][1] - q[i][1]) - (q[j][1] - q[i][1]) * (q[m][0] - q[i][0]);
     };
     const double eps = 1e-12 * scale;
+    std::vector<std::vector<std::uint32_t>> nbr(k);
+    for (std::size_t i = 0; i < k; ++i) nbr[i] = s_.neighbours(h[i]);
     // A new side i-j: not a mesh edge, crossing no polygon side.
     const auto side_ok = [&](std::size_t i, std::size_t j) {
       if (j == i + 1 || (i == 0 && j == k - 1)) return true;
-      const std::vector<std::uint32_t> n = s_.neighbours(h[i]);
-      if (std::binary_search(n.begin(), n.end(), h[j])) return false;
+      if (std::binary_search(nbr[i].begin(), nbr[i].end(), h[j])) return false;
       for (std::size_t p = 0; p < k; ++p) {
         const std::size_t r = (p + 1) % k;
         if (p == i || p == j || r == i || r == j) continue;
@@ -409,12 +404,19 @@ double area(const TriSurface& s) {
   return a;
 }
 
-double volume(const TriSurface& s) {
-  double v = 0;
-  for (std::size_t t = 0; t < s.tris.size(); ++t) {
-    if (s.alive[t]) v += dot(s.p[s.tris[t][0]], cross(s.p[s.tris[t][1]], s.p[s.tris[t][2]])) / 6;
+// The alive vertices (in id order) and triangles as a face list.
+PolyMesh to_poly(const TriSurface& s) {
+  PolyMesh out;
+  std::vector<std::uint32_t> id(s.p.size(), UINT32_MAX);
+  for (std::uint32_t v = 0; v < s.p.size(); ++v) {
+    if (!s.vertex_alive[v]) continue;
+    id[v] = static_cast<std::uint32_t>(out.points.size());
+    out.points.push_back(s.p[v]);
   }
-  return v;
+  for (std::size_t t = 0; t < s.tris.size(); ++t) {
+    if (s.alive[t]) out.add_face({id[s.tris[t][0]], id[s.tris[t][1]], id[s.tris[t][2]]}, s.group[t]);
+  }
+  return out;
 }
 
 }  // namespace
@@ -431,7 +433,7 @@ SparsifyResult sparsify(const SurfaceMesh& input, const SparsifyOptions& options
   r.stats.input_faces = input.num_faces();
   TriSurface s = triangulate(input);
   r.stats.triangles_before = s.tris.size();
-  const double area0 = area(s), volume0 = volume(s);
+  const double area0 = area(s), volume0 = signed_volume(to_poly(s));
   Sparsifier sp(s, options);
   r.stats.flips += sp.flip_rounds(50);
   for (int round = 0; round < options.max_rounds; ++round) {
@@ -442,19 +444,10 @@ SparsifyResult sparsify(const SurfaceMesh& input, const SparsifyOptions& options
     if (c == 0) break;
   }
 
-  PolyMesh out;
-  std::vector<std::uint32_t> id(s.p.size(), UINT32_MAX);
-  for (std::uint32_t v = 0; v < s.p.size(); ++v) {
-    if (!s.vertex_alive[v]) continue;
-    id[v] = static_cast<std::uint32_t>(out.points.size());
-    out.points.push_back(s.p[v]);
-  }
+  const PolyMesh out = to_poly(s);
   double min_angle = std::numbers::pi;
   for (std::size_t t = 0; t < s.tris.size(); ++t) {
-    if (!s.alive[t]) continue;
-    const Tri& x = s.tris[t];
-    out.add_face({id[x[0]], id[x[1]], id[x[2]]}, s.group[t]);
-    min_angle = std::min(min_angle, s.min_angle(x));
+    if (s.alive[t]) min_angle = std::min(min_angle, s.min_angle(s.tris[t]));
   }
   try {
     r.mesh = SurfaceMesh::from_poly(out);
@@ -469,7 +462,7 @@ SparsifyResult sparsify(const SurfaceMesh& input, const SparsifyOptions& options
   r.stats.triangles = r.mesh.num_faces();
   r.stats.min_angle_deg = min_angle * 180 / std::numbers::pi;
   r.stats.area_change = area0 > 0 ? std::abs(area(s) - area0) / area0 : 0;
-  r.stats.volume_change = volume0 != 0 ? std::abs(volume(s) - volume0) / std::abs(volume0) : 0;
+  r.stats.volume_change = volume0 != 0 ? std::abs(signed_volume(out) - volume0) / std::abs(volume0) : 0;
   r.stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;
 }
