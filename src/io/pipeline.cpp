@@ -51,10 +51,11 @@ nlohmann::json length_ratio_summary(const SurfaceMesh& m, const surface::Density
 
 }  // namespace
 
-surface::DensityField density_field(const DensitySpec& spec) {
+surface::DensityField density_field(const DensitySpec& spec, const SurfaceMesh& input) {
   surface::DensityField f;
   f.keep = spec.type == "keep";
   f.size = spec.size;
+  if (spec.type == "input") f.samples = std::make_shared<const surface::SizeSamples>(input, spec.scale);
   f.group_size = spec.group_size;
   for (const AttractorSpec& a : spec.attractors) {
     surface::Attractor t;
@@ -229,8 +230,7 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
   SurfaceMesh mesh = c.mesh;
   std::optional<hex::Scheme> lemma5;
   nlohmann::json surf = nlohmann::json::object();
-  surface::DensityField field = density_field(job.density);
-  if (job.density.type == "input") field.samples = std::make_shared<const surface::SizeSamples>(c.mesh, job.density.scale);
+  const surface::DensityField field = density_field(job.density, c.mesh);
   try {
     // §3.4: with a refinement coming, coplanar faces may be merged first (surface/sparsify.h).
     // "auto" does so for a quad input with self-intersecting chords when the quadrangulated

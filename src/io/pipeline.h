@@ -21,8 +21,9 @@ struct ComponentOutcome {
   bool failed = false;                          // MeshingError in some stage (reported in json)
 };
 
-// The job's density as the surface stage's field. O(#attractors).
-surface::DensityField density_field(const DensitySpec& spec);
+// The job's density as the surface stage's field for one component; "input" samples the sizes of
+// `input` (the component as loaded). O(#attractors), O(n) for "input".
+surface::DensityField density_field(const DensitySpec& spec, const SurfaceMesh& input);
 
 // Runs the stages on one component. Bad input the stages cannot repair (or may not, with
 // stages.surface.modify false) throws InputError naming `source`; a component that fails to

@@ -27,20 +27,20 @@ SizeSamples::SizeSamples(const SurfaceMesh& surface, double scale) {
     lo_ = {std::min(lo_.x, q.x), std::min(lo_.y, q.y), std::min(lo_.z, q.z)};
     hi = {std::max(hi.x, q.x), std::max(hi.y, q.y), std::max(hi.z, q.z)};
   }
-  cell_ = std::max(total / static_cast<double>(points_.size()), 1e-12 * (norm(hi - lo_) + 1e-300));
-  std::size_t buckets = 1;
-  for (int d = 0; d < 3; ++d) {
-    n_[d] = std::clamp(static_cast<int>((hi[d] - lo_[d]) / cell_) + 1, 1, 1024);
-    buckets *= static_cast<std::size_t>(n_[d]);
-  }
-  // Bounded bucket count: a few per sample at most.
-  while (buckets > 4 * points_.size() + 64) {
-    cell_ *= 1.5;
-    buckets = 1;
+  // Buckets of the mean edge length, made larger while there are more than a few per sample.
+  const auto grid = [&] {
+    std::size_t buckets = 1;
     for (int d = 0; d < 3; ++d) {
       n_[d] = std::clamp(static_cast<int>((hi[d] - lo_[d]) / cell_) + 1, 1, 1024);
       buckets *= static_cast<std::size_t>(n_[d]);
     }
+    return buckets;
+  };
+  cell_ = std::max(total / static_cast<double>(points_.size()), 1e-12 * (norm(hi - lo_) + 1e-300));
+  std::size_t buckets = grid();
+  while (buckets > 4 * points_.size() + 64) {
+    cell_ *= 1.5;
+    buckets = grid();
   }
   std::vector<std::uint32_t> bucket_of(points_.size());
   start_.assign(buckets + 1, 0);
