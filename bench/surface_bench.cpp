@@ -9,9 +9,10 @@
 // Each case runs in its own child process so that its peak resident memory is its own.
 // --sweep N instead refines N graded instances (boxes, cubed spheres, an O-grid cylinder; one or
 // two point/box attractors of random place, size, radius and growth, seeded by the instance
-// number) with the fallback off, prints every one whose general layout fails a check, and counts
-// the refined quads with a corner that is not convex on the surface (scaled Jacobian against the
-// coarse quad's normal <= 0) and those with a straight corner on a coarse edge (three corners on it).
+// number) with the fallback off, prints every one whose general layout fails a check (among them
+// those with a straight corner on a coarse edge, three corners on it, which refine rejects), and
+// counts the refined quads with a corner that is not convex on the surface (scaled Jacobian
+// against the coarse quad's normal <= 0).
 //   surface_bench [--max-quads N] [--sweep N [--first S]]
 
 #include <array>
@@ -74,9 +75,9 @@ void run_sparsify_case(const std::string& name, PolyMesh p) {
   std::fflush(stdout);
 }
 
-// Refined quads of r with a non-convex corner (on the coarse quad's plane), and with a flat one.
-std::pair<std::size_t, std::size_t> bad_corners(const SurfaceMesh& coarse, const surface::RefineResult& r) {
-  std::size_t bad = 0, flat = 0;
+// Refined quads of r with a non-convex corner (on the coarse quad's plane).
+std::size_t bad_corners(const SurfaceMesh& coarse, const surface::RefineResult& r) {
+  std::size_t bad = 0;
   for (FaceId f : r.mesh.faces()) {
     HalfedgeId g = coarse.halfedge(r.coarse_face[f.idx()]);
     std::array<Vec3, 4> p, q;
@@ -84,23 +85,20 @@ std::pair<std::size_t, std::size_t> bad_corners(const SurfaceMesh& coarse, const
     const Vec3 normal = cross(p[2] - p[0], p[3] - p[1]);
     HalfedgeId h = r.mesh.halfedge(f);
     for (std::size_t k = 0; k < 4; ++k, h = r.mesh.next(h)) q[k] = r.mesh.position(r.mesh.from(h));
-    bool is_bad = false, is_flat = false;
+    bool is_bad = false;
     for (std::size_t k = 0; k < 4; ++k) {
       const Vec3 a = q[(k + 1) % 4] - q[k], b = q[(k + 3) % 4] - q[k];
-      const double scale = norm(a) * norm(b) * norm(normal);
-      is_bad = is_bad || !(dot(cross(a, b), normal) > 1e-9 * scale);
-      is_flat = is_flat || (norm(cross(a, b)) <= 1e-9 * norm(a) * norm(b) && dot(a, b) < 0);
+      is_bad = is_bad || !(dot(cross(a, b), normal) > 1e-9 * norm(a) * norm(b) * norm(normal));
     }
     bad += is_bad;
-    flat += is_flat;
   }
-  return {bad, flat};
+  return bad;
 }
 
 // Instance `seed` of the sweep: a coarse mesh and a graded field drawn from the seed.
 void sweep(int first, int n) {
   const auto meshes = test::graded_meshes();
-  std::size_t failed = 0, quads = 0, turning = 0, paths = 0, bad = 0, flat = 0;
+  std::size_t failed = 0, straight = 0, quads = 0, turning = 0, paths = 0, bad = 0;
   bench::Stopwatch total;
   for (int seed = first; seed < first + n; ++seed) {
     const test::GradedInstance g = test::graded_instance(meshes, static_cast<unsigned>(seed));
@@ -113,17 +111,16 @@ void sweep(int first, int n) {
       quads += r.stats.quads;
       turning += r.stats.turning_cycles;
       paths += r.stats.paths;
-      const auto [b, fl] = bad_corners(m, r);
-      bad += b;
-      flat += fl;
+      bad += bad_corners(m, r);
     } catch (const std::exception& e) {
       ++failed;
+      straight += std::string(e.what()).find("straight corner") != std::string::npos;
       std::printf("seed %d (%s): %s\n", seed, meshes[g.mesh].first.c_str(), e.what());
     }
   }
-  std::printf("sweep: %d instances, %zu failed, %zu quads, %zu turning cycles, %zu paths, %zu quads with a non-convex corner, "
-              "%zu with a flat corner on a coarse edge, %.2f s\n",
-              n, failed, quads, turning, paths, bad, flat, total.seconds());
+  std::printf("sweep: %d instances, %zu failed (%zu of them with a straight corner on a coarse edge), %zu quads, "
+              "%zu turning cycles, %zu paths, %zu quads with a non-convex corner, %.2f s\n",
+              n, failed, straight, quads, turning, paths, bad, total.seconds());
 }
 
 }  // namespace
