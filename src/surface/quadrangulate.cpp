@@ -60,7 +60,7 @@ Vec3 triangle_centre(const Vec3& a, const Vec3& b, const Vec3& c) {
     }
   }
   Vec3 best = centroid;
-  double best_q = split_quality(p, centroid);
+  double best_q = -1;  // every candidate is scored once, the centroid first (it wins ties)
   for (const Vec3& x : candidates) {
     const double q = split_quality(p, x);
     if (q > best_q) {
@@ -102,11 +102,9 @@ QuadrangulateResult quadrangulate(const SurfaceMesh& input, const QuadrangulateO
       Vec3 c;
       const std::vector<VertexId> vs = input.face_vertices(f);
       for (VertexId v : vs) c += input.position(v);
-      c = c / static_cast<double>(vs.size());
-      if (vs.size() == 3 && options.shaped_triangles) {
-        c = triangle_centre(input.position(vs[0]), input.position(vs[1]), input.position(vs[2]));
-      }
-      p.points.push_back(c);
+      p.points.push_back(vs.size() == 3 && options.shaped_triangles
+                             ? triangle_centre(input.position(vs[0]), input.position(vs[1]), input.position(vs[2]))
+                             : c / static_cast<double>(vs.size()));
     }
     for (FaceId f : input.faces()) {
       const auto centre = static_cast<std::uint32_t>(nv + ne + f.idx());
