@@ -10,8 +10,8 @@
 // --sweep N instead refines N graded instances (boxes, cubed spheres, an O-grid cylinder; one or
 // two point/box attractors of random place, size, radius and growth, seeded by the instance
 // number) with the fallback off, prints every one whose general layout fails a check (among them
-// those with a straight corner on a coarse edge, three corners on it, which refine rejects), and
-// counts the refined quads with a corner that is not convex on the surface (scaled Jacobian
+// those with a straight corner on a coarse edge, three corners on it, left after refine's new
+// solves against them), counts the instances that needed such solves, and counts the refined quads with a corner that is not convex on the surface (scaled Jacobian
 // against the coarse quad's normal <= 0).
 //   surface_bench [--max-quads N] [--sweep N [--first S]]
 
@@ -98,7 +98,7 @@ std::size_t bad_corners(const SurfaceMesh& coarse, const surface::RefineResult& 
 // Instance `seed` of the sweep: a coarse mesh and a graded field drawn from the seed.
 void sweep(int first, int n) {
   const auto meshes = test::graded_meshes();
-  std::size_t failed = 0, straight = 0, quads = 0, turning = 0, paths = 0, bad = 0;
+  std::size_t failed = 0, straight = 0, retried = 0, quads = 0, turning = 0, paths = 0, bad = 0;
   bench::Stopwatch total;
   for (int seed = first; seed < first + n; ++seed) {
     const test::GradedInstance g = test::graded_instance(meshes, static_cast<unsigned>(seed));
@@ -109,6 +109,7 @@ void sweep(int first, int n) {
     try {
       const surface::RefineResult r = surface::refine(m, f, o);
       quads += r.stats.quads;
+      retried += r.stats.straight_retries > 0;
       turning += r.stats.turning_cycles;
       paths += r.stats.paths;
       bad += bad_corners(m, r);
@@ -118,9 +119,9 @@ void sweep(int first, int n) {
       std::printf("seed %d (%s): %s\n", seed, meshes[g.mesh].first.c_str(), e.what());
     }
   }
-  std::printf("sweep: %d instances, %zu failed (%zu of them with a straight corner on a coarse edge), %zu quads, "
-              "%zu turning cycles, %zu paths, %zu quads with a non-convex corner, %.2f s\n",
-              n, failed, straight, quads, turning, paths, bad, total.seconds());
+  std::printf("sweep: %d instances, %zu failed (%zu of them with a straight corner on a coarse edge), %zu solved again "
+              "against a straight corner, %zu quads, %zu turning cycles, %zu paths, %zu quads with a non-convex corner, %.2f s\n",
+              n, failed, straight, retried, quads, turning, paths, bad, total.seconds());
 }
 
 }  // namespace

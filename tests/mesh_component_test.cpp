@@ -276,14 +276,14 @@ TEST_CASE("Lemma 5 with a split coarse complex: the inserted curves peeled, the 
 }
 
 TEST_CASE("mesh_component takes the Lemma 5 way when the geometric peel of a refinement fails") {
-  // A cancelled random radial sphere (seed 7, 120 quads) refined to 0.35: without backtracking
+  // A cancelled random radial sphere (seed 7, 120 quads) refined to 0.25: without backtracking
   // the geometric peel of the refinement dead-ends, and the order names only the inserted curves
   // (no coarse scheme to follow). The Lemma 5 complex meshes it: the coarse surface's own complex
   // (with a §4 split) glued under the inserted curves' sheets.
   const SurfaceMesh coarse = surface::cancel_self_intersections(test::build(test::random_radial_sphere(1, 7))).mesh;
   surface::DensityField field;
   field.keep = false;
-  field.size = 0.35;
+  field.size = 0.25;
   const surface::RefineResult rr = surface::refine(coarse, field);
   Scheme order = io::lemma5_scheme(coarse, rr, {0, 0, 0}, "lemma5", nullptr);
   order.order.resize(order.inserted);
@@ -338,7 +338,7 @@ TEST_CASE("without a complex of the coarse mesh the Lemma 5 retry is skipped, an
   const SurfaceMesh coarse = data_surface("scheme/no_scheme.obj");
   surface::DensityField field;
   field.keep = false;
-  field.size = 0.5;
+  field.size = 0.3;
   const surface::RefineResult rr = surface::refine(coarse, field);
   const Scheme order = io::lemma5_scheme(coarse, rr, {0, 0, 0}, "no_scheme", nullptr);
   REQUIRE(order.inserted > 0);

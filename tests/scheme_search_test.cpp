@@ -188,7 +188,8 @@ TEST_CASE("hints order the search and a bad hint is rejected") {
 }
 
 // Refinement `which` (0..3) of the Lemma 5 tests and its coarse mesh: the cubed sphere (n = 2) at
-// size 0.25, a graded box (point attractor), two cancelled random surfaces at size 0.25.
+// size 0.25, a graded box (point attractor), two cancelled random surfaces at size 0.15 (at 0.25
+// the refinement model leaves every chord of seed 3 frozen).
 std::pair<SurfaceMesh, surface::RefineResult> lemma5_refinement(int which) {
   surface::DensityField uniform;
   uniform.keep = false;
@@ -199,7 +200,9 @@ std::pair<SurfaceMesh, surface::RefineResult> lemma5_refinement(int which) {
   SurfaceMesh coarse = which == 0   ? test::build(cubed_sphere(2))
                        : which == 1 ? test::build(box_surface(2, 2, 2, 2, 2, 2))
                                     : cancelled_radial(which == 2 ? 0u : 3u);
-  surface::RefineResult rr = surface::refine(coarse, which == 1 ? graded : uniform);
+  surface::DensityField cancelled = uniform;
+  cancelled.size = 0.15;
+  surface::RefineResult rr = surface::refine(coarse, which == 1 ? graded : which == 0 ? uniform : cancelled);
   return {std::move(coarse), std::move(rr)};
 }
 

@@ -345,7 +345,7 @@ TEST_CASE("refine: path ends wrap around the end quad's centre; turns pass it on
                         {2, 6, false, 0.1, true}, {1, 35, false, 0.05, false}, {0, 31, false, 0.1, false}};
   for (const Case& c : cases) {
     const SurfaceMesh& m = meshes[c.mesh];
-    DensityField f = uniform(0.5);
+    DensityField f = uniform(0.4);
     Attractor a;
     a.kind = c.box ? Attractor::Kind::box : Attractor::Kind::point;
     a.a = m.position(VertexId(c.vertex));
@@ -468,11 +468,12 @@ std::vector<std::int64_t> chain_x(const SurfaceMesh& m, const std::vector<FaceId
 // instances: the general layout passes every Lemma 3-4 check on each, without the fallback.
 TEST_CASE("refine: the general layout succeeds on many graded fields (no fallback)") {
   const auto meshes = test::graded_meshes();
-  std::size_t turning = 0, paths = 0, splits = 0, failed = 0, straight = 0;
+  std::size_t turning = 0, paths = 0, splits = 0, failed = 0, straight = 0, retried = 0;
   // Seeds 409, 7879 and 10027 failed at steps of this work (a path's lane crossing its end chord
   // twice in a row, a degree-2 vertex): kept as regressions. A layout with a straight quad corner
-  // (three corners on one coarse edge: no valid hex can have it) fails its check; refine then
-  // uses the chord-uniform fallback. Seeds 30 and 7879 do so; the count is held.
+  // (three corners on one coarse edge: no valid hex can have it) is not taken; refine solves
+  // again with the chord beside the corner copied twice. Without those solves, seeds 30 and 7879
+  // get one (the count is held below); with them, none falls back.
   std::vector<unsigned> seeds = {409, 7879, 10027};
   for (unsigned s = 0; s < 90; ++s) seeds.push_back(s);
   for (unsigned seed : seeds) {
@@ -481,23 +482,22 @@ TEST_CASE("refine: the general layout succeeds on many graded fields (no fallbac
     RefineOptions o;
     o.fallback = false;
     CAPTURE(seed);
+    RefineOptions once = o;
+    once.max_straight_retries = 0;
+    try {
+      (void)refine(m, g.field, once);
+    } catch (const std::exception& e) {
+      if (std::string(e.what()).find("straight corner") != std::string::npos) ++straight;
+    }
     RefineResult r;
     try {
       r = refine(m, g.field, o);
     } catch (const std::exception& e) {
-      if (std::string(e.what()).find("straight corner") != std::string::npos) {
-        ++straight;
-        o.fallback = true;
-        r = refine(m, g.field, o);
-        CHECK(r.stats.fallback_used);
-        CHECK(check_refinement(m, r.mesh, r.subdivisions).empty());
-        CHECK(find_straight_corner(m, r.mesh).empty());
-        continue;
-      }
       ++failed;
       FAIL_CHECK(e.what());
       continue;
     }
+    retried += r.stats.straight_retries > 0;
     CHECK(!r.stats.fallback_used);
     CHECK(check_refinement(m, r.mesh, r.subdivisions).empty());
     CHECK(find_straight_corner(m, r.mesh).empty());
@@ -509,10 +509,13 @@ TEST_CASE("refine: the general layout succeeds on many graded fields (no fallbac
     CHECK(paths_are_straight(m, d));
     splits += d.path_splits;
   }
-  MESSAGE("instances " << seeds.size() << ", failed " << failed << ", straight corners " << straight << ", turning cycles "
-                       << turning << ", paths " << paths << ", turning paths split " << splits);
+  MESSAGE("instances " << seeds.size() << ", failed " << failed << ", straight corners without a new solve " << straight
+                       << ", instances solved again " << retried << ", turning cycles " << turning << ", paths " << paths
+                       << ", turning paths split " << splits);
   CHECK(failed == 0);
+  CHECK(straight >= 1);
   CHECK(straight <= 2);
+  CHECK(retried >= straight);
   CHECK(turning > 0);
   CHECK(paths > 0);
   CHECK(splits > 0);  // turning paths occur on graded fields

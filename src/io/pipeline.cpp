@@ -302,8 +302,8 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
       surf["refine"] = {{"coarse_quads", rr.stats.coarse_quads}, {"quads", rr.stats.quads},
                         {"matching_cost", rr.stats.matching_cost}, {"canonical_cycles", rr.stats.canonical_cycles},
                         {"turning_cycles", rr.stats.turning_cycles}, {"paths", rr.stats.paths},
-                        {"path_splits", rr.stats.path_splits},
-                        {"fallback_used", rr.stats.fallback_used}};
+                        {"path_splits", rr.stats.path_splits}, {"chords_frozen", rr.stats.chords_frozen},
+                        {"straight_retries", rr.stats.straight_retries}, {"fallback_used", rr.stats.fallback_used}};
       if (rr.stats.fallback_used) surf["refine"]["fallback_reason"] = rr.stats.fallback_reason;
       if (job.output.timings) {
         surf["refine"]["seconds"] = {{"model", rr.stats.seconds_model}, {"matching", rr.stats.seconds_matching},

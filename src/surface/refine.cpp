@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 
 #include <spdlog/spdlog.h>
@@ -63,19 +64,39 @@ std::string check_refinement(const SurfaceMesh& coarse, const SurfaceMesh& refin
   return {};
 }
 
-std::string find_straight_corner(const SurfaceMesh& coarse, const SurfaceMesh& refined) {
+namespace {
+
+// The first straight corner (see find_straight_corner) as (quad, vertex).
+std::optional<std::pair<std::uint32_t, std::uint32_t>> straight_corner(const SurfaceMesh& coarse, const SurfaceMesh& refined) {
   for (FaceId f : refined.faces()) {
     HalfedgeId h = refined.halfedge(f);
     for (int k = 0; k < 4; ++k, h = refined.next(h)) {
       if (refined.from(h).idx() < coarse.num_vertices()) continue;  // a coarse corner keeps its angle
       const Vec3 p = refined.position(refined.from(h));
       const Vec3 a = refined.position(refined.to(h)) - p, b = refined.position(refined.from(refined.prev(h))) - p;
-      if (norm(cross(a, b)) <= 1e-9 * norm(a) * norm(b) && dot(a, b) < 0) {
-        return "quad " + std::to_string(f.idx()) + " at vertex " + std::to_string(refined.from(h).idx());
-      }
+      if (norm(cross(a, b)) <= 1e-9 * norm(a) * norm(b) && dot(a, b) < 0) return std::pair{f.idx(), refined.from(h).idx()};
     }
   }
-  return {};
+  return std::nullopt;
+}
+
+// The coarse edge whose subdivision point refined vertex `v` is (ids V + Σ x before e), or none
+// for a coarse vertex or an interior point.
+std::optional<EdgeId> subdivided_edge(const SurfaceMesh& coarse, const std::vector<std::int64_t>& x, std::uint32_t v) {
+  if (v < coarse.num_vertices()) return std::nullopt;
+  std::int64_t at = v - static_cast<std::int64_t>(coarse.num_vertices());
+  for (EdgeId e : coarse.edges()) {
+    if (at < x[e.idx()]) return e;
+    at -= x[e.idx()];
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+std::string find_straight_corner(const SurfaceMesh& coarse, const SurfaceMesh& refined) {
+  const auto c = straight_corner(coarse, refined);
+  return c ? "quad " + std::to_string(c->first) + " at vertex " + std::to_string(c->second) : std::string{};
 }
 
 RefineResult refine(const SurfaceMesh& coarse, const DensityField& field, const RefineOptions& options) {
@@ -97,69 +118,98 @@ RefineResult refine(const SurfaceMesh& coarse, const DensityField& field, const 
     r.stats.quads = coarse.num_faces();
     return r;
   }
-  auto t = Clock::now();
-  const detail::Model model = detail::build_model(coarse, chords, field, options);
-  for (char fz : model.frozen_chord) r.stats.chords_frozen += fz != 0;
-  r.stats.seconds_model = since(t);
-  t = Clock::now();
-  const matching::Solution sol = matching::solve_bmatching(model.problem);
-  r.stats.seconds_matching = since(t);
-  if (sol.status != matching::Status::Optimal) {
-    throw MeshingError(options.name, "refine", "the refinement model is infeasible: " + sol.infeasibility_reason);
-  }
-  r.stats.matching_cost = sol.cost;
-  std::vector<std::int64_t> x(sol.x.begin(), sol.x.begin() + static_cast<long>(coarse.num_edges()));
-  for (FaceId f : coarse.faces()) {  // Lemma 2: an even number of added points per quad
-    std::int64_t sum = 0;
-    HalfedgeId h = coarse.halfedge(f);
-    for (int k = 0; k < 4; ++k, h = coarse.next(h)) sum += x[SurfaceMesh::edge(h).idx()];
-    if (sum % 2) throw std::logic_error("refine guarantee 'even subdivision per quad (Lemma 2)' broken at quad " + std::to_string(f.idx()));
-  }
-  for (int attempt = 0; attempt < 2; ++attempt) {
+  // A straight corner at an added point (three corners on one coarse edge) cannot be the corner
+  // of a valid hexahedron with the surface fixed, and comes from a turn whose inner run has no
+  // copy of its chord beside it (layout.cpp, run_sides). The chord of the corner's coarse edge
+  // then gets two copies (lower bound 2: one on each side) and the model is solved again, at
+  // most max_straight_retries times; after that, the chord-uniform refinement.
+  std::vector<char> two_copies(chords.chords.size(), 0);
+  for (std::size_t retry = 0;; ++retry) {
+    auto t = Clock::now();
+    const detail::Model model = detail::build_model(coarse, chords, field, options, two_copies);
+    r.stats.chords_frozen = 0;
+    for (char fz : model.frozen_chord) r.stats.chords_frozen += fz != 0;
+    r.stats.seconds_model += since(t);
     t = Clock::now();
-    const detail::Decomposition d = detail::decompose(coarse, chords, x);
-    r.stats.seconds_decomposition += since(t);
-    t = Clock::now();
-    detail::Layout lay = detail::layout(coarse, chords, x, d);
-    r.stats.seconds_layout += since(t);
-    std::string broken = lay.reason;
-    if (lay.ok && options.check) {
+    const matching::Solution sol = matching::solve_bmatching(model.problem);
+    r.stats.seconds_matching += since(t);
+    if (sol.status != matching::Status::Optimal) {
+      throw MeshingError(options.name, "refine", "the refinement model is infeasible: " + sol.infeasibility_reason);
+    }
+    r.stats.matching_cost = sol.cost;
+    std::vector<std::int64_t> x(sol.x.begin(), sol.x.begin() + static_cast<long>(coarse.num_edges()));
+    for (FaceId f : coarse.faces()) {  // Lemma 2: an even number of added points per quad
+      std::int64_t sum = 0;
+      HalfedgeId h = coarse.halfedge(f);
+      for (int k = 0; k < 4; ++k, h = coarse.next(h)) sum += x[SurfaceMesh::edge(h).idx()];
+      if (sum % 2) throw std::logic_error("refine guarantee 'even subdivision per quad (Lemma 2)' broken at quad " + std::to_string(f.idx()));
+    }
+    for (int attempt = 0; attempt < 2; ++attempt) {
       t = Clock::now();
-      broken = check_refinement(coarse, lay.mesh, x);
-      r.stats.seconds_checks += since(t);
-    }
-    if (broken.empty() && attempt == 0) {
-      // A straight corner at an added point (three corners on one coarse edge) cannot be the
-      // corner of a valid hexahedron with the surface fixed: the general layout is not used then.
-      const std::string straight = find_straight_corner(coarse, lay.mesh);
-      if (!straight.empty()) broken = "no refined quad has a straight corner at an added point (" + straight + ")";
-    }
-    if (broken.empty()) {
-      r.stats.canonical_cycles = r.stats.turning_cycles = r.stats.paths = r.stats.turns = 0;
-      for (const detail::Curve& c : d.curves) {
-        const auto n = static_cast<std::size_t>(c.copies);
-        if (c.kind == detail::Curve::Kind::canonical) r.stats.canonical_cycles += n;
-        else if (c.kind == detail::Curve::Kind::cycle) r.stats.turning_cycles += n;
-        else r.stats.paths += n;
-        r.stats.turns += n * c.turns;
+      const detail::Decomposition d = detail::decompose(coarse, chords, x);
+      r.stats.seconds_decomposition += since(t);
+      t = Clock::now();
+      detail::Layout lay = detail::layout(coarse, chords, x, d);
+      r.stats.seconds_layout += since(t);
+      std::string broken = lay.reason;
+      if (lay.ok && options.check) {
+        t = Clock::now();
+        broken = check_refinement(coarse, lay.mesh, x);
+        r.stats.seconds_checks += since(t);
       }
-      r.stats.path_splits = d.path_splits;
-      r.mesh = std::move(lay.mesh);
-      r.coarse_face = std::move(lay.coarse_face);
-      r.subdivisions = x;
-      r.order.chords.assign(lay.inserted_edge.rbegin(), lay.inserted_edge.rend());
-      r.order.inserted = r.order.chords.size();
-      r.order.chords.insert(r.order.chords.end(), lay.chord_edge.begin(), lay.chord_edge.end());
-      r.stats.quads = r.mesh.num_faces();
-      return r;
+      if (broken.empty() && attempt == 0) {
+        if (const auto corner = straight_corner(coarse, lay.mesh)) {
+          // Candidates: the chord of the corner's coarse edge, then both chords of the corner's coarse quad.
+          std::vector<std::size_t> candidates;
+          if (const auto e = subdivided_edge(coarse, x, corner->second)) candidates.push_back(chords.edge_chord[e->idx()]);
+          const FaceId cq = lay.coarse_face[corner->first];
+          HalfedgeId g = coarse.halfedge(cq);
+          for (int k = 0; k < 2; ++k, g = coarse.next(g)) candidates.push_back(chords.edge_chord[SurfaceMesh::edge(g).idx()]);
+          std::size_t c = chords.chords.size();
+          for (std::size_t cand : candidates) {
+            if (!two_copies[cand]) {
+              c = cand;
+              break;
+            }
+          }
+          if (c < chords.chords.size() && retry < options.max_straight_retries) {
+            two_copies[c] = 1;
+            ++r.stats.straight_retries;
+            spdlog::debug("{}: straight corner at vertex {} of quad {}; chord {} gets two copies", options.name,
+                          corner->second, corner->first, c);
+            break;  // solve again
+          }
+          broken = "no refined quad has a straight corner at an added point (quad " + std::to_string(corner->first) +
+                   " at vertex " + std::to_string(corner->second) + ")";
+        }
+      }
+      if (broken.empty()) {
+        r.stats.canonical_cycles = r.stats.turning_cycles = r.stats.paths = r.stats.turns = 0;
+        for (const detail::Curve& c : d.curves) {
+          const auto n = static_cast<std::size_t>(c.copies);
+          if (c.kind == detail::Curve::Kind::canonical) r.stats.canonical_cycles += n;
+          else if (c.kind == detail::Curve::Kind::cycle) r.stats.turning_cycles += n;
+          else r.stats.paths += n;
+          r.stats.turns += n * c.turns;
+        }
+        r.stats.path_splits = d.path_splits;
+        r.mesh = std::move(lay.mesh);
+        r.coarse_face = std::move(lay.coarse_face);
+        r.subdivisions = x;
+        r.order.chords.assign(lay.inserted_edge.rbegin(), lay.inserted_edge.rend());
+        r.order.inserted = r.order.chords.size();
+        r.order.chords.insert(r.order.chords.end(), lay.chord_edge.begin(), lay.chord_edge.end());
+        r.stats.quads = r.mesh.num_faces();
+        return r;
+      }
+      if (attempt == 1 || !options.fallback) {
+        throw std::logic_error("refine guarantee '" + broken + "' broken on component '" + options.name + "'");
+      }
+      spdlog::warn("{}: general layout failed ({}); using the chord-uniform refinement", options.name, broken);
+      r.stats.fallback_used = true;
+      r.stats.fallback_reason = broken;
+      x = chord_uniform(coarse, chords, model);
     }
-    if (attempt == 1 || !options.fallback) {
-      throw std::logic_error("refine guarantee '" + broken + "' broken on component '" + options.name + "'");
-    }
-    spdlog::warn("{}: general layout failed ({}); using the chord-uniform refinement", options.name, broken);
-    r.stats.fallback_used = true;
-    r.stats.fallback_reason = broken;
-    x = chord_uniform(coarse, chords, model);
   }
   throw std::logic_error("unreachable");
 }

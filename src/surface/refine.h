@@ -16,8 +16,9 @@ namespace hexcycle::surface {
 struct RefineOptions {
   std::string name = "surface";  // names the component in errors
   std::int64_t cost_weight = 1000;  // cost of one segment of deviation on an edge with target 1 segment
-  double freeze_below = 0.5;     // a chord whose every edge wants fewer added points is not refined
+  bool freeze = true;            // a chord that deviates less from the field unrefined is not refined (refine_model.cpp)
   double upper_factor = 3;       // upper bound: max(lower + 2, ceil(upper_factor * target segments))
+  std::size_t max_straight_retries = 64;  // solves with more chords copied twice, against straight corners (refine.cpp)
   bool fallback = true;          // if the general layout fails a check, lay out a chord-uniform refinement
   bool check = true;             // run the Lemma 3–4 checks on the output (throws std::logic_error if broken)
 };
@@ -41,6 +42,7 @@ struct RefineStats {
   std::size_t paths = 0;               // paths of multiplicity two (each one closed curve), with multiplicity
   std::size_t turns = 0;               // turns in the inserted cycles (paths are split at theirs)
   std::size_t path_splits = 0;         // cuts of turning paths at their turns (§3.2.3)
+  std::size_t straight_retries = 0;    // chords given two copies against a straight corner, each a new solve
   bool fallback_used = false;          // the chord-uniform layout replaced the general one
   std::string fallback_reason;         // the check the general layout failed
 };

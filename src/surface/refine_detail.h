@@ -20,7 +20,10 @@ struct Model {
   std::vector<double> targets;
   std::vector<char> frozen_chord;  // per coarse chord: every edge fixed to 0
 };
-Model build_model(const SurfaceMesh& mesh, const ChordSet& chords, const DensityField& field, const RefineOptions& options);
+// `two_copies` (empty, or one flag per coarse chord): chords that get lower bound 2 and are never
+// frozen, whatever the field (refine's answer to a straight corner beside them).
+Model build_model(const SurfaceMesh& mesh, const ChordSet& chords, const DensityField& field, const RefineOptions& options,
+                  const std::vector<char>& two_copies = {});
 
 // A curve of the decomposition passing quads: it enters pass.quad through `in` and leaves
 // through `out` (halfedges of that quad). A cycle's passes close up; a path's first pass has no

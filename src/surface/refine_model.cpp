@@ -27,7 +27,8 @@ double segments_wanted(const SurfaceMesh& m, EdgeId e, const DensityField& field
 
 }  // namespace
 
-Model build_model(const SurfaceMesh& mesh, const ChordSet& chords, const DensityField& field, const RefineOptions& options) {
+Model build_model(const SurfaceMesh& mesh, const ChordSet& chords, const DensityField& field, const RefineOptions& options,
+                  const std::vector<char>& two_copies) {
   Model model;
   const std::size_t ne = mesh.num_edges(), nf = mesh.num_faces();
   model.targets.resize(ne);
@@ -37,20 +38,27 @@ Model build_model(const SurfaceMesh& mesh, const ChordSet& chords, const Density
     model.targets[e.idx()] = s - 1;
   }
   // A chord is frozen (x = 0 on all its edges, so the zero rule of §3.2.1 holds trivially) when
-  // every edge of it wants fewer than freeze_below added points; otherwise every edge gets >= 1.
+  // that deviates less from the field than refining it: over its edges, with s the segments an
+  // edge wants, Σ |log s| (kept whole) <= Σ |log(s / max(2, round s))| (at least one point each,
+  // about the target otherwise). log makes an edge twice too long as bad as one half too short,
+  // as the 0.8–1.25 band of the report. Otherwise every edge gets >= 1.
   // A chord whose every edge wants >= 1.5 added points gets lower bound 2, so that the
   // decomposition finds two copies of it, one on each side (both sides protect turns, §3.3).
   model.frozen_chord.assign(chords.chords.size(), 0);
   std::vector<std::int64_t> chord_lower(chords.chords.size(), 1);
   for (std::size_t c = 0; c < chords.chords.size(); ++c) {
-    bool all_small = true, all_large = true;
+    bool all_large = true;
+    double kept = 0, refined = 0;
     for (HalfedgeId h : chords.chords[c].crossed) {
       const double t = model.targets[SurfaceMesh::edge(h).idx()];
-      all_small = all_small && t < options.freeze_below;
+      const double s = std::max(t + 1, 1e-9);
+      kept += std::abs(std::log(s));
+      refined += std::abs(std::log(s / std::max(2.0, std::round(s))));
       all_large = all_large && t >= 1.5;
     }
-    model.frozen_chord[c] = all_small;
-    if (all_large) chord_lower[c] = 2;
+    const bool forced = c < two_copies.size() && two_copies[c];
+    model.frozen_chord[c] = !forced && options.freeze && kept <= refined;
+    if (all_large || forced) chord_lower[c] = 2;
   }
   matching::Problem& p = model.problem;
   p.num_nodes = static_cast<std::uint32_t>(nf);
