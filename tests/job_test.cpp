@@ -252,6 +252,18 @@ TEST_CASE("stages.surface.sparsify merges coplanar faces of a refined quad input
   CHECK(job_error_path(head + R"({"sparsify": "sometimes"}}})") == "/stages/surface/sparsify");
   CHECK(job_error_path(head + R"({"plane_angle": -1}}})") == "/stages/surface/plane_angle");
   CHECK(job_error_path(head + R"({"sparsify_min_angle": 50}}})") == "/stages/surface/sparsify_min_angle");
+  CHECK(dflt.surface.sparsify_tolerance == 0.25);
+  CHECK(dflt.surface.sparsify_max_edge == 3);
+  CHECK(dflt.surface.sharp_angle == 30);
+  const io::Job t = io::parse_job(head + R"({"sparsify_tolerance": 0, "sparsify_max_edge": 2, "sharp_angle": 45}}})", "j");
+  CHECK(t.surface.sparsify_tolerance == 0);
+  CHECK(t.surface.sparsify_max_edge == 2);
+  CHECK(t.surface.sharp_angle == 45);
+  CHECK(job_error_path(head + R"({"sparsify_tolerance": -0.1}}})") == "/stages/surface/sparsify_tolerance");
+  CHECK(job_error_path(head + R"({"sparsify_tolerance": 2}}})") == "/stages/surface/sparsify_tolerance");
+  CHECK(job_error_path(head + R"({"sparsify_max_edge": 0.5}}})") == "/stages/surface/sparsify_max_edge");
+  CHECK(job_error_path(head + R"({"sharp_angle": 0}}})") == "/stages/surface/sharp_angle");
+  CHECK(job_error_path(head + R"({"sharp_angle": "x"}}})") == "/stages/surface/sharp_angle");
 
   // The Gmsh boss (556 quads, 202 self-crossings): "auto" sparsifies it before refining, "never"
   // cancels the crossings of the whole input; "keep" leaves the surface alone.
@@ -278,6 +290,40 @@ TEST_CASE("stages.surface.sparsify merges coplanar faces of a refined quad input
   CHECK(a["quads"] < n["quads"]);
   const nlohmann::json k = run(R"({"type": "keep"})", "always").report["components"][0];
   CHECK_FALSE(k["surface"].contains("sparsify"));
+}
+
+TEST_CASE("sparsify moves curved regions within the tolerance; refined points go back on the input; folds fall back") {
+  // The Gmsh boss: its cylinder is curved, so only the approximation coarsens it. Size 0.2: the
+  // approximation is used and its refined points are put back on the input (none folds). Size
+  // 0.1 with tolerance 0.5: one refined quad folds when put back, so the stage runs again with
+  // the exact sparsification and says why.
+  const fs::path dir = fresh_dir("approximate");
+  const std::string boss = std::string(HEXCYCLE_SOURCE_DIR) + "/tests/data/surface/boss_quad.obj";
+  auto run = [&](double size, const std::string& surface) {
+    return io::run_job(io::parse_job("{\"components\": [{\"file\": \"" + boss +
+                                         "\"}], \"density\": {\"type\": \"uniform\", \"size\": " + std::to_string(size) +
+                                         "}, \"stages\": {\"surface\": " + surface +
+                                         ", \"hex\": {\"enabled\": false}}, \"output\": {\"directory\": \"" +
+                                         (dir / "out").string() + "\", \"pictures\": false}}",
+                                     (dir / "job.json").string()))
+        .report["components"][0];
+  };
+  const nlohmann::json a = run(0.2, "{}");
+  const nlohmann::json e = run(0.2, R"({"sparsify_tolerance": 0})");
+  CHECK(a["surface"]["sparsify"]["approximated"].get<std::size_t>() > 0);
+  CHECK(a["surface"]["sparsify"]["max_deviation"].get<double>() <= 0.25 * 0.2);
+  CHECK(a["surface"]["project"]["folded_quads"] == 0);
+  CHECK(a["surface"]["project"]["on_features"].get<std::size_t>() > 0);
+  CHECK(e["surface"]["sparsify"]["approximated"] == 0);
+  CHECK_FALSE(e["surface"].contains("project"));
+  CHECK(a["surface"]["sparsify"]["triangles"] < e["surface"]["sparsify"]["triangles"]);
+  CHECK(a["surface"]["edge_length_over_target"]["median"].get<double>() > e["surface"]["edge_length_over_target"]["median"].get<double>());
+  CHECK(a["chords"]["self_intersecting"] == 0);
+  const nlohmann::json f = run(0.1, R"({"sparsify_tolerance": 0.5})");
+  CHECK(f["surface"]["sparsify"]["approximated"] == 0);
+  CHECK(f["surface"]["sparsify"]["approximation_refused"].get<std::string>().find("folded") != std::string::npos);
+  CHECK_FALSE(f["surface"].contains("project"));
+  CHECK(f["status"] == "surface ok");
 }
 
 TEST_CASE("density type input: the input's own edge lengths times a scale; a quad input is sparsified and refined") {

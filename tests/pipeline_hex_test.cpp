@@ -4,13 +4,17 @@
 // stage — random quad spheres whose chords self-intersect (cancel only, and refined) and
 // Gmsh-made triangle parts (quadrangulated). Each must come out meshed, with no inverted hex,
 // the hex mesh's boundary points bit-identical to the final surface, and a valid complex.
+#include <algorithm>
+#include <array>
 #include <string>
 
 #include "core/topology.h"
 #include "hex/complex.h"
 #include "io/job.h"
+#include "io/model.h"
 #include "io/pipeline.h"
 #include "io/surface_io.h"
+#include "surface/project.h"
 
 #include "test_meshes.h"
 
@@ -105,6 +109,34 @@ TEST_CASE("Gmsh quad L-block: sparsified (§3.4), then meshed") {
   CHECK(r.json["chords_before"]["self_intersecting"] == 4);
   CHECK(r.json["surface"]["cancel"]["crossings_cancelled"] == 0);
   check_meshed(r);
+}
+
+// The Gmsh quad boss at size 0.2: its cylinder is coarsened by the approximate sparsification,
+// the refined points are put back on the input, and the hex stage meshes that surface. Every
+// boundary point of the hex mesh lies on the input (one of the two triangulations of its quad).
+TEST_CASE("Gmsh quad boss: curved regions sparsified within a tolerance, put back on the input, meshed") {
+  // Loaded as the CLI loads it (io::load_model_file orients and orders it like `hexcycle mesh`).
+  const SurfaceMesh in =
+      io::load_model_file("boss", std::string(HEXCYCLE_SOURCE_DIR) + "/tests/data/surface/boss_quad.obj", {}).components.at(0).mesh;
+  const io::ComponentOutcome r = run(in, "boss_quad", 0.2);
+  CHECK(r.json["surface"]["sparsify"]["approximated"].get<std::size_t>() > 0);
+  CHECK(r.json["surface"]["project"]["folded_quads"] == 0);
+  check_meshed(r);
+  std::vector<std::array<Vec3, 3>> tris;
+  for (FaceId f : in.faces()) {
+    const std::vector<VertexId> v = in.face_vertices(f);
+    REQUIRE(v.size() == 4);
+    for (const auto& [a, b, c] : {std::array{0, 1, 2}, std::array{0, 2, 3}, std::array{0, 1, 3}, std::array{1, 2, 3}}) {
+      tris.push_back({in.position(v[a]), in.position(v[b]), in.position(v[c])});
+    }
+  }
+  double worst = 0;
+  for (VertexId v : r.surface.vertices()) {
+    double best = 1e300;
+    for (const auto& t : tris) best = std::min(best, norm(surface::closest_point_on_triangle(r.surface.position(v), t[0], t[1], t[2]) - r.surface.position(v)));
+    worst = std::max(worst, best);
+  }
+  CHECK(worst <= 1e-9);
 }
 
 TEST_CASE("Gmsh quad parts: sparsified (§3.4), refined, meshed" * doctest::skip()) {

@@ -736,6 +736,181 @@ TEST_CASE("sparsify: rejects a surface that is not one ball") {
   CHECK_THROWS_AS(sparsify(build(two)), MeshingError);
 }
 
+// ---------------------------------------------------------------- approximation and projection
+#include "surface/project.h"
+
+TEST_CASE("project: closest points on triangles and segments, and the projector, against brute force") {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const auto rnd = [&] { return Vec3{u(rng), u(rng), u(rng)}; };
+  for (int trial = 0; trial < 200; ++trial) {
+    const Vec3 a = rnd(), b = rnd(), c = trial % 20 == 0 ? a + (b - a) * 0.3 : rnd(), p = rnd() * 2.0;  // some degenerate
+    const Vec3 q = closest_point_on_triangle(p, a, b, c);
+    // Brute force over a barycentric grid: nothing on the triangle is nearer than q (up to the grid).
+    double best = 1e300;
+    constexpr int n = 60;
+    for (int i = 0; i <= n; ++i) {
+      for (int j = 0; i + j <= n; ++j) {
+        const Vec3 x = a + (b - a) * (static_cast<double>(i) / n) + (c - a) * (static_cast<double>(j) / n);
+        best = std::min(best, norm(x - p));
+      }
+    }
+    CHECK(norm(q - p) <= best + 1e-12);
+    CHECK(norm(q - p) >= best - 0.05 * (norm(b - a) + norm(c - a)));  // q lies on the triangle (near a grid point)
+    CHECK(point_triangle_distance(p, a, b, c) == doctest::Approx(norm(q - p)).epsilon(1e-9).scale(1));
+    const Vec3 s = closest_point_on_segment(p, a, b);
+    CHECK(norm(s - p) == doctest::Approx(point_segment_distance(p, a, b)).epsilon(1e-12).scale(1));
+  }
+  // The projector on a Gmsh part, with two regions (x below or above 1), against all triangles.
+  const SurfaceMesh in = load_data("boss_quad.obj");
+  PolyMesh tris;
+  std::vector<std::uint32_t> region;
+  for (VertexId v : in.vertices()) tris.points.push_back(in.position(v));
+  std::vector<std::array<Vec3, 2>> segments;
+  for (FaceId f : in.faces()) {
+    const std::vector<VertexId> vs = in.face_vertices(f);
+    for (std::size_t k = 1; k + 1 < vs.size(); ++k) {
+      tris.add_face({vs[0].idx(), vs[k].idx(), vs[k + 1].idx()});
+      region.push_back(in.position(vs[0]).x < 1 ? 0u : 1u);
+    }
+    segments.push_back({in.position(vs[0]), in.position(vs[1])});
+  }
+  const Projector pr(tris, region, segments);
+  for (int trial = 0; trial < 300; ++trial) {
+    const Vec3 p = Vec3{1, 0.6, 0.5} + rnd() * 1.3;
+    const std::uint32_t want = trial % 3 == 2 ? Projector::kAnyRegion : static_cast<std::uint32_t>(trial % 3);
+    double best = 1e300, best_seg = 1e300;
+    for (std::size_t f = 0; f < tris.num_faces(); ++f) {
+      if (want != Projector::kAnyRegion && region[f] != want) continue;
+      const auto vs = tris.face(f);
+      best = std::min(best, point_triangle_distance(p, tris.points[vs[0]], tris.points[vs[1]], tris.points[vs[2]]));
+    }
+    for (const auto& sg : segments) best_seg = std::min(best_seg, point_segment_distance(p, sg[0], sg[1]));
+    CHECK(norm(pr.nearest(p, false, want).first - p) == doctest::Approx(best).epsilon(1e-9).scale(1));
+    CHECK(norm(pr.nearest(p, true).first - p) == doctest::Approx(best_seg).epsilon(1e-9).scale(1));
+  }
+}
+
+namespace {
+
+// Sparsify with approximation at a uniform target size h (tolerance 0.25 h).
+SparsifyResult sparsify_approx(const SurfaceMesh& in, double h) {
+  SparsifyOptions o;
+  o.target_size = [h](const Vec3&, int) { return h; };
+  o.tolerance = 0.25;
+  return sparsify(in, o);
+}
+
+// Every point of `m` on the triangles of `tris` (brute force): the largest distance.
+double farthest_from(const SurfaceMesh& m, const PolyMesh& tris) {
+  double worst = 0;
+  for (VertexId v : m.vertices()) {
+    double best = 1e300;
+    for (std::size_t f = 0; f < tris.num_faces(); ++f) {
+      const auto vs = tris.face(f);
+      best = std::min(best, point_triangle_distance(m.position(v), tris.points[vs[0]], tris.points[vs[1]], tris.points[vs[2]]));
+    }
+    worst = std::max(worst, best);
+  }
+  return worst;
+}
+
+}  // namespace
+
+TEST_CASE("sparsify with approximation: curved regions coarsen within the tolerance, planes and corners stay") {
+  const double h = 0.2;
+  const SurfaceMesh in = load_data("boss_quad.obj");
+  const SparsifyResult exact = sparsify(in);
+  const SparsifyResult r = sparsify_approx(in, h);
+  r.mesh.validate();
+  CHECK(genus(r.mesh) == 0);
+  CHECK(!find_non_simple(r.mesh));
+  CHECK(r.stats.approximated > 0);
+  CHECK(r.stats.triangles < exact.stats.triangles);
+  CHECK(r.stats.min_angle_deg >= 20);
+  // Every input vertex within the tolerance of the output (brute force), as tracked.
+  PolyMesh out_tris = r.mesh.to_poly();
+  double worst = 0;
+  for (VertexId v : in.vertices()) {
+    double best = 1e300;
+    for (std::size_t f = 0; f < out_tris.num_faces(); ++f) {
+      const auto vs = out_tris.face(f);
+      best = std::min(best, point_triangle_distance(in.position(v), out_tris.points[vs[0]], out_tris.points[vs[1]], out_tris.points[vs[2]]));
+    }
+    worst = std::max(worst, best);
+  }
+  CHECK(worst <= r.stats.max_deviation + 1e-12);
+  CHECK(r.stats.max_deviation <= 0.25 * h);
+  CHECK(r.stats.max_deviation > 0);
+  // Kept points are input points; the box's eight corners are kept.
+  std::set<std::array<double, 3>> input_points, kept;
+  for (VertexId v : in.vertices()) input_points.insert({in.position(v).x, in.position(v).y, in.position(v).z});
+  for (VertexId v : r.mesh.vertices()) {
+    CHECK(input_points.count({r.mesh.position(v).x, r.mesh.position(v).y, r.mesh.position(v).z}) == 1);
+    kept.insert({r.mesh.position(v).x, r.mesh.position(v).y, r.mesh.position(v).z});
+  }
+  for (double x : {0.0, 2.0}) {
+    for (double y : {0.0, 1.2}) {
+      for (double z : {0.0, 0.6}) CHECK(kept.count({x, y, z}) == 1);
+    }
+  }
+  // Feature edges of the output run along the input's feature lines (within the tolerance).
+  REQUIRE(r.feature_edge.size() == r.mesh.num_edges());
+  std::size_t features = 0;
+  for (EdgeId e : r.mesh.edges()) {
+    if (!r.feature_edge[e.idx()]) continue;
+    ++features;
+    const HalfedgeId k = SurfaceMesh::halfedge(e);
+    const Vec3 mid = (r.mesh.position(r.mesh.from(k)) + r.mesh.position(r.mesh.to(k))) * 0.5;
+    double best = 1e300;
+    for (const auto& sg : r.input_features) best = std::min(best, point_segment_distance(mid, sg[0], sg[1]));
+    CHECK(best <= 0.25 * h);
+  }
+  CHECK(features >= 12);  // at least the box's edges
+  // The planar parts: without curved regions, the approximation is the exact sparsification.
+  for (const char* name : {"notch_quad", "lblock_quad"}) {
+    CAPTURE(std::string(name));
+    const SurfaceMesh p = load_data(std::string(name) + ".obj");
+    const SparsifyResult a = sparsify_approx(p, h), b = sparsify(p);
+    CHECK(a.stats.approximated == 0);
+    CHECK(a.mesh.to_poly().face_verts == b.mesh.to_poly().face_verts);
+    CHECK(a.mesh.to_poly().points == b.mesh.to_poly().points);
+  }
+  // Deterministic.
+  CHECK(sparsify_approx(in, h).mesh.to_poly().face_verts == r.mesh.to_poly().face_verts);
+}
+
+TEST_CASE("project: refined points of an approximate coarse surface go back on the input, none folds") {
+  for (const auto& [name, h] : {std::pair{"boss_quad", 0.2}, std::pair{"boss_quad", 0.1}, std::pair{"ball_quad", 0.2}}) {
+    CAPTURE(std::string(name));
+    CAPTURE(h);
+    const SurfaceMesh in = load_data(std::string(name) + ".obj");
+    const SparsifyResult r = sparsify_approx(in, h);
+    REQUIRE(r.stats.approximated > 0);
+    QuadrangulateOptions qo;
+    qo.shaped_triangles = true;
+    const SurfaceMesh coarse = quadrangulate(r.mesh, qo).mesh;
+    RefineResult rr = refine(coarse, uniform(h));
+    const double before = farthest_from(rr.mesh, r.input_triangles);
+    std::vector<std::uint32_t> region;
+    for (FaceId f : rr.mesh.faces()) region.push_back(r.face_patch[rr.coarse_face[f.idx()].idx() / 3]);
+    const Projector pr(r.input_triangles, r.input_patch, r.input_features);
+    const ProjectStats st = project_refinement(rr.mesh, r.mesh, r.feature_edge, coarse, rr.subdivisions, region, pr);
+    CHECK(st.folded_quads == 0);
+    CHECK(st.max_move > 0);
+    CHECK(before > 1e-3 * h);                                  // the refinement was off the input
+    CHECK(farthest_from(rr.mesh, r.input_triangles) <= 1e-9);  // and is now on it
+    // Points on feature edges went onto the input's feature lines.
+    std::size_t on_lines = 0;
+    for (VertexId v : rr.mesh.vertices()) {
+      double best = 1e300;
+      for (const auto& sg : r.input_features) best = std::min(best, point_segment_distance(rr.mesh.position(v), sg[0], sg[1]));
+      on_lines += best <= 1e-9;
+    }
+    CHECK(on_lines >= st.on_features);
+  }
+}
+
 // ---------------------------------------------------------------- sampled density ("input")
 #include "surface/density.h"
 

@@ -241,7 +241,8 @@ Job parse_job(const std::string& text, const std::string& path) {
     s.expect_object({"load", "surface", "hex"});
     if (s.has("surface")) {
       const Node su = s.at("surface");
-      su.expect_object({"modify", "sparsify", "plane_angle", "sparsify_min_angle"});
+      su.expect_object({"modify", "sparsify", "plane_angle", "sparsify_min_angle", "sparsify_tolerance", "sparsify_max_edge",
+                        "sharp_angle"});
       if (su.has("modify")) job.surface.modify = su.at("modify").boolean();
       if (su.has("sparsify")) {
         job.surface.sparsify = su.at("sparsify").str();
@@ -258,6 +259,22 @@ Job parse_job(const std::string& text, const std::string& path) {
         if (!(job.surface.sparsify_min_angle >= 0 && job.surface.sparsify_min_angle <= 40)) {
           su.at("sparsify_min_angle").fail("must be in [0, 40] degrees");
         }
+      }
+      if (su.has("sparsify_tolerance")) {
+        job.surface.sparsify_tolerance = su.at("sparsify_tolerance").number();
+        if (!(job.surface.sparsify_tolerance >= 0 && job.surface.sparsify_tolerance <= 1)) {
+          su.at("sparsify_tolerance").fail("must be in [0, 1] (a fraction of the target size)");
+        }
+      }
+      if (su.has("sparsify_max_edge")) {
+        job.surface.sparsify_max_edge = su.at("sparsify_max_edge").number();
+        if (!(job.surface.sparsify_max_edge >= 1 && job.surface.sparsify_max_edge <= 10)) {
+          su.at("sparsify_max_edge").fail("must be in [1, 10] (a multiple of the target size)");
+        }
+      }
+      if (su.has("sharp_angle")) {
+        job.surface.sharp_angle = su.at("sharp_angle").number();
+        if (!(job.surface.sharp_angle >= 1 && job.surface.sharp_angle <= 90)) su.at("sharp_angle").fail("must be in [1, 90] degrees");
       }
     }
     if (s.has("load")) {

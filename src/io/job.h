@@ -41,6 +41,9 @@ struct SurfaceStageOptions {
                                   // (surface/sparsify.h); auto: quad inputs with self-intersecting chords
   double plane_angle = 0.01;      // degrees: faces lie in one plane for sparsify when their normals differ less
   double sparsify_min_angle = 20; // degrees: sparsify makes no triangle angle below this
+  double sparsify_tolerance = 0.25; // × target size: sparsify may move the surface this far (0: exactly)
+  double sparsify_max_edge = 3;   // × target size: longest edge a removal that moves the surface makes
+  double sharp_angle = 30;        // degrees: input edges bending more are feature lines when sparsify moves the surface
 };
 
 struct LoadStageOptions {

@@ -10,6 +10,7 @@
 #include "core/topology.h"
 #include "hex/scheme_search.h"
 #include "surface/cancel.h"
+#include "surface/project.h"
 #include "surface/quadrangulate.h"
 #include "surface/refine.h"
 #include "surface/sparsify.h"
@@ -232,70 +233,90 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
   nlohmann::json surf = nlohmann::json::object();
   const surface::DensityField field = density_field(job.density, c.mesh);
   try {
-    // §3.4: with a refinement coming, coplanar faces may be merged first (surface/sparsify.h).
-    // "auto" does so for a quad input with self-intersecting chords when the quadrangulated
-    // sparsified mesh is smaller than the cancelled input.
-    bool sparsify = false;
-    std::optional<surface::CancelResult> cancelled;  // auto's comparison, reused when it keeps the input
-    const auto crossings = [&] { return quads && compute_chords(c.mesh).self_intersecting() > 0; };
-    if (!field.keep && (job.surface.sparsify == "always" || (job.surface.sparsify == "auto" && crossings()))) {
-      surface::SparsifyOptions so;
-      so.name = c.name;
-      so.plane_angle_deg = job.surface.plane_angle;
-      so.min_angle_deg = job.surface.sparsify_min_angle;
-      surface::SparsifyResult sr = surface::sparsify(mesh, so);
-      const std::size_t sparse_quads = 3 * sr.stats.triangles;
-      std::size_t other_quads = 0;
-      if (job.surface.sparsify == "always") {
-        sparsify = true;
-      } else {
-        surface::CancelOptions co;
-        co.name = c.name;
-        cancelled = surface::cancel_self_intersections(mesh, co);
-        other_quads = cancelled->stats.quads_after;
-        sparsify = sparse_quads < other_quads;
-        if (sparsify) cancelled.reset();
+    // Pass 0 may sparsify approximately (curved regions too, refine's points put back on the input,
+    // surface/project.h); if that folds a quad, pass 1 repeats the stage with the exact sparsification.
+    bool approximate = job.surface.sparsify_tolerance > 0;
+    std::string refused;  // why an approximation was not used
+    for (int pass = 0;; ++pass) {
+      mesh = c.mesh;
+      surf = nlohmann::json::object();
+      // §3.4: with a refinement coming, coplanar faces may be merged first (surface/sparsify.h).
+      // "auto" does so for a quad input with self-intersecting chords when the quadrangulated
+      // sparsified mesh is smaller than the cancelled input.
+      bool sparsify = false;
+      std::optional<surface::SparsifyResult> sparse;   // kept for putting refined points back
+      std::optional<surface::CancelResult> cancelled;  // auto's comparison, reused when it keeps the input
+      const auto crossings = [&] { return quads && compute_chords(c.mesh).self_intersecting() > 0; };
+      if (!field.keep && (job.surface.sparsify == "always" || (job.surface.sparsify == "auto" && crossings()))) {
+        surface::SparsifyOptions so;
+        so.name = c.name;
+        so.plane_angle_deg = job.surface.plane_angle;
+        so.min_angle_deg = job.surface.sparsify_min_angle;
+        if (approximate) {
+          so.target_size = [&field](const Vec3& p, int g) { return field.size_at(p, g); };
+          so.tolerance = job.surface.sparsify_tolerance;
+          so.max_edge = job.surface.sparsify_max_edge;
+          so.sharp_angle_deg = job.surface.sharp_angle;
+        }
+        surface::SparsifyResult sr = surface::sparsify(mesh, so);
+        const std::size_t sparse_quads = 3 * sr.stats.triangles;
+        std::size_t other_quads = 0;
+        if (job.surface.sparsify == "always") {
+          sparsify = true;
+        } else {
+          surface::CancelOptions co;
+          co.name = c.name;
+          cancelled = surface::cancel_self_intersections(mesh, co);
+          other_quads = cancelled->stats.quads_after;
+          sparsify = sparse_quads < other_quads;
+          if (sparsify) cancelled.reset();
+        }
+        surf["sparsify"] = {{"used", sparsify}, {"vertices_before", sr.stats.input_vertices},
+                            {"faces_before", sr.stats.input_faces}, {"vertices", sr.stats.vertices},
+                            {"triangles", sr.stats.triangles}, {"coarse_quads", sparse_quads},
+                            {"removed", sr.stats.removed}, {"flips", sr.stats.flips},
+                            {"min_angle", sr.stats.min_angle_deg}, {"area_change", sr.stats.area_change},
+                            {"volume_change", sr.stats.volume_change}, {"approximated", sr.stats.approximated},
+                            {"max_deviation", sr.stats.max_deviation}};
+        if (!refused.empty()) surf["sparsify"]["approximation_refused"] = refused;
+        if (other_quads > 0) surf["sparsify"]["coarse_quads_without"] = other_quads;
+        if (job.output.timings) surf["sparsify"]["seconds"] = sr.stats.seconds;
+        if (sparsify) {
+          spdlog::info("{}: sparsified {} faces to {} triangles ({} of {} vertices kept, {} removals moved the surface by "
+                       "at most {:.3g}, smallest angle {:.1f} deg)",
+                       c.name, sr.stats.input_faces, sr.stats.triangles, sr.stats.vertices, sr.stats.input_vertices,
+                       sr.stats.approximated, sr.stats.max_deviation, sr.stats.min_angle_deg);
+          mesh = sr.mesh;
+          if (sr.stats.approximated > 0) sparse = std::move(sr);
+        } else {
+          spdlog::info("{}: not sparsified: {} coarse quads, {} without", c.name, sparse_quads, other_quads);
+        }
       }
-      surf["sparsify"] = {{"used", sparsify}, {"vertices_before", sr.stats.input_vertices},
-                          {"faces_before", sr.stats.input_faces}, {"vertices", sr.stats.vertices},
-                          {"triangles", sr.stats.triangles}, {"coarse_quads", sparse_quads},
-                          {"removed", sr.stats.removed}, {"flips", sr.stats.flips},
-                          {"min_angle", sr.stats.min_angle_deg}, {"area_change", sr.stats.area_change},
-                          {"volume_change", sr.stats.volume_change}};
-      if (other_quads > 0) surf["sparsify"]["coarse_quads_without"] = other_quads;
-      if (job.output.timings) surf["sparsify"]["seconds"] = sr.stats.seconds;
-      if (sparsify) {
-        spdlog::info("{}: sparsified {} faces to {} triangles ({} of {} vertices kept, smallest angle {:.1f} deg)", c.name,
-                     sr.stats.input_faces, sr.stats.triangles, sr.stats.vertices, sr.stats.input_vertices,
-                     sr.stats.min_angle_deg);
-        mesh = std::move(sr.mesh);
-      } else {
-        spdlog::info("{}: not sparsified: {} coarse quads, {} without", c.name, sparse_quads, other_quads);
+      if (!quads || sparsify) {
+        surface::QuadrangulateOptions qo;
+        qo.name = c.name;
+        qo.shaped_triangles = sparsify;  // its triangles can be long: spokes to the circumcentre keep right angles
+        surface::QuadrangulateResult q = surface::quadrangulate(mesh, qo);
+        surf["quadrangulate"] = {{"triangles", q.stats.input_triangles}, {"polygons", q.stats.input_polygons},
+                                 {"quads", q.stats.output_quads}};
+        if (!quads) j["chords_before"] = chord_summary(q.mesh);  // a quad input's own chords stay the "before"
+        mesh = std::move(q.mesh);
       }
-    }
-    if (!quads || sparsify) {
-      surface::QuadrangulateOptions qo;
-      qo.name = c.name;
-      qo.shaped_triangles = sparsify;  // its triangles can be long: spokes to the circumcentre keep right angles
-      surface::QuadrangulateResult q = surface::quadrangulate(mesh, qo);
-      surf["quadrangulate"] = {{"triangles", q.stats.input_triangles}, {"polygons", q.stats.input_polygons},
-                               {"quads", q.stats.output_quads}};
-      mesh = std::move(q.mesh);
-      if (!quads) j["chords_before"] = chord_summary(mesh);  // a quad input's own chords stay the "before"
-    }
-    surface::CancelOptions co;
-    co.name = c.name;
-    surface::CancelResult cr = cancelled ? std::move(*cancelled) : surface::cancel_self_intersections(mesh, co);
-    surf["cancel"] = {{"crossings_cancelled", cr.stats.crossings_cancelled},
-                      {"self_intersecting_before", cr.stats.self_intersecting_before},
-                      {"self_intersecting_after", cr.stats.self_intersecting_after},
-                      {"split", cr.stats.split}};
-    if (cr.stats.split) {
-      spdlog::info("{}: cancelled {} self-crossings ({} -> {} quads)", c.name, cr.stats.crossings_cancelled,
-                   cr.stats.quads_before, cr.stats.quads_after);
-    }
-    mesh = std::move(cr.mesh);
-    if (!field.keep) {
+      surface::CancelOptions co;
+      co.name = c.name;
+      surface::CancelResult cr = cancelled ? std::move(*cancelled) : surface::cancel_self_intersections(mesh, co);
+      surf["cancel"] = {{"crossings_cancelled", cr.stats.crossings_cancelled},
+                        {"self_intersecting_before", cr.stats.self_intersecting_before},
+                        {"self_intersecting_after", cr.stats.self_intersecting_after},
+                        {"split", cr.stats.split}};
+      if (cr.stats.split) {
+        spdlog::info("{}: cancelled {} self-crossings ({} -> {} quads)", c.name, cr.stats.crossings_cancelled,
+                     cr.stats.quads_before, cr.stats.quads_after);
+        // A quadrangulated triangle mesh has simple chords (one around each triangle vertex).
+        if (sparse) throw std::logic_error("pipeline invariant 'a sparsified coarse mesh has simple chords' broken");
+      }
+      mesh = std::move(cr.mesh);
+      if (field.keep) break;
       surface::RefineOptions ro;
       ro.name = c.name;
       surface::RefineResult rr = surface::refine(mesh, field, ro);
@@ -310,11 +331,29 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
                                      {"decomposition", rr.stats.seconds_decomposition},
                                      {"layout", rr.stats.seconds_layout}, {"checks", rr.stats.seconds_checks}};
       }
+      if (sparse) {
+        // The refined points on the approximate coarse surface go back onto the input, by region.
+        const surface::Projector projector(sparse->input_triangles, sparse->input_patch, sparse->input_features);
+        std::vector<std::uint32_t> region(rr.mesh.num_faces());
+        for (FaceId f : rr.mesh.faces()) region[f.idx()] = sparse->face_patch[rr.coarse_face[f.idx()].idx() / 3];
+        const surface::ProjectStats ps =
+            surface::project_refinement(rr.mesh, sparse->mesh, sparse->feature_edge, mesh, rr.subdivisions, region, projector);
+        surf["project"] = {{"moved", ps.moved}, {"on_features", ps.on_features}, {"max_move", ps.max_move},
+                           {"folded_quads", ps.folded_quads}};
+        if (ps.folded_quads > 0) {
+          if (pass > 0) throw std::logic_error("pipeline invariant 'the exact pass does not approximate' broken");
+          refused = "refined quads folded when put back on the input: " + std::to_string(ps.folded_quads);
+          spdlog::warn("{}: the approximate sparsification is not used: {}; sparsifying exactly", c.name, refused);
+          approximate = false;
+          continue;
+        }
+      }
       if (job.hex.enabled) {
         lemma5 = lemma5_scheme(mesh, rr, hex_options(job.hex, c.name, group).scheme.search, c.name, &surf["coarse_scheme"]);
       }
       mesh = std::move(rr.mesh);
       surf["edge_length_over_target"] = length_ratio_summary(mesh, field);
+      break;
     }
   } catch (const MeshingError& e) {
     out.failed = true;

@@ -9,6 +9,7 @@
 
 #include "core/errors.h"
 #include "core/topology.h"
+#include "surface/project.h"
 
 namespace hexcycle::surface {
 
@@ -34,13 +35,26 @@ class TriSurface {
   std::vector<std::vector<std::uint32_t>> at;  // alive triangles at each vertex
   std::vector<char> vertex_alive;
   std::size_t vertices_alive = 0;
+  bool track = false;                              // approximation: keep `under`
+  std::vector<std::vector<std::uint32_t>> under;  // per triangle: the removed vertices it stands for
+  std::vector<std::uint32_t> patch;               // per triangle: its region between feature lines
 
-  void add(Tri t, int g) {
+  std::uint32_t add(Tri t, int g, std::uint32_t region = 0) {
     const auto id = static_cast<std::uint32_t>(tris.size());
     tris.push_back(t);
     group.push_back(g);
     alive.push_back(1);
+    if (track) {
+      under.emplace_back();
+      patch.push_back(region);
+    }
     for (std::uint32_t v : t) at[v].push_back(id);
+    return id;
+  }
+
+  // Distance from point v to triangle t.
+  double distance(std::uint32_t v, const Tri& t) const {
+    return norm(closest_point_on_triangle(p[v], p[t[0]], p[t[1]], p[t[2]]) - p[v]);
   }
 
   Vec3 area_vector(const Tri& t) const { return cross(p[t[1]] - p[t[0]], p[t[2]] - p[t[0]]); }
@@ -92,8 +106,54 @@ class Sparsifier {
  public:
   Sparsifier(TriSurface& s, const SparsifyOptions& o)
       : s_(s),
+        o_(o),
+        approx_(static_cast<bool>(o.target_size)),
         cos_plane_(std::cos(o.plane_angle_deg * std::numbers::pi / 180)),
-        min_angle_(o.min_angle_deg * std::numbers::pi / 180) {}
+        cos_sharp_(std::cos(o.sharp_angle_deg * std::numbers::pi / 180)),
+        cos_bend_(std::cos(o.max_bend_deg * std::numbers::pi / 180)),
+        min_angle_(o.min_angle_deg * std::numbers::pi / 180) {
+    if (!approx_) return;
+    // Feature lines of the approximation, fixed on the input: sharp edges and group boundaries.
+    feat_.resize(s_.p.size());
+    for (std::uint32_t t = 0; t < s_.tris.size(); ++t) {
+      for (int k = 0; k < 3; ++k) {
+        const std::uint32_t a = s_.tris[t][k], b = s_.tris[t][(k + 1) % 3];
+        const std::uint32_t t2 = s_.triangle_with(b, a);
+        if (t2 == UINT32_MAX) throw std::logic_error("sparsify: edge without two triangles");
+        const bool sharp = s_.group[t] != s_.group[t2] ||
+                           dot(normalized(s_.area_vector(s_.tris[t])), normalized(s_.area_vector(s_.tris[t2]))) < cos_sharp_;
+        if (sharp) feat_[a].push_back(b);
+      }
+    }
+    for (auto& f : feat_) std::sort(f.begin(), f.end());
+    // Regions: triangles connected across non-feature edges, numbered in order of their first triangle.
+    s_.patch.assign(s_.tris.size(), UINT32_MAX);
+    std::uint32_t regions = 0;
+    for (std::uint32_t t0 = 0; t0 < s_.tris.size(); ++t0) {
+      if (s_.patch[t0] != UINT32_MAX) continue;
+      std::vector<std::uint32_t> stack{t0};
+      s_.patch[t0] = regions;
+      while (!stack.empty()) {
+        const std::uint32_t t = stack.back();
+        stack.pop_back();
+        for (int k = 0; k < 3; ++k) {
+          const std::uint32_t a = s_.tris[t][k], b = s_.tris[t][(k + 1) % 3];
+          if (tracked_feature(a, b)) continue;
+          const std::uint32_t t2 = s_.triangle_with(b, a);
+          if (s_.patch[t2] == UINT32_MAX) {
+            s_.patch[t2] = regions;
+            stack.push_back(t2);
+          }
+        }
+      }
+      ++regions;
+    }
+  }
+
+  bool approximating() const { return approx_; }
+  bool tracked_feature(std::uint32_t u, std::uint32_t w) const { return std::binary_search(feat_[u].begin(), feat_[u].end(), w); }
+  std::size_t approximated() const { return approximated_; }
+  const std::vector<std::uint32_t>& features_at(std::uint32_t u) const { return feat_[u]; }
 
   bool same_plane(std::uint32_t t1, std::uint32_t t2) const {
     if (s_.group[t1] != s_.group[t2]) return false;
@@ -120,6 +180,26 @@ class Sparsifier {
     return dot(d1, d2) >= cos_plane_ ? VertexKind::crease : VertexKind::corner;
   }
 
+  // With approximation: the kind of u by its tracked feature edges (a crease when exactly two,
+  // turning by less than the sharp angle), and whether removing it keeps the surface exactly
+  // (classify() finds the same kind and, for a crease, the same two neighbours).
+  VertexKind classify_tracked(std::uint32_t u, std::uint32_t* a, std::uint32_t* b, bool* exact) const {
+    std::uint32_t ea = 0, eb = 0;
+    const VertexKind ek = classify(u, &ea, &eb);
+    const std::vector<std::uint32_t>& f = feat_[u];
+    VertexKind tk = VertexKind::corner;
+    if (f.empty()) {
+      tk = VertexKind::flat;
+    } else if (f.size() == 2) {
+      *a = f[0];
+      *b = f[1];
+      const Vec3 d1 = normalized(s_.p[u] - s_.p[*a]), d2 = normalized(s_.p[*b] - s_.p[u]);
+      tk = dot(d1, d2) >= cos_sharp_ ? VertexKind::crease : VertexKind::corner;
+    }
+    *exact = ek == tk && (tk != VertexKind::crease || std::minmax(ea, eb) == std::minmax(*a, *b));
+    return tk;
+  }
+
   // The neighbours of u in counter-clockwise order seen from outside (triangle (u, x, y) gives
   // x before y), starting at the smallest. O(d log d).
   std::vector<std::uint32_t> link(std::uint32_t u) const {
@@ -144,7 +224,8 @@ class Sparsifier {
   bool try_remove(std::uint32_t u) {
     if (s_.vertices_alive <= 4) return false;
     std::uint32_t a = 0, b = 0;
-    const VertexKind kind = classify(u, &a, &b);
+    bool exact = true;
+    const VertexKind kind = approx_ ? classify_tracked(u, &a, &b, &exact) : classify(u, &a, &b);
     if (kind == VertexKind::corner) return false;
     const std::vector<std::uint32_t> ring = link(u);
     if (ring.size() > kMaxHole) return false;
@@ -168,34 +249,116 @@ class Sparsifier {
     double old_min = std::numbers::pi;
     for (std::uint32_t t : s_.at[u]) old_min = std::min(old_min, s_.min_angle(s_.tris[t]));
     const double bound = std::min(min_angle_, old_min) - 1e-12;
-    std::vector<std::pair<std::vector<Tri>, int>> fills;
+    struct Fill {
+      std::vector<Tri> tris;
+      int group;
+      std::uint32_t patch;
+    };
+    std::vector<Fill> fills;
     for (const std::vector<std::uint32_t>& h : holes) {
       // The triangles of u over this hole give its plane and group.
       Vec3 normal;
       int group = 0;
+      std::uint32_t patch = 0;
       for (std::uint32_t t : s_.at[u]) {
         const auto [x, y] = TriSurface::after(s_.tris[t], u);
         const auto pos = std::find(h.begin(), h.end(), x);
         if (pos == h.end() || pos + 1 == h.end() || *(pos + 1) != y) continue;
         normal += s_.area_vector(s_.tris[t]);
         group = s_.group[t];
+        if (approx_) patch = s_.patch[t];
       }
       std::vector<Tri> tris;
       if (fill(h, normalized(normal), &tris) < bound) return false;
-      fills.emplace_back(std::move(tris), group);
+      fills.push_back({std::move(tris), group, patch});
+    }
+    // With approximation: where each removed vertex goes (its nearest new triangle), and for a
+    // removal that moves the surface, the tolerance, edge length and bend checks.
+    std::vector<std::pair<std::uint32_t, std::size_t>> moved;  // (vertex, index into the new triangles)
+    if (approx_) {
+      std::vector<std::pair<Tri, int>> all;
+      for (const Fill& fl : fills) {
+        for (const Tri& t : fl.tris) all.emplace_back(t, fl.group);
+      }
+      std::vector<std::uint32_t> pts{u};
+      for (std::uint32_t t : s_.at[u]) pts.insert(pts.end(), s_.under[t].begin(), s_.under[t].end());
+      for (std::uint32_t v : pts) {
+        std::size_t best = 0;
+        double d = 1e300;
+        for (std::size_t i = 0; i < all.size(); ++i) {
+          const double di = s_.distance(v, all[i].first);
+          if (di < d) d = di, best = i;
+        }
+        if (!exact && d > o_.tolerance * o_.target_size(s_.p[v], all[best].second)) return false;
+        moved.emplace_back(v, best);
+      }
+      if (!exact && !approximation_ok(u, kind, a, b, all)) return false;
     }
     for (std::uint32_t t : std::vector<std::uint32_t>(s_.at[u])) {
       s_.alive[t] = 0;
+      if (approx_) s_.under[t].clear();
       for (std::uint32_t w : s_.tris[t]) {
         if (w != u) s_.detach(w, t);
       }
     }
     s_.at[u].clear();
-    for (const auto& [tris, group] : fills) {
-      for (const Tri& t : tris) s_.add(t, group);
+    std::vector<std::uint32_t> added;
+    for (const Fill& fl : fills) {
+      for (const Tri& t : fl.tris) added.push_back(s_.add(t, fl.group, fl.patch));
     }
+    for (const auto& [v, i] : moved) s_.under[added[i]].push_back(v);
+    if (approx_ && kind == VertexKind::crease) {  // u-a, u-b become the feature edge a-b
+      for (std::uint32_t w : {a, b}) {
+        auto& f = feat_[w];
+        f.erase(std::find(f.begin(), f.end(), u));
+        f.insert(std::lower_bound(f.begin(), f.end(), w == a ? b : a), w == a ? b : a);
+      }
+    }
+    if (approx_) feat_[u].clear();
+    if (!exact) ++approximated_;
     s_.vertex_alive[u] = 0;
     --s_.vertices_alive;
+    return true;
+  }
+
+  // The checks of an approximating removal of u (see sparsify.h) on the new triangles `all`:
+  // a crease vertex within the tolerance of a-b, new edges no longer than max_edge × the target
+  // size, and no new non-feature edge bending by more than max_bend against its neighbour.
+  bool approximation_ok(std::uint32_t u, VertexKind kind, std::uint32_t a, std::uint32_t b,
+                        const std::vector<std::pair<Tri, int>>& all) const {
+    if (kind == VertexKind::crease) {
+      const double d = norm(closest_point_on_segment(s_.p[u], s_.p[a], s_.p[b]) - s_.p[u]);
+      if (d > o_.tolerance * std::min(o_.target_size(s_.p[u], all.front().second), o_.target_size(s_.p[u], all.back().second))) {
+        return false;
+      }
+    }
+    const auto new_feature = [&](std::uint32_t x, std::uint32_t y) {
+      return kind == VertexKind::crease && std::minmax(x, y) == std::minmax(a, b);
+    };
+    for (const auto& [t, group] : all) {
+      const Vec3 n = normalized(s_.area_vector(t));
+      for (int k = 0; k < 3; ++k) {
+        const std::uint32_t x = t[k], y = t[(k + 1) % 3];
+        const std::vector<std::uint32_t> nx = s_.neighbours(x);
+        const bool existing = std::binary_search(nx.begin(), nx.end(), y) && !(x == u || y == u);
+        if (!existing && norm(s_.p[y] - s_.p[x]) > o_.max_edge * o_.target_size((s_.p[x] + s_.p[y]) * 0.5, group)) return false;
+        if (new_feature(x, y) || (existing && tracked_feature(x, y))) continue;
+        // The triangle across x-y: another new one, or the alive one outside the hole.
+        Vec3 m;
+        bool found = false;
+        for (const auto& [t2, g2] : all) {
+          for (int j = 0; j < 3 && !found; ++j) {
+            if (t2[j] == y && t2[(j + 1) % 3] == x) m = normalized(s_.area_vector(t2)), found = true;
+          }
+        }
+        if (!found) {
+          const std::uint32_t o = s_.triangle_with(y, x);
+          if (o == UINT32_MAX) return false;
+          m = normalized(s_.area_vector(s_.tris[o]));
+        }
+        if (dot(n, m) < cos_bend_) return false;
+      }
+    }
     return true;
   }
 
@@ -333,6 +496,7 @@ class Sparsifier {
       if (w != a && w != b) d = w;
     }
     if (!same_plane(t, t2)) return false;
+    if (approx_ && tracked_feature(a, b)) return false;
     if (s_.at[a].size() <= 3 || s_.at[b].size() <= 3) return false;
     const double sum = angle_at(s_.p[c], s_.p[a], s_.p[b]) + angle_at(s_.p[d], s_.p[a], s_.p[b]);
     if (sum <= std::numbers::pi + 1e-9) return false;
@@ -351,12 +515,23 @@ class Sparsifier {
     s_.at[d].push_back(t);
     s_.detach(a, t2);
     s_.at[c].push_back(t2);
+    if (approx_) {  // the removed vertices under the two go to the nearer new one
+      std::vector<std::uint32_t> pts = std::move(s_.under[t]);
+      pts.insert(pts.end(), s_.under[t2].begin(), s_.under[t2].end());
+      s_.under[t].clear();
+      s_.under[t2].clear();
+      for (std::uint32_t v : pts) s_.under[s_.distance(v, n1) <= s_.distance(v, n2) ? t : t2].push_back(v);
+    }
     return true;
   }
 
   TriSurface& s_;
-  double cos_plane_;
+  const SparsifyOptions& o_;
+  bool approx_;
+  double cos_plane_, cos_sharp_, cos_bend_;
   double min_angle_;
+  std::vector<std::vector<std::uint32_t>> feat_;  // approximation: sorted feature neighbours of each vertex
+  std::size_t approximated_ = 0;
 };
 
 TriSurface triangulate(const SurfaceMesh& m) {
@@ -433,8 +608,21 @@ SparsifyResult sparsify(const SurfaceMesh& input, const SparsifyOptions& options
   r.stats.input_faces = input.num_faces();
   TriSurface s = triangulate(input);
   r.stats.triangles_before = s.tris.size();
+  if (options.target_size) {
+    s.track = true;
+    s.under.resize(s.tris.size());
+  }
   const double area0 = area(s), volume0 = signed_volume(to_poly(s));
   Sparsifier sp(s, options);
+  if (sp.approximating()) {
+    r.input_triangles = to_poly(s);
+    r.input_patch = s.patch;
+    for (std::uint32_t u = 0; u < s.p.size(); ++u) {
+      for (std::uint32_t w : sp.features_at(u)) {
+        if (u < w) r.input_features.push_back({s.p[u], s.p[w]});
+      }
+    }
+  }
   r.stats.flips += sp.flip_rounds(50);
   for (int round = 0; round < options.max_rounds; ++round) {
     const std::size_t c = sp.remove_round();
@@ -455,6 +643,26 @@ SparsifyResult sparsify(const SurfaceMesh& input, const SparsifyOptions& options
     throw std::logic_error(std::string("sparsify: the output is not a closed manifold surface: ") + e.what());
   }
   r.mesh.validate();
+  if (sp.approximating()) {
+    // Output edges on feature lines; the input's feature edges (before any removal).
+    std::vector<std::uint32_t> orig;  // output vertex id -> surface vertex id
+    for (std::uint32_t v = 0; v < s.p.size(); ++v) {
+      if (s.vertex_alive[v]) orig.push_back(v);
+    }
+    for (std::size_t t = 0; t < s.tris.size(); ++t) {
+      if (s.alive[t]) r.face_patch.push_back(s.patch[t]);
+    }
+    r.feature_edge.assign(r.mesh.num_edges(), 0);
+    for (EdgeId e : r.mesh.edges()) {
+      const HalfedgeId h = SurfaceMesh::halfedge(e);
+      r.feature_edge[e.idx()] = sp.tracked_feature(orig[r.mesh.from(h).idx()], orig[r.mesh.to(h).idx()]) ? 1 : 0;
+    }
+    r.stats.approximated = sp.approximated();
+    for (std::size_t t = 0; t < s.tris.size(); ++t) {
+      if (!s.alive[t]) continue;
+      for (std::uint32_t v : s.under[t]) r.stats.max_deviation = std::max(r.stats.max_deviation, s.distance(v, s.tris[t]));
+    }
+  }
   if (r.mesh.euler_characteristic() != 2) throw std::logic_error("sparsify: the output is not of genus 0");
   if (auto bad = find_non_simple(r.mesh)) throw std::logic_error("sparsify: the output is not simple: " + *bad);
   if (min_angle <= 0) throw std::logic_error("sparsify: the output has a degenerate triangle");

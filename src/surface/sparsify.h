@@ -16,13 +16,29 @@
 // already exists. Every survivor keeps its position. Between rounds, Delaunay flips inside
 // planes (never across a feature edge) improve the triangles.
 //
+// Approximation (when `target_size` is set). Vertices on curved regions and on curved feature
+// lines may go too. Feature edges are then fixed once on the input (its dihedral angle above
+// sharp_angle_deg, or a group boundary) and carried along: a removed crease vertex's two
+// feature edges become a-b. Such a removal is taken only when every removed input vertex stays
+// within tolerance × target size of the output (each is kept under its nearest triangle and
+// measured again when that triangle is replaced; a crease vertex also from its feature edge),
+// every new edge is at most max_edge × the target size at its midpoint, no new edge bends
+// by more than max_bend_deg against its neighbour across it (unless a feature edge), and the
+// angle bound holds. Removals inside planes stay exact and unbounded. The surface then changes
+// by up to the tolerance: refine's new points are put back on the input (surface/project.h).
+//
 // The output is a triangle mesh: the quadrangulation of step 1 turns it into quads whose chords
-// run around the triangle mesh's vertices, all simple. The surface is unchanged up to the
-// tolerance: planes stay planes, feature lines stay where they were, and curved regions keep
-// every input vertex (their dihedral angles exceed the tolerance).
+// run around the triangle mesh's vertices, all simple. Without approximation the surface is
+// unchanged up to plane_angle_deg: planes stay planes, feature lines stay where they were, and
+// curved regions keep every input vertex (their dihedral angles exceed it).
+#include <array>
 #include <cstddef>
+#include <functional>
 #include <string>
+#include <utility>
+#include <vector>
 
+#include "core/poly_mesh.h"
 #include "core/surface_mesh.h"
 
 namespace hexcycle::surface {
@@ -32,6 +48,12 @@ struct SparsifyOptions {
   double plane_angle_deg = 0.01;  // faces whose normals differ by at most this lie in one plane
   double min_angle_deg = 20;      // removals make no triangle angle below this (unless one was there)
   int max_rounds = 100;           // rounds of removals and flips
+  // Approximation (see above); off while target_size is empty.
+  std::function<double(const Vec3& p, int group)> target_size;
+  double tolerance = 0.5;          // × target size: farthest a removed input vertex may lie from the output
+  double max_edge = 3;             // × target size at its midpoint: longest edge an approximating removal makes
+  double sharp_angle_deg = 30;     // input edges with a larger dihedral angle (or between groups) are feature lines
+  double max_bend_deg = 60;        // largest angle between the normals across a new non-feature edge
 };
 
 struct SparsifyStats {
@@ -42,12 +64,23 @@ struct SparsifyStats {
   double min_angle_deg = 0;          // smallest triangle angle of the output
   double area_change = 0;            // |area(out) - area(in)| / area(in)
   double volume_change = 0;          // |volume(out) - volume(in)| / |volume(in)|
+  std::size_t approximated = 0;      // removals that moved the surface (approximation only)
+  double max_deviation = 0;          // largest distance of a removed input vertex from the output, as tracked
   double seconds = 0;
 };
 
 struct SparsifyResult {
   SurfaceMesh mesh;  // triangles; every vertex is an input vertex (or an n-gon's centroid), same position
   SparsifyStats stats;
+  // With approximation: per edge of `mesh`, whether it lies on a feature line (1) or not; the
+  // input's triangulation (before any removal) and its feature edges, for putting points back.
+  // Regions are the parts between feature lines (face_patch per face of `mesh`, input_patch per
+  // face of input_triangles).
+  std::vector<char> feature_edge;
+  std::vector<std::uint32_t> face_patch;
+  PolyMesh input_triangles;
+  std::vector<std::uint32_t> input_patch;
+  std::vector<std::array<Vec3, 2>> input_features;
 };
 
 // Sparsifies one closed, oriented, genus-0 polygon surface (see above). Groups are kept (a group

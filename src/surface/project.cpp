@@ -1,0 +1,203 @@
+#include "surface/project.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace hexcycle::surface {
+
+Vec3 closest_point_on_segment(const Vec3& p, const Vec3& a, const Vec3& b) {
+  const Vec3 d = b - a;
+  const double dd = dot(d, d);
+  if (dd <= 0) return a;
+  const double t = std::clamp(dot(p - a, d) / dd, 0.0, 1.0);
+  return a + d * t;
+}
+
+Vec3 closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
+  const Vec3 ab = b - a, ac = c - a;
+  const Vec3 n = cross(ab, ac);
+  const double nn = dot(n, n);
+  if (nn <= 1e-300 || nn <= 1e-24 * dot(ab, ab) * dot(ac, ac)) {  // degenerate: the nearest side
+    const Vec3 q[3] = {closest_point_on_segment(p, a, b), closest_point_on_segment(p, b, c), closest_point_on_segment(p, c, a)};
+    int best = 0;
+    for (int k = 1; k < 3; ++k) {
+      if (norm(q[k] - p) < norm(q[best] - p)) best = k;
+    }
+    return q[best];
+  }
+  // Barycentric coordinates of p's projection into the plane; outside, the nearest side.
+  const double u = dot(cross(b - p, c - p), n) / nn;  // weight of a
+  const double v = dot(cross(c - p, a - p), n) / nn;  // weight of b
+  const double w = 1 - u - v;                         // weight of c
+  if (u >= 0 && v >= 0 && w >= 0) return a * u + b * v + c * w;
+  const Vec3 q[3] = {closest_point_on_segment(p, a, b), closest_point_on_segment(p, b, c), closest_point_on_segment(p, c, a)};
+  int best = 0;
+  for (int k = 1; k < 3; ++k) {
+    if (norm(q[k] - p) < norm(q[best] - p)) best = k;
+  }
+  return q[best];
+}
+
+Projector::Projector(const PolyMesh& surface, const std::vector<std::uint32_t>& face_region,
+                     const std::vector<std::array<Vec3, 2>>& segments) {
+  for (std::size_t f = 0; f < surface.num_faces(); ++f) {
+    const auto vs = surface.face(f);
+    for (std::size_t k = 1; k + 1 < vs.size(); ++k) {
+      tris_.push_back({surface.points[vs[0]], surface.points[vs[k]], surface.points[vs[k + 1]]});
+      tri_region_.push_back(face_region.empty() ? 0 : face_region[f]);
+    }
+  }
+  for (const auto& sg : segments) segs_.push_back({sg[0], sg[1], sg[1]});
+  build(tri_grid_, tris_, 3);
+  build(seg_grid_, segs_, 2);
+}
+
+void Projector::build(Grid& g, const std::vector<std::array<Vec3, 3>>& prims, int corners) {
+  if (prims.empty()) return;
+  Vec3 lo = prims[0][0], hi = lo;
+  for (const auto& t : prims) {
+    for (int k = 0; k < corners; ++k) {
+      lo = {std::min(lo.x, t[k].x), std::min(lo.y, t[k].y), std::min(lo.z, t[k].z)};
+      hi = {std::max(hi.x, t[k].x), std::max(hi.y, t[k].y), std::max(hi.z, t[k].z)};
+    }
+  }
+  const Vec3 ext = hi - lo;
+  const double diag = std::max(norm(ext), 1e-300);
+  const double ex = std::max(ext.x, 1e-3 * diag), ey = std::max(ext.y, 1e-3 * diag), ez = std::max(ext.z, 1e-3 * diag);
+  g.cell = std::cbrt(ex * ey * ez / static_cast<double>(prims.size()));
+  const double e[3] = {ext.x, ext.y, ext.z};
+  for (int d = 0; d < 3; ++d) g.n[d] = std::clamp(static_cast<int>(std::ceil(e[d] / g.cell)), 1, 256);
+  g.cell = std::max({g.cell, e[0] / g.n[0], e[1] / g.n[1], e[2] / g.n[2]});
+  g.lo = lo;
+  const std::size_t buckets = static_cast<std::size_t>(g.n[0]) * g.n[1] * g.n[2];
+  auto range = [&](const std::array<Vec3, 3>& t, int d) {
+    double a = 1e300, b = -1e300;
+    for (int k = 0; k < corners; ++k) {
+      const double c = d == 0 ? t[k].x - lo.x : d == 1 ? t[k].y - lo.y : t[k].z - lo.z;
+      a = std::min(a, c);
+      b = std::max(b, c);
+    }
+    return std::pair{std::clamp(static_cast<int>(a / g.cell), 0, g.n[d] - 1), std::clamp(static_cast<int>(b / g.cell), 0, g.n[d] - 1)};
+  };
+  std::vector<std::uint32_t> count(buckets + 1, 0);
+  for (int pass = 0; pass < 2; ++pass) {
+    for (std::uint32_t i = 0; i < prims.size(); ++i) {
+      const auto [x0, x1] = range(prims[i], 0);
+      const auto [y0, y1] = range(prims[i], 1);
+      const auto [z0, z1] = range(prims[i], 2);
+      for (int z = z0; z <= z1; ++z) {
+        for (int y = y0; y <= y1; ++y) {
+          for (int x = x0; x <= x1; ++x) {
+            const std::size_t b = (static_cast<std::size_t>(z) * g.n[1] + y) * g.n[0] + x;
+            if (pass == 0) ++count[b + 1];
+            else g.items[g.start[b] + count[b]++] = i;
+          }
+        }
+      }
+    }
+    if (pass == 0) {
+      for (std::size_t b = 0; b < buckets; ++b) count[b + 1] += count[b];
+      g.start = count;
+      g.items.assign(count[buckets], 0);
+      std::fill(count.begin(), count.end(), 0);
+    }
+  }
+}
+
+std::pair<Vec3, std::uint32_t> Projector::search(const Grid& g, const std::vector<std::array<Vec3, 3>>& prims, bool segments,
+                                                 const Vec3& p, std::uint32_t region) const {
+  const Vec3 hi = g.lo + Vec3{g.cell * g.n[0], g.cell * g.n[1], g.cell * g.n[2]};
+  const Vec3 pc{std::clamp(p.x, g.lo.x, hi.x), std::clamp(p.y, g.lo.y, hi.y), std::clamp(p.z, g.lo.z, hi.z)};
+  const double outside = norm(p - pc);
+  const int c[3] = {std::clamp(static_cast<int>((pc.x - g.lo.x) / g.cell), 0, g.n[0] - 1),
+                    std::clamp(static_cast<int>((pc.y - g.lo.y) / g.cell), 0, g.n[1] - 1),
+                    std::clamp(static_cast<int>((pc.z - g.lo.z) / g.cell), 0, g.n[2] - 1)};
+  double best = std::numeric_limits<double>::infinity();
+  Vec3 best_point = p;
+  std::uint32_t best_id = 0;
+  const int max_ring = std::max({g.n[0], g.n[1], g.n[2]});
+  for (int r = 0; r <= max_ring; ++r) {
+    for (int z = c[2] - r; z <= c[2] + r; ++z) {
+      for (int y = c[1] - r; y <= c[1] + r; ++y) {
+        for (int x = c[0] - r; x <= c[0] + r; ++x) {
+          if (std::max({std::abs(x - c[0]), std::abs(y - c[1]), std::abs(z - c[2])}) != r) continue;  // the ring only
+          if (x < 0 || y < 0 || z < 0 || x >= g.n[0] || y >= g.n[1] || z >= g.n[2]) continue;
+          const std::size_t b = (static_cast<std::size_t>(z) * g.n[1] + y) * g.n[0] + x;
+          for (std::uint32_t k = g.start[b]; k < g.start[b + 1]; ++k) {
+            const std::uint32_t i = g.items[k];
+            if (!segments && region != kAnyRegion && tri_region_[i] != region) continue;
+            const auto& t = prims[i];
+            const Vec3 q = segments ? closest_point_on_segment(p, t[0], t[1]) : closest_point_on_triangle(p, t[0], t[1], t[2]);
+            const double d = norm(q - p);
+            if (d < best || (d == best && i < best_id)) best = d, best_point = q, best_id = i;
+          }
+        }
+      }
+    }
+    // Everything in rings beyond r is at least r * cell from pc.
+    if (best <= static_cast<double>(r) * g.cell - outside) break;
+  }
+  return {best_point, best_id};
+}
+
+std::pair<Vec3, Vec3> Projector::nearest(const Vec3& p, bool on_segments, std::uint32_t region) const {
+  if (on_segments) return {search(seg_grid_, segs_, true, p, kAnyRegion).first, Vec3{}};
+  const auto [q, id] = search(tri_grid_, tris_, false, p, region);
+  const auto& t = tris_[id];
+  return {q, normalized(cross(t[1] - t[0], t[2] - t[0]))};
+}
+
+ProjectStats project_refinement(SurfaceMesh& refined, const SurfaceMesh& sparse, const std::vector<char>& sparse_feature,
+                                const SurfaceMesh& coarse, const std::vector<std::int64_t>& subdivisions,
+                                const std::vector<std::uint32_t>& face_region, const Projector& projector) {
+  ProjectStats st;
+  const std::size_t vs = sparse.num_vertices(), es = sparse.num_edges(), vc = coarse.num_vertices();
+  if (sparse_feature.size() != es || subdivisions.size() != coarse.num_edges() || vc != vs + es + sparse.num_faces() ||
+      refined.num_vertices() < vc || face_region.size() != refined.num_faces()) {
+    throw std::logic_error("project_refinement: the meshes are not a quadrangulated sparse mesh and its refinement");
+  }
+  const auto feature_midpoint = [&](std::uint32_t v) { return v >= vs && v < vs + es && sparse_feature[v - vs]; };
+  std::vector<char> on_feature(refined.num_vertices(), 0);
+  for (std::uint32_t v = static_cast<std::uint32_t>(vs); v < vc; ++v) on_feature[v] = feature_midpoint(v) ? 1 : 0;
+  std::uint32_t next = static_cast<std::uint32_t>(vc);
+  for (EdgeId e : coarse.edges()) {
+    const HalfedgeId h = SurfaceMesh::halfedge(e);
+    const std::uint32_t a = coarse.from(h).idx(), b = coarse.to(h).idx();
+    const bool feature = (a < vs && feature_midpoint(b)) || (b < vs && feature_midpoint(a));
+    for (std::int64_t i = 0; i < subdivisions[e.idx()]; ++i) on_feature[next++] = feature ? 1 : 0;
+  }
+  // A point not on a feature line lies inside one region: that of any of its faces.
+  std::vector<std::uint32_t> region(refined.num_vertices(), Projector::kAnyRegion);
+  for (FaceId f : refined.faces()) {
+    for (VertexId v : refined.face_vertices(f)) {
+      if (region[v.idx()] == Projector::kAnyRegion) region[v.idx()] = face_region[f.idx()];
+    }
+  }
+  for (std::uint32_t v = static_cast<std::uint32_t>(vs); v < refined.num_vertices(); ++v) {
+    const Vec3 p = refined.position(VertexId(v));
+    const Vec3 q = projector.nearest(p, on_feature[v] != 0, region[v]).first;
+    refined.set_position(VertexId(v), q);
+    ++st.moved;
+    st.on_features += on_feature[v] ? 1 : 0;
+    st.max_move = std::max(st.max_move, norm(q - p));
+  }
+  for (FaceId f : refined.faces()) {
+    const std::vector<VertexId> c = refined.face_vertices(f);
+    Vec3 centre;
+    for (VertexId v : c) centre += refined.position(v);
+    const Vec3 n = projector.nearest(centre / static_cast<double>(c.size()), false, face_region[f.idx()]).second;
+    for (std::size_t k = 0; k < c.size(); ++k) {
+      const Vec3 p = refined.position(c[k]);
+      const Vec3 turn = cross(refined.position(c[(k + 1) % c.size()]) - p, refined.position(c[(k + c.size() - 1) % c.size()]) - p);
+      if (dot(turn, n) <= 0) {
+        ++st.folded_quads;
+        break;
+      }
+    }
+  }
+  return st;
+}
+
+}  // namespace hexcycle::surface

@@ -1,0 +1,73 @@
+#pragma once
+// Closest points on a surface and on its feature lines, for the points of a refinement whose
+// coarse mesh only approximates the input (sparsify with a tolerance): each new point is put
+// back on the input surface, or on the input's feature line when it lies on a coarse feature edge.
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "core/poly_mesh.h"
+#include "core/surface_mesh.h"
+#include "core/vec3.h"
+
+namespace hexcycle::surface {
+
+// The point of triangle (a, b, c) nearest to p (by regions of the triangle's Voronoi diagram).
+// A degenerate triangle gives the nearest point of its sides. O(1).
+Vec3 closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c);
+
+// The point of segment a-b nearest to p. O(1).
+Vec3 closest_point_on_segment(const Vec3& p, const Vec3& a, const Vec3& b);
+
+// A set of triangles and segments with a uniform grid of buckets over their bounding boxes.
+class Projector {
+ public:
+  // The faces of `surface` (an n-gon as a fan from its first corner), each in region
+  // face_region[f] (all 0 when empty), and the segments (feature lines). O(n) buckets for n
+  // primitives.
+  Projector(const PolyMesh& surface, const std::vector<std::uint32_t>& face_region, const std::vector<std::array<Vec3, 2>>& segments);
+
+  // The nearest point to p of the triangles (`on_segments` false; of region `region` unless it
+  // is kAnyRegion) or of the segments (true), and the normal of the triangle it lies on (the zero
+  // vector for a segment). Precondition: at least one such primitive. O(primitives in the buckets
+  // searched): rings of buckets around p until the nearest one found is nearer than the ring.
+  static constexpr std::uint32_t kAnyRegion = UINT32_MAX;
+  std::pair<Vec3, Vec3> nearest(const Vec3& p, bool on_segments, std::uint32_t region = kAnyRegion) const;
+
+ private:
+  struct Grid {
+    Vec3 lo;
+    double cell = 1;
+    std::array<int, 3> n{1, 1, 1};
+    std::vector<std::uint32_t> start, items;  // bucket b holds items[start[b] .. start[b+1])
+  };
+  void build(Grid& g, const std::vector<std::array<Vec3, 3>>& prims, int corners);
+  std::pair<Vec3, std::uint32_t> search(const Grid& g, const std::vector<std::array<Vec3, 3>>& prims, bool segments,
+                                        const Vec3& p, std::uint32_t region) const;
+
+  std::vector<std::array<Vec3, 3>> tris_, segs_;  // a segment uses corners 0 and 1
+  std::vector<std::uint32_t> tri_region_;
+  Grid tri_grid_, seg_grid_;
+};
+
+struct ProjectStats {
+  std::size_t moved = 0;           // points put back on the input
+  std::size_t on_features = 0;     // of them, onto a feature line
+  double max_move = 0;             // largest distance a point moved
+  std::size_t folded_quads = 0;    // quads afterwards with a corner not convex against the surface normal
+};
+
+// Puts the points of `refined` that are not vertices of `sparse` back on the input (`projector`
+// over the input's faces and feature lines, by region: refined face f lies in face_region[f]). `coarse` is the quadrangulation of `sparse` (ids:
+// sparse's vertices, a midpoint per sparse edge by edge id, then a centre per face) and
+// `refined` refine's output over it (ids: coarse vertices, subdivisions[e] points per coarse edge
+// e by edge id, then the inner points). A point on a coarse edge that halves a sparse edge with
+// sparse_feature[edge] set, or such a midpoint, goes onto the nearest feature line; every other
+// point onto the nearest face of its region. Then counts the quads with a corner whose turn is not positive
+// about the surface normal at the quad's centre. Precondition: those id layouts.
+// O(n × primitives per bucket ring).
+ProjectStats project_refinement(SurfaceMesh& refined, const SurfaceMesh& sparse, const std::vector<char>& sparse_feature,
+                                const SurfaceMesh& coarse, const std::vector<std::int64_t>& subdivisions,
+                                const std::vector<std::uint32_t>& face_region, const Projector& projector);
+
+}  // namespace hexcycle::surface
