@@ -290,6 +290,24 @@ TEST_CASE("stages.surface.sparsify merges coplanar faces of a refined quad input
   CHECK(a["quads"] < n["quads"]);
   const nlohmann::json k = run(R"({"type": "keep"})", "always").report["components"][0];
   CHECK_FALSE(k["surface"].contains("sparsify"));
+  // A triangle input: "auto" sparsifies when that gives fewer coarse quads than quadrangulating
+  // it (3 per triangle); the Gmsh ball's triangles are all curved, so at 0.1 (max edge 0.3)
+  // none goes and it is quadrangulated as it is.
+  auto run_tri = [&](const std::string& file, double size) {
+    return io::run_job(io::parse_job("{\"components\": [{\"file\": \"" + std::string(HEXCYCLE_SOURCE_DIR) +
+                                         "/tests/data/surface/" + file + "\"}], \"density\": {\"type\": \"uniform\", \"size\": " +
+                                         std::to_string(size) + "}, \"stages\": {\"hex\": {\"enabled\": false}}, \"output\": " +
+                                         "{\"directory\": \"" + (dir / "tri").string() + "\", \"pictures\": false}}",
+                                     (dir / "job.json").string()))
+        .report["components"][0];
+  };
+  const nlohmann::json bt = run_tri("boss_tri.obj", 0.2);
+  CHECK(bt["surface"]["sparsify"]["used"] == true);
+  CHECK(bt["surface"]["sparsify"]["coarse_quads_without"] == 3 * bt["surface"]["sparsify"]["faces_before"].get<std::size_t>());
+  CHECK(bt["surface"]["quadrangulate"]["triangles"] == bt["surface"]["sparsify"]["triangles"]);
+  const nlohmann::json ball = run_tri("ball_tri.obj", 0.1);
+  CHECK(ball["surface"]["sparsify"]["used"] == false);
+  CHECK(ball["surface"]["quadrangulate"]["triangles"] == ball["surface"]["sparsify"]["faces_before"]);
 }
 
 TEST_CASE("sparsify moves curved regions within the tolerance; refined points go back on the input; folds fall back") {

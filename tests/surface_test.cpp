@@ -829,16 +829,7 @@ TEST_CASE("sparsify with approximation: curved regions coarsen within the tolera
   CHECK(r.stats.triangles < exact.stats.triangles);
   CHECK(r.stats.min_angle_deg >= 20);
   // Every input vertex within the tolerance of the output (brute force), as tracked.
-  PolyMesh out_tris = r.mesh.to_poly();
-  double worst = 0;
-  for (VertexId v : in.vertices()) {
-    double best = 1e300;
-    for (std::size_t f = 0; f < out_tris.num_faces(); ++f) {
-      const auto vs = out_tris.face(f);
-      best = std::min(best, point_triangle_distance(in.position(v), out_tris.points[vs[0]], out_tris.points[vs[1]], out_tris.points[vs[2]]));
-    }
-    worst = std::max(worst, best);
-  }
+  const double worst = farthest_from(in, r.mesh.to_poly());
   CHECK(worst <= r.stats.max_deviation + 1e-12);
   CHECK(r.stats.max_deviation <= 0.25 * h);
   CHECK(r.stats.max_deviation > 0);

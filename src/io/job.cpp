@@ -15,6 +15,13 @@ namespace {
 
 using nlohmann::json;
 
+// A bound as a user writes it: 0.25, 10.
+std::string number_text(double x) {
+  std::ostringstream out;
+  out << x;
+  return out.str();
+}
+
 // A JSON value with its path, for checked access.
 struct Node {
   const json& value;
@@ -250,32 +257,17 @@ Job parse_job(const std::string& text, const std::string& path) {
           su.at("sparsify").fail("must be \"auto\", \"always\" or \"never\"");
         }
       }
-      if (su.has("plane_angle")) {
-        job.surface.plane_angle = su.at("plane_angle").number();
-        if (!(job.surface.plane_angle >= 0 && job.surface.plane_angle <= 10)) su.at("plane_angle").fail("must be in [0, 10] degrees");
-      }
-      if (su.has("sparsify_min_angle")) {
-        job.surface.sparsify_min_angle = su.at("sparsify_min_angle").number();
-        if (!(job.surface.sparsify_min_angle >= 0 && job.surface.sparsify_min_angle <= 40)) {
-          su.at("sparsify_min_angle").fail("must be in [0, 40] degrees");
-        }
-      }
-      if (su.has("sparsify_tolerance")) {
-        job.surface.sparsify_tolerance = su.at("sparsify_tolerance").number();
-        if (!(job.surface.sparsify_tolerance >= 0 && job.surface.sparsify_tolerance <= 1)) {
-          su.at("sparsify_tolerance").fail("must be in [0, 1] (a fraction of the target size)");
-        }
-      }
-      if (su.has("sparsify_max_edge")) {
-        job.surface.sparsify_max_edge = su.at("sparsify_max_edge").number();
-        if (!(job.surface.sparsify_max_edge >= 1 && job.surface.sparsify_max_edge <= 10)) {
-          su.at("sparsify_max_edge").fail("must be in [1, 10] (a multiple of the target size)");
-        }
-      }
-      if (su.has("sharp_angle")) {
-        job.surface.sharp_angle = su.at("sharp_angle").number();
-        if (!(job.surface.sharp_angle >= 1 && job.surface.sharp_angle <= 90)) su.at("sharp_angle").fail("must be in [1, 90] degrees");
-      }
+      // A number in [lo, hi], `what` saying in what unit.
+      const auto number_in = [&](const char* key, double* value, double lo, double hi, const std::string& what) {
+        if (!su.has(key)) return;
+        *value = su.at(key).number();
+        if (!(*value >= lo && *value <= hi)) su.at(key).fail("must be in [" + number_text(lo) + ", " + number_text(hi) + "] " + what);
+      };
+      number_in("plane_angle", &job.surface.plane_angle, 0, 10, "degrees");
+      number_in("sparsify_min_angle", &job.surface.sparsify_min_angle, 0, 40, "degrees");
+      number_in("sparsify_tolerance", &job.surface.sparsify_tolerance, 0, 1, "(a fraction of the target size)");
+      number_in("sparsify_max_edge", &job.surface.sparsify_max_edge, 1, 10, "(a multiple of the target size)");
+      number_in("sharp_angle", &job.surface.sharp_angle, 1, 90, "degrees");
     }
     if (s.has("load")) {
       const Node l = s.at("load");

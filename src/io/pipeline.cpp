@@ -242,12 +242,13 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
       surf = nlohmann::json::object();
       // §3.4: with a refinement coming, coplanar faces may be merged first (surface/sparsify.h).
       // "auto" does so for a quad input with self-intersecting chords when the quadrangulated
-      // sparsified mesh is smaller than the cancelled input.
+      // sparsified mesh is smaller than the cancelled input, and for an input with other faces
+      // when it is smaller than the input quadrangulated.
       bool sparsify = false;
       std::optional<surface::SparsifyResult> sparse;   // kept for putting refined points back
       std::optional<surface::CancelResult> cancelled;  // auto's comparison, reused when it keeps the input
-      const auto crossings = [&] { return quads && compute_chords(c.mesh).self_intersecting() > 0; };
-      if (!field.keep && (job.surface.sparsify == "always" || (job.surface.sparsify == "auto" && crossings()))) {
+      const auto candidate = [&] { return !quads || compute_chords(c.mesh).self_intersecting() > 0; };
+      if (!field.keep && (job.surface.sparsify == "always" || (job.surface.sparsify == "auto" && candidate()))) {
         surface::SparsifyOptions so;
         so.name = c.name;
         so.plane_angle_deg = job.surface.plane_angle;
@@ -263,6 +264,9 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
         std::size_t other_quads = 0;
         if (job.surface.sparsify == "always") {
           sparsify = true;
+        } else if (!quads) {
+          for (FaceId f : mesh.faces()) other_quads += mesh.valence(f);  // quadrangulate: one quad per corner
+          sparsify = sparse_quads < other_quads;
         } else {
           surface::CancelOptions co;
           co.name = c.name;
