@@ -312,9 +312,7 @@ TEST_CASE("stages.surface.sparsify merges coplanar faces of a refined quad input
 
 TEST_CASE("sparsify moves curved regions within the tolerance; refined points go back on the input; folds fall back") {
   // The Gmsh boss: its cylinder is curved, so only the approximation coarsens it. Size 0.2: the
-  // approximation is used and its refined points are put back on the input (none folds). Size
-  // 0.1 with tolerance 0.5: one refined quad folds when put back, so the stage runs again with
-  // the exact sparsification and says why.
+  // approximation is used and its refined points are put back on the input (none folds).
   const fs::path dir = fresh_dir("approximate");
   const std::string boss = std::string(HEXCYCLE_SOURCE_DIR) + "/tests/data/surface/boss_quad.obj";
   auto run = [&](double size, const std::string& surface) {
@@ -337,7 +335,17 @@ TEST_CASE("sparsify moves curved regions within the tolerance; refined points go
   CHECK(a["surface"]["sparsify"]["triangles"] < e["surface"]["sparsify"]["triangles"]);
   CHECK(a["surface"]["edge_length_over_target"]["median"].get<double>() > e["surface"]["edge_length_over_target"]["median"].get<double>());
   CHECK(a["chords"]["self_intersecting"] == 0);
-  const nlohmann::json f = run(0.1, R"({"sparsify_tolerance": 0.5})");
+  // Size 0.1 with tolerance 0.5: without smoothing, one refined quad folds when put back on the
+  // input, so the stage runs again with the exact sparsification and says why; the smoothing
+  // on the input (10 sweeps by default) unfolds it, and the approximation is kept.
+  const nlohmann::json g = run(0.1, R"({"sparsify_tolerance": 0.5})");
+  CHECK(g["surface"]["sparsify"]["approximated"].get<std::size_t>() > 0);
+  CHECK(g["surface"]["project"]["folded_quads"] == 0);
+  CHECK(g["surface"]["project"]["min_corner_sine_before"].get<double>() <= 0);
+  CHECK(g["surface"]["project"]["min_corner_sine"].get<double>() > 0);
+  CHECK(job_error_path(R"({"components": [{"file": "a.obj"}], "stages": {"surface": {"smooth_sweeps": 1.5}}})") ==
+        "/stages/surface/smooth_sweeps");
+  const nlohmann::json f = run(0.1, R"({"sparsify_tolerance": 0.5, "smooth_sweeps": 0})");
   CHECK(f["surface"]["sparsify"]["approximated"] == 0);
   CHECK(f["surface"]["sparsify"]["approximation_refused"].get<std::string>().find("folded") != std::string::npos);
   CHECK_FALSE(f["surface"].contains("project"));

@@ -899,6 +899,21 @@ TEST_CASE("project: refined points of an approximate coarse surface go back on t
       on_lines += best <= 1e-9;
     }
     CHECK(on_lines >= st.on_features);
+    // Smoothing on the input: the points stay on it, those on feature lines stay put, no corner
+    // gets worse than it was or 0.5, and the worst corner does not get worse.
+    RefineResult sm = refine(coarse, uniform(h));
+    const ProjectStats ss = project_refinement(sm.mesh, r.mesh, r.feature_edge, coarse, sm.subdivisions, region, pr, 10);
+    CHECK(ss.smoothing_moves > 0);
+    CHECK(ss.folded_quads == 0);
+    CHECK(ss.min_corner_before == doctest::Approx(st.min_corner_after));
+    CHECK(ss.min_corner_after >= std::min(ss.min_corner_before, 0.5));
+    CHECK(farthest_from(sm.mesh, r.input_triangles) <= 1e-9);
+    std::size_t same = 0, moved = 0;
+    for (VertexId v : sm.mesh.vertices()) {
+      (sm.mesh.position(v) == rr.mesh.position(v) ? same : moved) += 1;
+    }
+    CHECK(same >= r.mesh.num_vertices() + st.on_features);
+    CHECK(moved > 0);
   }
 }
 

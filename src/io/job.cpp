@@ -249,7 +249,7 @@ Job parse_job(const std::string& text, const std::string& path) {
     if (s.has("surface")) {
       const Node su = s.at("surface");
       su.expect_object({"modify", "sparsify", "plane_angle", "sparsify_min_angle", "sparsify_tolerance", "sparsify_max_edge",
-                        "sharp_angle"});
+                        "sharp_angle", "smooth_sweeps"});
       if (su.has("modify")) job.surface.modify = su.at("modify").boolean();
       if (su.has("sparsify")) {
         job.surface.sparsify = su.at("sparsify").str();
@@ -268,6 +268,10 @@ Job parse_job(const std::string& text, const std::string& path) {
       number_in("sparsify_tolerance", &job.surface.sparsify_tolerance, 0, 1, "(a fraction of the target size)");
       number_in("sparsify_max_edge", &job.surface.sparsify_max_edge, 1, 10, "(a multiple of the target size)");
       number_in("sharp_angle", &job.surface.sharp_angle, 1, 90, "degrees");
+      if (su.has("smooth_sweeps")) {
+        job.surface.smooth_sweeps = su.at("smooth_sweeps").integer();
+        if (!(job.surface.smooth_sweeps >= 0 && job.surface.smooth_sweeps <= 1000)) su.at("smooth_sweeps").fail("must be in [0, 1000]");
+      }
     }
     if (s.has("load")) {
       const Node l = s.at("load");

@@ -291,7 +291,7 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
                        c.name, sr.stats.input_faces, sr.stats.triangles, sr.stats.vertices, sr.stats.input_vertices,
                        sr.stats.approximated, sr.stats.max_deviation, sr.stats.min_angle_deg);
           mesh = sr.mesh;
-          if (sr.stats.approximated > 0) sparse = std::move(sr);
+          if (approximate) sparse = std::move(sr);
         } else {
           spdlog::info("{}: not sparsified: {} coarse quads, {} without", c.name, sparse_quads, other_quads);
         }
@@ -336,14 +336,17 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
                                      {"layout", rr.stats.seconds_layout}, {"checks", rr.stats.seconds_checks}};
       }
       if (sparse) {
-        // The refined points on the approximate coarse surface go back onto the input, by region.
+        // The refined points on the approximate coarse surface go back onto the input, by region,
+        // and are smoothed on it.
         const surface::Projector projector(sparse->input_triangles, sparse->input_patch, sparse->input_features);
         std::vector<std::uint32_t> region(rr.mesh.num_faces());
         for (FaceId f : rr.mesh.faces()) region[f.idx()] = sparse->face_patch[rr.coarse_face[f.idx()].idx() / 3];
         const surface::ProjectStats ps =
-            surface::project_refinement(rr.mesh, sparse->mesh, sparse->feature_edge, mesh, rr.subdivisions, region, projector);
+            surface::project_refinement(rr.mesh, sparse->mesh, sparse->feature_edge, mesh, rr.subdivisions, region, projector,
+                                        job.surface.smooth_sweeps);
         surf["project"] = {{"moved", ps.moved}, {"on_features", ps.on_features}, {"max_move", ps.max_move},
-                           {"folded_quads", ps.folded_quads}};
+                           {"folded_quads", ps.folded_quads}, {"smoothing_moves", ps.smoothing_moves},
+                           {"min_corner_sine_before", ps.min_corner_before}, {"min_corner_sine", ps.min_corner_after}};
         if (ps.folded_quads > 0) {
           if (pass > 0) throw std::logic_error("pipeline invariant 'the exact pass does not approximate' broken");
           refused = "refined quads folded when put back on the input: " + std::to_string(ps.folded_quads);

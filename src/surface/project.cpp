@@ -151,7 +151,8 @@ std::pair<Vec3, Vec3> Projector::nearest(const Vec3& p, bool on_segments, std::u
 
 ProjectStats project_refinement(SurfaceMesh& refined, const SurfaceMesh& sparse, const std::vector<char>& sparse_feature,
                                 const SurfaceMesh& coarse, const std::vector<std::int64_t>& subdivisions,
-                                const std::vector<std::uint32_t>& face_region, const Projector& projector) {
+                                const std::vector<std::uint32_t>& face_region, const Projector& projector,
+                                int smooth_sweeps) {
   ProjectStats st;
   const std::size_t vs = sparse.num_vertices(), es = sparse.num_edges(), vc = coarse.num_vertices();
   if (sparse_feature.size() != es || subdivisions.size() != coarse.num_edges() || vc != vs + es + sparse.num_faces() ||
@@ -183,20 +184,68 @@ ProjectStats project_refinement(SurfaceMesh& refined, const SurfaceMesh& sparse,
     st.on_features += on_feature[v] ? 1 : 0;
     st.max_move = std::max(st.max_move, norm(q - p));
   }
-  for (FaceId f : refined.faces()) {
+  // The surface normal at each quad's centre (the nearest input triangle's, in the quad's region).
+  std::vector<Vec3> normal(refined.num_faces());
+  const auto update_normals = [&] {
+    for (FaceId f : refined.faces()) {
+      Vec3 centre;
+      const std::vector<VertexId> c = refined.face_vertices(f);
+      for (VertexId v : c) centre += refined.position(v);
+      normal[f.idx()] = projector.nearest(centre / static_cast<double>(c.size()), false, face_region[f.idx()]).second;
+    }
+  };
+  // The smallest corner sine of quad f: the turn at each corner about its normal.
+  const auto corner_sine = [&](FaceId f) {
     const std::vector<VertexId> c = refined.face_vertices(f);
-    Vec3 centre;
-    for (VertexId v : c) centre += refined.position(v);
-    const Vec3 n = projector.nearest(centre / static_cast<double>(c.size()), false, face_region[f.idx()]).second;
+    double worst = 1;
     for (std::size_t k = 0; k < c.size(); ++k) {
       const Vec3 p = refined.position(c[k]);
-      const Vec3 turn = cross(refined.position(c[(k + 1) % c.size()]) - p, refined.position(c[(k + c.size() - 1) % c.size()]) - p);
-      if (dot(turn, n) <= 0) {
-        ++st.folded_quads;
-        break;
+      const Vec3 a = refined.position(c[(k + 1) % c.size()]) - p, b = refined.position(c[(k + c.size() - 1) % c.size()]) - p;
+      const double n = norm(a) * norm(b);
+      worst = std::min(worst, n > 0 ? dot(cross(a, b), normal[f.idx()]) / n : -1.0);
+    }
+    return worst;
+  };
+  const auto min_corner = [&] {
+    double worst = 1;
+    for (FaceId f : refined.faces()) worst = std::min(worst, corner_sine(f));
+    return worst;
+  };
+  update_normals();
+  st.min_corner_before = min_corner();
+  if (smooth_sweeps > 0) {
+    std::vector<std::vector<VertexId>> nbr(refined.num_vertices());
+    std::vector<std::vector<FaceId>> faces(refined.num_vertices());
+    for (HalfedgeId h : refined.halfedges()) {
+      nbr[refined.from(h).idx()].push_back(refined.to(h));
+      faces[refined.from(h).idx()].push_back(refined.face(h));
+    }
+    for (int sweep = 0; sweep < smooth_sweeps; ++sweep) {
+      std::size_t moves = 0;
+      for (std::uint32_t v = static_cast<std::uint32_t>(vs); v < refined.num_vertices(); ++v) {
+        if (on_feature[v] || nbr[v].empty()) continue;
+        const Vec3 p = refined.position(VertexId(v));
+        Vec3 mean;
+        for (VertexId w : nbr[v]) mean += refined.position(w);
+        mean = mean / static_cast<double>(nbr[v].size());
+        const Vec3 q = projector.nearest(p + (mean - p) * 0.5, false, region[v]).first;
+        double before = 1, after = 1;
+        for (FaceId f : faces[v]) before = std::min(before, corner_sine(f));
+        refined.set_position(VertexId(v), q);
+        for (FaceId f : faces[v]) after = std::min(after, corner_sine(f));
+        if (after < std::min(before, 0.5)) {
+          refined.set_position(VertexId(v), p);
+        } else {
+          ++moves;
+        }
       }
+      st.smoothing_moves += moves;
+      update_normals();
+      if (moves == 0) break;
     }
   }
+  st.min_corner_after = min_corner();
+  for (FaceId f : refined.faces()) st.folded_quads += corner_sine(f) <= 0 ? 1 : 0;
   return st;
 }
 

@@ -55,6 +55,9 @@ struct ProjectStats {
   std::size_t on_features = 0;     // of them, onto a feature line
   double max_move = 0;             // largest distance a point moved
   std::size_t folded_quads = 0;    // quads afterwards with a corner not convex against the surface normal
+  std::size_t smoothing_moves = 0; // accepted moves of the smoothing
+  double min_corner_before = 0;    // smallest corner sine (turn about the surface normal) before the smoothing
+  double min_corner_after = 0;     // and after it
 };
 
 // Puts the points of `refined` that are not vertices of `sparse` back on the input (`projector`
@@ -63,11 +66,15 @@ struct ProjectStats {
 // `refined` refine's output over it (ids: coarse vertices, subdivisions[e] points per coarse edge
 // e by edge id, then the inner points). A point on a coarse edge that halves a sparse edge with
 // sparse_feature[edge] set, or such a midpoint, goes onto the nearest feature line; every other
-// point onto the nearest face of its region. Then counts the quads with a corner whose turn is not positive
-// about the surface normal at the quad's centre. Precondition: those id layouts.
-// O(n × primitives per bucket ring).
+// point onto the nearest face of its region. Then `smooth_sweeps` sweeps of smoothing on the
+// input move every such point that is not on a feature line half way to the mean of its
+// neighbours and back onto the input; a move is kept when the smallest corner sine of its quads
+// (the turn about the surface normal at each quad's centre) stays at least the smaller of what
+// it was and 0.5. Last, counts the quads with a corner whose turn is not positive. Precondition:
+// those id layouts. O((1 + smooth_sweeps) · n × primitives per bucket ring).
 ProjectStats project_refinement(SurfaceMesh& refined, const SurfaceMesh& sparse, const std::vector<char>& sparse_feature,
                                 const SurfaceMesh& coarse, const std::vector<std::int64_t>& subdivisions,
-                                const std::vector<std::uint32_t>& face_region, const Projector& projector);
+                                const std::vector<std::uint32_t>& face_region, const Projector& projector,
+                                int smooth_sweeps = 0);
 
 }  // namespace hexcycle::surface
