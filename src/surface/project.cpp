@@ -225,9 +225,19 @@ ProjectStats project_refinement(SurfaceMesh& refined, const SurfaceMesh& sparse,
       for (std::uint32_t v = static_cast<std::uint32_t>(vs); v < refined.num_vertices(); ++v) {
         if (on_feature[v] || nbr[v].empty()) continue;
         const Vec3 p = refined.position(VertexId(v));
+        // The mean over v's quads (v, a, b, c) of a + c - b, where v would complete the
+        // parallelogram: a uniform grid of parallelograms stays as it is.
         Vec3 mean;
-        for (VertexId w : nbr[v]) mean += refined.position(w);
-        mean = mean / static_cast<double>(nbr[v].size());
+        std::size_t quads = 0;
+        for (FaceId f : faces[v]) {
+          const std::vector<VertexId> c = refined.face_vertices(f);
+          if (c.size() != 4) continue;
+          const std::size_t k = static_cast<std::size_t>(std::find(c.begin(), c.end(), VertexId(v)) - c.begin());
+          mean += refined.position(c[(k + 1) % 4]) + refined.position(c[(k + 3) % 4]) - refined.position(c[(k + 2) % 4]);
+          ++quads;
+        }
+        if (quads == 0) continue;
+        mean = mean / static_cast<double>(quads);
         const Vec3 q = projector.nearest(p + (mean - p) * 0.5, false, region[v]).first;
         double before = 1, after = 1;
         for (FaceId f : faces[v]) before = std::min(before, corner_sine(f));

@@ -67,8 +67,9 @@ struct ProjectStats {
 // e by edge id, then the inner points). A point on a coarse edge that halves a sparse edge with
 // sparse_feature[edge] set, or such a midpoint, goes onto the nearest feature line; every other
 // point onto the nearest face of its region. Then `smooth_sweeps` sweeps of smoothing on the
-// input move every such point that is not on a feature line half way to the mean of its
-// neighbours and back onto the input; a move is kept when the smallest corner sine of its quads
+// input move every such point that is not on a feature line half way to the mean, over its
+// quads (v, a, b, c), of a + c - b (where v completes the parallelogram; a Laplacian mean would
+// pull points towards high-valence vertices and shorten edges) and back onto the input; a move is kept when the smallest corner sine of its quads
 // (the turn about the surface normal at each quad's centre) stays at least the smaller of what
 // it was and 0.5. Last, counts the quads with a corner whose turn is not positive. Precondition:
 // those id layouts. O((1 + smooth_sweeps) · n × primitives per bucket ring).
