@@ -214,16 +214,12 @@ ProjectStats project_refinement(SurfaceMesh& refined, const SurfaceMesh& sparse,
   update_normals();
   st.min_corner_before = min_corner();
   if (smooth_sweeps > 0) {
-    std::vector<std::vector<VertexId>> nbr(refined.num_vertices());
-    std::vector<std::vector<FaceId>> faces(refined.num_vertices());
-    for (HalfedgeId h : refined.halfedges()) {
-      nbr[refined.from(h).idx()].push_back(refined.to(h));
-      faces[refined.from(h).idx()].push_back(refined.face(h));
-    }
+    std::vector<std::vector<FaceId>> faces(refined.num_vertices());  // the quads at each vertex
+    for (HalfedgeId h : refined.halfedges()) faces[refined.from(h).idx()].push_back(refined.face(h));
     for (int sweep = 0; sweep < smooth_sweeps; ++sweep) {
       std::size_t moves = 0;
       for (std::uint32_t v = static_cast<std::uint32_t>(vs); v < refined.num_vertices(); ++v) {
-        if (on_feature[v] || nbr[v].empty()) continue;
+        if (on_feature[v]) continue;
         const Vec3 p = refined.position(VertexId(v));
         // The mean over v's quads (v, a, b, c) of a + c - b, where v would complete the
         // parallelogram: a uniform grid of parallelograms stays as it is.
