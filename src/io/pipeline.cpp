@@ -345,11 +345,15 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
             surface::project_refinement(rr.mesh, sparse->mesh, sparse->feature_edge, mesh, rr.subdivisions, region, projector,
                                         job.surface.smooth_sweeps);
         surf["project"] = {{"moved", ps.moved}, {"on_features", ps.on_features}, {"max_move", ps.max_move},
-                           {"folded_quads", ps.folded_quads}, {"smoothing_moves", ps.smoothing_moves},
+                           {"folded_before", ps.folded_before}, {"folded_quads", ps.folded_quads},
+                           {"smoothing_moves", ps.smoothing_moves},
                            {"min_corner_sine_before", ps.min_corner_before}, {"min_corner_sine", ps.min_corner_after}};
-        if (ps.folded_quads > 0) {
+        // Quads the layout made non-convex on the coarse surface are there without it too; a
+        // fold that putting back adds is refused.
+        if (ps.folded_quads > ps.folded_before) {
           if (pass > 0) throw std::logic_error("pipeline invariant 'the exact pass does not approximate' broken");
-          refused = "refined quads folded when put back on the input: " + std::to_string(ps.folded_quads);
+          refused = "refined quads folded when put back on the input: " + std::to_string(ps.folded_quads) + " (" +
+                    std::to_string(ps.folded_before) + " before)";
           spdlog::warn("{}: the approximate sparsification is not used: {}; sparsifying exactly", c.name, refused);
           approximate = false;
           continue;

@@ -136,8 +136,15 @@ std::pair<Vec3, std::uint32_t> Projector::search(const Grid& g, const std::vecto
         }
       }
     }
-    // Everything in rings beyond r is at least r * cell from pc.
-    if (best <= static_cast<double>(r) * g.cell - outside) break;
+    // Everything outside the searched block of buckets (c ± r) is at least as far from p as the
+    // nearest block face that has buckets beyond it.
+    double beyond = std::numeric_limits<double>::infinity();
+    const double pd[3] = {pc.x - g.lo.x, pc.y - g.lo.y, pc.z - g.lo.z};
+    for (int d = 0; d < 3; ++d) {
+      if (c[d] - r > 0) beyond = std::min(beyond, pd[d] - static_cast<double>(c[d] - r) * g.cell);
+      if (c[d] + r < g.n[d] - 1) beyond = std::min(beyond, static_cast<double>(c[d] + r + 1) * g.cell - pd[d]);
+    }
+    if (best <= beyond - outside) break;
   }
   return {best_point, best_id};
 }
@@ -176,31 +183,29 @@ ProjectStats project_refinement(SurfaceMesh& refined, const SurfaceMesh& sparse,
       if (region[v.idx()] == Projector::kAnyRegion) region[v.idx()] = face_region[f.idx()];
     }
   }
-  for (std::uint32_t v = static_cast<std::uint32_t>(vs); v < refined.num_vertices(); ++v) {
-    const Vec3 p = refined.position(VertexId(v));
-    const Vec3 q = projector.nearest(p, on_feature[v] != 0, region[v]).first;
-    refined.set_position(VertexId(v), q);
-    ++st.moved;
-    st.on_features += on_feature[v] ? 1 : 0;
-    st.max_move = std::max(st.max_move, norm(q - p));
+  // The corners of each quad, and the surface normal at its centre (the nearest input
+  // triangle's, in the quad's region).
+  std::vector<std::array<VertexId, 4>> corners(refined.num_faces());
+  for (FaceId f : refined.faces()) {
+    const std::vector<VertexId> c = refined.face_vertices(f);
+    if (c.size() != 4) throw std::logic_error("project_refinement: the refinement is not all quads");
+    std::copy(c.begin(), c.end(), corners[f.idx()].begin());
   }
-  // The surface normal at each quad's centre (the nearest input triangle's, in the quad's region).
   std::vector<Vec3> normal(refined.num_faces());
   const auto update_normals = [&] {
     for (FaceId f : refined.faces()) {
       Vec3 centre;
-      const std::vector<VertexId> c = refined.face_vertices(f);
-      for (VertexId v : c) centre += refined.position(v);
-      normal[f.idx()] = projector.nearest(centre / static_cast<double>(c.size()), false, face_region[f.idx()]).second;
+      for (VertexId v : corners[f.idx()]) centre += refined.position(v);
+      normal[f.idx()] = projector.nearest(centre * 0.25, false, face_region[f.idx()]).second;
     }
   };
   // The smallest corner sine of quad f: the turn at each corner about its normal.
   const auto corner_sine = [&](FaceId f) {
-    const std::vector<VertexId> c = refined.face_vertices(f);
+    const std::array<VertexId, 4>& c = corners[f.idx()];
     double worst = 1;
-    for (std::size_t k = 0; k < c.size(); ++k) {
+    for (std::size_t k = 0; k < 4; ++k) {
       const Vec3 p = refined.position(c[k]);
-      const Vec3 a = refined.position(c[(k + 1) % c.size()]) - p, b = refined.position(c[(k + c.size() - 1) % c.size()]) - p;
+      const Vec3 a = refined.position(c[(k + 1) % 4]) - p, b = refined.position(c[(k + 3) % 4]) - p;
       const double n = norm(a) * norm(b);
       worst = std::min(worst, n > 0 ? dot(cross(a, b), normal[f.idx()]) / n : -1.0);
     }
@@ -211,6 +216,21 @@ ProjectStats project_refinement(SurfaceMesh& refined, const SurfaceMesh& sparse,
     for (FaceId f : refined.faces()) worst = std::min(worst, corner_sine(f));
     return worst;
   };
+  const auto folded = [&] {
+    std::size_t n = 0;
+    for (FaceId f : refined.faces()) n += corner_sine(f) <= 0 ? 1 : 0;
+    return n;
+  };
+  update_normals();
+  st.folded_before = folded();  // on the coarse surface: what the layout made
+  for (std::uint32_t v = static_cast<std::uint32_t>(vs); v < refined.num_vertices(); ++v) {
+    const Vec3 p = refined.position(VertexId(v));
+    const Vec3 q = projector.nearest(p, on_feature[v] != 0, region[v]).first;
+    refined.set_position(VertexId(v), q);
+    ++st.moved;
+    st.on_features += on_feature[v] ? 1 : 0;
+    st.max_move = std::max(st.max_move, norm(q - p));
+  }
   update_normals();
   st.min_corner_before = min_corner();
   if (smooth_sweeps > 0) {
@@ -223,17 +243,14 @@ ProjectStats project_refinement(SurfaceMesh& refined, const SurfaceMesh& sparse,
         const Vec3 p = refined.position(VertexId(v));
         // The mean over v's quads (v, a, b, c) of a + c - b, where v would complete the
         // parallelogram: a uniform grid of parallelograms stays as it is.
+        if (faces[v].empty()) continue;
         Vec3 mean;
-        std::size_t quads = 0;
         for (FaceId f : faces[v]) {
-          const std::vector<VertexId> c = refined.face_vertices(f);
-          if (c.size() != 4) continue;
+          const std::array<VertexId, 4>& c = corners[f.idx()];
           const std::size_t k = static_cast<std::size_t>(std::find(c.begin(), c.end(), VertexId(v)) - c.begin());
           mean += refined.position(c[(k + 1) % 4]) + refined.position(c[(k + 3) % 4]) - refined.position(c[(k + 2) % 4]);
-          ++quads;
         }
-        if (quads == 0) continue;
-        mean = mean / static_cast<double>(quads);
+        mean = mean / static_cast<double>(faces[v].size());
         const Vec3 q = projector.nearest(p + (mean - p) * 0.5, false, region[v]).first;
         double before = 1, after = 1;
         for (FaceId f : faces[v]) before = std::min(before, corner_sine(f));
@@ -251,7 +268,7 @@ ProjectStats project_refinement(SurfaceMesh& refined, const SurfaceMesh& sparse,
     }
   }
   st.min_corner_after = min_corner();
-  for (FaceId f : refined.faces()) st.folded_quads += corner_sine(f) <= 0 ? 1 : 0;
+  st.folded_quads = folded();
   return st;
 }
 

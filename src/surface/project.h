@@ -54,7 +54,8 @@ struct ProjectStats {
   std::size_t moved = 0;           // points put back on the input
   std::size_t on_features = 0;     // of them, onto a feature line
   double max_move = 0;             // largest distance a point moved
-  std::size_t folded_quads = 0;    // quads afterwards with a corner not convex against the surface normal
+  std::size_t folded_before = 0;   // quads with a corner not convex against the surface normal, before
+  std::size_t folded_quads = 0;    // and afterwards
   std::size_t smoothing_moves = 0; // accepted moves of the smoothing
   double min_corner_before = 0;    // smallest corner sine (turn about the surface normal) before the smoothing
   double min_corner_after = 0;     // and after it
@@ -71,7 +72,8 @@ struct ProjectStats {
 // quads (v, a, b, c), of a + c - b (where v completes the parallelogram; a Laplacian mean would
 // pull points towards high-valence vertices and shorten edges) and back onto the input; a move is kept when the smallest corner sine of its quads
 // (the turn about the surface normal at each quad's centre) stays at least the smaller of what
-// it was and 0.5. Last, counts the quads with a corner whose turn is not positive. Precondition:
+// it was and 0.5. Counts the quads with a corner whose turn is not positive before (the layout's)
+// and after. Precondition:
 // those id layouts. O((1 + smooth_sweeps) · n × primitives per bucket ring).
 ProjectStats project_refinement(SurfaceMesh& refined, const SurfaceMesh& sparse, const std::vector<char>& sparse_feature,
                                 const SurfaceMesh& coarse, const std::vector<std::int64_t>& subdivisions,
