@@ -24,5 +24,6 @@ target_link_libraries(hex_bench PRIVATE hexcycle_hex)
 hexcycle_strict(hex_bench)
 
 add_executable(surface_bench surface_bench.cpp)
-target_link_libraries(surface_bench PRIVATE hexcycle_surface hexcycle_core)
+target_link_libraries(surface_bench PRIVATE hexcycle_io hexcycle_surface hexcycle_core)
+target_compile_definitions(surface_bench PRIVATE HEXCYCLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 hexcycle_strict(surface_bench)

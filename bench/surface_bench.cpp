@@ -6,6 +6,9 @@
 // and the chord-uniform fallback was used.
 // A second table times the sparsification (§3.4) of fine box grids (every point but the corners
 // and a few on the edges removed) and cubed spheres (none removed) of about 1e4, 1e5 and 1e6 quads.
+// A third one times the surface stage on the Gmsh boss (tests/data/surface/boss_quad.obj)
+// refined to 0.2 (its cylinder approximated) and to about 1e4, 1e5 and 1e6 quads: sparsify with approximation, quadrangulate, refine,
+// put the points back on the input and smooth them there (surface/project.h).
 // Each case runs in its own child process so that its peak resident memory is its own.
 // --sweep N instead refines N graded instances (boxes, cubed spheres, an O-grid cylinder; one or
 // two point/box attractors of random place, size, radius and growth, seeded by the instance
@@ -27,6 +30,9 @@
 #include "bench_util.h"
 #include "core/shapes.h"
 #include "core/surface_mesh.h"
+#include "io/model.h"
+#include "surface/project.h"
+#include "surface/quadrangulate.h"
 #include "surface/refine.h"
 #include "surface/sparsify.h"
 
@@ -72,6 +78,33 @@ void run_sparsify_case(const std::string& name, PolyMesh p) {
   const surface::SparsifyStats& s = r.stats;
   std::printf("%-22s %9zu %9zu %9zu %9zu %7.2f %8.3f %8.3f %9.0f\n", name.c_str(), s.input_faces, s.triangles_before, s.triangles,
               s.vertices, s.min_angle_deg, s.seconds, total.seconds(), bench::peak_rss_mib());
+  std::fflush(stdout);
+}
+
+// The surface stage of a sparsified input at size h: sparsify (approximating), quadrangulate,
+// refine, put back and smooth, as the pipeline runs it.
+void run_approx_case(const std::string& name, const SurfaceMesh& in, double h) {
+  bench::Stopwatch total, part;
+  surface::SparsifyOptions so;
+  so.target_size = [h](const Vec3&, int) { return h; };
+  so.tolerance = 0.25;
+  const surface::SparsifyResult sp = surface::sparsify(in, so);
+  const double sparse_s = part.seconds();
+  part = bench::Stopwatch();
+  surface::QuadrangulateOptions qo;
+  qo.shaped_triangles = true;
+  const SurfaceMesh coarse = surface::quadrangulate(sp.mesh, qo).mesh;
+  surface::RefineResult r = surface::refine(coarse, uniform(h));
+  const double refine_s = part.seconds();
+  part = bench::Stopwatch();
+  const surface::Projector projector(sp.input_triangles, sp.input_patch, sp.input_features);
+  std::vector<std::uint32_t> region(r.mesh.num_faces());
+  for (FaceId f : r.mesh.faces()) region[f.idx()] = sp.face_patch[r.coarse_face[f.idx()].idx() / 3];
+  const surface::ProjectStats ps =
+      surface::project_refinement(r.mesh, sp.mesh, sp.feature_edge, coarse, r.subdivisions, region, projector, 10);
+  std::printf("%-22s %6zu %6zu %7zu %9zu %8.3f %8.3f %9.3f %8.3f %9.0f %5zu/%zu\n", name.c_str(), sp.stats.triangles,
+              sp.stats.approximated, coarse.num_faces(), r.mesh.num_faces(), sparse_s, refine_s, part.seconds(), total.seconds(),
+              bench::peak_rss_mib(), ps.folded_before, ps.folded_quads);
   std::fflush(stdout);
 }
 
@@ -174,6 +207,15 @@ int main(int argc, char** argv) {
     bench::run_in_child(box, 22, [&] { run_sparsify_case(box, box_surface(n, n, n)); });
     const std::string sphere = "sphere n=" + std::to_string(n);
     bench::run_in_child(sphere, 22, [&] { run_sparsify_case(sphere, cubed_sphere(n)); });
+  }
+  std::printf("\n%-22s %6s %6s %7s %9s %8s %8s %9s %8s %9s %s\n", "boss_quad approximate", "tris", "approx", "coarse", "quads",
+              "sparse_s", "refine_s", "project_s", "total_s", "peak_MiB", "folded");
+  const SurfaceMesh boss =
+      io::load_model_file("boss", std::string(HEXCYCLE_SOURCE_DIR) + "/tests/data/surface/boss_quad.obj", {}).components.at(0).mesh;
+  for (const auto& [h, q] : {std::pair{0.2, 500u}, std::pair{0.03, 10000u}, std::pair{0.01, 100000u}, std::pair{0.003, 1000000u}}) {
+    if (q > max_quads) continue;
+    const std::string name = "boss size " + std::to_string(h).substr(0, 5);
+    bench::run_in_child(name, 22, [&] { run_approx_case(name, boss, h); });
   }
   return 0;
 }
