@@ -35,7 +35,7 @@ class TriSurface {
   std::vector<std::vector<std::uint32_t>> at;  // alive triangles at each vertex
   std::vector<char> vertex_alive;
   std::size_t vertices_alive = 0;
-  bool track = false;                              // approximation: keep `under`
+  bool track = false;                              // approximation (set by the Sparsifier): keep `under` and `patch`
   std::vector<std::vector<std::uint32_t>> under;  // per triangle: the removed vertices it stands for
   std::vector<std::uint32_t> patch;               // per triangle: its region between feature lines
 
@@ -113,6 +113,8 @@ class Sparsifier {
         cos_bend_(std::cos(o.max_bend_deg * std::numbers::pi / 180)),
         min_angle_(o.min_angle_deg * std::numbers::pi / 180) {
     if (!approx_) return;
+    s_.track = true;
+    s_.under.resize(s_.tris.size());
     // Feature lines of the approximation, fixed on the input: sharp edges and group boundaries.
     feat_.resize(s_.p.size());
     for (std::uint32_t t = 0; t < s_.tris.size(); ++t) {
@@ -339,24 +341,22 @@ class Sparsifier {
       const Vec3 n = normalized(s_.area_vector(t));
       for (int k = 0; k < 3; ++k) {
         const std::uint32_t x = t[k], y = t[(k + 1) % 3];
-        const std::vector<std::uint32_t> nx = s_.neighbours(x);
-        const bool existing = std::binary_search(nx.begin(), nx.end(), y) && !(x == u || y == u);
+        // An edge that exists is a side of the hole: the triangle across it lies outside (u's
+        // own triangles run x -> y like the fill). A new edge has another new triangle across.
+        const std::uint32_t outside = s_.triangle_with(y, x);
+        const bool existing = outside != UINT32_MAX;
         if (!existing && norm(s_.p[y] - s_.p[x]) > o_.max_edge * o_.target_size((s_.p[x] + s_.p[y]) * 0.5, group)) return false;
         if (new_feature(x, y) || (existing && tracked_feature(x, y))) continue;
-        // The triangle across x-y: another new one, or the alive one outside the hole.
         Vec3 m;
-        bool found = false;
-        for (const auto& [t2, g2] : all) {
+        bool found = existing;
+        if (existing) m = normalized(s_.area_vector(s_.tris[outside]));
+        for (std::size_t i = 0; i < all.size() && !found; ++i) {
+          const Tri& t2 = all[i].first;
           for (int j = 0; j < 3 && !found; ++j) {
             if (t2[j] == y && t2[(j + 1) % 3] == x) m = normalized(s_.area_vector(t2)), found = true;
           }
         }
-        if (!found) {
-          const std::uint32_t o = s_.triangle_with(y, x);
-          if (o == UINT32_MAX) return false;
-          m = normalized(s_.area_vector(s_.tris[o]));
-        }
-        if (dot(n, m) < cos_bend_) return false;
+        if (!found || dot(n, m) < cos_bend_) return false;
       }
     }
     return true;
@@ -608,10 +608,6 @@ SparsifyResult sparsify(const SurfaceMesh& input, const SparsifyOptions& options
   r.stats.input_faces = input.num_faces();
   TriSurface s = triangulate(input);
   r.stats.triangles_before = s.tris.size();
-  if (options.target_size) {
-    s.track = true;
-    s.under.resize(s.tris.size());
-  }
   const double area0 = area(s), volume0 = signed_volume(to_poly(s));
   Sparsifier sp(s, options);
   if (sp.approximating()) {
