@@ -883,10 +883,7 @@ TEST_CASE("project: refined points of an approximate coarse surface go back on t
     const SurfaceMesh coarse = quadrangulate(r.mesh, qo).mesh;
     RefineResult rr = refine(coarse, uniform(h));
     const double before = farthest_from(rr.mesh, r.input_triangles);
-    std::vector<std::uint32_t> region;
-    for (FaceId f : rr.mesh.faces()) region.push_back(r.face_patch[rr.coarse_face[f.idx()].idx() / 3]);
-    const Projector pr(r.input_triangles, r.input_patch, r.input_features);
-    const ProjectStats st = project_refinement(rr.mesh, r.mesh, r.feature_edge, coarse, rr.subdivisions, region, pr);
+    const ProjectStats st = project_refinement(rr.mesh, rr.coarse_face, coarse, rr.subdivisions, r);
     CHECK(st.folded_quads == 0);
     CHECK(st.max_move > 0);
     CHECK(before > 1e-3 * h);                                  // the refinement was off the input
@@ -902,7 +899,7 @@ TEST_CASE("project: refined points of an approximate coarse surface go back on t
     // Smoothing on the input: the points stay on it, those on feature lines stay put, no corner
     // gets worse than it was or 0.5, and the worst corner does not get worse.
     RefineResult sm = refine(coarse, uniform(h));
-    const ProjectStats ss = project_refinement(sm.mesh, r.mesh, r.feature_edge, coarse, sm.subdivisions, region, pr, 10);
+    const ProjectStats ss = project_refinement(sm.mesh, sm.coarse_face, coarse, sm.subdivisions, r, 10);
     CHECK(ss.smoothing_moves > 0);
     CHECK(ss.folded_quads == 0);
     CHECK(ss.min_corner_before == doctest::Approx(st.min_corner_after));

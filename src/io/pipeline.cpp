@@ -338,12 +338,8 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
       if (sparse) {
         // The refined points on the approximate coarse surface go back onto the input, by region,
         // and are smoothed on it.
-        const surface::Projector projector(sparse->input_triangles, sparse->input_patch, sparse->input_features);
-        std::vector<std::uint32_t> region(rr.mesh.num_faces());
-        for (FaceId f : rr.mesh.faces()) region[f.idx()] = sparse->face_patch[rr.coarse_face[f.idx()].idx() / 3];
         const surface::ProjectStats ps =
-            surface::project_refinement(rr.mesh, sparse->mesh, sparse->feature_edge, mesh, rr.subdivisions, region, projector,
-                                        job.surface.smooth_sweeps);
+            surface::project_refinement(rr.mesh, rr.coarse_face, mesh, rr.subdivisions, *sparse, job.surface.smooth_sweeps);
         surf["project"] = {{"moved", ps.moved}, {"on_features", ps.on_features}, {"max_move", ps.max_move},
                            {"folded_before", ps.folded_before}, {"folded_quads", ps.folded_quads},
                            {"smoothing_moves", ps.smoothing_moves},

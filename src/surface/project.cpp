@@ -156,16 +156,20 @@ std::pair<Vec3, Vec3> Projector::nearest(const Vec3& p, bool on_segments, std::u
   return {q, normalized(cross(t[1] - t[0], t[2] - t[0]))};
 }
 
-ProjectStats project_refinement(SurfaceMesh& refined, const SurfaceMesh& sparse, const std::vector<char>& sparse_feature,
-                                const SurfaceMesh& coarse, const std::vector<std::int64_t>& subdivisions,
-                                const std::vector<std::uint32_t>& face_region, const Projector& projector,
+ProjectStats project_refinement(SurfaceMesh& refined, const std::vector<FaceId>& coarse_face, const SurfaceMesh& coarse,
+                                const std::vector<std::int64_t>& subdivisions, const SparsifyResult& sparse,
                                 int smooth_sweeps) {
   ProjectStats st;
-  const std::size_t vs = sparse.num_vertices(), es = sparse.num_edges(), vc = coarse.num_vertices();
-  if (sparse_feature.size() != es || subdivisions.size() != coarse.num_edges() || vc != vs + es + sparse.num_faces() ||
-      refined.num_vertices() < vc || face_region.size() != refined.num_faces()) {
+  const std::vector<char>& sparse_feature = sparse.feature_edge;
+  const std::size_t vs = sparse.mesh.num_vertices(), es = sparse.mesh.num_edges(), vc = coarse.num_vertices();
+  if (sparse_feature.size() != es || sparse.face_patch.size() != sparse.mesh.num_faces() ||
+      coarse.num_faces() != 3 * sparse.mesh.num_faces() || subdivisions.size() != coarse.num_edges() ||
+      vc != vs + es + sparse.mesh.num_faces() || refined.num_vertices() < vc || coarse_face.size() != refined.num_faces()) {
     throw std::logic_error("project_refinement: the meshes are not a quadrangulated sparse mesh and its refinement");
   }
+  const Projector projector(sparse.input_triangles, sparse.input_patch, sparse.input_features);
+  std::vector<std::uint32_t> face_region(refined.num_faces());
+  for (FaceId f : refined.faces()) face_region[f.idx()] = sparse.face_patch[coarse_face[f.idx()].idx() / 3];
   const auto feature_midpoint = [&](std::uint32_t v) { return v >= vs && v < vs + es && sparse_feature[v - vs]; };
   std::vector<char> on_feature(refined.num_vertices(), 0);
   for (std::uint32_t v = static_cast<std::uint32_t>(vs); v < vc; ++v) on_feature[v] = feature_midpoint(v) ? 1 : 0;

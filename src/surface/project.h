@@ -9,6 +9,7 @@
 #include "core/poly_mesh.h"
 #include "core/surface_mesh.h"
 #include "core/vec3.h"
+#include "surface/sparsify.h"
 
 namespace hexcycle::surface {
 
@@ -61,23 +62,24 @@ struct ProjectStats {
   double min_corner_after = 0;     // and after it
 };
 
-// Puts the points of `refined` that are not vertices of `sparse` back on the input (`projector`
-// over the input's faces and feature lines, by region: refined face f lies in face_region[f]). `coarse` is the quadrangulation of `sparse` (ids:
-// sparse's vertices, a midpoint per sparse edge by edge id, then a centre per face) and
-// `refined` refine's output over it (ids: coarse vertices, subdivisions[e] points per coarse edge
-// e by edge id, then the inner points). A point on a coarse edge that halves a sparse edge with
-// sparse_feature[edge] set, or such a midpoint, goes onto the nearest feature line; every other
-// point onto the nearest face of its region. Then `smooth_sweeps` sweeps of smoothing on the
-// input move every such point that is not on a feature line half way to the mean, over its
-// quads (v, a, b, c), of a + c - b (where v completes the parallelogram; a Laplacian mean would
-// pull points towards high-valence vertices and shorten edges) and back onto the input; a move is kept when the smallest corner sine of its quads
-// (the turn about the surface normal at each quad's centre) stays at least the smaller of what
-// it was and 0.5. Counts the quads with a corner whose turn is not positive before (the layout's)
-// and after. Precondition:
-// those id layouts. O((1 + smooth_sweeps) · n × primitives per bucket ring).
-ProjectStats project_refinement(SurfaceMesh& refined, const SurfaceMesh& sparse, const std::vector<char>& sparse_feature,
-                                const SurfaceMesh& coarse, const std::vector<std::int64_t>& subdivisions,
-                                const std::vector<std::uint32_t>& face_region, const Projector& projector,
+// Puts the points of `refined` that are not vertices of sparse.mesh back on the input (sparse's
+// input triangles, regions and feature lines: a sparsification with approximation). `coarse` is
+// the quadrangulation of sparse.mesh (ids: its vertices, a midpoint per edge by edge id, then a
+// centre per triangle; three quads per triangle in face order) and `refined` refine's output
+// over it (ids: coarse vertices, subdivisions[e] points per coarse edge e by edge id, then the
+// inner points; refined face f lies in coarse quad coarse_face[f], so in that triangle's region).
+// A point on a coarse edge that halves a sparse feature edge, or such a midpoint, goes onto the
+// nearest feature line; every other point onto the nearest face of its region. Then
+// `smooth_sweeps` sweeps of smoothing on the input move every such point that is not on a
+// feature line half way to the mean, over its quads (v, a, b, c), of a + c - b (where v
+// completes the parallelogram; a Laplacian mean would pull points towards high-valence
+// vertices and shorten edges), and back onto the input. A move is kept when the smallest corner
+// sine of its quads (the turn about the surface normal at each quad's centre) stays at least
+// the smaller of what it was and 0.5. Counts the quads with a corner whose turn is not positive
+// before (the layout's) and after. Throws std::logic_error when the id layouts do not match.
+// O((1 + smooth_sweeps) · n × primitives per bucket ring).
+ProjectStats project_refinement(SurfaceMesh& refined, const std::vector<FaceId>& coarse_face, const SurfaceMesh& coarse,
+                                const std::vector<std::int64_t>& subdivisions, const SparsifyResult& sparse,
                                 int smooth_sweeps = 0);
 
 }  // namespace hexcycle::surface
