@@ -92,11 +92,31 @@ std::optional<EdgeId> subdivided_edge(const SurfaceMesh& coarse, const std::vect
   return std::nullopt;
 }
 
+std::string corner_label(const std::pair<std::uint32_t, std::uint32_t>& c) {
+  return "quad " + std::to_string(c.first) + " at vertex " + std::to_string(c.second);
+}
+
+// The chord to copy twice against the straight corner `c` of a layout: the chord of the corner's
+// coarse edge, else one of the two chords of its coarse quad, the first not copied twice yet;
+// none (chords.size()) when all are.
+std::size_t chord_to_copy(const SurfaceMesh& coarse, const ChordSet& chords, const std::vector<std::int64_t>& x,
+                          const std::vector<FaceId>& coarse_face, const std::pair<std::uint32_t, std::uint32_t>& c,
+                          const std::vector<char>& two_copies) {
+  std::vector<std::size_t> candidates;
+  if (const auto e = subdivided_edge(coarse, x, c.second)) candidates.push_back(chords.edge_chord[e->idx()]);
+  HalfedgeId g = coarse.halfedge(coarse_face[c.first]);
+  for (int k = 0; k < 2; ++k, g = coarse.next(g)) candidates.push_back(chords.edge_chord[SurfaceMesh::edge(g).idx()]);
+  for (std::size_t cand : candidates) {
+    if (!two_copies[cand]) return cand;
+  }
+  return chords.chords.size();
+}
+
 }  // namespace
 
 std::string find_straight_corner(const SurfaceMesh& coarse, const SurfaceMesh& refined) {
   const auto c = straight_corner(coarse, refined);
-  return c ? "quad " + std::to_string(c->first) + " at vertex " + std::to_string(c->second) : std::string{};
+  return c ? corner_label(*c) : std::string{};
 }
 
 RefineResult refine(const SurfaceMesh& coarse, const DensityField& field, const RefineOptions& options) {
@@ -159,28 +179,14 @@ RefineResult refine(const SurfaceMesh& coarse, const DensityField& field, const 
       }
       if (broken.empty() && attempt == 0) {
         if (const auto corner = straight_corner(coarse, lay.mesh)) {
-          // Candidates: the chord of the corner's coarse edge, then both chords of the corner's coarse quad.
-          std::vector<std::size_t> candidates;
-          if (const auto e = subdivided_edge(coarse, x, corner->second)) candidates.push_back(chords.edge_chord[e->idx()]);
-          const FaceId cq = lay.coarse_face[corner->first];
-          HalfedgeId g = coarse.halfedge(cq);
-          for (int k = 0; k < 2; ++k, g = coarse.next(g)) candidates.push_back(chords.edge_chord[SurfaceMesh::edge(g).idx()]);
-          std::size_t c = chords.chords.size();
-          for (std::size_t cand : candidates) {
-            if (!two_copies[cand]) {
-              c = cand;
-              break;
-            }
-          }
+          const std::size_t c = chord_to_copy(coarse, chords, x, lay.coarse_face, *corner, two_copies);
           if (c < chords.chords.size() && retry < options.max_straight_retries) {
             two_copies[c] = 1;
             ++r.stats.straight_retries;
-            spdlog::debug("{}: straight corner at vertex {} of quad {}; chord {} gets two copies", options.name,
-                          corner->second, corner->first, c);
+            spdlog::debug("{}: straight corner ({}); chord {} gets two copies", options.name, corner_label(*corner), c);
             break;  // solve again
           }
-          broken = "no refined quad has a straight corner at an added point (quad " + std::to_string(corner->first) +
-                   " at vertex " + std::to_string(corner->second) + ")";
+          broken = "no refined quad has a straight corner at an added point (" + corner_label(*corner) + ")";
         }
       }
       if (broken.empty()) {
