@@ -744,8 +744,12 @@ TEST_CASE("project: closest points on triangles and segments, and the projector,
   std::uniform_real_distribution<double> u(-1, 1);
   const auto rnd = [&] { return Vec3{u(rng), u(rng), u(rng)}; };
   for (int trial = 0; trial < 200; ++trial) {
-    const Vec3 a = rnd(), b = rnd(), c = trial % 20 == 0 ? a + (b - a) * 0.3 : rnd(), p = rnd() * 2.0;  // some degenerate
+    const bool degenerate = trial % 20 == 0;  // c on the line a-b: the nearest point of the sides
+    const Vec3 a = rnd(), b = rnd(), c = degenerate ? a + (b - a) * 0.3 : rnd(), p = rnd() * 2.0;
     const Vec3 q = closest_point_on_triangle(p, a, b, c);
+    const auto sides = [&](const Vec3& x) {
+      return std::min({point_segment_distance(x, a, b), point_segment_distance(x, b, c), point_segment_distance(x, c, a)});
+    };
     // Brute force over a barycentric grid: nothing on the triangle is nearer than q (up to the grid).
     double best = 1e300;
     constexpr int n = 60;
@@ -756,8 +760,10 @@ TEST_CASE("project: closest points on triangles and segments, and the projector,
       }
     }
     CHECK(norm(q - p) <= best + 1e-12);
-    CHECK(norm(q - p) >= best - 0.05 * (norm(b - a) + norm(c - a)));  // q lies on the triangle (near a grid point)
-    CHECK(point_triangle_distance(p, a, b, c) == doctest::Approx(norm(q - p)).epsilon(1e-9).scale(1));
+    // q lies on the triangle (for a degenerate one, on its sides), and is as near as brute force says.
+    CHECK((degenerate ? sides(q) : point_triangle_distance(q, a, b, c)) <= 1e-12);
+    const double expected = degenerate ? sides(p) : point_triangle_distance(p, a, b, c);
+    CHECK(norm(q - p) == doctest::Approx(expected).epsilon(1e-9).scale(1));
     const Vec3 s = closest_point_on_segment(p, a, b);
     CHECK(norm(s - p) == doctest::Approx(point_segment_distance(p, a, b)).epsilon(1e-12).scale(1));
   }
@@ -888,9 +894,11 @@ TEST_CASE("project: refined points of an approximate coarse surface go back on t
     CHECK(st.max_move > 0);
     CHECK(before > 1e-3 * h);                                  // the refinement was off the input
     CHECK(farthest_from(rr.mesh, r.input_triangles) <= 1e-9);  // and is now on it
-    // Points on feature edges went onto the input's feature lines.
+    // Points on feature edges went onto the input's feature lines (the sparse mesh's own points,
+    // some of them on those lines too, are not counted).
     std::size_t on_lines = 0;
     for (VertexId v : rr.mesh.vertices()) {
+      if (v.idx() < r.mesh.num_vertices()) continue;
       double best = 1e300;
       for (const auto& sg : r.input_features) best = std::min(best, point_segment_distance(rr.mesh.position(v), sg[0], sg[1]));
       on_lines += best <= 1e-9;
