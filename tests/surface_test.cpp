@@ -616,6 +616,20 @@ double point_triangle_distance(const Vec3& p, const Vec3& a, const Vec3& b, cons
   return std::min({point_segment_distance(p, a, b), point_segment_distance(p, b, c), point_segment_distance(p, c, a)});
 }
 
+// Every point of `m` on the triangles of `tris` (brute force): the largest distance.
+double farthest_from(const SurfaceMesh& m, const PolyMesh& tris) {
+  double worst = 0;
+  for (VertexId v : m.vertices()) {
+    double best = 1e300;
+    for (std::size_t f = 0; f < tris.num_faces(); ++f) {
+      const auto vs = tris.face(f);
+      best = std::min(best, point_triangle_distance(m.position(v), tris.points[vs[0]], tris.points[vs[1]], tris.points[vs[2]]));
+    }
+    worst = std::max(worst, best);
+  }
+  return worst;
+}
+
 double dihedral_deg(const SurfaceMesh& m, EdgeId e) {
   const HalfedgeId h = SurfaceMesh::halfedge(e);
   const auto normal = [&](FaceId f) {
@@ -639,19 +653,8 @@ void check_sparsified(const SurfaceMesh& in, const SparsifyResult& r, double tol
   std::set<std::array<double, 3>> input_points;
   for (VertexId v : in.vertices()) input_points.insert({in.position(v).x, in.position(v).y, in.position(v).z});
   for (VertexId v : out.vertices()) CHECK(input_points.count({out.position(v).x, out.position(v).y, out.position(v).z}) == 1);
-  std::vector<std::array<Vec3, 3>> tris;
-  for (FaceId f : out.faces()) {
-    const std::vector<VertexId> vs = out.face_vertices(f);
-    REQUIRE(vs.size() == 3);
-    tris.push_back({out.position(vs[0]), out.position(vs[1]), out.position(vs[2])});
-  }
-  double worst_point = 0;
-  for (VertexId v : in.vertices()) {
-    double best = 1e300;
-    for (const auto& t : tris) best = std::min(best, point_triangle_distance(in.position(v), t[0], t[1], t[2]));
-    worst_point = std::max(worst_point, best);
-  }
-  CHECK(worst_point <= tolerance);
+  for (FaceId f : out.faces()) REQUIRE(out.valence(f) == 3);
+  CHECK(farthest_from(in, out.to_poly()) <= tolerance);
   double worst_feature = 0;
   for (EdgeId e : in.edges()) {
     if (dihedral_deg(in, e) <= 1) continue;
@@ -805,20 +808,6 @@ SparsifyResult sparsify_approx(const SurfaceMesh& in, double h) {
   o.target_size = [h](const Vec3&, int) { return h; };
   o.tolerance = 0.25;
   return sparsify(in, o);
-}
-
-// Every point of `m` on the triangles of `tris` (brute force): the largest distance.
-double farthest_from(const SurfaceMesh& m, const PolyMesh& tris) {
-  double worst = 0;
-  for (VertexId v : m.vertices()) {
-    double best = 1e300;
-    for (std::size_t f = 0; f < tris.num_faces(); ++f) {
-      const auto vs = tris.face(f);
-      best = std::min(best, point_triangle_distance(m.position(v), tris.points[vs[0]], tris.points[vs[1]], tris.points[vs[2]]));
-    }
-    worst = std::max(worst, best);
-  }
-  return worst;
 }
 
 }  // namespace
