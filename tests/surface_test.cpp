@@ -731,6 +731,36 @@ TEST_CASE("sparsify: Gmsh parts keep their geometry and lose most planar vertice
   }
 }
 
+TEST_CASE("sparsify: a detour through thinner triangles, with vertices put back, reaches fewer vertices") {
+  // The L-block: the greedy rounds alone stop at 60 vertices (each further removal leaves a
+  // triangle of 18.4° < 20°); the detour ends at the 12 corners with 26.6°.
+  for (const char* name : {"lblock_quad", "lblock_tri"}) {
+    CAPTURE(std::string(name));
+    const SurfaceMesh in = load_data(std::string(name) + ".obj");
+    const SparsifyResult r = sparsify(in);
+    check_sparsified(in, r, 1e-7);
+    CHECK(r.stats.vertices == 12);
+    CHECK(r.stats.triangles == 20);
+    CHECK(r.stats.min_angle_deg >= 20);
+  }
+  // A 2 × 0.6 × 0.6 grid box: its long faces need a point on their long sides (corners alone
+  // give 16.7°). The greedy rounds keep 22 vertices; the detour removes all but the corners and
+  // puts back the points it needs.
+  const SurfaceMesh bar = build(box_surface(10, 3, 3, 2, 0.6, 0.6));
+  const SparsifyResult b = sparsify(bar);
+  check_sparsified(bar, b, 1e-12);
+  CHECK(b.stats.vertices > 8);
+  CHECK(b.stats.vertices <= 12);
+  CHECK(b.stats.min_angle_deg >= 20);
+  CHECK(b.stats.removed + b.stats.vertices == bar.num_vertices());
+  // The Gmsh notch: 41 vertices without the detour, at most 30 with it, still at 20°.
+  const SurfaceMesh notch_in = load_data("notch_quad.obj");
+  const SparsifyResult notch = sparsify(notch_in);
+  check_sparsified(notch_in, notch, 1e-7);
+  CHECK(notch.stats.vertices <= 30);
+  CHECK(notch.stats.min_angle_deg >= 20);
+}
+
 TEST_CASE("sparsify: rejects a surface that is not one ball") {
   PolyMesh two = box_surface(1, 1, 1);
   PolyMesh other = box_surface(1, 1, 1);

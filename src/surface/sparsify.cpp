@@ -153,6 +153,29 @@ class Sparsifier {
   }
 
   bool approximating() const { return approx_; }
+
+  // What a detour through thinner triangles has to give back when it does not pay (sparsify()).
+  struct Saved {
+    TriSurface surface;
+    std::vector<std::vector<std::uint32_t>> features;
+    std::size_t approximated;
+  };
+  Saved save() const { return {s_, feat_, approximated_}; }
+  void restore(Saved&& saved) {
+    s_ = std::move(saved.surface);
+    feat_ = std::move(saved.features);
+    approximated_ = saved.approximated;
+  }
+  void set_min_angle_deg(double deg) { min_angle_ = deg * std::numbers::pi / 180; }
+  void set_exact_only(bool on) { exact_only_ = on; }
+  double smallest_angle() const {
+    double m = std::numbers::pi;
+    for (std::size_t t = 0; t < s_.tris.size(); ++t) {
+      if (s_.alive[t]) m = std::min(m, s_.min_angle(s_.tris[t]));
+    }
+    return m;
+  }
+
   bool tracked_feature(std::uint32_t u, std::uint32_t w) const { return std::binary_search(feat_[u].begin(), feat_[u].end(), w); }
   std::size_t approximated() const { return approximated_; }
   const std::vector<std::uint32_t>& features_at(std::uint32_t u) const { return feat_[u]; }
@@ -228,7 +251,7 @@ class Sparsifier {
     std::uint32_t a = 0, b = 0;
     bool exact = true;
     const VertexKind kind = approx_ ? classify_tracked(u, &a, &b, &exact) : classify(u, &a, &b);
-    if (kind == VertexKind::corner) return false;
+    if (kind == VertexKind::corner || (exact_only_ && !exact)) return false;
     const std::vector<std::uint32_t> ring = link(u);
     if (ring.size() > kMaxHole) return false;
     std::vector<std::vector<std::uint32_t>> holes;
@@ -377,6 +400,83 @@ class Sparsifier {
       if (s_.vertex_alive[u] && try_remove(u)) ++done;
     }
     return done;
+  }
+
+  // Puts the removed vertex v back where it lies on the surface: inside a triangle (split in
+  // three) or on an edge (its two triangles split in two each, a feature edge into two). Only
+  // for a vertex removed without moving the surface, so that it lies on it. Returns false when
+  // no triangle holds v within `eps`.
+  bool insert(std::uint32_t v, double eps) {
+    std::uint32_t best = UINT32_MAX;
+    double d = eps;
+    for (std::uint32_t t = 0; t < s_.tris.size(); ++t) {
+      if (!s_.alive[t]) continue;
+      const double dt = s_.distance(v, s_.tris[t]);
+      if (dt <= d) d = dt, best = t;
+    }
+    if (best == UINT32_MAX) return false;
+    const Tri x = s_.tris[best];
+    // The side of x that v lies on, if any: the one whose segment is within eps of v.
+    int side = -1;
+    for (int k = 0; k < 3; ++k) {
+      if (norm(closest_point_on_segment(s_.p[v], s_.p[x[k]], s_.p[x[(k + 1) % 3]]) - s_.p[v]) <= eps) side = k;
+    }
+    std::vector<std::pair<std::uint32_t, Tri>> split;  // (old triangle, the corner pair that v joins)
+    if (side < 0) {
+      for (int k = 0; k < 3; ++k) split.push_back({best, {x[k], x[(k + 1) % 3], v}});
+    } else {
+      const std::uint32_t a = x[side], b = x[(side + 1) % 3];
+      const std::uint32_t other = s_.triangle_with(b, a);
+      if (other == UINT32_MAX) throw std::logic_error("sparsify: edge without two triangles");
+      const Tri& y = s_.tris[other];
+      const std::uint32_t c = x[(side + 2) % 3];
+      std::uint32_t e = y[0];
+      for (std::uint32_t w : y) {
+        if (w != a && w != b) e = w;
+      }
+      split = {{best, {c, a, v}}, {best, {b, c, v}}, {other, {e, b, v}}, {other, {a, e, v}}};
+      if (approx_ && tracked_feature(a, b)) {
+        for (auto [p, q] : {std::pair{a, b}, std::pair{b, a}}) {
+          auto& f = feat_[p];
+          f.erase(std::find(f.begin(), f.end(), q));
+          f.insert(std::lower_bound(f.begin(), f.end(), v), v);
+          feat_[v].insert(std::lower_bound(feat_[v].begin(), feat_[v].end(), p), p);
+        }
+      }
+    }
+    std::vector<std::uint32_t> old, pts;
+    for (const auto& [t, tri] : split) {
+      if (old.empty() || old.back() != t) old.push_back(t);
+    }
+    std::vector<std::uint32_t> added;
+    for (const auto& [t, tri] : split) {
+      added.push_back(s_.add({tri[0], tri[1], tri[2]}, s_.group[t], approx_ ? s_.patch[t] : 0));
+    }
+    for (std::uint32_t t : old) {
+      s_.alive[t] = 0;
+      for (std::uint32_t w : s_.tris[t]) s_.detach(w, t);
+      if (approx_) {
+        pts.insert(pts.end(), s_.under[t].begin(), s_.under[t].end());
+        s_.under[t].clear();
+      }
+    }
+    if (approx_) {  // v is a mesh vertex again; the others go to the nearest new triangle
+      for (std::uint32_t t = 0; t < s_.tris.size(); ++t) {
+        auto& u = s_.under[t];
+        u.erase(std::remove(u.begin(), u.end(), v), u.end());
+      }
+      for (std::uint32_t w : pts) {
+        if (w == v) continue;
+        std::uint32_t near = added.front();
+        for (std::uint32_t t : added) {
+          if (s_.distance(w, s_.tris[t]) < s_.distance(w, s_.tris[near])) near = t;
+        }
+        s_.under[near].push_back(w);
+      }
+    }
+    s_.vertex_alive[v] = 1;
+    ++s_.vertices_alive;
+    return true;
   }
 
   // Delaunay flips of edges inside a plane until none applies (at most `passes` passes).
@@ -531,6 +631,7 @@ class Sparsifier {
   double cos_plane_, cos_sharp_, cos_bend_;
   double min_angle_;
   std::vector<std::vector<std::uint32_t>> feat_;  // approximation: sorted feature neighbours of each vertex
+  bool exact_only_ = false;                        // only removals that keep the surface
   std::size_t approximated_ = 0;
 };
 
@@ -620,19 +721,78 @@ SparsifyResult sparsify(const SurfaceMesh& input, const SparsifyOptions& options
     }
   }
   r.stats.flips += sp.flip_rounds(50);
-  for (int round = 0; round < options.max_rounds; ++round) {
-    const std::size_t c = sp.remove_round();
-    r.stats.removed += c;
-    r.stats.flips += sp.flip_rounds(50);
-    ++r.stats.rounds;
-    if (c == 0) break;
+  const auto rounds = [&] {
+    for (int round = 0; round < options.max_rounds; ++round) {
+      const std::size_t c = sp.remove_round();
+      r.stats.removed += c;
+      r.stats.flips += sp.flip_rounds(50);
+      ++r.stats.rounds;
+      if (c == 0) break;
+    }
+  };
+  rounds();
+  // The greedy rounds stall where every single removal leaves a triangle below the angle bound
+  // but a few removals and flips together do not: an L-block's faces keep 60 vertices at 20°,
+  // and reach their 12 corners at 26.6° through triangles of 18.4°. So the rounds run again,
+  // removing only without moving the surface, with half the bound and then with the bound (a
+  // detour). Where the detour leaves a triangle below min(bound, the strict rounds' smallest
+  // angle), vertices it removed are put back, Delaunay-style: the one nearest the worst
+  // triangle's circumcentre among those in its plane and inside its circumcircle (a 2 × 0.6
+  // face needs its long sides' midpoints back), then flips. The detour is kept when it removed
+  // something and every triangle reached the bound; otherwise the strict result stays.
+  {
+    const double strict_min = sp.smallest_angle();
+    const double bound = std::min(options.min_angle_deg * std::numbers::pi / 180, strict_min) - 1e-12;
+    const std::size_t alive = s.vertices_alive;
+    const std::vector<char> strict_alive = s.vertex_alive;
+    const SparsifyStats stats = r.stats;
+    double extent = 0;
+    for (std::uint32_t v = 0; v < s.p.size(); ++v) extent = std::max(extent, norm(s.p[v] - s.p[0]));
+    const double eps = 1e-9 * std::max(extent, 1e-300);
+    Sparsifier::Saved saved = sp.save();
+    sp.set_exact_only(true);
+    sp.set_min_angle_deg(options.min_angle_deg / 2);
+    rounds();
+    sp.set_min_angle_deg(options.min_angle_deg);
+    rounds();
+    sp.set_exact_only(false);
+    bool repaired = true;
+    const std::size_t max_repairs = alive;  // each puts one of the detour's removals back
+    for (std::size_t repairs = 0;; ++repairs) {
+      std::uint32_t worst = UINT32_MAX;
+      double worst_angle = bound;
+      for (std::uint32_t t = 0; t < s.tris.size(); ++t) {
+        if (!s.alive[t]) continue;
+        const double a = s.min_angle(s.tris[t]);
+        if (a < worst_angle) worst_angle = a, worst = t;
+      }
+      if (worst == UINT32_MAX) break;
+      const Tri& x = s.tris[worst];
+      const Vec3 a = s.p[x[0]], ab = s.p[x[1]] - a, ac = s.p[x[2]] - a, n = cross(ab, ac);
+      const Vec3 centre = a + (cross(n, ab) * dot(ac, ac) + cross(ac, n) * dot(ab, ab)) * (0.5 / dot(n, n));
+      const double radius = norm(centre - a), unit = 1 / norm(n);
+      std::uint32_t pick = UINT32_MAX;
+      double nearest = radius - eps;
+      for (std::uint32_t v = 0; v < s.p.size(); ++v) {
+        if (!strict_alive[v] || s.vertex_alive[v] || std::abs(dot(s.p[v] - a, n) * unit) > eps) continue;
+        const double dv = norm(s.p[v] - centre);
+        if (dv < nearest) nearest = dv, pick = v;
+      }
+      if (repairs == max_repairs || pick == UINT32_MAX || !sp.insert(pick, eps)) {
+        repaired = false;
+        break;
+      }
+      --r.stats.removed;
+      r.stats.flips += sp.flip_rounds(50);
+    }
+    if (!repaired || s.vertices_alive >= alive) {
+      sp.restore(std::move(saved));
+      r.stats = stats;
+    }
   }
 
   const PolyMesh out = to_poly(s);
-  double min_angle = std::numbers::pi;
-  for (std::size_t t = 0; t < s.tris.size(); ++t) {
-    if (s.alive[t]) min_angle = std::min(min_angle, s.min_angle(s.tris[t]));
-  }
+  const double min_angle = sp.smallest_angle();
   try {
     r.mesh = SurfaceMesh::from_poly(out);
   } catch (const std::exception& e) {

@@ -14,7 +14,12 @@
 // smallest angle (dynamic programming over the hole polygon); the removal is taken only when
 // that angle is at least min(min_angle_deg, the smallest angle around u) and no new edge
 // already exists. Every survivor keeps its position. Between rounds, Delaunay flips inside
-// planes (never across a feature edge) improve the triangles.
+// planes (never across a feature edge) improve the triangles. When the rounds stall, they run
+// once more (a detour), removing only where the surface stays, with half the angle bound and
+// then with the bound; while a triangle is below min(min_angle_deg, the stalled result's
+// smallest angle), the detour's removed vertex nearest its circumcentre (in its plane, inside
+// its circumcircle) is put back. The detour is kept when it ends with fewer vertices and every
+// triangle at that bound. It takes an L-block's faces from 60 vertices to their 12 corners.
 //
 // Approximation (when `target_size` is set). Vertices on curved regions and on curved feature
 // lines may go too. Feature edges are then fixed once on the input (its dihedral angle above
