@@ -761,6 +761,44 @@ TEST_CASE("sparsify: a detour through thinner triangles, with vertices put back,
   CHECK(notch.stats.min_angle_deg >= 20);
 }
 
+TEST_CASE("sparsify: random grid boxes, exact and approximating, keep the angle bound") {
+  // Thin boxes make the detour put vertices back (a face of aspect above cot 20° = 2.75 needs
+  // points on its long sides); every result is checked by brute force.
+  std::mt19937 rng(11);
+  std::uniform_int_distribution<int> cells(1, 9);
+  std::uniform_real_distribution<double> side(0.2, 3);
+  std::size_t thin = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    const double sx = side(rng), sy = side(rng), sz = side(rng);
+    const int nx = cells(rng), ny = cells(rng), nz = cells(rng);
+    const SurfaceMesh box = build(box_surface(nx, ny, nz, sx, sy, sz));
+    CAPTURE(trial);
+    const double aspect = std::max({sx, sy, sz}) / std::min({sx, sy, sz});
+    // No removal makes an angle below min(20°, the input's): its cells split along a diagonal.
+    const double cx = sx / nx, cy = sy / ny, cz = sz / nz;
+    double input_min = 90;
+    for (const auto& [p, q] : {std::pair{cx, cy}, std::pair{cy, cz}, std::pair{cx, cz}}) {
+      input_min = std::min(input_min, std::atan(std::min(p, q) / std::max(p, q)) * 180 / 3.141592653589793);
+    }
+    for (const bool approx : {false, true}) {
+      CAPTURE(approx);
+      SparsifyOptions o;
+      if (approx) o.target_size = [](const Vec3&, int) { return 0.3; };
+      const SparsifyResult r = sparsify(box, o);
+      check_sparsified(box, r, 1e-9);
+      CHECK(r.stats.min_angle_deg >= std::min(20.0, input_min) - 1e-9);
+      CHECK(r.stats.vertices >= 8);
+      CHECK(r.stats.removed + r.stats.vertices == box.num_vertices());
+      CHECK(r.stats.max_deviation <= 1e-9);
+      // A box whose faces all have aspect at most 2 needs only its corners.
+      if (aspect <= 2) CHECK(r.stats.vertices == 8);
+      if (approx) CHECK(sparsify(box).mesh.to_poly().face_verts == r.mesh.to_poly().face_verts);
+    }
+    if (aspect > 2.75) ++thin;
+  }
+  CHECK(thin >= 10);
+}
+
 TEST_CASE("sparsify: rejects a surface that is not one ball") {
   PolyMesh two = box_surface(1, 1, 1);
   PolyMesh other = box_surface(1, 1, 1);
