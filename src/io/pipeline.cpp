@@ -320,7 +320,15 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
         if (sparse) throw std::logic_error("pipeline invariant 'a sparsified coarse mesh has simple chords' broken");
       }
       mesh = std::move(cr.mesh);
-      if (field.keep) break;
+      if (field.keep) {
+        // Said before the search, which can take many minutes to fail on such a surface.
+        if (cr.stats.split && job.hex.enabled) {
+          spdlog::warn("{}: kept at its own density, the split surface has no Lemma 5 scheme, so the hex stage's search may "
+                       "fail; a refinement (--size or --input-density) has one",
+                       c.name);
+        }
+        break;
+      }
       surface::RefineOptions ro;
       ro.name = c.name;
       surface::RefineResult rr = surface::refine(mesh, field, ro);
