@@ -7,6 +7,7 @@ add_library(hexcycle_surface
   layout.cpp
   refine.cpp
   sparsify.cpp
+  tri_surface.cpp
   project.cpp
 )
 target_link_libraries(hexcycle_surface PUBLIC hexcycle_core hexcycle_matching PRIVATE spdlog::spdlog)

@@ -10,95 +10,18 @@
 #include "core/errors.h"
 #include "core/topology.h"
 #include "surface/project.h"
+#include "surface/tri_surface.h"
 
 namespace hexcycle::surface {
 
 namespace {
 
-using Tri = std::array<std::uint32_t, 3>;
-
-double angle_at(const Vec3& a, const Vec3& b, const Vec3& c) {
-  const Vec3 u = b - a, w = c - a;
-  const double n = norm(u) * norm(w);
-  if (n <= 0) return 0;
-  return std::acos(std::clamp(dot(u, w) / n, -1.0, 1.0));
-}
-
-// A triangle soup with vertex-to-triangle lists, edited in place by vertex removals and flips. Triangles
-// keep their orientation; a dead triangle stays in `tris` with alive = 0.
-class TriSurface {
- public:
-  std::vector<Vec3> p;
-  std::vector<Tri> tris;
-  std::vector<int> group;
-  std::vector<char> alive;
-  std::vector<std::vector<std::uint32_t>> at;  // alive triangles at each vertex
-  std::vector<char> vertex_alive;
-  std::size_t vertices_alive = 0;
-  bool track = false;                              // approximation (set by the Sparsifier): keep `under` and `patch`
-  std::vector<std::vector<std::uint32_t>> under;  // per triangle: the removed vertices it stands for
-  std::vector<std::uint32_t> patch;               // per triangle: its region between feature lines
-
-  std::uint32_t add(Tri t, int g, std::uint32_t region = 0) {
-    const auto id = static_cast<std::uint32_t>(tris.size());
-    tris.push_back(t);
-    group.push_back(g);
-    alive.push_back(1);
-    if (track) {
-      under.emplace_back();
-      patch.push_back(region);
-    }
-    for (std::uint32_t v : t) at[v].push_back(id);
-    return id;
-  }
-
-  // Distance from point v to triangle t.
-  double distance(std::uint32_t v, const Tri& t) const {
-    return norm(closest_point_on_triangle(p[v], p[t[0]], p[t[1]], p[t[2]]) - p[v]);
-  }
-
-  Vec3 area_vector(const Tri& t) const { return cross(p[t[1]] - p[t[0]], p[t[2]] - p[t[0]]); }
-
-  double min_angle(const Tri& t) const {
-    return std::min({angle_at(p[t[0]], p[t[1]], p[t[2]]), angle_at(p[t[1]], p[t[2]], p[t[0]]),
-                     angle_at(p[t[2]], p[t[0]], p[t[1]])});
-  }
-
-  std::vector<std::uint32_t> neighbours(std::uint32_t u) const {
-    std::vector<std::uint32_t> n;
-    for (std::uint32_t t : at[u]) {
-      for (std::uint32_t w : tris[t]) {
-        if (w != u) n.push_back(w);
-      }
-    }
-    std::sort(n.begin(), n.end());
-    n.erase(std::unique(n.begin(), n.end()), n.end());
-    return n;
-  }
-
-  // The alive triangle with the directed edge a -> b, or UINT32_MAX.
-  std::uint32_t triangle_with(std::uint32_t a, std::uint32_t b) const {
-    for (std::uint32_t t : at[a]) {
-      const Tri& x = tris[t];
-      for (int k = 0; k < 3; ++k) {
-        if (x[k] == a && x[(k + 1) % 3] == b) return t;
-      }
-    }
-    return UINT32_MAX;
-  }
-
-  static bool contains(const Tri& t, std::uint32_t v) { return t[0] == v || t[1] == v || t[2] == v; }
-  // The two corners after v in triangle t (which contains v), in its order.
-  static std::pair<std::uint32_t, std::uint32_t> after(const Tri& t, std::uint32_t v) {
-    const int k = t[0] == v ? 0 : (t[1] == v ? 1 : 2);
-    return {t[(k + 1) % 3], t[(k + 2) % 3]};
-  }
-
-  void detach(std::uint32_t v, std::uint32_t t) {
-    auto& l = at[v];
-    l.erase(std::find(l.begin(), l.end(), t));
-  }
-};
+using detail::angle_at;
+using detail::area;
+using detail::to_poly;
+using detail::Tri;
+using detail::triangulate;
+using detail::TriSurface;
 
 enum class VertexKind : std::uint8_t { flat, crease, corner };
 
@@ -154,20 +77,6 @@ class Sparsifier {
 
   bool approximating() const { return approx_; }
 
-  // What a detour through thinner triangles has to give back when it does not pay (sparsify()).
-  struct Saved {
-    TriSurface surface;
-    std::vector<std::vector<std::uint32_t>> features;
-    std::size_t approximated;
-  };
-  Saved save() const { return {s_, feat_, approximated_}; }
-  void restore(Saved&& saved) {
-    s_ = std::move(saved.surface);
-    feat_ = std::move(saved.features);
-    approximated_ = saved.approximated;
-  }
-  void set_min_angle_deg(double deg) { min_angle_ = deg * std::numbers::pi / 180; }
-  void set_exact_only(bool on) { exact_only_ = on; }
   double smallest_angle() const {
     double m = std::numbers::pi;
     for (std::size_t t = 0; t < s_.tris.size(); ++t) {
@@ -385,6 +294,77 @@ class Sparsifier {
     return true;
   }
 
+  // Removal rounds, each followed by flips, until one removes nothing (at most max_rounds).
+  void rounds(SparsifyStats* stats) {
+    for (int round = 0; round < o_.max_rounds; ++round) {
+      const std::size_t c = remove_round();
+      stats->removed += c;
+      stats->flips += flip_rounds(50);
+      ++stats->rounds;
+      if (c == 0) break;
+    }
+  }
+
+  // The greedy rounds stall where every single removal leaves a triangle below the angle bound
+  // but a few removals and flips together do not: an L-block's faces keep 60 vertices at 20°,
+  // and reach their 12 corners at 26.6° through triangles of 18.4°. So the rounds run again,
+  // removing only without moving the surface, with half the bound and then with the bound (a
+  // detour). Where the detour leaves a triangle below min(bound, the strict rounds' smallest
+  // angle), vertices it removed are put back, Delaunay-style: the one nearest the worst
+  // triangle's circumcentre among those in its plane and inside its circumcircle (a 2 × 0.6
+  // face needs its long sides' midpoints back), then flips. The detour is kept when it removed
+  // something and every triangle reached the bound; otherwise the strict result stays.
+  void detour(SparsifyStats* stats) {
+    const double strict_min = smallest_angle();
+    const double bound = std::min(o_.min_angle_deg * std::numbers::pi / 180, strict_min) - 1e-12;
+    const std::size_t alive = s_.vertices_alive;
+    const std::vector<char> strict_alive = s_.vertex_alive;
+    const SparsifyStats before = *stats;
+    double extent = 0;
+    for (std::uint32_t v = 0; v < s_.p.size(); ++v) extent = std::max(extent, norm(s_.p[v] - s_.p[0]));
+    const double eps = 1e-9 * std::max(extent, 1e-300);
+    Saved saved = save();
+    set_exact_only(true);
+    set_min_angle_deg(o_.min_angle_deg / 2);
+    rounds(stats);
+    set_min_angle_deg(o_.min_angle_deg);
+    rounds(stats);
+    set_exact_only(false);
+    bool repaired = true;
+    const std::size_t max_repairs = alive;  // each puts one of the detour's removals back
+    for (std::size_t repairs = 0;; ++repairs) {
+      std::uint32_t worst = UINT32_MAX;
+      double worst_angle = bound;
+      for (std::uint32_t t = 0; t < s_.tris.size(); ++t) {
+        if (!s_.alive[t]) continue;
+        const double a = s_.min_angle(s_.tris[t]);
+        if (a < worst_angle) worst_angle = a, worst = t;
+      }
+      if (worst == UINT32_MAX) break;
+      const Tri& x = s_.tris[worst];
+      const Vec3 a = s_.p[x[0]], ab = s_.p[x[1]] - a, ac = s_.p[x[2]] - a, n = cross(ab, ac);
+      const Vec3 centre = a + (cross(n, ab) * dot(ac, ac) + cross(ac, n) * dot(ab, ab)) * (0.5 / dot(n, n));
+      const double radius = norm(centre - a), unit = 1 / norm(n);
+      std::uint32_t pick = UINT32_MAX;
+      double nearest = radius - eps;
+      for (std::uint32_t v = 0; v < s_.p.size(); ++v) {
+        if (!strict_alive[v] || s_.vertex_alive[v] || std::abs(dot(s_.p[v] - a, n) * unit) > eps) continue;
+        const double dv = norm(s_.p[v] - centre);
+        if (dv < nearest) nearest = dv, pick = v;
+      }
+      if (repairs == max_repairs || pick == UINT32_MAX || !insert(pick, eps)) {
+        repaired = false;
+        break;
+      }
+      --stats->removed;
+      stats->flips += flip_rounds(50);
+    }
+    if (!repaired || s_.vertices_alive >= alive) {
+      restore(std::move(saved));
+      *stats = before;
+    }
+  }
+
   // One pass over the vertices, those with the shortest edge first. Returns the removals.
   std::size_t remove_round() {
     std::vector<std::pair<double, std::uint32_t>> cand;
@@ -500,6 +480,21 @@ class Sparsifier {
 
  private:
   static constexpr std::size_t kMaxHole = 24;  // larger holes are left for later rounds
+
+  // What a detour has to give back when it does not pay.
+  struct Saved {
+    TriSurface surface;
+    std::vector<std::vector<std::uint32_t>> features;
+    std::size_t approximated;
+  };
+  Saved save() const { return {s_, feat_, approximated_}; }
+  void restore(Saved&& saved) {
+    s_ = std::move(saved.surface);
+    feat_ = std::move(saved.features);
+    approximated_ = saved.approximated;
+  }
+  void set_min_angle_deg(double deg) { min_angle_ = deg * std::numbers::pi / 180; }
+  void set_exact_only(bool on) { exact_only_ = on; }
 
   // The triangulation of the polygon h (counter-clockwise about `normal`, its closing side
   // h.back() -> h.front() included) that maximises the smallest angle: dynamic programming over
@@ -635,66 +630,6 @@ class Sparsifier {
   std::size_t approximated_ = 0;
 };
 
-TriSurface triangulate(const SurfaceMesh& m) {
-  TriSurface s;
-  for (VertexId v : m.vertices()) s.p.push_back(m.position(v));
-  std::size_t extra = 0;
-  for (FaceId f : m.faces()) extra += m.valence(f) > 4 ? 1 : 0;
-  s.at.resize(s.p.size() + extra);
-  for (FaceId f : m.faces()) {
-    const std::vector<VertexId> vs = m.face_vertices(f);
-    const int g = m.group(f);
-    if (vs.size() == 3) {
-      s.add({vs[0].idx(), vs[1].idx(), vs[2].idx()}, g);
-    } else if (vs.size() == 4) {
-      const std::uint32_t a = vs[0].idx(), b = vs[1].idx(), c = vs[2].idx(), d = vs[3].idx();
-      const Vec3 n = cross(s.p[c] - s.p[a], s.p[d] - s.p[b]);
-      const auto faces_along = [&](Tri t1, Tri t2) { return dot(s.area_vector(t1), n) > 0 && dot(s.area_vector(t2), n) > 0; };
-      const bool ac_ok = faces_along({a, b, c}, {a, c, d}), bd_ok = faces_along({a, b, d}, {b, c, d});
-      const bool ac_shorter = norm(s.p[c] - s.p[a]) <= norm(s.p[d] - s.p[b]);
-      if (ac_ok == bd_ok ? ac_shorter : ac_ok) {
-        s.add({a, b, c}, g);
-        s.add({a, c, d}, g);
-      } else {
-        s.add({a, b, d}, g);
-        s.add({b, c, d}, g);
-      }
-    } else {
-      Vec3 centre;
-      for (VertexId v : vs) centre += s.p[v.idx()];
-      const auto id = static_cast<std::uint32_t>(s.p.size());
-      s.p.push_back(centre / static_cast<double>(vs.size()));
-      for (std::size_t k = 0; k < vs.size(); ++k) s.add({vs[k].idx(), vs[(k + 1) % vs.size()].idx(), id}, g);
-    }
-  }
-  s.vertex_alive.assign(s.p.size(), 1);
-  s.vertices_alive = s.p.size();
-  return s;
-}
-
-double area(const TriSurface& s) {
-  double a = 0;
-  for (std::size_t t = 0; t < s.tris.size(); ++t) {
-    if (s.alive[t]) a += 0.5 * norm(s.area_vector(s.tris[t]));
-  }
-  return a;
-}
-
-// The alive vertices (in id order) and triangles as a face list.
-PolyMesh to_poly(const TriSurface& s) {
-  PolyMesh out;
-  std::vector<std::uint32_t> id(s.p.size(), UINT32_MAX);
-  for (std::uint32_t v = 0; v < s.p.size(); ++v) {
-    if (!s.vertex_alive[v]) continue;
-    id[v] = static_cast<std::uint32_t>(out.points.size());
-    out.points.push_back(s.p[v]);
-  }
-  for (std::size_t t = 0; t < s.tris.size(); ++t) {
-    if (s.alive[t]) out.add_face({id[s.tris[t][0]], id[s.tris[t][1]], id[s.tris[t][2]]}, s.group[t]);
-  }
-  return out;
-}
-
 }  // namespace
 
 SparsifyResult sparsify(const SurfaceMesh& input, const SparsifyOptions& options) {
@@ -721,75 +656,8 @@ SparsifyResult sparsify(const SurfaceMesh& input, const SparsifyOptions& options
     }
   }
   r.stats.flips += sp.flip_rounds(50);
-  const auto rounds = [&] {
-    for (int round = 0; round < options.max_rounds; ++round) {
-      const std::size_t c = sp.remove_round();
-      r.stats.removed += c;
-      r.stats.flips += sp.flip_rounds(50);
-      ++r.stats.rounds;
-      if (c == 0) break;
-    }
-  };
-  rounds();
-  // The greedy rounds stall where every single removal leaves a triangle below the angle bound
-  // but a few removals and flips together do not: an L-block's faces keep 60 vertices at 20°,
-  // and reach their 12 corners at 26.6° through triangles of 18.4°. So the rounds run again,
-  // removing only without moving the surface, with half the bound and then with the bound (a
-  // detour). Where the detour leaves a triangle below min(bound, the strict rounds' smallest
-  // angle), vertices it removed are put back, Delaunay-style: the one nearest the worst
-  // triangle's circumcentre among those in its plane and inside its circumcircle (a 2 × 0.6
-  // face needs its long sides' midpoints back), then flips. The detour is kept when it removed
-  // something and every triangle reached the bound; otherwise the strict result stays.
-  {
-    const double strict_min = sp.smallest_angle();
-    const double bound = std::min(options.min_angle_deg * std::numbers::pi / 180, strict_min) - 1e-12;
-    const std::size_t alive = s.vertices_alive;
-    const std::vector<char> strict_alive = s.vertex_alive;
-    const SparsifyStats stats = r.stats;
-    double extent = 0;
-    for (std::uint32_t v = 0; v < s.p.size(); ++v) extent = std::max(extent, norm(s.p[v] - s.p[0]));
-    const double eps = 1e-9 * std::max(extent, 1e-300);
-    Sparsifier::Saved saved = sp.save();
-    sp.set_exact_only(true);
-    sp.set_min_angle_deg(options.min_angle_deg / 2);
-    rounds();
-    sp.set_min_angle_deg(options.min_angle_deg);
-    rounds();
-    sp.set_exact_only(false);
-    bool repaired = true;
-    const std::size_t max_repairs = alive;  // each puts one of the detour's removals back
-    for (std::size_t repairs = 0;; ++repairs) {
-      std::uint32_t worst = UINT32_MAX;
-      double worst_angle = bound;
-      for (std::uint32_t t = 0; t < s.tris.size(); ++t) {
-        if (!s.alive[t]) continue;
-        const double a = s.min_angle(s.tris[t]);
-        if (a < worst_angle) worst_angle = a, worst = t;
-      }
-      if (worst == UINT32_MAX) break;
-      const Tri& x = s.tris[worst];
-      const Vec3 a = s.p[x[0]], ab = s.p[x[1]] - a, ac = s.p[x[2]] - a, n = cross(ab, ac);
-      const Vec3 centre = a + (cross(n, ab) * dot(ac, ac) + cross(ac, n) * dot(ab, ab)) * (0.5 / dot(n, n));
-      const double radius = norm(centre - a), unit = 1 / norm(n);
-      std::uint32_t pick = UINT32_MAX;
-      double nearest = radius - eps;
-      for (std::uint32_t v = 0; v < s.p.size(); ++v) {
-        if (!strict_alive[v] || s.vertex_alive[v] || std::abs(dot(s.p[v] - a, n) * unit) > eps) continue;
-        const double dv = norm(s.p[v] - centre);
-        if (dv < nearest) nearest = dv, pick = v;
-      }
-      if (repairs == max_repairs || pick == UINT32_MAX || !sp.insert(pick, eps)) {
-        repaired = false;
-        break;
-      }
-      --r.stats.removed;
-      r.stats.flips += sp.flip_rounds(50);
-    }
-    if (!repaired || s.vertices_alive >= alive) {
-      sp.restore(std::move(saved));
-      r.stats = stats;
-    }
-  }
+  sp.rounds(&r.stats);
+  sp.detour(&r.stats);
 
   const PolyMesh out = to_poly(s);
   const double min_angle = sp.smallest_angle();
