@@ -792,7 +792,12 @@ TEST_CASE("sparsify: random grid boxes, exact and approximating, keep the angle 
       CHECK(r.stats.max_deviation <= 1e-9);
       // A box whose faces all have aspect at most 2 needs only its corners.
       if (aspect <= 2) CHECK(r.stats.vertices == 8);
-      if (approx) CHECK(sparsify(box).mesh.to_poly().face_verts == r.mesh.to_poly().face_verts);
+      if (approx) {
+        CHECK(sparsify(box).mesh.to_poly().face_verts == r.mesh.to_poly().face_verts);
+        // The tracked feature lines, carried through removals and put-back points, are the box's edges.
+        REQUIRE(r.feature_edge.size() == r.mesh.num_edges());
+        for (EdgeId e : r.mesh.edges()) CHECK((r.feature_edge[e.idx()] != 0) == (dihedral_deg(r.mesh, e) > 1));
+      }
     }
     if (aspect > 2.75) ++thin;
   }
