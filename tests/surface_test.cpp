@@ -774,7 +774,8 @@ TEST_CASE("sparsify: random grid boxes, exact and approximating, keep the angle 
     const SurfaceMesh box = build(box_surface(nx, ny, nz, sx, sy, sz));
     CAPTURE(trial);
     const double aspect = std::max({sx, sy, sz}) / std::min({sx, sy, sz});
-    // No removal makes an angle below min(20°, the input's): its cells split along a diagonal.
+    // No angle below min(18°, the input's): strict removals keep min(20°, the input's), the
+    // detour 0.9 × 20° (sparsify.h). The input's cells split along a diagonal.
     const double cx = sx / nx, cy = sy / ny, cz = sz / nz;
     double input_min = 90;
     for (const auto& [p, q] : {std::pair{cx, cy}, std::pair{cy, cz}, std::pair{cx, cz}}) {
@@ -786,7 +787,7 @@ TEST_CASE("sparsify: random grid boxes, exact and approximating, keep the angle 
       if (approx) o.target_size = [](const Vec3&, int) { return 0.3; };
       const SparsifyResult r = sparsify(box, o);
       check_sparsified(box, r, 1e-9);
-      CHECK(r.stats.min_angle_deg >= std::min(20.0, input_min) - 1e-9);
+      CHECK(r.stats.min_angle_deg >= std::min(18.0, input_min) - 1e-9);
       CHECK(r.stats.vertices >= 8);
       CHECK(r.stats.removed + r.stats.vertices == box.num_vertices());
       CHECK(r.stats.max_deviation <= 1e-9);

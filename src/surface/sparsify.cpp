@@ -309,16 +309,34 @@ class Sparsifier {
   // but a few removals and flips together do not: an L-block's faces keep 60 vertices at 20°,
   // and reach their 12 corners at 26.6° through triangles of 18.4°. So the rounds run again,
   // removing only without moving the surface, with half the bound and then with the bound (a
-  // detour). Where the detour leaves a triangle below min(bound, the strict rounds' smallest
-  // angle), vertices it removed are put back, Delaunay-style: the one nearest the worst
-  // triangle's circumcentre among those in its plane and inside its circumcircle (a 2 × 0.6
-  // face needs its long sides' midpoints back), then flips. The detour is kept when it removed
-  // something and every triangle reached the bound; otherwise the strict result stays.
+  // detour). Then, while some triangle below the bound has one of the detour's removed
+  // vertices in its plane and inside its circumcircle, the one nearest the circumcentre of the
+  // thinnest such triangle is put back (Delaunay-style; a 2 × 0.6 face needs its long sides'
+  // midpoints back), and flips follow. The detour is kept when it ends with fewer vertices and
+  // no triangle below 0.9 × the bound unless the stalled result had one as thin at one of its
+  // corners (an input's thin triangles stay thin, the detour spreads none); otherwise the
+  // stalled result stays.
   void detour(SparsifyStats* stats) {
-    const double strict_min = smallest_angle();
-    const double bound = std::min(o_.min_angle_deg * std::numbers::pi / 180, strict_min) - 1e-12;
+    const double bound = min_angle_;
+    // Per vertex, the smallest angle of the stalled result's triangles at it.
+    std::vector<double> stalled_min(s_.p.size(), std::numbers::pi);
+    for (std::uint32_t t = 0; t < s_.tris.size(); ++t) {
+      if (!s_.alive[t]) continue;
+      for (std::uint32_t v : s_.tris[t]) stalled_min[v] = std::min(stalled_min[v], s_.min_angle(s_.tris[t]));
+    }
+    // A triangle below the bound is allowed down to 0.9 × the bound, and below that where the
+    // stalled result had one as thin at one of its corners.
+    const auto thin_allowed = [&] {
+      for (std::uint32_t t = 0; t < s_.tris.size(); ++t) {
+        if (!s_.alive[t]) continue;
+        const double a = s_.min_angle(s_.tris[t]);
+        const Tri& x = s_.tris[t];
+        if (a < 0.9 * bound && std::min({stalled_min[x[0]], stalled_min[x[1]], stalled_min[x[2]]}) > a + 1e-9) return false;
+      }
+      return true;
+    };
     const std::size_t alive = s_.vertices_alive;
-    const std::vector<char> strict_alive = s_.vertex_alive;
+    const std::vector<char> stalled_alive = s_.vertex_alive;
     const SparsifyStats before = *stats;
     double extent = 0;
     for (std::uint32_t v = 0; v < s_.p.size(); ++v) extent = std::max(extent, norm(s_.p[v] - s_.p[0]));
@@ -330,39 +348,47 @@ class Sparsifier {
     set_min_angle_deg(o_.min_angle_deg);
     rounds(stats);
     set_exact_only(false);
-    bool repaired = true;
-    const std::size_t max_repairs = alive;  // each puts one of the detour's removals back
-    for (std::size_t repairs = 0;; ++repairs) {
-      std::uint32_t worst = UINT32_MAX;
-      double worst_angle = bound;
+    for (std::size_t repairs = 0; s_.vertices_alive < alive && repairs < alive; ++repairs) {
+      std::vector<std::pair<double, std::uint32_t>> thin;
       for (std::uint32_t t = 0; t < s_.tris.size(); ++t) {
         if (!s_.alive[t]) continue;
         const double a = s_.min_angle(s_.tris[t]);
-        if (a < worst_angle) worst_angle = a, worst = t;
+        if (a < bound) thin.emplace_back(a, t);
       }
-      if (worst == UINT32_MAX) break;
-      const Tri& x = s_.tris[worst];
-      const Vec3 a = s_.p[x[0]], ab = s_.p[x[1]] - a, ac = s_.p[x[2]] - a, n = cross(ab, ac);
-      const Vec3 centre = a + (cross(n, ab) * dot(ac, ac) + cross(ac, n) * dot(ab, ab)) * (0.5 / dot(n, n));
-      const double radius = norm(centre - a), unit = 1 / norm(n);
-      std::uint32_t pick = UINT32_MAX;
-      double nearest = radius - eps;
-      for (std::uint32_t v = 0; v < s_.p.size(); ++v) {
-        if (!strict_alive[v] || s_.vertex_alive[v] || std::abs(dot(s_.p[v] - a, n) * unit) > eps) continue;
-        const double dv = norm(s_.p[v] - centre);
-        if (dv < nearest) nearest = dv, pick = v;
+      std::sort(thin.begin(), thin.end());
+      bool put_back = false;
+      for (std::size_t k = 0; k < thin.size() && !put_back; ++k) {
+        for (std::uint32_t v : put_back_candidates(thin[k].second, stalled_alive, eps)) {
+          if ((put_back = insert(v, eps))) break;
+        }
       }
-      if (repairs == max_repairs || pick == UINT32_MAX || !insert(pick, eps)) {
-        repaired = false;
-        break;
-      }
+      if (!put_back) break;
       --stats->removed;
       stats->flips += flip_rounds(50);
     }
-    if (!repaired || s_.vertices_alive >= alive) {
+    if (s_.vertices_alive >= alive || !thin_allowed()) {
       restore(std::move(saved));
       *stats = before;
     }
+  }
+
+  // The removed vertices in the plane of triangle t (within eps) and inside its circumcircle,
+  // nearest its circumcentre first. O(n log n).
+  std::vector<std::uint32_t> put_back_candidates(std::uint32_t t, const std::vector<char>& was_alive, double eps) const {
+    const Tri& x = s_.tris[t];
+    const Vec3 a = s_.p[x[0]], ab = s_.p[x[1]] - a, ac = s_.p[x[2]] - a, n = cross(ab, ac);
+    const Vec3 centre = a + (cross(n, ab) * dot(ac, ac) + cross(ac, n) * dot(ab, ab)) * (0.5 / dot(n, n));
+    const double unit = 1 / norm(n), radius = norm(centre - a) - eps;
+    std::vector<std::pair<double, std::uint32_t>> near;
+    for (std::uint32_t v = 0; v < s_.p.size(); ++v) {
+      if (!was_alive[v] || s_.vertex_alive[v] || std::abs(dot(s_.p[v] - a, n) * unit) > eps) continue;
+      const double dv = norm(s_.p[v] - centre);
+      if (dv < radius) near.emplace_back(dv, v);
+    }
+    std::sort(near.begin(), near.end());
+    std::vector<std::uint32_t> out;
+    for (const auto& [d, v] : near) out.push_back(v);
+    return out;
   }
 
   // One pass over the vertices, those with the shortest edge first. Returns the removals.

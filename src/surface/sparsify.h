@@ -16,10 +16,11 @@
 // already exists. Every survivor keeps its position. Between rounds, Delaunay flips inside
 // planes (never across a feature edge) improve the triangles. When the rounds stall, they run
 // once more (a detour), removing only where the surface stays, with half the angle bound and
-// then with the bound; while a triangle is below min(min_angle_deg, the stalled result's
-// smallest angle), the detour's removed vertex nearest its circumcentre (in its plane, inside
-// its circumcircle) is put back. The detour is kept when it ends with fewer vertices and every
-// triangle at that bound. It takes an L-block's faces from 60 vertices to their 12 corners.
+// then with the bound; while a triangle is below the bound and one of the detour's removed
+// vertices lies in its plane inside its circumcircle, the one nearest the circumcentre (of the
+// thinnest such triangle) is put back. The detour is kept when it ends with fewer vertices and
+// no angle below 0.9 × min_angle_deg except at a corner where the stalled result had one as
+// small. It takes an L-block's faces from 60 vertices to their 12 corners.
 //
 // Approximation (when `target_size` is set). Vertices on curved regions and on curved feature
 // lines may go too. Feature edges are then fixed once on the input (its dihedral angle above
