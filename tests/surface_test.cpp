@@ -753,6 +753,29 @@ TEST_CASE("sparsify: a detour through thinner triangles, with vertices put back,
   CHECK(b.stats.vertices <= 12);
   CHECK(b.stats.min_angle_deg >= 20);
   CHECK(b.stats.removed + b.stats.vertices == bar.num_vertices());
+  // The Gmsh chamfered block: its slanted faces leave a triangle of 18.4° (1 : 3) that no
+  // removed point can mend. 84 vertices without the detour; kept by the 0.9 × bound allowance,
+  // it ends with at most 50. Its triangle input has triangles down to 6.3°: without the detour
+  // 3 triangles are below 18°, and the detour makes no more.
+  const SurfaceMesh chamfer = load_data("chamfer_quad.obj");
+  const SparsifyResult c = sparsify(chamfer);
+  check_sparsified(chamfer, c, 1e-7);
+  CHECK(c.stats.vertices <= 50);
+  CHECK(c.stats.min_angle_deg >= 18);
+  const SurfaceMesh chamfer_tri = load_data("chamfer_tri.obj");
+  const SparsifyResult ct = sparsify(chamfer_tri);
+  check_sparsified(chamfer_tri, ct, 1e-7);
+  std::size_t below_18 = 0;
+  for (FaceId f : ct.mesh.faces()) {
+    const std::vector<VertexId> v = ct.mesh.face_vertices(f);
+    double smallest = 180;
+    for (int k = 0; k < 3; ++k) {
+      const Vec3 p = ct.mesh.position(v[k]), e1 = ct.mesh.position(v[(k + 1) % 3]) - p, e2 = ct.mesh.position(v[(k + 2) % 3]) - p;
+      smallest = std::min(smallest, std::acos(dot(e1, e2) / (norm(e1) * norm(e2))) * 180 / 3.141592653589793);
+    }
+    if (smallest < 18) ++below_18;
+  }
+  CHECK(below_18 <= 3);
   // The Gmsh notch: 41 vertices without the detour, at most 30 with it, still at 20°.
   const SurfaceMesh notch_in = load_data("notch_quad.obj");
   const SparsifyResult notch = sparsify(notch_in);

@@ -24,6 +24,10 @@ def part(name):
         occ.fuse([(3, a)], [(3, b)])
     elif name == "ball":
         occ.addSphere(0, 0, 0, 1)
+    elif name == "chamfer":  # a block with a slanted cut through its top (faces of aspect about 3)
+        a = occ.addBox(0, 0, 0, 2, 1, 0.8)
+        w = occ.addWedge(1.2, -0.1, 0.3, 0.9, 1.2, 0.6)
+        occ.cut([(3, a)], [(3, w)])
     elif name == "notch":   # a block with a wedge cut from one edge
         a = occ.addBox(0, 0, 0, 2, 1, 1)
         w = occ.addWedge(0.6, -0.1, 0.5, 0.8, 1.2, 0.6)
@@ -54,7 +58,7 @@ def write_obj(path):
 def main():
     gmsh.initialize()
     gmsh.option.setNumber("General.Terminal", 0)
-    for name, size in [("boss", 0.35), ("lblock", 0.5), ("ball", 0.6), ("notch", 0.4)]:
+    for name, size in [("boss", 0.35), ("lblock", 0.5), ("ball", 0.6), ("notch", 0.4), ("chamfer", 0.3)]:
         for kind in ["quad", "tri"]:
             gmsh.model.add(name)
             part(name)
