@@ -732,8 +732,8 @@ TEST_CASE("sparsify: Gmsh parts keep their geometry and lose most planar vertice
 }
 
 TEST_CASE("sparsify: a detour through thinner triangles, with vertices put back, reaches fewer vertices") {
-  // The L-block: the greedy rounds alone stop at 60 vertices (each further removal leaves a
-  // triangle of 18.4° < 20°); the detour ends at the 12 corners with 26.6°.
+  // The quad L-block: the greedy rounds alone stop at about 60 vertices (each further removal
+  // leaves a triangle of 18.4° < 20°); the detour ends at the 12 corners with 26.6°.
   for (const char* name : {"lblock_quad", "lblock_tri"}) {
     CAPTURE(std::string(name));
     const SurfaceMesh in = load_data(std::string(name) + ".obj");
@@ -742,6 +742,9 @@ TEST_CASE("sparsify: a detour through thinner triangles, with vertices put back,
     CHECK(r.stats.vertices == 12);
     CHECK(r.stats.triangles == 20);
     CHECK(r.stats.min_angle_deg >= 20);
+    // The triangle input's greedy rounds already reach the corners.
+    if (std::string(name) == "lblock_quad") CHECK(r.stats.detour_removed > 40);
+    else CHECK(r.stats.detour_removed == 0);
   }
   // A 2 × 0.6 × 0.6 grid box: its long faces need a point on their long sides (corners alone
   // give 16.7°). The greedy rounds keep 22 vertices; the detour removes all but the corners and
@@ -753,6 +756,8 @@ TEST_CASE("sparsify: a detour through thinner triangles, with vertices put back,
   CHECK(b.stats.vertices <= 12);
   CHECK(b.stats.min_angle_deg >= 20);
   CHECK(b.stats.removed + b.stats.vertices == bar.num_vertices());
+  CHECK(b.stats.put_back > 0);
+  CHECK(b.stats.vertices + b.stats.detour_removed == 22);  // where the greedy rounds stall
   // The Gmsh chamfered block: its slanted faces leave a triangle of 18.4° (1 : 3) that no
   // removed point can mend. 84 vertices without the detour; kept by the 0.9 × bound allowance,
   // it ends with at most 50. Its triangle input has triangles down to 6.3°: without the detour

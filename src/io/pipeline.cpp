@@ -281,7 +281,8 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
                             {"removed", sr.stats.removed}, {"flips", sr.stats.flips},
                             {"min_angle", sr.stats.min_angle_deg}, {"area_change", sr.stats.area_change},
                             {"volume_change", sr.stats.volume_change}, {"approximated", sr.stats.approximated},
-                            {"max_deviation", sr.stats.max_deviation}};
+                            {"max_deviation", sr.stats.max_deviation},
+                            {"detour", {{"removed", sr.stats.detour_removed}, {"put_back", sr.stats.put_back}}}};
         if (!refused.empty()) surf["sparsify"]["approximation_refused"] = refused;
         if (other_quads > 0) surf["sparsify"]["coarse_quads_without"] = other_quads;
         if (job.output.timings) surf["sparsify"]["seconds"] = sr.stats.seconds;

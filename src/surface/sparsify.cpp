@@ -364,12 +364,15 @@ class Sparsifier {
       }
       if (!put_back) break;
       --stats->removed;
+      ++stats->put_back;
       stats->flips += flip_rounds(50);
     }
     if (s_.vertices_alive >= alive || !thin_allowed()) {
       restore(std::move(saved));
       *stats = before;
+      return;
     }
+    stats->detour_removed = alive - s_.vertices_alive;
   }
 
   // The removed vertices in the plane of triangle t (within eps) and inside its circumcircle,

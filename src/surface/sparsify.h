@@ -67,6 +67,8 @@ struct SparsifyStats {
   std::size_t triangles_before = 0;  // after triangulating the input faces
   std::size_t vertices = 0, triangles = 0;  // output
   std::size_t removed = 0, flips = 0, rounds = 0;  // vertices removed
+  std::size_t detour_removed = 0;    // vertices fewer than where the greedy rounds stalled (0: no detour kept)
+  std::size_t put_back = 0;          // vertices the kept detour removed and put back
   double min_angle_deg = 0;          // smallest triangle angle of the output
   double area_change = 0;            // |area(out) - area(in)| / area(in)
   double volume_change = 0;          // |volume(out) - volume(in)| / |volume(in)|
