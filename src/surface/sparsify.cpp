@@ -430,7 +430,7 @@ class Sparsifier {
     for (int k = 0; k < 3; ++k) {
       if (norm(closest_point_on_segment(s_.p[v], s_.p[x[k]], s_.p[x[(k + 1) % 3]]) - s_.p[v]) <= eps) side = k;
     }
-    std::vector<std::pair<std::uint32_t, Tri>> split;  // (old triangle, the corner pair that v joins)
+    std::vector<std::pair<std::uint32_t, Tri>> split;  // (old triangle, a new triangle in it, with v)
     if (side < 0) {
       for (int k = 0; k < 3; ++k) split.push_back({best, {x[k], x[(k + 1) % 3], v}});
     } else {
