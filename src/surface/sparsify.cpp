@@ -470,22 +470,36 @@ class Sparsifier {
       }
     }
     if (approx_) {  // v is a mesh vertex again; the others go to the nearest new triangle
-      for (std::uint32_t t = 0; t < s_.tris.size(); ++t) {
-        auto& u = s_.under[t];
-        u.erase(std::remove(u.begin(), u.end(), v), u.end());
-      }
-      for (std::uint32_t w : pts) {
-        if (w == v) continue;
-        std::uint32_t near = added.front();
-        for (std::uint32_t t : added) {
-          if (s_.distance(w, s_.tris[t]) < s_.distance(w, s_.tris[near])) near = t;
+      // Every removed vertex is kept under exactly one triangle, its nearest: for v, which lies
+      // on them, one of the split triangles. Only if not, look everywhere.
+      const auto kept = std::remove(pts.begin(), pts.end(), v);
+      const bool found = kept != pts.end();
+      pts.erase(kept, pts.end());
+      if (!found) {
+        for (std::uint32_t t = 0; t < s_.tris.size(); ++t) {
+          auto& u = s_.under[t];
+          u.erase(std::remove(u.begin(), u.end(), v), u.end());
         }
-        s_.under[near].push_back(w);
       }
+      hand_over(pts, added);
     }
     s_.vertex_alive[v] = 1;
     ++s_.vertices_alive;
     return true;
+  }
+
+  // Hands each removed point in pts to the nearest of the triangles `to` (the first on a tie),
+  // whose `under` keeps it. O(|pts| · |to|).
+  void hand_over(const std::vector<std::uint32_t>& pts, const std::vector<std::uint32_t>& to) {
+    for (std::uint32_t w : pts) {
+      std::uint32_t near = to.front();
+      double d = s_.distance(w, s_.tris[near]);
+      for (std::size_t i = 1; i < to.size(); ++i) {
+        const double di = s_.distance(w, s_.tris[to[i]]);
+        if (di < d) d = di, near = to[i];
+      }
+      s_.under[near].push_back(w);
+    }
   }
 
   // Delaunay flips of edges inside a plane until none applies (at most `passes` passes).
@@ -644,7 +658,7 @@ class Sparsifier {
       pts.insert(pts.end(), s_.under[t2].begin(), s_.under[t2].end());
       s_.under[t].clear();
       s_.under[t2].clear();
-      for (std::uint32_t v : pts) s_.under[s_.distance(v, n1) <= s_.distance(v, n2) ? t : t2].push_back(v);
+      hand_over(pts, {t, t2});
     }
     return true;
   }
