@@ -642,12 +642,27 @@ double dihedral_deg(const SurfaceMesh& m, EdgeId e) {
   return std::acos(c) * 180 / 3.141592653589793;
 }
 
+// The smallest corner angle of face f of m, in degrees.
+double smallest_angle_deg(const SurfaceMesh& m, FaceId f) {
+  const std::vector<VertexId> v = m.face_vertices(f);
+  double smallest = 180;
+  for (std::size_t k = 0; k < v.size(); ++k) {
+    const Vec3 p = m.position(v[k]), e1 = m.position(v[(k + 1) % v.size()]) - p, e2 = m.position(v[(k + v.size() - 1) % v.size()]) - p;
+    smallest = std::min(smallest, std::acos(std::clamp(dot(e1, e2) / (norm(e1) * norm(e2)), -1.0, 1.0)) * 180 / 3.141592653589793);
+  }
+  return smallest;
+}
+
 // The guarantees of sparsify, checked by brute force: a closed simple genus-0 triangle mesh whose
 // points are input points; every input point on the output surface; every input feature edge
-// (dihedral above 1°) on an output edge; the quadrangulation's chords all simple.
+// (dihedral above 1°) on an output edge; the quadrangulation's chords all simple; the reported
+// smallest angle the output's.
 void check_sparsified(const SurfaceMesh& in, const SparsifyResult& r, double tolerance) {
   const SurfaceMesh& out = r.mesh;
   out.validate();
+  double smallest = 180;
+  for (FaceId f : out.faces()) smallest = std::min(smallest, smallest_angle_deg(out, f));
+  CHECK(r.stats.min_angle_deg == doctest::Approx(smallest).epsilon(1e-9));
   CHECK(genus(out) == 0);
   CHECK(!find_non_simple(out));
   std::set<std::array<double, 3>> input_points;
@@ -771,15 +786,7 @@ TEST_CASE("sparsify: a detour through thinner triangles, with vertices put back,
   const SparsifyResult ct = sparsify(chamfer_tri);
   check_sparsified(chamfer_tri, ct, 1e-7);
   std::size_t below_18 = 0;
-  for (FaceId f : ct.mesh.faces()) {
-    const std::vector<VertexId> v = ct.mesh.face_vertices(f);
-    double smallest = 180;
-    for (int k = 0; k < 3; ++k) {
-      const Vec3 p = ct.mesh.position(v[k]), e1 = ct.mesh.position(v[(k + 1) % 3]) - p, e2 = ct.mesh.position(v[(k + 2) % 3]) - p;
-      smallest = std::min(smallest, std::acos(dot(e1, e2) / (norm(e1) * norm(e2))) * 180 / 3.141592653589793);
-    }
-    if (smallest < 18) ++below_18;
-  }
+  for (FaceId f : ct.mesh.faces()) below_18 += smallest_angle_deg(ct.mesh, f) < 18 ? 1 : 0;
   CHECK(below_18 <= 3);
   // The Gmsh notch: 41 vertices without the detour, at most 30 with it, still at 20°.
   const SurfaceMesh notch_in = load_data("notch_quad.obj");
