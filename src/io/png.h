@@ -1,6 +1,8 @@
 #pragma once
-// Minimal PNG writer (8-bit RGB, zlib stream of stored deflate blocks): no dependency, files
-// every viewer opens. Larger than a compressed PNG, which is fine for report pictures.
+// Minimal PNG writer (8-bit RGB, no dependency, files every viewer opens): each row with the PNG
+// filter of smallest absolute sum, then one deflate block with the fixed Huffman codes and
+// greedy LZ77 matches (hash chains). Report pictures (flat background, shaded faces) come out
+// about 1.25 × what zlib's level 6 makes of them (README, "File formats").
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -15,7 +17,7 @@ struct Image {
   void set(int x, int y, std::uint8_t r, std::uint8_t g, std::uint8_t b);
 };
 
-// PNG bytes of the image. O(pixels).
+// PNG bytes of the image; the same image gives the same bytes. O(pixels).
 std::vector<std::uint8_t> encode_png(const Image& image);
 
 // Writes the image through a temporary file. Throws InputError on failure.
