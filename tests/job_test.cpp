@@ -205,6 +205,45 @@ TEST_CASE("stages.hex pillow, split and valence_weight reach the hex options; ba
   CHECK(job_error_path(head + R"({"valence_weight": -1}}})") == "/stages/hex/valence_weight");
 }
 
+TEST_CASE("--set STAGE.KEY=VALUE overrides stage options as the job file's stages object would") {
+  io::Job job = io::parse_job(R"({"components": [{"file": "a.obj"}], "stages": {"hex": {"pillow": "never"}}})", "job.json");
+  io::apply_stage_settings(job, {"surface.sparsify=always", "stages.hex.untangle_rounds=200", "hex.pillow=always",
+                                 "surface.sparsify_tolerance=0.4", "hex.smooth=false", "surface.sparsify=\"never\""});
+  CHECK(job.surface.sparsify == "never");  // the later setting wins; a quoted string is JSON
+  CHECK(job.hex.untangle_rounds == 200);
+  CHECK(job.hex.pillow == "always");
+  CHECK(job.surface.sparsify_tolerance == doctest::Approx(0.4));
+  CHECK(!job.hex.smooth);
+  CHECK(job.hex.max_backtracks == io::Job{}.hex.max_backtracks);  // untouched
+  io::apply_stage_settings(job, {});
+  CHECK(job.hex.pillow == "always");
+  const auto error_of = [](const std::string& setting) {
+    io::Job j;
+    try {
+      io::apply_stage_settings(j, {setting});
+    } catch (const JobError& e) {
+      return std::string(e.what());
+    }
+    return std::string("<no error>");
+  };
+  CHECK(error_of("hex.pillow=sometimes").find("--set stages/hex/pillow") == 0);
+  CHECK(error_of("hex.untangle_rounds=abc").find("expected an integer") != std::string::npos);
+  CHECK(error_of("surface.nope=1").find("--set stages/surface/nope: unknown key") == 0);
+  CHECK(error_of("mesh.x=1").find("--set stages/mesh: unknown key") == 0);
+  CHECK(error_of("surface.sparsify").find("expected STAGE.KEY=VALUE") != std::string::npos);
+  CHECK(error_of("=1").find("expected STAGE.KEY=VALUE") != std::string::npos);
+  CHECK(error_of("hex..pillow=1").find("empty key") != std::string::npos);
+  // The binary: a bad setting is a usage error (2) naming it; a good one runs.
+  const fs::path dir = fresh_dir("set");
+  Cmd r = run_binary("mesh " + std::string(HEXCYCLE_SOURCE_DIR) + "/models/cylinder.obj --set hex.pillow=sometimes");
+  CHECK(r.exit_code == 2);
+  CHECK(r.err.find("--set stages/hex/pillow") != std::string::npos);
+  r = run_binary("mesh " + std::string(HEXCYCLE_SOURCE_DIR) + "/models/cylinder.obj --set hex.pillow=always -o " +
+                 (dir / "c.vtk").string());
+  CHECK(r.exit_code == 0);
+  CHECK(fs::exists(dir / "c.vtk"));
+}
+
 TEST_CASE("stages.hex.untangle_rounds reaches the smoother; bad values name their path") {
   const std::string head = R"({"components": [{"file": "a.obj"}], "stages": {"hex": )";
   CHECK(io::hex_options(io::parse_job(head + "{}}}", "j").hex, "c", 0).embed.smoothing.max_untangle_rounds == 60);

@@ -1,4 +1,4 @@
-// `hexcycle mesh SURFACE [--size H | --input-density] [-o OUT] [--surface-out S] [--json]`: the one-shot form of a
+// `hexcycle mesh SURFACE [--size H | --input-density] [-o OUT] [--surface-out S] [--json] [--set K=V ...]`: the one-shot form of a
 // job for one model file (DESIGN.md): every closed component goes through the stages of
 // io/pipeline.h; the hex meshes go to OUT (.vtk .vtu .msh .mesh), the final quad surfaces to S
 // (.obj .vtk), a JSON summary to stdout with --json. Exit 0 ok, 1 a component failed to mesh
@@ -15,6 +15,7 @@
 #include "core/errors.h"
 #include "hex/quality.h"
 #include "io/hex_io.h"
+#include "io/job.h"
 #include "io/model.h"
 #include "io/pipeline.h"
 #include "io/surface_io.h"
@@ -29,6 +30,7 @@ void add_mesh_command(CLI::App& root, std::vector<Command>& out) {
     std::string output;
     std::string surface_out;
     bool json = false;
+    std::vector<std::string> settings;
   };
   auto args = std::make_shared<Args>();
   CLI::App* app = root.add_subcommand("mesh", "Hexahedral mesh of every closed component of one surface file");
@@ -41,6 +43,7 @@ void add_mesh_command(CLI::App& root, std::vector<Command>& out) {
   app->add_option("-o,--output", args->output, "Hex mesh file (.vtk .vtu .msh .mesh)");
   app->add_option("--surface-out", args->surface_out, "Final quad surface (.obj .vtk)");
   app->add_flag("--json", args->json, "JSON summary on stdout");
+  app->add_option("--set", args->settings, "A stage option as in a job file, STAGE.KEY=VALUE (e.g. surface.sparsify=always); repeatable");
   out.push_back({app, [args]() {
                    if (args->size && !(*args->size > 0)) throw std::invalid_argument("--size must be a positive length");
                    for (int which = 0; which < 2; ++which) {
@@ -63,6 +66,7 @@ void add_mesh_command(CLI::App& root, std::vector<Command>& out) {
                    }
                    if (args->input_density) job.density.type = "input";
                    job.output.timings = true;
+                   io::apply_stage_settings(job, args->settings);
                    using Clock = std::chrono::steady_clock;
                    const auto t0 = Clock::now();
                    const io::LoadedModel model = io::load_model_file(args->path, args->path, {});

@@ -6,6 +6,7 @@
 
 #include "cli/commands.h"
 #include "core/errors.h"
+#include "io/job.h"
 #include "io/run_job.h"
 
 #ifndef HEXCYCLE_SOURCE_DIR
@@ -38,16 +39,19 @@ void add_run_command(CLI::App& root, std::vector<Command>& out) {
   struct Args {
     std::string job;
     std::string output;
+    std::vector<std::string> settings;
   };
   auto args = std::make_shared<Args>();
   CLI::App* app = root.add_subcommand("run", "Run a JSON job (default: the bundled configs/default.json)");
   app->add_option("JOB", args->job, "Job file (.json)");
   app->add_option("-o,--output-dir", args->output, "Override the job's output directory");
+  app->add_option("--set", args->settings, "Override a stage option, STAGE.KEY=VALUE (e.g. hex.pillow=always); repeatable");
   out.push_back({app, [args]() {
                    const std::string path = args->job.empty() ? default_job(nullptr) : args->job;
                    spdlog::info("job {}", path);
                    io::Job job = io::load_job(path);
                    if (!args->output.empty()) job.output.directory = args->output;
+                   io::apply_stage_settings(job, args->settings);
                    const io::RunResult r = io::run_job(job);
                    for (const std::string& f : r.written) spdlog::info("wrote {}", f);
                    spdlog::info("{} components, {} failed", r.components, r.failed);

@@ -126,6 +126,85 @@ std::vector<std::string> parse_formats(const Node& n, std::initializer_list<cons
   return out;
 }
 
+// The "stages" object (job files and `hexcycle mesh --set`).
+void parse_stages(const Node& s, Job& job) {
+  s.expect_object({"load", "surface", "hex"});
+  if (s.has("surface")) {
+    const Node su = s.at("surface");
+    su.expect_object({"modify", "sparsify", "plane_angle", "sparsify_min_angle", "sparsify_tolerance", "sparsify_max_edge",
+                      "sharp_angle", "smooth_sweeps"});
+    if (su.has("modify")) job.surface.modify = su.at("modify").boolean();
+    if (su.has("sparsify")) {
+      job.surface.sparsify = su.at("sparsify").str();
+      if (job.surface.sparsify != "auto" && job.surface.sparsify != "always" && job.surface.sparsify != "never") {
+        su.at("sparsify").fail("must be \"auto\", \"always\" or \"never\"");
+      }
+    }
+    // A number in [lo, hi], `what` saying in what unit.
+    const auto number_in = [&](const char* key, double* value, double lo, double hi, const std::string& what) {
+      if (!su.has(key)) return;
+      *value = su.at(key).number();
+      if (!(*value >= lo && *value <= hi)) su.at(key).fail("must be in [" + number_text(lo) + ", " + number_text(hi) + "] " + what);
+    };
+    number_in("plane_angle", &job.surface.plane_angle, 0, 10, "degrees");
+    number_in("sparsify_min_angle", &job.surface.sparsify_min_angle, 0, 40, "degrees");
+    number_in("sparsify_tolerance", &job.surface.sparsify_tolerance, 0, 1, "(a fraction of the target size)");
+    number_in("sparsify_max_edge", &job.surface.sparsify_max_edge, 1, 10, "(a multiple of the target size)");
+    number_in("sharp_angle", &job.surface.sharp_angle, 1, 90, "degrees");
+    if (su.has("smooth_sweeps")) {
+      job.surface.smooth_sweeps = su.at("smooth_sweeps").integer();
+      if (!(job.surface.smooth_sweeps >= 0 && job.surface.smooth_sweeps <= 1000)) su.at("smooth_sweeps").fail("must be in [0, 1000]");
+    }
+  }
+  if (s.has("load")) {
+    const Node l = s.at("load");
+    l.expect_object({"fix_orientation"});
+    if (l.has("fix_orientation")) job.load.fix_orientation = l.at("fix_orientation").boolean();
+  }
+  if (s.has("hex")) {
+    const Node h = s.at("hex");
+    h.expect_object({"enabled", "sharp_angle", "max_backtracks", "max_depth", "sweeps", "search_checks",
+                     "lookahead_checks", "smooth", "untangle_rounds", "pillow", "valence_weight", "valence_retry",
+                     "split"});
+    HexStageOptions& x = job.hex;
+    if (h.has("enabled")) x.enabled = h.at("enabled").boolean();
+    if (h.has("sharp_angle")) {
+      x.sharp_angle = h.at("sharp_angle").number();
+      if (!(x.sharp_angle > 0 && x.sharp_angle < 180)) h.at("sharp_angle").fail("the sharp angle must be in (0, 180) degrees");
+    }
+    auto count = [&](const char* key, int& dst) {
+      if (!h.has(key)) return;
+      dst = h.at(key).integer();
+      if (dst < 0) h.at(key).fail("must be at least 0");
+    };
+    count("max_backtracks", x.max_backtracks);
+    count("max_depth", x.max_depth);
+    count("sweeps", x.sweeps);
+    count("search_checks", x.search_checks);
+    count("lookahead_checks", x.lookahead_checks);
+    count("untangle_rounds", x.untangle_rounds);
+    if (h.has("smooth")) x.smooth = h.at("smooth").boolean();
+    if (h.has("pillow")) {
+      x.pillow = h.at("pillow").str();
+      if (x.pillow != "auto" && x.pillow != "always" && x.pillow != "never") {
+        h.at("pillow").fail("must be \"auto\", \"always\" or \"never\"");
+      }
+    }
+    if (h.has("split")) {
+      x.split = h.at("split").str();
+      if (x.split != "auto" && x.split != "never") h.at("split").fail("must be \"auto\" or \"never\"");
+    }
+    if (h.has("valence_weight")) {
+      x.valence_weight = h.at("valence_weight").number();
+      if (!(x.valence_weight >= 0 && x.valence_weight <= 100)) h.at("valence_weight").fail("must be in [0, 100]");
+    }
+    if (h.has("valence_retry")) {
+      x.valence_retry = h.at("valence_retry").number();
+      if (!(x.valence_retry >= 0 && x.valence_retry <= 100)) h.at("valence_retry").fail("must be in [0, 100]");
+    }
+  }
+}
+
 }  // namespace
 
 Job parse_job(const std::string& text, const std::string& path) {
@@ -243,84 +322,7 @@ Job parse_job(const std::string& text, const std::string& path) {
       d.at("type").fail("unknown density type '" + job.density.type + "' (known: keep, uniform, input)");
     }
   }
-  if (root.has("stages")) {
-    const Node s = root.at("stages");
-    s.expect_object({"load", "surface", "hex"});
-    if (s.has("surface")) {
-      const Node su = s.at("surface");
-      su.expect_object({"modify", "sparsify", "plane_angle", "sparsify_min_angle", "sparsify_tolerance", "sparsify_max_edge",
-                        "sharp_angle", "smooth_sweeps"});
-      if (su.has("modify")) job.surface.modify = su.at("modify").boolean();
-      if (su.has("sparsify")) {
-        job.surface.sparsify = su.at("sparsify").str();
-        if (job.surface.sparsify != "auto" && job.surface.sparsify != "always" && job.surface.sparsify != "never") {
-          su.at("sparsify").fail("must be \"auto\", \"always\" or \"never\"");
-        }
-      }
-      // A number in [lo, hi], `what` saying in what unit.
-      const auto number_in = [&](const char* key, double* value, double lo, double hi, const std::string& what) {
-        if (!su.has(key)) return;
-        *value = su.at(key).number();
-        if (!(*value >= lo && *value <= hi)) su.at(key).fail("must be in [" + number_text(lo) + ", " + number_text(hi) + "] " + what);
-      };
-      number_in("plane_angle", &job.surface.plane_angle, 0, 10, "degrees");
-      number_in("sparsify_min_angle", &job.surface.sparsify_min_angle, 0, 40, "degrees");
-      number_in("sparsify_tolerance", &job.surface.sparsify_tolerance, 0, 1, "(a fraction of the target size)");
-      number_in("sparsify_max_edge", &job.surface.sparsify_max_edge, 1, 10, "(a multiple of the target size)");
-      number_in("sharp_angle", &job.surface.sharp_angle, 1, 90, "degrees");
-      if (su.has("smooth_sweeps")) {
-        job.surface.smooth_sweeps = su.at("smooth_sweeps").integer();
-        if (!(job.surface.smooth_sweeps >= 0 && job.surface.smooth_sweeps <= 1000)) su.at("smooth_sweeps").fail("must be in [0, 1000]");
-      }
-    }
-    if (s.has("load")) {
-      const Node l = s.at("load");
-      l.expect_object({"fix_orientation"});
-      if (l.has("fix_orientation")) job.load.fix_orientation = l.at("fix_orientation").boolean();
-    }
-    if (s.has("hex")) {
-      const Node h = s.at("hex");
-      h.expect_object({"enabled", "sharp_angle", "max_backtracks", "max_depth", "sweeps", "search_checks",
-                       "lookahead_checks", "smooth", "untangle_rounds", "pillow", "valence_weight", "valence_retry",
-                       "split"});
-      HexStageOptions& x = job.hex;
-      if (h.has("enabled")) x.enabled = h.at("enabled").boolean();
-      if (h.has("sharp_angle")) {
-        x.sharp_angle = h.at("sharp_angle").number();
-        if (!(x.sharp_angle > 0 && x.sharp_angle < 180)) h.at("sharp_angle").fail("the sharp angle must be in (0, 180) degrees");
-      }
-      auto count = [&](const char* key, int& dst) {
-        if (!h.has(key)) return;
-        dst = h.at(key).integer();
-        if (dst < 0) h.at(key).fail("must be at least 0");
-      };
-      count("max_backtracks", x.max_backtracks);
-      count("max_depth", x.max_depth);
-      count("sweeps", x.sweeps);
-      count("search_checks", x.search_checks);
-      count("lookahead_checks", x.lookahead_checks);
-      count("untangle_rounds", x.untangle_rounds);
-      if (h.has("smooth")) x.smooth = h.at("smooth").boolean();
-      if (h.has("pillow")) {
-        x.pillow = h.at("pillow").str();
-        if (x.pillow != "auto" && x.pillow != "always" && x.pillow != "never") {
-          h.at("pillow").fail("must be \"auto\", \"always\" or \"never\"");
-        }
-      }
-      if (h.has("split")) {
-        x.split = h.at("split").str();
-        if (x.split != "auto" && x.split != "never") h.at("split").fail("must be \"auto\" or \"never\"");
-      }
-      if (h.has("valence_weight")) {
-        x.valence_weight = h.at("valence_weight").number();
-        if (!(x.valence_weight >= 0 && x.valence_weight <= 100)) h.at("valence_weight").fail("must be in [0, 100]");
-      }
-      if (h.has("valence_retry")) {
-        x.valence_retry = h.at("valence_retry").number();
-        if (!(x.valence_retry >= 0 && x.valence_retry <= 100)) h.at("valence_retry").fail("must be in [0, 100]");
-      }
-    }
-  }
+  if (root.has("stages")) parse_stages(root.at("stages"), job);
   if (root.has("output")) {
     const Node o = root.at("output");
     o.expect_object({"directory", "surface", "report", "timings", "pictures", "hex"});
@@ -333,6 +335,34 @@ Job parse_job(const std::string& text, const std::string& path) {
     if (o.has("pictures")) job.output.pictures = o.at("pictures").boolean();
   }
   return job;
+}
+
+void apply_stage_settings(Job& job, const std::vector<std::string>& settings) {
+  json stages = json::object();
+  for (const std::string& setting : settings) {
+    const std::size_t eq = setting.find('=');
+    std::string key = setting.substr(0, eq);
+    if (key.rfind("stages.", 0) == 0) key = key.substr(7);
+    if (eq == std::string::npos || key.empty() || key.front() == '.' || key.back() == '.') {
+      throw JobError("--set " + setting, "expected STAGE.KEY=VALUE, for example surface.sparsify=always");
+    }
+    const std::string text = setting.substr(eq + 1);
+    json value = json::parse(text, nullptr, false);  // a number, true/false or a quoted string; else the text itself
+    if (value.is_discarded()) value = text;
+    json* at = &stages;
+    for (std::size_t from = 0;;) {
+      const std::size_t dot = key.find('.', from);
+      const std::string part = key.substr(from, dot == std::string::npos ? std::string::npos : dot - from);
+      if (part.empty()) throw JobError("--set " + setting, "empty key between dots");
+      if (at->is_null()) *at = json::object();
+      if (!at->is_object()) throw JobError("--set " + setting, "'" + part + "' is set inside a value");
+      at = &(*at)[part];
+      if (dot == std::string::npos) break;
+      from = dot + 1;
+    }
+    *at = std::move(value);
+  }
+  parse_stages(Node{stages, "--set stages"}, job);
 }
 
 Job load_job(const std::string& path) {

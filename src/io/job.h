@@ -91,6 +91,12 @@ struct Job {
 // paths. Throws JobError(JSON path, problem). O(size).
 Job parse_job(const std::string& text, const std::string& path);
 
+// Applies `hexcycle mesh --set` settings "STAGE.KEY=VALUE" (an optional "stages." first) to
+// job's stage options, checked as the job file's "stages" object is; VALUE is read as JSON
+// (a number, true, false, "text"), and as a string when it is not JSON. Later settings of the
+// same key win. Throws JobError naming the setting. O(total length).
+void apply_stage_settings(Job& job, const std::vector<std::string>& settings);
+
 // Reads the file and parses it. Throws InputError if unreadable, JobError if invalid.
 Job load_job(const std::string& path);
 
