@@ -1,0 +1,378 @@
+#include "surface/collapse.h"
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <set>
+#include <stdexcept>
+#include <vector>
+
+#include "core/chords.h"
+#include "core/errors.h"
+#include "core/topology.h"
+#include "surface/project.h"
+
+namespace hexcycle::surface {
+
+namespace {
+
+using Quad = std::array<std::uint32_t, 4>;
+
+// The working mesh: quads over stable vertex ids (the input's; a merged vertex keeps one of
+// the two), with each quad's group and region. Vertices no quad uses are dropped when a
+// SurfaceMesh is built.
+struct State {
+  std::vector<Vec3> pos;
+  std::vector<Quad> quads;
+  std::vector<int> group;
+  std::vector<std::uint32_t> region;
+};
+
+struct Built {
+  SurfaceMesh mesh;
+  std::vector<std::uint32_t> stable;  // mesh vertex -> stable id
+  std::vector<std::uint32_t> local;   // stable id -> mesh vertex (UINT32_MAX when unused)
+};
+
+Built build(const State& s) {
+  Built b;
+  b.local.assign(s.pos.size(), UINT32_MAX);
+  PolyMesh p;
+  for (std::size_t f = 0; f < s.quads.size(); ++f) {
+    Quad q = s.quads[f];
+    for (std::uint32_t& v : q) {
+      if (b.local[v] == UINT32_MAX) {
+        b.local[v] = static_cast<std::uint32_t>(p.points.size());
+        p.points.push_back(s.pos[v]);
+        b.stable.push_back(v);
+      }
+      v = b.local[v];
+    }
+    p.add_face({q[0], q[1], q[2], q[3]}, s.group[f]);
+  }
+  b.mesh = SurfaceMesh::from_poly(p);
+  return b;
+}
+
+Vec3 face_normal(const SurfaceMesh& m, FaceId f) {
+  Vec3 n;
+  const std::vector<VertexId> vs = m.face_vertices(f);
+  for (std::size_t i = 0; i < vs.size(); ++i) n += cross(m.position(vs[i]), m.position(vs[(i + 1) % vs.size()]));
+  return normalized(n);
+}
+
+// Regions: faces joined across edges of one face group that bend by at most sharp_angle_deg.
+std::vector<std::uint32_t> regions(const SurfaceMesh& m, double sharp_angle_deg) {
+  const double cos_sharp = std::cos(sharp_angle_deg * 3.14159265358979323846 / 180);
+  std::vector<std::uint32_t> reg(m.num_faces(), UINT32_MAX);
+  std::uint32_t next = 0;
+  for (FaceId f : m.faces()) {
+    if (reg[f.idx()] != UINT32_MAX) continue;
+    std::vector<FaceId> stack{f};
+    reg[f.idx()] = next;
+    while (!stack.empty()) {
+      const FaceId g = stack.back();
+      stack.pop_back();
+      HalfedgeId h = m.halfedge(g);
+      for (std::uint32_t k = 0; k < m.valence(g); ++k, h = m.next(h)) {
+        const FaceId o = m.face(SurfaceMesh::twin(h));
+        if (reg[o.idx()] != UINT32_MAX || m.group(o) != m.group(g)) continue;
+        if (dot(face_normal(m, g), face_normal(m, o)) < cos_sharp) continue;
+        reg[o.idx()] = next;
+        stack.push_back(o);
+      }
+    }
+    ++next;
+  }
+  return reg;
+}
+
+class Collapser {
+ public:
+  Collapser(const SurfaceMesh& input, const CollapseOptions& o)
+      : o_(o), region_of_face_(regions(input, o.sharp_angle_deg)), projector_(input.to_poly(), region_of_face_, {}) {
+    for (VertexId v : input.vertices()) s_.pos.push_back(input.position(v));
+    for (FaceId f : input.faces()) {
+      const std::vector<VertexId> vs = input.face_vertices(f);
+      s_.quads.push_back({vs[0].idx(), vs[1].idx(), vs[2].idx(), vs[3].idx()});
+      s_.group.push_back(input.group(f));
+      s_.region.push_back(region_of_face_[f.idx()]);
+    }
+    original_ = s_.pos;
+    feature_.assign(s_.pos.size(), 0);
+    for (VertexId v : input.vertices()) feature_[v.idx()] = on_feature(input, v) ? 1 : 0;
+  }
+
+  CollapseStats run(SurfaceMesh* out) {
+    CollapseStats st;
+    st.quads_before = s_.quads.size();
+    Built b = build(s_);
+    std::set<std::array<std::uint32_t, 5>> refused;  // (sorted quad's stable ids, merged corner)
+    for (bool first = true;; first = false) {
+      const ChordSet chords = compute_chords(b.mesh);
+      std::size_t crossings = 0;
+      for (const Chord& c : chords.chords) crossings += c.self_crossings;
+      if (first) {
+        st.self_crossings_before = crossings;
+        st.self_intersecting_before = chords.self_intersecting();
+      }
+      st.self_crossings_after = crossings;
+      st.self_intersecting_after = chords.self_intersecting();
+      if (crossings == 0) break;
+      bool taken = false;
+      for (const Chord& c : chords.chords) {
+        for (FaceId q : c.self_crossing_quads) {
+          // The two passes through q: entering through x1 (leaving x2), and through y1 (leaving y2).
+          std::size_t i = c.quads.size(), j = c.quads.size();
+          for (std::size_t k = 0; k < c.quads.size(); ++k) {
+            if (c.quads[k] != q) continue;
+            (i == c.quads.size() ? i : j) = k;
+          }
+          const HalfedgeId x1 = c.crossed[i], x2 = b.mesh.next(b.mesh.next(x1));
+          const HalfedgeId y1 = c.crossed[j], y2 = b.mesh.next(b.mesh.next(y1));
+          // Joining x2 to y1 and y2 to x1 (around their shared corners) splits the chord; the
+          // corners to merge are then the other two.
+          const VertexId keep1 = shared_corner(b.mesh, x2, y1), keep2 = shared_corner(b.mesh, x1, y2);
+          std::vector<VertexId> rest;
+          for (VertexId v : b.mesh.face_vertices(q)) {
+            if (v != keep1 && v != keep2) rest.push_back(v);
+          }
+          if (rest.size() != 2) throw std::logic_error("collapse: a self-crossing quad's passes do not meet at two corners");
+          const std::array<std::array<VertexId, 2>, 2> diagonals{{{rest[0], rest[1]}, {keep1, keep2}}};
+          for (int d = 0; d < 2 && !taken; ++d) {
+            std::array<std::uint32_t, 5> key{};
+            const std::vector<VertexId> qv = b.mesh.face_vertices(q);
+            for (int k = 0; k < 4; ++k) key[k] = b.stable[qv[k].idx()];
+            std::sort(key.begin(), key.begin() + 4);
+            key[4] = b.stable[diagonals[d][0].idx()] ^ (static_cast<std::uint32_t>(d) << 31);
+            if (refused.count(key)) continue;
+            std::vector<std::uint32_t> ring;
+            if (try_collapse(b, q, diagonals[d][0], diagonals[d][1], &ring)) {
+              ++st.collapses;
+              st.splitting += d == 0 ? 1 : 0;
+              taken = true;
+              // A refusal near the change is tried again.
+              const std::set<std::uint32_t> touched(ring.begin(), ring.end());
+              for (auto it = refused.begin(); it != refused.end();) {
+                const bool near = std::any_of(it->begin(), it->begin() + 4, [&](std::uint32_t v) { return touched.count(v) > 0; });
+                it = near ? refused.erase(it) : std::next(it);
+              }
+            } else {
+              ++st.refused;
+              refused.insert(key);
+            }
+          }
+          if (taken) break;
+        }
+        if (taken) break;
+      }
+      if (!taken) break;
+      b = build(s_);
+    }
+    // The output's guarantees.
+    if (!b.mesh.is_quad_mesh() || genus(b.mesh) != 0 || !is_connected(b.mesh)) {
+      throw std::logic_error("collapse guarantee 'closed genus-0 quad mesh' broken on component '" + o_.name + "'");
+    }
+    if (find_non_simple(b.mesh)) throw std::logic_error("collapse guarantee 'simple' broken on component '" + o_.name + "'");
+    if (find_3connectivity_violation(b.mesh)) {
+      throw std::logic_error("collapse guarantee '3-connected' broken on component '" + o_.name + "'");
+    }
+    if (st.self_crossings_after > st.self_crossings_before) {
+      throw std::logic_error("collapse guarantee 'no new self-crossing' broken on component '" + o_.name + "'");
+    }
+    st.quads_after = b.mesh.num_faces();
+    for (VertexId v : b.mesh.vertices()) st.moved += b.mesh.position(v) != original_[b.stable[v.idx()]] ? 1 : 0;
+    st.min_corner_sine = 1;
+    for (FaceId f : b.mesh.faces()) st.min_corner_sine = std::min(st.min_corner_sine, corner_sine(b.mesh, f, s_.region[f.idx()]));
+    *out = std::move(b.mesh);
+    return st;
+  }
+
+ private:
+  static VertexId shared_corner(const SurfaceMesh& m, HalfedgeId g, HalfedgeId h) {
+    if (m.next(g) == h) return m.to(g);
+    if (m.next(h) == g) return m.to(h);
+    throw std::logic_error("collapse: two passes of a chord through a quad do not cross");
+  }
+
+  // Mesh faces are in State order (build() adds them so), so face f's region is s_.region[f].
+  // A point is on a feature when it touches two regions on the input (it stays so when the
+  // faces of one side around it go) or now.
+  bool is_feature(const Built& b, VertexId v) const { return feature_[b.stable[v.idx()]] || on_feature(b.mesh, v); }
+  bool on_feature(const SurfaceMesh& m, VertexId v) const {
+    const HalfedgeId h0 = m.halfedge(v);
+    const std::uint32_t r = s_.region[m.face(h0).idx()];
+    for (HalfedgeId h = m.rotate(h0); h != h0; h = m.rotate(h)) {
+      if (s_.region[m.face(h).idx()] != r) return true;
+    }
+    return false;
+  }
+
+  // Smallest corner sine of quad f about the input's normal at its centre (in its region).
+  double corner_sine(const SurfaceMesh& m, FaceId f, std::uint32_t region) const {
+    const std::vector<VertexId> c = m.face_vertices(f);
+    Vec3 centre;
+    for (VertexId v : c) centre += m.position(v);
+    const Vec3 n = projector_.nearest(centre * 0.25, false, region).second;
+    double worst = 1;
+    for (std::size_t k = 0; k < 4; ++k) {
+      const Vec3 p = m.position(c[k]);
+      const Vec3 a = m.position(c[(k + 1) % 4]) - p, b = m.position(c[(k + 3) % 4]) - p;
+      const double len = norm(a) * norm(b);
+      worst = std::min(worst, len > 0 ? dot(cross(a, b), n) / len : -1.0);
+    }
+    return worst;
+  }
+
+  // Removes quad q of b.mesh merging corner w into corner u, smooths, checks; on success
+  // updates s_ and returns the stable ids of the smoothed ring.
+  bool try_collapse(const Built& b, FaceId q, VertexId u, VertexId w, std::vector<std::uint32_t>* ring_out) {
+    const SurfaceMesh& m = b.mesh;
+    const bool fu = is_feature(b, u), fw = is_feature(b, w);
+    if (fu && fw) return false;
+    if (fw) std::swap(u, w);  // u is the feature point, if there is one
+    const bool u_fixed = fu || fw;
+    // Local topology: no other face has both corners; they share no neighbour but q's other two
+    // corners, which keep degree >= 3.
+    std::set<std::uint32_t> nu;
+    for (HalfedgeId h = m.halfedge(u), h0 = h;;) {
+      nu.insert(m.to(h).idx());
+      if (m.face(h) != q) {
+        for (VertexId x : m.face_vertices(m.face(h))) {
+          if (x == w) return false;
+        }
+      }
+      h = m.rotate(h);
+      if (h == h0) break;
+    }
+    std::size_t common = 0;
+    for (HalfedgeId h = m.halfedge(w), h0 = h;;) {
+      common += nu.count(m.to(h).idx());
+      h = m.rotate(h);
+      if (h == h0) break;
+    }
+    if (common != 2 || nu.count(w.idx())) return false;
+    for (VertexId x : m.face_vertices(q)) {
+      if (x != u && x != w && m.degree(x) < 4) return false;
+    }
+    // The candidate state.
+    State t = s_;
+    const std::uint32_t su = b.stable[u.idx()], sw = b.stable[w.idx()];
+    const std::uint32_t q_region = s_.region[q.idx()];
+    t.quads.erase(t.quads.begin() + q.idx());
+    t.group.erase(t.group.begin() + q.idx());
+    t.region.erase(t.region.begin() + q.idx());
+    for (Quad& f : t.quads) {
+      for (std::uint32_t& v : f) v = v == sw ? su : v;
+    }
+    if (!u_fixed) t.pos[su] = projector_.nearest((s_.pos[su] + s_.pos[sw]) * 0.5, false, q_region).first;
+    Built c;
+    try {
+      c = build(t);
+    } catch (const std::exception&) {
+      return false;
+    }
+    if (!c.mesh.is_quad_mesh() || genus(c.mesh) != 0 || !is_connected(c.mesh) || find_non_simple(c.mesh) ||
+        find_3connectivity_violation(c.mesh)) {
+      return false;
+    }
+    // The two rings around the merged vertex, and their quads.
+    const VertexId mv(c.local[su]);
+    std::vector<VertexId> ring{mv};
+    std::set<std::uint32_t> in_ring{mv.idx()};
+    for (int step = 0; step < 2; ++step) {
+      const std::vector<VertexId> frontier = ring;
+      for (VertexId v : frontier) {
+        for (HalfedgeId h = c.mesh.halfedge(v), h0 = h;;) {
+          for (VertexId x : c.mesh.face_vertices(c.mesh.face(h))) {
+            if (in_ring.insert(x.idx()).second) ring.push_back(x);
+          }
+          h = c.mesh.rotate(h);
+          if (h == h0) break;
+        }
+      }
+    }
+    std::vector<FaceId> ring_faces;
+    for (VertexId v : ring) {
+      for (HalfedgeId h = c.mesh.halfedge(v), h0 = h;;) {
+        ring_faces.push_back(c.mesh.face(h));
+        h = c.mesh.rotate(h);
+        if (h == h0) break;
+      }
+    }
+    std::sort(ring_faces.begin(), ring_faces.end());
+    ring_faces.erase(std::unique(ring_faces.begin(), ring_faces.end()), ring_faces.end());
+    // Smoothing on the input (as project_refinement's): half way to the mean over the vertex's
+    // quads (v, a, b, c) of a + c - b, put back on the input in its region; kept when its
+    // quads' smallest corner sine stays at least the smaller of what it was and 0.5.
+    const auto sine_of = [&](FaceId f) { return corner_sine(c.mesh, f, t.region[f.idx()]); };
+    for (int sweep = 0; sweep < o_.smooth_sweeps; ++sweep) {
+      for (VertexId v : ring) {
+        if (feature_[c.stable[v.idx()]] || on_feature_in(c.mesh, t, v)) continue;
+        std::vector<FaceId> fs;
+        Vec3 mean;
+        for (HalfedgeId h = c.mesh.halfedge(v), h0 = h;;) {
+          const FaceId f = c.mesh.face(h);
+          fs.push_back(f);
+          const HalfedgeId a = c.mesh.next(h), opp = c.mesh.next(a), last = c.mesh.next(opp);
+          mean += c.mesh.position(c.mesh.to(h)) + c.mesh.position(c.mesh.from(last)) - c.mesh.position(c.mesh.to(a));
+          h = c.mesh.rotate(h);
+          if (h == h0) break;
+        }
+        mean = mean / static_cast<double>(fs.size());
+        const Vec3 p = c.mesh.position(v);
+        const Vec3 target = projector_.nearest(p + (mean - p) * 0.5, false, t.region[fs[0].idx()]).first;
+        double before = 1, after = 1;
+        for (FaceId f : fs) before = std::min(before, sine_of(f));
+        c.mesh.set_position(v, target);
+        for (FaceId f : fs) after = std::min(after, sine_of(f));
+        if (after < std::min(before, 0.5)) c.mesh.set_position(v, p);
+      }
+    }
+    for (FaceId f : ring_faces) {
+      if (sine_of(f) < o_.min_corner_sine) return false;
+    }
+    for (VertexId v : ring) t.pos[c.stable[v.idx()]] = c.mesh.position(v);
+    s_ = std::move(t);
+    ring_out->clear();
+    for (VertexId v : ring) ring_out->push_back(c.stable[v.idx()]);
+    return true;
+  }
+
+  static bool on_feature_in(const SurfaceMesh& m, const State& t, VertexId v) {
+    const HalfedgeId h0 = m.halfedge(v);
+    const std::uint32_t r = t.region[m.face(h0).idx()];
+    for (HalfedgeId h = m.rotate(h0); h != h0; h = m.rotate(h)) {
+      if (t.region[m.face(h).idx()] != r) return true;
+    }
+    return false;
+  }
+
+  const CollapseOptions& o_;
+  std::vector<std::uint32_t> region_of_face_;
+  Projector projector_;
+  State s_;
+  std::vector<Vec3> original_;
+  std::vector<char> feature_;  // per stable id: on a feature line of the input
+};
+
+}  // namespace
+
+CollapseResult collapse_self_crossings(const SurfaceMesh& input, const CollapseOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (!input.is_quad_mesh()) throw MeshingError(options.name, "collapse", "the surface is not all quads");
+  if (!is_connected(input) || genus(input) != 0) throw MeshingError(options.name, "collapse", "the surface is not a connected genus-0 surface");
+  if (const auto w = find_non_simple(input)) throw MeshingError(options.name, "collapse", "the surface is not simple: " + *w);
+  if (const auto w = find_3connectivity_violation(input)) {
+    throw MeshingError(options.name, "collapse", "the surface is not 3-connected: " + *w);
+  }
+  CollapseResult r;
+  Collapser c(input, options);
+  r.stats = c.run(&r.mesh);
+  r.stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+}  // namespace hexcycle::surface

@@ -1,0 +1,67 @@
+#pragma once
+// Self-crossings of chords removed at the input's density, by diagonal collapses: the
+// alternative to §3.1 (surface/cancel.h) for a surface that keeps its density (no refinement),
+// where §3.1's split into four quadruples the quads and its long chords are hard to eliminate.
+//
+// A chord that passes quad q twice crosses itself there: four ends of it leave q, one through
+// each side. Removing q and merging two opposite corners of it into one vertex joins those ends
+// in two pairs around the other two corners (a "smoothing" of the crossing in knot-diagram
+// terms): merging corners a and c joins the two ends beside b and the two beside d. Every other
+// crossing of every chord stays as it was, so each collapse removes exactly one self-crossing
+// quad of one chord, or more when the smoothing splits the chord into two (the Seifert choice:
+// the ends joined are an exit of one pass and the entry of the other, so each of the two loops
+// of the chord between its passes through q closes up by itself and their crossings with each
+// other are no longer self-crossings). The splitting diagonal is tried first, then the other.
+// Collapsing keeps the mesh all quads and of the same genus (one face, one vertex and two edges
+// fewer).
+//
+// A collapse is taken only when the result is still simple and 3-connected (the other two
+// corners keep degree >= 3, the merged corners share no other neighbour: checked on the whole
+// mesh), no feature line changes (faces are grouped into regions split by edges bending more
+// than sharp_angle_deg and by face groups; two corners that both touch more than one region are
+// never merged, and a merged vertex touching one keeps its position), and after smoothing the
+// two rings of quads around the merged vertex on the input every quad there has all corners
+// turning by a sine of at least min_corner_sine about the input's normal. The merged vertex
+// of two free corners starts at their midpoint put on the input. Points move only onto the
+// input's faces of their region, so the surface stays the input's. A self-crossing whose
+// collapses are all refused stays (§3.1 then splits what is left); a refused candidate is tried
+// again after a later collapse touches its quad.
+#include <cstddef>
+#include <string>
+
+#include "core/surface_mesh.h"
+
+namespace hexcycle::surface {
+
+struct CollapseOptions {
+  std::string name = "surface";  // names the component in errors
+  double sharp_angle_deg = 30;   // input edges bending more (or between face groups) are feature lines
+  double min_corner_sine = 0.1;  // corners near a collapse, after smoothing, turn at least this much
+  int smooth_sweeps = 10;        // smoothing sweeps over the two rings of quads around each collapse
+};
+
+struct CollapseStats {
+  std::size_t quads_before = 0, quads_after = 0;
+  std::size_t self_crossings_before = 0, self_crossings_after = 0;  // quads passed twice by a chord, over all chords
+  std::size_t self_intersecting_before = 0, self_intersecting_after = 0;  // chords
+  std::size_t collapses = 0;   // collapses taken
+  std::size_t splitting = 0;   // of them, along the diagonal that splits the chord
+  std::size_t refused = 0;     // candidate collapses tried and refused
+  std::size_t moved = 0;       // input vertices the smoothing moved (on the input), merged ones included
+  double min_corner_sine = 1;  // over all output quads (about the input's normal)
+  double seconds = 0;
+};
+
+struct CollapseResult {
+  SurfaceMesh mesh;  // the input's vertices that remain, in input order, at their or smoothed positions
+  CollapseStats stats;
+};
+
+// Collapses self-crossing quads of a closed, all-quad, simple, 3-connected genus-0 surface while
+// a valid collapse exists (see above). Face groups are kept. Throws MeshingError (stage
+// "collapse") on an input that is none of these; std::logic_error naming the check if the
+// output is not simple, 3-connected, genus 0 or has more self-crossings than the input.
+// O((collapses + refusals) · n) for n quads.
+CollapseResult collapse_self_crossings(const SurfaceMesh& input, const CollapseOptions& options = {});
+
+}  // namespace hexcycle::surface
