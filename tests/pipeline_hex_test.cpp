@@ -57,12 +57,43 @@ SurfaceMesh gmsh(const std::string& file) {
 
 }  // namespace
 
-TEST_CASE("a random radial sphere: cancelled (§3.1), then meshed") {
-  // Seed 1 of the sweep below: a regression instance (72 quads, self-intersecting chords).
+TEST_CASE("a random radial sphere: collapsed, no scheme, then cancelled (§3.1) and meshed") {
+  // Seed 1 of the sweep below: a regression instance (72 quads, self-intersecting chords). Its
+  // diagonal collapses leave 68 quads with simple chords and no perfect elimination scheme; the
+  // pipeline then meshes §3.1's split of the input, and reports the first attempt.
   const SurfaceMesh m = test::build(test::random_radial_sphere(2, 1));
   REQUIRE_FALSE(find_3connectivity_violation(m));
   REQUIRE_FALSE(find_non_simple(m));
-  check_meshed(run(m, "radial1", 0));
+  const io::ComponentOutcome r = run(m, "radial1", 0);
+  check_meshed(r);
+  REQUIRE(r.json.contains("collapse_attempt"));
+  CHECK(r.json["collapse_attempt"]["surface"]["self_crossings_after"] == 0);
+  CHECK(r.json["collapse_attempt"]["failure"]["stage"].get<std::string>().rfind("hex", 0) == 0);
+  CHECK_FALSE(r.json["surface"].contains("collapse"));
+  CHECK(r.json["surface"]["cancel"]["split"] == true);
+}
+
+TEST_CASE("a Gmsh quad ball kept at its density: diagonal collapses remove every self-crossing, and it meshes") {
+  const SurfaceMesh m = gmsh("ball_quad.obj");
+  const io::ComponentOutcome r = run(m, "ball", 0);
+  check_meshed(r);
+  INFO(r.json["surface"].dump());
+  CHECK_FALSE(r.json.contains("collapse_attempt"));
+  CHECK(r.json["surface"]["collapse"]["self_crossings_before"] == 30);
+  CHECK(r.json["surface"]["collapse"]["self_crossings_after"] == 0);
+  CHECK(r.json["surface"]["cancel"]["split"] == false);
+  CHECK(r.surface.num_faces() == m.num_faces() - r.json["surface"]["collapse"]["collapses"].get<std::size_t>());
+  // Same input, "split": §3.1's four times as many quads.
+  io::Job job;
+  job.surface.cancel = "split";
+  io::SurfaceComponent c;
+  c.name = "ball";
+  c.mesh = m;
+  c.face_line.assign(m.num_faces(), 0);
+  job.hex.enabled = false;
+  const io::ComponentOutcome s = io::process_component(c, "ball", job, 0);
+  CHECK_FALSE(s.json["surface"].contains("collapse"));
+  CHECK(s.surface.num_faces() > 4 * m.num_faces());
 }
 
 // Not all of them mesh yet (README, "Known gaps"): this sweep reports which, and holds the count.

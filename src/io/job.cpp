@@ -132,8 +132,12 @@ void parse_stages(const Node& s, Job& job) {
   if (s.has("surface")) {
     const Node su = s.at("surface");
     su.expect_object({"modify", "sparsify", "plane_angle", "sparsify_min_angle", "sparsify_tolerance", "sparsify_max_edge",
-                      "sharp_angle", "smooth_sweeps"});
+                      "sharp_angle", "smooth_sweeps", "cancel"});
     if (su.has("modify")) job.surface.modify = su.at("modify").boolean();
+    if (su.has("cancel")) {
+      job.surface.cancel = su.at("cancel").str();
+      if (job.surface.cancel != "collapse" && job.surface.cancel != "split") su.at("cancel").fail("must be \"collapse\" or \"split\"");
+    }
     if (su.has("sparsify")) {
       job.surface.sparsify = su.at("sparsify").str();
       if (job.surface.sparsify != "auto" && job.surface.sparsify != "always" && job.surface.sparsify != "never") {

@@ -44,6 +44,8 @@ struct SurfaceStageOptions {
   double sparsify_tolerance = 0.25; // × target size: sparsify may move the surface this far (0: exactly)
   double sparsify_max_edge = 3;   // × target size: longest edge a removal that moves the surface makes
   double sharp_angle = 30;        // degrees: input edges bending more are feature lines when sparsify moves the surface
+  std::string cancel = "collapse"; // kept density: "collapse" self-crossings first (surface/collapse.h), §3.1 for the rest;
+                                  // "split": §3.1 only
   int smooth_sweeps = 10;         // sweeps of smoothing on the input of a refinement over a sparsified surface (0: none)
 };
 

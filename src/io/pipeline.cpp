@@ -10,6 +10,7 @@
 #include "core/topology.h"
 #include "hex/scheme_search.h"
 #include "surface/cancel.h"
+#include "surface/collapse.h"
 #include "surface/project.h"
 #include "surface/quadrangulate.h"
 #include "surface/refine.h"
@@ -307,6 +308,23 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
         if (!quads) j["chords_before"] = chord_summary(q.mesh);  // a quad input's own chords stay the "before"
         mesh = std::move(q.mesh);
       }
+      if (field.keep && quads && job.surface.cancel == "collapse" && compute_chords(mesh).self_intersecting() > 0) {
+        // Kept at its density, a quad surface loses its self-crossings by diagonal collapses
+        // (surface/collapse.h); §3.1 below splits only when some are left.
+        surface::CollapseOptions lo;
+        lo.name = c.name;
+        lo.sharp_angle_deg = job.surface.sharp_angle;
+        surface::CollapseResult col = surface::collapse_self_crossings(mesh, lo);
+        const surface::CollapseStats& cs = col.stats;
+        surf["collapse"] = {{"self_crossings_before", cs.self_crossings_before}, {"self_crossings_after", cs.self_crossings_after},
+                            {"collapses", cs.collapses}, {"splitting", cs.splitting}, {"refused", cs.refused},
+                            {"quads_before", cs.quads_before}, {"quads_after", cs.quads_after}, {"moved", cs.moved},
+                            {"min_corner_sine", cs.min_corner_sine}};
+        if (job.output.timings) surf["collapse"]["seconds"] = cs.seconds;
+        spdlog::info("{}: {} diagonal collapses removed {} of {} self-crossings ({} -> {} quads)", c.name, cs.collapses,
+                     cs.self_crossings_before - cs.self_crossings_after, cs.self_crossings_before, cs.quads_before, cs.quads_after);
+        mesh = std::move(col.mesh);
+      }
       surface::CancelOptions co;
       co.name = c.name;
       surface::CancelResult cr = cancelled ? std::move(*cancelled) : surface::cancel_self_intersections(mesh, co);
@@ -411,6 +429,18 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
         spdlog::info("{}: {}", c.name, hint);
       }
     }
+  }
+  if (out.failed && job.surface.cancel == "collapse" && surf.contains("collapse") &&
+      surf["collapse"]["collapses"].get<std::size_t>() > 0) {
+    // The collapsed surface is small but may have no scheme (or smooth badly) where §3.1's
+    // split one meshes: try that before giving up, and say so.
+    spdlog::warn("{}: the collapsed surface did not mesh ({}); trying §3.1's split of the input instead", c.name,
+                 j["failure"]["stage"].get<std::string>());
+    Job split = job;
+    split.surface.cancel = "split";
+    ComponentOutcome second = process_component(c, source, split, group);
+    second.json["collapse_attempt"] = {{"surface", surf["collapse"]}, {"failure", j["failure"]}};
+    return second;
   }
   out.surface = std::move(mesh);
   return out;
