@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "surface/cancel.h"
+#include "surface/collapse.h"
 #include "surface/quadrangulate.h"
 #include "graded_instances.h"
 #include "test_meshes.h"
@@ -207,6 +208,64 @@ TEST_CASE("cancel: random radial spheres (self-intersecting chords) become Lemma
     CHECK(r.mesh.num_faces() == 4 * m.num_faces() + 8 * crossing_quads);
     check_lemma1(r.mesh);
     check_untouched_chords(m, r);
+  }
+}
+
+namespace {
+
+// cancel with only_self_intersecting, checked against the input's chords: Lemma 1 on the output,
+// the quad count (a quad is split across each doubled chord through it, the template where one
+// crosses itself), and every simple chord of the input still there, one quad longer for each
+// quad of it that a doubled chord crosses.
+void check_selective_cancel(const SurfaceMesh& m) {
+  const ChordSet before = compute_chords(m);
+  CancelOptions o;
+  o.only_self_intersecting = true;
+  const CancelResult r = cancel_self_intersections(m, o);
+  check_lemma1(r.mesh);
+  std::size_t quads = 0;
+  for (FaceId f : m.faces()) {
+    const auto& fc = before.face_chords[f.idx()];
+    const bool d0 = !before.chords[fc[0]].simple(), d1 = !before.chords[fc[1]].simple();
+    quads += d0 && d1 ? (fc[0] == fc[1] ? 12 : 4) : (d0 || d1 ? 2 : 1);
+  }
+  CHECK(r.mesh.num_faces() == quads);
+  std::multiset<std::size_t> want, got;
+  for (std::uint32_t ci = 0; ci < before.chords.size(); ++ci) {
+    const Chord& c = before.chords[ci];
+    if (!c.simple()) continue;
+    std::size_t len = c.length();
+    for (FaceId f : c.quads) {
+      const auto& fc = before.face_chords[f.idx()];
+      const std::uint32_t other = fc[0] == ci ? fc[1] : fc[0];
+      len += before.chords[other].simple() ? 0 : 1;
+    }
+    want.insert(len);
+  }
+  for (const Chord& c : compute_chords(r.mesh).chords) got.insert(c.length());
+  for (std::size_t len : want) {
+    const auto it = got.find(len);
+    CHECK(it != got.end());
+    if (it != got.end()) got.erase(it);
+  }
+  CHECK(r.stats.crossings_cancelled > 0);
+}
+
+}  // namespace
+
+TEST_CASE("cancel: doubling only the self-intersecting chords (after collapses) is Lemma-1 clean too") {
+  for (unsigned seed = 1; seed <= 12; ++seed) {
+    const SurfaceMesh m = build(test::random_radial_sphere(2 + static_cast<int>(seed % 3), seed));
+    if (find_3connectivity_violation(m) || find_non_simple(m) || compute_chords(m).self_intersecting() == 0) continue;
+    CAPTURE(seed);
+    check_selective_cancel(m);
+  }
+  for (const char* part : {"boss", "notch", "lblock", "chamfer"}) {
+    CAPTURE(part);
+    const SurfaceMesh in = build(test::read_test_obj(std::string(HEXCYCLE_SOURCE_DIR) + "/tests/data/surface/" + part + "_quad.obj"));
+    const SurfaceMesh collapsed = collapse_self_crossings(in).mesh;
+    REQUIRE(compute_chords(collapsed).self_intersecting() > 0);  // what the collapses leave
+    check_selective_cancel(collapsed);
   }
 }
 

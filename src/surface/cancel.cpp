@@ -100,6 +100,12 @@ CancelResult cancel_self_intersections(const SurfaceMesh& mesh, const CancelOpti
   for (const Chord& c : before.chords) {
     for (FaceId f : c.self_crossing_quads) block[f.idx()] = 1;
   }
+  // only_self_intersecting: the lanes of the chords that are not simple are doubled, the others
+  // kept; a quad is split across each of its two chords that is doubled.
+  std::vector<char> doubled(before.chords.size(), 1);
+  if (options.only_self_intersecting) {
+    for (std::size_t c = 0; c < before.chords.size(); ++c) doubled[c] = before.chords[c].simple() ? 0 : 1;
+  }
   PolyMesh p;
   const std::size_t nv = mesh.num_vertices();
   p.points = mesh.positions().raw();
@@ -116,6 +122,25 @@ CancelResult cancel_self_intersections(const SurfaceMesh& mesh, const CancelOpti
       o[static_cast<std::size_t>(2 * k)] = mesh.from(h).idx();
       o[static_cast<std::size_t>(2 * k + 1)] = mid(h);
       h = mesh.next(h);
+    }
+    const std::array<std::uint32_t, 2>& fc = before.face_chords[f.idx()];  // through sides 0/2, through 1/3
+    if (!doubled[fc[0]] || !doubled[fc[1]]) {
+      HalfedgeId g = mesh.halfedge(f);
+      std::array<std::uint32_t, 4> v{};
+      for (std::size_t k = 0; k < 4; ++k, g = mesh.next(g)) v[k] = mesh.from(g).idx();
+      if (doubled[fc[0]]) {  // split across sides 0 and 2 (o_1 and o_5)
+        p.add_face({o[0], o[1], o[5], o[6]}, mesh.group(f));
+        p.add_face({o[1], o[2], o[4], o[5]}, mesh.group(f));
+      } else if (doubled[fc[1]]) {  // across sides 1 and 3 (o_3 and o_7)
+        p.add_face({o[0], o[2], o[3], o[7]}, mesh.group(f));
+        p.add_face({o[7], o[3], o[4], o[6]}, mesh.group(f));
+      } else {
+        p.add_face({v[0], v[1], v[2], v[3]}, mesh.group(f));
+      }
+      const bool halves = doubled[fc[0]] || doubled[fc[1]];
+      r.origin.push_back({f, static_cast<std::uint8_t>(halves ? 16 : 0)});
+      if (halves) r.origin.push_back({f, 17});
+      continue;
     }
     if (!block[f.idx()]) {
       const auto centre = static_cast<std::uint32_t>(p.points.size());
@@ -142,6 +167,19 @@ CancelResult cancel_self_intersections(const SurfaceMesh& mesh, const CancelOpti
       p.add_face({in[2 * j], in[2 * j + 1], centre, in[(2 * j + 7) % 8]}, mesh.group(f));
       r.origin.push_back({f, static_cast<std::uint8_t>(12 + j)});
     }
+  }
+  if (options.only_self_intersecting) {  // midpoints of edges no doubled chord crosses are not used
+    std::vector<std::uint32_t> id(p.points.size(), UINT32_MAX);
+    for (std::uint32_t& v : p.face_verts) id[v] = 0;
+    std::vector<Vec3> kept;
+    for (std::size_t i = 0; i < id.size(); ++i) {
+      if (id[i] == 0) {
+        id[i] = static_cast<std::uint32_t>(kept.size());
+        kept.push_back(p.points[i]);
+      }
+    }
+    for (std::uint32_t& v : p.face_verts) v = id[v];
+    p.points = std::move(kept);
   }
   r.mesh = SurfaceMesh::from_poly(p);
   r.mesh.validate();

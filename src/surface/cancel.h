@@ -27,6 +27,11 @@ struct CancelOptions {
   std::string name = "surface";  // names the component in errors
   bool always_split = false;     // false: a mesh whose chords are all simple is returned unchanged
   bool require_3connected = true;  // false: accept (and only check chords on) a non-3-connected input
+  // true: double only the chords that self-intersect (each of their quads split in two across
+  // them, in four where two such lanes cross, the template at their self-crossings) and keep the
+  // others: the template re-pairs only the lanes of the chord crossing itself, so the argument
+  // above holds chord by chord. false: every quad in four, as §3.1 says.
+  bool only_self_intersecting = false;
 };
 
 struct CancelStats {
@@ -40,7 +45,8 @@ struct CancelStats {
 
 // Where an output face comes from: the input face it lies in and which piece of it it is —
 // 0..3 the split children (child k has corner k of the input face), 4..11 the template's ring
-// quads (ring quad k on block side k), 12..15 its inner block.
+// quads (ring quad k on block side k), 12..15 its inner block; with only_self_intersecting also
+// 0 for a face kept whole and 16, 17 for the halves of a face split once (16 has corner 0).
 struct FaceOrigin {
   FaceId face;
   std::uint8_t piece = 0;
