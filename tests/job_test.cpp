@@ -227,6 +227,11 @@ TEST_CASE("--set STAGE.KEY=VALUE overrides stage options as the job file's stage
     return std::string("<no error>");
   };
   CHECK(error_of("hex.pillow=sometimes").find("--set stages/hex/pillow") == 0);
+  CHECK(error_of("surface.cancel=both").find("--set stages/surface/cancel: must be \"collapse\" or \"split\"") == 0);
+  CHECK(io::Job{}.surface.cancel == "collapse");
+  io::apply_stage_settings(job, {"surface.cancel=split"});
+  CHECK(job.surface.cancel == "split");
+  CHECK(job_error_path(R"({"components": [{"file": "a.obj"}], "stages": {"surface": {"cancel": 1}}})") == "/stages/surface/cancel");
   CHECK(error_of("hex.untangle_rounds=abc").find("expected an integer") != std::string::npos);
   CHECK(error_of("surface.nope=1").find("--set stages/surface/nope: unknown key") == 0);
   CHECK(error_of("mesh.x=1").find("--set stages/mesh: unknown key") == 0);

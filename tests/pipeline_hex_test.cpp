@@ -96,7 +96,9 @@ TEST_CASE("a Gmsh quad ball kept at its density: diagonal collapses remove every
   CHECK(s.surface.num_faces() > 4 * m.num_faces());
 }
 
-// Not all of them mesh yet (README, "Known gaps"): this sweep reports which, and holds the count.
+// This sweep reports which mesh, and holds the count: 7 of 8 with §3.1 alone (seed 3 did not),
+// all 8 since the collapses (seeds 3, 4 and 6 collapsed, the others after the collapsed surface
+// found no scheme, through §3.1).
 TEST_CASE("sweep: random radial spheres, cancelled, meshed" * doctest::skip()) {
   int tried = 0, meshed = 0;
   for (unsigned seed = 1; seed <= 8; ++seed) {
@@ -117,7 +119,7 @@ TEST_CASE("sweep: random radial spheres, cancelled, meshed" * doctest::skip()) {
   // Refined (§3.2, with the Lemma 5 order) as well.
   const SurfaceMesh m = test::build(test::random_radial_sphere(2, 1));
   check_meshed(run(m, "radial1-refined", 0.5));
-  CHECK(meshed >= 7);  // all seeds but 3 meshed when this was written (README, "Known gaps")
+  CHECK(meshed >= 8);
 }
 
 TEST_CASE("Gmsh triangle ball (quadrangulated)") {

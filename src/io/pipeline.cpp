@@ -308,9 +308,10 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
         if (!quads) j["chords_before"] = chord_summary(q.mesh);  // a quad input's own chords stay the "before"
         mesh = std::move(q.mesh);
       }
+      bool collapsed = false;
       if (field.keep && quads && job.surface.cancel == "collapse" && compute_chords(mesh).self_intersecting() > 0) {
         // Kept at its density, a quad surface loses its self-crossings by diagonal collapses
-        // (surface/collapse.h); §3.1 below splits only when some are left.
+        // (surface/collapse.h); §3.1 below doubles the chords that still cross themselves.
         surface::CollapseOptions lo;
         lo.name = c.name;
         lo.sharp_angle_deg = job.surface.sharp_angle;
@@ -324,14 +325,16 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
         spdlog::info("{}: {} diagonal collapses removed {} of {} self-crossings ({} -> {} quads)", c.name, cs.collapses,
                      cs.self_crossings_before - cs.self_crossings_after, cs.self_crossings_before, cs.quads_before, cs.quads_after);
         mesh = std::move(col.mesh);
+        collapsed = true;
       }
       surface::CancelOptions co;
       co.name = c.name;
+      co.only_self_intersecting = collapsed;  // after collapses, §3.1 doubles only the chords still crossing themselves
       surface::CancelResult cr = cancelled ? std::move(*cancelled) : surface::cancel_self_intersections(mesh, co);
       surf["cancel"] = {{"crossings_cancelled", cr.stats.crossings_cancelled},
                         {"self_intersecting_before", cr.stats.self_intersecting_before},
                         {"self_intersecting_after", cr.stats.self_intersecting_after},
-                        {"split", cr.stats.split}};
+                        {"split", cr.stats.split}, {"only_self_intersecting", co.only_self_intersecting}};
       if (cr.stats.split) {
         spdlog::info("{}: cancelled {} self-crossings ({} -> {} quads)", c.name, cr.stats.crossings_cancelled,
                      cr.stats.quads_before, cr.stats.quads_after);
