@@ -9,6 +9,8 @@
 // A third one times the surface stage on the Gmsh boss (tests/data/surface/boss_quad.obj)
 // refined to 0.2 (its cylinder approximated) and to about 1e4, 1e5 and 1e6 quads: sparsify with approximation, quadrangulate, refine,
 // put the points back on the input and smooth them there (surface/project.h).
+// A fourth one times the diagonal collapses (surface/collapse.h) of the Gmsh boss kept at its
+// density and of random radial spheres of about 1e3, 1e4 and 3e4 quads.
 // Each case runs in its own child process so that its peak resident memory is its own.
 // --sweep N instead refines N graded instances (boxes, cubed spheres, an O-grid cylinder; one or
 // two point/box attractors of random place, size, radius and growth, seeded by the instance
@@ -27,10 +29,12 @@
 #include <vector>
 
 #include "../tests/graded_instances.h"
+#include "../tests/test_meshes.h"
 #include "bench_util.h"
 #include "core/shapes.h"
 #include "core/surface_mesh.h"
 #include "io/model.h"
+#include "surface/collapse.h"
 #include "surface/project.h"
 #include "surface/quadrangulate.h"
 #include "surface/refine.h"
@@ -153,6 +157,14 @@ void sweep(int first, int n) {
               n, failed, straight, retried, quads, turning, paths, bad, total.seconds());
 }
 
+void run_collapse_case(const std::string& name, const SurfaceMesh& m) {
+  const bench::Stopwatch clock;
+  const surface::CollapseResult r = surface::collapse_self_crossings(m);
+  const double total = clock.seconds();
+  std::printf("%-22s %9zu %9zu %9zu %6zu %9zu %9.3f %9.0f\n", name.c_str(), r.stats.quads_before, r.stats.self_crossings_before,
+              r.stats.collapses, r.stats.self_crossings_after, r.stats.quads_after, total, bench::peak_rss_mib());
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -212,6 +224,16 @@ int main(int argc, char** argv) {
     if (q > max_quads) continue;
     const std::string name = "boss size " + std::to_string(h).substr(0, 5);
     bench::run_in_child(name, 22, [&] { run_approx_case(name, boss, h); });
+  }
+  // Diagonal collapses at the input's density (surface/collapse.h): the bundled Gmsh boss and
+  // random radial spheres (18 n² quads, chords through edges twice).
+  std::printf("\n%-22s %9s %9s %9s %6s %9s %9s %9s\n", "collapse", "quads", "selfx", "collapses", "left", "quads_out", "total_s",
+              "peak_MiB");
+  bench::run_in_child("boss_quad", 22, [&] { run_collapse_case("boss_quad", boss); });
+  for (int n : {8, 24, 40}) {
+    if (static_cast<std::size_t>(18 * n * n) > max_quads) continue;
+    const std::string name = "radial sphere n=" + std::to_string(n);
+    bench::run_in_child(name, 22, [&] { run_collapse_case(name, test::build(test::random_radial_sphere(n, 1))); });
   }
   return 0;
 }
