@@ -201,14 +201,7 @@ class Collapser {
   // A point is on a feature when it touches two regions on the input (it stays so when the
   // faces of one side around it go) or now.
   bool is_feature(const Built& b, VertexId v) const { return feature_[b.stable[v.idx()]] || on_feature(b.mesh, v); }
-  bool on_feature(const SurfaceMesh& m, VertexId v) const {
-    const HalfedgeId h0 = m.halfedge(v);
-    const std::uint32_t r = s_.region[m.face(h0).idx()];
-    for (HalfedgeId h = m.rotate(h0); h != h0; h = m.rotate(h)) {
-      if (s_.region[m.face(h).idx()] != r) return true;
-    }
-    return false;
-  }
+  bool on_feature(const SurfaceMesh& m, VertexId v) const { return touches_two_regions(m, s_.region, v); }
 
   // Smallest corner sine of quad f about the input's normal at its centre (in its region).
   double corner_sine(const SurfaceMesh& m, FaceId f, std::uint32_t region) const {
@@ -310,7 +303,7 @@ class Collapser {
     const auto sine_of = [&](FaceId f) { return corner_sine(c.mesh, f, t.region[f.idx()]); };
     for (int sweep = 0; sweep < o_.smooth_sweeps; ++sweep) {
       for (VertexId v : ring) {
-        if (feature_[c.stable[v.idx()]] || on_feature_in(c.mesh, t, v)) continue;
+        if (feature_[c.stable[v.idx()]] || touches_two_regions(c.mesh, t.region, v)) continue;
         std::vector<FaceId> fs;
         Vec3 mean;
         for (HalfedgeId h = c.mesh.halfedge(v), h0 = h;;) {
@@ -341,11 +334,11 @@ class Collapser {
     return true;
   }
 
-  static bool on_feature_in(const SurfaceMesh& m, const State& t, VertexId v) {
+  static bool touches_two_regions(const SurfaceMesh& m, const std::vector<std::uint32_t>& region, VertexId v) {
     const HalfedgeId h0 = m.halfedge(v);
-    const std::uint32_t r = t.region[m.face(h0).idx()];
+    const std::uint32_t r = region[m.face(h0).idx()];
     for (HalfedgeId h = m.rotate(h0); h != h0; h = m.rotate(h)) {
-      if (t.region[m.face(h).idx()] != r) return true;
+      if (region[m.face(h).idx()] != r) return true;
     }
     return false;
   }
