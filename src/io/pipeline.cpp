@@ -433,10 +433,9 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
       }
     }
   }
-  if (out.failed && job.surface.cancel == "collapse" && surf.contains("collapse") &&
-      surf["collapse"]["collapses"].get<std::size_t>() > 0) {
-    // The collapsed surface is small but may have no scheme (or smooth badly) where §3.1's
-    // split one meshes: try that before giving up, and say so.
+  if (out.failed && job.surface.cancel == "collapse" && surf.contains("collapse")) {
+    // The collapsed surface (its chords left doubled) is small but may have no scheme, or smooth
+    // badly, where §3.1's split of the input meshes: try that before giving up, and say so.
     spdlog::warn("{}: the collapsed surface did not mesh ({}); trying §3.1's split of the input instead", c.name,
                  j["failure"]["stage"].get<std::string>());
     Job split = job;
