@@ -227,7 +227,7 @@ TEST_CASE("--set STAGE.KEY=VALUE overrides stage options as the job file's stage
     return std::string("<no error>");
   };
   CHECK(error_of("hex.pillow=sometimes").find("--set stages/hex/pillow") == 0);
-  CHECK(error_of("surface.cancel=both").find("--set stages/surface/cancel: must be \"collapse\" or \"split\"") == 0);
+  CHECK(error_of("surface.cancel=both").find("--set stages/surface/cancel: must be \"collapse\", \"collapse_split\" or \"split\"") == 0);
   CHECK(io::Job{}.surface.cancel == "collapse");
   io::apply_stage_settings(job, {"surface.cancel=split"});
   CHECK(job.surface.cancel == "split");

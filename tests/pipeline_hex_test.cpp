@@ -66,9 +66,11 @@ TEST_CASE("a random radial sphere: collapsed, no scheme, then cancelled (§3.1) 
   REQUIRE_FALSE(find_non_simple(m));
   const io::ComponentOutcome r = run(m, "radial1", 0);
   check_meshed(r);
-  REQUIRE(r.json.contains("collapse_attempt"));
-  CHECK(r.json["collapse_attempt"]["surface"]["self_crossings_after"] == 0);
-  CHECK(r.json["collapse_attempt"]["failure"]["stage"].get<std::string>().rfind("hex", 0) == 0);
+  REQUIRE(r.json.contains("cancel_attempts"));
+  REQUIRE(r.json["cancel_attempts"].size() == 1);  // nothing left to split after the collapses: straight to "split"
+  CHECK(r.json["cancel_attempts"][0]["cancel"] == "collapse");
+  CHECK(r.json["cancel_attempts"][0]["surface"]["self_crossings_after"] == 0);
+  CHECK(r.json["cancel_attempts"][0]["failure"]["stage"].get<std::string>().rfind("hex", 0) == 0);
   CHECK_FALSE(r.json["surface"].contains("collapse"));
   CHECK(r.json["surface"]["cancel"]["split"] == true);
 }
@@ -78,7 +80,7 @@ TEST_CASE("a Gmsh quad ball kept at its density: diagonal collapses remove every
   const io::ComponentOutcome r = run(m, "ball", 0);
   check_meshed(r);
   INFO(r.json["surface"].dump());
-  CHECK_FALSE(r.json.contains("collapse_attempt"));
+  CHECK_FALSE(r.json.contains("cancel_attempts"));
   CHECK(r.json["surface"]["collapse"]["self_crossings_before"] == 30);
   CHECK(r.json["surface"]["collapse"]["self_crossings_after"] == 0);
   CHECK(r.json["surface"]["cancel"]["split"] == false);

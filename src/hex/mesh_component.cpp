@@ -326,11 +326,17 @@ std::optional<std::string> meet_outside_disc(const HexMesh& mesh, const std::siz
 // Splits `s` along `sep` and builds both parts (build_complex, one level deeper), glued along
 // the disc and checked against `s`; nullopt when a part finds no scheme, the parts' complexes
 // meet outside the disc (meet_outside_disc) or the glued complex has an interior edge in fewer
-// than three hexes. Throws as split_along.
+// than three hexes, or split_along finds the disc degenerate (DegenerateDisc). Throws as split_along otherwise.
 std::optional<PeelResult> split_complex(const SurfaceMesh& s, const ChordSet& chords, const Separator& sep,
                                         std::size_t fixed, std::size_t original, const HexOptions& options, int depth,
                                         HexStats& st) {
-  const SplitParts parts = split_along(s, chords, sep);
+  SplitParts parts;
+  try {
+    parts = split_along(s, chords, sep);
+  } catch (const DegenerateDisc& e) {
+    spdlog::debug("{}: split level {}: separator not used: {}", options.component, depth, e.what());
+    return std::nullopt;
+  }
   PeelResult out;
   out.mesh.points = s.positions().raw();
   out.mesh.points.insert(out.mesh.points.end(), parts.disc_positions.begin(), parts.disc_positions.end());

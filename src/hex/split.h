@@ -42,6 +42,8 @@
 // max_recuts times per pair, and then accepts the cycle.
 #include <cstdint>
 #include <optional>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "core/chords.h"
@@ -104,9 +106,15 @@ struct SplitParts {
   std::size_t harmonic_iterations = 0;        // conjugate-gradient iterations
 };
 
+// Thrown by split_along when the disc has a vertex with fewer than three neighbours (two arcs
+// leaving a corner quad that cross at once): the separator cannot be used.
+struct DegenerateDisc : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
 // §4.2: meshes the disc bounded by sep.cycle by Algorithm 1 (file comment) and builds the two
 // parts (side-k faces first in input order, then the disc; disc faces get group 0). Throws
-// std::invalid_argument with check_separator's reason; std::logic_error "split check '<name>'
+// std::invalid_argument with check_separator's reason; DegenerateDisc (above); std::logic_error "split check '<name>'
 // failed: ..." if a part breaks Lemma 9 (manifold quads, genus 0, simple, 3-connected, chords
 // simple, C in both parts, shared disc, faces partitioned). O(n + |C|² + disc quads · CG iterations).
 SplitParts split_along(const SurfaceMesh& surface, const ChordSet& chords, const Separator& sep);

@@ -136,7 +136,9 @@ void parse_stages(const Node& s, Job& job) {
     if (su.has("modify")) job.surface.modify = su.at("modify").boolean();
     if (su.has("cancel")) {
       job.surface.cancel = su.at("cancel").str();
-      if (job.surface.cancel != "collapse" && job.surface.cancel != "split") su.at("cancel").fail("must be \"collapse\" or \"split\"");
+      if (job.surface.cancel != "collapse" && job.surface.cancel != "collapse_split" && job.surface.cancel != "split") {
+        su.at("cancel").fail("must be \"collapse\", \"collapse_split\" or \"split\"");
+      }
     }
     if (su.has("sparsify")) {
       job.surface.sparsify = su.at("sparsify").str();

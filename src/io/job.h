@@ -44,8 +44,9 @@ struct SurfaceStageOptions {
   double sparsify_tolerance = 0.25; // × target size: sparsify may move the surface this far (0: exactly)
   double sparsify_max_edge = 3;   // × target size: longest edge a removal that moves the surface makes
   double sharp_angle = 30;        // degrees: input edges bending more are feature lines when sparsify moves the surface
-  std::string cancel = "collapse"; // kept density: "collapse" self-crossings first (surface/collapse.h), §3.1 for the rest;
-                                  // "split": §3.1 only
+  std::string cancel = "collapse"; // kept density: "collapse" self-crossings first (surface/collapse.h) and double the
+                                  // chords left (§3.1's template); "collapse_split": then §3.1 on all; "split": §3.1 only.
+                                  // A failed hex stage tries the next of these.
   int smooth_sweeps = 10;         // sweeps of smoothing on the input of a refinement over a sparsified surface (0: none)
 };
 

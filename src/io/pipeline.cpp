@@ -309,7 +309,7 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
         mesh = std::move(q.mesh);
       }
       bool collapsed = false;
-      if (field.keep && quads && job.surface.cancel == "collapse" && compute_chords(mesh).self_intersecting() > 0) {
+      if (field.keep && quads && job.surface.cancel != "split" && compute_chords(mesh).self_intersecting() > 0) {
         // Kept at its density, a quad surface loses its self-crossings by diagonal collapses
         // (surface/collapse.h); §3.1 below doubles the chords that still cross themselves.
         surface::CollapseOptions lo;
@@ -329,7 +329,8 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
       }
       surface::CancelOptions co;
       co.name = c.name;
-      co.only_self_intersecting = collapsed;  // after collapses, §3.1 doubles only the chords still crossing themselves
+      // After collapses, §3.1 doubles only the chords still crossing themselves ("collapse"), or splits all ("collapse_split").
+      co.only_self_intersecting = collapsed && job.surface.cancel == "collapse";
       surface::CancelResult cr = cancelled ? std::move(*cancelled) : surface::cancel_self_intersections(mesh, co);
       surf["cancel"] = {{"crossings_cancelled", cr.stats.crossings_cancelled},
                         {"self_intersecting_before", cr.stats.self_intersecting_before},
@@ -433,15 +434,25 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
       }
     }
   }
-  if (out.failed && job.surface.cancel == "collapse" && surf.contains("collapse")) {
-    // The collapsed surface (its chords left doubled) is small but may have no scheme, or smooth
-    // badly, where §3.1's split of the input meshes: try that before giving up, and say so.
-    spdlog::warn("{}: the collapsed surface did not mesh ({}); trying §3.1's split of the input instead", c.name,
-                 j["failure"]["stage"].get<std::string>());
-    Job split = job;
-    split.surface.cancel = "split";
-    ComponentOutcome second = process_component(c, source, split, group);
-    second.json["collapse_attempt"] = {{"surface", surf["collapse"]}, {"failure", j["failure"]}};
+  if (out.failed && job.surface.cancel != "split" && surf.contains("collapse")) {
+    // A collapsed surface is small but may have no scheme, or smooth badly, where a split one
+    // meshes: after "collapse" (the chords left doubled) comes "collapse_split" (§3.1 on the
+    // collapsed surface), then "split" (§3.1 on the input). Each attempt is reported.
+    const std::string next = job.surface.cancel == "collapse" && surf.contains("cancel") &&
+                                     surf["cancel"]["crossings_cancelled"].get<std::size_t>() > 0
+                                 ? "collapse_split"
+                                 : "split";
+    spdlog::warn("{}: the collapsed surface did not mesh ({}); trying {}", c.name, j["failure"]["stage"].get<std::string>(),
+                 next == "split" ? "§3.1's split of the input" : "§3.1's split of the collapsed surface");
+    Job again = job;
+    again.surface.cancel = next;
+    ComponentOutcome second = process_component(c, source, again, group);
+    nlohmann::json attempts = nlohmann::json::array();
+    attempts.push_back({{"cancel", job.surface.cancel}, {"surface", surf["collapse"]}, {"failure", j["failure"]}});
+    if (second.json.contains("cancel_attempts")) {
+      for (const auto& a : second.json["cancel_attempts"]) attempts.push_back(a);
+    }
+    second.json["cancel_attempts"] = std::move(attempts);
     return second;
   }
   out.surface = std::move(mesh);
