@@ -75,6 +75,21 @@ TEST_CASE("a random radial sphere: collapsed, no scheme, then cancelled (§3.1) 
   CHECK(r.json["surface"]["cancel"]["split"] == true);
 }
 
+TEST_CASE("radial sphere seed 3 kept: collapsed, its chords left doubled, no scheme; meshed through collapse_split") {
+  // Splitting the doubled surface met a separator whose Algorithm 1 disc has a vertex with two
+  // neighbours (two arcs leaving a corner quad cross at once): it is not used (DegenerateDisc)
+  // instead of failing the Lemma 9 check; the surface still finds no scheme, and §3.1 on the
+  // collapsed surface meshes.
+  const SurfaceMesh m = test::build(test::random_radial_sphere(2, 3));
+  const io::ComponentOutcome r = run(m, "radial3", 0);
+  check_meshed(r);
+  REQUIRE(r.json.contains("cancel_attempts"));
+  REQUIRE(r.json["cancel_attempts"].size() == 1);
+  CHECK(r.json["cancel_attempts"][0]["cancel"] == "collapse");
+  CHECK(r.json["surface"]["cancel"]["only_self_intersecting"] == false);
+  CHECK(r.json["surface"]["collapse"]["collapses"].get<int>() > 0);
+}
+
 TEST_CASE("a Gmsh quad ball kept at its density: diagonal collapses remove every self-crossing, and it meshes") {
   const SurfaceMesh m = gmsh("ball_quad.obj");
   const io::ComponentOutcome r = run(m, "ball", 0);

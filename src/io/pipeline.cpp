@@ -421,7 +421,11 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
       j["hex"] = {{"status", "failed"}, {"stage", e.stage()}, {"reason", e.what()}};
       j["status"] = "failed";
       j["failure"] = {{"stage", e.stage()}, {"reason", e.what()}};
-      spdlog::error("{}", e.what());
+      if (job.surface.cancel != "split" && surf.contains("collapse")) {
+        spdlog::warn("{}", e.what());  // another attempt follows (below)
+      } else {
+        spdlog::error("{}", e.what());
+      }
       if (field.keep && surf.contains("cancel") && surf["cancel"]["crossings_cancelled"].get<std::size_t>() > 0) {
         // A refinement comes with an elimination scheme by construction (Lemma 5); keeping the
         // density of a cancelled surface does not.
