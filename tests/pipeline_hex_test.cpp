@@ -197,3 +197,19 @@ TEST_CASE("Gmsh quad parts: sparsified (§3.4), refined, meshed" * doctest::skip
     check_meshed(r);
   }
 }
+
+TEST_CASE("Gmsh quad parts kept at their density: collapsed, the chords left doubled, meshed" * doctest::skip()) {
+  // Before the collapses the boss and the notch (§3.1 alone: 3840 and 4440 quads) found no
+  // scheme in 9-17 minutes. The README's table has these runs' figures.
+  for (const char* f : {"lblock_quad.obj", "boss_quad.obj", "notch_quad.obj", "chamfer_quad.obj"}) {
+    CAPTURE(f);
+    const SurfaceMesh m = gmsh(f);
+    const io::ComponentOutcome r = run(m, f, 0);
+    check_meshed(r);
+    CHECK_FALSE(r.json.contains("cancel_attempts"));
+    const auto& col = r.json["surface"]["collapse"];
+    CHECK(col["self_crossings_after"].get<std::size_t>() * 5 <= col["self_crossings_before"].get<std::size_t>());
+    CHECK(r.json["surface"]["cancel"]["only_self_intersecting"] == true);
+    CHECK(r.surface.num_faces() < 2 * m.num_faces());  // §3.1 alone: more than 4 times
+  }
+}
