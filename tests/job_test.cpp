@@ -243,7 +243,8 @@ TEST_CASE("--set STAGE.KEY=VALUE overrides stage options as the job file's stage
   Cmd r = run_binary("mesh " + std::string(HEXCYCLE_SOURCE_DIR) + "/models/cylinder.obj --set hex.pillow=sometimes");
   CHECK(r.exit_code == 2);
   CHECK(r.err.find("--set stages/hex/pillow") != std::string::npos);
-  r = run_binary("mesh " + std::string(HEXCYCLE_SOURCE_DIR) + "/models/cylinder.obj --set hex.pillow=always -o " +
+  // --set before the file: one value per --set, the file stays the positional.
+  r = run_binary("mesh --set hex.pillow=always --set hex.smooth=true " + std::string(HEXCYCLE_SOURCE_DIR) + "/models/cylinder.obj -o " +
                  (dir / "c.vtk").string());
   CHECK(r.exit_code == 0);
   CHECK(fs::exists(dir / "c.vtk"));

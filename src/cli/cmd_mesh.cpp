@@ -43,7 +43,8 @@ void add_mesh_command(CLI::App& root, std::vector<Command>& out) {
   app->add_option("-o,--output", args->output, "Hex mesh file (.vtk .vtu .msh .mesh)");
   app->add_option("--surface-out", args->surface_out, "Final quad surface (.obj .vtk)");
   app->add_flag("--json", args->json, "JSON summary on stdout");
-  app->add_option("--set", args->settings, "A stage option as in a job file, STAGE.KEY=VALUE (e.g. surface.sparsify=always); repeatable");
+  app->add_option("--set", args->settings, "A stage option as in a job file, STAGE.KEY=VALUE (e.g. surface.sparsify=always); repeatable")
+      ->allow_extra_args(false);  // one setting per --set, so a file after it stays the positional
   out.push_back({app, [args]() {
                    if (args->size && !(*args->size > 0)) throw std::invalid_argument("--size must be a positive length");
                    for (int which = 0; which < 2; ++which) {

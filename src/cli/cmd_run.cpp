@@ -45,7 +45,8 @@ void add_run_command(CLI::App& root, std::vector<Command>& out) {
   CLI::App* app = root.add_subcommand("run", "Run a JSON job (default: the bundled configs/default.json)");
   app->add_option("JOB", args->job, "Job file (.json)");
   app->add_option("-o,--output-dir", args->output, "Override the job's output directory");
-  app->add_option("--set", args->settings, "Override a stage option, STAGE.KEY=VALUE (e.g. hex.pillow=always); repeatable");
+  app->add_option("--set", args->settings, "Override a stage option, STAGE.KEY=VALUE (e.g. hex.pillow=always); repeatable")
+      ->allow_extra_args(false);  // one setting per --set, so a job file after it stays the positional
   out.push_back({app, [args]() {
                    const std::string path = args->job.empty() ? default_job(nullptr) : args->job;
                    spdlog::info("job {}", path);
