@@ -103,6 +103,7 @@ class Collapser {
     original_ = s_.pos;
     feature_.assign(s_.pos.size(), 0);
     for (VertexId v : input.vertices()) feature_[v.idx()] = on_feature(input, v) ? 1 : 0;
+    for (FaceId f : input.faces()) input_min_sine_ = std::min(input_min_sine_, corner_sine(input, f, s_.region[f.idx()]));
   }
 
   CollapseStats run(SurfaceMesh* out) {
@@ -186,6 +187,12 @@ class Collapser {
     for (VertexId v : b.mesh.vertices()) st.moved += b.mesh.position(v) != original_[b.stable[v.idx()]] ? 1 : 0;
     st.min_corner_sine = 1;
     for (FaceId f : b.mesh.faces()) st.min_corner_sine = std::min(st.min_corner_sine, corner_sine(b.mesh, f, s_.region[f.idx()]));
+    // Quads away from the collapses are the input's; near them corners keep o_.min_corner_sine,
+    // and a smoothing move never takes a quad below the smaller of what it had and 0.5.
+    if (st.collapses > 0 && st.min_corner_sine < std::min(input_min_sine_, o_.min_corner_sine) - 1e-12) {
+      throw std::logic_error("collapse guarantee 'corners no worse than the input's or the bound' broken on component '" +
+                             o_.name + "'");
+    }
     *out = std::move(b.mesh);
     return st;
   }
@@ -349,6 +356,7 @@ class Collapser {
   State s_;
   std::vector<Vec3> original_;
   std::vector<char> feature_;  // per stable id: on a feature line of the input
+  double input_min_sine_ = 1;  // smallest corner sine of the input
 };
 
 }  // namespace

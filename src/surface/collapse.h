@@ -60,7 +60,8 @@ struct CollapseResult {
 // Collapses self-crossing quads of a closed, all-quad, simple, 3-connected genus-0 surface while
 // a valid collapse exists (see above). Face groups are kept. Throws MeshingError (stage
 // "collapse") on an input that is none of these; std::logic_error naming the check if the
-// output is not simple, 3-connected, genus 0 or has more self-crossings than the input.
+// output is not simple, 3-connected, genus 0, has more self-crossings than the input or a
+// corner sine below both the input's smallest and min_corner_sine.
 // O((collapses + refusals) · n) for n quads.
 CollapseResult collapse_self_crossings(const SurfaceMesh& input, const CollapseOptions& options = {});
 
