@@ -99,21 +99,30 @@ void check_collapse(const SurfaceMesh& in, const surface::CollapseResult& r, con
   CHECK(in.num_faces() - out.num_faces() == r.stats.collapses);
   CHECK(before - after >= r.stats.collapses);
   CHECK(compute_chords(out).self_intersecting() == r.stats.self_intersecting_after);
-  // Every point on the input surface; every feature point (on two regions) kept where it was.
+  // Every point on the input surface; every feature point (on two regions or a sharp edge) kept where it was.
   double diag = 0;
   for (VertexId v : in.vertices()) diag = std::max(diag, norm(in.position(v) - in.position(VertexId(0))));
   double worst = 0;
   for (VertexId v : out.vertices()) worst = std::max(worst, distance_to(in, out.position(v)));
   CHECK(worst <= 1e-9 * diag);
   const std::vector<int> reg = regions_of(in, 30);
+  auto normal = [&](FaceId f) {
+    Vec3 n;
+    const std::vector<VertexId> c = in.face_vertices(f);
+    for (std::size_t i = 0; i < c.size(); ++i) n += cross(in.position(c[i]), in.position(c[(i + 1) % c.size()]));
+    return normalized(n);
+  };
   std::size_t features = 0, kept = 0;
   for (VertexId v : in.vertices()) {
     std::vector<int> rs;
+    bool sharp = false;  // at an edge bending more than 30° (also inside one region: a crease that ends)
     for (HalfedgeId h : in.halfedges()) {
-      if (in.from(h) == v) rs.push_back(reg[in.face(h).idx()]);
+      if (in.from(h) != v) continue;
+      rs.push_back(reg[in.face(h).idx()]);
+      sharp = sharp || dot(normal(in.face(h)), normal(in.face(SurfaceMesh::twin(h)))) < std::cos(30 * M_PI / 180);
     }
     std::sort(rs.begin(), rs.end());
-    if (std::unique(rs.begin(), rs.end()) - rs.begin() < 2) continue;
+    if (!sharp && std::unique(rs.begin(), rs.end()) - rs.begin() < 2) continue;
     ++features;
     for (VertexId w : out.vertices()) {
       if (out.position(w) == in.position(v)) {

@@ -388,3 +388,13 @@ TEST_CASE("a complex that does not smooth is retried once with the larger valenc
   CHECK_THROWS_WITH_AS(mesh_component(s, starved_options("flange", 4, 1), std::nullopt),
                        doctest::Contains("; before that, with the valence weight 1, stage hex smoothing: "), MeshingError);
 }
+
+TEST_CASE("a separator whose Algorithm 1 disc has a vertex of two neighbours is not used (no internal error)") {
+  // Splitting this surface meets, at split level 1, two separators whose discs have a vertex
+  // with two neighbours (two arcs leaving a corner quad cross at once). They used to fail the
+  // Lemma 9 check (std::logic_error, exit 3); now they are skipped, and the surface, which has
+  // no perfect scheme, fails as a MeshingError.
+  const SurfaceMesh s = test::build(io::read_surface(std::string(HEXCYCLE_SOURCE_DIR) + "/tests/data/hex/degenerate_disc.obj"));
+  REQUIRE(s.num_faces() == 162);
+  CHECK_THROWS_AS(mesh_component(s, io::hex_options(io::Job{}.hex, "degenerate_disc", 0), std::nullopt), MeshingError);
+}

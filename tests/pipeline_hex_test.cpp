@@ -57,37 +57,34 @@ SurfaceMesh gmsh(const std::string& file) {
 
 }  // namespace
 
-TEST_CASE("a random radial sphere: collapsed, no scheme, then cancelled (§3.1) and meshed") {
-  // Seed 1 of the sweep below: a regression instance (72 quads, self-intersecting chords). Its
-  // diagonal collapses leave 68 quads with simple chords and no perfect elimination scheme; the
-  // pipeline then meshes §3.1's split of the input, and reports the first attempt.
+TEST_CASE("radial sphere seed 1 kept: collapsed, the chords left doubled find no scheme; §3.1 on the collapsed surface meshes") {
+  // Seed 1 of the sweep below: a regression instance (72 quads, self-intersecting chords). The
+  // collapses leave two self-crossings next to sharp edges; with its two chords doubled the
+  // surface has no perfect scheme, and the pipeline then meshes §3.1's split of the collapsed
+  // surface, reporting the first attempt.
   const SurfaceMesh m = test::build(test::random_radial_sphere(2, 1));
   REQUIRE_FALSE(find_3connectivity_violation(m));
   REQUIRE_FALSE(find_non_simple(m));
   const io::ComponentOutcome r = run(m, "radial1", 0);
   check_meshed(r);
   REQUIRE(r.json.contains("cancel_attempts"));
-  REQUIRE(r.json["cancel_attempts"].size() == 1);  // nothing left to split after the collapses: straight to "split"
+  REQUIRE(r.json["cancel_attempts"].size() == 1);
   CHECK(r.json["cancel_attempts"][0]["cancel"] == "collapse");
-  CHECK(r.json["cancel_attempts"][0]["surface"]["self_crossings_after"] == 0);
+  CHECK(r.json["cancel_attempts"][0]["surface"]["self_crossings_after"].get<int>() > 0);
   CHECK(r.json["cancel_attempts"][0]["failure"]["stage"].get<std::string>().rfind("hex", 0) == 0);
-  CHECK_FALSE(r.json["surface"].contains("collapse"));
+  CHECK(r.json["surface"].contains("collapse"));
+  CHECK(r.json["surface"]["cancel"]["only_self_intersecting"] == false);
   CHECK(r.json["surface"]["cancel"]["split"] == true);
 }
 
-TEST_CASE("radial sphere seed 3 kept: collapsed, its chords left doubled, no scheme; meshed through collapse_split") {
-  // Splitting the doubled surface met a separator whose Algorithm 1 disc has a vertex with two
-  // neighbours (two arcs leaving a corner quad cross at once): it is not used (DegenerateDisc)
-  // instead of failing the Lemma 9 check; the surface still finds no scheme, and §3.1 on the
-  // collapsed surface meshes.
+TEST_CASE("radial sphere seed 3 kept: collapsed, the chords left doubled, meshed at the first attempt") {
   const SurfaceMesh m = test::build(test::random_radial_sphere(2, 3));
   const io::ComponentOutcome r = run(m, "radial3", 0);
   check_meshed(r);
-  REQUIRE(r.json.contains("cancel_attempts"));
-  REQUIRE(r.json["cancel_attempts"].size() == 1);
-  CHECK(r.json["cancel_attempts"][0]["cancel"] == "collapse");
-  CHECK(r.json["surface"]["cancel"]["only_self_intersecting"] == false);
+  CHECK_FALSE(r.json.contains("cancel_attempts"));
+  CHECK(r.json["surface"]["cancel"]["only_self_intersecting"] == true);
   CHECK(r.json["surface"]["collapse"]["collapses"].get<int>() > 0);
+  CHECK(r.surface.num_faces() < 4 * m.num_faces());  // 158 quads from 72; §3.1 alone: 864
 }
 
 TEST_CASE("a Gmsh quad ball kept at its density: diagonal collapses remove every self-crossing, and it meshes") {

@@ -101,8 +101,17 @@ class Collapser {
       s_.region.push_back(region_of_face_[f.idx()]);
     }
     original_ = s_.pos;
+    // Feature points: on two regions, or at a sharp edge inside one region (a crease that ends).
     feature_.assign(s_.pos.size(), 0);
     for (VertexId v : input.vertices()) feature_[v.idx()] = on_feature(input, v) ? 1 : 0;
+    const double cos_sharp = std::cos(o.sharp_angle_deg * 3.14159265358979323846 / 180);
+    for (EdgeId e : input.edges()) {
+      const HalfedgeId h = SurfaceMesh::halfedge(e);
+      const FaceId f = input.face(h), g = input.face(SurfaceMesh::twin(h));
+      if (input.group(f) != input.group(g) || dot(face_normal(input, f), face_normal(input, g)) < cos_sharp) {
+        feature_[input.from(h).idx()] = feature_[input.to(h).idx()] = 1;
+      }
+    }
     for (FaceId f : input.faces()) input_min_sine_ = std::min(input_min_sine_, corner_sine(input, f, s_.region[f.idx()]));
   }
 
