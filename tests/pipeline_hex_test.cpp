@@ -111,8 +111,8 @@ TEST_CASE("a Gmsh quad ball kept at its density: diagonal collapses remove every
 }
 
 // This sweep reports which mesh, and holds the count: 7 of 8 with §3.1 alone (seed 3 did not),
-// all 8 since the collapses (seeds 4 and 6 collapsed, 3 through collapse_split, the others,
-// whose collapsed surfaces find no scheme, through §3.1).
+// all 8 since the collapses (seeds 2, 3, 5, 6 and 8 at the first attempt, 1 and 4 through
+// collapse_split, 7 through split).
 TEST_CASE("sweep: random radial spheres, cancelled, meshed" * doctest::skip()) {
   int tried = 0, meshed = 0;
   for (unsigned seed = 1; seed <= 8; ++seed) {
