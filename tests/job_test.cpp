@@ -443,6 +443,15 @@ TEST_CASE("a cancelled surface kept at its density that fails to mesh gets a hin
   REQUIRE(c["status"] == "failed");
   CHECK(c["surface"]["cancel"]["crossings_cancelled"].get<int>() > 0);
   CHECK(c["failure"]["hint"].get<std::string>().find("--input-density") != std::string::npos);
+  // Every attempt fails: the collapses with the chords left doubled, then §3.1 on the collapsed
+  // surface, then §3.1 alone (the report's surface); the first two are listed.
+  REQUIRE(c.contains("cancel_attempts"));
+  REQUIRE(c["cancel_attempts"].size() == 2);
+  CHECK(c["cancel_attempts"][0]["cancel"] == "collapse");
+  CHECK(c["cancel_attempts"][1]["cancel"] == "collapse_split");
+  CHECK(c["cancel_attempts"][0]["surface"]["collapses"].get<int>() > 0);
+  CHECK_FALSE(c["surface"].contains("collapse"));
+  CHECK(c["surface"]["cancel"]["only_self_intersecting"] == false);
   // A surface that was not split gets no hint.
   io::write_obj((dir / "box.obj").string(), box_surface(1, 1, 1));
   const io::RunResult b = io::run_job(io::parse_job("{\"components\": [{\"file\": \"box.obj\"}], " + common, (dir / "job.json").string()));

@@ -57,7 +57,9 @@ SurfaceMesh gmsh(const std::string& file) {
 
 }  // namespace
 
-TEST_CASE("radial sphere seed 1 kept: collapsed, the chords left doubled find no scheme; §3.1 on the collapsed surface meshes") {
+// About 25 s (its failing first attempt searches long): in the long label.
+TEST_CASE("radial sphere seed 1 kept: collapsed, the chords left doubled find no scheme; §3.1 on the collapsed surface meshes" *
+          doctest::skip()) {
   // Seed 1 of the sweep below: a regression instance (72 quads, self-intersecting chords). The
   // collapses leave two self-crossings next to sharp edges; with its two chords doubled the
   // surface has no perfect scheme, and the pipeline then meshes §3.1's split of the collapsed
