@@ -637,24 +637,6 @@ SplitParts split_along(const SurfaceMesh& m, const ChordSet& chords, const Separ
     cycle_global[i] = m.from(sep.cycle[i]).idx();
   }
   const Disc disc = mesh_disc(label);
-  {
-    // Every disc vertex needs three neighbours. Two arcs leaving a corner quad can cross at once
-    // (seen on a 132-quad surface), which leaves the corner quad's inner vertex with two: the
-    // parts would not be 3-connected, so this separator is not used.
-    std::vector<std::vector<std::uint32_t>> nbr(disc.regions);
-    for (const auto& q : disc.quads) {
-      for (int k = 0; k < 4; ++k) {
-        const std::uint32_t a = q[k], b = q[(k + 1) % 4];
-        if (a >= kRegion) nbr[a - kRegion].push_back(b);
-        if (b >= kRegion) nbr[b - kRegion].push_back(a);
-      }
-    }
-    for (std::size_t r = 0; r < nbr.size(); ++r) {
-      std::sort(nbr[r].begin(), nbr[r].end());
-      const auto distinct = std::unique(nbr[r].begin(), nbr[r].end()) - nbr[r].begin();
-      if (distinct < 3) throw DegenerateDisc("disc vertex " + std::to_string(r) + " has " + std::to_string(distinct) + " neighbours");
-    }
-  }
   SplitParts s;
   s.disc_points = disc.regions;
   s.disc_quads = disc.quads.size();
@@ -675,6 +657,14 @@ SplitParts split_along(const SurfaceMesh& m, const ChordSet& chords, const Separ
     for (auto& l : nbr) {
       std::sort(l.begin(), l.end());
       l.erase(std::unique(l.begin(), l.end()), l.end());
+    }
+    // Every disc vertex needs three neighbours. Two arcs leaving a corner quad can cross at once
+    // (tests/data/hex/degenerate_disc.obj), which leaves the corner quad's inner vertex with two:
+    // the parts would not be 3-connected, so this separator is not used.
+    for (std::size_t r = 0; r < nr; ++r) {
+      if (nbr[r].size() < 3) {
+        throw DegenerateDisc("disc vertex " + std::to_string(r) + " has " + std::to_string(nbr[r].size()) + " neighbours");
+      }
     }
     std::vector<Vec3> pos(nr + len);
     Vec3 centre;
