@@ -125,9 +125,6 @@ CancelResult cancel_self_intersections(const SurfaceMesh& mesh, const CancelOpti
     }
     const std::array<std::uint32_t, 2>& fc = before.face_chords[f.idx()];  // through sides 0/2, through 1/3
     if (!doubled[fc[0]] || !doubled[fc[1]]) {
-      HalfedgeId g = mesh.halfedge(f);
-      std::array<std::uint32_t, 4> v{};
-      for (std::size_t k = 0; k < 4; ++k, g = mesh.next(g)) v[k] = mesh.from(g).idx();
       if (doubled[fc[0]]) {  // split across sides 0 and 2 (o_1 and o_5)
         p.add_face({o[0], o[1], o[5], o[6]}, mesh.group(f));
         p.add_face({o[1], o[2], o[4], o[5]}, mesh.group(f));
@@ -135,7 +132,7 @@ CancelResult cancel_self_intersections(const SurfaceMesh& mesh, const CancelOpti
         p.add_face({o[0], o[2], o[3], o[7]}, mesh.group(f));
         p.add_face({o[7], o[3], o[4], o[6]}, mesh.group(f));
       } else {
-        p.add_face({v[0], v[1], v[2], v[3]}, mesh.group(f));
+        p.add_face({o[0], o[2], o[4], o[6]}, mesh.group(f));  // kept whole: its corners
       }
       const bool halves = doubled[fc[0]] || doubled[fc[1]];
       r.origin.push_back({f, static_cast<std::uint8_t>(halves ? 16 : 0)});
