@@ -63,9 +63,23 @@ Vec3 face_normal(const SurfaceMesh& m, FaceId f) {
   return normalized(n);
 }
 
-// Regions: faces joined across edges of one face group that bend by at most sharp_angle_deg.
-std::vector<std::uint32_t> regions(const SurfaceMesh& m, double sharp_angle_deg) {
+// Per edge: its two faces lie in different face groups or their normals differ by more than
+// sharp_angle_deg (a feature edge).
+std::vector<char> sharp_edges(const SurfaceMesh& m, double sharp_angle_deg) {
   const double cos_sharp = std::cos(sharp_angle_deg * 3.14159265358979323846 / 180);
+  std::vector<Vec3> normal;
+  for (FaceId f : m.faces()) normal.push_back(face_normal(m, f));
+  std::vector<char> sharp(m.num_edges(), 0);
+  for (EdgeId e : m.edges()) {
+    const HalfedgeId h = SurfaceMesh::halfedge(e);
+    const FaceId f = m.face(h), g = m.face(SurfaceMesh::twin(h));
+    sharp[e.idx()] = m.group(f) != m.group(g) || dot(normal[f.idx()], normal[g.idx()]) < cos_sharp;
+  }
+  return sharp;
+}
+
+// Regions: faces joined across edges that are not sharp.
+std::vector<std::uint32_t> regions(const SurfaceMesh& m, const std::vector<char>& sharp) {
   std::vector<std::uint32_t> reg(m.num_faces(), UINT32_MAX);
   std::uint32_t next = 0;
   for (FaceId f : m.faces()) {
@@ -78,8 +92,7 @@ std::vector<std::uint32_t> regions(const SurfaceMesh& m, double sharp_angle_deg)
       HalfedgeId h = m.halfedge(g);
       for (std::uint32_t k = 0; k < m.valence(g); ++k, h = m.next(h)) {
         const FaceId o = m.face(SurfaceMesh::twin(h));
-        if (reg[o.idx()] != UINT32_MAX || m.group(o) != m.group(g)) continue;
-        if (dot(face_normal(m, g), face_normal(m, o)) < cos_sharp) continue;
+        if (reg[o.idx()] != UINT32_MAX || sharp[SurfaceMesh::edge(h).idx()]) continue;
         reg[o.idx()] = next;
         stack.push_back(o);
       }
@@ -92,7 +105,10 @@ std::vector<std::uint32_t> regions(const SurfaceMesh& m, double sharp_angle_deg)
 class Collapser {
  public:
   Collapser(const SurfaceMesh& input, const CollapseOptions& o)
-      : o_(o), region_of_face_(regions(input, o.sharp_angle_deg)), projector_(input.to_poly(), region_of_face_, {}) {
+      : o_(o),
+        sharp_(sharp_edges(input, o.sharp_angle_deg)),
+        region_of_face_(regions(input, sharp_)),
+        projector_(input.to_poly(), region_of_face_, {}) {
     for (VertexId v : input.vertices()) s_.pos.push_back(input.position(v));
     for (FaceId f : input.faces()) {
       const std::vector<VertexId> vs = input.face_vertices(f);
@@ -101,16 +117,15 @@ class Collapser {
       s_.region.push_back(region_of_face_[f.idx()]);
     }
     original_ = s_.pos;
-    // Feature points: on two regions, or at a sharp edge inside one region (a crease that ends).
+    // Feature points: the ends of sharp edges. A point on two regions is one (the faces around
+    // it would be one region if no edge there were sharp), and so is a point on a crease that
+    // ends inside one region. Collapses keep it so: a free point never gains a face of another
+    // region (two merged free corners share the collapsed quad's region).
     feature_.assign(s_.pos.size(), 0);
-    for (VertexId v : input.vertices()) feature_[v.idx()] = on_feature(input, v) ? 1 : 0;
-    const double cos_sharp = std::cos(o.sharp_angle_deg * 3.14159265358979323846 / 180);
     for (EdgeId e : input.edges()) {
+      if (!sharp_[e.idx()]) continue;
       const HalfedgeId h = SurfaceMesh::halfedge(e);
-      const FaceId f = input.face(h), g = input.face(SurfaceMesh::twin(h));
-      if (input.group(f) != input.group(g) || dot(face_normal(input, f), face_normal(input, g)) < cos_sharp) {
-        feature_[input.from(h).idx()] = feature_[input.to(h).idx()] = 1;
-      }
+      feature_[input.from(h).idx()] = feature_[input.to(h).idx()] = 1;
     }
     for (FaceId f : input.faces()) input_min_sine_ = std::min(input_min_sine_, corner_sine(input, f, s_.region[f.idx()]));
   }
@@ -145,17 +160,17 @@ class Collapser {
           // Joining x2 to y1 and y2 to x1 (around their shared corners) splits the chord; the
           // corners to merge are then the other two.
           const VertexId keep1 = shared_corner(b.mesh, x2, y1), keep2 = shared_corner(b.mesh, x1, y2);
+          const std::vector<VertexId> qv = b.mesh.face_vertices(q);
           std::vector<VertexId> rest;
-          for (VertexId v : b.mesh.face_vertices(q)) {
+          for (VertexId v : qv) {
             if (v != keep1 && v != keep2) rest.push_back(v);
           }
           if (rest.size() != 2) throw std::logic_error("collapse: a self-crossing quad's passes do not meet at two corners");
           const std::array<std::array<VertexId, 2>, 2> diagonals{{{rest[0], rest[1]}, {keep1, keep2}}};
+          std::array<std::uint32_t, 5> key{};
+          for (int k = 0; k < 4; ++k) key[k] = b.stable[qv[k].idx()];
+          std::sort(key.begin(), key.begin() + 4);
           for (int d = 0; d < 2 && !taken; ++d) {
-            std::array<std::uint32_t, 5> key{};
-            const std::vector<VertexId> qv = b.mesh.face_vertices(q);
-            for (int k = 0; k < 4; ++k) key[k] = b.stable[qv[k].idx()];
-            std::sort(key.begin(), key.begin() + 4);
             key[4] = b.stable[diagonals[d][0].idx()] ^ (static_cast<std::uint32_t>(d) << 31);
             if (refused.count(key)) continue;
             std::vector<std::uint32_t> ring;
@@ -214,10 +229,7 @@ class Collapser {
   }
 
   // Mesh faces are in State order (build() adds them so), so face f's region is s_.region[f].
-  // A point is on a feature when it touches two regions on the input (it stays so when the
-  // faces of one side around it go) or now.
-  bool is_feature(const Built& b, VertexId v) const { return feature_[b.stable[v.idx()]] || on_feature(b.mesh, v); }
-  bool on_feature(const SurfaceMesh& m, VertexId v) const { return touches_two_regions(m, s_.region, v); }
+  bool is_feature(const Built& b, VertexId v) const { return feature_[b.stable[v.idx()]] != 0; }
 
   // Smallest corner sine of quad f about the input's normal at its centre (in its region).
   double corner_sine(const SurfaceMesh& m, FaceId f, std::uint32_t region) const {
@@ -319,7 +331,7 @@ class Collapser {
     const auto sine_of = [&](FaceId f) { return corner_sine(c.mesh, f, t.region[f.idx()]); };
     for (int sweep = 0; sweep < o_.smooth_sweeps; ++sweep) {
       for (VertexId v : ring) {
-        if (feature_[c.stable[v.idx()]] || touches_two_regions(c.mesh, t.region, v)) continue;
+        if (is_feature(c, v)) continue;
         std::vector<FaceId> fs;
         Vec3 mean;
         for (HalfedgeId h = c.mesh.halfedge(v), h0 = h;;) {
@@ -350,16 +362,8 @@ class Collapser {
     return true;
   }
 
-  static bool touches_two_regions(const SurfaceMesh& m, const std::vector<std::uint32_t>& region, VertexId v) {
-    const HalfedgeId h0 = m.halfedge(v);
-    const std::uint32_t r = region[m.face(h0).idx()];
-    for (HalfedgeId h = m.rotate(h0); h != h0; h = m.rotate(h)) {
-      if (region[m.face(h).idx()] != r) return true;
-    }
-    return false;
-  }
-
   const CollapseOptions& o_;
+  std::vector<char> sharp_;  // per input edge: a feature edge (sharp_edges)
   std::vector<std::uint32_t> region_of_face_;
   Projector projector_;
   State s_;

@@ -17,9 +17,9 @@
 //
 // A collapse is taken only when the result is still simple and 3-connected (the other two
 // corners keep degree >= 3, the merged corners share no other neighbour: checked on the whole
-// mesh), no feature line changes (faces are grouped into regions split by edges bending more
-// than sharp_angle_deg and by face groups; a feature point touches two regions or a sharp edge;
-// two feature points are never merged, and a merged vertex that is one keeps its position), and after smoothing the
+// mesh), no feature line changes (a feature edge bends more than sharp_angle_deg or separates
+// face groups, a feature point ends one, and regions are the faces joined across the other
+// edges; two feature points are never merged, and a merged vertex that is one keeps its position), and after smoothing the
 // two rings of quads around the merged vertex on the input every quad there has all corners
 // turning by a sine of at least min_corner_sine about the input's normal. The merged vertex
 // of two free corners starts at their midpoint put on the input. Points move only onto the
