@@ -409,6 +409,8 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
   spdlog::info("{}: {} quads, {} chords, {} self-intersecting", c.name, mesh.num_faces(), j["chords"]["count"].get<std::size_t>(),
                j["chords"]["self_intersecting"].get<std::size_t>());
   j["status"] = "surface ok";
+  // A hex-stage failure on a collapsed surface is followed by the next cancel attempt (below).
+  const auto another_attempt = [&] { return job.surface.cancel != "split" && surf.contains("collapse"); };
   if (job.hex.enabled) {
     try {
       out.hex = hex::mesh_component(mesh, hex_options(job.hex, c.name, group), lemma5);
@@ -421,8 +423,8 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
       j["hex"] = {{"status", "failed"}, {"stage", e.stage()}, {"reason", e.what()}};
       j["status"] = "failed";
       j["failure"] = {{"stage", e.stage()}, {"reason", e.what()}};
-      if (job.surface.cancel != "split" && surf.contains("collapse")) {
-        spdlog::warn("{}", e.what());  // another attempt follows (below)
+      if (another_attempt()) {
+        spdlog::warn("{}", e.what());  // the next cancel attempt follows (below)
       } else {
         spdlog::error("{}", e.what());
       }
@@ -438,7 +440,7 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
       }
     }
   }
-  if (out.failed && job.surface.cancel != "split" && surf.contains("collapse")) {
+  if (out.failed && another_attempt()) {
     // A collapsed surface is small but may have no scheme, or smooth badly, where a split one
     // meshes: after "collapse" (the chords left doubled) comes "collapse_split" (§3.1 on the
     // collapsed surface), then "split" (§3.1 on the input). Each attempt is reported.
