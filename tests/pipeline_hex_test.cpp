@@ -22,8 +22,8 @@ using namespace hexcycle;
 
 namespace {
 
-io::ComponentOutcome run(const SurfaceMesh& m, const std::string& name, double size) {
-  io::Job job;
+// The pipeline on one component; size > 0 sets a uniform density on `job`.
+io::ComponentOutcome run(const SurfaceMesh& m, const std::string& name, double size, io::Job job = {}) {
   if (size > 0) {
     job.density.type = "uniform";
     job.density.size = size;
@@ -102,12 +102,8 @@ TEST_CASE("a Gmsh quad ball kept at its density: diagonal collapses remove every
   // Same input, "split": §3.1's four times as many quads.
   io::Job job;
   job.surface.cancel = "split";
-  io::SurfaceComponent c;
-  c.name = "ball";
-  c.mesh = m;
-  c.face_line.assign(m.num_faces(), 0);
   job.hex.enabled = false;
-  const io::ComponentOutcome s = io::process_component(c, "ball", job, 0);
+  const io::ComponentOutcome s = run(m, "ball", 0, job);
   CHECK_FALSE(s.json["surface"].contains("collapse"));
   CHECK(s.surface.num_faces() > 4 * m.num_faces());
 }
