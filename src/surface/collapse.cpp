@@ -295,10 +295,10 @@ class Collapser {
     } catch (const std::exception&) {
       return false;
     }
-    if (!c.mesh.is_quad_mesh() || genus(c.mesh) != 0 || !is_connected(c.mesh) || find_non_simple(c.mesh) ||
-        find_3connectivity_violation(c.mesh)) {
-      return false;
-    }
+    // A collapse keeps all quads, connectivity and the Euler characteristic (one vertex, two
+    // edges and one face fewer), so genus 0 holds (run() checks it on the output); simplicity
+    // and 3-connectivity may break.
+    if (find_non_simple(c.mesh) || find_3connectivity_violation(c.mesh)) return false;
     // The two rings around the merged vertex, and their quads.
     const VertexId mv(c.local[su]);
     std::vector<VertexId> ring{mv};
