@@ -224,10 +224,15 @@ void check_selective_cancel(const SurfaceMesh& m) {
   const CancelResult r = cancel_self_intersections(m, o);
   check_lemma1(r.mesh);
   std::size_t quads = 0;
+  std::map<std::uint32_t, std::size_t> pieces;  // per input face: its output faces, by origin
+  for (const FaceOrigin& origin : r.origin) ++pieces[origin.face.idx()];
+  REQUIRE(r.origin.size() == r.mesh.num_faces());
   for (FaceId f : m.faces()) {
     const auto& fc = before.face_chords[f.idx()];
     const bool d0 = !before.chords[fc[0]].simple(), d1 = !before.chords[fc[1]].simple();
-    quads += d0 && d1 ? (fc[0] == fc[1] ? 12 : 4) : (d0 || d1 ? 2 : 1);
+    const std::size_t want = d0 && d1 ? (fc[0] == fc[1] ? 12 : 4) : (d0 || d1 ? 2 : 1);
+    quads += want;
+    CHECK(pieces[f.idx()] == want);
   }
   CHECK(r.mesh.num_faces() == quads);
   std::multiset<std::size_t> want, got;
