@@ -101,7 +101,7 @@ void run_approx_case(const std::string& name, const SurfaceMesh& in, double h) {
   surface::RefineResult r = surface::refine(coarse, uniform(h));
   const double refine_s = part.seconds();
   part = bench::Stopwatch();
-  const surface::ProjectStats ps = surface::project_refinement(r.mesh, r.coarse_face, coarse, r.subdivisions, sp, 10);
+  const surface::ProjectStats ps = surface::project_refinement(r.mesh, r.coarse_face, coarse, r.subdivisions, surface::split_on_input(coarse, sp), sp, 10);
   std::printf("%-22s %6zu %6zu %7zu %9zu %8.3f %8.3f %9.3f %8.3f %9.0f %5zu/%zu\n", name.c_str(), sp.stats.triangles,
               sp.stats.approximated, coarse.num_faces(), r.mesh.num_faces(), sparse_s, refine_s, part.seconds(), total.seconds(),
               bench::peak_rss_mib(), ps.folded_before, ps.folded_quads);

@@ -1051,7 +1051,7 @@ TEST_CASE("project: refined points of an approximate coarse surface go back on t
     const SurfaceMesh coarse = quadrangulate(r.mesh, qo).mesh;
     RefineResult rr = refine(coarse, uniform(h));
     const double before = farthest_from(rr.mesh, r.input_triangles);
-    const ProjectStats st = project_refinement(rr.mesh, rr.coarse_face, coarse, rr.subdivisions, r);
+    const ProjectStats st = project_refinement(rr.mesh, rr.coarse_face, coarse, rr.subdivisions, split_on_input(coarse, r), r);
     CHECK(st.folded_quads == 0);
     CHECK(st.max_move > 0);
     CHECK(before > 1e-3 * h);                                  // the refinement was off the input
@@ -1069,7 +1069,7 @@ TEST_CASE("project: refined points of an approximate coarse surface go back on t
     // Smoothing on the input: the points stay on it, those on feature lines stay put, no corner
     // gets worse than it was or 0.5, and the worst corner does not get worse.
     RefineResult sm = refine(coarse, uniform(h));
-    const ProjectStats ss = project_refinement(sm.mesh, sm.coarse_face, coarse, sm.subdivisions, r, 10);
+    const ProjectStats ss = project_refinement(sm.mesh, sm.coarse_face, coarse, sm.subdivisions, split_on_input(coarse, r), r, 10);
     CHECK(ss.smoothing_moves > 0);
     CHECK(ss.folded_quads == 0);
     CHECK(ss.min_corner_before == doctest::Approx(st.min_corner_after));

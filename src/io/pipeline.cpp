@@ -370,7 +370,8 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
         // The refined points on the approximate coarse surface go back onto the input, by region,
         // and are smoothed on it.
         const surface::ProjectStats ps =
-            surface::project_refinement(rr.mesh, rr.coarse_face, mesh, rr.subdivisions, *sparse, job.surface.smooth_sweeps);
+            surface::project_refinement(rr.mesh, rr.coarse_face, mesh, rr.subdivisions, surface::split_on_input(mesh, *sparse), *sparse,
+                                        job.surface.smooth_sweeps);
         surf["project"] = {{"moved", ps.moved}, {"on_features", ps.on_features}, {"max_move", ps.max_move},
                            {"folded_before", ps.folded_before}, {"folded_quads", ps.folded_quads},
                            {"smoothing_moves", ps.smoothing_moves},

@@ -156,29 +156,45 @@ std::pair<Vec3, Vec3> Projector::nearest(const Vec3& p, bool on_segments, std::u
   return {q, normalized(cross(t[1] - t[0], t[2] - t[0]))};
 }
 
-ProjectStats project_refinement(SurfaceMesh& refined, const std::vector<FaceId>& coarse_face, const SurfaceMesh& coarse,
-                                const std::vector<std::int64_t>& subdivisions, const SparsifyResult& sparse,
-                                int smooth_sweeps) {
-  ProjectStats st;
+CoarseOnInput split_on_input(const SurfaceMesh& coarse, const SparsifyResult& sparse) {
   const std::vector<char>& sparse_feature = sparse.feature_edge;
   const std::size_t vs = sparse.mesh.num_vertices(), es = sparse.mesh.num_edges(), vc = coarse.num_vertices();
   if (sparse_feature.size() != es || sparse.face_patch.size() != sparse.mesh.num_faces() ||
-      coarse.num_faces() != 3 * sparse.mesh.num_faces() || subdivisions.size() != coarse.num_edges() ||
-      vc != vs + es + sparse.mesh.num_faces() || refined.num_vertices() < vc || coarse_face.size() != refined.num_faces()) {
-    throw std::logic_error("project_refinement: the meshes are not a quadrangulated sparse mesh and its refinement");
+      coarse.num_faces() != 3 * sparse.mesh.num_faces() || vc != vs + es + sparse.mesh.num_faces()) {
+    throw std::logic_error("split_on_input: the coarse mesh is not the quadrangulation of the sparse mesh");
   }
-  const Projector projector(sparse.input_triangles, sparse.input_patch, sparse.input_features);
-  std::vector<std::uint32_t> face_region(refined.num_faces());
-  for (FaceId f : refined.faces()) face_region[f.idx()] = sparse.face_patch[coarse_face[f.idx()].idx() / 3];
+  CoarseOnInput w;
+  for (FaceId f : coarse.faces()) w.face_region.push_back(sparse.face_patch[f.idx() / 3]);
   const auto feature_midpoint = [&](std::uint32_t v) { return v >= vs && v < vs + es && sparse_feature[v - vs]; };
-  std::vector<char> on_feature(refined.num_vertices(), 0);
-  for (std::uint32_t v = static_cast<std::uint32_t>(vs); v < vc; ++v) on_feature[v] = feature_midpoint(v) ? 1 : 0;
-  std::uint32_t next = static_cast<std::uint32_t>(vc);
   for (EdgeId e : coarse.edges()) {
     const HalfedgeId h = SurfaceMesh::halfedge(e);
     const std::uint32_t a = coarse.from(h).idx(), b = coarse.to(h).idx();
-    const bool feature = (a < vs && feature_midpoint(b)) || (b < vs && feature_midpoint(a));
-    for (std::int64_t i = 0; i < subdivisions[e.idx()]; ++i) on_feature[next++] = feature ? 1 : 0;
+    w.feature_edge.push_back((a < vs && feature_midpoint(b)) || (b < vs && feature_midpoint(a)) ? 1 : 0);
+  }
+  for (VertexId v : coarse.vertices()) w.fixed.push_back(v.idx() < vs ? 1 : 0);
+  return w;
+}
+
+ProjectStats project_refinement(SurfaceMesh& refined, const std::vector<FaceId>& coarse_face, const SurfaceMesh& coarse,
+                                const std::vector<std::int64_t>& subdivisions, const CoarseOnInput& where,
+                                const SparsifyResult& sparse, int smooth_sweeps) {
+  ProjectStats st;
+  const std::size_t vc = coarse.num_vertices();
+  if (where.face_region.size() != coarse.num_faces() || where.feature_edge.size() != coarse.num_edges() ||
+      where.fixed.size() != vc || subdivisions.size() != coarse.num_edges() || refined.num_vertices() < vc ||
+      coarse_face.size() != refined.num_faces()) {
+    throw std::logic_error("project_refinement: the meshes are not a coarse mesh and its refinement");
+  }
+  const Projector projector(sparse.input_triangles, sparse.input_patch, sparse.input_features);
+  std::vector<std::uint32_t> face_region(refined.num_faces());
+  for (FaceId f : refined.faces()) face_region[f.idx()] = where.face_region[coarse_face[f.idx()].idx()];
+  std::vector<char> on_feature(refined.num_vertices(), 0), fixed(refined.num_vertices(), 0);
+  for (std::uint32_t v = 0; v < vc; ++v) fixed[v] = where.fixed[v];
+  std::uint32_t next = static_cast<std::uint32_t>(vc);
+  for (EdgeId e : coarse.edges()) {
+    const HalfedgeId h = SurfaceMesh::halfedge(e);
+    if (where.feature_edge[e.idx()]) on_feature[coarse.from(h).idx()] = on_feature[coarse.to(h).idx()] = 1;
+    for (std::int64_t i = 0; i < subdivisions[e.idx()]; ++i) on_feature[next++] = where.feature_edge[e.idx()];
   }
   // A point not on a feature line lies inside one region: that of any of its faces.
   std::vector<std::uint32_t> region(refined.num_vertices(), Projector::kAnyRegion);
@@ -227,7 +243,8 @@ ProjectStats project_refinement(SurfaceMesh& refined, const std::vector<FaceId>&
   };
   update_normals();
   st.folded_before = folded();  // on the coarse surface: what the layout made
-  for (std::uint32_t v = static_cast<std::uint32_t>(vs); v < refined.num_vertices(); ++v) {
+  for (std::uint32_t v = 0; v < refined.num_vertices(); ++v) {
+    if (fixed[v]) continue;
     const Vec3 p = refined.position(VertexId(v));
     const Vec3 q = projector.nearest(p, on_feature[v] != 0, region[v]).first;
     refined.set_position(VertexId(v), q);
@@ -242,8 +259,8 @@ ProjectStats project_refinement(SurfaceMesh& refined, const std::vector<FaceId>&
     for (HalfedgeId h : refined.halfedges()) faces[refined.from(h).idx()].push_back(refined.face(h));
     for (int sweep = 0; sweep < smooth_sweeps; ++sweep) {
       std::size_t moves = 0;
-      for (std::uint32_t v = static_cast<std::uint32_t>(vs); v < refined.num_vertices(); ++v) {
-        if (on_feature[v]) continue;
+      for (std::uint32_t v = 0; v < refined.num_vertices(); ++v) {
+        if (fixed[v] || on_feature[v]) continue;
         const Vec3 p = refined.position(VertexId(v));
         // The mean over v's quads (v, a, b, c) of a + c - b, where v would complete the
         // parallelogram: a uniform grid of parallelograms stays as it is.

@@ -62,24 +62,37 @@ struct ProjectStats {
   double min_corner_after = 0;     // and after it
 };
 
-// Puts the points of `refined` that are not vertices of sparse.mesh back on the input (sparse's
-// input triangles, regions and feature lines: a sparsification with approximation). `coarse` is
-// the quadrangulation of sparse.mesh (ids: its vertices, a midpoint per edge by edge id, then a
-// centre per triangle; three quads per triangle in face order) and `refined` refine's output
-// over it (ids: coarse vertices, subdivisions[e] points per coarse edge e by edge id, then the
-// inner points; refined face f lies in coarse quad coarse_face[f], so in that triangle's region).
-// A point on a coarse edge that halves a sparse feature edge, or such a midpoint, goes onto the
-// nearest feature line; every other point onto the nearest face of its region. Then
+// Where a coarse mesh over sparse.mesh lies on the input: the input region (sparse.input_patch
+// id) of each coarse quad, whether each coarse edge lies on a feature line, and which coarse
+// vertices are already on the input (a vertex of sparse.mesh at its position).
+struct CoarseOnInput {
+  std::vector<std::uint32_t> face_region;
+  std::vector<char> feature_edge;
+  std::vector<char> fixed;
+};
+
+// The CoarseOnInput of the quadrangulation of sparse.mesh (ids: its vertices, a midpoint per
+// edge by edge id, then a centre per triangle; three quads per triangle in face order): a quad
+// lies in its triangle's region, the two halves of a sparse feature edge are feature edges, and
+// the sparse vertices are fixed. Throws std::logic_error when the id layout does not match. O(n).
+CoarseOnInput split_on_input(const SurfaceMesh& coarse, const SparsifyResult& sparse);
+
+// Puts the points of `refined` that are not fixed coarse vertices back on the input (sparse's
+// input triangles, regions and feature lines: a sparsification with approximation). `refined`
+// is refine's output over `coarse` (ids: coarse vertices, subdivisions[e] points per coarse edge
+// e by edge id, then the inner points; refined face f lies in coarse quad coarse_face[f], so in
+// that quad's region). A point on a coarse feature edge, or a coarse vertex at one, goes onto
+// the nearest feature line; every other point onto the nearest face of its region. Then
 // `smooth_sweeps` sweeps of smoothing on the input move every such point that is not on a
 // feature line half way to the mean, over its quads (v, a, b, c), of a + c - b (where v
 // completes the parallelogram; a Laplacian mean would pull points towards high-valence
 // vertices and shorten edges), and back onto the input. A move is kept when the smallest corner
 // sine of its quads (the turn about the surface normal at each quad's centre) stays at least
 // the smaller of what it was and 0.5. Counts the quads with a corner whose turn is not positive
-// before (the layout's) and after. Throws std::logic_error when the id layouts do not match.
+// before (the layout's) and after. Throws std::logic_error when the sizes do not match.
 // O((1 + smooth_sweeps) · n × primitives per bucket ring).
 ProjectStats project_refinement(SurfaceMesh& refined, const std::vector<FaceId>& coarse_face, const SurfaceMesh& coarse,
-                                const std::vector<std::int64_t>& subdivisions, const SparsifyResult& sparse,
-                                int smooth_sweeps = 0);
+                                const std::vector<std::int64_t>& subdivisions, const CoarseOnInput& where,
+                                const SparsifyResult& sparse, int smooth_sweeps = 0);
 
 }  // namespace hexcycle::surface
