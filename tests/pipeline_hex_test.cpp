@@ -184,6 +184,42 @@ TEST_CASE("Gmsh quad boss: curved regions sparsified within a tolerance, put bac
   CHECK(worst <= 1e-9);
 }
 
+// The sparse triangles of the Gmsh triangle L-block paired into quads (surface/pair.h) instead of
+// split into three each: at size 0.2 the split's spokes and half sides give edges of about 0.8 ×
+// the size (median), the pairs keep the triangles' sides. The pipeline takes the better fit, with
+// the coarse scheme of Lemma 5, and the result meshes with every point on the input.
+TEST_CASE("Gmsh triangle L-block at 0.2: the paired sparse triangles fit the size better than the split, and mesh") {
+  const SurfaceMesh in = gmsh("lblock_tri.obj");
+  const io::ComponentOutcome r = run(in, "lblock_tri", 0.2);
+  const nlohmann::json& s = r.json["surface"];
+  INFO(s.dump().substr(0, 3000));
+  CHECK(s["coarse"]["used"] == "pair");
+  CHECK(s["pair"]["alone"] == 0);
+  CHECK(s["pair"]["coarse_scheme"]["found"] == true);
+  CHECK(s["coarse"]["pair_mean_abs_log"].get<double>() < s["coarse"]["split_mean_abs_log"].get<double>());
+  const double median = s["edge_length_over_target"]["median"].get<double>();
+  CHECK(median >= 0.8);
+  CHECK(median <= 1.25);
+  check_meshed(r);
+  double worst = 0;
+  for (VertexId v : r.surface.vertices()) {
+    double best = 1e300;
+    for (FaceId f : in.faces()) {
+      const std::vector<VertexId> t = in.face_vertices(f);
+      const Vec3 p = r.surface.position(v);
+      best = std::min(best, norm(surface::closest_point_on_triangle(p, in.position(t[0]), in.position(t[1]), in.position(t[2])) - p));
+    }
+    worst = std::max(worst, best);
+  }
+  CHECK(worst <= 1e-9);
+  // With the split asked for, the same part keeps the shorter edges.
+  io::Job split;
+  split.surface.coarse = "split";
+  const io::ComponentOutcome q = run(in, "lblock_tri", 0.2, split);
+  CHECK_FALSE(q.json["surface"].contains("coarse"));
+  CHECK(q.json["surface"]["edge_length_over_target"]["median"].get<double>() < 0.9);
+}
+
 TEST_CASE("Gmsh quad parts: sparsified (§3.4), refined, meshed" * doctest::skip()) {
   for (const auto& [f, size] : {std::pair{"lblock_quad.obj", 0.2}, std::pair{"notch_quad.obj", 0.15}, std::pair{"boss_quad.obj", 0.15}}) {
     CAPTURE(f);

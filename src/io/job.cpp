@@ -132,12 +132,18 @@ void parse_stages(const Node& s, Job& job) {
   if (s.has("surface")) {
     const Node su = s.at("surface");
     su.expect_object({"modify", "sparsify", "plane_angle", "sparsify_min_angle", "sparsify_tolerance", "sparsify_max_edge",
-                      "sharp_angle", "smooth_sweeps", "cancel"});
+                      "sharp_angle", "smooth_sweeps", "cancel", "coarse"});
     if (su.has("modify")) job.surface.modify = su.at("modify").boolean();
     if (su.has("cancel")) {
       job.surface.cancel = su.at("cancel").str();
       if (job.surface.cancel != "collapse" && job.surface.cancel != "collapse_split" && job.surface.cancel != "split") {
         su.at("cancel").fail("must be \"collapse\", \"collapse_split\" or \"split\"");
+      }
+    }
+    if (su.has("coarse")) {
+      job.surface.coarse = su.at("coarse").str();
+      if (job.surface.coarse != "auto" && job.surface.coarse != "split" && job.surface.coarse != "pair") {
+        su.at("coarse").fail("must be \"auto\", \"split\" or \"pair\"");
       }
     }
     if (su.has("sparsify")) {

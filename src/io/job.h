@@ -48,6 +48,9 @@ struct SurfaceStageOptions {
                                   // chords left (§3.1's template); "collapse_split": then §3.1 on all; "split": §3.1 only.
                                   // A failed hex stage tries the next of these.
   int smooth_sweeps = 10;         // sweeps of smoothing on the input of a refinement over a sparsified surface (0: none)
+  std::string coarse = "auto";    // a sparsified surface's coarse quads: "split" (three per triangle, §3.4 step 1),
+                                  // "pair" (triangles paired, surface/pair.h, when that refines with a coarse scheme),
+                                  // "auto": both refined, the one whose edges fit the density better is used
 };
 
 struct LoadStageOptions {

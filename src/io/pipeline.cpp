@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <map>
 
 #include <spdlog/spdlog.h>
 
@@ -11,6 +13,7 @@
 #include "hex/scheme_search.h"
 #include "surface/cancel.h"
 #include "surface/collapse.h"
+#include "surface/pair.h"
 #include "surface/project.h"
 #include "surface/quadrangulate.h"
 #include "surface/refine.h"
@@ -48,7 +51,15 @@ nlohmann::json length_ratio_summary(const SurfaceMesh& m, const surface::Density
   }
   std::sort(r.begin(), r.end());
   auto q = [&](double t) { return r.empty() ? 0.0 : r[static_cast<std::size_t>(std::floor(t * static_cast<double>(r.size() - 1)))]; };
-  return {{"min", q(0)}, {"p10", q(0.1)}, {"median", q(0.5)}, {"p90", q(0.9)}, {"max", q(1)}};
+  double log_sum = 0;
+  std::size_t in_band = 0;
+  for (double x : r) {
+    log_sum += std::abs(std::log(x));
+    in_band += x >= 0.8 && x <= 1.25 ? 1 : 0;
+  }
+  const double n = r.empty() ? 1.0 : static_cast<double>(r.size());
+  return {{"min", q(0)},           {"p10", q(0.1)},          {"median", q(0.5)}, {"p90", q(0.9)}, {"max", q(1)},
+          {"mean_abs_log", log_sum / n}, {"in_band", static_cast<double>(in_band) / n}};
 }
 
 }  // namespace
@@ -154,7 +165,7 @@ nlohmann::json hex_result_json(const hex::MeshComponentResult& r, bool timings) 
 }
 
 hex::Scheme lemma5_scheme(const SurfaceMesh& coarse, const surface::RefineResult& rr, const hex::SearchOptions& search,
-                          const std::string& name, nlohmann::json* report) {
+                          const std::string& name, nlohmann::json* report, bool warn) {
   hex::Scheme s;
   s.inserted = rr.order.inserted;
   s.coarse = coarse;
@@ -180,7 +191,8 @@ hex::Scheme lemma5_scheme(const SurfaceMesh& coarse, const surface::RefineResult
       if (!seen[c]) coarse_order.push_back(c);  // the final three
     }
   } else {
-    spdlog::warn("{}: no elimination scheme of the coarse mesh found ({}); the Lemma 5 order is incomplete", name, sr.failure);
+    spdlog::log(warn ? spdlog::level::warn : spdlog::level::debug,
+                "{}: no elimination scheme of the coarse mesh found ({}); the Lemma 5 order is incomplete", name, sr.failure);
     j["reason"] = sr.failure;
     for (std::uint32_t c = 0; c < chords.chords.size(); ++c) coarse_order.push_back(c);
   }
@@ -191,6 +203,133 @@ hex::Scheme lemma5_scheme(const SurfaceMesh& coarse, const surface::RefineResult
   }
   return s;
 }
+
+// A refinement over the sparse triangles paired into quads (surface/pair.h) instead of split
+// into three each: the pairs, the collapses of their self-crossings and §3.1 on the chords left
+// (as for a quad surface kept at its density), then refine, put back on the input and a scheme
+// of the coarse mesh. No result (the reason in report["unused"]) when the pairing fails, the
+// refinement folds a quad when put back, its mean |log(edge length / target)| is not below
+// fit_to_beat, or the coarse mesh has no scheme: without one, Lemma 5 gives no order for free.
+namespace {
+
+constexpr std::size_t kPairedSearchChecks = 100000;  // feasibility checks for the paired coarse mesh's scheme
+
+struct PairedRefinement {
+  SurfaceMesh coarse;
+  surface::RefineResult rr;
+  hex::Scheme lemma5;
+  nlohmann::json length;  // edge length / target
+};
+
+std::optional<PairedRefinement> refine_paired(const SurfaceMesh& triangles, const surface::SparsifyResult* sparse,
+                                              const surface::DensityField& field, const Job& job, const std::string& name,
+                                              int group, double fit_to_beat, nlohmann::json& report) {
+  surface::PairOptions po;
+  po.sharp_angle_deg = job.surface.sharp_angle;
+  const std::vector<char> no_features;
+  surface::PairOutcome pair = surface::pair_triangles(triangles, sparse ? sparse->feature_edge : no_features, po);
+  const surface::PairStats& ps = pair.stats;
+  report = {{"triangles", ps.triangles}, {"regions", ps.regions}, {"odd_regions", ps.odd_regions},
+            {"midpoints", ps.midpoints}, {"flips", ps.flips}, {"flip_trials", ps.flip_trials}, {"alone", ps.alone}, {"lane_edges", ps.lane_edges}, {"quads", ps.quads},
+            {"min_corner_sine", ps.min_corner_sine}};
+  if (job.output.timings) report["seconds"] = ps.seconds;
+  if (!pair.result) {
+    report["unused"] = pair.failure;
+    return std::nullopt;
+  }
+  std::vector<std::uint32_t> tri_region;  // computed before the collapses, for the patches below
+  // Collapses and §3.1 keep face groups: while they run, a quad's group is its region.
+  SurfaceMesh coarse = pair.result->mesh;
+  std::vector<int> group_of_region(ps.regions, 0);
+  std::vector<std::uint32_t> patch_of_region(ps.regions, 0);
+  for (FaceId f : coarse.faces()) {
+    const std::uint32_t r = pair.result->face_region[f.idx()];
+    group_of_region[r] = coarse.group(f);
+    coarse.set_group(f, static_cast<int>(r));
+  }
+  if (sparse) {
+    // A region lies in one patch of the sparse mesh: its faces are joined across no feature edge.
+    tri_region = surface::triangle_regions(triangles, sparse->feature_edge, po);
+    for (FaceId f : triangles.faces()) patch_of_region[tri_region[f.idx()]] = sparse->face_patch[f.idx()];
+  }
+  if (compute_chords(coarse).self_intersecting() > 0) {
+    surface::CollapseOptions lo;
+    lo.name = name;
+    lo.sharp_angle_deg = job.surface.sharp_angle;
+    surface::CollapseResult col = surface::collapse_self_crossings(coarse, lo);
+    report["collapse"] = {{"self_crossings_before", col.stats.self_crossings_before},
+                          {"self_crossings_after", col.stats.self_crossings_after}, {"collapses", col.stats.collapses},
+                          {"quads_after", col.stats.quads_after}};
+    coarse = std::move(col.mesh);
+  }
+  surface::CancelOptions co;
+  co.name = name;
+  co.only_self_intersecting = true;
+  surface::CancelResult cr = surface::cancel_self_intersections(coarse, co);
+  report["cancel"] = {{"crossings_cancelled", cr.stats.crossings_cancelled}, {"quads_after", cr.stats.quads_after}};
+  coarse = std::move(cr.mesh);
+  // The density field by region instead of by group.
+  surface::DensityField by_region = field;
+  by_region.group_size.clear();
+  for (std::uint32_t r = 0; r < ps.regions; ++r) {
+    const auto it = field.group_size.find(group_of_region[r]);
+    if (it != field.group_size.end()) by_region.group_size[static_cast<int>(r)] = it->second;
+  }
+  surface::RefineOptions ro;
+  ro.name = name;
+  PairedRefinement out;
+  out.rr = surface::refine(coarse, by_region, ro);
+  report["refine"] = {{"coarse_quads", out.rr.stats.coarse_quads}, {"quads", out.rr.stats.quads},
+                      {"chords_frozen", out.rr.stats.chords_frozen}, {"fallback_used", out.rr.stats.fallback_used}};
+  if (sparse) {
+    surface::CoarseOnInput where;
+    for (FaceId f : coarse.faces()) where.face_region.push_back(patch_of_region[static_cast<std::uint32_t>(coarse.group(f))]);
+    for (EdgeId e : coarse.edges()) {
+      const HalfedgeId h = SurfaceMesh::halfedge(e);
+      where.feature_edge.push_back(coarse.group(coarse.face(h)) != coarse.group(coarse.face(SurfaceMesh::twin(h))) ? 1 : 0);
+    }
+    // The sparse vertices that the collapses did not move are on the input already.
+    std::map<std::array<double, 3>, char> on_input;
+    for (VertexId v : triangles.vertices()) on_input[{triangles.position(v).x, triangles.position(v).y, triangles.position(v).z}] = 1;
+    for (VertexId v : coarse.vertices()) {
+      const Vec3& p = coarse.position(v);
+      where.fixed.push_back(on_input.count({p.x, p.y, p.z}) ? 1 : 0);
+    }
+    const surface::ProjectStats pj = surface::project_refinement(out.rr.mesh, out.rr.coarse_face, coarse, out.rr.subdivisions,
+                                                                 where, *sparse, job.surface.smooth_sweeps);
+    report["project"] = {{"moved", pj.moved}, {"folded_before", pj.folded_before}, {"folded_quads", pj.folded_quads},
+                         {"min_corner_sine", pj.min_corner_after}};
+    if (pj.folded_quads > pj.folded_before) {
+      report["unused"] = "refined quads folded when put back on the input: " + std::to_string(pj.folded_quads);
+      return std::nullopt;
+    }
+  }
+  for (FaceId f : out.rr.mesh.faces()) {
+    out.rr.mesh.set_group(f, group_of_region[static_cast<std::uint32_t>(coarse.group(out.rr.coarse_face[f.idx()]))]);
+  }
+  for (FaceId f : coarse.faces()) coarse.set_group(f, group_of_region[static_cast<std::uint32_t>(coarse.group(f))]);
+  out.length = length_ratio_summary(out.rr.mesh, field);
+  report["edge_length_over_target"] = out.length;
+  if (out.length["mean_abs_log"].get<double>() >= fit_to_beat) {
+    report["unused"] = "its edges fit the density no better";  // the scheme search is not needed then
+    return std::nullopt;
+  }
+  nlohmann::json scheme;
+  // The split's coarse mesh is there to fall back on: a search that fails on the paired one
+  // should not cost minutes.
+  hex::SearchOptions search = hex_options(job.hex, name, group).scheme.search;
+  search.max_checks = std::min<decltype(search.max_checks)>(search.max_checks, kPairedSearchChecks);
+  out.lemma5 = lemma5_scheme(coarse, out.rr, search, name, &scheme, false);
+  report["coarse_scheme"] = scheme;
+  if (!scheme["found"].get<bool>()) {
+    report["unused"] = "the coarse mesh has no elimination scheme";
+    return std::nullopt;
+  }
+  out.coarse = std::move(coarse);
+  return out;
+}
+
+}  // namespace
 
 ComponentOutcome process_component(const SurfaceComponent& c, const std::string& source, const Job& job, int group) {
   ComponentOutcome out;
@@ -247,6 +386,7 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
       // when it is smaller than the input quadrangulated.
       bool sparsify = false;
       std::optional<surface::SparsifyResult> sparse;   // kept for putting refined points back
+      std::optional<SurfaceMesh> triangles;            // the sparse triangles, for pairing them (surface/pair.h)
       std::optional<surface::CancelResult> cancelled;  // auto's comparison, reused when it keeps the input
       const auto candidate = [&] { return !quads || compute_chords(c.mesh).self_intersecting() > 0; };
       if (!field.keep && (job.surface.sparsify == "always" || (job.surface.sparsify == "auto" && candidate()))) {
@@ -293,6 +433,7 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
                        c.name, sr.stats.input_faces, sr.stats.triangles, sr.stats.vertices, sr.stats.input_vertices,
                        sr.stats.approximated, sr.stats.max_deviation, sr.stats.min_angle_deg);
           mesh = sr.mesh;
+          triangles = sr.mesh;
           if (approximate) sparse = std::move(sr);
         } else {
           spdlog::info("{}: not sparsified: {} coarse quads, {} without", c.name, sparse_quads, other_quads);
@@ -392,6 +533,38 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
       }
       mesh = std::move(rr.mesh);
       surf["edge_length_over_target"] = length_ratio_summary(mesh, field);
+      if (triangles && job.surface.coarse != "split") {
+        // The sparse triangles paired instead of split (surface/pair.h): used when its edges fit
+        // the density better ("auto") or whenever it works ("pair").
+        nlohmann::json pr;
+        std::optional<PairedRefinement> paired;
+        const double split_fit = surf["edge_length_over_target"]["mean_abs_log"].get<double>();
+        const double to_beat = job.surface.coarse == "pair" ? std::numeric_limits<double>::infinity() : split_fit;
+        try {
+          paired = refine_paired(*triangles, sparse ? &*sparse : nullptr, field, job, c.name, group, to_beat, pr);
+        } catch (const MeshingError& e) {
+          pr["unused"] = e.what();
+        }
+        nlohmann::json choice = {{"split_mean_abs_log", split_fit}};
+        const bool use = paired.has_value();
+        if (paired) choice["pair_mean_abs_log"] = paired->length["mean_abs_log"].get<double>();
+        choice["used"] = use ? "pair" : "split";
+        if (use) {
+          spdlog::info("{}: paired {} triangles into {} quads ({} alone), refined to {} quads: mean |log(length / target)| "
+                       "{:.3f} against {:.3f} split",
+                       c.name, pr["triangles"].get<std::size_t>(), pr["quads"].get<std::size_t>(),
+                       pr["alone"].get<std::size_t>(), paired->rr.mesh.num_faces(), choice["pair_mean_abs_log"].get<double>(),
+                       split_fit);
+          mesh = std::move(paired->rr.mesh);
+          if (job.hex.enabled) lemma5 = std::move(paired->lemma5);
+          surf["edge_length_over_target"] = paired->length;
+        } else {
+          spdlog::debug("{}: the paired triangles are not used ({})", c.name,
+                        pr.contains("unused") ? pr["unused"].get<std::string>() : "the split fits better");
+        }
+        surf["coarse"] = choice;
+        surf["pair"] = pr;
+      }
       break;
     }
   } catch (const MeshingError& e) {

@@ -37,8 +37,9 @@ ComponentOutcome process_component(const SurfaceComponent& component, const std:
 // in *report), the coarse chords follow in id order; the order also carries `coarse` and the
 // coarse quad of every refined quad, so that the hex stage can peel the curves and glue any
 // complex of the coarse mesh (hex::lemma5_complex). O(search on coarse + size of coarse).
+// `warn`: log a missing coarse scheme as a warning (false: at debug level).
 hex::Scheme lemma5_scheme(const SurfaceMesh& coarse, const surface::RefineResult& rr, const hex::SearchOptions& search,
-                          const std::string& name, nlohmann::json* report);
+                          const std::string& name, nlohmann::json* report, bool warn = true);
 
 // Options of the hex stage for one component. O(1).
 hex::HexOptions hex_options(const HexStageOptions& stage, const std::string& component, int group);
