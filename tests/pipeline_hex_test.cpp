@@ -212,9 +212,10 @@ TEST_CASE("Gmsh triangle L-block at 0.2: the paired sparse triangles fit the siz
     worst = std::max(worst, best);
   }
   CHECK(worst <= 1e-9);
-  // With the split asked for, the same part keeps the shorter edges.
+  // With the split asked for, the same part keeps the shorter edges (the surface stage only).
   io::Job split;
   split.surface.coarse = "split";
+  split.hex.enabled = false;
   const io::ComponentOutcome q = run(in, "lblock_tri", 0.2, split);
   CHECK_FALSE(q.json["surface"].contains("coarse"));
   CHECK(q.json["surface"]["edge_length_over_target"]["median"].get<double>() < 0.9);
