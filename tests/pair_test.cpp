@@ -258,3 +258,25 @@ TEST_CASE("pairing a jittered icosahedron: the least-cost maximum pairing, check
     }
   }
 }
+
+TEST_CASE("pairs of coplanar triangles only: every quad of a paired cubed sphere is planar, a box pairs as before") {
+  surface::PairOptions flat;
+  flat.max_bend_deg = 0.01;
+  const SurfaceMesh sphere = triangulated(cubed_sphere(3));
+  const surface::PairOutcome s = surface::pair_triangles(sphere, {}, flat);
+  REQUIRE_MESSAGE(s.result.has_value(), s.failure);
+  check_valid(s.result->mesh);
+  CHECK(s.stats.alone > 0);  // most pairs of a sphere bend
+  for (FaceId f : s.result->mesh.faces()) {
+    const auto v = s.result->mesh.face_vertices(f);
+    const Vec3 p0 = s.result->mesh.position(v[0]);
+    const Vec3 n = normalized(cross(s.result->mesh.position(v[1]) - p0, s.result->mesh.position(v[2]) - p0));
+    CHECK(std::abs(dot(s.result->mesh.position(v[3]) - p0, n)) < 1e-12);
+  }
+  const SurfaceMesh box = triangulated(box_surface(2, 2, 2));
+  const surface::PairOutcome a = surface::pair_triangles(box, {}), b = surface::pair_triangles(box, {}, flat);
+  REQUIRE(a.result.has_value());
+  REQUIRE(b.result.has_value());
+  CHECK(a.result->mesh.to_poly().face_verts == b.result->mesh.to_poly().face_verts);
+}
+

@@ -221,6 +221,44 @@ TEST_CASE("Gmsh triangle L-block at 0.2: the paired sparse triangles fit the siz
   CHECK(q.json["surface"]["edge_length_over_target"]["median"].get<double>() < 0.9);
 }
 
+// An exact sparsification (tolerance 0) puts no point back on the input: the pairs are then made
+// of coplanar triangles only, so every refined point lies on the input. The L-block pairs as
+// with the approximation; the boss's cylinder leaves 168 triangles alone, its lanes make a coarse
+// mesh of 1110 quads without a scheme found, and the split is used.
+TEST_CASE("Gmsh quad L-block and boss, sparsified exactly, pairs of coplanar triangles: every point on the input") {
+  for (const char* name : {"lblock_quad", "boss_quad"}) {
+    CAPTURE(name);
+    const SurfaceMesh in = io::load_model_file(name, std::string(HEXCYCLE_SOURCE_DIR) + "/tests/data/surface/" + name + ".obj", {})
+                               .components.at(0)
+                               .mesh;
+    io::Job job;
+    job.surface.sparsify_tolerance = 0;
+    job.surface.coarse = "pair";
+    job.hex.enabled = false;
+    const io::ComponentOutcome r = run(in, name, 0.2, job);
+    const nlohmann::json& s = r.json["surface"];
+    INFO(s.dump().substr(0, 3000));
+    REQUIRE_FALSE(r.failed);
+    CHECK(s["sparsify"]["used"] == true);
+    CHECK_FALSE(s.contains("project"));
+    CHECK(s["coarse"]["used"] == (std::string(name) == "lblock_quad" ? "pair" : "split"));
+    CHECK(r.json["chords"]["self_intersecting"] == 0);
+    double worst = 0;
+    for (VertexId v : r.surface.vertices()) {
+      double best = 1e300;
+      for (FaceId f : in.faces()) {
+        const std::vector<VertexId> t = in.face_vertices(f);
+        const Vec3 p = r.surface.position(v);
+        for (const auto& [a, b, c] : {std::array{0, 1, 2}, std::array{0, 2, 3}, std::array{0, 1, 3}, std::array{1, 2, 3}}) {
+          best = std::min(best, norm(surface::closest_point_on_triangle(p, in.position(t[a]), in.position(t[b]), in.position(t[c])) - p));
+        }
+      }
+      worst = std::max(worst, best);
+    }
+    CHECK(worst <= 1e-9);
+  }
+}
+
 TEST_CASE("Gmsh quad parts: sparsified (§3.4), refined, meshed" * doctest::skip()) {
   for (const auto& [f, size] : {std::pair{"lblock_quad.obj", 0.2}, std::pair{"notch_quad.obj", 0.15}, std::pair{"boss_quad.obj", 0.15}}) {
     CAPTURE(f);

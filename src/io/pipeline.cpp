@@ -226,6 +226,9 @@ std::optional<PairedRefinement> refine_paired(const SurfaceMesh& triangles, cons
                                               int group, double fit_to_beat, nlohmann::json& report) {
   surface::PairOptions po;
   po.sharp_angle_deg = job.surface.sharp_angle;
+  // Without putting points back on the input (an exact sparsification), only coplanar triangles
+  // pair: the refinement's points then lie in the input's planes.
+  if (!sparse) po.max_bend_deg = job.surface.plane_angle;
   const std::vector<char> no_features;
   surface::PairOutcome pair = surface::pair_triangles(triangles, sparse ? sparse->feature_edge : no_features, po);
   const surface::PairStats& ps = pair.stats;

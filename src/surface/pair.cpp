@@ -68,6 +68,7 @@ Pairing solve_pairing(const Triangles& t, const std::map<Key, char>& feature_key
   };
   std::vector<Candidate> cand;
   const double max_corner = options.max_corner_deg * std::numbers::pi / 180;
+  const double max_bend = options.max_bend_deg * std::numbers::pi / 180;
   for (EdgeId e : m.edges()) {
     if (feature[e.idx()]) continue;
     const HalfedgeId h = SurfaceMesh::halfedge(e, 0), g = SurfaceMesh::twin(h);
@@ -76,6 +77,7 @@ Pairing solve_pairing(const Triangles& t, const std::map<Key, char>& feature_key
     const Vec3 &pa = m.position(a), &pb = m.position(b), &pc = m.position(c), &pd = m.position(d);
     const double at_a = angle(pa, pb, pc) + angle(pa, pb, pd), at_b = angle(pb, pa, pc) + angle(pb, pa, pd);
     if (at_a >= max_corner || at_b >= max_corner) continue;
+    if (options.max_bend_deg < 180 && angle(Vec3{}, cross(pb - pa, pc - pa), cross(pa - pb, pd - pb)) > max_bend) continue;
     const double bad = 4 - std::sin(at_a) - std::sin(at_b) - std::sin(angle(pc, pa, pb)) - std::sin(angle(pd, pa, pb));
     cand.push_back({e, static_cast<std::int64_t>(std::llround(bad * 10000))});
   }

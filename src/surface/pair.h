@@ -17,7 +17,8 @@
 // each side. Then a minimum-cost perfect matching (our b-matching solver, b = 1) pairs the
 // triangles across non-feature edges. A pair's cost is the sum over its quad's four corners of
 // 1 - sine of the corner angle; a pair whose corner at the common side reaches max_corner_deg
-// (a quad nearly not convex) is not allowed, and neither is removing an edge at a vertex of
+// (a quad nearly not convex) is not allowed, nor one whose triangles' normals differ by more
+// than max_bend_deg (set it small for planar quads only), nor removing an edge at a vertex of
 // degree 3. Two removed edges opposite at a vertex of degree 4 would leave it of degree 2:
 // the more costly pair is forbidden and the matching solved again.
 //
@@ -37,6 +38,7 @@ namespace hexcycle::surface {
 struct PairOptions {
   double sharp_angle_deg = 30;   // edges bending more than this (or between groups) are feature edges
   double max_corner_deg = 170;   // a pair's corners at the common side's ends stay below this
+  double max_bend_deg = 180;     // a pair's triangles' normals differ at most this (small: planar quads only)
   int max_rounds = 50;           // matchings solved for the degree-4 rule, per pairing
   std::size_t max_flip_trials = 2000;  // flips tried to leave fewer triangles alone (each solves a pairing)
   double flip_angle_deg = 1;     // a flip only between triangles whose normals differ at most this
