@@ -35,6 +35,7 @@
 #include "core/surface_mesh.h"
 #include "io/model.h"
 #include "surface/collapse.h"
+#include "surface/pair.h"
 #include "surface/project.h"
 #include "surface/quadrangulate.h"
 #include "surface/refine.h"
@@ -157,6 +158,29 @@ void sweep(int first, int n) {
               n, failed, straight, retried, quads, turning, paths, bad, total.seconds());
 }
 
+// Pairing triangles into quads (surface/pair.h): each quad of `quads` cut along a diagonal, or
+// the sparse triangles of an approximate sparsification at size h.
+void run_pair_case(const std::string& name, const SurfaceMesh& tri, const std::vector<char>& feature) {
+  const bench::Stopwatch clock;
+  const surface::PairOutcome r = surface::pair_triangles(tri, feature);
+  const double total = clock.seconds();
+  const surface::PairStats& s = r.stats;
+  std::printf("%-22s %9zu %7zu %6zu %6zu %6zu %7zu/%-6zu %9zu %9.3f %9.0f %s\n", name.c_str(), s.triangles, s.regions, s.midpoints,
+              s.alone, s.lane_edges, s.flips, s.flip_trials, s.quads, total, bench::peak_rss_mib(), r.failure.c_str());
+  std::fflush(stdout);
+}
+
+SurfaceMesh cut_quads(const PolyMesh& p) {
+  PolyMesh t;
+  t.points = p.points;
+  for (std::size_t f = 0; f < p.num_faces(); ++f) {
+    const auto v = p.face(f);
+    t.add_face({v[0], v[1], v[2]}, p.face_group[f]);
+    t.add_face({v[0], v[2], v[3]}, p.face_group[f]);
+  }
+  return SurfaceMesh::from_poly(t);
+}
+
 void run_collapse_case(const std::string& name, const SurfaceMesh& m) {
   const bench::Stopwatch clock;
   const surface::CollapseResult r = surface::collapse_self_crossings(m);
@@ -234,6 +258,24 @@ int main(int argc, char** argv) {
     if (static_cast<std::size_t>(18 * n * n) > max_quads) continue;
     const std::string name = "radial sphere n=" + std::to_string(n);
     bench::run_in_child(name, 22, [&] { run_collapse_case(name, test::build(test::random_radial_sphere(n, 1))); });
+  }
+  std::printf("\n%-22s %9s %7s %6s %6s %6s %14s %9s %9s %9s\n", "pair", "triangles", "regions", "mids", "alone", "lanes",
+              "flips/trials", "quads", "total_s", "peak_MiB");
+  for (int n : {41, 129, 408}) {
+    if (static_cast<std::size_t>(6 * n * n) > max_quads * 11 / 10) continue;
+    const std::string name = "cut sphere n=" + std::to_string(n);
+    bench::run_in_child(name, 22, [&] { run_pair_case(name, cut_quads(cubed_sphere(n)), {}); });
+  }
+  for (const auto& [h, q] : {std::pair{0.03, 10000u}, std::pair{0.01, 100000u}}) {
+    if (q > max_quads) continue;
+    const std::string name = "boss sparse " + std::to_string(h).substr(0, 4);
+    bench::run_in_child(name, 22, [&] {
+      surface::SparsifyOptions so;
+      so.target_size = [h](const Vec3&, int) { return h; };
+      so.tolerance = 0.25;
+      const surface::SparsifyResult sp = surface::sparsify(boss, so);
+      run_pair_case(name, sp.mesh, sp.feature_edge);
+    });
   }
   return 0;
 }

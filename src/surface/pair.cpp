@@ -327,7 +327,9 @@ PairOutcome pair_triangles(const SurfaceMesh& tri, const std::vector<char>& feat
   // Flips inside a plane change which triangles neighbour a lone one: a flip is kept when the
   // pairing then leaves fewer alone.
   std::size_t trials = 0;
-  for (bool improved = true; improved && best.alone > 0 && trials < options.max_flip_trials;) {
+  const std::size_t max_trials =
+      std::min(options.max_flip_trials, options.max_flip_work / std::max<std::size_t>(1, best.mesh.num_faces()));
+  for (bool improved = true; improved && best.alone > 0 && trials < max_trials;) {
     improved = false;
     const SurfaceMesh& m = best.mesh;
     std::vector<char> lone(m.num_faces(), 1);
@@ -347,7 +349,7 @@ PairOutcome pair_triangles(const SurfaceMesh& tri, const std::vector<char>& feat
       }
     }
     for (EdgeId e : m.edges()) {
-      if (!near[e.idx()] || trials >= options.max_flip_trials) continue;
+      if (!near[e.idx()] || trials >= max_trials) continue;
       std::optional<Triangles> flipped = flip(t, m, e, feature_key, options);
       if (!flipped) continue;
       ++trials;

@@ -40,7 +40,8 @@ struct PairOptions {
   double max_corner_deg = 170;   // a pair's corners at the common side's ends stay below this
   double max_bend_deg = 180;     // a pair's triangles' normals differ at most this (small: planar quads only)
   int max_rounds = 50;           // matchings solved for the degree-4 rule, per pairing
-  std::size_t max_flip_trials = 2000;  // flips tried to leave fewer triangles alone (each solves a pairing)
+  std::size_t max_flip_trials = 2000;  // flips tried to leave fewer triangles alone (each solves a pairing),
+  std::size_t max_flip_work = 4000000; // and at most this many triangles over all those pairings
   double flip_angle_deg = 1;     // a flip only between triangles whose normals differ at most this
   double flip_min_angle_deg = 10;  // and only when no new triangle angle is smaller
 };
@@ -82,7 +83,8 @@ std::vector<std::uint32_t> triangle_regions(const SurfaceMesh& tri, const std::v
 
 // Pairs the triangles of a closed all-triangle surface. `feature_edge` (per edge of `tri`, may be
 // empty) marks feature edges in addition to the sharp and group edges. Face groups are kept.
-// O(n) plus the matching solver per round.
+// O(n) plus the matching solver per pairing: one, a few more for the degree-4 rule, and up to
+// max_flip_trials (at most max_flip_work / n) for the flips.
 PairOutcome pair_triangles(const SurfaceMesh& tri, const std::vector<char>& feature_edge, const PairOptions& options = {});
 
 }  // namespace hexcycle::surface
