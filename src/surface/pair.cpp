@@ -299,18 +299,25 @@ PairOutcome pair_triangles(const SurfaceMesh& tri, const std::vector<char>& feat
   for (EdgeId e : tri.edges()) {
     if (sharp[e.idx()]) feature_key[key(tri.from(SurfaceMesh::halfedge(e, 0)).idx(), tri.to(SurfaceMesh::halfedge(e, 0)).idx())] = 1;
   }
+  // The triangles now covering each input triangle (a triangle with two halved sides is split twice).
+  std::vector<std::vector<std::size_t>> pieces(tri.num_faces());
+  for (std::size_t k = 0; k < tri.num_faces(); ++k) pieces[k] = {k};
   for (EdgeId e : halve) {
     const HalfedgeId h = SurfaceMesh::halfedge(e, 0);
     const std::uint32_t a = tri.from(h).idx(), b = tri.to(h).idx();
     const std::uint32_t m = static_cast<std::uint32_t>(t.points.size());
     t.points.push_back((t.points[a] + t.points[b]) * 0.5);
-    const std::size_t n = t.corners.size();
-    for (std::size_t k = 0; k < n; ++k) {
-      auto& c = t.corners[k];
-      for (int i = 0; i < 3; ++i) {
+    for (const FaceId side : {tri.face(h), tri.face(SurfaceMesh::twin(h))}) {
+      std::vector<std::size_t>& mine = pieces[side.idx()];
+      for (std::size_t j = 0, n = mine.size(); j < n; ++j) {
+        const std::size_t k = mine[j];
+        auto& c = t.corners[k];
+        int i = 0;
+        while (i < 3 && key(c[i], c[(i + 1) % 3]) != key(a, b)) ++i;
+        if (i == 3) continue;
         const std::uint32_t x = c[i], y = c[(i + 1) % 3], z = c[(i + 2) % 3];
-        if (key(x, y) != key(a, b)) continue;
         c = {x, m, z};
+        mine.push_back(t.corners.size());
         t.corners.push_back({m, y, z});
         t.group.push_back(t.group[k]);
         t.region.push_back(t.region[k]);
