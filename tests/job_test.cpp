@@ -232,6 +232,11 @@ TEST_CASE("--set STAGE.KEY=VALUE overrides stage options as the job file's stage
   io::apply_stage_settings(job, {"surface.cancel=split"});
   CHECK(job.surface.cancel == "split");
   CHECK(job_error_path(R"({"components": [{"file": "a.obj"}], "stages": {"surface": {"cancel": 1}}})") == "/stages/surface/cancel");
+  CHECK(error_of("surface.coarse=triple").find("--set stages/surface/coarse: must be \"auto\", \"split\" or \"pair\"") == 0);
+  CHECK(io::Job{}.surface.coarse == "auto");
+  io::apply_stage_settings(job, {"surface.coarse=pair"});
+  CHECK(job.surface.coarse == "pair");
+  CHECK(job_error_path(R"({"components": [{"file": "a.obj"}], "stages": {"surface": {"coarse": "both"}}})") == "/stages/surface/coarse");
   CHECK(error_of("hex.untangle_rounds=abc").find("expected an integer") != std::string::npos);
   CHECK(error_of("surface.nope=1").find("--set stages/surface/nope: unknown key") == 0);
   CHECK(error_of("mesh.x=1").find("--set stages/mesh: unknown key") == 0);
