@@ -221,6 +221,25 @@ TEST_CASE("Gmsh triangle L-block at 0.2: the paired sparse triangles fit the siz
   CHECK(q.json["surface"]["edge_length_over_target"]["median"].get<double>() < 0.9);
 }
 
+// A random radial sphere has no feature line, but its approximate sparse triangles bend by more
+// than the sharp angle: the pairs' regions must be the sparsification's patches, or points go
+// looking for feature lines that are not there (this crashed once). Every size, surface only.
+TEST_CASE("random radial spheres refined: the paired triangles' regions are the sparse patches") {
+  for (unsigned seed = 1; seed <= 4; ++seed) {
+    for (double size : {0.5, 0.3, 0.15}) {
+      CAPTURE(seed);
+      CAPTURE(size);
+      io::Job job;
+      job.hex.enabled = false;
+      const io::ComponentOutcome r = run(test::build(test::random_radial_sphere(2, seed)), "radial", size, job);
+      INFO(r.json["surface"].dump().substr(0, 2000));
+      REQUIRE_FALSE(r.failed);
+      CHECK(r.json["chords"]["self_intersecting"] == 0);
+      CHECK(r.json["surface"].contains("pair") == r.json["surface"]["sparsify"]["used"].get<bool>());
+    }
+  }
+}
+
 // An exact sparsification (tolerance 0) puts no point back on the input: the pairs are then made
 // of coplanar triangles only, so every refined point lies on the input. The L-block pairs as
 // with the approximation; the boss's cylinder leaves 168 triangles alone, its lanes make a coarse

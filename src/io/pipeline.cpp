@@ -226,9 +226,15 @@ std::optional<PairedRefinement> refine_paired(const SurfaceMesh& triangles, cons
                                               int group, double fit_to_beat, nlohmann::json& report) {
   surface::PairOptions po;
   po.sharp_angle_deg = job.surface.sharp_angle;
-  // Without putting points back on the input (an exact sparsification), only coplanar triangles
-  // pair: the refinement's points then lie in the input's planes.
-  if (!sparse) po.max_bend_deg = job.surface.plane_angle;
+  // With putting back, the regions are the sparsification's patches: its feature edges (fixed on
+  // the input) bound them, not the bends of the approximate surface. Without (an exact
+  // sparsification), only coplanar triangles pair: the refinement's points then lie in the
+  // input's planes.
+  if (sparse) {
+    po.sharp_angle_deg = 180;
+  } else {
+    po.max_bend_deg = job.surface.plane_angle;
+  }
   const std::vector<char> no_features;
   surface::PairOutcome pair = surface::pair_triangles(triangles, sparse ? sparse->feature_edge : no_features, po);
   const surface::PairStats& ps = pair.stats;
@@ -289,7 +295,8 @@ std::optional<PairedRefinement> refine_paired(const SurfaceMesh& triangles, cons
     for (FaceId f : coarse.faces()) where.face_region.push_back(patch_of_region[static_cast<std::uint32_t>(coarse.group(f))]);
     for (EdgeId e : coarse.edges()) {
       const HalfedgeId h = SurfaceMesh::halfedge(e);
-      where.feature_edge.push_back(coarse.group(coarse.face(h)) != coarse.group(coarse.face(SurfaceMesh::twin(h))) ? 1 : 0);
+      const auto patch = [&](FaceId f) { return patch_of_region[static_cast<std::uint32_t>(coarse.group(f))]; };
+      where.feature_edge.push_back(patch(coarse.face(h)) != patch(coarse.face(SurfaceMesh::twin(h))) ? 1 : 0);
     }
     // The sparse vertices that the collapses did not move are on the input already.
     std::map<std::array<double, 3>, char> on_input;

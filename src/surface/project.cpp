@@ -186,6 +186,9 @@ ProjectStats project_refinement(SurfaceMesh& refined, const std::vector<FaceId>&
     throw std::logic_error("project_refinement: the meshes are not a coarse mesh and its refinement");
   }
   const Projector projector(sparse.input_triangles, sparse.input_patch, sparse.input_features);
+  if (sparse.input_features.empty() && std::find(where.feature_edge.begin(), where.feature_edge.end(), 1) != where.feature_edge.end()) {
+    throw std::logic_error("project_refinement: a coarse edge lies on a feature line, but the input has none");
+  }
   std::vector<std::uint32_t> face_region(refined.num_faces());
   for (FaceId f : refined.faces()) face_region[f.idx()] = where.face_region[coarse_face[f.idx()].idx()];
   std::vector<char> on_feature(refined.num_vertices(), 0), fixed(refined.num_vertices(), 0);
