@@ -238,15 +238,15 @@ std::optional<PairedRefinement> refine_paired(const SurfaceMesh& triangles, cons
   const std::vector<char> no_features;
   surface::PairOutcome pair = surface::pair_triangles(triangles, sparse ? sparse->feature_edge : no_features, po);
   const surface::PairStats& ps = pair.stats;
-  report = {{"triangles", ps.triangles}, {"regions", ps.regions}, {"odd_regions", ps.odd_regions},
-            {"midpoints", ps.midpoints}, {"flips", ps.flips}, {"flip_trials", ps.flip_trials}, {"alone", ps.alone}, {"lane_edges", ps.lane_edges}, {"quads", ps.quads},
+  report = {{"triangles", ps.triangles},   {"regions", ps.regions},         {"odd_regions", ps.odd_regions},
+            {"midpoints", ps.midpoints},   {"flips", ps.flips},             {"flip_trials", ps.flip_trials},
+            {"alone", ps.alone},           {"lane_edges", ps.lane_edges},   {"quads", ps.quads},
             {"min_corner_sine", ps.min_corner_sine}};
   if (job.output.timings) report["seconds"] = ps.seconds;
   if (!pair.result) {
     report["unused"] = pair.failure;
     return std::nullopt;
   }
-  std::vector<std::uint32_t> tri_region;  // computed before the collapses, for the patches below
   // Collapses and §3.1 keep face groups: while they run, a quad's group is its region.
   SurfaceMesh coarse = pair.result->mesh;
   std::vector<int> group_of_region(ps.regions, 0);
@@ -258,7 +258,7 @@ std::optional<PairedRefinement> refine_paired(const SurfaceMesh& triangles, cons
   }
   if (sparse) {
     // A region lies in one patch of the sparse mesh: its faces are joined across no feature edge.
-    tri_region = surface::triangle_regions(triangles, sparse->feature_edge, po);
+    const std::vector<std::uint32_t> tri_region = surface::triangle_regions(triangles, sparse->feature_edge, po);
     for (FaceId f : triangles.faces()) patch_of_region[tri_region[f.idx()]] = sparse->face_patch[f.idx()];
   }
   if (compute_chords(coarse).self_intersecting() > 0) {
@@ -292,10 +292,10 @@ std::optional<PairedRefinement> refine_paired(const SurfaceMesh& triangles, cons
                       {"chords_frozen", out.rr.stats.chords_frozen}, {"fallback_used", out.rr.stats.fallback_used}};
   if (sparse) {
     surface::CoarseOnInput where;
-    for (FaceId f : coarse.faces()) where.face_region.push_back(patch_of_region[static_cast<std::uint32_t>(coarse.group(f))]);
+    const auto patch = [&](FaceId f) { return patch_of_region[static_cast<std::uint32_t>(coarse.group(f))]; };
+    for (FaceId f : coarse.faces()) where.face_region.push_back(patch(f));
     for (EdgeId e : coarse.edges()) {
       const HalfedgeId h = SurfaceMesh::halfedge(e);
-      const auto patch = [&](FaceId f) { return patch_of_region[static_cast<std::uint32_t>(coarse.group(f))]; };
       where.feature_edge.push_back(patch(coarse.face(h)) != patch(coarse.face(SurfaceMesh::twin(h))) ? 1 : 0);
     }
     // The sparse vertices that the collapses did not move are on the input already.
