@@ -258,7 +258,7 @@ std::optional<PairedRefinement> refine_paired(const SurfaceMesh& triangles, cons
   }
   if (sparse) {
     // A region lies in one patch of the sparse mesh: its faces are joined across no feature edge.
-    const std::vector<std::uint32_t> tri_region = surface::triangle_regions(triangles, sparse->feature_edge, po);
+    const std::vector<std::uint32_t>& tri_region = pair.result->triangle_region;
     for (FaceId f : triangles.faces()) patch_of_region[tri_region[f.idx()]] = sparse->face_patch[f.idx()];
   }
   if (compute_chords(coarse).self_intersecting() > 0) {

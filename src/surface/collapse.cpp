@@ -13,6 +13,7 @@
 #include "core/errors.h"
 #include "core/topology.h"
 #include "surface/project.h"
+#include "surface/regions.h"
 
 namespace hexcycle::surface {
 
@@ -56,58 +57,12 @@ Built build(const State& s) {
   return b;
 }
 
-Vec3 face_normal(const SurfaceMesh& m, FaceId f) {
-  Vec3 n;
-  const std::vector<VertexId> vs = m.face_vertices(f);
-  for (std::size_t i = 0; i < vs.size(); ++i) n += cross(m.position(vs[i]), m.position(vs[(i + 1) % vs.size()]));
-  return normalized(n);
-}
-
-// Per edge: its two faces lie in different face groups or their normals differ by more than
-// sharp_angle_deg (a feature edge).
-std::vector<char> sharp_edges(const SurfaceMesh& m, double sharp_angle_deg) {
-  const double cos_sharp = std::cos(sharp_angle_deg * 3.14159265358979323846 / 180);
-  std::vector<Vec3> normal;
-  for (FaceId f : m.faces()) normal.push_back(face_normal(m, f));
-  std::vector<char> sharp(m.num_edges(), 0);
-  for (EdgeId e : m.edges()) {
-    const HalfedgeId h = SurfaceMesh::halfedge(e);
-    const FaceId f = m.face(h), g = m.face(SurfaceMesh::twin(h));
-    sharp[e.idx()] = m.group(f) != m.group(g) || dot(normal[f.idx()], normal[g.idx()]) < cos_sharp;
-  }
-  return sharp;
-}
-
-// Regions: faces joined across edges that are not sharp.
-std::vector<std::uint32_t> regions(const SurfaceMesh& m, const std::vector<char>& sharp) {
-  std::vector<std::uint32_t> reg(m.num_faces(), UINT32_MAX);
-  std::uint32_t next = 0;
-  for (FaceId f : m.faces()) {
-    if (reg[f.idx()] != UINT32_MAX) continue;
-    std::vector<FaceId> stack{f};
-    reg[f.idx()] = next;
-    while (!stack.empty()) {
-      const FaceId g = stack.back();
-      stack.pop_back();
-      HalfedgeId h = m.halfedge(g);
-      for (std::uint32_t k = 0; k < m.valence(g); ++k, h = m.next(h)) {
-        const FaceId o = m.face(SurfaceMesh::twin(h));
-        if (reg[o.idx()] != UINT32_MAX || sharp[SurfaceMesh::edge(h).idx()]) continue;
-        reg[o.idx()] = next;
-        stack.push_back(o);
-      }
-    }
-    ++next;
-  }
-  return reg;
-}
-
 class Collapser {
  public:
   Collapser(const SurfaceMesh& input, const CollapseOptions& o)
       : o_(o),
         sharp_(sharp_edges(input, o.sharp_angle_deg)),
-        region_of_face_(regions(input, sharp_)),
+        region_of_face_(face_regions(input, sharp_)),
         projector_(input.to_poly(), region_of_face_, {}) {
     for (VertexId v : input.vertices()) s_.pos.push_back(input.position(v));
     for (FaceId f : input.faces()) {

@@ -12,6 +12,7 @@
 #include "core/topology.h"
 #include "matching/bmatching.h"
 #include "surface/quadrangulate.h"
+#include "surface/regions.h"
 
 namespace hexcycle::surface {
 
@@ -176,49 +177,6 @@ std::optional<Triangles> flip(const Triangles& t, const SurfaceMesh& m, EdgeId e
 
 }  // namespace
 
-std::vector<char> sharp_edges(const SurfaceMesh& tri, const std::vector<char>& feature_edge, const PairOptions& options) {
-  const double cos_sharp = std::cos(options.sharp_angle_deg * std::numbers::pi / 180);
-  std::vector<Vec3> normal(tri.num_faces());
-  for (FaceId f : tri.faces()) {
-    const auto v = tri.face_vertices(f);
-    const Vec3 n = cross(tri.position(v[1]) - tri.position(v[0]), tri.position(v[2]) - tri.position(v[0]));
-    const double l = norm(n);
-    normal[f.idx()] = l > 0 ? n / l : n;
-  }
-  std::vector<char> sharp(tri.num_edges(), 0);
-  for (EdgeId e : tri.edges()) {
-    const FaceId f = tri.face(SurfaceMesh::halfedge(e, 0)), g = tri.face(SurfaceMesh::halfedge(e, 1));
-    sharp[e.idx()] = (!feature_edge.empty() && feature_edge[e.idx()]) || tri.group(f) != tri.group(g) ||
-                     dot(normal[f.idx()], normal[g.idx()]) < cos_sharp;
-  }
-  return sharp;
-}
-
-std::vector<std::uint32_t> triangle_regions(const SurfaceMesh& tri, const std::vector<char>& feature_edge,
-                                            const PairOptions& options) {
-  const std::vector<char> sharp = sharp_edges(tri, feature_edge, options);
-  std::vector<std::uint32_t> region(tri.num_faces(), UINT32_MAX);
-  std::uint32_t regions = 0;
-  for (FaceId f0 : tri.faces()) {
-    if (region[f0.idx()] != UINT32_MAX) continue;
-    std::vector<FaceId> stack{f0};
-    region[f0.idx()] = regions;
-    while (!stack.empty()) {
-      const FaceId f = stack.back();
-      stack.pop_back();
-      HalfedgeId h = tri.halfedge(f);
-      for (std::uint32_t k = 0; k < tri.valence(f); ++k, h = tri.next(h)) {
-        const FaceId g = tri.face(SurfaceMesh::twin(h));
-        if (sharp[SurfaceMesh::edge(h).idx()] || region[g.idx()] != UINT32_MAX) continue;
-        region[g.idx()] = regions;
-        stack.push_back(g);
-      }
-    }
-    ++regions;
-  }
-  return region;
-}
-
 PairOutcome pair_triangles(const SurfaceMesh& tri, const std::vector<char>& feature_edge, const PairOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   PairOutcome out;
@@ -234,8 +192,9 @@ PairOutcome pair_triangles(const SurfaceMesh& tri, const std::vector<char>& feat
   }
   Triangles t;
   for (VertexId v : tri.vertices()) t.points.push_back(tri.position(v));
-  const std::vector<char> sharp = sharp_edges(tri, feature_edge, options);
-  t.region = triangle_regions(tri, feature_edge, options);
+  std::vector<char> sharp = sharp_edges(tri, options.sharp_angle_deg);
+  for (std::size_t e = 0; e < feature_edge.size(); ++e) sharp[e] = sharp[e] || feature_edge[e];
+  t.region = face_regions(tri, sharp);
   std::uint32_t regions = 0;
   for (std::uint32_t r : t.region) regions = std::max(regions, r + 1);
   st.regions = regions;
@@ -472,6 +431,7 @@ PairOutcome pair_triangles(const SurfaceMesh& tri, const std::vector<char>& feat
   PairResult r;
   r.mesh = SurfaceMesh::from_poly(q);
   r.face_region = std::move(region);
+  r.triangle_region.assign(t.region.begin(), t.region.begin() + static_cast<std::ptrdiff_t>(tri.num_faces()));
   if (!is_connected(r.mesh) || genus(r.mesh) != 0) return fail("the paired mesh is not a sphere");
   if (auto bad = find_non_simple(r.mesh)) return fail("the paired mesh is not simple: " + *bad);
   if (auto bad = find_3connectivity_violation(r.mesh)) return fail("the paired mesh is not 3-connected: " + *bad);

@@ -62,6 +62,7 @@ struct PairStats {
 struct PairResult {
   SurfaceMesh mesh;                      // quads; vertices: the input's, then the midpoints
   std::vector<std::uint32_t> face_region;  // region of each quad
+  std::vector<std::uint32_t> triangle_region;  // region of each input triangle (same numbering)
   std::vector<char> feature_edge;        // per edge of mesh: on a feature line (between regions or a feature edge)
   PairStats stats;
 };
@@ -71,15 +72,6 @@ struct PairOutcome {
   std::string failure;  // why there is no result
   PairStats stats;
 };
-
-// Per edge of `tri`: a feature edge (marked in `feature_edge`, which may be empty), between
-// face groups, or bending more than options.sharp_angle_deg. O(n).
-std::vector<char> sharp_edges(const SurfaceMesh& tri, const std::vector<char>& feature_edge, const PairOptions& options);
-
-// The region of each face: faces joined across edges that are not sharp_edges(), numbered from
-// 0 in the order of their first face. O(n).
-std::vector<std::uint32_t> triangle_regions(const SurfaceMesh& tri, const std::vector<char>& feature_edge,
-                                            const PairOptions& options);
 
 // Pairs the triangles of a closed all-triangle surface. `feature_edge` (per edge of `tri`, may be
 // empty) marks feature edges in addition to the sharp and group edges. Face groups are kept.
