@@ -158,7 +158,7 @@ void sweep(int first, int n) {
               n, failed, straight, retried, quads, turning, paths, bad, total.seconds());
 }
 
-// Pairing triangles into quads (surface/pair.h): each quad of `quads` cut along a diagonal, or
+// Pairing triangles into quads (surface/pair.h): a cubed sphere with its quads cut in two, or
 // the sparse triangles of an approximate sparsification at size h.
 void run_pair_case(const std::string& name, const SurfaceMesh& tri, const std::vector<char>& feature) {
   const bench::Stopwatch clock;
@@ -168,17 +168,6 @@ void run_pair_case(const std::string& name, const SurfaceMesh& tri, const std::v
   std::printf("%-22s %9zu %7zu %6zu %6zu %6zu %7zu/%-6zu %9zu %9.3f %9.0f %s\n", name.c_str(), s.triangles, s.regions, s.midpoints,
               s.alone, s.lane_edges, s.flips, s.flip_trials, s.quads, total, bench::peak_rss_mib(), r.failure.c_str());
   std::fflush(stdout);
-}
-
-SurfaceMesh cut_quads(const PolyMesh& p) {
-  PolyMesh t;
-  t.points = p.points;
-  for (std::size_t f = 0; f < p.num_faces(); ++f) {
-    const auto v = p.face(f);
-    t.add_face({v[0], v[1], v[2]}, p.face_group[f]);
-    t.add_face({v[0], v[2], v[3]}, p.face_group[f]);
-  }
-  return SurfaceMesh::from_poly(t);
 }
 
 void run_collapse_case(const std::string& name, const SurfaceMesh& m) {
@@ -264,7 +253,7 @@ int main(int argc, char** argv) {
   for (int n : {41, 129, 408}) {
     if (static_cast<std::size_t>(6 * n * n) > max_quads * 11 / 10) continue;
     const std::string name = "cut sphere n=" + std::to_string(n);
-    bench::run_in_child(name, 22, [&] { run_pair_case(name, cut_quads(cubed_sphere(n)), {}); });
+    bench::run_in_child(name, 22, [&] { run_pair_case(name, SurfaceMesh::from_poly(test::cut_quads(cubed_sphere(n))), {}); });
   }
   for (const auto& [h, q] : {std::pair{0.03, 10000u}, std::pair{0.01, 100000u}}) {
     if (q > max_quads) continue;

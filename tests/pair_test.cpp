@@ -16,22 +16,8 @@ using namespace hexcycle;
 
 namespace {
 
-// Each quad of `p` cut along a diagonal (v0-v2 or v1-v3 in turn), groups kept.
-SurfaceMesh triangulated(const PolyMesh& p) {
-  PolyMesh t;
-  t.points = p.points;
-  for (std::size_t f = 0; f < p.num_faces(); ++f) {
-    const auto v = p.face(f);
-    if (f % 2 == 0) {
-      t.add_face({v[0], v[1], v[2]}, p.face_group[f]);
-      t.add_face({v[0], v[2], v[3]}, p.face_group[f]);
-    } else {
-      t.add_face({v[0], v[1], v[3]}, p.face_group[f]);
-      t.add_face({v[1], v[2], v[3]}, p.face_group[f]);
-    }
-  }
-  return SurfaceMesh::from_poly(t);
-}
+// Each quad of `p` cut along a diagonal, v0-v2 and v1-v3 in turn.
+SurfaceMesh triangulated(const PolyMesh& p) { return SurfaceMesh::from_poly(test::cut_quads(p, true)); }
 
 void check_valid(const SurfaceMesh& q) {
   CHECK(q.is_quad_mesh());

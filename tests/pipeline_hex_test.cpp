@@ -55,6 +55,32 @@ SurfaceMesh gmsh(const std::string& file) {
   return test::build(io::read_surface(std::string(HEXCYCLE_SOURCE_DIR) + "/tests/data/surface/" + file));
 }
 
+// The largest distance of a point of `out` from the surface of `in`, by brute force over every
+// triangle of three corners of each input face (a quad's two triangulations, so a point on
+// either counts as on it). Faces of three or four corners.
+double max_distance_to_input(const SurfaceMesh& out, const SurfaceMesh& in) {
+  std::vector<std::array<Vec3, 3>> tris;
+  for (FaceId f : in.faces()) {
+    const std::vector<VertexId> v = in.face_vertices(f);
+    if (v.size() == 3) {
+      tris.push_back({in.position(v[0]), in.position(v[1]), in.position(v[2])});
+      continue;
+    }
+    REQUIRE(v.size() == 4);
+    for (const auto& [a, b, c] : {std::array{0, 1, 2}, std::array{0, 2, 3}, std::array{0, 1, 3}, std::array{1, 2, 3}}) {
+      tris.push_back({in.position(v[a]), in.position(v[b]), in.position(v[c])});
+    }
+  }
+  double worst = 0;
+  for (VertexId v : out.vertices()) {
+    const Vec3 p = out.position(v);
+    double best = 1e300;
+    for (const auto& t : tris) best = std::min(best, norm(surface::closest_point_on_triangle(p, t[0], t[1], t[2]) - p));
+    worst = std::max(worst, best);
+  }
+  return worst;
+}
+
 }  // namespace
 
 // About 25 s (its failing first attempt searches long): in the long label.
@@ -167,21 +193,7 @@ TEST_CASE("Gmsh quad boss: curved regions sparsified within a tolerance, put bac
   CHECK(r.json["surface"]["sparsify"]["approximated"].get<std::size_t>() > 0);
   CHECK(r.json["surface"]["project"]["folded_quads"] == 0);
   check_meshed(r);
-  std::vector<std::array<Vec3, 3>> tris;
-  for (FaceId f : in.faces()) {
-    const std::vector<VertexId> v = in.face_vertices(f);
-    REQUIRE(v.size() == 4);
-    for (const auto& [a, b, c] : {std::array{0, 1, 2}, std::array{0, 2, 3}, std::array{0, 1, 3}, std::array{1, 2, 3}}) {
-      tris.push_back({in.position(v[a]), in.position(v[b]), in.position(v[c])});
-    }
-  }
-  double worst = 0;
-  for (VertexId v : r.surface.vertices()) {
-    double best = 1e300;
-    for (const auto& t : tris) best = std::min(best, norm(surface::closest_point_on_triangle(r.surface.position(v), t[0], t[1], t[2]) - r.surface.position(v)));
-    worst = std::max(worst, best);
-  }
-  CHECK(worst <= 1e-9);
+  CHECK(max_distance_to_input(r.surface, in) <= 1e-9);
 }
 
 // The sparse triangles of the Gmsh triangle L-block paired into quads (surface/pair.h) instead of
@@ -201,17 +213,7 @@ TEST_CASE("Gmsh triangle L-block at 0.2: the paired sparse triangles fit the siz
   CHECK(median >= 0.8);
   CHECK(median <= 1.25);
   check_meshed(r);
-  double worst = 0;
-  for (VertexId v : r.surface.vertices()) {
-    double best = 1e300;
-    for (FaceId f : in.faces()) {
-      const std::vector<VertexId> t = in.face_vertices(f);
-      const Vec3 p = r.surface.position(v);
-      best = std::min(best, norm(surface::closest_point_on_triangle(p, in.position(t[0]), in.position(t[1]), in.position(t[2])) - p));
-    }
-    worst = std::max(worst, best);
-  }
-  CHECK(worst <= 1e-9);
+  CHECK(max_distance_to_input(r.surface, in) <= 1e-9);
   // With the split asked for, the same part keeps the shorter edges (the surface stage only).
   io::Job split;
   split.surface.coarse = "split";
@@ -262,19 +264,7 @@ TEST_CASE("Gmsh quad L-block and boss, sparsified exactly, pairs of coplanar tri
     CHECK_FALSE(s.contains("project"));
     CHECK(s["coarse"]["used"] == (std::string(name) == "lblock_quad" ? "pair" : "split"));
     CHECK(r.json["chords"]["self_intersecting"] == 0);
-    double worst = 0;
-    for (VertexId v : r.surface.vertices()) {
-      double best = 1e300;
-      for (FaceId f : in.faces()) {
-        const std::vector<VertexId> t = in.face_vertices(f);
-        const Vec3 p = r.surface.position(v);
-        for (const auto& [a, b, c] : {std::array{0, 1, 2}, std::array{0, 2, 3}, std::array{0, 1, 3}, std::array{1, 2, 3}}) {
-          best = std::min(best, norm(surface::closest_point_on_triangle(p, in.position(t[a]), in.position(t[b]), in.position(t[c])) - p));
-        }
-      }
-      worst = std::max(worst, best);
-    }
-    CHECK(worst <= 1e-9);
+    CHECK(max_distance_to_input(r.surface, in) <= 1e-9);
   }
 }
 

@@ -51,19 +51,6 @@ void check_lemma1(const SurfaceMesh& m) {
   CHECK(facts.self_intersecting == 0);
 }
 
-// A triangulated octahedron-like sphere: the cubed sphere with each quad cut along a diagonal.
-PolyMesh triangulated_sphere(int n) {
-  const PolyMesh base = cubed_sphere(n);
-  PolyMesh m;
-  m.points = base.points;
-  for (std::size_t f = 0; f < base.num_faces(); ++f) {
-    auto q = base.face(f);
-    m.add_face({q[0], q[1], q[2]});
-    m.add_face({q[0], q[2], q[3]});
-  }
-  return m;
-}
-
 // A pentagonal prism: two pentagons and five quads.
 PolyMesh pentagonal_prism() {
   PolyMesh m;
@@ -97,7 +84,7 @@ TEST_CASE("quadrangulate: an all-quad input is kept, triangles and n-gons become
   CHECK(!kept.stats.split);
   CHECK(kept.mesh.num_faces() == box.num_faces());
 
-  const SurfaceMesh tri = build(triangulated_sphere(2));
+  const SurfaceMesh tri = build(test::cut_quads(cubed_sphere(2)));
   const QuadrangulateResult q = quadrangulate(tri);
   CHECK(q.stats.split);
   CHECK(q.stats.input_triangles == tri.num_faces());

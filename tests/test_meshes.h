@@ -40,6 +40,24 @@ inline PolyMesh read_test_obj(const std::string& path) {
   return p;
 }
 
+// Each quad of `p` cut into two triangles along its diagonal v0-v2, or with `alternate` along
+// v0-v2 and v1-v3 in turn; groups kept. O(faces).
+inline PolyMesh cut_quads(const PolyMesh& p, bool alternate = false) {
+  PolyMesh t;
+  t.points = p.points;
+  for (std::size_t f = 0; f < p.num_faces(); ++f) {
+    const auto v = p.face(f);
+    if (alternate && f % 2 == 1) {
+      t.add_face({v[0], v[1], v[3]}, p.face_group[f]);
+      t.add_face({v[1], v[2], v[3]}, p.face_group[f]);
+    } else {
+      t.add_face({v[0], v[1], v[2]}, p.face_group[f]);
+      t.add_face({v[0], v[2], v[3]}, p.face_group[f]);
+    }
+  }
+  return t;
+}
+
 // A checked half-edge mesh of a soup: checks it, orients it outward, builds and validates.
 inline SurfaceMesh build(PolyMesh p) {
   check_poly_mesh(p);
