@@ -156,16 +156,18 @@ std::pair<Vec3, Vec3> Projector::nearest(const Vec3& p, bool on_segments, std::u
   return {q, normalized(cross(t[1] - t[0], t[2] - t[0]))};
 }
 
-CoarseOnInput split_on_input(const SurfaceMesh& coarse, const SparsifyResult& sparse) {
-  const std::vector<char>& sparse_feature = sparse.feature_edge;
-  const std::size_t vs = sparse.mesh.num_vertices(), es = sparse.mesh.num_edges(), vc = coarse.num_vertices();
-  if (sparse_feature.size() != es || sparse.face_patch.size() != sparse.mesh.num_faces() ||
-      coarse.num_faces() != 3 * sparse.mesh.num_faces() || vc != vs + es + sparse.mesh.num_faces()) {
-    throw std::logic_error("split_on_input: the coarse mesh is not the quadrangulation of the sparse mesh");
+CoarseOnInput quadrangulation_on_input(const SurfaceMesh& coarse, const SurfaceMesh& polygons,
+                                       const std::vector<std::uint32_t>& patch, const std::vector<char>& feature) {
+  const std::size_t vs = polygons.num_vertices(), es = polygons.num_edges(), vc = coarse.num_vertices();
+  std::size_t quads = 0;
+  for (FaceId f : polygons.faces()) quads += polygons.valence(f);
+  if (feature.size() != es || patch.size() != polygons.num_faces() || coarse.num_faces() != quads ||
+      vc != vs + es + polygons.num_faces()) {
+    throw std::logic_error("quadrangulation_on_input: the coarse mesh is not the quadrangulation of the polygon mesh");
   }
   CoarseOnInput w;
-  for (FaceId f : coarse.faces()) w.face_region.push_back(sparse.face_patch[f.idx() / 3]);
-  const auto feature_midpoint = [&](std::uint32_t v) { return v >= vs && v < vs + es && sparse_feature[v - vs]; };
+  for (FaceId f : polygons.faces()) w.face_region.insert(w.face_region.end(), polygons.valence(f), patch[f.idx()]);
+  const auto feature_midpoint = [&](std::uint32_t v) { return v >= vs && v < vs + es && feature[v - vs]; };
   for (EdgeId e : coarse.edges()) {
     const HalfedgeId h = SurfaceMesh::halfedge(e);
     const std::uint32_t a = coarse.from(h).idx(), b = coarse.to(h).idx();
@@ -173,6 +175,10 @@ CoarseOnInput split_on_input(const SurfaceMesh& coarse, const SparsifyResult& sp
   }
   for (VertexId v : coarse.vertices()) w.fixed.push_back(v.idx() < vs ? 1 : 0);
   return w;
+}
+
+CoarseOnInput split_on_input(const SurfaceMesh& coarse, const SparsifyResult& sparse) {
+  return quadrangulation_on_input(coarse, sparse.mesh, sparse.face_patch, sparse.feature_edge);
 }
 
 ProjectStats project_refinement(SurfaceMesh& refined, const std::vector<FaceId>& coarse_face, const SurfaceMesh& coarse,

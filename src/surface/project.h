@@ -71,10 +71,16 @@ struct CoarseOnInput {
   std::vector<char> fixed;
 };
 
-// The CoarseOnInput of the quadrangulation of sparse.mesh (ids: its vertices, a midpoint per
-// edge by edge id, then a centre per triangle; three quads per triangle in face order): a quad
-// lies in its triangle's region, the two halves of a sparse feature edge are feature edges, and
-// the sparse vertices are fixed. Throws std::logic_error when the id layout does not match. O(n).
+// The CoarseOnInput of quadrangulate(polygons) (ids: the polygons' vertices, a midpoint per
+// edge by edge id, then a centre per polygon; valence(f) quads per polygon f in face order): a
+// quad lies in its polygon's region patch[f], the two halves of a feature edge (feature[e]) are
+// feature edges, and the polygons' vertices are fixed. Throws std::logic_error when the id
+// layout does not match. O(n).
+CoarseOnInput quadrangulation_on_input(const SurfaceMesh& coarse, const SurfaceMesh& polygons,
+                                       const std::vector<std::uint32_t>& patch, const std::vector<char>& feature);
+
+// quadrangulation_on_input for the sparse triangles themselves (sparse.mesh, sparse.face_patch,
+// sparse.feature_edge). O(n).
 CoarseOnInput split_on_input(const SurfaceMesh& coarse, const SparsifyResult& sparse);
 
 // Puts the points of `refined` that are not fixed coarse vertices back on the input (sparse's
