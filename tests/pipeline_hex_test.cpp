@@ -223,6 +223,36 @@ TEST_CASE("Gmsh triangle L-block at 0.2: the paired sparse triangles fit the siz
   CHECK(q.json["surface"]["edge_length_over_target"]["median"].get<double>() < 0.9);
 }
 
+// The sparse notch's coplanar triangles merged into convex polygons (surface/merge.h) before the
+// split: fewer, longer spokes. Merges that would make a chord cross itself are split back, so
+// the coarse mesh's chords stay simple (the pipeline checks it) and the coarse scheme is found.
+TEST_CASE("Gmsh triangle notch at 0.3: coplanar sparse triangles merged, the split fits the size better, and meshes") {
+  const SurfaceMesh in =
+      io::load_model_file("notch_tri", std::string(HEXCYCLE_SOURCE_DIR) + "/tests/data/surface/notch_tri.obj", {}).components.at(0).mesh;
+  const io::ComponentOutcome r = run(in, "notch_tri", 0.3);
+  const nlohmann::json& s = r.json["surface"];
+  INFO(s.dump().substr(0, 3000));
+  CHECK(s["coarse"]["used"] == "merged");
+  CHECK(s["merge"]["used"] == true);
+  CHECK(s["merge"]["merges"].get<int>() > 0);
+  CHECK(s["merge"]["split_back"].get<int>() > 0);
+  CHECK(s["merge"]["coarse_scheme"]["found"] == true);
+  CHECK(s["coarse_scheme"]["found"] == true);
+  check_meshed(r);
+  CHECK(max_distance_to_input(r.surface, in) <= 1e-9);
+  io::Job plain;
+  plain.surface.merge = false;
+  plain.hex.enabled = false;
+  const io::ComponentOutcome q = run(in, "notch_tri", 0.3, plain);
+  CHECK_FALSE(q.json["surface"].contains("merge"));
+  CHECK(q.json["surface"]["coarse"]["used"] == "split");
+  CHECK(s["coarse"]["split_mean_abs_log"] == q.json["surface"]["edge_length_over_target"]["mean_abs_log"]);
+  const double merged = s["edge_length_over_target"]["in_band"].get<double>();
+  const double split = q.json["surface"]["edge_length_over_target"]["in_band"].get<double>();
+  CHECK(merged > split + 0.1);
+  CHECK(s["edge_length_over_target"]["mean_abs_log"].get<double>() < q.json["surface"]["edge_length_over_target"]["mean_abs_log"].get<double>());
+}
+
 // A random radial sphere has no feature line, but its approximate sparse triangles bend by more
 // than the sharp angle: the pairs' regions must be the sparsification's patches, or points go
 // looking for feature lines that are not there (this crashed once). Every size, surface only.

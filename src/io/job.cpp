@@ -132,8 +132,9 @@ void parse_stages(const Node& s, Job& job) {
   if (s.has("surface")) {
     const Node su = s.at("surface");
     su.expect_object({"modify", "sparsify", "plane_angle", "sparsify_min_angle", "sparsify_tolerance", "sparsify_max_edge",
-                      "sharp_angle", "smooth_sweeps", "cancel", "coarse"});
+                      "sharp_angle", "smooth_sweeps", "cancel", "coarse", "merge"});
     if (su.has("modify")) job.surface.modify = su.at("modify").boolean();
+    if (su.has("merge")) job.surface.merge = su.at("merge").boolean();
     if (su.has("cancel")) {
       job.surface.cancel = su.at("cancel").str();
       if (job.surface.cancel != "collapse" && job.surface.cancel != "collapse_split" && job.surface.cancel != "split") {

@@ -51,6 +51,7 @@ struct SurfaceStageOptions {
   std::string coarse = "auto";    // a sparsified surface's coarse quads: "split" (three per triangle, §3.4 step 1),
                                   // "pair" (triangles paired, surface/pair.h, when that refines with a coarse scheme),
                                   // "auto": both refined, the one whose edges fit the density better is used
+  bool merge = true;              // the split's sparse triangles merged into convex coplanar polygons first (surface/merge.h)
 };
 
 struct LoadStageOptions {

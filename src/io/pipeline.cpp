@@ -13,6 +13,7 @@
 #include "hex/scheme_search.h"
 #include "surface/cancel.h"
 #include "surface/collapse.h"
+#include "surface/merge.h"
 #include "surface/pair.h"
 #include "surface/project.h"
 #include "surface/quadrangulate.h"
@@ -214,14 +215,73 @@ namespace {
 
 constexpr std::size_t kPairedSearchChecks = 100000;  // feasibility checks for the paired coarse mesh's scheme
 
-struct PairedRefinement {
+// A coarse mesh other than the split of the sparse triangles, refined (and put back on the input).
+struct CoarseCandidate {
   SurfaceMesh coarse;
   surface::RefineResult rr;
   hex::Scheme lemma5;
   nlohmann::json length;  // edge length / target
 };
 
-std::optional<PairedRefinement> refine_paired(const SurfaceMesh& triangles, const surface::SparsifyResult* sparse,
+// The merged polygons are used when their mean |log(length / target)| is below this times the split's.
+constexpr double kMergedGain = 0.95;
+
+// The sparse triangles merged into convex coplanar polygons (surface/merge.h), split into quads
+// (§3.4 step 1) and refined: used when its edges fit the density better than `fit_to_beat` and
+// its coarse mesh has a scheme (a search capped as for the pairs: the split is there).
+std::optional<CoarseCandidate> refine_merged(const surface::MergeResult& merged, const SurfaceMesh& triangles,
+                                             const surface::SparsifyResult* sparse, const surface::DensityField& field,
+                                             const Job& job, const std::string& name, int group, double fit_to_beat,
+                                             nlohmann::json& report) {
+  surface::QuadrangulateOptions qo;
+  qo.name = name;
+  qo.shaped_triangles = true;
+  qo.split_quads = true;
+  SurfaceMesh coarse = surface::quadrangulate(merged.mesh, qo).mesh;
+  if (compute_chords(coarse).self_intersecting() > 0) {
+    throw std::logic_error("pipeline invariant 'the split of the merged polygons has simple chords' broken");
+  }
+  surface::RefineOptions ro;
+  ro.name = name;
+  CoarseCandidate out;
+  out.rr = surface::refine(coarse, field, ro);
+  report["refine"] = {{"coarse_quads", out.rr.stats.coarse_quads}, {"quads", out.rr.stats.quads},
+                      {"chords_frozen", out.rr.stats.chords_frozen}, {"fallback_used", out.rr.stats.fallback_used}};
+  if (sparse) {
+    std::vector<std::uint32_t> patch(merged.mesh.num_faces());
+    for (FaceId f : triangles.faces()) patch[merged.polygon[f.idx()]] = sparse->face_patch[f.idx()];
+    const surface::ProjectStats pj = surface::project_refinement(
+        out.rr.mesh, out.rr.coarse_face, coarse, out.rr.subdivisions,
+        surface::quadrangulation_on_input(coarse, merged.mesh, patch, merged.feature_edge), *sparse, job.surface.smooth_sweeps);
+    report["project"] = {{"moved", pj.moved}, {"folded_before", pj.folded_before}, {"folded_quads", pj.folded_quads},
+                         {"min_corner_sine", pj.min_corner_after}};
+    if (pj.folded_quads > pj.folded_before) {
+      report["unused"] = "refined quads folded when put back on the input: " + std::to_string(pj.folded_quads);
+      return std::nullopt;
+    }
+  }
+  out.length = length_ratio_summary(out.rr.mesh, field);
+  report["edge_length_over_target"] = out.length;
+  if (out.length["mean_abs_log"].get<double>() >= fit_to_beat) {
+    report["unused"] = "its edges fit the density not enough better";
+    return std::nullopt;
+  }
+  if (job.hex.enabled) {
+    nlohmann::json scheme;
+    hex::SearchOptions search = hex_options(job.hex, name, group).scheme.search;
+    search.max_checks = std::min<decltype(search.max_checks)>(search.max_checks, kPairedSearchChecks);
+    out.lemma5 = lemma5_scheme(coarse, out.rr, search, name, &scheme, false);
+    report["coarse_scheme"] = scheme;
+    if (!scheme["found"].get<bool>()) {
+      report["unused"] = "the coarse mesh has no elimination scheme";
+      return std::nullopt;
+    }
+  }
+  out.coarse = std::move(coarse);
+  return out;
+}
+
+std::optional<CoarseCandidate> refine_paired(const SurfaceMesh& triangles, const surface::SparsifyResult* sparse,
                                               const surface::DensityField& field, const Job& job, const std::string& name,
                                               int group, double fit_to_beat, nlohmann::json& report) {
   surface::PairOptions po;
@@ -286,7 +346,7 @@ std::optional<PairedRefinement> refine_paired(const SurfaceMesh& triangles, cons
   }
   surface::RefineOptions ro;
   ro.name = name;
-  PairedRefinement out;
+  CoarseCandidate out;
   out.rr = surface::refine(coarse, by_region, ro);
   report["refine"] = {{"coarse_quads", out.rr.stats.coarse_quads}, {"quads", out.rr.stats.quads},
                       {"chords_frozen", out.rr.stats.chords_frozen}, {"fallback_used", out.rr.stats.fallback_used}};
@@ -543,11 +603,46 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
       }
       mesh = std::move(rr.mesh);
       surf["edge_length_over_target"] = length_ratio_summary(mesh, field);
+      bool merged_used = false;
+      if (triangles && job.surface.merge) {
+        // The sparse triangles merged into polygons before the split (surface/merge.h): used when
+        // a merge is left and its edges fit the density better.
+        surface::MergeOptions mo;
+        mo.plane_angle_deg = job.surface.plane_angle;
+        const surface::MergeResult mr = surface::merge_coplanar(*triangles, sparse ? sparse->feature_edge : std::vector<char>{}, mo);
+        nlohmann::json mj = {{"merges", mr.stats.merges},         {"polygons", mr.stats.polygons},
+                             {"split_back", mr.stats.split_back}, {"split_rounds", mr.stats.split_rounds}, {"max_sides", mr.stats.max_sides},
+                             {"min_split_sine", mr.stats.min_split_sine}, {"used", false}};
+        if (job.output.timings) mj["seconds"] = mr.stats.seconds;
+        std::optional<CoarseCandidate> m2;
+        if (mr.stats.merges == 0) {
+          mj["unused"] = "no merge keeps every chord simple";
+        } else {
+          const double split_fit = surf["edge_length_over_target"]["mean_abs_log"].get<double>();
+          // A gain of less than 5 % is not worth a coarse mesh with no theorem behind its scheme search.
+          m2 = refine_merged(mr, *triangles, sparse ? &*sparse : nullptr, field, job, c.name, group, kMergedGain * split_fit, mj);
+          if (m2) {
+            spdlog::info("{}: merged {} sparse triangles into {} polygons ({} split back), refined to {} quads: mean "
+                         "|log(length / target)| {:.3f} against {:.3f} unmerged",
+                         c.name, triangles->num_faces(), mr.stats.polygons, mr.stats.split_back, m2->rr.mesh.num_faces(),
+                         m2->length["mean_abs_log"].get<double>(), split_fit);
+            mj["used"] = merged_used = true;
+            mj["unmerged_mean_abs_log"] = split_fit;
+            mesh = std::move(m2->rr.mesh);
+            if (job.hex.enabled) {
+              lemma5 = std::move(m2->lemma5);
+              surf["coarse_scheme"] = mj["coarse_scheme"];
+            }
+            surf["edge_length_over_target"] = m2->length;
+          }
+        }
+        surf["merge"] = mj;
+      }
       if (triangles && job.surface.coarse != "split") {
         // The sparse triangles paired instead of split (surface/pair.h): used when its edges fit
         // the density better ("auto") or whenever it works ("pair").
         nlohmann::json pr;
-        std::optional<PairedRefinement> paired;
+        std::optional<CoarseCandidate> paired;
         const double split_fit = surf["edge_length_over_target"]["mean_abs_log"].get<double>();
         const double to_beat = job.surface.coarse == "pair" ? std::numeric_limits<double>::infinity() : split_fit;
         try {
@@ -555,10 +650,15 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
         } catch (const MeshingError& e) {
           pr["unused"] = e.what();
         }
-        nlohmann::json choice = {{"split_mean_abs_log", split_fit}};
+        nlohmann::json choice = {{"split_mean_abs_log", merged_used ? surf["merge"]["unmerged_mean_abs_log"].get<double>() : split_fit}};
+        if (merged_used) choice["merged_mean_abs_log"] = split_fit;
         const bool use = paired.has_value();
         if (paired) choice["pair_mean_abs_log"] = paired->length["mean_abs_log"].get<double>();
-        choice["used"] = use ? "pair" : "split";
+        choice["used"] = use ? "pair" : merged_used ? "merged" : "split";
+        if (use && merged_used) {
+          surf["merge"]["used"] = false;
+          surf["merge"]["unused"] = "the pairs fit better";
+        }
         if (use) {
           spdlog::info("{}: paired {} triangles into {} quads ({} alone), refined to {} quads: mean |log(length / target)| "
                        "{:.3f} against {:.3f} split",
