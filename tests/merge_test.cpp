@@ -142,12 +142,27 @@ TEST_CASE("a finer box cut into triangles: merged polygons stay convex and keep 
   CHECK(again.mesh.to_poly().points == r.mesh.to_poly().points);
 }
 
-TEST_CASE("nothing is coplanar on a triangulated cubed sphere: nothing merges") {
-  const SurfaceMesh in = SurfaceMesh::from_poly(test::cut_quads(cubed_sphere(4), true));
-  const surface::MergeResult r = surface::merge_coplanar(in, {});
-  CHECK(r.stats.merges == 0);
-  CHECK(r.mesh.to_poly().face_verts == in.to_poly().face_verts);
-  check_merge(in, {}, r);
+// A cubed sphere's quads whose corners lie on a circle are planar: their triangles merge, and
+// most are split back. Past the work bound (0 here) every round splits back each polygon where a
+// chord crosses itself: fewer rounds, the same guarantees.
+TEST_CASE("a triangulated cubed sphere: its planar quads merge, most are split back, by either rule") {
+  const SurfaceMesh in = SurfaceMesh::from_poly(test::cut_quads(cubed_sphere(41)));
+  const surface::MergeResult gentle = surface::merge_coplanar(in, {});
+  CHECK(gentle.stats.merges > 0);
+  CHECK(gentle.stats.split_back > 0);
+  check_merge(in, {}, gentle);
+  surface::MergeOptions fast;
+  fast.gentle_work = 0;
+  const surface::MergeResult r = surface::merge_coplanar(in, {}, fast);
+  CHECK(r.stats.split_rounds < gentle.stats.split_rounds);
+  CHECK_FALSE(r.stats.gave_up);
+  check_merge(in, {}, r, fast);
+  // Past the last bound every merge is undone: the input comes back.
+  fast.max_work = 0;
+  const surface::MergeResult none = surface::merge_coplanar(in, {}, fast);
+  CHECK(none.stats.gave_up);
+  CHECK(none.stats.merges == 0);
+  CHECK(none.mesh.to_poly().face_verts == in.to_poly().face_verts);
 }
 
 // One merge of two triangles into a quad joins the chords around the ends of the removed

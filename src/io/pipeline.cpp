@@ -610,9 +610,14 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
         surface::MergeOptions mo;
         mo.plane_angle_deg = job.surface.plane_angle;
         const surface::MergeResult mr = surface::merge_coplanar(*triangles, sparse ? sparse->feature_edge : std::vector<char>{}, mo);
-        nlohmann::json mj = {{"merges", mr.stats.merges},         {"polygons", mr.stats.polygons},
-                             {"split_back", mr.stats.split_back}, {"split_rounds", mr.stats.split_rounds}, {"max_sides", mr.stats.max_sides},
-                             {"min_split_sine", mr.stats.min_split_sine}, {"used", false}};
+        nlohmann::json mj = {{"merges", mr.stats.merges},
+                             {"polygons", mr.stats.polygons},
+                             {"split_back", mr.stats.split_back},
+                             {"split_rounds", mr.stats.split_rounds},
+                             {"gave_up", mr.stats.gave_up},
+                             {"max_sides", mr.stats.max_sides},
+                             {"min_split_sine", mr.stats.min_split_sine},
+                             {"used", false}};
         if (job.output.timings) mj["seconds"] = mr.stats.seconds;
         std::optional<CoarseCandidate> m2;
         if (mr.stats.merges == 0) {

@@ -219,6 +219,7 @@ MergeResult merge_coplanar(const SurfaceMesh& m, const std::vector<char>& featur
       }
     }
   };
+  std::size_t work = 0;
   while (self_crossing_corners() > 0) {
     // Per self-crossing chord: its corners per merged polygon, and whether it crosses itself.
     std::map<std::pair<std::uint32_t, std::uint32_t>, std::size_t> corners;  // (chord, polygon) -> corners
@@ -243,6 +244,22 @@ MergeResult merge_coplanar(const SurfaceMesh& m, const std::vector<char>& featur
       if (bad[c] && !pick.count(c)) throw std::logic_error("merge_coplanar: a chord crosses itself through unmerged faces only");
     }
     for (const auto& [chord, choice] : pick) split.insert(choice.second);
+    if (work > options.max_work) {
+      // Past the last bound, every merged polygon goes: the input comes back.
+      res.stats.gave_up = true;
+      for (std::uint32_t r = 0; r < nf; ++r) {
+        if (owner[r] == r && members[r].size() > 1) split.insert(r);
+      }
+    } else if (work > options.gentle_work) {
+      // Past the budget, every merged polygon with such a corner goes at once, and every merged
+      // polygon on a chord whose crossings are all in triangles.
+      for (const auto& [key, count] : corners) split.insert(key.second);
+      for (std::uint32_t h = 0; h < link.size(); ++h) {
+        const std::uint32_t r = owner[m.face(HalfedgeId(h)).idx()];
+        if (link[h] != kNone && bad[orbit[h]] && members[r].size() > 1 && pick.at(orbit[h]).first == 0) split.insert(r);
+      }
+    }
+    work += link.size();
     for (const std::uint32_t best : split) {
       restore_links(best);
       res.stats.merges -= members[best].size() - 1;

@@ -22,7 +22,8 @@
 // loops of §3.4, all simple. A single merge of two triangles joins the loops around the ends of
 // the removed diagonal into one that crosses itself, so merges are taken first (above) and then,
 // in rounds while a chord crosses itself, for each such chord the merged polygon with the most
-// corners where it does is split back into its faces.
+// corners where it does is split back into its faces (past a work bound, every merged polygon
+// with such a corner, or on such a chord when it has none; past a second bound, all of them).
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -36,12 +37,16 @@ struct MergeOptions {
   double max_corner_deg = 170;    // every corner of a merged polygon stays below this
   double min_split_sine = 0.5;    // a merge may lower its split's smallest corner sine down to this
   std::size_t max_sides = 16;     // largest polygon made
+  std::size_t gentle_work = 50'000'000;  // halfedges visited in rounds of splitting back one polygon per chord;
+                                         // then each round splits back every polygon where a chord crosses itself
+  std::size_t max_work = 200'000'000;   // past this, every merged polygon is split back (the input returned)
 };
 
 struct MergeStats {
   std::size_t faces_before = 0, polygons = 0, merges = 0;
   std::size_t split_back = 0;  // merged polygons split back into their faces because a chord crossed itself
   std::size_t split_rounds = 0;  // rounds of splitting back
+  bool gave_up = false;          // max_work reached: every merge undone
   std::size_t max_sides = 0;
   double min_split_sine = 0;  // smallest corner sine of the output's split quads at added points
   double seconds = 0;
