@@ -35,6 +35,7 @@
 #include "core/surface_mesh.h"
 #include "io/model.h"
 #include "surface/collapse.h"
+#include "surface/merge.h"
 #include "surface/pair.h"
 #include "surface/project.h"
 #include "surface/quadrangulate.h"
@@ -170,6 +171,17 @@ void run_pair_case(const std::string& name, const SurfaceMesh& tri, const std::v
   std::fflush(stdout);
 }
 
+// Merging coplanar triangles into convex polygons (surface/merge.h).
+void run_merge_case(const std::string& name, const SurfaceMesh& tri, const std::vector<char>& feature) {
+  const bench::Stopwatch clock;
+  const surface::MergeResult r = surface::merge_coplanar(tri, feature);
+  const double total = clock.seconds();
+  std::printf("%-22s %9zu %9zu %9zu %6zu %9zu %9.3f %9.0f%s\n", name.c_str(), r.stats.faces_before, r.stats.merges,
+              r.stats.split_back, r.stats.split_rounds, r.stats.polygons, total, bench::peak_rss_mib(),
+              r.stats.gave_up ? " gave up" : "");
+  std::fflush(stdout);
+}
+
 void run_collapse_case(const std::string& name, const SurfaceMesh& m) {
   const bench::Stopwatch clock;
   const surface::CollapseResult r = surface::collapse_self_crossings(m);
@@ -264,6 +276,25 @@ int main(int argc, char** argv) {
       so.tolerance = 0.25;
       const surface::SparsifyResult sp = surface::sparsify(boss, so);
       run_pair_case(name, sp.mesh, sp.feature_edge);
+    });
+  }
+  std::printf("\n%-22s %9s %9s %9s %6s %9s %9s %9s\n", "merge", "triangles", "merges", "split_bk", "rounds", "polygons", "total_s",
+              "peak_MiB");
+  for (int n : {41, 129, 408}) {
+    if (static_cast<std::size_t>(6 * n * n) > max_quads * 11 / 10) continue;
+    const std::string box = "cut box n=" + std::to_string(n), sphere = "cut sphere n=" + std::to_string(n);
+    bench::run_in_child(box, 22, [&] { run_merge_case(box, SurfaceMesh::from_poly(test::cut_quads(box_surface(n, n, n), true)), {}); });
+    bench::run_in_child(sphere, 22, [&] { run_merge_case(sphere, SurfaceMesh::from_poly(test::cut_quads(cubed_sphere(n))), {}); });
+  }
+  for (const auto& [h, q] : {std::pair{0.03, 10000u}, std::pair{0.01, 100000u}}) {
+    if (q > max_quads) continue;
+    const std::string name = "boss sparse " + std::to_string(h).substr(0, 4);
+    bench::run_in_child(name, 22, [&] {
+      surface::SparsifyOptions so;
+      so.target_size = [h](const Vec3&, int) { return h; };
+      so.tolerance = 0.25;
+      const surface::SparsifyResult sp = surface::sparsify(boss, so);
+      run_merge_case(name, sp.mesh, sp.feature_edge);
     });
   }
   return 0;
