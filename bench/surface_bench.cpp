@@ -11,6 +11,9 @@
 // put the points back on the input and smooth them there (surface/project.h).
 // A fourth one times the diagonal collapses (surface/collapse.h) of the Gmsh boss kept at its
 // density and of random radial spheres of about 1e3, 1e4 and 3e4 quads.
+// A fifth and a sixth time the pairing of triangles (surface/pair.h) and the merging of coplanar
+// triangles into polygons (surface/merge.h): cubed spheres and box grids with their quads cut in
+// two, and the boss's sparse triangles.
 // Each case runs in its own child process so that its peak resident memory is its own.
 // --sweep N instead refines N graded instances (boxes, cubed spheres, an O-grid cylinder; one or
 // two point/box attractors of random place, size, radius and growth, seeded by the instance
@@ -260,6 +263,13 @@ int main(int argc, char** argv) {
     const std::string name = "radial sphere n=" + std::to_string(n);
     bench::run_in_child(name, 22, [&] { run_collapse_case(name, test::build(test::random_radial_sphere(n, 1))); });
   }
+  // The boss's sparse triangles at uniform size h (approximate sparsification).
+  const auto sparse_boss = [&](double h) {
+    surface::SparsifyOptions so;
+    so.target_size = [h](const Vec3&, int) { return h; };
+    so.tolerance = 0.25;
+    return surface::sparsify(boss, so);
+  };
   std::printf("\n%-22s %9s %7s %6s %6s %6s %14s %9s %9s %9s\n", "pair", "triangles", "regions", "mids", "alone", "lanes",
               "flips/trials", "quads", "total_s", "peak_MiB");
   for (int n : {41, 129, 408}) {
@@ -271,10 +281,7 @@ int main(int argc, char** argv) {
     if (q > max_quads) continue;
     const std::string name = "boss sparse " + std::to_string(h).substr(0, 4);
     bench::run_in_child(name, 22, [&] {
-      surface::SparsifyOptions so;
-      so.target_size = [h](const Vec3&, int) { return h; };
-      so.tolerance = 0.25;
-      const surface::SparsifyResult sp = surface::sparsify(boss, so);
+      const surface::SparsifyResult sp = sparse_boss(h);
       run_pair_case(name, sp.mesh, sp.feature_edge);
     });
   }
@@ -290,10 +297,7 @@ int main(int argc, char** argv) {
     if (q > max_quads) continue;
     const std::string name = "boss sparse " + std::to_string(h).substr(0, 4);
     bench::run_in_child(name, 22, [&] {
-      surface::SparsifyOptions so;
-      so.target_size = [h](const Vec3&, int) { return h; };
-      so.tolerance = 0.25;
-      const surface::SparsifyResult sp = surface::sparsify(boss, so);
+      const surface::SparsifyResult sp = sparse_boss(h);
       run_merge_case(name, sp.mesh, sp.feature_edge);
     });
   }

@@ -223,6 +223,57 @@ struct CoarseCandidate {
   nlohmann::json length;  // edge length / target
 };
 
+// A candidate's coarse mesh refined, with the report.
+surface::RefineResult refine_candidate(const SurfaceMesh& coarse, const surface::DensityField& field, const std::string& name,
+                                       nlohmann::json& report) {
+  surface::RefineOptions ro;
+  ro.name = name;
+  surface::RefineResult rr = surface::refine(coarse, field, ro);
+  report["refine"] = {{"coarse_quads", rr.stats.coarse_quads}, {"quads", rr.stats.quads},
+                      {"chords_frozen", rr.stats.chords_frozen}, {"fallback_used", rr.stats.fallback_used}};
+  return rr;
+}
+
+// A candidate's refinement put back on the input (surface/project.h); false, with the reason in
+// the report, when that folds a quad.
+bool project_candidate(surface::RefineResult& rr, const SurfaceMesh& coarse, const surface::CoarseOnInput& where,
+                       const surface::SparsifyResult& sparse, const Job& job, nlohmann::json& report) {
+  const surface::ProjectStats pj =
+      surface::project_refinement(rr.mesh, rr.coarse_face, coarse, rr.subdivisions, where, sparse, job.surface.smooth_sweeps);
+  report["project"] = {{"moved", pj.moved}, {"folded_before", pj.folded_before}, {"folded_quads", pj.folded_quads},
+                       {"min_corner_sine", pj.min_corner_after}};
+  if (pj.folded_quads > pj.folded_before) {
+    report["unused"] = "refined quads folded when put back on the input: " + std::to_string(pj.folded_quads);
+    return false;
+  }
+  return true;
+}
+
+// The end of a candidate's trial (out.rr is its refinement of `coarse`): it is used when its
+// edges fit the density better than fit_to_beat (mean |log(length / target)|; `worse` says why
+// not) and the coarse scheme search, capped because the split is there to fall back on, finds a
+// scheme. Fills out.length, out.lemma5 and out.coarse, and the report.
+bool accept_candidate(CoarseCandidate& out, SurfaceMesh coarse, const surface::DensityField& field, double fit_to_beat,
+                      const char* worse, const Job& job, const std::string& name, int group, nlohmann::json& report) {
+  out.length = length_ratio_summary(out.rr.mesh, field);
+  report["edge_length_over_target"] = out.length;
+  if (out.length["mean_abs_log"].get<double>() >= fit_to_beat) {
+    report["unused"] = worse;  // the scheme search is not needed then
+    return false;
+  }
+  nlohmann::json scheme;
+  hex::SearchOptions search = hex_options(job.hex, name, group).scheme.search;
+  search.max_checks = std::min<decltype(search.max_checks)>(search.max_checks, kPairedSearchChecks);
+  out.lemma5 = lemma5_scheme(coarse, out.rr, search, name, &scheme, false);
+  report["coarse_scheme"] = scheme;
+  if (!scheme["found"].get<bool>()) {
+    report["unused"] = "the coarse mesh has no elimination scheme";
+    return false;
+  }
+  out.coarse = std::move(coarse);
+  return true;
+}
+
 // The merged polygons are used when their mean |log(length / target)| is below this times the split's.
 constexpr double kMergedGain = 0.95;
 
@@ -241,43 +292,18 @@ std::optional<CoarseCandidate> refine_merged(const surface::MergeResult& merged,
   if (compute_chords(coarse).self_intersecting() > 0) {
     throw std::logic_error("pipeline invariant 'the split of the merged polygons has simple chords' broken");
   }
-  surface::RefineOptions ro;
-  ro.name = name;
   CoarseCandidate out;
-  out.rr = surface::refine(coarse, field, ro);
-  report["refine"] = {{"coarse_quads", out.rr.stats.coarse_quads}, {"quads", out.rr.stats.quads},
-                      {"chords_frozen", out.rr.stats.chords_frozen}, {"fallback_used", out.rr.stats.fallback_used}};
+  out.rr = refine_candidate(coarse, field, name, report);
   if (sparse) {
     std::vector<std::uint32_t> patch(merged.mesh.num_faces());
     for (FaceId f : triangles.faces()) patch[merged.polygon[f.idx()]] = sparse->face_patch[f.idx()];
-    const surface::ProjectStats pj = surface::project_refinement(
-        out.rr.mesh, out.rr.coarse_face, coarse, out.rr.subdivisions,
-        surface::quadrangulation_on_input(coarse, merged.mesh, patch, merged.feature_edge), *sparse, job.surface.smooth_sweeps);
-    report["project"] = {{"moved", pj.moved}, {"folded_before", pj.folded_before}, {"folded_quads", pj.folded_quads},
-                         {"min_corner_sine", pj.min_corner_after}};
-    if (pj.folded_quads > pj.folded_before) {
-      report["unused"] = "refined quads folded when put back on the input: " + std::to_string(pj.folded_quads);
-      return std::nullopt;
-    }
+    const surface::CoarseOnInput where = surface::quadrangulation_on_input(coarse, merged.mesh, patch, merged.feature_edge);
+    if (!project_candidate(out.rr, coarse, where, *sparse, job, report)) return std::nullopt;
   }
-  out.length = length_ratio_summary(out.rr.mesh, field);
-  report["edge_length_over_target"] = out.length;
-  if (out.length["mean_abs_log"].get<double>() >= fit_to_beat) {
-    report["unused"] = "its edges fit the density not enough better";
+  if (!accept_candidate(out, std::move(coarse), field, fit_to_beat, "its edges fit the density less than 5 % better", job, name,
+                        group, report)) {
     return std::nullopt;
   }
-  if (job.hex.enabled) {
-    nlohmann::json scheme;
-    hex::SearchOptions search = hex_options(job.hex, name, group).scheme.search;
-    search.max_checks = std::min<decltype(search.max_checks)>(search.max_checks, kPairedSearchChecks);
-    out.lemma5 = lemma5_scheme(coarse, out.rr, search, name, &scheme, false);
-    report["coarse_scheme"] = scheme;
-    if (!scheme["found"].get<bool>()) {
-      report["unused"] = "the coarse mesh has no elimination scheme";
-      return std::nullopt;
-    }
-  }
-  out.coarse = std::move(coarse);
   return out;
 }
 
@@ -344,12 +370,8 @@ std::optional<CoarseCandidate> refine_paired(const SurfaceMesh& triangles, const
     const auto it = field.group_size.find(group_of_region[r]);
     if (it != field.group_size.end()) by_region.group_size[static_cast<int>(r)] = it->second;
   }
-  surface::RefineOptions ro;
-  ro.name = name;
   CoarseCandidate out;
-  out.rr = surface::refine(coarse, by_region, ro);
-  report["refine"] = {{"coarse_quads", out.rr.stats.coarse_quads}, {"quads", out.rr.stats.quads},
-                      {"chords_frozen", out.rr.stats.chords_frozen}, {"fallback_used", out.rr.stats.fallback_used}};
+  out.rr = refine_candidate(coarse, by_region, name, report);
   if (sparse) {
     surface::CoarseOnInput where;
     const auto patch = [&](FaceId f) { return patch_of_region[static_cast<std::uint32_t>(coarse.group(f))]; };
@@ -365,37 +387,16 @@ std::optional<CoarseCandidate> refine_paired(const SurfaceMesh& triangles, const
       const Vec3& p = coarse.position(v);
       where.fixed.push_back(on_input.count({p.x, p.y, p.z}) ? 1 : 0);
     }
-    const surface::ProjectStats pj = surface::project_refinement(out.rr.mesh, out.rr.coarse_face, coarse, out.rr.subdivisions,
-                                                                 where, *sparse, job.surface.smooth_sweeps);
-    report["project"] = {{"moved", pj.moved}, {"folded_before", pj.folded_before}, {"folded_quads", pj.folded_quads},
-                         {"min_corner_sine", pj.min_corner_after}};
-    if (pj.folded_quads > pj.folded_before) {
-      report["unused"] = "refined quads folded when put back on the input: " + std::to_string(pj.folded_quads);
-      return std::nullopt;
-    }
+    if (!project_candidate(out.rr, coarse, where, *sparse, job, report)) return std::nullopt;
   }
   for (FaceId f : out.rr.mesh.faces()) {
     out.rr.mesh.set_group(f, group_of_region[static_cast<std::uint32_t>(coarse.group(out.rr.coarse_face[f.idx()]))]);
   }
   for (FaceId f : coarse.faces()) coarse.set_group(f, group_of_region[static_cast<std::uint32_t>(coarse.group(f))]);
-  out.length = length_ratio_summary(out.rr.mesh, field);
-  report["edge_length_over_target"] = out.length;
-  if (out.length["mean_abs_log"].get<double>() >= fit_to_beat) {
-    report["unused"] = "its edges fit the density no better";  // the scheme search is not needed then
+  if (!accept_candidate(out, std::move(coarse), field, fit_to_beat, "its edges fit the density no better", job, name, group,
+                        report)) {
     return std::nullopt;
   }
-  nlohmann::json scheme;
-  // The split's coarse mesh is there to fall back on: a search that fails on the paired one
-  // should not cost minutes.
-  hex::SearchOptions search = hex_options(job.hex, name, group).scheme.search;
-  search.max_checks = std::min<decltype(search.max_checks)>(search.max_checks, kPairedSearchChecks);
-  out.lemma5 = lemma5_scheme(coarse, out.rr, search, name, &scheme, false);
-  report["coarse_scheme"] = scheme;
-  if (!scheme["found"].get<bool>()) {
-    report["unused"] = "the coarse mesh has no elimination scheme";
-    return std::nullopt;
-  }
-  out.coarse = std::move(coarse);
   return out;
 }
 

@@ -19,24 +19,6 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-// The smallest corner sine at the added points of the quads (p[k], m_k, c, m_{k-1}); 0 when one
-// of them is not convex about n.
-double split_sine(const std::vector<Vec3>& p, const Vec3& c, const Vec3& n) {
-  const std::size_t s = p.size();
-  double worst = 1;
-  for (std::size_t k = 0; k < s; ++k) {
-    const Vec3 next_mid = (p[k] + p[(k + 1) % s]) * 0.5, prev_mid = (p[k] + p[(k + s - 1) % s]) * 0.5;
-    const std::array<Vec3, 4> q{p[k], next_mid, c, prev_mid};
-    for (int i = 0; i < 4; ++i) {
-      const Vec3 a = q[(i + 1) % 4] - q[i], b = q[(i + 3) % 4] - q[i];
-      const Vec3 x = cross(a, b);
-      if (!(dot(x, n) > 0)) return 0;
-      if (i > 0) worst = std::min(worst, norm(x) / (norm(a) * norm(b)));
-    }
-  }
-  return worst;
-}
-
 Vec3 newell_normal(const std::vector<Vec3>& p) {
   Vec3 n;
   for (std::size_t i = 0; i < p.size(); ++i) n += cross(p[i], p[(i + 1) % p.size()]);

@@ -59,10 +59,8 @@ struct MergeResult {
   MergeStats stats;
 };
 
-// The smallest sine of the corner angles, at the points the split adds (side midpoints and
-// the centre), of the quads (corner, side midpoint, centre, previous side midpoint) of the
-// convex polygon p with normal n; 0 when one of them is not convex about n. The centre is the
-// vertices' mean, as quadrangulate() takes it for n > 3. O(|p|).
+// split_sine (surface/quadrangulate.h) of the convex polygon p with normal n around the mean of
+// its vertices, as quadrangulate() splits it for more than three sides. O(|p|).
 double polygon_split_sine(const std::vector<Vec3>& p, const Vec3& n);
 
 // Merges coplanar faces of the closed, simple polygon surface `m` (see above); feature_edge

@@ -22,14 +22,13 @@ void check_coarse(const SurfaceMesh& m, const std::string& name, const char* wha
   if (auto bad = find_3connectivity_violation(m)) throw MeshingError(name, "quadrangulate", std::string(what) + ": " + *bad);
 }
 
-// The smallest sine of the corner angles of the three quads (corner, side midpoint, c, previous
-// side midpoint) of triangle p at the points they add (the midpoints and c; the triangle's own
-// angles are the same for every c); 0 when a quad is not convex in the triangle's plane.
-double split_quality(const std::array<Vec3, 3>& p, const Vec3& c) {
-  const Vec3 n = cross(p[1] - p[0], p[2] - p[0]);
+}  // namespace
+
+double split_sine(const std::vector<Vec3>& p, const Vec3& c, const Vec3& n) {
+  const std::size_t s = p.size();
   double worst = 1;
-  for (int k = 0; k < 3; ++k) {
-    const std::array<Vec3, 4> q{p[k], (p[k] + p[(k + 1) % 3]) * 0.5, c, (p[k] + p[(k + 2) % 3]) * 0.5};
+  for (std::size_t k = 0; k < s; ++k) {
+    const std::array<Vec3, 4> q{p[k], (p[k] + p[(k + 1) % s]) * 0.5, c, (p[k] + p[(k + s - 1) % s]) * 0.5};
     for (int i = 0; i < 4; ++i) {
       const Vec3 a = q[(i + 1) % 4] - q[i], b = q[(i + 3) % 4] - q[i];
       const Vec3 x = cross(a, b);
@@ -40,10 +39,7 @@ double split_quality(const std::array<Vec3, 3>& p, const Vec3& c) {
   return worst;
 }
 
-}  // namespace
-
 Vec3 triangle_centre(const Vec3& a, const Vec3& b, const Vec3& c) {
-  const std::array<Vec3, 3> p{a, b, c};
   const Vec3 centroid = (a + b + c) / 3.0;
   // Incentre: the sides' lengths as weights. Circumcentre: the point whose spokes to the side
   // midpoints are perpendicular to the sides (inside only for an acute triangle).
@@ -62,7 +58,7 @@ Vec3 triangle_centre(const Vec3& a, const Vec3& b, const Vec3& c) {
   Vec3 best = centroid;
   double best_q = -1;  // every candidate is scored once, the centroid first (it wins ties)
   for (const Vec3& x : candidates) {
-    const double q = split_quality(p, x);
+    const double q = split_sine({a, b, c}, x, n);
     if (q > best_q) {
       best_q = q;
       best = x;

@@ -2,6 +2,7 @@
 // §3.4 step 1: a closed polygon surface (triangles, quads, n-gons) to a coarse all-quad mesh M2.
 #include <cstddef>
 #include <string>
+#include <vector>
 
 #include "core/surface_mesh.h"
 
@@ -24,6 +25,11 @@ struct QuadrangulateResult {
   SurfaceMesh mesh;  // all quads; vertices 0..V-1 are the input vertices (same positions)
   QuadrangulateStats stats;
 };
+
+// The smallest sine of the corner angles, at the points the split adds (side midpoints and c),
+// of the quads (p[k], midpoint of p[k]p[k+1], c, midpoint of p[k-1]p[k]) of polygon p; 0 when
+// one of them does not turn positively about n. O(|p|).
+double split_sine(const std::vector<Vec3>& p, const Vec3& c, const Vec3& n);
 
 // The inner point of a triangle's three quads whose added corners (side midpoints, the point)
 // are nearest to right angles (largest smallest sine), among
