@@ -43,6 +43,8 @@ void check_merge(const SurfaceMesh& in, const std::vector<char>& feature, const 
   CHECK(out.euler_characteristic() == in.euler_characteristic());
   CHECK(out.num_faces() == r.stats.polygons);
   CHECK(in.num_faces() - out.num_faces() == r.stats.merges);
+  CHECK(r.stats.merges <= r.stats.merges_first);
+  CHECK((r.stats.split_back == 0) == (r.stats.merges == r.stats.merges_first));
   // Each polygon is the union of its input faces: same group, same plane, same area.
   REQUIRE(r.polygon.size() == in.num_faces());
   std::vector<double> sum(out.num_faces(), 0);

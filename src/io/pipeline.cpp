@@ -612,6 +612,7 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
         mo.plane_angle_deg = job.surface.plane_angle;
         const surface::MergeResult mr = surface::merge_coplanar(*triangles, sparse ? sparse->feature_edge : std::vector<char>{}, mo);
         nlohmann::json mj = {{"merges", mr.stats.merges},
+                             {"merges_before_split_back", mr.stats.merges_first},
                              {"polygons", mr.stats.polygons},
                              {"split_back", mr.stats.split_back},
                              {"split_rounds", mr.stats.split_rounds},

@@ -201,6 +201,7 @@ MergeResult merge_coplanar(const SurfaceMesh& m, const std::vector<char>& featur
       }
     }
   };
+  res.stats.merges_first = res.stats.merges;
   std::size_t work = 0;
   while (self_crossing_corners() > 0) {
     // Per self-crossing chord: its corners per merged polygon, and whether it crosses itself.

@@ -43,7 +43,8 @@ struct MergeOptions {
 };
 
 struct MergeStats {
-  std::size_t faces_before = 0, polygons = 0, merges = 0;
+  std::size_t faces_before = 0, polygons = 0, merges = 0;  // merges: kept
+  std::size_t merges_first = 0;    // taken before splitting back
   std::size_t split_back = 0;  // merged polygons split back into their faces because a chord crossed itself
   std::size_t split_rounds = 0;  // rounds of splitting back
   bool gave_up = false;          // max_work reached: every merge undone
