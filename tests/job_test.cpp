@@ -379,7 +379,7 @@ TEST_CASE("sparsify moves curved regions within the tolerance; refined points go
                                      (dir / "job.json").string()))
         .report["components"][0];
   };
-  const nlohmann::json a = run(0.2, "{}");
+  const nlohmann::json a = run(0.2, R"({"sparsify_tolerance_alt": 0})");
   const nlohmann::json e = run(0.2, R"({"sparsify_tolerance": 0})");
   CHECK(a["surface"]["sparsify"]["approximated"].get<std::size_t>() > 0);
   CHECK(a["surface"]["sparsify"]["max_deviation"].get<double>() <= 0.25 * 0.2);
@@ -390,17 +390,36 @@ TEST_CASE("sparsify moves curved regions within the tolerance; refined points go
   CHECK(a["surface"]["sparsify"]["triangles"] < e["surface"]["sparsify"]["triangles"]);
   CHECK(a["surface"]["edge_length_over_target"]["median"].get<double>() > e["surface"]["edge_length_over_target"]["median"].get<double>());
   CHECK(a["chords"]["self_intersecting"] == 0);
+  CHECK_FALSE(a["surface"].contains("tolerance_alt"));
+  // By default the stage runs once more with tolerance 0.4, and that fits the boss at 0.2 more
+  // than 5 % better with the same smallest corner sine: it is used, within its own tolerance.
+  const nlohmann::json t2 = run(0.2, "{}");
+  const nlohmann::json& alt = t2["surface"]["tolerance_alt"];
+  INFO(alt.dump());
+  CHECK(alt["used"] == true);
+  CHECK(alt["first_mean_abs_log"] == a["surface"]["edge_length_over_target"]["mean_abs_log"]);
+  CHECK(alt["mean_abs_log"].get<double>() < 0.95 * alt["first_mean_abs_log"].get<double>());
+  CHECK(alt["min_corner_sine"].get<double>() >= 0.8 * alt["first_min_corner_sine"].get<double>());
+  CHECK(t2["surface"]["edge_length_over_target"]["mean_abs_log"] == alt["mean_abs_log"]);
+  CHECK(t2["surface"]["sparsify"]["max_deviation"].get<double>() <= 0.4 * 0.2);
+  CHECK(t2["surface"]["sparsify"]["max_deviation"].get<double>() > a["surface"]["sparsify"]["max_deviation"].get<double>());
+  CHECK(t2["chords"]["self_intersecting"] == 0);
+  CHECK(t2["quads"] != a["quads"]);
+  // An exact sparsification has nothing to try again.
+  CHECK_FALSE(e["surface"].contains("tolerance_alt"));
+  CHECK(job_error_path(R"({"components": [{"file": "a.obj"}], "stages": {"surface": {"sparsify_tolerance_alt": 2}}})") ==
+        "/stages/surface/sparsify_tolerance_alt");
   // Size 0.1 with tolerance 0.5: without smoothing, one refined quad folds when put back on the
   // input, so the stage runs again with the exact sparsification and says why; the smoothing
   // on the input (10 sweeps by default) unfolds it, and the approximation is kept.
-  const nlohmann::json g = run(0.1, R"({"sparsify_tolerance": 0.5})");
+  const nlohmann::json g = run(0.1, R"({"sparsify_tolerance": 0.5, "sparsify_tolerance_alt": 0})");
   CHECK(g["surface"]["sparsify"]["approximated"].get<std::size_t>() > 0);
   CHECK(g["surface"]["project"]["folded_quads"] == 0);
   CHECK(g["surface"]["project"]["min_corner_sine_before"].get<double>() <= 0);
   CHECK(g["surface"]["project"]["min_corner_sine"].get<double>() > 0);
   CHECK(job_error_path(R"({"components": [{"file": "a.obj"}], "stages": {"surface": {"smooth_sweeps": 1.5}}})") ==
         "/stages/surface/smooth_sweeps");
-  const nlohmann::json f = run(0.1, R"({"sparsify_tolerance": 0.5, "smooth_sweeps": 0})");
+  const nlohmann::json f = run(0.1, R"({"sparsify_tolerance": 0.5, "smooth_sweeps": 0, "sparsify_tolerance_alt": 0})");
   CHECK(f["surface"]["sparsify"]["approximated"] == 0);
   CHECK(f["surface"]["sparsify"]["approximation_refused"].get<std::string>().find("folded") != std::string::npos);
   CHECK_FALSE(f["surface"].contains("project"));

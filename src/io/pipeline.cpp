@@ -40,6 +40,24 @@ nlohmann::json chord_summary(const SurfaceMesh& mesh) {
 
 bool all_quads(const SurfaceMesh& m) { return m.is_quad_mesh(); }
 
+// The smallest sine of a quad corner angle, negative where a corner turns against its quad's
+// (Newell) normal. O(n).
+double min_corner_sine(const SurfaceMesh& m) {
+  double worst = 1;
+  for (FaceId f : m.faces()) {
+    const std::vector<VertexId> v = m.face_vertices(f);
+    Vec3 n;
+    for (std::size_t i = 0; i < v.size(); ++i) n += cross(m.position(v[i]), m.position(v[(i + 1) % v.size()]));
+    n = normalized(n);
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      const Vec3 a = m.position(v[(i + 1) % v.size()]) - m.position(v[i]), b = m.position(v[(i + v.size() - 1) % v.size()]) - m.position(v[i]);
+      const double len = norm(a) * norm(b);
+      worst = std::min(worst, len > 0 ? dot(cross(a, b), n) / len : -1.0);
+    }
+  }
+  return worst;
+}
+
 // Edge length divided by the local target size: quantiles for the report.
 nlohmann::json length_ratio_summary(const SurfaceMesh& m, const surface::DensityField& field) {
   std::vector<double> r;
@@ -443,246 +461,292 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
   std::optional<hex::Scheme> lemma5;
   nlohmann::json surf = nlohmann::json::object();
   const surface::DensityField field = density_field(job.density, c.mesh);
-  try {
-    // Pass 0 may sparsify approximately (curved regions too, refine's points put back on the input,
-    // surface/project.h); if that folds a quad, pass 1 repeats the stage with the exact sparsification.
-    bool approximate = job.surface.sparsify_tolerance > 0;
-    std::string refused;  // why an approximation was not used
-    for (int pass = 0;; ++pass) {
-      mesh = c.mesh;
-      surf = nlohmann::json::object();
-      // §3.4: with a refinement coming, coplanar faces may be merged first (surface/sparsify.h).
-      // "auto" does so for a quad input with self-intersecting chords when the quadrangulated
-      // sparsified mesh is smaller than the cancelled input, and for an input with other faces
-      // when it is smaller than the input quadrangulated.
-      bool sparsify = false;
-      std::optional<surface::SparsifyResult> sparse;   // kept for putting refined points back
-      std::optional<SurfaceMesh> triangles;            // the sparse triangles, for pairing them (surface/pair.h)
-      std::optional<surface::CancelResult> cancelled;  // auto's comparison, reused when it keeps the input
-      const auto candidate = [&] { return !quads || compute_chords(c.mesh).self_intersecting() > 0; };
-      if (!field.keep && (job.surface.sparsify == "always" || (job.surface.sparsify == "auto" && candidate()))) {
-        surface::SparsifyOptions so;
-        so.name = c.name;
-        so.plane_angle_deg = job.surface.plane_angle;
-        so.min_angle_deg = job.surface.sparsify_min_angle;
-        if (approximate) {
-          so.target_size = [&field](const Vec3& p, int g) { return field.size_at(p, g); };
-          so.tolerance = job.surface.sparsify_tolerance;
-          so.max_edge = job.surface.sparsify_max_edge;
-          so.sharp_angle_deg = job.surface.sharp_angle;
+  // The surface stage with the stage options of `sjob`: sets mesh, lemma5 and surf (and, for an
+  // input that is not all quads, j["chords_before"]). Throws MeshingError.
+  const auto surface_stage = [&](const Job& sjob) {
+      // Pass 0 may sparsify approximately (curved regions too, refine's points put back on the input,
+      // surface/project.h); if that folds a quad, pass 1 repeats the stage with the exact sparsification.
+      bool approximate = sjob.surface.sparsify_tolerance > 0;
+      std::string refused;  // why an approximation was not used
+      for (int pass = 0;; ++pass) {
+        mesh = c.mesh;
+        surf = nlohmann::json::object();
+        // §3.4: with a refinement coming, coplanar faces may be merged first (surface/sparsify.h).
+        // "auto" does so for a quad input with self-intersecting chords when the quadrangulated
+        // sparsified mesh is smaller than the cancelled input, and for an input with other faces
+        // when it is smaller than the input quadrangulated.
+        bool sparsify = false;
+        std::optional<surface::SparsifyResult> sparse;   // kept for putting refined points back
+        std::optional<SurfaceMesh> triangles;            // the sparse triangles, for pairing them (surface/pair.h)
+        std::optional<surface::CancelResult> cancelled;  // auto's comparison, reused when it keeps the input
+        const auto candidate = [&] { return !quads || compute_chords(c.mesh).self_intersecting() > 0; };
+        if (!field.keep && (sjob.surface.sparsify == "always" || (sjob.surface.sparsify == "auto" && candidate()))) {
+          surface::SparsifyOptions so;
+          so.name = c.name;
+          so.plane_angle_deg = sjob.surface.plane_angle;
+          so.min_angle_deg = sjob.surface.sparsify_min_angle;
+          if (approximate) {
+            so.target_size = [&field](const Vec3& p, int g) { return field.size_at(p, g); };
+            so.tolerance = sjob.surface.sparsify_tolerance;
+            so.max_edge = sjob.surface.sparsify_max_edge;
+            so.sharp_angle_deg = sjob.surface.sharp_angle;
+          }
+          surface::SparsifyResult sr = surface::sparsify(mesh, so);
+          const std::size_t sparse_quads = 3 * sr.stats.triangles;
+          std::size_t other_quads = 0;
+          if (sjob.surface.sparsify == "always") {
+            sparsify = true;
+          } else if (!quads) {
+            for (FaceId f : mesh.faces()) other_quads += mesh.valence(f);  // quadrangulate: one quad per corner
+            sparsify = sparse_quads < other_quads;
+          } else {
+            surface::CancelOptions co;
+            co.name = c.name;
+            cancelled = surface::cancel_self_intersections(mesh, co);
+            other_quads = cancelled->stats.quads_after;
+            sparsify = sparse_quads < other_quads;
+            if (sparsify) cancelled.reset();
+          }
+          surf["sparsify"] = {{"used", sparsify}, {"vertices_before", sr.stats.input_vertices},
+                              {"faces_before", sr.stats.input_faces}, {"vertices", sr.stats.vertices},
+                              {"triangles", sr.stats.triangles}, {"coarse_quads", sparse_quads},
+                              {"removed", sr.stats.removed}, {"flips", sr.stats.flips},
+                              {"min_angle", sr.stats.min_angle_deg}, {"area_change", sr.stats.area_change},
+                              {"volume_change", sr.stats.volume_change}, {"approximated", sr.stats.approximated},
+                              {"max_deviation", sr.stats.max_deviation},
+                              {"detour", {{"removed", sr.stats.detour_removed}, {"put_back", sr.stats.put_back}}}};
+          if (!refused.empty()) surf["sparsify"]["approximation_refused"] = refused;
+          if (other_quads > 0) surf["sparsify"]["coarse_quads_without"] = other_quads;
+          if (sjob.output.timings) surf["sparsify"]["seconds"] = sr.stats.seconds;
+          if (sparsify) {
+            spdlog::info("{}: sparsified {} faces to {} triangles ({} of {} vertices kept, {} removals moved the surface by "
+                         "at most {:.3g}, smallest angle {:.1f} deg)",
+                         c.name, sr.stats.input_faces, sr.stats.triangles, sr.stats.vertices, sr.stats.input_vertices,
+                         sr.stats.approximated, sr.stats.max_deviation, sr.stats.min_angle_deg);
+            mesh = sr.mesh;
+            triangles = sr.mesh;
+            if (approximate) sparse = std::move(sr);
+          } else {
+            spdlog::info("{}: not sparsified: {} coarse quads, {} without", c.name, sparse_quads, other_quads);
+          }
         }
-        surface::SparsifyResult sr = surface::sparsify(mesh, so);
-        const std::size_t sparse_quads = 3 * sr.stats.triangles;
-        std::size_t other_quads = 0;
-        if (job.surface.sparsify == "always") {
-          sparsify = true;
-        } else if (!quads) {
-          for (FaceId f : mesh.faces()) other_quads += mesh.valence(f);  // quadrangulate: one quad per corner
-          sparsify = sparse_quads < other_quads;
-        } else {
-          surface::CancelOptions co;
-          co.name = c.name;
-          cancelled = surface::cancel_self_intersections(mesh, co);
-          other_quads = cancelled->stats.quads_after;
-          sparsify = sparse_quads < other_quads;
-          if (sparsify) cancelled.reset();
+        if (!quads || sparsify) {
+          surface::QuadrangulateOptions qo;
+          qo.name = c.name;
+          qo.shaped_triangles = sparsify;  // its triangles can be long: spokes to the circumcentre keep right angles
+          surface::QuadrangulateResult q = surface::quadrangulate(mesh, qo);
+          surf["quadrangulate"] = {{"triangles", q.stats.input_triangles}, {"polygons", q.stats.input_polygons},
+                                   {"quads", q.stats.output_quads}};
+          if (!quads) j["chords_before"] = chord_summary(q.mesh);  // a quad input's own chords stay the "before"
+          mesh = std::move(q.mesh);
         }
-        surf["sparsify"] = {{"used", sparsify}, {"vertices_before", sr.stats.input_vertices},
-                            {"faces_before", sr.stats.input_faces}, {"vertices", sr.stats.vertices},
-                            {"triangles", sr.stats.triangles}, {"coarse_quads", sparse_quads},
-                            {"removed", sr.stats.removed}, {"flips", sr.stats.flips},
-                            {"min_angle", sr.stats.min_angle_deg}, {"area_change", sr.stats.area_change},
-                            {"volume_change", sr.stats.volume_change}, {"approximated", sr.stats.approximated},
-                            {"max_deviation", sr.stats.max_deviation},
-                            {"detour", {{"removed", sr.stats.detour_removed}, {"put_back", sr.stats.put_back}}}};
-        if (!refused.empty()) surf["sparsify"]["approximation_refused"] = refused;
-        if (other_quads > 0) surf["sparsify"]["coarse_quads_without"] = other_quads;
-        if (job.output.timings) surf["sparsify"]["seconds"] = sr.stats.seconds;
-        if (sparsify) {
-          spdlog::info("{}: sparsified {} faces to {} triangles ({} of {} vertices kept, {} removals moved the surface by "
-                       "at most {:.3g}, smallest angle {:.1f} deg)",
-                       c.name, sr.stats.input_faces, sr.stats.triangles, sr.stats.vertices, sr.stats.input_vertices,
-                       sr.stats.approximated, sr.stats.max_deviation, sr.stats.min_angle_deg);
-          mesh = sr.mesh;
-          triangles = sr.mesh;
-          if (approximate) sparse = std::move(sr);
-        } else {
-          spdlog::info("{}: not sparsified: {} coarse quads, {} without", c.name, sparse_quads, other_quads);
+        bool collapsed = false;
+        if (field.keep && quads && sjob.surface.cancel != "split" && compute_chords(mesh).self_intersecting() > 0) {
+          // Kept at its density, a quad surface loses its self-crossings by diagonal collapses
+          // (surface/collapse.h); §3.1 below doubles the chords that still cross themselves.
+          surface::CollapseOptions lo;
+          lo.name = c.name;
+          lo.sharp_angle_deg = sjob.surface.sharp_angle;
+          surface::CollapseResult col = surface::collapse_self_crossings(mesh, lo);
+          const surface::CollapseStats& cs = col.stats;
+          surf["collapse"] = {{"self_crossings_before", cs.self_crossings_before}, {"self_crossings_after", cs.self_crossings_after},
+                              {"collapses", cs.collapses}, {"splitting", cs.splitting}, {"refused", cs.refused},
+                              {"quads_before", cs.quads_before}, {"quads_after", cs.quads_after}, {"moved", cs.moved},
+                              {"min_corner_sine", cs.min_corner_sine}};
+          if (sjob.output.timings) surf["collapse"]["seconds"] = cs.seconds;
+          spdlog::info("{}: {} diagonal collapses removed {} of {} self-crossings ({} -> {} quads)", c.name, cs.collapses,
+                       cs.self_crossings_before - cs.self_crossings_after, cs.self_crossings_before, cs.quads_before, cs.quads_after);
+          mesh = std::move(col.mesh);
+          collapsed = true;
         }
-      }
-      if (!quads || sparsify) {
-        surface::QuadrangulateOptions qo;
-        qo.name = c.name;
-        qo.shaped_triangles = sparsify;  // its triangles can be long: spokes to the circumcentre keep right angles
-        surface::QuadrangulateResult q = surface::quadrangulate(mesh, qo);
-        surf["quadrangulate"] = {{"triangles", q.stats.input_triangles}, {"polygons", q.stats.input_polygons},
-                                 {"quads", q.stats.output_quads}};
-        if (!quads) j["chords_before"] = chord_summary(q.mesh);  // a quad input's own chords stay the "before"
-        mesh = std::move(q.mesh);
-      }
-      bool collapsed = false;
-      if (field.keep && quads && job.surface.cancel != "split" && compute_chords(mesh).self_intersecting() > 0) {
-        // Kept at its density, a quad surface loses its self-crossings by diagonal collapses
-        // (surface/collapse.h); §3.1 below doubles the chords that still cross themselves.
-        surface::CollapseOptions lo;
-        lo.name = c.name;
-        lo.sharp_angle_deg = job.surface.sharp_angle;
-        surface::CollapseResult col = surface::collapse_self_crossings(mesh, lo);
-        const surface::CollapseStats& cs = col.stats;
-        surf["collapse"] = {{"self_crossings_before", cs.self_crossings_before}, {"self_crossings_after", cs.self_crossings_after},
-                            {"collapses", cs.collapses}, {"splitting", cs.splitting}, {"refused", cs.refused},
-                            {"quads_before", cs.quads_before}, {"quads_after", cs.quads_after}, {"moved", cs.moved},
-                            {"min_corner_sine", cs.min_corner_sine}};
-        if (job.output.timings) surf["collapse"]["seconds"] = cs.seconds;
-        spdlog::info("{}: {} diagonal collapses removed {} of {} self-crossings ({} -> {} quads)", c.name, cs.collapses,
-                     cs.self_crossings_before - cs.self_crossings_after, cs.self_crossings_before, cs.quads_before, cs.quads_after);
-        mesh = std::move(col.mesh);
-        collapsed = true;
-      }
-      surface::CancelOptions co;
-      co.name = c.name;
-      // After collapses, §3.1 doubles only the chords still crossing themselves ("collapse"), or splits all ("collapse_split").
-      co.only_self_intersecting = collapsed && job.surface.cancel == "collapse";
-      surface::CancelResult cr = cancelled ? std::move(*cancelled) : surface::cancel_self_intersections(mesh, co);
-      surf["cancel"] = {{"crossings_cancelled", cr.stats.crossings_cancelled},
-                        {"self_intersecting_before", cr.stats.self_intersecting_before},
-                        {"self_intersecting_after", cr.stats.self_intersecting_after},
-                        {"split", cr.stats.split}, {"only_self_intersecting", co.only_self_intersecting}};
-      if (cr.stats.split) {
-        spdlog::info("{}: cancelled {} self-crossings ({} -> {} quads)", c.name, cr.stats.crossings_cancelled,
-                     cr.stats.quads_before, cr.stats.quads_after);
-        // A quadrangulated triangle mesh has simple chords (one around each triangle vertex).
-        if (sparse) throw std::logic_error("pipeline invariant 'a sparsified coarse mesh has simple chords' broken");
-      }
-      mesh = std::move(cr.mesh);
-      if (field.keep) {
-        // Said before the search, which can take many minutes to fail on such a surface.
-        if (cr.stats.split && job.hex.enabled) {
-          spdlog::warn("{}: kept at its own density, the split surface has no Lemma 5 scheme, so the hex stage's search may "
-                       "fail; a refinement (--size or --input-density) has one",
-                       c.name);
+        surface::CancelOptions co;
+        co.name = c.name;
+        // After collapses, §3.1 doubles only the chords still crossing themselves ("collapse"), or splits all ("collapse_split").
+        co.only_self_intersecting = collapsed && sjob.surface.cancel == "collapse";
+        surface::CancelResult cr = cancelled ? std::move(*cancelled) : surface::cancel_self_intersections(mesh, co);
+        surf["cancel"] = {{"crossings_cancelled", cr.stats.crossings_cancelled},
+                          {"self_intersecting_before", cr.stats.self_intersecting_before},
+                          {"self_intersecting_after", cr.stats.self_intersecting_after},
+                          {"split", cr.stats.split}, {"only_self_intersecting", co.only_self_intersecting}};
+        if (cr.stats.split) {
+          spdlog::info("{}: cancelled {} self-crossings ({} -> {} quads)", c.name, cr.stats.crossings_cancelled,
+                       cr.stats.quads_before, cr.stats.quads_after);
+          // A quadrangulated triangle mesh has simple chords (one around each triangle vertex).
+          if (sparse) throw std::logic_error("pipeline invariant 'a sparsified coarse mesh has simple chords' broken");
+        }
+        mesh = std::move(cr.mesh);
+        if (field.keep) {
+          // Said before the search, which can take many minutes to fail on such a surface.
+          if (cr.stats.split && sjob.hex.enabled) {
+            spdlog::warn("{}: kept at its own density, the split surface has no Lemma 5 scheme, so the hex stage's search may "
+                         "fail; a refinement (--size or --input-density) has one",
+                         c.name);
+          }
+          break;
+        }
+        surface::RefineOptions ro;
+        ro.name = c.name;
+        surface::RefineResult rr = surface::refine(mesh, field, ro);
+        surf["refine"] = {{"coarse_quads", rr.stats.coarse_quads}, {"quads", rr.stats.quads},
+                          {"matching_cost", rr.stats.matching_cost}, {"canonical_cycles", rr.stats.canonical_cycles},
+                          {"turning_cycles", rr.stats.turning_cycles}, {"paths", rr.stats.paths},
+                          {"path_splits", rr.stats.path_splits}, {"chords_frozen", rr.stats.chords_frozen},
+                          {"straight_retries", rr.stats.straight_retries}, {"fallback_used", rr.stats.fallback_used}};
+        if (rr.stats.fallback_used) surf["refine"]["fallback_reason"] = rr.stats.fallback_reason;
+        if (sjob.output.timings) {
+          surf["refine"]["seconds"] = {{"model", rr.stats.seconds_model}, {"matching", rr.stats.seconds_matching},
+                                       {"decomposition", rr.stats.seconds_decomposition},
+                                       {"layout", rr.stats.seconds_layout}, {"checks", rr.stats.seconds_checks}};
+        }
+        if (sparse) {
+          // The refined points on the approximate coarse surface go back onto the input, by region,
+          // and are smoothed on it.
+          const surface::ProjectStats ps =
+              surface::project_refinement(rr.mesh, rr.coarse_face, mesh, rr.subdivisions, surface::split_on_input(mesh, *sparse), *sparse,
+                                          sjob.surface.smooth_sweeps);
+          surf["project"] = {{"moved", ps.moved}, {"on_features", ps.on_features}, {"max_move", ps.max_move},
+                             {"folded_before", ps.folded_before}, {"folded_quads", ps.folded_quads},
+                             {"smoothing_moves", ps.smoothing_moves},
+                             {"min_corner_sine_before", ps.min_corner_before}, {"min_corner_sine", ps.min_corner_after}};
+          // Quads the layout made non-convex on the coarse surface are there without it too; a
+          // fold that putting back adds is refused.
+          if (ps.folded_quads > ps.folded_before) {
+            if (pass > 0) throw std::logic_error("pipeline invariant 'the exact pass does not approximate' broken");
+            refused = "refined quads folded when put back on the input: " + std::to_string(ps.folded_quads) + " (" +
+                      std::to_string(ps.folded_before) + " before)";
+            spdlog::warn("{}: the approximate sparsification is not used: {}; sparsifying exactly", c.name, refused);
+            approximate = false;
+            continue;
+          }
+        }
+        if (sjob.hex.enabled) {
+          lemma5 = lemma5_scheme(mesh, rr, hex_options(sjob.hex, c.name, group).scheme.search, c.name, &surf["coarse_scheme"]);
+        }
+        mesh = std::move(rr.mesh);
+        surf["edge_length_over_target"] = length_ratio_summary(mesh, field);
+        bool merged_used = false;
+        if (triangles && sjob.surface.merge) {
+          // The sparse triangles merged into polygons before the split (surface/merge.h): used when
+          // a merge is left and its edges fit the density better.
+          surface::MergeOptions mo;
+          mo.plane_angle_deg = sjob.surface.plane_angle;
+          const surface::MergeResult mr = surface::merge_coplanar(*triangles, sparse ? sparse->feature_edge : std::vector<char>{}, mo);
+          nlohmann::json mj = {{"merges", mr.stats.merges},
+                               {"merges_before_split_back", mr.stats.merges_first},
+                               {"polygons", mr.stats.polygons},
+                               {"split_back", mr.stats.split_back},
+                               {"split_rounds", mr.stats.split_rounds},
+                               {"gave_up", mr.stats.gave_up},
+                               {"max_sides", mr.stats.max_sides},
+                               {"min_split_sine", mr.stats.min_split_sine},
+                               {"used", false}};
+          if (sjob.output.timings) mj["seconds"] = mr.stats.seconds;
+          std::optional<CoarseCandidate> m2;
+          if (mr.stats.merges == 0) {
+            mj["unused"] = "no merge keeps every chord simple";
+          } else {
+            const double split_fit = surf["edge_length_over_target"]["mean_abs_log"].get<double>();
+            // A gain of less than 5 % is not worth a coarse mesh with no theorem behind its scheme search.
+            m2 = refine_merged(mr, *triangles, sparse ? &*sparse : nullptr, field, job, c.name, group, kMergedGain * split_fit, mj);
+            if (m2) {
+              spdlog::info("{}: merged {} sparse triangles into {} polygons ({} split back), refined to {} quads: mean "
+                           "|log(length / target)| {:.3f} against {:.3f} unmerged",
+                           c.name, triangles->num_faces(), mr.stats.polygons, mr.stats.split_back, m2->rr.mesh.num_faces(),
+                           m2->length["mean_abs_log"].get<double>(), split_fit);
+              mj["used"] = merged_used = true;
+              mj["unmerged_mean_abs_log"] = split_fit;
+              mesh = std::move(m2->rr.mesh);
+              if (sjob.hex.enabled) {
+                lemma5 = std::move(m2->lemma5);
+                surf["coarse_scheme"] = mj["coarse_scheme"];
+              }
+              surf["edge_length_over_target"] = m2->length;
+            }
+          }
+          surf["merge"] = mj;
+        }
+        if (triangles && sjob.surface.coarse != "split") {
+          // The sparse triangles paired instead of split (surface/pair.h): used when its edges fit
+          // the density better ("auto") or whenever it works ("pair").
+          nlohmann::json pr;
+          std::optional<CoarseCandidate> paired;
+          const double split_fit = surf["edge_length_over_target"]["mean_abs_log"].get<double>();
+          const double to_beat = sjob.surface.coarse == "pair" ? std::numeric_limits<double>::infinity() : split_fit;
+          try {
+            paired = refine_paired(*triangles, sparse ? &*sparse : nullptr, field, job, c.name, group, to_beat, pr);
+          } catch (const MeshingError& e) {
+            pr["unused"] = e.what();
+          }
+          nlohmann::json choice = {{"split_mean_abs_log", merged_used ? surf["merge"]["unmerged_mean_abs_log"].get<double>() : split_fit}};
+          if (merged_used) choice["merged_mean_abs_log"] = split_fit;
+          const bool use = paired.has_value();
+          if (paired) choice["pair_mean_abs_log"] = paired->length["mean_abs_log"].get<double>();
+          choice["used"] = use ? "pair" : merged_used ? "merged" : "split";
+          if (use && merged_used) {
+            surf["merge"]["used"] = false;
+            surf["merge"]["unused"] = "the pairs fit better";
+          }
+          if (use) {
+            spdlog::info("{}: paired {} triangles into {} quads ({} alone), refined to {} quads: mean |log(length / target)| "
+                         "{:.3f} against {:.3f} split",
+                         c.name, pr["triangles"].get<std::size_t>(), pr["quads"].get<std::size_t>(),
+                         pr["alone"].get<std::size_t>(), paired->rr.mesh.num_faces(), choice["pair_mean_abs_log"].get<double>(),
+                         split_fit);
+            mesh = std::move(paired->rr.mesh);
+            if (sjob.hex.enabled) lemma5 = std::move(paired->lemma5);
+            surf["edge_length_over_target"] = paired->length;
+          } else {
+            spdlog::debug("{}: the paired triangles are not used ({})", c.name,
+                          pr.contains("unused") ? pr["unused"].get<std::string>() : "the split fits better");
+          }
+          surf["coarse"] = choice;
+          surf["pair"] = pr;
         }
         break;
       }
-      surface::RefineOptions ro;
-      ro.name = c.name;
-      surface::RefineResult rr = surface::refine(mesh, field, ro);
-      surf["refine"] = {{"coarse_quads", rr.stats.coarse_quads}, {"quads", rr.stats.quads},
-                        {"matching_cost", rr.stats.matching_cost}, {"canonical_cycles", rr.stats.canonical_cycles},
-                        {"turning_cycles", rr.stats.turning_cycles}, {"paths", rr.stats.paths},
-                        {"path_splits", rr.stats.path_splits}, {"chords_frozen", rr.stats.chords_frozen},
-                        {"straight_retries", rr.stats.straight_retries}, {"fallback_used", rr.stats.fallback_used}};
-      if (rr.stats.fallback_used) surf["refine"]["fallback_reason"] = rr.stats.fallback_reason;
-      if (job.output.timings) {
-        surf["refine"]["seconds"] = {{"model", rr.stats.seconds_model}, {"matching", rr.stats.seconds_matching},
-                                     {"decomposition", rr.stats.seconds_decomposition},
-                                     {"layout", rr.stats.seconds_layout}, {"checks", rr.stats.seconds_checks}};
+  };
+  try {
+    surface_stage(job);
+    const double alt = job.surface.sparsify_tolerance_alt;
+    if (alt > 0 && alt != job.surface.sparsify_tolerance && surf.contains("sparsify") && surf["sparsify"]["used"].get<bool>() &&
+        surf["sparsify"]["approximated"].get<std::size_t>() > 0 && !surf["sparsify"].contains("approximation_refused") &&
+        surf["edge_length_over_target"]["median"].get<double>() < 0.8) {
+      // Curved regions were coarsened and the edges came out short: the stage once more with the
+      // other tolerance, used when its edges fit the density at least 5 % better and its smallest
+      // corner sine is at least 0.8 × this one's (a looser approximation can fold the refined
+      // quads on the input).
+      SurfaceMesh first_mesh = mesh;
+      std::optional<hex::Scheme> first_lemma5 = lemma5;
+      nlohmann::json first_surf = surf;
+      const nlohmann::json first_before = j.contains("chords_before") ? j["chords_before"] : nlohmann::json();
+      const double first_fit = surf["edge_length_over_target"]["mean_abs_log"].get<double>();
+      const double first_sine = min_corner_sine(mesh);
+      Job ajob = job;
+      ajob.surface.sparsify_tolerance = alt;
+      nlohmann::json report = {{"tolerance", alt}, {"used", false}, {"first_mean_abs_log", first_fit},
+                               {"first_min_corner_sine", first_sine}};
+      bool use = false;
+      try {
+        surface_stage(ajob);
+        const double fit = surf["edge_length_over_target"]["mean_abs_log"].get<double>(), sine = min_corner_sine(mesh);
+        report["mean_abs_log"] = fit;
+        report["min_corner_sine"] = sine;
+        use = fit < kMergedGain * first_fit && sine >= 0.8 * first_sine;
+        if (!use) report["unused"] = fit < kMergedGain * first_fit ? "its smallest corner sine is lower" : "its edges fit the density less than 5 % better";
+      } catch (const MeshingError& e) {
+        report["unused"] = e.what();
       }
-      if (sparse) {
-        // The refined points on the approximate coarse surface go back onto the input, by region,
-        // and are smoothed on it.
-        const surface::ProjectStats ps =
-            surface::project_refinement(rr.mesh, rr.coarse_face, mesh, rr.subdivisions, surface::split_on_input(mesh, *sparse), *sparse,
-                                        job.surface.smooth_sweeps);
-        surf["project"] = {{"moved", ps.moved}, {"on_features", ps.on_features}, {"max_move", ps.max_move},
-                           {"folded_before", ps.folded_before}, {"folded_quads", ps.folded_quads},
-                           {"smoothing_moves", ps.smoothing_moves},
-                           {"min_corner_sine_before", ps.min_corner_before}, {"min_corner_sine", ps.min_corner_after}};
-        // Quads the layout made non-convex on the coarse surface are there without it too; a
-        // fold that putting back adds is refused.
-        if (ps.folded_quads > ps.folded_before) {
-          if (pass > 0) throw std::logic_error("pipeline invariant 'the exact pass does not approximate' broken");
-          refused = "refined quads folded when put back on the input: " + std::to_string(ps.folded_quads) + " (" +
-                    std::to_string(ps.folded_before) + " before)";
-          spdlog::warn("{}: the approximate sparsification is not used: {}; sparsifying exactly", c.name, refused);
-          approximate = false;
-          continue;
-        }
+      if (use) {
+        spdlog::info("{}: sparsified again with tolerance {}: mean |log(length / target)| {:.3f} against {:.3f}", c.name, alt,
+                     report["mean_abs_log"].get<double>(), first_fit);
+        report["used"] = true;
+      } else {
+        mesh = std::move(first_mesh);
+        lemma5 = std::move(first_lemma5);
+        surf = std::move(first_surf);
+        if (!first_before.is_null()) j["chords_before"] = first_before;
       }
-      if (job.hex.enabled) {
-        lemma5 = lemma5_scheme(mesh, rr, hex_options(job.hex, c.name, group).scheme.search, c.name, &surf["coarse_scheme"]);
-      }
-      mesh = std::move(rr.mesh);
-      surf["edge_length_over_target"] = length_ratio_summary(mesh, field);
-      bool merged_used = false;
-      if (triangles && job.surface.merge) {
-        // The sparse triangles merged into polygons before the split (surface/merge.h): used when
-        // a merge is left and its edges fit the density better.
-        surface::MergeOptions mo;
-        mo.plane_angle_deg = job.surface.plane_angle;
-        const surface::MergeResult mr = surface::merge_coplanar(*triangles, sparse ? sparse->feature_edge : std::vector<char>{}, mo);
-        nlohmann::json mj = {{"merges", mr.stats.merges},
-                             {"merges_before_split_back", mr.stats.merges_first},
-                             {"polygons", mr.stats.polygons},
-                             {"split_back", mr.stats.split_back},
-                             {"split_rounds", mr.stats.split_rounds},
-                             {"gave_up", mr.stats.gave_up},
-                             {"max_sides", mr.stats.max_sides},
-                             {"min_split_sine", mr.stats.min_split_sine},
-                             {"used", false}};
-        if (job.output.timings) mj["seconds"] = mr.stats.seconds;
-        std::optional<CoarseCandidate> m2;
-        if (mr.stats.merges == 0) {
-          mj["unused"] = "no merge keeps every chord simple";
-        } else {
-          const double split_fit = surf["edge_length_over_target"]["mean_abs_log"].get<double>();
-          // A gain of less than 5 % is not worth a coarse mesh with no theorem behind its scheme search.
-          m2 = refine_merged(mr, *triangles, sparse ? &*sparse : nullptr, field, job, c.name, group, kMergedGain * split_fit, mj);
-          if (m2) {
-            spdlog::info("{}: merged {} sparse triangles into {} polygons ({} split back), refined to {} quads: mean "
-                         "|log(length / target)| {:.3f} against {:.3f} unmerged",
-                         c.name, triangles->num_faces(), mr.stats.polygons, mr.stats.split_back, m2->rr.mesh.num_faces(),
-                         m2->length["mean_abs_log"].get<double>(), split_fit);
-            mj["used"] = merged_used = true;
-            mj["unmerged_mean_abs_log"] = split_fit;
-            mesh = std::move(m2->rr.mesh);
-            if (job.hex.enabled) {
-              lemma5 = std::move(m2->lemma5);
-              surf["coarse_scheme"] = mj["coarse_scheme"];
-            }
-            surf["edge_length_over_target"] = m2->length;
-          }
-        }
-        surf["merge"] = mj;
-      }
-      if (triangles && job.surface.coarse != "split") {
-        // The sparse triangles paired instead of split (surface/pair.h): used when its edges fit
-        // the density better ("auto") or whenever it works ("pair").
-        nlohmann::json pr;
-        std::optional<CoarseCandidate> paired;
-        const double split_fit = surf["edge_length_over_target"]["mean_abs_log"].get<double>();
-        const double to_beat = job.surface.coarse == "pair" ? std::numeric_limits<double>::infinity() : split_fit;
-        try {
-          paired = refine_paired(*triangles, sparse ? &*sparse : nullptr, field, job, c.name, group, to_beat, pr);
-        } catch (const MeshingError& e) {
-          pr["unused"] = e.what();
-        }
-        nlohmann::json choice = {{"split_mean_abs_log", merged_used ? surf["merge"]["unmerged_mean_abs_log"].get<double>() : split_fit}};
-        if (merged_used) choice["merged_mean_abs_log"] = split_fit;
-        const bool use = paired.has_value();
-        if (paired) choice["pair_mean_abs_log"] = paired->length["mean_abs_log"].get<double>();
-        choice["used"] = use ? "pair" : merged_used ? "merged" : "split";
-        if (use && merged_used) {
-          surf["merge"]["used"] = false;
-          surf["merge"]["unused"] = "the pairs fit better";
-        }
-        if (use) {
-          spdlog::info("{}: paired {} triangles into {} quads ({} alone), refined to {} quads: mean |log(length / target)| "
-                       "{:.3f} against {:.3f} split",
-                       c.name, pr["triangles"].get<std::size_t>(), pr["quads"].get<std::size_t>(),
-                       pr["alone"].get<std::size_t>(), paired->rr.mesh.num_faces(), choice["pair_mean_abs_log"].get<double>(),
-                       split_fit);
-          mesh = std::move(paired->rr.mesh);
-          if (job.hex.enabled) lemma5 = std::move(paired->lemma5);
-          surf["edge_length_over_target"] = paired->length;
-        } else {
-          spdlog::debug("{}: the paired triangles are not used ({})", c.name,
-                        pr.contains("unused") ? pr["unused"].get<std::string>() : "the split fits better");
-        }
-        surf["coarse"] = choice;
-        surf["pair"] = pr;
-      }
-      break;
+      surf["tolerance_alt"] = report;
     }
   } catch (const MeshingError& e) {
     out.failed = true;
