@@ -391,9 +391,11 @@ TEST_CASE("sparsify moves curved regions within the tolerance; refined points go
   CHECK(a["surface"]["edge_length_over_target"]["median"].get<double>() > e["surface"]["edge_length_over_target"]["median"].get<double>());
   CHECK(a["chords"]["self_intersecting"] == 0);
   CHECK_FALSE(a["surface"].contains("tolerance_alt"));
-  // By default the stage runs once more with tolerance 0.4, and that fits the boss at 0.2 more
-  // than 5 % better with the same smallest corner sine: it is used, within its own tolerance.
-  const nlohmann::json t2 = run(0.2, "{}");
+  // With sparsify_tolerance_alt 0.4 the stage runs once more with that tolerance, and that fits
+  // the boss at 0.2 more than 5 % better with the same smallest corner sine: it is used, within
+  // its own tolerance. (Off by default.)
+  CHECK(io::Job{}.surface.sparsify_tolerance_alt == 0);
+  const nlohmann::json t2 = run(0.2, R"({"sparsify_tolerance_alt": 0.4})");
   const nlohmann::json& alt = t2["surface"]["tolerance_alt"];
   INFO(alt.dump());
   CHECK(alt["used"] == true);
