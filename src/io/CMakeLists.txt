@@ -22,7 +22,7 @@ add_library(hexcycle_io
   render.cpp
   pictures.cpp
   report_html.cpp
-  pipeline.cpp
+  pipeline.cpp coarse_candidates.cpp
   run_job.cpp
 )
 target_link_libraries(hexcycle_io PUBLIC hexcycle_core hexcycle_hex hexcycle_matching hexcycle_flow nlohmann_json::nlohmann_json spdlog::spdlog)
