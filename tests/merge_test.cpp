@@ -107,6 +107,71 @@ surface::SparsifyResult sparse_part(const std::string& name, double size) {
 
 }  // namespace
 
+// The chords of step 1's split of a polygon mesh, derived in merge.h: checked against the split
+// itself on random polygon meshes: a box grid whose quads are kept, cut into two triangles
+// either way, or joined with the next quad of their row into a hexagon. The quads of the split
+// whose two chords are one chord are exactly split_self_crossings() of them.
+TEST_CASE("split_self_crossings counts the split's quads where a chord meets itself, on random polygon meshes") {
+  std::size_t with_crossings = 0, without = 0;
+  for (unsigned seed = 1; seed <= 60; ++seed) {
+    CAPTURE(seed);
+    const PolyMesh grid = box_surface(3, 2, 2);
+    unsigned state = seed;
+    const auto coin = [&](unsigned percent) {
+      state = state * 1103515245u + 12345u;
+      return (state >> 16) % 100 < percent;
+    };
+    // Each grid quad stays whole (a quad), is cut in two, or joins the next quad of its row.
+    PolyMesh p;
+    p.points = grid.points;
+    std::vector<char> used(grid.num_faces(), 0);
+    for (std::size_t f = 0; f < grid.num_faces(); ++f) {
+      if (used[f]) continue;
+      const auto v = grid.face(f);
+      used[f] = 1;
+      // A neighbour across v[1]-v[2] in the same side: the hexagon v0 v1 w? v2 v3.
+      std::size_t g = grid.num_faces();
+      for (std::size_t k = f + 1; k < grid.num_faces() && g == grid.num_faces(); ++k) {
+        const auto w = grid.face(k);
+        if (!used[k] && w[0] == v[1] && w[3] == v[2]) g = k;
+      }
+      // Seeds 1-5 keep every quad (simple chords: the box's own, doubled), 6-10 cut every one
+      // (§3.4's loops around vertices); the rest mix all four at random.
+      const unsigned join = seed <= 10 ? 0 : 30, whole = seed <= 5 ? 100 : seed <= 10 ? 0 : 50;
+      if (g < grid.num_faces() && coin(join)) {
+        const auto w = grid.face(g);
+        used[g] = 1;
+        p.add_face({v[0], v[1], w[1], w[2], v[2], v[3]});
+      } else if (coin(whole)) {
+        p.add_face({v[0], v[1], v[2], v[3]});
+      } else if (coin(50)) {
+        p.add_face({v[0], v[1], v[2]});
+        p.add_face({v[0], v[2], v[3]});
+      } else {
+        p.add_face({v[0], v[1], v[3]});
+        p.add_face({v[1], v[2], v[3]});
+      }
+    }
+    const SurfaceMesh m = SurfaceMesh::from_poly(p);
+    m.validate();
+    bool degree_two = false;
+    for (VertexId x : m.vertices()) degree_two = degree_two || m.degree(x) < 3;
+    if (degree_two) continue;  // two quads of the split would share two sides
+    surface::QuadrangulateOptions qo;
+    qo.split_quads = true;
+    const SurfaceMesh q = surface::quadrangulate(m, qo).mesh;
+    const ChordSet chords = compute_chords(q);
+    std::size_t same = 0;
+    for (const auto& fc : chords.face_chords) same += fc[0] == fc[1] ? 1 : 0;
+    CHECK(surface::split_self_crossings(m) == same);
+    CHECK((same == 0) == (chords.self_intersecting() == 0));
+    (same > 0 ? with_crossings : without) += 1;
+  }
+  // Both kinds occur, so the comparison is not vacuous.
+  CHECK(with_crossings > 10);
+  CHECK(without >= 10);
+}
+
 TEST_CASE("the split sine of a square is 1, of a polygon that is not convex 0") {
   const Vec3 up{0, 0, 1};
   CHECK(surface::polygon_split_sine({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}}, up) == doctest::Approx(1));

@@ -40,6 +40,20 @@ double polygon_split_sine(const std::vector<Vec3>& p, const Vec3& n) {
   return split_sine(p, c / static_cast<double>(p.size()), n);
 }
 
+std::size_t split_self_crossings(const SurfaceMesh& polygons) {
+  constexpr std::uint32_t kNone = UINT32_MAX;
+  std::vector<std::uint32_t> orbit(polygons.num_halfedges(), kNone);
+  std::uint32_t next_orbit = 0;
+  for (HalfedgeId h : polygons.halfedges()) {
+    if (orbit[h.idx()] != kNone) continue;
+    for (HalfedgeId g = h; orbit[g.idx()] == kNone; g = polygons.next(SurfaceMesh::twin(polygons.next(g)))) orbit[g.idx()] = next_orbit;
+    ++next_orbit;
+  }
+  std::size_t crossings = 0;
+  for (HalfedgeId h : polygons.halfedges()) crossings += orbit[h.idx()] == orbit[polygons.next(h).idx()] ? 1 : 0;
+  return crossings;
+}
+
 MergeResult merge_coplanar(const SurfaceMesh& m, const std::vector<char>& feature_edge, const MergeOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::size_t nf = m.num_faces();
@@ -289,6 +303,7 @@ MergeResult merge_coplanar(const SurfaceMesh& m, const std::vector<char>& featur
   if (res.mesh.num_vertices() != m.num_vertices() || res.mesh.euler_characteristic() != m.euler_characteristic()) {
     throw std::logic_error("merge_coplanar: the merged mesh lost a vertex or changed its Euler characteristic");
   }
+  if (split_self_crossings(res.mesh) != 0) throw std::logic_error("merge_coplanar: a chord of the merged mesh's split crosses itself");
   if (!feature_edge.empty()) {
     std::map<std::pair<std::uint32_t, std::uint32_t>, char> flag;
     for (EdgeId e : m.edges()) {

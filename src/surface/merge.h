@@ -64,10 +64,16 @@ struct MergeResult {
 // its vertices, as quadrangulate() splits it for more than three sides. O(|p|).
 double polygon_split_sine(const std::vector<Vec3>& p, const Vec3& n);
 
+// The number of quads of quadrangulate(polygons)'s split (with split_quads) through which one
+// chord runs twice, counted without building the split: the corners (h, next(h)) of the
+// polygons whose sides h and next(h) lie in one orbit of h -> next(twin(next(h))). 0 exactly
+// when every chord of the split is simple. O(n).
+std::size_t split_self_crossings(const SurfaceMesh& polygons);
+
 // Merges coplanar faces of the closed, simple polygon surface `m` (see above); feature_edge
 // (per edge of m, or empty) marks edges never removed. Deterministic: ties go to the smaller
 // edge id. Throws std::logic_error naming the check when the output is not a valid mesh with
-// the same vertices and Euler characteristic. O(n log n) for bounded polygon size, plus
+// the same vertices and Euler characteristic, or its split has a chord crossing itself. O(n log n) for bounded polygon size, plus
 // O(n log n) per round of splitting back.
 MergeResult merge_coplanar(const SurfaceMesh& m, const std::vector<char>& feature_edge, const MergeOptions& options = {});
 
