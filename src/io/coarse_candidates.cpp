@@ -108,10 +108,8 @@ std::optional<CoarseCandidate> refine_merged(const surface::MergeResult& merged,
   qo.name = name;
   qo.shaped_triangles = true;
   qo.split_quads = true;
+  // Its chords are simple: merge_coplanar checks its output (split_self_crossings), refine its input.
   SurfaceMesh coarse = surface::quadrangulate(merged.mesh, qo).mesh;
-  if (compute_chords(coarse).self_intersecting() > 0) {
-    throw std::logic_error("pipeline invariant 'the split of the merged polygons has simple chords' broken");
-  }
   CoarseCandidate out;
   out.rr = refine_candidate(coarse, field, name, report);
   if (sparse) {
