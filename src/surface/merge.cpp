@@ -83,6 +83,7 @@ MergeResult merge_coplanar(const SurfaceMesh& m, const std::vector<char>& featur
     normal[f.idx()] = newell_normal(p);
     quality[f.idx()] = face_split_sine(p);
   }
+  const std::vector<double> face_quality = quality;  // a face's own, restored when it is split back
 
   // The polygons' boundaries as links between the input's halfedges (kNone: a removed edge).
   // The chords of their split are the orbits of h -> link(twin(link(h))) (merge.h); the count
@@ -264,15 +265,7 @@ MergeResult merge_coplanar(const SurfaceMesh& m, const std::vector<char>& featur
       for (std::uint32_t f : std::vector<std::uint32_t>(members[best])) {
         owner[f] = f;
         members[f] = {f};
-        cycle[f].clear();
-        std::vector<Vec3> pts;
-        HalfedgeId h = m.halfedge(FaceId(f));
-        for (std::uint32_t k = 0; k < m.valence(FaceId(f)); ++k, h = m.next(h)) {
-          cycle[f].push_back(h);
-          pts.push_back(m.position(m.from(h)));
-        }
-        quality[f] = face_split_sine(pts);
-        normal[f] = newell_normal(pts);
+        quality[f] = face_quality[f];
       }
     }
     ++res.stats.split_rounds;
@@ -288,10 +281,14 @@ MergeResult merge_coplanar(const SurfaceMesh& m, const std::vector<char>& featur
     const std::uint32_t r = owner[f.idx()];
     if (index[r] == UINT32_MAX) {
       index[r] = static_cast<std::uint32_t>(out.num_faces());
-      std::vector<HalfedgeId> c = cycle[r];
-      if (c.size() != m.valence(FaceId(r))) std::rotate(c.begin(), std::min_element(c.begin(), c.end()), c.end());
       std::vector<std::uint32_t> vs;
-      for (HalfedgeId g : c) vs.push_back(m.from(g).idx());
+      if (members[r].size() == 1) {
+        for (VertexId v : m.face_vertices(FaceId(r))) vs.push_back(v.idx());
+      } else {
+        std::vector<HalfedgeId> c = cycle[r];
+        std::rotate(c.begin(), std::min_element(c.begin(), c.end()), c.end());
+        for (HalfedgeId g : c) vs.push_back(m.from(g).idx());
+      }
       out.add_face(vs, m.group(FaceId(r)));
       res.stats.max_sides = std::max(res.stats.max_sides, vs.size());
       res.stats.min_split_sine = std::min(res.stats.min_split_sine, quality[r]);
