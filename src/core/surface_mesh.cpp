@@ -204,4 +204,15 @@ void SurfaceMesh::validate() const {
   }
 }
 
+Vec3 face_normal(const SurfaceMesh& m, FaceId f) {
+  Vec3 n;
+  const HalfedgeId h0 = m.halfedge(f);
+  HalfedgeId h = h0;
+  do {
+    n += cross(m.position(m.from(h)), m.position(m.to(h)));
+    h = m.next(h);
+  } while (h != h0);
+  return normalized(n);
+}
+
 }  // namespace hexcycle

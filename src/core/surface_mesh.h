@@ -115,4 +115,8 @@ class SurfaceMesh {
   Attribute<FaceId, int> group_;
 };
 
+// The unit normal of face f by Newell's method over its corners from from(halfedge(f)) (as
+// newell_normal of its points). O(valence).
+Vec3 face_normal(const SurfaceMesh& m, FaceId f);
+
 }  // namespace hexcycle

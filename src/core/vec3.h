@@ -1,6 +1,7 @@
 #pragma once
 // Small 3-vector of doubles.
 #include <cmath>
+#include <span>
 
 namespace hexcycle {
 
@@ -31,6 +32,13 @@ inline double norm(const Vec3& a) { return std::sqrt(dot(a, a)); }
 inline Vec3 normalized(const Vec3& a) {
   const double n = norm(a);
   return n > 0 ? a / n : Vec3{};
+}
+// The unit normal of polygon p by Newell's method (the sum of cross(p[i], p[i+1])); the zero
+// vector for a degenerate polygon. O(|p|).
+inline Vec3 newell_normal(std::span<const Vec3> p) {
+  Vec3 n;
+  for (std::size_t i = 0; i < p.size(); ++i) n += cross(p[i], p[(i + 1) % p.size()]);
+  return normalized(n);
 }
 inline bool is_finite(const Vec3& a) { return std::isfinite(a.x) && std::isfinite(a.y) && std::isfinite(a.z); }
 

@@ -16,13 +16,6 @@ namespace {
 
 constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
 
-Vec3 face_normal(const SurfaceMesh& m, FaceId f) {
-  Vec3 n;
-  const std::vector<VertexId> vs = m.face_vertices(f);
-  for (std::size_t i = 0; i < vs.size(); ++i) n += cross(m.position(vs[i]), m.position(vs[(i + 1) % vs.size()]));
-  return normalized(n);
-}
-
 Vec3 face_centroid(const SurfaceMesh& m, FaceId f) {
   Vec3 c;
   const std::vector<VertexId> vs = m.face_vertices(f);

@@ -45,9 +45,7 @@ double min_corner_sine(const SurfaceMesh& m) {
   double worst = 1;
   for (FaceId f : m.faces()) {
     const std::vector<VertexId> v = m.face_vertices(f);
-    Vec3 n;
-    for (std::size_t i = 0; i < v.size(); ++i) n += cross(m.position(v[i]), m.position(v[(i + 1) % v.size()]));
-    n = normalized(n);
+    const Vec3 n = face_normal(m, f);
     for (std::size_t i = 0; i < v.size(); ++i) {
       const Vec3 a = m.position(v[(i + 1) % v.size()]) - m.position(v[i]), b = m.position(v[(i + v.size() - 1) % v.size()]) - m.position(v[i]);
       const double len = norm(a) * norm(b);

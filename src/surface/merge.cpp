@@ -19,12 +19,6 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-Vec3 newell_normal(const std::vector<Vec3>& p) {
-  Vec3 n;
-  for (std::size_t i = 0; i < p.size(); ++i) n += cross(p[i], p[(i + 1) % p.size()]);
-  return normalized(n);
-}
-
 // The split quality of a polygon as quadrangulate() splits it (a triangle around triangle_centre()).
 double face_split_sine(const std::vector<Vec3>& p) {
   const Vec3 n = newell_normal(p);

@@ -4,17 +4,6 @@
 
 namespace hexcycle::surface {
 
-namespace {
-
-Vec3 face_normal(const SurfaceMesh& m, FaceId f) {
-  Vec3 n;
-  const std::vector<VertexId> vs = m.face_vertices(f);
-  for (std::size_t i = 0; i < vs.size(); ++i) n += cross(m.position(vs[i]), m.position(vs[(i + 1) % vs.size()]));
-  return normalized(n);
-}
-
-}  // namespace
-
 std::vector<char> sharp_edges(const SurfaceMesh& m, double sharp_angle_deg) {
   const double cos_sharp = std::cos(sharp_angle_deg * 3.14159265358979323846 / 180);
   std::vector<Vec3> normal;
