@@ -28,8 +28,9 @@ struct CoarseCandidate {
   nlohmann::json length;  // edge length / target
 };
 
-// The merged polygons are used when their mean |log(length / target)| is below this times the split's.
-inline constexpr double kMergedGain = 0.95;
+// A second way to the refined surface (the merged polygons, the second sparsification tolerance)
+// is used when its mean |log(length / target)| is below this times the one it would replace.
+inline constexpr double kClearGain = 0.95;
 
 // Quantiles of edge length / local target size, the mean |log| of it and the fraction within
 // 0.8–1.25, for the report. O(n log n).

@@ -424,7 +424,7 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
           } else {
             const double split_fit = surf["edge_length_over_target"]["mean_abs_log"].get<double>();
             // A gain of less than 5 % is not worth a coarse mesh with no theorem behind its scheme search.
-            m2 = refine_merged(mr, *triangles, sparse ? &*sparse : nullptr, field, job, c.name, group, kMergedGain * split_fit, mj);
+            m2 = refine_merged(mr, *triangles, sparse ? &*sparse : nullptr, field, job, c.name, group, kClearGain * split_fit, mj);
             if (m2) {
               spdlog::info("{}: merged {} sparse triangles into {} polygons ({} split back), refined to {} quads: mean "
                            "|log(length / target)| {:.3f} against {:.3f} unmerged",
@@ -508,8 +508,8 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
         const double fit = surf["edge_length_over_target"]["mean_abs_log"].get<double>(), sine = min_corner_sine(mesh);
         report["mean_abs_log"] = fit;
         report["min_corner_sine"] = sine;
-        use = fit < kMergedGain * first_fit && sine >= 0.8 * first_sine;
-        if (!use) report["unused"] = fit < kMergedGain * first_fit ? "its smallest corner sine is lower" : "its edges fit the density less than 5 % better";
+        use = fit < kClearGain * first_fit && sine >= 0.8 * first_sine;
+        if (!use) report["unused"] = fit < kClearGain * first_fit ? "its smallest corner sine is lower" : "its edges fit the density less than 5 % better";
       } catch (const MeshingError& e) {
         report["unused"] = e.what();
       }
