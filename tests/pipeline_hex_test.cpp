@@ -253,6 +253,38 @@ TEST_CASE("Gmsh triangle notch at 0.3: coplanar sparse triangles merged, the spl
   CHECK(s["edge_length_over_target"]["mean_abs_log"].get<double>() < q.json["surface"]["edge_length_over_target"]["mean_abs_log"].get<double>());
 }
 
+// On a uniform field the chord-uniform refinement (one count per coarse chord, a grid in every
+// coarse quad) is kept when it fits better: on the Gmsh quad notch at 0.15 the general layout's
+// turns make 708 quads (median length / target 0.83), the grid 422 (1.04). Its Lemma 5 order is
+// the hex stage's, and it meshes.
+TEST_CASE("Gmsh quad notch at 0.15: the chord-uniform refinement fits the size, and meshes") {
+  const SurfaceMesh in =
+      io::load_model_file("notch_quad", std::string(HEXCYCLE_SOURCE_DIR) + "/tests/data/surface/notch_quad.obj", {}).components.at(0).mesh;
+  const io::ComponentOutcome r = run(in, "notch_quad", 0.15);
+  const nlohmann::json& s = r.json["surface"];
+  INFO(s.dump().substr(0, 3000));
+  CHECK(s["refine"]["uniform"]["used"] == true);
+  CHECK(s["refine"]["uniform"]["uniform_fit"].get<double>() < s["refine"]["uniform"]["general_fit"].get<double>());
+  CHECK(s["refine"]["turning_cycles"] == 0);
+  CHECK(s["refine"]["paths"] == 0);
+  const double median = s["edge_length_over_target"]["median"].get<double>();
+  CHECK(median >= 0.8);
+  CHECK(median <= 1.25);
+  CHECK(s["coarse_scheme"]["found"] == true);
+  check_meshed(r);
+  CHECK(max_distance_to_input(r.surface, in) <= 1e-9);
+  io::Job general;
+  general.surface.uniform = false;
+  general.hex.enabled = false;
+  const io::ComponentOutcome q = run(in, "notch_quad", 0.15, general);
+  const nlohmann::json& t = q.json["surface"];
+  CHECK(t["refine"]["uniform"]["used"] == false);
+  CHECK(t["refine"]["uniform"]["unused"] == "off (stages.surface.uniform)");
+  CHECK(t["refine"]["turning_cycles"].get<int>() + t["refine"]["paths"].get<int>() > 0);
+  CHECK(q.json["quads"].get<int>() > r.json["quads"].get<int>());
+  CHECK(t["edge_length_over_target"]["mean_abs_log"].get<double>() > s["edge_length_over_target"]["mean_abs_log"].get<double>());
+}
+
 // A random radial sphere has no feature line, but its approximate sparse triangles bend by more
 // than the sharp angle: the pairs' regions must be the sparsification's patches, or points go
 // looking for feature lines that are not there (this crashed once). Every size, surface only.

@@ -1170,3 +1170,106 @@ TEST_CASE("quadrangulate: shaped triangles give their quads better angles at the
     CHECK(mean_s > mean_p);
   }
 }
+
+namespace {
+
+double mean_abs_log(const SurfaceMesh& m, double size) {
+  double sum = 0;
+  for (EdgeId e : m.edges()) {
+    const HalfedgeId h = SurfaceMesh::halfedge(e);
+    sum += std::abs(std::log(norm(m.position(m.to(h)) - m.position(m.from(h))) / size));
+  }
+  return sum / static_cast<double>(m.num_edges());
+}
+
+// x on the first and second side of quad f.
+std::pair<std::int64_t, std::int64_t> side_counts(const SurfaceMesh& m, FaceId f, const std::vector<std::int64_t>& x) {
+  const HalfedgeId h = m.halfedge(f);
+  return {x[SurfaceMesh::edge(h).idx()], x[SurfaceMesh::edge(m.next(h)).idx()]};
+}
+
+}  // namespace
+
+// The sparse Gmsh chamfer block, quadrangulated as the pipeline does, at size 0.1 (uniform): the
+// general layout's turns around the triangles' corners and its paths' turn-backs cross the chords
+// and their copies, so it makes about 1.8 times the quads the surface's area asks for; the
+// chord-uniform candidate is a grid in every coarse quad and is kept.
+TEST_CASE("refine: on a uniform field the chord-uniform candidate is kept when it fits better") {
+  QuadrangulateOptions qo;
+  qo.shaped_triangles = true;
+  const SurfaceMesh coarse = quadrangulate(sparsify(load_data("chamfer_quad.obj")).mesh, qo).mesh;
+  const DensityField f = uniform(0.1);
+  RefineOptions off;
+  off.uniform_candidate = false;
+  const RefineResult g = refine(coarse, f, off);
+  const RefineResult u = refine(coarse, f);
+  CHECK_FALSE(g.stats.uniform_used);
+  CHECK(g.stats.general_fit == 0);  // not compared
+  REQUIRE(u.stats.uniform_used);
+  CHECK(u.stats.uniform_unused.empty());
+  CHECK(u.stats.general_fit == doctest::Approx(mean_abs_log(g.mesh, 0.1)));
+  CHECK(u.stats.uniform_fit == doctest::Approx(mean_abs_log(u.mesh, 0.1)));
+  CHECK(u.stats.uniform_fit < u.stats.general_fit);
+  CHECK(u.mesh.num_faces() < g.mesh.num_faces());
+  CHECK(median_ratio(u.mesh, f) > median_ratio(g.mesh, f));
+  MESSAGE("general: " << g.mesh.num_faces() << " quads, median " << median_ratio(g.mesh, f) << "; chord-uniform: "
+                      << u.mesh.num_faces() << " quads, median " << median_ratio(u.mesh, f));
+  // Still a refinement as refine guarantees it, with the Lemma 5 order over every refined chord.
+  CHECK(check_refinement(coarse, u.mesh, u.subdivisions).empty());
+  CHECK(find_straight_corner(coarse, u.mesh).empty());
+  CHECK(u.order.chords.size() == compute_chords(u.mesh).chords.size());
+  CHECK(u.stats.turning_cycles == 0);
+  CHECK(u.stats.paths == 0);
+  // One count per coarse chord, the best in log scale: brute force over 1..64 segments.
+  const ChordSet chords = compute_chords(coarse);
+  std::size_t left_whole = 0;
+  for (const Chord& c : chords.chords) {
+    const std::int64_t x = u.subdivisions[SurfaceMesh::edge(c.crossed[0]).idx()];
+    auto cost = [&](double n) {
+      double sum = 0;
+      for (HalfedgeId h : c.crossed) {
+        CHECK(u.subdivisions[SurfaceMesh::edge(h).idx()] == x);
+        sum += std::abs(std::log(norm(coarse.position(coarse.to(h)) - coarse.position(coarse.from(h))) / 0.1 / n));
+      }
+      return sum;
+    };
+    const double best = cost(static_cast<double>(x + 1));
+    for (int n = 1; n <= 64; ++n) CHECK(best <= cost(n) + 1e-9);
+    left_whole += x == 0;
+  }
+  CHECK(left_whole > 0);  // the thin step's chords
+  // A grid in every coarse quad: (x_a + 1)(x_b + 1) refined quads.
+  std::vector<std::int64_t> in_quad(coarse.num_faces(), 0);
+  for (FaceId q : u.coarse_face) ++in_quad[q.idx()];
+  for (FaceId q : coarse.faces()) {
+    const auto [a, b] = side_counts(coarse, q, u.subdivisions);
+    CHECK(in_quad[q.idx()] == (a + 1) * (b + 1));
+  }
+}
+
+TEST_CASE("refine: the chord-uniform candidate is not kept when it fits no better, nor tried on a graded field") {
+  // A box grid at a size dividing its cells: both are the same grid.
+  const SurfaceMesh box = build(box_surface(2, 1, 1, 2, 1, 1));
+  RefineOptions off;
+  off.uniform_candidate = false;
+  const RefineResult g = refine(box, uniform(0.1), off);
+  const RefineResult u = refine(box, uniform(0.1));
+  CHECK_FALSE(u.stats.uniform_used);
+  CHECK(u.stats.uniform_unused == "it fits the field no better");
+  CHECK(u.stats.uniform_fit == doctest::Approx(u.stats.general_fit));
+  CHECK(u.subdivisions == g.subdivisions);
+  CHECK(u.mesh.num_faces() == g.mesh.num_faces());
+  // A point attractor: a chord-uniform count cannot grade, so it is not tried.
+  DensityField graded = uniform(0.3);
+  Attractor a;
+  a.a = box.position(VertexId(0));
+  a.radius = 0.1;
+  a.size = 0.05;
+  a.growth = 1.3;
+  graded.attractors.push_back(a);
+  const RefineResult r = refine(box, graded);
+  CHECK_FALSE(r.stats.uniform_used);
+  CHECK(r.stats.uniform_unused == "the density field is graded");
+  CHECK(r.stats.general_fit == 0);
+  CHECK(r.stats.uniform_fit == 0);
+}

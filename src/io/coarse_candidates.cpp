@@ -25,13 +25,12 @@ constexpr std::size_t kPairedSearchChecks = 100000;  // feasibility checks for t
 
 
 // A candidate's coarse mesh refined, with the report.
-surface::RefineResult refine_candidate(const SurfaceMesh& coarse, const surface::DensityField& field, const std::string& name,
-                                       nlohmann::json& report) {
-  surface::RefineOptions ro;
-  ro.name = name;
-  surface::RefineResult rr = surface::refine(coarse, field, ro);
+surface::RefineResult refine_candidate(const SurfaceMesh& coarse, const surface::DensityField& field, const Job& job,
+                                       const std::string& name, nlohmann::json& report) {
+  surface::RefineResult rr = surface::refine(coarse, field, refine_options(job, name));
   report["refine"] = {{"coarse_quads", rr.stats.coarse_quads}, {"quads", rr.stats.quads},
-                      {"chords_frozen", rr.stats.chords_frozen}, {"fallback_used", rr.stats.fallback_used}};
+                      {"chords_frozen", rr.stats.chords_frozen}, {"fallback_used", rr.stats.fallback_used},
+                      {"uniform", uniform_summary(rr.stats, job)}};
   return rr;
 }
 
@@ -77,6 +76,23 @@ bool accept_candidate(CoarseCandidate& out, SurfaceMesh coarse, const surface::D
 
 }  // namespace
 
+surface::RefineOptions refine_options(const Job& job, const std::string& name) {
+  surface::RefineOptions ro;
+  ro.name = name;
+  ro.uniform_candidate = job.surface.uniform;
+  return ro;
+}
+
+nlohmann::json uniform_summary(const surface::RefineStats& stats, const Job& job) {
+  if (!job.surface.uniform) return {{"used", false}, {"unused", "off (stages.surface.uniform)"}};
+  if (stats.fallback_used) return {{"used", false}, {"unused", "the general layout failed (fallback_used)"}};
+  nlohmann::json j = {{"used", stats.uniform_used}};
+  if (stats.general_fit > 0) j["general_fit"] = stats.general_fit;
+  if (stats.uniform_fit > 0) j["uniform_fit"] = stats.uniform_fit;
+  if (!stats.uniform_unused.empty()) j["unused"] = stats.uniform_unused;
+  return j;
+}
+
 // Edge length divided by the local target size: quantiles for the report.
 nlohmann::json length_ratio_summary(const SurfaceMesh& m, const surface::DensityField& field) {
   std::vector<double> r;
@@ -111,7 +127,7 @@ std::optional<CoarseCandidate> refine_merged(const surface::MergeResult& merged,
   // Its chords are simple: merge_coplanar checks its output (split_self_crossings), refine its input.
   SurfaceMesh coarse = surface::quadrangulate(merged.mesh, qo).mesh;
   CoarseCandidate out;
-  out.rr = refine_candidate(coarse, field, name, report);
+  out.rr = refine_candidate(coarse, field, job, name, report);
   if (sparse) {
     std::vector<std::uint32_t> patch(merged.mesh.num_faces());
     for (FaceId f : triangles.faces()) patch[merged.polygon[f.idx()]] = sparse->face_patch[f.idx()];
@@ -189,7 +205,7 @@ std::optional<CoarseCandidate> refine_paired(const SurfaceMesh& triangles, const
     if (it != field.group_size.end()) by_region.group_size[static_cast<int>(r)] = it->second;
   }
   CoarseCandidate out;
-  out.rr = refine_candidate(coarse, by_region, name, report);
+  out.rr = refine_candidate(coarse, by_region, job, name, report);
   if (sparse) {
     surface::CoarseOnInput where;
     const auto patch = [&](FaceId f) { return patch_of_region[static_cast<std::uint32_t>(coarse.group(f))]; };

@@ -32,6 +32,11 @@ struct CoarseCandidate {
 // is used when its mean |log(length / target)| is below this times the one it would replace.
 inline constexpr double kClearGain = 0.95;
 
+// The refinement options of a job (stages.surface.uniform), and report.json's "uniform" entry of
+// a refinement: whether the chord-uniform candidate was kept, both fits, and why not.
+surface::RefineOptions refine_options(const Job& job, const std::string& name);
+nlohmann::json uniform_summary(const surface::RefineStats& stats, const Job& job);
+
 // Quantiles of edge length / local target size, the mean |log| of it and the fraction within
 // 0.8–1.25, for the report. O(n log n).
 nlohmann::json length_ratio_summary(const SurfaceMesh& m, const surface::DensityField& field);

@@ -54,6 +54,8 @@ struct SurfaceStageOptions {
                                   // "pair" (triangles paired, surface/pair.h, when that refines with a coarse scheme),
                                   // "auto": both refined, the one whose edges fit the density better is used
   bool merge = true;              // the split's sparse triangles merged into convex coplanar polygons first (surface/merge.h)
+  bool uniform = true;            // each refinement also lays out the chord-uniform one and keeps it when it fits
+                                  // the density better (surface/refine.h)
 };
 
 struct LoadStageOptions {

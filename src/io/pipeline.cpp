@@ -361,14 +361,13 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
           }
           break;
         }
-        surface::RefineOptions ro;
-        ro.name = c.name;
-        surface::RefineResult rr = surface::refine(mesh, field, ro);
+        surface::RefineResult rr = surface::refine(mesh, field, refine_options(sjob, c.name));
         surf["refine"] = {{"coarse_quads", rr.stats.coarse_quads}, {"quads", rr.stats.quads},
                           {"matching_cost", rr.stats.matching_cost}, {"canonical_cycles", rr.stats.canonical_cycles},
                           {"turning_cycles", rr.stats.turning_cycles}, {"paths", rr.stats.paths},
                           {"path_splits", rr.stats.path_splits}, {"chords_frozen", rr.stats.chords_frozen},
-                          {"straight_retries", rr.stats.straight_retries}, {"fallback_used", rr.stats.fallback_used}};
+                          {"straight_retries", rr.stats.straight_retries}, {"fallback_used", rr.stats.fallback_used},
+                          {"uniform", uniform_summary(rr.stats, sjob)}};
         if (rr.stats.fallback_used) surf["refine"]["fallback_reason"] = rr.stats.fallback_reason;
         if (sjob.output.timings) {
           surf["refine"]["seconds"] = {{"model", rr.stats.seconds_model}, {"matching", rr.stats.seconds_matching},

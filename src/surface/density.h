@@ -48,6 +48,8 @@ struct DensityField {
 
   // Target edge length at p on a face of `group`. Precondition: !keep. O(#attractors).
   double size_at(const Vec3& p, int group) const;
+  // One size everywhere: no samples, no group sizes, no attractors.
+  bool is_uniform() const { return !keep && !samples && group_size.empty() && attractors.empty(); }
 };
 
 }  // namespace hexcycle::surface

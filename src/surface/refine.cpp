@@ -20,18 +20,44 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
-// The same refinement with one subdivision number per coarse chord (its edges' mean target):
-// only first-rule cycles, a grid in every coarse quad.
+// The chord-uniform refinement: one segment count n per coarse chord, n - 1 points on each of its
+// edges. n is the integer nearest, in log scale, the median of the segments s_e its edges want:
+// Σ_e |log(s_e / n)| is convex in log n with its minimum at the median, so the best integer is
+// the median's floor or ceiling. n = 1 leaves the chord whole (§3.2.1's zero rule holds
+// trivially), whether or not the model froze it. Only first-rule cycles, a grid in every coarse
+// quad. O(Σ chord lengths).
 std::vector<std::int64_t> chord_uniform(const SurfaceMesh& m, const ChordSet& chords, const detail::Model& model) {
   std::vector<std::int64_t> x(m.num_edges(), 0);
+  std::vector<double> s;
   for (std::size_t c = 0; c < chords.chords.size(); ++c) {
-    if (model.frozen_chord[c]) continue;
-    double sum = 0;
-    for (HalfedgeId h : chords.chords[c].crossed) sum += model.targets[SurfaceMesh::edge(h).idx()];
-    const auto xc = std::max<std::int64_t>(1, std::llround(sum / static_cast<double>(chords.chords[c].crossed.size())));
-    for (HalfedgeId h : chords.chords[c].crossed) x[SurfaceMesh::edge(h).idx()] = xc;
+    s.clear();
+    for (HalfedgeId h : chords.chords[c].crossed) s.push_back(std::max(model.targets[SurfaceMesh::edge(h).idx()] + 1, 1e-9));
+    const auto mid = s.begin() + static_cast<long>(s.size() / 2);
+    std::nth_element(s.begin(), mid, s.end());
+    const double median = *mid;
+    auto cost = [&](double n) {
+      double sum = 0;
+      for (double se : s) sum += std::abs(std::log(se / n));
+      return sum;
+    };
+    const double lo = std::max(1.0, std::floor(median)), hi = std::max(1.0, std::ceil(median));
+    const auto n = static_cast<std::int64_t>(cost(hi) < cost(lo) ? hi : lo);
+    for (HalfedgeId h : chords.chords[c].crossed) x[SurfaceMesh::edge(h).idx()] = n - 1;
   }
   return x;
+}
+
+// Mean |log(length / target)| over the refined edges, the target at each edge's midpoint in the
+// group of its coarse quad (refined quad f lies in coarse quad coarse_face[f]). O(n).
+double refinement_fit(const SurfaceMesh& coarse, const SurfaceMesh& refined, const std::vector<FaceId>& coarse_face,
+                      const DensityField& field) {
+  double sum = 0;
+  for (EdgeId e : refined.edges()) {
+    const HalfedgeId h = SurfaceMesh::halfedge(e);
+    const Vec3 a = refined.position(refined.from(h)), b = refined.position(refined.to(h));
+    sum += std::abs(std::log(norm(b - a) / field.size_at((a + b) * 0.5, coarse.group(coarse_face[refined.face(h).idx()]))));
+  }
+  return refined.num_edges() == 0 ? 0.0 : sum / static_cast<double>(refined.num_edges());
 }
 
 }  // namespace
@@ -112,6 +138,52 @@ std::size_t chord_to_copy(const SurfaceMesh& coarse, const ChordSet& chords, con
   return chords.chords.size();
 }
 
+// A refinement other than the general layout's: its subdivisions, decomposition and layout.
+struct Candidate {
+  std::vector<std::int64_t> x;
+  detail::Decomposition d;
+  detail::Layout lay;
+};
+
+// The chord-uniform candidate against the general layout `general` (checked): returned when the
+// field is uniform, it passes the same checks and fits the field better. Sets the uniform_* and
+// general_fit stats. It has no turns, so none of the general layout's crossings around them.
+std::optional<Candidate> uniform_candidate(const SurfaceMesh& coarse, const ChordSet& chords, const detail::Model& model,
+                                           const DensityField& field, const RefineOptions& options, const detail::Layout& general,
+                                           RefineStats& stats) {
+  if (!field.is_uniform()) {
+    stats.uniform_unused = "the density field is graded";
+    return std::nullopt;
+  }
+  auto t = Clock::now();
+  Candidate c;
+  c.x = chord_uniform(coarse, chords, model);
+  c.d = detail::decompose(coarse, chords, c.x);
+  stats.seconds_decomposition += since(t);
+  t = Clock::now();
+  c.lay = detail::layout(coarse, chords, c.x, c.d);
+  stats.seconds_layout += since(t);
+  t = Clock::now();
+  std::string why = c.lay.reason;
+  if (c.lay.ok && options.check) why = check_refinement(coarse, c.lay.mesh, c.x);
+  if (why.empty()) {
+    if (const auto corner = straight_corner(coarse, c.lay.mesh)) why = "a straight corner at " + corner_label(*corner);
+  }
+  stats.seconds_checks += since(t);
+  stats.general_fit = refinement_fit(coarse, general.mesh, general.coarse_face, field);
+  if (why.empty()) {
+    stats.uniform_fit = refinement_fit(coarse, c.lay.mesh, c.lay.coarse_face, field);
+    if (stats.uniform_fit >= stats.general_fit) why = "it fits the field no better";
+  }
+  stats.uniform_unused = why;
+  stats.uniform_used = why.empty();
+  if (!why.empty()) {
+    spdlog::debug("{}: chord-uniform refinement not used: {}", options.name, why);
+    return std::nullopt;
+  }
+  return c;
+}
+
 }  // namespace
 
 std::string find_straight_corner(const SurfaceMesh& coarse, const SurfaceMesh& refined) {
@@ -190,21 +262,25 @@ RefineResult refine(const SurfaceMesh& coarse, const DensityField& field, const 
         }
       }
       if (broken.empty()) {
+        std::optional<Candidate> u;
+        if (attempt == 0 && options.uniform_candidate) u = uniform_candidate(coarse, chords, model, field, options, lay, r.stats);
+        const detail::Decomposition& dd = u ? u->d : d;
+        detail::Layout& ll = u ? u->lay : lay;
         r.stats.canonical_cycles = r.stats.turning_cycles = r.stats.paths = r.stats.turns = 0;
-        for (const detail::Curve& c : d.curves) {
+        for (const detail::Curve& c : dd.curves) {
           const auto n = static_cast<std::size_t>(c.copies);
           if (c.kind == detail::Curve::Kind::canonical) r.stats.canonical_cycles += n;
           else if (c.kind == detail::Curve::Kind::cycle) r.stats.turning_cycles += n;
           else r.stats.paths += n;
           r.stats.turns += n * c.turns;
         }
-        r.stats.path_splits = d.path_splits;
-        r.mesh = std::move(lay.mesh);
-        r.coarse_face = std::move(lay.coarse_face);
-        r.subdivisions = x;
-        r.order.chords.assign(lay.inserted_edge.rbegin(), lay.inserted_edge.rend());
+        r.stats.path_splits = dd.path_splits;
+        r.mesh = std::move(ll.mesh);
+        r.coarse_face = std::move(ll.coarse_face);
+        r.subdivisions = u ? u->x : x;
+        r.order.chords.assign(ll.inserted_edge.rbegin(), ll.inserted_edge.rend());
         r.order.inserted = r.order.chords.size();
-        r.order.chords.insert(r.order.chords.end(), lay.chord_edge.begin(), lay.chord_edge.end());
+        r.order.chords.insert(r.order.chords.end(), ll.chord_edge.begin(), ll.chord_edge.end());
         r.stats.quads = r.mesh.num_faces();
         return r;
       }

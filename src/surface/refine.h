@@ -20,6 +20,9 @@ struct RefineOptions {
   double upper_factor = 3;       // upper bound: max(lower + 2, ceil(upper_factor * target segments))
   std::size_t max_straight_retries = 64;  // solves with more chords copied twice, against straight corners (refine.cpp)
   bool fallback = true;          // if the general layout fails a check, lay out a chord-uniform refinement
+  // On a uniform field, also lay out the chord-uniform refinement and keep it when it fits the
+  // field better (see refine below).
+  bool uniform_candidate = true;
   bool check = true;             // run the Lemma 3–4 checks on the output (throws std::logic_error if broken)
 };
 
@@ -45,6 +48,11 @@ struct RefineStats {
   std::size_t straight_retries = 0;    // chords given two copies against a straight corner, each a new solve
   bool fallback_used = false;          // the chord-uniform layout replaced the general one
   std::string fallback_reason;         // the check the general layout failed
+  // The chord-uniform candidate (RefineOptions::uniform_candidate): whether it was kept, and both
+  // fits (mean |log(length / target)| over the refined edges; 0 when not laid out).
+  bool uniform_used = false;
+  double general_fit = 0, uniform_fit = 0;
+  std::string uniform_unused;          // why the candidate was not kept or not tried ("" when kept)
 };
 
 struct RefineResult {
@@ -56,7 +64,12 @@ struct RefineResult {
 };
 
 // Refines `coarse` (closed, all quads, genus 0, simple, 3-connected, every chord simple) to
-// `field`; field.keep returns the mesh unchanged. New vertices lie on the coarse quads (bilinear)
+// `field`; field.keep returns the mesh unchanged. With uniform_candidate and a uniform field, the
+// general layout is compared with the chord-uniform refinement (one segment count n per coarse
+// chord, the n nearest the median of its edges' wanted segments in log scale; a grid in every
+// coarse quad, only first-rule cycles), and the one with the smaller mean |log(length / target)|
+// over its edges is returned. (Not on graded fields: a chord-uniform count cannot grade, and the
+// mean over edges undercounts a region left too coarse, where the edges are few.) New vertices lie on the coarse quads (bilinear)
 // and edges (linear), so coarse vertices and edges stay exactly. Throws MeshingError (stage
 // "refine") on a bad input or an infeasible model, std::logic_error naming the broken guarantee.
 // O(n log n) plus the b-matching solver.
