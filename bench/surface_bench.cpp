@@ -2,8 +2,9 @@
 // about 1e4, 1e5 and 1e6 quads, and on a finer coarse box graded towards a point attractor at a
 // corner (background 0.03, 0.005 near the corner, growth 1.1): seconds of the
 // model build, the b-matching, the decomposition, the layout and the Lemma 3-4 checks, peak
-// memory, the turning cycles and paths laid out, and whether the general layout failed a check
-// and the chord-uniform fallback was used.
+// memory, the turning cycles and paths laid out, whether the chord-uniform candidate was kept
+// (it is laid out, and timed, on the uniform fields whose general layout is not a grid), and
+// whether the general layout failed a check and the chord-uniform fallback was used.
 // A second table times the sparsification (§3.4) of fine box grids (every point but the corners
 // and a few on the edges removed) and cubed spheres (none removed) of about 1e4, 1e5 and 1e6 quads.
 // A third one times the surface stage on the Gmsh boss (tests/data/surface/boss_quad.obj)
@@ -72,10 +73,11 @@ void run_case(const Case& c) {
   o.name = c.name;
   const surface::RefineResult r = surface::refine(m, c.field, o);
   const surface::RefineStats& s = r.stats;
-  std::printf("%-22s %6zu %9zu %7zu %6zu %8.3f %8.3f %8.3f %8.3f %8.3f %8.3f %9.0f %s\n", c.name.c_str(), s.coarse_quads, s.quads,
+  const char* uniform = s.uniform_used ? "yes" : s.uniform_fit > 0 ? "no" : "-";  // "-": not laid out
+  std::printf("%-22s %6zu %9zu %7zu %6zu %8.3f %8.3f %8.3f %8.3f %8.3f %8.3f %9.0f %7s %s\n", c.name.c_str(), s.coarse_quads, s.quads,
               s.turning_cycles, s.paths,
               s.seconds_model, s.seconds_matching, s.seconds_decomposition, s.seconds_layout, s.seconds_checks, total.seconds(),
-              bench::peak_rss_mib(), s.fallback_used ? ("yes (" + s.fallback_reason + ")").c_str() : "no");
+              bench::peak_rss_mib(), uniform, s.fallback_used ? ("yes (" + s.fallback_reason + ")").c_str() : "no");
   std::fflush(stdout);
 }
 
@@ -229,8 +231,8 @@ int main(int argc, char** argv) {
     f.attractors.push_back(a);
     cases.push_back({"box 12^3 point-graded", box_surface(12, 12, 12, 3, 3, 3), f, 100000});
   }
-  std::printf("%-22s %6s %9s %7s %6s %8s %8s %8s %8s %8s %8s %9s %s\n", "case", "coarse", "quads", "turning", "paths", "model_s", "match_s", "decomp_s", "layout_s",
-              "checks_s", "total_s", "peak_MiB", "fallback");
+  std::printf("%-22s %6s %9s %7s %6s %8s %8s %8s %8s %8s %8s %9s %7s %s\n", "case", "coarse", "quads", "turning", "paths", "model_s", "match_s", "decomp_s", "layout_s",
+              "checks_s", "total_s", "peak_MiB", "uniform", "fallback");
   for (const Case& c : cases) {
     if (c.expected_quads > max_quads) continue;
     bench::run_in_child(c.name, 22, [&] { run_case(c); });

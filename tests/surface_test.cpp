@@ -1247,18 +1247,26 @@ TEST_CASE("refine: on a uniform field the chord-uniform candidate is kept when i
   }
 }
 
-TEST_CASE("refine: the chord-uniform candidate is not kept when it fits no better, nor tried on a graded field") {
-  // A box grid at a size dividing its cells: both are the same grid.
+TEST_CASE("refine: the chord-uniform candidate is not kept when it fits no better, nor tried on a grid or a graded field") {
+  // A box grid at a size dividing its cells: the general layout is that grid.
   const SurfaceMesh box = build(box_surface(2, 1, 1, 2, 1, 1));
   RefineOptions off;
   off.uniform_candidate = false;
   const RefineResult g = refine(box, uniform(0.1), off);
   const RefineResult u = refine(box, uniform(0.1));
   CHECK_FALSE(u.stats.uniform_used);
-  CHECK(u.stats.uniform_unused == "it fits the field no better");
-  CHECK(u.stats.uniform_fit == doctest::Approx(u.stats.general_fit));
+  CHECK(u.stats.uniform_unused == "the general layout is a grid already");
   CHECK(u.subdivisions == g.subdivisions);
   CHECK(u.mesh.num_faces() == g.mesh.num_faces());
+  // The sparse boss at 0.15: the general layout turns, and fits better than the grid.
+  QuadrangulateOptions qo;
+  qo.shaped_triangles = true;
+  const SurfaceMesh coarse = quadrangulate(sparsify(load_data("boss_quad.obj")).mesh, qo).mesh;
+  const RefineResult c = refine(coarse, uniform(0.15));
+  CHECK_FALSE(c.stats.uniform_used);
+  CHECK(c.stats.uniform_unused == "it fits the field no better");
+  CHECK(c.stats.uniform_fit >= c.stats.general_fit);
+  CHECK(c.stats.turning_cycles + c.stats.paths > 0);
   // A point attractor: a chord-uniform count cannot grade, so it is not tried.
   DensityField graded = uniform(0.3);
   Attractor a;

@@ -145,14 +145,19 @@ struct Candidate {
   detail::Layout lay;
 };
 
-// The chord-uniform candidate against the general layout `general` (checked): returned when the
-// field is uniform, it passes the same checks and fits the field better. Sets the uniform_* and
-// general_fit stats. It has no turns, so none of the general layout's crossings around them.
+// The chord-uniform candidate against the general layout `general` of decomposition `gd`
+// (checked): returned when the field is uniform, it passes the same checks and fits the field
+// better. Sets the uniform_* and general_fit stats. It has no turns, so none of the general
+// layout's crossings around them; a general layout of first-rule cycles only is a grid already.
 std::optional<Candidate> uniform_candidate(const SurfaceMesh& coarse, const ChordSet& chords, const detail::Model& model,
-                                           const DensityField& field, const RefineOptions& options, const detail::Layout& general,
-                                           RefineStats& stats) {
+                                           const DensityField& field, const RefineOptions& options, const detail::Decomposition& gd,
+                                           const detail::Layout& general, RefineStats& stats) {
   if (!field.is_uniform()) {
     stats.uniform_unused = "the density field is graded";
+    return std::nullopt;
+  }
+  if (std::all_of(gd.curves.begin(), gd.curves.end(), [](const detail::Curve& c) { return c.kind == detail::Curve::Kind::canonical; })) {
+    stats.uniform_unused = "the general layout is a grid already";
     return std::nullopt;
   }
   auto t = Clock::now();
@@ -263,7 +268,7 @@ RefineResult refine(const SurfaceMesh& coarse, const DensityField& field, const 
       }
       if (broken.empty()) {
         std::optional<Candidate> u;
-        if (attempt == 0 && options.uniform_candidate) u = uniform_candidate(coarse, chords, model, field, options, lay, r.stats);
+        if (attempt == 0 && options.uniform_candidate) u = uniform_candidate(coarse, chords, model, field, options, d, lay, r.stats);
         const detail::Decomposition& dd = u ? u->d : d;
         detail::Layout& ll = u ? u->lay : lay;
         r.stats.canonical_cycles = r.stats.turning_cycles = r.stats.paths = r.stats.turns = 0;
