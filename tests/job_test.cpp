@@ -185,7 +185,7 @@ TEST_CASE("the executable maps errors to exit codes and messages") {
   CHECK(r.exit_code == 2);
 }
 
-TEST_CASE("stages.hex pillow, split and valence_weight reach the hex options; bad values name their path") {
+TEST_CASE("stages.hex pillow, pillow_retry_sj, split and valence_weight reach the hex options; bad values name their path") {
   const std::string head = R"({"components": [{"file": "a.obj"}], "stages": {"hex": )";
   const io::Job dflt = io::parse_job(head + "{}}}", "job.json");
   CHECK(dflt.hex.pillow == "auto");
@@ -203,6 +203,10 @@ TEST_CASE("stages.hex pillow, split and valence_weight reach the hex options; ba
   CHECK(job_error_path(head + R"({"split": true}}})") == "/stages/hex/split");
   CHECK(job_error_path(head + R"({"split": "always"}}})") == "/stages/hex/split");
   CHECK(job_error_path(head + R"({"valence_weight": -1}}})") == "/stages/hex/valence_weight");
+  CHECK(io::hex_options(dflt.hex, "c", 0).pillow_retry_sj == 0.1);
+  CHECK(io::hex_options(io::parse_job(head + R"({"pillow_retry_sj": 0.25}}})", "j").hex, "c", 0).pillow_retry_sj == 0.25);
+  CHECK(job_error_path(head + R"({"pillow_retry_sj": 1.5}}})") == "/stages/hex/pillow_retry_sj");
+  CHECK(job_error_path(head + R"({"pillow_retry_sj": "high"}}})") == "/stages/hex/pillow_retry_sj");
 }
 
 TEST_CASE("--set STAGE.KEY=VALUE overrides stage options as the job file's stages object would") {

@@ -285,6 +285,41 @@ TEST_CASE("Gmsh quad notch at 0.15: the chord-uniform refinement fits the size, 
   CHECK(t["edge_length_over_target"]["mean_abs_log"].get<double>() > s["edge_length_over_target"]["mean_abs_log"].get<double>());
 }
 
+// A pillow layer tried for quality (hex.pillow_retry_sj, 0.1): the Gmsh quad ball at 0.2 meshes
+// without one, but hexes with three faces on its smooth surface are flat (smallest scaled
+// Jacobian 0.006); with the pillow layer the smallest is about 0.4, and that mesh is kept. The
+// quad notch at 0.3 (0.049 without) tries it too and keeps its own mesh (0.043 with it).
+TEST_CASE("auto pillow for quality: tried below pillow_retry_sj, the larger smallest scaled Jacobian kept") {
+  const auto load = [](const char* name) {
+    return io::load_model_file(name, std::string(HEXCYCLE_SOURCE_DIR) + "/tests/data/surface/" + name + ".obj", {}).components.at(0).mesh;
+  };
+  io::Job off;
+  off.hex.pillow_retry_sj = 0;
+  const SurfaceMesh ball = load("ball_quad");
+  const io::ComponentOutcome with = run(ball, "ball_quad", 0.2);
+  const io::ComponentOutcome without = run(ball, "ball_quad", 0.2, off);
+  check_meshed(with);
+  check_meshed(without);
+  CHECK_FALSE(without.hex->stats.pillowed);
+  CHECK(without.hex->quality.min_scaled_jacobian < 0.1);
+  CHECK(with.hex->stats.pillowed);
+  CHECK(with.hex->stats.pillow_reason.rfind("the smallest scaled Jacobian without it is", 0) == 0);
+  CHECK(with.json["hex"]["pillow"]["used"] == true);
+  CHECK(with.hex->quality.min_scaled_jacobian > without.hex->quality.min_scaled_jacobian);
+  // The inner copy reuses the complex glued from split parts: one more hex per surface quad.
+  CHECK(with.json["hex"]["pillow"]["reused_split_complex"] == true);
+  CHECK(with.hex->mesh.hexes.size() == without.hex->mesh.hexes.size() + with.surface.num_faces());
+  const SurfaceMesh notch = load("notch_quad");
+  const io::ComponentOutcome kept = run(notch, "notch_quad", 0.3);
+  const io::ComponentOutcome plain = run(notch, "notch_quad", 0.3, off);
+  check_meshed(kept);
+  CHECK_FALSE(kept.hex->stats.pillowed);
+  CHECK(kept.hex->stats.pillow_tried.find("not kept: its smallest scaled Jacobian is") != std::string::npos);
+  CHECK(kept.json["hex"]["pillow"]["tried"] == kept.hex->stats.pillow_tried);
+  CHECK(kept.hex->quality.min_scaled_jacobian == plain.hex->quality.min_scaled_jacobian);
+  CHECK(kept.hex->mesh.hexes == plain.hex->mesh.hexes);
+}
+
 // A random radial sphere has no feature line, but its approximate sparse triangles bend by more
 // than the sharp angle: the pairs' regions must be the sparsification's patches, or points go
 // looking for feature lines that are not there (this crashed once). Every size, surface only.

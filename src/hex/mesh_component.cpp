@@ -566,6 +566,7 @@ MeshComponentResult mesh_once(const SurfaceMesh& surface, const HexOptions& opti
   const bool reuse_split = out.stats.splits > 0 || out.stats.lemma5_glued;
   bool embeddable = true;  // no interior edge in fewer than three hexes
   std::string reason;
+  std::optional<MeshComponentResult> plain;  // a valid mesh without the pillow, kept when it does no worse
   if (options.pillow == PillowMode::always) {
     reason = "asked for";
   } else if (options.pillow == PillowMode::automatic && pinned > 0) {
@@ -582,7 +583,14 @@ MeshComponentResult mesh_once(const SurfaceMesh& surface, const HexOptions& opti
       reason = "without it " + e.why();
       embeddable = false;  // an interior edge in too few hexes stays so under a pillow
     }
-    if (reason.empty() && bad == 0) return out;
+    if (reason.empty() && bad == 0) {
+      if (options.pillow != PillowMode::automatic || !(out.quality.min_scaled_jacobian < options.pillow_retry_sj)) return out;
+      char buf[128];
+      std::snprintf(buf, sizeof buf, "the smallest scaled Jacobian without it is %.3g (below %.3g)", out.quality.min_scaled_jacobian,
+                    options.pillow_retry_sj);
+      reason = buf;
+      plain = out;
+    }
     if (reason.empty() && options.pillow != PillowMode::automatic) throw_smoothing_failure(out, options);
     if (reason.empty()) reason = std::to_string(bad) + " hexes stayed inverted without it";
     const HexStats keep = out.stats;
@@ -597,48 +605,70 @@ MeshComponentResult mesh_once(const SurfaceMesh& surface, const HexOptions& opti
   // embedding (smoothing moves them). Otherwise the copy is searched, with any order of
   // `surface` as the fallback: the external one, else the one found above (not after a split
   // whose glued complex had no embedding: the parts' steps do not name chords of `surface`).
-  const std::size_t n = surface.num_vertices();
-  const SurfaceMesh inner = pillow_inner_surface(surface, options.pillow_depth);
-  PeelResult q;
-  if (reuse_split && embeddable) {
-    q = std::move(p);
-    std::copy(inner.positions().raw().begin(), inner.positions().raw().end(), q.mesh.points.begin());
-    out.stats.pillow_reused_split = true;
-  } else {
-    const std::optional<Scheme> order = external ? external : reuse_split ? std::nullopt : std::optional<Scheme>(found);
-    q = build_complex(inner, 0, n, options, order, 0, out.stats);
-  }
-  splits = out.stats.splits;
-  HexMesh mesh;
-  mesh.points = surface.positions().raw();
-  mesh.points.insert(mesh.points.end(), q.mesh.points.begin(), q.mesh.points.end());
-  std::vector<std::uint32_t> sheet;
-  for (FaceId f : surface.faces()) {
-    const std::vector<VertexId> fv = surface.face_vertices(f);
-    std::array<std::uint32_t, 8> hx{};
-    for (std::size_t k = 0; k < 4; ++k) {
-      hx[k] = static_cast<std::uint32_t>(n + fv[k].idx());  // bottom: the inner copy
-      hx[k + 4] = fv[k].idx();                              // top: the input quad (outward)
+  // Returns the hexes left inverted.
+  const auto pillow = [&]() -> std::size_t {
+    const std::size_t n = surface.num_vertices();
+    const SurfaceMesh inner = pillow_inner_surface(surface, options.pillow_depth);
+    PeelResult q;
+    if (reuse_split && embeddable) {
+      q = std::move(p);
+      std::copy(inner.positions().raw().begin(), inner.positions().raw().end(), q.mesh.points.begin());
+      out.stats.pillow_reused_split = true;
+    } else {
+      const std::optional<Scheme> order = external ? external : reuse_split ? std::nullopt : std::optional<Scheme>(found);
+      q = build_complex(inner, 0, n, options, order, 0, out.stats);
     }
-    mesh.hexes.push_back(hx);
-    sheet.push_back(0);
+    splits = out.stats.splits;
+    HexMesh mesh;
+    mesh.points = surface.positions().raw();
+    mesh.points.insert(mesh.points.end(), q.mesh.points.begin(), q.mesh.points.end());
+    std::vector<std::uint32_t> sheet;
+    for (FaceId f : surface.faces()) {
+      const std::vector<VertexId> fv = surface.face_vertices(f);
+      std::array<std::uint32_t, 8> hx{};
+      for (std::size_t k = 0; k < 4; ++k) {
+        hx[k] = static_cast<std::uint32_t>(n + fv[k].idx());  // bottom: the inner copy
+        hx[k + 4] = fv[k].idx();                              // top: the input quad (outward)
+      }
+      mesh.hexes.push_back(hx);
+      sheet.push_back(0);
+    }
+    for (auto hx : q.mesh.hexes) {
+      for (auto& i : hx) i += static_cast<std::uint32_t>(n);
+      mesh.hexes.push_back(hx);
+    }
+    for (std::uint32_t s : q.hex_sheet) sheet.push_back(s + 1);
+    q.mesh = std::move(mesh);
+    q.hex_sheet = std::move(sheet);
+    for (SchemeStep& step : q.steps) {  // disc points of a split inner copy: hex-mesh ids
+      if (step.chord.u >= n) step.chord.u += static_cast<std::uint32_t>(n);
+      if (step.chord.v >= n) step.chord.v += static_cast<std::uint32_t>(n);
+    }
+    take_peel(out, std::move(q));
+    out.stats.pillowed = true;
+    out.stats.pillow_reason = reason;
+    return check_and_smooth(out, surface, options);
+  };
+  if (!plain) {
+    if (pillow() > 0) throw_smoothing_failure(out, options);
+    return out;
   }
-  for (auto hx : q.mesh.hexes) {
-    for (auto& i : hx) i += static_cast<std::uint32_t>(n);
-    mesh.hexes.push_back(hx);
+  // Tried for quality: the pillowed mesh only when it is valid and its smallest scaled Jacobian larger.
+  std::string why;
+  try {
+    if (pillow() > 0) why = "it left inverted hexes";
+  } catch (const MeshingError& e) {
+    why = e.why();
   }
-  for (std::uint32_t s : q.hex_sheet) sheet.push_back(s + 1);
-  q.mesh = std::move(mesh);
-  q.hex_sheet = std::move(sheet);
-  for (SchemeStep& step : q.steps) {  // disc points of a split inner copy: hex-mesh ids
-    if (step.chord.u >= n) step.chord.u += static_cast<std::uint32_t>(n);
-    if (step.chord.v >= n) step.chord.v += static_cast<std::uint32_t>(n);
+  if (why.empty() && !(out.quality.min_scaled_jacobian > plain->quality.min_scaled_jacobian)) {
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "its smallest scaled Jacobian is %.3g", out.quality.min_scaled_jacobian);
+    why = buf;
   }
-  take_peel(out, std::move(q));
-  out.stats.pillowed = true;
-  out.stats.pillow_reason = reason;
-  if (check_and_smooth(out, surface, options) > 0) throw_smoothing_failure(out, options);
-  return out;
+  if (why.empty()) return out;
+  plain->stats.pillow_tried = reason + "; not kept: " + why;
+  splits = plain->stats.splits;
+  return std::move(*plain);
 }
 
 }  // namespace

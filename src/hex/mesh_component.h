@@ -24,7 +24,9 @@ namespace hexcycle::hex {
 // with the order found for the surface as its fallback (the split parts' orders name their own
 // chords, which is why a split complex is reused rather than re-searched).
 enum class PillowMode : std::uint8_t {
-  automatic,  // when the scheme has pinned sheets, or smoothing without it leaves inverted hexes
+  automatic,  // when the scheme has pinned sheets, or smoothing without it leaves inverted hexes;
+              // and tried when the smallest scaled Jacobian without it is below pillow_retry_sj,
+              // the mesh with the larger one kept
   always,
   never,
 };
@@ -44,6 +46,7 @@ struct HexOptions {
   int group = 0;         // hex_group of every hex
   PillowMode pillow = PillowMode::automatic;
   double pillow_depth = 0.3;  // inner copy's offset, in mean lengths of the vertex's edges
+  double pillow_retry_sj = 0.1;  // automatic: see PillowMode (0: never for quality)
   SplitMode split = SplitMode::automatic;
   double attractive_score = 0.5;    // a first elimination scoring this (scheme.h) needs no split
   int max_split_depth = 3;          // splits of splits (up to 2^depth parts)
@@ -71,6 +74,7 @@ struct HexStats {
   std::string split_failure; // why the attempt with splits failed, when the whole component was meshed instead
   bool pillowed = false;    // a pillow layer was inserted (sheet 0 of hex_sheet)
   std::string pillow_reason;
+  std::string pillow_tried;  // automatic: a pillow layer tried for quality and not kept, and why
   bool pillow_reused_split = false;  // the pillow's inner copy took the glued complex (split parts, Lemma 5; no new search)
   std::string lemma5_retry;   // why the first attempt failed when the retry with the Lemma 5 complex meshed
   std::string valence_retry;  // why the first attempt failed when the retry with HexOptions::valence_retry meshed

@@ -179,7 +179,7 @@ void parse_stages(const Node& s, Job& job) {
   if (s.has("hex")) {
     const Node h = s.at("hex");
     h.expect_object({"enabled", "sharp_angle", "max_backtracks", "max_depth", "sweeps", "search_checks",
-                     "lookahead_checks", "smooth", "untangle_rounds", "pillow", "valence_weight", "valence_retry",
+                     "lookahead_checks", "smooth", "untangle_rounds", "pillow", "pillow_retry_sj", "valence_weight", "valence_retry",
                      "split"});
     HexStageOptions& x = job.hex;
     if (h.has("enabled")) x.enabled = h.at("enabled").boolean();
@@ -212,6 +212,10 @@ void parse_stages(const Node& s, Job& job) {
     if (h.has("valence_weight")) {
       x.valence_weight = h.at("valence_weight").number();
       if (!(x.valence_weight >= 0 && x.valence_weight <= 100)) h.at("valence_weight").fail("must be in [0, 100]");
+    }
+    if (h.has("pillow_retry_sj")) {
+      x.pillow_retry_sj = h.at("pillow_retry_sj").number();
+      if (!(x.pillow_retry_sj >= 0 && x.pillow_retry_sj <= 1)) h.at("pillow_retry_sj").fail("must be in [0, 1]");
     }
     if (h.has("valence_retry")) {
       x.valence_retry = h.at("valence_retry").number();

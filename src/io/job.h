@@ -73,6 +73,8 @@ struct HexStageOptions {
   bool smooth = true;       // untangle and smooth the interior points, boundary fixed
   int untangle_rounds = 60; // ε rounds of the untangling phase (hex/smooth.h; each up to 400 L-BFGS iterations)
   std::string pillow = "auto";  // "auto", "always", "never": a pillow layer under the surface (hex/mesh_component.h)
+  double pillow_retry_sj = 0.1; // auto: a mesh whose smallest scaled Jacobian is below this is tried with a pillow
+                                // layer too, the better kept (0: never)
   double valence_weight = 1;    // weight of the edge-valence term of the scheme score (0: geometry only)
   double valence_retry = 5;     // after a smoothing failure, the component again with this valence weight (0: none)
   std::string split = "auto";   // "auto", "never": §4 splits where no chord is attractive (hex/mesh_component.h)

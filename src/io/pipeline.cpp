@@ -96,6 +96,7 @@ hex::HexOptions hex_options(const HexStageOptions& stage, const std::string& com
   o.pillow = stage.pillow == "always" ? hex::PillowMode::always
              : stage.pillow == "never" ? hex::PillowMode::never
                                        : hex::PillowMode::automatic;
+  o.pillow_retry_sj = stage.pillow_retry_sj;
   return o;
 }
 
@@ -140,6 +141,7 @@ nlohmann::json hex_result_json(const hex::MeshComponentResult& r, bool timings) 
     j["pillow"]["reason"] = r.stats.pillow_reason;
     j["pillow"]["reused_split_complex"] = r.stats.pillow_reused_split;
   }
+  if (!r.stats.pillow_tried.empty()) j["pillow"]["tried"] = r.stats.pillow_tried;
   if (!r.stats.split_failure.empty()) j["split_failure"] = r.stats.split_failure;
   if (!r.stats.lemma5_retry.empty()) j["lemma5_retry"] = r.stats.lemma5_retry;
   if (!r.stats.valence_retry.empty()) j["valence_retry"] = r.stats.valence_retry;
