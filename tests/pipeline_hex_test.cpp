@@ -35,6 +35,11 @@ io::ComponentOutcome run(const SurfaceMesh& m, const std::string& name, double s
   return io::process_component(c, name, job, 0);
 }
 
+// A bundled Gmsh part, tests/data/surface/NAME.obj, loaded as the CLI does.
+SurfaceMesh gmsh_part(const std::string& name) {
+  return io::load_model_file(name, std::string(HEXCYCLE_SOURCE_DIR) + "/tests/data/surface/" + name + ".obj", {}).components.at(0).mesh;
+}
+
 void check_meshed(const io::ComponentOutcome& r) {
   INFO(r.json.dump().substr(0, 2000));
   REQUIRE_FALSE(r.failed);
@@ -258,8 +263,7 @@ TEST_CASE("Gmsh triangle notch at 0.3: coplanar sparse triangles merged, the spl
 // turns make 708 quads (median length / target 0.83), the grid 422 (1.04). Its Lemma 5 order is
 // the hex stage's, and it meshes.
 TEST_CASE("Gmsh quad notch at 0.15: the chord-uniform refinement fits the size, and meshes") {
-  const SurfaceMesh in =
-      io::load_model_file("notch_quad", std::string(HEXCYCLE_SOURCE_DIR) + "/tests/data/surface/notch_quad.obj", {}).components.at(0).mesh;
+  const SurfaceMesh in = gmsh_part("notch_quad");
   const io::ComponentOutcome r = run(in, "notch_quad", 0.15);
   const nlohmann::json& s = r.json["surface"];
   INFO(s.dump().substr(0, 3000));
@@ -290,12 +294,9 @@ TEST_CASE("Gmsh quad notch at 0.15: the chord-uniform refinement fits the size, 
 // Jacobian 0.006); with the pillow layer the smallest is about 0.4, and that mesh is kept. The
 // quad notch at 0.3 (0.049 without) tries it too and keeps its own mesh (0.043 with it).
 TEST_CASE("auto pillow for quality: tried below pillow_retry_sj, the larger smallest scaled Jacobian kept") {
-  const auto load = [](const char* name) {
-    return io::load_model_file(name, std::string(HEXCYCLE_SOURCE_DIR) + "/tests/data/surface/" + name + ".obj", {}).components.at(0).mesh;
-  };
   io::Job off;
   off.hex.pillow_retry_sj = 0;
-  const SurfaceMesh ball = load("ball_quad");
+  const SurfaceMesh ball = gmsh_part("ball_quad");
   const io::ComponentOutcome with = run(ball, "ball_quad", 0.2);
   const io::ComponentOutcome without = run(ball, "ball_quad", 0.2, off);
   check_meshed(with);
@@ -309,7 +310,7 @@ TEST_CASE("auto pillow for quality: tried below pillow_retry_sj, the larger smal
   // The inner copy reuses the complex glued from split parts: one more hex per surface quad.
   CHECK(with.json["hex"]["pillow"]["reused_split_complex"] == true);
   CHECK(with.hex->mesh.hexes.size() == without.hex->mesh.hexes.size() + with.surface.num_faces());
-  const SurfaceMesh notch = load("notch_quad");
+  const SurfaceMesh notch = gmsh_part("notch_quad");
   const io::ComponentOutcome kept = run(notch, "notch_quad", 0.3);
   const io::ComponentOutcome plain = run(notch, "notch_quad", 0.3, off);
   check_meshed(kept);
