@@ -637,6 +637,11 @@ TEST_CASE("hexcycle mesh: outputs and exit codes") {
   // --size refines the 3x2x2 block of unit cells to cells of 0.5: 6x4x4 hexes.
   CHECK(run("mesh " + block + " --size 0.5 --json", dir + "/c") == 0);
   CHECK(slurp(dir + "/c.stdout").find("\"hexes\":96") != std::string::npos);
+  CHECK(slurp(dir + "/c.stdout").find("\"quality\"") != std::string::npos);
+  // With the hex stage off there are no hexes, so no quality (it read as perfect: SJ 1 for 0 hexes).
+  CHECK(run("mesh " + block + " --size 0.5 --json --set hex.enabled=false", dir + "/f") == 0);
+  CHECK(slurp(dir + "/f.stdout").find("\"hexes\":0") != std::string::npos);
+  CHECK(slurp(dir + "/f.stdout").find("\"quality\"") == std::string::npos);
   CHECK(run("mesh " + block + " --size -1", dir + "/c") == 2);
   CHECK(run("mesh " + block + " -o " + dir + "/b.stl", dir + "/d") == 2);
   write_obj(dir + "/ns.obj", no_scheme_surface());

@@ -113,7 +113,7 @@ void add_mesh_command(CLI::App& root, std::vector<Command>& out) {
                      j["quads"] = quads;
                      j["hexes"] = all.hexes.size();
                      j["failed"] = failed;
-                     if (failed == 0) {
+                     if (failed == 0 && !all.hexes.empty()) {  // no hexes (hex stage off): no quality to report
                        j["quality"] = io::quality_json(hex::mesh_quality(all));
                      }
                      j["components"] = std::move(comps);
