@@ -291,24 +291,33 @@ TEST_CASE("Gmsh quad notch at 0.15: the chord-uniform refinement fits the size, 
 
 // A pillow layer tried for quality (hex.pillow_retry_sj, 0.1): the Gmsh quad ball at 0.2 meshes
 // without one, but hexes with three faces on its smooth surface are flat (smallest scaled
-// Jacobian 0.006); with the pillow layer the smallest is about 0.4, and that mesh is kept. The
-// quad notch at 0.3 (0.049 without) tries it too and keeps its own mesh (0.043 with it).
-TEST_CASE("auto pillow for quality: tried below pillow_retry_sj, the larger smallest scaled Jacobian kept") {
-  io::Job off;
-  off.hex.pillow_retry_sj = 0;
+// Jacobian 0.006); with the pillow layer the smallest is about 0.4, and that mesh is kept.
+TEST_CASE("auto pillow for quality: tried below pillow_retry_sj, and kept when its smallest scaled Jacobian is larger") {
   const SurfaceMesh ball = gmsh_part("ball_quad");
   const io::ComponentOutcome with = run(ball, "ball_quad", 0.2);
-  const io::ComponentOutcome without = run(ball, "ball_quad", 0.2, off);
   check_meshed(with);
-  check_meshed(without);
-  CHECK_FALSE(without.hex->stats.pillowed);
-  CHECK(without.hex->quality.min_scaled_jacobian < 0.1);
   CHECK(with.hex->stats.pillowed);
   CHECK(with.hex->stats.pillow_reason.rfind("the smallest scaled Jacobian without it is", 0) == 0);
+  CHECK(with.hex->stats.pillow_retry_min_sj < 0.1);
+  CHECK(with.hex->quality.min_scaled_jacobian > with.hex->stats.pillow_retry_min_sj);
+  CHECK(with.hex->quality.min_scaled_jacobian > 0.3);
   CHECK(with.json["hex"]["pillow"]["used"] == true);
-  CHECK(with.hex->quality.min_scaled_jacobian > without.hex->quality.min_scaled_jacobian);
+  CHECK(with.json["hex"]["pillow"]["without_min_scaled_jacobian"] == with.hex->stats.pillow_retry_min_sj);
   // The inner copy reuses the complex glued from split parts: one more hex per surface quad.
   CHECK(with.json["hex"]["pillow"]["reused_split_complex"] == true);
+}
+
+// The same with the retry off keeps the flat hexes; the quad notch at 0.3 (0.049 without) tries
+// the pillow and keeps its own mesh (0.043 with it), hex for hex the mesh made without the retry.
+// In the long label: four hex meshings, slow under the sanitizers.
+TEST_CASE("auto pillow for quality: off keeps the plain mesh; not kept when no better" * doctest::skip()) {
+  io::Job off;
+  off.hex.pillow_retry_sj = 0;
+  const io::ComponentOutcome with = run(gmsh_part("ball_quad"), "ball_quad", 0.2);
+  const io::ComponentOutcome without = run(gmsh_part("ball_quad"), "ball_quad", 0.2, off);
+  check_meshed(without);
+  CHECK_FALSE(without.hex->stats.pillowed);
+  CHECK(without.hex->quality.min_scaled_jacobian == with.hex->stats.pillow_retry_min_sj);
   CHECK(with.hex->mesh.hexes.size() == without.hex->mesh.hexes.size() + with.surface.num_faces());
   const SurfaceMesh notch = gmsh_part("notch_quad");
   const io::ComponentOutcome kept = run(notch, "notch_quad", 0.3);

@@ -589,6 +589,7 @@ MeshComponentResult mesh_once(const SurfaceMesh& surface, const HexOptions& opti
       std::snprintf(buf, sizeof buf, "the smallest scaled Jacobian without it is %.3g (below %.3g)", out.quality.min_scaled_jacobian,
                     options.pillow_retry_sj);
       reason = buf;
+      out.stats.pillow_retry_min_sj = out.quality.min_scaled_jacobian;
       plain = out;
     }
     if (reason.empty() && options.pillow != PillowMode::automatic) throw_smoothing_failure(out, options);

@@ -75,6 +75,7 @@ struct HexStats {
   bool pillowed = false;    // a pillow layer was inserted (sheet 0 of hex_sheet)
   std::string pillow_reason;
   std::string pillow_tried;  // automatic: a pillow layer tried for quality and not kept, and why
+  double pillow_retry_min_sj = 0;  // the smallest scaled Jacobian without the pillow when it was tried for quality
   bool pillow_reused_split = false;  // the pillow's inner copy took the glued complex (split parts, Lemma 5; no new search)
   std::string lemma5_retry;   // why the first attempt failed when the retry with the Lemma 5 complex meshed
   std::string valence_retry;  // why the first attempt failed when the retry with HexOptions::valence_retry meshed

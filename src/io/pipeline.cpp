@@ -142,6 +142,7 @@ nlohmann::json hex_result_json(const hex::MeshComponentResult& r, bool timings) 
     j["pillow"]["reused_split_complex"] = r.stats.pillow_reused_split;
   }
   if (!r.stats.pillow_tried.empty()) j["pillow"]["tried"] = r.stats.pillow_tried;
+  if (r.stats.pillow_retry_min_sj > 0) j["pillow"]["without_min_scaled_jacobian"] = r.stats.pillow_retry_min_sj;
   if (!r.stats.split_failure.empty()) j["split_failure"] = r.stats.split_failure;
   if (!r.stats.lemma5_retry.empty()) j["lemma5_retry"] = r.stats.lemma5_retry;
   if (!r.stats.valence_retry.empty()) j["valence_retry"] = r.stats.valence_retry;
