@@ -400,10 +400,10 @@ TEST_CASE("sparsify moves curved regions within the tolerance; refined points go
   CHECK(a["surface"]["edge_length_over_target"]["median"].get<double>() > e["surface"]["edge_length_over_target"]["median"].get<double>());
   CHECK(a["chords"]["self_intersecting"] == 0);
   CHECK_FALSE(a["surface"].contains("tolerance_alt"));
-  // With sparsify_tolerance_alt 0.4 the stage runs once more with that tolerance, and that fits
-  // the boss at 0.2 more than 5 % better with the same smallest corner sine: it is used, within
-  // its own tolerance. (Off by default.)
-  CHECK(io::Job{}.surface.sparsify_tolerance_alt == 0);
+  // With sparsify_tolerance_alt 0.4 (the default since session 20) the stage runs once more with
+  // that tolerance, and that fits the boss at 0.2 more than 5 % better with the same smallest
+  // corner sine: it is used, within its own tolerance.
+  CHECK(io::Job{}.surface.sparsify_tolerance_alt == 0.4);
   const nlohmann::json t2 = run(0.2, R"({"sparsify_tolerance_alt": 0.4})");
   const nlohmann::json& alt = t2["surface"]["tolerance_alt"];
   INFO(alt.dump());

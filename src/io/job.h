@@ -42,7 +42,7 @@ struct SurfaceStageOptions {
   double plane_angle = 0.01;      // degrees: faces lie in one plane for sparsify when their normals differ less
   double sparsify_min_angle = 20; // degrees: sparsify makes no triangle angle below this
   double sparsify_tolerance = 0.25; // × target size: sparsify may move the surface this far (0: exactly)
-  double sparsify_tolerance_alt = 0;   // a second tolerance tried when curved regions were coarsened and the
+  double sparsify_tolerance_alt = 0.4; // a second tolerance tried when curved regions were coarsened and the
                                        // median edge length came out below 0.8 × the target (0: none)
   double sparsify_max_edge = 3;   // × target size: longest edge a removal that moves the surface makes
   double sharp_angle = 30;        // degrees: input edges bending more are feature lines when sparsify moves the surface
