@@ -1,0 +1,96 @@
+#!/usr/bin/env python3
+"""The 40 part/size runs of the README: `hexcycle mesh` on the bundled Gmsh parts
+(tests/data/surface/{boss,notch,chamfer,lblock,ball}_{quad,tri}.obj) at sizes 0.3, 0.2, 0.15
+and 0.1, two at a time. Prints one line per run (quads, median edge length / target, fraction
+within 0.8-1.25, mean |log(length / target)|, the coarse mesh used; with --hex the hexes and
+the smallest / mean scaled Jacobian) and a summary line.
+
+  python3 bench/gmsh_parts_sweep.py [--hex] [--set STAGE.KEY=VALUE ...] [--sizes 0.3,0.2]
+      [--timeout S] [--bin build/hexcycle] [--json OUT.json] [FILE ...]
+
+Without --hex the hex stage is off (surface only: seconds). With it the whole sweep takes
+about 10 minutes on 2 cores. A run past --timeout seconds (default 600) counts as failed.
+"""
+import argparse
+import concurrent.futures
+import json
+import os
+import subprocess
+import sys
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+PARTS = [f"{p}_{k}" for p in ("boss", "notch", "chamfer", "lblock", "ball") for k in ("quad", "tri")]
+
+
+def run_one(args, path, size):
+    cmd = [args.bin, "mesh", path, "--size", str(size), "--json"]
+    if not args.hex:
+        cmd += ["--set", "hex.enabled=false"]
+    for s in args.set:
+        cmd += ["--set", s]
+    try:
+        p = subprocess.run(cmd, capture_output=True, text=True, timeout=args.timeout)
+    except subprocess.TimeoutExpired:
+        return None, "timeout"
+    if p.returncode != 0:
+        return None, (p.stderr.strip().splitlines() or ["exit %d" % p.returncode])[-1]
+    d = json.loads(p.stdout)
+    c = d["components"][0]
+    s = c.get("surface", {})
+    e = s.get("edge_length_over_target", {})
+    q = d.get("quality", {})
+    return {
+        "quads": c.get("quads"),
+        "median": e.get("median"),
+        "in_band": e.get("in_band"),
+        "mean_abs_log": e.get("mean_abs_log"),
+        "coarse": s.get("coarse", {}).get("used", "-"),
+        "uniform": s.get("refine", {}).get("uniform", {}).get("used", False),
+        "hexes": d.get("hexes"),
+        "min_sj": q.get("min_scaled_jacobian"),
+        "mean_sj": q.get("avg_scaled_jacobian"),
+        "seconds": sum(d.get("seconds", {}).values()),
+    }, None
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("files", nargs="*", help="surface files (default: the 10 Gmsh parts)")
+    ap.add_argument("--hex", action="store_true", help="run the hex stage too")
+    ap.add_argument("--set", action="append", default=[], help="a stage option, as hexcycle mesh --set")
+    ap.add_argument("--sizes", default="0.3,0.2,0.15,0.1")
+    ap.add_argument("--timeout", type=float, default=600)
+    ap.add_argument("--bin", default=os.path.join(ROOT, "build", "hexcycle"))
+    ap.add_argument("--json", help="write every run's figures to this file")
+    args = ap.parse_args()
+    files = args.files or [os.path.join(ROOT, "tests", "data", "surface", p + ".obj") for p in PARTS]
+    runs = [(f, float(h)) for f in files for h in args.sizes.split(",")]
+    results = {}
+    with concurrent.futures.ThreadPoolExecutor(2) as pool:
+        for (f, h), (r, err) in zip(runs, pool.map(lambda a: run_one(args, *a), runs)):
+            name = os.path.basename(f).rsplit(".", 1)[0]
+            results[f"{name} {h}"] = r
+            if r is None:
+                print(f"{name:14s} {h:5} FAILED: {err}", flush=True)
+                continue
+            line = (f"{name:14s} {h:5} quads {r['quads']:6d} median {r['median']:.3f} in-band {r['in_band']:.3f} "
+                    f"mean|log| {r['mean_abs_log']:.3f} coarse {r['coarse']:6s} uniform {'yes' if r['uniform'] else 'no ':3s}")
+            if args.hex:
+                line += f" hexes {r['hexes']:6d} SJ {r['min_sj']:.3f} / {r['mean_sj']:.2f} {r['seconds']:6.1f} s"
+            print(line, flush=True)
+    ok = [r for r in results.values() if r]
+    summary = (f"runs {len(results)} failed {len(results) - len(ok)} medians<0.8 {sum(r['median'] < 0.8 for r in ok)} "
+               f"mean in-band {sum(r['in_band'] for r in ok) / max(1, len(ok)):.3f} "
+               f"sum mean|log| {sum(r['mean_abs_log'] for r in ok):.2f} quads {sum(r['quads'] for r in ok)}")
+    if args.hex and ok:
+        summary += (f" hexes {sum(r['hexes'] for r in ok)} mean min SJ {sum(r['min_sj'] for r in ok) / len(ok):.4f} "
+                    f"min SJ<0.05 {sum(r['min_sj'] < 0.05 for r in ok)} seconds {sum(r['seconds'] for r in ok):.0f}")
+    print(summary)
+    if args.json:
+        with open(args.json, "w") as out:
+            json.dump(results, out, indent=1, sort_keys=True)
+    return 0 if len(ok) == len(results) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
