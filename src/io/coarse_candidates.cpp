@@ -95,14 +95,7 @@ nlohmann::json uniform_summary(const surface::RefineStats& stats, const Job& job
 
 // Edge length divided by the local target size: quantiles for the report.
 nlohmann::json length_ratio_summary(const SurfaceMesh& m, const surface::DensityField& field) {
-  std::vector<double> r;
-  r.reserve(m.num_edges());
-  for (EdgeId e : m.edges()) {
-    const HalfedgeId h = SurfaceMesh::halfedge(e);
-    const Vec3 a = m.position(m.from(h)), b = m.position(m.to(h));
-    const double target = field.size_at((a + b) * 0.5, m.group(m.face(h)));
-    r.push_back(norm(b - a) / target);
-  }
+  std::vector<double> r = surface::length_ratios(m, field);
   std::sort(r.begin(), r.end());
   auto q = [&](double t) { return r.empty() ? 0.0 : r[static_cast<std::size_t>(std::floor(t * static_cast<double>(r.size() - 1)))]; };
   double log_sum = 0;

@@ -108,4 +108,15 @@ double DensityField::size_at(const Vec3& p, int group) const {
   return h;
 }
 
+std::vector<double> length_ratios(const SurfaceMesh& m, const DensityField& field) {
+  std::vector<double> r;
+  r.reserve(m.num_edges());
+  for (EdgeId e : m.edges()) {
+    const HalfedgeId h = SurfaceMesh::halfedge(e);
+    const Vec3 a = m.position(m.from(h)), b = m.position(m.to(h));
+    r.push_back(norm(b - a) / field.size_at((a + b) * 0.5, m.group(m.face(h))));
+  }
+  return r;
+}
+
 }  // namespace hexcycle::surface

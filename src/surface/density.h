@@ -52,4 +52,8 @@ struct DensityField {
   bool is_uniform() const { return !keep && !samples && group_size.empty() && attractors.empty(); }
 };
 
+// Length / target size of every edge of m, in edge order: the target at the edge's midpoint, in
+// the group of the face of its first halfedge. Precondition: !field.keep. O(edges · attractors).
+std::vector<double> length_ratios(const SurfaceMesh& m, const DensityField& field);
+
 }  // namespace hexcycle::surface

@@ -47,17 +47,19 @@ std::vector<std::int64_t> chord_uniform(const SurfaceMesh& m, const ChordSet& ch
   return x;
 }
 
-// Mean |log(length / target)| over the refined edges, the target at each edge's midpoint in the
-// group of its coarse quad (refined quad f lies in coarse quad coarse_face[f]). O(n).
-double refinement_fit(const SurfaceMesh& coarse, const SurfaceMesh& refined, const std::vector<FaceId>& coarse_face,
-                      const DensityField& field) {
+// Mean |log(length / target)| over the refined edges (a refined quad has its coarse quad's group). O(n).
+double refinement_fit(const SurfaceMesh& refined, const DensityField& field) {
   double sum = 0;
-  for (EdgeId e : refined.edges()) {
-    const HalfedgeId h = SurfaceMesh::halfedge(e);
-    const Vec3 a = refined.position(refined.from(h)), b = refined.position(refined.to(h));
-    sum += std::abs(std::log(norm(b - a) / field.size_at((a + b) * 0.5, coarse.group(coarse_face[refined.face(h).idx()]))));
-  }
-  return refined.num_edges() == 0 ? 0.0 : sum / static_cast<double>(refined.num_edges());
+  const std::vector<double> r = length_ratios(refined, field);
+  for (double x : r) sum += std::abs(std::log(x));
+  return r.empty() ? 0.0 : sum / static_cast<double>(r.size());
+}
+
+// The first check a layout of x fails (its own, then Lemmas 3–4 when options.check), or "".
+std::string layout_failure(const SurfaceMesh& coarse, const detail::Layout& lay, const std::vector<std::int64_t>& x,
+                           const RefineOptions& options) {
+  if (!lay.ok || !options.check) return lay.reason;
+  return check_refinement(coarse, lay.mesh, x);
 }
 
 }  // namespace
@@ -169,15 +171,14 @@ std::optional<Candidate> uniform_candidate(const SurfaceMesh& coarse, const Chor
   c.lay = detail::layout(coarse, chords, c.x, c.d);
   stats.seconds_layout += since(t);
   t = Clock::now();
-  std::string why = c.lay.reason;
-  if (c.lay.ok && options.check) why = check_refinement(coarse, c.lay.mesh, c.x);
+  std::string why = layout_failure(coarse, c.lay, c.x, options);
   if (why.empty()) {
     if (const auto corner = straight_corner(coarse, c.lay.mesh)) why = "a straight corner at " + corner_label(*corner);
   }
   stats.seconds_checks += since(t);
-  stats.general_fit = refinement_fit(coarse, general.mesh, general.coarse_face, field);
+  stats.general_fit = refinement_fit(general.mesh, field);
   if (why.empty()) {
-    stats.uniform_fit = refinement_fit(coarse, c.lay.mesh, c.lay.coarse_face, field);
+    stats.uniform_fit = refinement_fit(c.lay.mesh, field);
     if (stats.uniform_fit >= stats.general_fit) why = "it fits the field no better";
   }
   stats.uniform_unused = why;
@@ -248,12 +249,9 @@ RefineResult refine(const SurfaceMesh& coarse, const DensityField& field, const 
       t = Clock::now();
       detail::Layout lay = detail::layout(coarse, chords, x, d);
       r.stats.seconds_layout += since(t);
-      std::string broken = lay.reason;
-      if (lay.ok && options.check) {
-        t = Clock::now();
-        broken = check_refinement(coarse, lay.mesh, x);
-        r.stats.seconds_checks += since(t);
-      }
+      t = Clock::now();
+      std::string broken = layout_failure(coarse, lay, x, options);
+      r.stats.seconds_checks += since(t);
       if (broken.empty() && attempt == 0) {
         if (const auto corner = straight_corner(coarse, lay.mesh)) {
           const std::size_t c = chord_to_copy(coarse, chords, x, lay.coarse_face, *corner, two_copies);
