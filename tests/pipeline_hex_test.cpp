@@ -35,7 +35,8 @@ io::ComponentOutcome run(const SurfaceMesh& m, const std::string& name, double s
   return io::process_component(c, name, job, 0);
 }
 
-// A bundled Gmsh part, tests/data/surface/NAME.obj, loaded as the CLI does.
+// A bundled Gmsh part, tests/data/surface/NAME.obj, loaded as the CLI loads it (io::load_model_file
+// orients and orders it like `hexcycle mesh`; the sparse triangulation depends on that order).
 SurfaceMesh gmsh_part(const std::string& name) {
   return io::load_model_file(name, std::string(HEXCYCLE_SOURCE_DIR) + "/tests/data/surface/" + name + ".obj", {}).components.at(0).mesh;
 }
@@ -191,9 +192,7 @@ TEST_CASE("Gmsh quad L-block: sparsified (§3.4), then meshed") {
 // the refined points are put back on the input, and the hex stage meshes that surface. Every
 // boundary point of the hex mesh lies on the input (one of the two triangulations of its quad).
 TEST_CASE("Gmsh quad boss: curved regions sparsified within a tolerance, put back on the input, meshed") {
-  // Loaded as the CLI loads it (io::load_model_file orients and orders it like `hexcycle mesh`).
-  const SurfaceMesh in =
-      io::load_model_file("boss", std::string(HEXCYCLE_SOURCE_DIR) + "/tests/data/surface/boss_quad.obj", {}).components.at(0).mesh;
+  const SurfaceMesh in = gmsh_part("boss_quad");
   const io::ComponentOutcome r = run(in, "boss_quad", 0.2);
   CHECK(r.json["surface"]["sparsify"]["approximated"].get<std::size_t>() > 0);
   CHECK(r.json["surface"]["project"]["folded_quads"] == 0);
@@ -232,8 +231,7 @@ TEST_CASE("Gmsh triangle L-block at 0.2: the paired sparse triangles fit the siz
 // split: fewer, longer spokes. Merges that would make a chord cross itself are split back, so
 // the coarse mesh's chords stay simple (the pipeline checks it) and the coarse scheme is found.
 TEST_CASE("Gmsh triangle notch at 0.3: coplanar sparse triangles merged, the split fits the size better, and meshes") {
-  const SurfaceMesh in =
-      io::load_model_file("notch_tri", std::string(HEXCYCLE_SOURCE_DIR) + "/tests/data/surface/notch_tri.obj", {}).components.at(0).mesh;
+  const SurfaceMesh in = gmsh_part("notch_tri");
   const io::ComponentOutcome r = run(in, "notch_tri", 0.3);
   const nlohmann::json& s = r.json["surface"];
   INFO(s.dump().substr(0, 3000));
@@ -303,7 +301,7 @@ TEST_CASE("auto pillow for quality: tried below pillow_retry_sj, and kept when i
   CHECK(with.hex->quality.min_scaled_jacobian > 0.3);
   CHECK(with.json["hex"]["pillow"]["used"] == true);
   CHECK(with.json["hex"]["pillow"]["without_min_scaled_jacobian"] == with.hex->stats.pillow_retry_min_sj);
-  // The inner copy reuses the complex glued from split parts: one more hex per surface quad.
+  // The inner copy reuses the complex glued from split parts (no new search).
   CHECK(with.json["hex"]["pillow"]["reused_split_complex"] == true);
 }
 
@@ -318,6 +316,7 @@ TEST_CASE("auto pillow for quality: off keeps the plain mesh; not kept when no b
   check_meshed(without);
   CHECK_FALSE(without.hex->stats.pillowed);
   CHECK(without.hex->quality.min_scaled_jacobian == with.hex->stats.pillow_retry_min_sj);
+  // The reused complex under the pillow: one more hex per surface quad.
   CHECK(with.hex->mesh.hexes.size() == without.hex->mesh.hexes.size() + with.surface.num_faces());
   const SurfaceMesh notch = gmsh_part("notch_quad");
   const io::ComponentOutcome kept = run(notch, "notch_quad", 0.3);
@@ -356,9 +355,7 @@ TEST_CASE("random radial spheres refined: the paired triangles' regions are the 
 TEST_CASE("Gmsh quad L-block and boss, sparsified exactly, pairs of coplanar triangles: every point on the input") {
   for (const char* name : {"lblock_quad", "boss_quad"}) {
     CAPTURE(name);
-    const SurfaceMesh in = io::load_model_file(name, std::string(HEXCYCLE_SOURCE_DIR) + "/tests/data/surface/" + name + ".obj", {})
-                               .components.at(0)
-                               .mesh;
+    const SurfaceMesh in = gmsh_part(name);
     io::Job job;
     job.surface.sparsify_tolerance = 0;
     job.surface.coarse = "pair";
