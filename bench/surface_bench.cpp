@@ -73,7 +73,7 @@ void run_case(const Case& c) {
   o.name = c.name;
   const surface::RefineResult r = surface::refine(m, c.field, o);
   const surface::RefineStats& s = r.stats;
-  const char* uniform = s.uniform_used ? "yes" : s.uniform_fit > 0 ? "no" : "-";  // "-": not laid out
+  const char* uniform = s.uniform_used ? "yes" : s.general_fit > 0 ? "no" : "-";  // "-": not laid out (general_fit is set when it is)
   std::printf("%-22s %6zu %9zu %7zu %6zu %8.3f %8.3f %8.3f %8.3f %8.3f %8.3f %9.0f %7s %s\n", c.name.c_str(), s.coarse_quads, s.quads,
               s.turning_cycles, s.paths,
               s.seconds_model, s.seconds_matching, s.seconds_decomposition, s.seconds_layout, s.seconds_checks, total.seconds(),
