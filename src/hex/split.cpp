@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "core/union_find.h"
 #include "core/topology.h"
 #include "flow/maxflow.h"
 
@@ -363,19 +364,6 @@ std::optional<Separator> find_separator(const SurfaceMesh& m, const ChordSet& ch
 // ---------------------------------------------------------------------------------- §4.2
 
 namespace {
-
-struct UnionFind {
-  std::vector<std::uint32_t> parent;
-  explicit UnionFind(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0u); }
-  std::uint32_t find(std::uint32_t x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  }
-  void unite(std::uint32_t a, std::uint32_t b) {
-    a = find(a), b = find(b);
-    if (a != b) parent[std::max(a, b)] = std::min(a, b);
-  }
-};
 
 // The disc of Algorithm 1 in the orientation of part 1 (C = c_0 c_1 … counter-clockwise in the
 // drawing, the disc on its left). Vertices: ≥ 0 the C vertex cycle[i]'s from (encoded as i), and

@@ -43,6 +43,7 @@
 #include <numeric>
 #include <stdexcept>
 
+#include "core/union_find.h"
 #include "core/errors.h"
 #include "surface/refine_detail.h"
 
@@ -51,23 +52,6 @@ namespace hexcycle::surface::detail {
 namespace {
 
 constexpr std::uint32_t kNone = UINT32_MAX;
-
-struct UnionFind {
-  std::vector<std::uint32_t> parent;
-  std::uint32_t add() {
-    parent.push_back(static_cast<std::uint32_t>(parent.size()));
-    return parent.back();
-  }
-  std::uint32_t find(std::uint32_t a) {
-    while (parent[a] != a) a = parent[a] = parent[parent[a]];
-    return a;
-  }
-  void unite(std::uint32_t a, std::uint32_t b) {
-    a = find(a);
-    b = find(b);
-    if (a != b) parent[std::max(a, b)] = std::min(a, b);
-  }
-};
 
 // A lane crossing edge e: which lane, which of its crossings (index into lane_port), and its
 // level in the frame of e's chord A (negative on A's left).
