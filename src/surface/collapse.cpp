@@ -13,49 +13,18 @@
 #include "core/errors.h"
 #include "core/topology.h"
 #include "surface/project.h"
+#include "surface/quad_soup.h"
 #include "surface/regions.h"
 
 namespace hexcycle::surface {
 
 namespace {
 
-using Quad = std::array<std::uint32_t, 4>;
-
-// The working mesh: quads over stable vertex ids (the input's; a merged vertex keeps one of
-// the two), with each quad's group and region. Vertices no quad uses are dropped when a
-// SurfaceMesh is built.
-struct State {
-  std::vector<Vec3> pos;
-  std::vector<Quad> quads;
-  std::vector<int> group;
-  std::vector<std::uint32_t> region;
-};
-
-struct Built {
-  SurfaceMesh mesh;
-  std::vector<std::uint32_t> stable;  // mesh vertex -> stable id
-  std::vector<std::uint32_t> local;   // stable id -> mesh vertex (UINT32_MAX when unused)
-};
-
-Built build(const State& s) {
-  Built b;
-  b.local.assign(s.pos.size(), UINT32_MAX);
-  PolyMesh p;
-  for (std::size_t f = 0; f < s.quads.size(); ++f) {
-    Quad q = s.quads[f];
-    for (std::uint32_t& v : q) {
-      if (b.local[v] == UINT32_MAX) {
-        b.local[v] = static_cast<std::uint32_t>(p.points.size());
-        p.points.push_back(s.pos[v]);
-        b.stable.push_back(v);
-      }
-      v = b.local[v];
-    }
-    p.add_face({q[0], q[1], q[2], q[3]}, s.group[f]);
-  }
-  b.mesh = SurfaceMesh::from_poly(p);
-  return b;
-}
+using detail::BuiltSoup;
+using detail::Quad;
+using detail::QuadSoup;
+using Built = BuiltSoup;
+using State = QuadSoup;
 
 class Collapser {
  public:
@@ -88,7 +57,7 @@ class Collapser {
   CollapseStats run(SurfaceMesh* out) {
     CollapseStats st;
     st.quads_before = s_.quads.size();
-    Built b = build(s_);
+    Built b = detail::build_soup(s_);
     std::set<std::array<std::uint32_t, 5>> refused;  // (sorted quad's stable ids, merged corner)
     for (bool first = true;; first = false) {
       const ChordSet chords = compute_chords(b.mesh);
@@ -149,7 +118,7 @@ class Collapser {
         if (taken) break;
       }
       if (!taken) break;
-      b = build(s_);
+      b = detail::build_soup(s_);
     }
     // The output's guarantees.
     if (!b.mesh.is_quad_mesh() || genus(b.mesh) != 0 || !is_connected(b.mesh)) {
@@ -188,18 +157,7 @@ class Collapser {
 
   // Smallest corner sine of quad f about the input's normal at its centre (in its region).
   double corner_sine(const SurfaceMesh& m, FaceId f, std::uint32_t region) const {
-    const std::vector<VertexId> c = m.face_vertices(f);
-    Vec3 centre;
-    for (VertexId v : c) centre += m.position(v);
-    const Vec3 n = projector_.nearest(centre * 0.25, false, region).second;
-    double worst = 1;
-    for (std::size_t k = 0; k < 4; ++k) {
-      const Vec3 p = m.position(c[k]);
-      const Vec3 a = m.position(c[(k + 1) % 4]) - p, b = m.position(c[(k + 3) % 4]) - p;
-      const double len = norm(a) * norm(b);
-      worst = std::min(worst, len > 0 ? dot(cross(a, b), n) / len : -1.0);
-    }
-    return worst;
+    return detail::quad_corner_sine(m, f, projector_, region);
   }
 
   // Removes quad q of b.mesh merging corner w into corner u, smooths, checks; on success
@@ -246,7 +204,7 @@ class Collapser {
     if (!u_fixed) t.pos[su] = projector_.nearest((s_.pos[su] + s_.pos[sw]) * 0.5, false, q_region).first;
     Built c;
     try {
-      c = build(t);
+      c = detail::build_soup(t);
     } catch (const std::exception&) {
       return false;
     }
@@ -256,57 +214,12 @@ class Collapser {
     if (find_non_simple(c.mesh) || find_3connectivity_violation(c.mesh)) return false;
     // The two rings around the merged vertex, and their quads.
     const VertexId mv(c.local[su]);
-    std::vector<VertexId> ring{mv};
-    std::set<std::uint32_t> in_ring{mv.idx()};
-    for (int step = 0; step < 2; ++step) {
-      const std::vector<VertexId> frontier = ring;
-      for (VertexId v : frontier) {
-        for (HalfedgeId h = c.mesh.halfedge(v), h0 = h;;) {
-          for (VertexId x : c.mesh.face_vertices(c.mesh.face(h))) {
-            if (in_ring.insert(x.idx()).second) ring.push_back(x);
-          }
-          h = c.mesh.rotate(h);
-          if (h == h0) break;
-        }
-      }
-    }
-    std::vector<FaceId> ring_faces;
-    for (VertexId v : ring) {
-      for (HalfedgeId h = c.mesh.halfedge(v), h0 = h;;) {
-        ring_faces.push_back(c.mesh.face(h));
-        h = c.mesh.rotate(h);
-        if (h == h0) break;
-      }
-    }
-    std::sort(ring_faces.begin(), ring_faces.end());
-    ring_faces.erase(std::unique(ring_faces.begin(), ring_faces.end()), ring_faces.end());
-    // Smoothing on the input (as project_refinement's): half way to the mean over the vertex's
-    // quads (v, a, b, c) of a + c - b, put back on the input in its region; kept when its
-    // quads' smallest corner sine stays at least the smaller of what it was and 0.5.
+    const std::vector<VertexId> ring = detail::quad_rings(c.mesh, {mv}, 2);
+    const std::vector<FaceId> ring_faces = detail::faces_at(c.mesh, ring);
+    // Smoothing on the input (as project_refinement's), in the region of each quad.
+    const auto region_of = [&](FaceId f) { return t.region[f.idx()]; };
+    detail::smooth_on_input(c.mesh, ring, [&](VertexId v) { return !is_feature(c, v); }, region_of, projector_, o_.smooth_sweeps);
     const auto sine_of = [&](FaceId f) { return corner_sine(c.mesh, f, t.region[f.idx()]); };
-    for (int sweep = 0; sweep < o_.smooth_sweeps; ++sweep) {
-      for (VertexId v : ring) {
-        if (is_feature(c, v)) continue;
-        std::vector<FaceId> fs;
-        Vec3 mean;
-        for (HalfedgeId h = c.mesh.halfedge(v), h0 = h;;) {
-          const FaceId f = c.mesh.face(h);
-          fs.push_back(f);
-          const HalfedgeId a = c.mesh.next(h), opp = c.mesh.next(a), last = c.mesh.next(opp);
-          mean += c.mesh.position(c.mesh.to(h)) + c.mesh.position(c.mesh.from(last)) - c.mesh.position(c.mesh.to(a));
-          h = c.mesh.rotate(h);
-          if (h == h0) break;
-        }
-        mean = mean / static_cast<double>(fs.size());
-        const Vec3 p = c.mesh.position(v);
-        const Vec3 target = projector_.nearest(p + (mean - p) * 0.5, false, t.region[fs[0].idx()]).first;
-        double before = 1, after = 1;
-        for (FaceId f : fs) before = std::min(before, sine_of(f));
-        c.mesh.set_position(v, target);
-        for (FaceId f : fs) after = std::min(after, sine_of(f));
-        if (after < std::min(before, 0.5)) c.mesh.set_position(v, p);
-      }
-    }
     for (FaceId f : ring_faces) {
       if (sine_of(f) < o_.min_corner_sine) return false;
     }
