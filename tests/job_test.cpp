@@ -251,6 +251,10 @@ TEST_CASE("--set STAGE.KEY=VALUE overrides stage options as the job file's stage
   io::apply_stage_settings(job, {"surface.uniform=false"});
   CHECK_FALSE(job.surface.uniform);
   CHECK(job_error_path(R"({"components": [{"file": "a.obj"}], "stages": {"surface": {"uniform": "no"}}})") == "/stages/surface/uniform");
+  CHECK(io::Job{}.surface.coarsen);
+  io::apply_stage_settings(job, {"surface.coarsen=false"});
+  CHECK_FALSE(job.surface.coarsen);
+  CHECK(job_error_path(R"({"components": [{"file": "a.obj"}], "stages": {"surface": {"coarsen": 1}}})") == "/stages/surface/coarsen");
   CHECK(error_of("hex.untangle_rounds=abc").find("expected an integer") != std::string::npos);
   CHECK(error_of("surface.nope=1").find("--set stages/surface/nope: unknown key") == 0);
   CHECK(error_of("mesh.x=1").find("--set stages/mesh: unknown key") == 0);

@@ -287,6 +287,62 @@ TEST_CASE("Gmsh quad notch at 0.15: the chord-uniform refinement fits the size, 
   CHECK(t["edge_length_over_target"]["mean_abs_log"].get<double>() > s["edge_length_over_target"]["mean_abs_log"].get<double>());
 }
 
+// Chord collapses (surface/coarsen.h) where the coarse mesh is about as fine as the size: the
+// triangle chamfer at 0.3, whose split (3 kites per sparse triangle) refines to edges 0.71 × the
+// size at the median, is coarsened and refined instead; the quad ball at 0.3, whose pairs are
+// halved by §3.1 along the chords it doubles, gets those collapsed back.
+TEST_CASE("Gmsh triangle chamfer at 0.3: the split coarsened by chord collapses fits the size better, and meshes") {
+  const SurfaceMesh in = gmsh_part("chamfer_tri");
+  const io::ComponentOutcome r = run(in, "chamfer_tri", 0.3);
+  const nlohmann::json& s = r.json["surface"];
+  INFO(s.dump().substr(0, 3000));
+  REQUIRE(s.contains("coarsen"));
+  const nlohmann::json& c = s["coarsen"];
+  CHECK(c["used"] == true);
+  CHECK(s["coarse"]["used"] == "coarsened");
+  CHECK(c["collapses"].get<int>() > 0);
+  CHECK(c["quads_after"].get<int>() < c["quads_before"].get<int>());
+  CHECK(c["predicted_fit_after"].get<double>() < c["predicted_fit_before"].get<double>());
+  CHECK(s["edge_length_over_target"]["mean_abs_log"].get<double>() < 0.95 * c["replaced_mean_abs_log"].get<double>());
+  CHECK(c["refined_min_corner_sine"].get<double>() >= 0.8 * c["replaced_min_corner_sine"].get<double>());
+  CHECK(s["coarse_scheme"]["found"] == true);
+  CHECK(s["refine"]["coarse_quads"].get<int>() == c["quads_before"].get<int>());  // the split's refinement, replaced
+  check_meshed(r);
+  CHECK(max_distance_to_input(r.surface, in) <= 1e-9);
+  io::Job off;
+  off.surface.coarsen = false;
+  off.hex.enabled = false;
+  const io::ComponentOutcome q = run(in, "chamfer_tri", 0.3, off);
+  CHECK_FALSE(q.json["surface"].contains("coarsen"));
+  CHECK(q.json["surface"]["edge_length_over_target"]["mean_abs_log"] == c["replaced_mean_abs_log"]);
+  CHECK(q.json["quads"].get<int>() > r.json["quads"].get<int>());
+}
+
+TEST_CASE("Gmsh quad ball at 0.3: the pairs' chords doubled by §3.1 collapsed again, a better fit, and meshes") {
+  const SurfaceMesh in = gmsh_part("ball_quad");
+  const io::ComponentOutcome r = run(in, "ball_quad", 0.3);
+  const nlohmann::json& s = r.json["surface"];
+  INFO(s.dump().substr(0, 3000));
+  CHECK(s["coarse"]["used"] == "pair");
+  const nlohmann::json& c = s["pair"]["coarsen"];
+  CHECK(c["collapses"].get<int>() > 0);
+  CHECK(c["quads_before"] == s["pair"]["cancel"]["quads_after"]);
+  CHECK(c["quads_after"] == s["pair"]["refine"]["coarse_quads"]);
+  CHECK(s["pair"]["coarse_scheme"]["found"] == true);
+  const double median = s["edge_length_over_target"]["median"].get<double>();
+  CHECK(median >= 0.8);
+  CHECK(median <= 1.25);
+  check_meshed(r);
+  CHECK(max_distance_to_input(r.surface, in) <= 1e-9);
+  io::Job off;
+  off.surface.coarsen = false;
+  off.hex.enabled = false;
+  const io::ComponentOutcome q = run(in, "ball_quad", 0.3, off);
+  CHECK_FALSE(q.json["surface"]["pair"].contains("coarsen"));
+  CHECK(q.json["surface"]["edge_length_over_target"]["mean_abs_log"].get<double>() >
+        s["edge_length_over_target"]["mean_abs_log"].get<double>());
+}
+
 // A pillow layer tried for quality (hex.pillow_retry_sj, 0.1): the Gmsh quad ball at 0.2 meshes
 // without one, but hexes with three faces on its smooth surface are flat (smallest scaled
 // Jacobian 0.006); with the pillow layer the smallest is about 0.4, and that mesh is kept.

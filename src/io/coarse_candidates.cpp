@@ -74,6 +74,25 @@ bool accept_candidate(CoarseCandidate& out, SurfaceMesh coarse, const surface::D
   return true;
 }
 
+// The chord collapses of surface/coarsen.h on a candidate's coarse mesh, with the report.
+surface::CoarsenResult coarsen(const SurfaceMesh& coarse, const surface::CoarseOnInput& where, const surface::SparsifyResult& sparse,
+                               const surface::DensityField& field, const Job& job, const std::string& name, nlohmann::json& report) {
+  surface::CoarsenOptions o;
+  o.name = name;
+  o.smooth_sweeps = job.surface.smooth_sweeps;
+  surface::CoarsenResult cr = surface::coarsen_chords(coarse, where, sparse, field, o);
+  const surface::CoarsenStats& cs = cr.stats;
+  report = {{"collapses", cs.collapses},         {"trials", cs.trials},
+            {"quads_before", cs.quads_before},   {"quads_after", cs.quads_after},
+            {"chords_before", cs.chords_before}, {"chords_after", cs.chords_after},
+            {"predicted_fit_before", cs.fit_before}, {"predicted_fit_after", cs.fit_after},
+            {"min_corner_sine", cs.min_corner_sine},
+            {"refused", {{"feature_line", cs.refused_feature}, {"topology", cs.refused_topology},
+                         {"corner_sine", cs.refused_corner}, {"predicted_fit", cs.refused_fit}}}};
+  if (job.output.timings) report["seconds"] = cs.seconds;
+  return cr;
+}
+
 }  // namespace
 
 surface::RefineOptions refine_options(const Job& job, const std::string& name) {
@@ -197,10 +216,8 @@ std::optional<CoarseCandidate> refine_paired(const SurfaceMesh& triangles, const
     const auto it = field.group_size.find(group_of_region[r]);
     if (it != field.group_size.end()) by_region.group_size[static_cast<int>(r)] = it->second;
   }
-  CoarseCandidate out;
-  out.rr = refine_candidate(coarse, by_region, job, name, report);
+  surface::CoarseOnInput where;
   if (sparse) {
-    surface::CoarseOnInput where;
     const auto patch = [&](FaceId f) { return patch_of_region[static_cast<std::uint32_t>(coarse.group(f))]; };
     for (FaceId f : coarse.faces()) where.face_region.push_back(patch(f));
     for (EdgeId e : coarse.edges()) {
@@ -214,14 +231,44 @@ std::optional<CoarseCandidate> refine_paired(const SurfaceMesh& triangles, const
       const Vec3& p = coarse.position(v);
       where.fixed.push_back(on_input.count({p.x, p.y, p.z}) ? 1 : 0);
     }
-    if (!project_candidate(out.rr, coarse, where, *sparse, job, report)) return std::nullopt;
+    if (job.surface.coarsen) {
+      // §3.1's split halves the pairs' quads along the chords it doubles: chord collapses
+      // (surface/coarsen.h) take back those the density does not need.
+      nlohmann::json cj;
+      surface::CoarsenResult cn = coarsen(coarse, where, *sparse, by_region, job, name, cj);
+      report["coarsen"] = cj;
+      coarse = std::move(cn.mesh);
+      where = std::move(cn.where);
+    }
   }
+  CoarseCandidate out;
+  out.rr = refine_candidate(coarse, by_region, job, name, report);
+  if (sparse && !project_candidate(out.rr, coarse, where, *sparse, job, report)) return std::nullopt;
   for (FaceId f : out.rr.mesh.faces()) {
     out.rr.mesh.set_group(f, group_of_region[static_cast<std::uint32_t>(coarse.group(out.rr.coarse_face[f.idx()]))]);
   }
   for (FaceId f : coarse.faces()) coarse.set_group(f, group_of_region[static_cast<std::uint32_t>(coarse.group(f))]);
   if (!accept_candidate(out, std::move(coarse), field, fit_to_beat, "its edges fit the density no better", job, name, group,
                         report)) {
+    return std::nullopt;
+  }
+  return out;
+}
+
+std::optional<CoarseCandidate> refine_coarsened(const SurfaceMesh& split, const surface::SparsifyResult& sparse,
+                                                const surface::DensityField& field, const Job& job, const std::string& name,
+                                                int group, double fit_to_beat, nlohmann::json& report) {
+  surface::CoarsenResult cr = coarsen(split, surface::split_on_input(split, sparse), sparse, field, job, name, report);
+  const surface::CoarsenStats& cs = cr.stats;
+  if (cs.collapses == 0) {
+    report["unused"] = "no chord collapse is valid and predicted to fit the density better";
+    return std::nullopt;
+  }
+  CoarseCandidate out;
+  out.rr = refine_candidate(cr.mesh, field, job, name, report);
+  if (!project_candidate(out.rr, cr.mesh, cr.where, sparse, job, report)) return std::nullopt;
+  if (!accept_candidate(out, std::move(cr.mesh), field, fit_to_beat, "its edges fit the density less than 5 % better", job, name,
+                        group, report)) {
     return std::nullopt;
   }
   return out;

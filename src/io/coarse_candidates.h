@@ -13,6 +13,7 @@
 #include "core/surface_mesh.h"
 #include "hex/scheme.h"
 #include "io/job.h"
+#include "surface/coarsen.h"
 #include "surface/density.h"
 #include "surface/merge.h"
 #include "surface/refine.h"
@@ -61,5 +62,15 @@ std::optional<CoarseCandidate> refine_merged(const surface::MergeResult& merged,
 std::optional<CoarseCandidate> refine_paired(const SurfaceMesh& triangles, const surface::SparsifyResult* sparse,
                                              const surface::DensityField& field, const Job& job, const std::string& name,
                                              int group, double fit_to_beat, nlohmann::json& report);
+
+// A refinement over the split of the sparse triangles (`split`, quadrangulate's output over
+// sparse.mesh) coarsened by chord collapses first (surface/coarsen.h), put back on the input:
+// used when its edges fit the density better than fit_to_beat and its coarse mesh has a scheme
+// (a capped search, as for the pairs). No result (the reason in report["unused"]) when no
+// collapse is taken, the refinement folds a quad when put back, it fits no better or there is
+// no scheme. Throws MeshingError from the stages it runs.
+std::optional<CoarseCandidate> refine_coarsened(const SurfaceMesh& split, const surface::SparsifyResult& sparse,
+                                                const surface::DensityField& field, const Job& job, const std::string& name,
+                                                int group, double fit_to_beat, nlohmann::json& report);
 
 }  // namespace hexcycle::io

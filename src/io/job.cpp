@@ -132,10 +132,11 @@ void parse_stages(const Node& s, Job& job) {
   if (s.has("surface")) {
     const Node su = s.at("surface");
     su.expect_object({"modify", "sparsify", "plane_angle", "sparsify_min_angle", "sparsify_tolerance", "sparsify_tolerance_alt", "sparsify_max_edge",
-                      "sharp_angle", "smooth_sweeps", "cancel", "coarse", "merge", "uniform"});
+                      "sharp_angle", "smooth_sweeps", "cancel", "coarse", "merge", "uniform", "coarsen"});
     if (su.has("modify")) job.surface.modify = su.at("modify").boolean();
     if (su.has("merge")) job.surface.merge = su.at("merge").boolean();
     if (su.has("uniform")) job.surface.uniform = su.at("uniform").boolean();
+    if (su.has("coarsen")) job.surface.coarsen = su.at("coarsen").boolean();
     if (su.has("cancel")) {
       job.surface.cancel = su.at("cancel").str();
       if (job.surface.cancel != "collapse" && job.surface.cancel != "collapse_split" && job.surface.cancel != "split") {

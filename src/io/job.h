@@ -56,6 +56,8 @@ struct SurfaceStageOptions {
   bool merge = true;              // the split's sparse triangles merged into convex coplanar polygons first (surface/merge.h)
   bool uniform = true;            // each refinement also lays out the chord-uniform one and keeps it when it fits
                                   // the density better (surface/refine.h)
+  bool coarsen = true;            // when a sparsified surface's edges come out short, the split also coarsened by
+                                  // chord collapses and refined (surface/coarsen.h), kept when it fits better
 };
 
 struct LoadStageOptions {

@@ -364,6 +364,9 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
           }
           break;
         }
+        // The split of the sparse triangles, for coarsening it by chord collapses below.
+        std::optional<SurfaceMesh> split_coarse;
+        if (sparse && sjob.surface.coarsen) split_coarse = mesh;
         surface::RefineResult rr = surface::refine(mesh, field, refine_options(sjob, c.name));
         surf["refine"] = {{"coarse_quads", rr.stats.coarse_quads}, {"quads", rr.stats.quads},
                           {"matching_cost", rr.stats.matching_cost}, {"canonical_cycles", rr.stats.canonical_cycles},
@@ -480,6 +483,49 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
           }
           surf["coarse"] = choice;
           surf["pair"] = pr;
+        }
+        if (split_coarse && surf["edge_length_over_target"]["median"].get<double>() < 0.8) {
+          // Edges still short: the split coarsened by chord collapses (surface/coarsen.h), used when it
+          // fits the density at least 5 % better than what was chosen.
+          nlohmann::json cj;
+          std::optional<CoarseCandidate> coarsened;
+          const double fit = surf["edge_length_over_target"]["mean_abs_log"].get<double>();
+          try {
+            coarsened = refine_coarsened(*split_coarse, *sparse, field, sjob, c.name, group, kClearGain * fit, cj);
+          } catch (const MeshingError& e) {
+            cj["unused"] = e.what();
+          }
+          if (coarsened) {
+            // Fewer, larger coarse quads can turn sharper: the same guard as the second tolerance's.
+            const double sine = min_corner_sine(coarsened->rr.mesh), current = min_corner_sine(mesh);
+            cj["refined_min_corner_sine"] = sine;
+            cj["replaced_min_corner_sine"] = current;
+            if (sine < 0.8 * current) {
+              cj["unused"] = "its smallest corner sine is lower";
+              coarsened.reset();
+            }
+          }
+          cj["used"] = coarsened.has_value();
+          if (coarsened) {
+            spdlog::info("{}: coarsened the split by {} chord collapses ({} -> {} coarse quads), refined to {} quads: mean "
+                         "|log(length / target)| {:.3f} against {:.3f}",
+                         c.name, cj["collapses"].get<std::size_t>(), cj["quads_before"].get<std::size_t>(),
+                         cj["quads_after"].get<std::size_t>(), coarsened->rr.mesh.num_faces(),
+                         coarsened->length["mean_abs_log"].get<double>(), fit);
+            cj["replaced_mean_abs_log"] = fit;
+            mesh = std::move(coarsened->rr.mesh);
+            if (sjob.hex.enabled) {
+              lemma5 = std::move(coarsened->lemma5);
+              surf["coarse_scheme"] = cj["coarse_scheme"];
+            }
+            surf["edge_length_over_target"] = coarsened->length;
+            if (surf.contains("coarse")) surf["coarse"]["used"] = "coarsened";
+            if (surf.contains("merge") && surf["merge"]["used"].get<bool>()) {
+              surf["merge"]["used"] = false;
+              surf["merge"]["unused"] = "the coarsened split fits better";
+            }
+          }
+          surf["coarsen"] = cj;
         }
         break;
       }

@@ -57,7 +57,9 @@ class Coarsener {
     st.chords_before = compute_chords(b.mesh).chords.size();
     st.fit_before = fit;
     std::set<std::vector<Pair>> refused;  // chords (by their rungs' stable ids) refused since their rungs last moved
-    while (st.trials < o_.max_trials) {
+    const std::size_t max_trials =
+        std::min(o_.max_trials, static_cast<std::size_t>(o_.max_work / static_cast<double>(std::max<std::size_t>(1, st.quads_before))));
+    while (st.trials < max_trials) {
       const ChordSet cs = compute_chords(b.mesh);
       std::vector<std::pair<double, std::size_t>> candidates;
       for (std::size_t i = 0; i < cs.chords.size(); ++i) {
@@ -73,7 +75,7 @@ class Coarsener {
         for (HalfedgeId h : cs.chords[i].crossed) key.push_back(sorted_pair(b.stable[b.mesh.from(h).idx()], b.stable[b.mesh.to(h).idx()]));
         std::sort(key.begin(), key.end());
         if (refused.count(key)) continue;
-        if (st.trials >= o_.max_trials) break;
+        if (st.trials >= max_trials) break;
         ++st.trials;
         std::vector<std::uint32_t> touched;
         if (try_collapse(b, cs.chords[i], &fit, &touched, &st)) {
