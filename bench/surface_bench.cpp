@@ -15,6 +15,8 @@
 // A fifth and a sixth time the pairing of triangles (surface/pair.h) and the merging of coplanar
 // triangles into polygons (surface/merge.h): cubed spheres and box grids with their quads cut in
 // two, and the boss's sparse triangles.
+// A seventh times the chord collapses (surface/coarsen.h): box grids of about 1e3, 1e4 and 1e5
+// quads coarsened towards 2.5 cells, and the split of the boss's sparse triangles at 0.3.
 // Each case runs in its own child process so that its peak resident memory is its own.
 // --sweep N instead refines N graded instances (boxes, cubed spheres, an O-grid cylinder; one or
 // two point/box attractors of random place, size, radius and growth, seeded by the instance
@@ -38,6 +40,7 @@
 #include "core/shapes.h"
 #include "core/surface_mesh.h"
 #include "io/model.h"
+#include "surface/coarsen.h"
 #include "surface/collapse.h"
 #include "surface/merge.h"
 #include "surface/pair.h"
@@ -176,6 +179,15 @@ void run_pair_case(const std::string& name, const SurfaceMesh& tri, const std::v
   std::fflush(stdout);
 }
 
+// Chord collapses (surface/coarsen.h) of a coarse mesh on its input towards size h.
+void run_coarsen_case(const std::string& name, const SurfaceMesh& m, const surface::CoarseOnInput& where,
+                      const surface::SparsifyResult& sparse, double h) {
+  const surface::CoarsenResult r = surface::coarsen_chords(m, where, sparse, uniform(h));
+  const surface::CoarsenStats& s = r.stats;
+  std::printf("%-22s %9zu %7zu %9zu %7zu %9zu %6.3f %6.3f %9.3f %9.0f\n", name.c_str(), s.quads_before, s.chords_before,
+              s.collapses, s.trials, s.quads_after, s.fit_before, s.fit_after, s.seconds, bench::peak_rss_mib());
+}
+
 // Merging coplanar triangles into convex polygons (surface/merge.h).
 void run_merge_case(const std::string& name, const SurfaceMesh& tri, const std::vector<char>& feature) {
   const bench::Stopwatch clock;
@@ -303,5 +315,25 @@ int main(int argc, char** argv) {
       run_merge_case(name, sp.mesh, sp.feature_edge);
     });
   }
+  std::printf("\n%-22s %9s %7s %9s %7s %9s %6s %6s %9s %9s\n", "coarsen", "quads", "chords", "collapses", "trials", "quads_out",
+              "fit", "fit_out", "total_s", "peak_MiB");
+  for (int n : {13, 41, 129}) {
+    if (static_cast<std::size_t>(6 * n * n) > max_quads * 11 / 10) continue;
+    const std::string name = "box n=" + std::to_string(n);
+    bench::run_in_child(name, 22, [&] {
+      const SurfaceMesh m = SurfaceMesh::from_poly(box_surface(n, n, n));
+      std::vector<std::uint32_t> region;
+      for (FaceId f : m.faces()) region.push_back(static_cast<std::uint32_t>(m.group(f)));
+      const surface::SelfInput self = surface::self_input(m, region);
+      run_coarsen_case(name, m, self.where, self.sparse, 2.5 / n);
+    });
+  }
+  bench::run_in_child("boss split 0.3", 22, [&] {
+    const surface::SparsifyResult sp = sparse_boss(0.3);
+    surface::QuadrangulateOptions qo;
+    qo.shaped_triangles = true;
+    const SurfaceMesh split = surface::quadrangulate(sp.mesh, qo).mesh;
+    run_coarsen_case("boss split 0.3", split, surface::split_on_input(split, sp), sp, 0.3);
+  });
   return 0;
 }

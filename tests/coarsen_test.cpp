@@ -6,6 +6,7 @@
 #include <map>
 #include <numbers>
 #include <set>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -23,32 +24,11 @@ using namespace hexcycle;
 
 namespace {
 
-// A quad mesh that is its own input: its quads cut in two are the input triangles, its face
-// groups the regions, the edges between groups the feature lines, every vertex fixed.
-struct OnItself {
-  surface::SparsifyResult sparse;
-  surface::CoarseOnInput where;
-};
-
-OnItself on_itself(const SurfaceMesh& m) {
-  OnItself o;
-  for (VertexId v : m.vertices()) o.sparse.input_triangles.points.push_back(m.position(v));
-  for (FaceId f : m.faces()) {
-    const std::vector<VertexId> v = m.face_vertices(f);
-    o.sparse.input_triangles.add_face({v[0].idx(), v[1].idx(), v[2].idx()}, m.group(f));
-    o.sparse.input_triangles.add_face({v[0].idx(), v[2].idx(), v[3].idx()}, m.group(f));
-    const auto region = static_cast<std::uint32_t>(m.group(f));
-    o.sparse.input_patch.insert(o.sparse.input_patch.end(), 2, region);
-    o.where.face_region.push_back(region);
-  }
-  for (EdgeId e : m.edges()) {
-    const HalfedgeId h = SurfaceMesh::halfedge(e);
-    const bool feature = m.group(m.face(h)) != m.group(m.face(SurfaceMesh::twin(h)));
-    o.where.feature_edge.push_back(feature ? 1 : 0);
-    if (feature) o.sparse.input_features.push_back({m.position(m.from(h)), m.position(m.to(h))});
-  }
-  o.where.fixed.assign(m.num_vertices(), 1);
-  return o;
+// A quad mesh that is its own input, its face groups the regions.
+surface::SelfInput on_itself(const SurfaceMesh& m) {
+  std::vector<std::uint32_t> region;
+  for (FaceId f : m.faces()) region.push_back(static_cast<std::uint32_t>(m.group(f)));
+  return surface::self_input(m, region);
 }
 
 surface::DensityField uniform(double size) {
@@ -178,7 +158,7 @@ void check_features_kept(const SurfaceMesh& in, const std::vector<char>& in_feat
 TEST_CASE("chord collapses coarsen a fine box grid towards the size, keeping its faces, edges and corners") {
   const Box box{{3, 2, 1}};
   const SurfaceMesh in = test::build(box_surface(12, 8, 4, 3, 2, 1));  // cells of 0.25
-  const OnItself o = on_itself(in);
+  const surface::SelfInput o = on_itself(in);
   const surface::DensityField field = uniform(0.6);
   const surface::CoarsenResult r = surface::coarsen_chords(in, o.where, o.sparse, field);
   check_mesh(r.mesh);
@@ -219,7 +199,7 @@ TEST_CASE("chord collapses coarsen a fine box grid towards the size, keeping its
 TEST_CASE("chord collapses never merge two feature lines: a thin plate keeps one cell across its rim") {
   const Box box{{2, 2, 0.2}};
   const SurfaceMesh in = test::build(box_surface(8, 8, 2, 2, 2, 0.2));  // rim 2 cells of 0.1 high
-  const OnItself o = on_itself(in);
+  const surface::SelfInput o = on_itself(in);
   const surface::CoarsenResult r = surface::coarsen_chords(in, o.where, o.sparse, uniform(0.5));
   check_mesh(r.mesh);
   check_box(in, r, box);
@@ -244,7 +224,7 @@ TEST_CASE("chord collapses keep the corners of a staircase feature line") {
     if (i + j < 5) p.face_group[f] = 7;
   }
   const SurfaceMesh in = test::build(p);
-  const OnItself o = on_itself(in);
+  const surface::SelfInput o = on_itself(in);
   const surface::CoarsenResult r = surface::coarsen_chords(in, o.where, o.sparse, uniform(1.0));
   check_mesh(r.mesh);
   CHECK(r.stats.collapses > 0);
@@ -254,7 +234,7 @@ TEST_CASE("chord collapses keep the corners of a staircase feature line") {
 
 TEST_CASE("chord collapses leave a grid at the size as it is, and refuse bad input") {
   const SurfaceMesh in = test::build(box_surface(4, 4, 4));
-  const OnItself o = on_itself(in);
+  const surface::SelfInput o = on_itself(in);
   const surface::CoarsenResult r = surface::coarsen_chords(in, o.where, o.sparse, uniform(0.25));
   CHECK(r.stats.collapses == 0);
   CHECK(r.mesh.to_poly().face_verts == in.to_poly().face_verts);
@@ -264,12 +244,13 @@ TEST_CASE("chord collapses leave a grid at the size as it is, and refuse bad inp
   PolyMesh uneven = box_surface(3, 2, 2, 3, 2, 2);
   for (Vec3& q : uneven.points) q.x = q.x < 0.5 ? 0 : q.x < 1.5 ? 1.15 : q.x < 2.5 ? 1.85 : 3;
   const SurfaceMesh rows = test::build(uneven);
-  const OnItself orows = on_itself(rows);
+  const surface::SelfInput orows = on_itself(rows);
   const surface::CoarsenResult rr = surface::coarsen_chords(rows, orows.where, orows.sparse, uniform(1));
   CHECK(rr.stats.collapses == 0);
   CHECK(rr.stats.trials == 1);
   CHECK(rr.stats.refused_fit == 1);
 
+  CHECK_THROWS_AS(surface::self_input(in, {}), std::logic_error);
   surface::DensityField keep;
   CHECK_THROWS_AS(surface::coarsen_chords(in, o.where, o.sparse, keep), MeshingError);
   surface::CoarseOnInput short_where = o.where;
@@ -277,7 +258,7 @@ TEST_CASE("chord collapses leave a grid at the size as it is, and refuse bad inp
   CHECK_THROWS_AS(surface::coarsen_chords(in, short_where, o.sparse, uniform(1)), MeshingError);
   const SurfaceMesh crossing = test::build(test::random_radial_sphere(2, 1));
   REQUIRE(compute_chords(crossing).self_intersecting() > 0);
-  const OnItself oc = on_itself(crossing);
+  const surface::SelfInput oc = on_itself(crossing);
   try {
     surface::coarsen_chords(crossing, oc.where, oc.sparse, uniform(1));
     FAIL("a self-intersecting chord was accepted");

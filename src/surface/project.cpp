@@ -181,6 +181,28 @@ CoarseOnInput split_on_input(const SurfaceMesh& coarse, const SparsifyResult& sp
   return quadrangulation_on_input(coarse, sparse.mesh, sparse.face_patch, sparse.feature_edge);
 }
 
+SelfInput self_input(const SurfaceMesh& m, const std::vector<std::uint32_t>& region) {
+  if (region.size() != m.num_faces()) throw std::logic_error("self_input: one region per face expected");
+  SelfInput o;
+  for (VertexId v : m.vertices()) o.sparse.input_triangles.points.push_back(m.position(v));
+  for (FaceId f : m.faces()) {
+    const std::vector<VertexId> v = m.face_vertices(f);
+    if (v.size() != 4) throw std::logic_error("self_input: the surface is not all quads");
+    o.sparse.input_triangles.add_face({v[0].idx(), v[1].idx(), v[2].idx()}, m.group(f));
+    o.sparse.input_triangles.add_face({v[0].idx(), v[2].idx(), v[3].idx()}, m.group(f));
+    o.sparse.input_patch.insert(o.sparse.input_patch.end(), 2, region[f.idx()]);
+  }
+  o.where.face_region = region;
+  for (EdgeId e : m.edges()) {
+    const HalfedgeId h = SurfaceMesh::halfedge(e);
+    const bool feature = region[m.face(h).idx()] != region[m.face(SurfaceMesh::twin(h)).idx()];
+    o.where.feature_edge.push_back(feature ? 1 : 0);
+    if (feature) o.sparse.input_features.push_back({m.position(m.from(h)), m.position(m.to(h))});
+  }
+  o.where.fixed.assign(m.num_vertices(), 1);
+  return o;
+}
+
 ProjectStats project_refinement(SurfaceMesh& refined, const std::vector<FaceId>& coarse_face, const SurfaceMesh& coarse,
                                 const std::vector<std::int64_t>& subdivisions, const CoarseOnInput& where,
                                 const SparsifyResult& sparse, int smooth_sweeps) {

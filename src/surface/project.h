@@ -83,6 +83,16 @@ CoarseOnInput quadrangulation_on_input(const SurfaceMesh& coarse, const SurfaceM
 // sparse.feature_edge). O(n).
 CoarseOnInput split_on_input(const SurfaceMesh& coarse, const SparsifyResult& sparse);
 
+// A quad mesh that is its own input (for coarsen_chords or project_refinement on a surface that
+// was not sparsified): its quads cut in two along v0-v2 are the input triangles, region[f] the
+// region of face f, the edges between regions the feature lines, every vertex fixed. Throws
+// std::logic_error when region has another size or a face is not a quad. O(n).
+struct SelfInput {
+  SparsifyResult sparse;  // input_triangles, input_patch and input_features set
+  CoarseOnInput where;
+};
+SelfInput self_input(const SurfaceMesh& m, const std::vector<std::uint32_t>& region);
+
 // Puts the points of `refined` that are not fixed coarse vertices back on the input (sparse's
 // input triangles, regions and feature lines: a sparsification with approximation). `refined`
 // is refine's output over `coarse` (ids: coarse vertices, subdivisions[e] points per coarse edge
