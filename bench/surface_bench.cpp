@@ -60,12 +60,7 @@ struct Case {
   std::size_t expected_quads;  // for --max-quads
 };
 
-surface::DensityField uniform(double h) {
-  surface::DensityField f;
-  f.keep = false;
-  f.size = h;
-  return f;
-}
+surface::DensityField uniform(double h) { return surface::DensityField::uniform(h); }
 
 void run_case(const Case& c) {
   bench::Stopwatch total;

@@ -31,12 +31,7 @@ surface::SelfInput on_itself(const SurfaceMesh& m) {
   return surface::self_input(m, region);
 }
 
-surface::DensityField uniform(double size) {
-  surface::DensityField f;
-  f.keep = false;
-  f.size = size;
-  return f;
-}
+surface::DensityField uniform(double size) { return surface::DensityField::uniform(size); }
 
 // The smallest corner sine of a quad about its Newell normal (planar quads here).
 double min_sine(const SurfaceMesh& m) {

@@ -231,9 +231,7 @@ TEST_CASE("Lemma 5 with a split coarse complex: the inserted curves peeled, the 
   // chords is a scheme to hand over. Its refinement's inserted curves, peeled in reverse insertion
   // order, leave the cubed sphere's connectivity, which is split and glued on.
   const SurfaceMesh coarse = test::build(cubed_sphere(4));
-  surface::DensityField uniform;
-  uniform.keep = false;
-  uniform.size = 0.2;
+  surface::DensityField uniform = surface::DensityField::uniform(0.2);
   const surface::RefineResult rr = surface::refine(coarse, uniform);
   const Scheme order = io::lemma5_scheme(coarse, rr, {0, 0, 0}, "lemma5", nullptr);  // coarse part: no scheme
   REQUIRE(order.inserted > 0);
@@ -281,9 +279,7 @@ TEST_CASE("mesh_component takes the Lemma 5 way when the geometric peel of a ref
   // (no coarse scheme to follow). The Lemma 5 complex meshes it: the coarse surface's own complex
   // (with a §4 split) glued under the inserted curves' sheets.
   const SurfaceMesh coarse = surface::cancel_self_intersections(test::build(test::random_radial_sphere(1, 7))).mesh;
-  surface::DensityField field;
-  field.keep = false;
-  field.size = 0.25;
+  const surface::DensityField field = surface::DensityField::uniform(0.25);
   const surface::RefineResult rr = surface::refine(coarse, field);
   Scheme order = io::lemma5_scheme(coarse, rr, {0, 0, 0}, "lemma5", nullptr);
   order.order.resize(order.inserted);
@@ -336,9 +332,7 @@ TEST_CASE("without a complex of the coarse mesh the Lemma 5 retry is skipped, an
   // Lemma 5 order has the inserted curves but no coarse scheme, and the coarse mesh itself finds
   // no complex. A retry with the Lemma 5 complex first would repeat the attempt that failed.
   const SurfaceMesh coarse = data_surface("scheme/no_scheme.obj");
-  surface::DensityField field;
-  field.keep = false;
-  field.size = 0.3;
+  const surface::DensityField field = surface::DensityField::uniform(0.3);
   const surface::RefineResult rr = surface::refine(coarse, field);
   const Scheme order = io::lemma5_scheme(coarse, rr, {0, 0, 0}, "no_scheme", nullptr);
   REQUIRE(order.inserted > 0);

@@ -191,9 +191,7 @@ TEST_CASE("hints order the search and a bad hint is rejected") {
 // size 0.25, a graded box (point attractor), two cancelled random surfaces at size 0.15 (at 0.25
 // the refinement model leaves every chord of seed 3 frozen).
 std::pair<SurfaceMesh, surface::RefineResult> lemma5_refinement(int which) {
-  surface::DensityField uniform;
-  uniform.keep = false;
-  uniform.size = 0.25;
+  surface::DensityField uniform = surface::DensityField::uniform(0.25);
   surface::DensityField graded = uniform;
   graded.size = 0.4;
   graded.attractors.push_back({surface::Attractor::Kind::point, {1, 1, 1}, {}, 0.3, 0.1, 1.3});

@@ -344,12 +344,7 @@ void check_decomposition(const SurfaceMesh& m, const std::vector<std::int64_t>& 
   CHECK(sum == x);
 }
 
-DensityField uniform(double h) {
-  DensityField f;
-  f.keep = false;
-  f.size = h;
-  return f;
-}
+DensityField uniform(double h) { return DensityField::uniform(h); }
 
 double median_ratio(const SurfaceMesh& m, const DensityField& f) {
   std::vector<double> r;

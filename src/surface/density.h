@@ -48,6 +48,13 @@ struct DensityField {
 
   // Target edge length at p on a face of `group`. Precondition: !keep. O(#attractors).
   double size_at(const Vec3& p, int group) const;
+  // A uniform field of target edge length `size` (not keep). O(1).
+  static DensityField uniform(double size) {
+    DensityField f;
+    f.keep = false;
+    f.size = size;
+    return f;
+  }
   // One size everywhere: no samples, no group sizes, no attractors.
   bool is_uniform() const { return !keep && !samples && group_size.empty() && attractors.empty(); }
 };
