@@ -392,7 +392,7 @@ TEST_CASE("sparsify moves curved regions within the tolerance; refined points go
                                      (dir / "job.json").string()))
         .report["components"][0];
   };
-  const nlohmann::json a = run(0.2, R"({"sparsify_tolerance_alt": 0})");
+  const nlohmann::json a = run(0.2, R"({"sparsify_tolerance_alt": 0, "sparsify_min_angle_alt": 0})");
   const nlohmann::json e = run(0.2, R"({"sparsify_tolerance": 0})");
   CHECK(a["surface"]["sparsify"]["approximated"].get<std::size_t>() > 0);
   CHECK(a["surface"]["sparsify"]["max_deviation"].get<double>() <= 0.25 * 0.2);
@@ -408,7 +408,7 @@ TEST_CASE("sparsify moves curved regions within the tolerance; refined points go
   // that tolerance, and that fits the boss at 0.2 more than 5 % better with the same smallest
   // corner sine: it is used, within its own tolerance.
   CHECK(io::Job{}.surface.sparsify_tolerance_alt == 0.4);
-  const nlohmann::json t2 = run(0.2, R"({"sparsify_tolerance_alt": 0.4})");
+  const nlohmann::json t2 = run(0.2, R"({"sparsify_tolerance_alt": 0.4, "sparsify_min_angle_alt": 0})");
   const nlohmann::json& alt = t2["surface"]["tolerance_alt"];
   INFO(alt.dump());
   CHECK(alt["used"] == true);
@@ -420,6 +420,29 @@ TEST_CASE("sparsify moves curved regions within the tolerance; refined points go
   CHECK(t2["surface"]["sparsify"]["max_deviation"].get<double>() > a["surface"]["sparsify"]["max_deviation"].get<double>());
   CHECK(t2["chords"]["self_intersecting"] == 0);
   CHECK(t2["quads"] != a["quads"]);
+  // With sparsify_min_angle_alt 15 (the default since session 21) the stage runs once more from
+  // there with sparse triangles of angles down to 15 degrees: fewer, larger triangles, a fit more
+  // than 5 % better again and a median in the band.
+  CHECK(io::Job{}.surface.sparsify_min_angle_alt == 15);
+  const nlohmann::json t3 = run(0.2, "{}");
+  const nlohmann::json& angle = t3["surface"]["min_angle_alt"];
+  INFO(angle.dump());
+  CHECK(angle["used"] == true);
+  CHECK(angle["min_angle"] == 15);
+  CHECK(t3["surface"]["tolerance_alt"] == alt);  // the pass before, reported as it was
+  CHECK(angle["first_mean_abs_log"] == t2["surface"]["edge_length_over_target"]["mean_abs_log"]);
+  CHECK(angle["mean_abs_log"].get<double>() < 0.95 * angle["first_mean_abs_log"].get<double>());
+  CHECK(angle["min_corner_sine"].get<double>() >= 0.8 * angle["first_min_corner_sine"].get<double>());
+  CHECK(t3["surface"]["edge_length_over_target"]["mean_abs_log"] == angle["mean_abs_log"]);
+  const double median = t3["surface"]["edge_length_over_target"]["median"].get<double>();
+  CHECK(median >= 0.8);
+  CHECK(median <= 1.25);
+  CHECK(t3["surface"]["sparsify"]["min_angle"].get<double>() >= 15 - 1e-9);
+  CHECK(t3["surface"]["sparsify"]["min_angle"].get<double>() < 20);
+  CHECK(t3["surface"]["sparsify"]["max_deviation"].get<double>() <= 0.4 * 0.2);  // with the tolerance before
+  CHECK(t3["chords"]["self_intersecting"] == 0);
+  CHECK(job_error_path(R"({"components": [{"file": "a.obj"}], "stages": {"surface": {"sparsify_min_angle_alt": 50}}})") ==
+        "/stages/surface/sparsify_min_angle_alt");
   // An exact sparsification has nothing to try again.
   CHECK_FALSE(e["surface"].contains("tolerance_alt"));
   CHECK(job_error_path(R"({"components": [{"file": "a.obj"}], "stages": {"surface": {"sparsify_tolerance_alt": 2}}})") ==

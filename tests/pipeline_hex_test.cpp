@@ -293,7 +293,9 @@ TEST_CASE("Gmsh quad notch at 0.15: the chord-uniform refinement fits the size, 
 // halved by §3.1 along the chords it doubles, gets those collapsed back.
 TEST_CASE("Gmsh triangle chamfer at 0.3: the split coarsened by chord collapses fits the size better, and meshes") {
   const SurfaceMesh in = gmsh_part("chamfer_tri");
-  const io::ComponentOutcome r = run(in, "chamfer_tri", 0.3);
+  io::Job job;  // without the pass with smaller sparse angles, which fits better still (job_test)
+  job.surface.sparsify_min_angle_alt = 0;
+  const io::ComponentOutcome r = run(in, "chamfer_tri", 0.3, job);
   const nlohmann::json& s = r.json["surface"];
   INFO(s.dump().substr(0, 3000));
   REQUIRE(s.contains("coarsen"));
@@ -309,13 +311,28 @@ TEST_CASE("Gmsh triangle chamfer at 0.3: the split coarsened by chord collapses 
   CHECK(s["refine"]["coarse_quads"].get<int>() == c["quads_before"].get<int>());  // the split's refinement, replaced
   check_meshed(r);
   CHECK(max_distance_to_input(r.surface, in) <= 1e-9);
-  io::Job off;
+  io::Job off = job;
   off.surface.coarsen = false;
   off.hex.enabled = false;
   const io::ComponentOutcome q = run(in, "chamfer_tri", 0.3, off);
   CHECK_FALSE(q.json["surface"].contains("coarsen"));
   CHECK(q.json["surface"]["edge_length_over_target"]["mean_abs_log"] == c["replaced_mean_abs_log"]);
   CHECK(q.json["quads"].get<int>() > r.json["quads"].get<int>());
+  // With the defaults the pass with sparse angles down to 15 degrees follows and fits better
+  // still, by less than 5 %: taken (any gain counts for that last pass), the median in the band.
+  io::Job surface_only;
+  surface_only.hex.enabled = false;
+  const io::ComponentOutcome d = run(in, "chamfer_tri", 0.3, surface_only);
+  const nlohmann::json& a = d.json["surface"]["min_angle_alt"];
+  INFO(a.dump());
+  CHECK(a["used"] == true);
+  CHECK(a["first_mean_abs_log"] == s["edge_length_over_target"]["mean_abs_log"]);
+  CHECK(a["mean_abs_log"].get<double>() < a["first_mean_abs_log"].get<double>());
+  CHECK(a["mean_abs_log"].get<double>() > 0.95 * a["first_mean_abs_log"].get<double>());
+  const double median_d = d.json["surface"]["edge_length_over_target"]["median"].get<double>();
+  CHECK(median_d >= 0.8);
+  CHECK(median_d <= 1.25);
+  CHECK(d.json["chords"]["self_intersecting"] == 0);
 }
 
 TEST_CASE("Gmsh quad ball at 0.3: the pairs' chords doubled by §3.1 collapsed again, a better fit, and meshes") {

@@ -44,6 +44,8 @@ struct SurfaceStageOptions {
   double sparsify_tolerance = 0.25; // × target size: sparsify may move the surface this far (0: exactly)
   double sparsify_tolerance_alt = 0.4; // a second tolerance tried when curved regions were coarsened and the
                                        // median edge length came out below 0.8 × the target (0: none)
+  double sparsify_min_angle_alt = 15;  // degrees: a second smallest angle tried when the edges still came out short
+                                       // (median length / target below 0.8); 0: off
   double sparsify_max_edge = 3;   // × target size: longest edge a removal that moves the surface makes
   double sharp_angle = 30;        // degrees: input edges bending more are feature lines when sparsify moves the surface
   std::string cancel = "collapse"; // kept density: "collapse" self-crossings first (surface/collapse.h) and double the

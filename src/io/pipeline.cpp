@@ -532,46 +532,72 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
   };
   try {
     surface_stage(job);
-    const double alt = job.surface.sparsify_tolerance_alt;
-    if (alt > 0 && alt != job.surface.sparsify_tolerance && surf.contains("sparsify") && surf["sparsify"]["used"].get<bool>() &&
-        surf["sparsify"]["approximated"].get<std::size_t>() > 0 && !surf["sparsify"].contains("approximation_refused") &&
-        surf["edge_length_over_target"]["median"].get<double>() < 0.8) {
-      // Curved regions were coarsened and the edges came out short: the stage once more with the
-      // other tolerance, used when its edges fit the density at least 5 % better and its smallest
-      // corner sine is at least 0.8 × this one's (a looser approximation can fold the refined
-      // quads on the input).
+    // The stage once more with other sparsification options (`ajob`) when its edges came out
+    // short: used when its edges fit the density better than what it would replace (mean
+    // |log(length / target)| below `gain` times that one's) and its smallest corner sine is at least 0.8 × that one's (a looser approximation can fold
+    // the refined quads on the input, thinner sparse triangles make thinner kites). The report
+    // goes to surf[key], with the values of what it was compared with (`first_*`).
+    Job best_job = job;
+    std::vector<std::pair<std::string, nlohmann::json>> alt_reports;  // of the passes before, kept in the surface report
+    const auto alternative = [&](const Job& ajob, const std::string& key, nlohmann::json report, const std::string& what, double gain) {
       SurfaceMesh first_mesh = mesh;
       std::optional<hex::Scheme> first_lemma5 = lemma5;
       nlohmann::json first_surf = surf;
       const nlohmann::json first_before = j.contains("chords_before") ? j["chords_before"] : nlohmann::json();
       const double first_fit = surf["edge_length_over_target"]["mean_abs_log"].get<double>();
       const double first_sine = min_corner_sine(mesh);
-      Job ajob = job;
-      ajob.surface.sparsify_tolerance = alt;
-      nlohmann::json report = {{"tolerance", alt}, {"used", false}, {"first_mean_abs_log", first_fit},
-                               {"first_min_corner_sine", first_sine}};
+      report["used"] = false;
+      report["first_mean_abs_log"] = first_fit;
+      report["first_min_corner_sine"] = first_sine;
       bool use = false;
       try {
         surface_stage(ajob);
         const double fit = surf["edge_length_over_target"]["mean_abs_log"].get<double>(), sine = min_corner_sine(mesh);
         report["mean_abs_log"] = fit;
         report["min_corner_sine"] = sine;
-        use = fit < kClearGain * first_fit && sine >= 0.8 * first_sine;
-        if (!use) report["unused"] = fit < kClearGain * first_fit ? "its smallest corner sine is lower" : "its edges fit the density less than 5 % better";
+        use = fit < gain * first_fit && sine >= 0.8 * first_sine;
+        if (!use) {
+          report["unused"] = fit < gain * first_fit ? "its smallest corner sine is lower"
+                             : gain < 1            ? "its edges fit the density less than 5 % better"
+                                                   : "its edges fit the density no better";
+        }
       } catch (const MeshingError& e) {
         report["unused"] = e.what();
       }
       if (use) {
-        spdlog::info("{}: sparsified again with tolerance {}: mean |log(length / target)| {:.3f} against {:.3f}", c.name, alt,
+        spdlog::info("{}: sparsified again with {}: mean |log(length / target)| {:.3f} against {:.3f}", c.name, what,
                      report["mean_abs_log"].get<double>(), first_fit);
         report["used"] = true;
+        best_job = ajob;
       } else {
         mesh = std::move(first_mesh);
         lemma5 = std::move(first_lemma5);
         surf = std::move(first_surf);
         if (!first_before.is_null()) j["chords_before"] = first_before;
       }
-      surf["tolerance_alt"] = report;
+      alt_reports.emplace_back(key, report);
+      for (const auto& [k, r] : alt_reports) surf[k] = r;
+    };
+    const auto short_edges = [&] {
+      return surf.contains("sparsify") && surf["sparsify"]["used"].get<bool>() && surf["edge_length_over_target"]["median"].get<double>() < 0.8;
+    };
+    const double alt = job.surface.sparsify_tolerance_alt;
+    if (alt > 0 && alt != job.surface.sparsify_tolerance && short_edges() && surf["sparsify"]["approximated"].get<std::size_t>() > 0 &&
+        !surf["sparsify"].contains("approximation_refused")) {
+      // Curved regions were coarsened and the edges came out short: the other tolerance.
+      Job ajob = job;
+      ajob.surface.sparsify_tolerance = alt;
+      alternative(ajob, "tolerance_alt", {{"tolerance", alt}}, "tolerance " + std::to_string(alt).substr(0, 4), kClearGain);
+    }
+    const double angle_alt = job.surface.sparsify_min_angle_alt;
+    if (angle_alt > 0 && angle_alt < best_job.surface.sparsify_min_angle && short_edges()) {
+      // The sparse triangles are bounded by the smallest angle they may have: smaller ones, so
+      // fewer, larger triangles. The last try against short edges: any gain in the fit is taken
+      // (the corner-sine guard still holds).
+      Job ajob = best_job;
+      ajob.surface.sparsify_min_angle = angle_alt;
+      alternative(ajob, "min_angle_alt", {{"min_angle", angle_alt}}, "smallest angle " + std::to_string(angle_alt).substr(0, 4) + " deg",
+                  1.0);
     }
   } catch (const MeshingError& e) {
     out.failed = true;
