@@ -53,14 +53,14 @@ class Coarsener {
     CoarsenStats& st = r.stats;
     BuiltSoup b = detail::build_soup(s_);
     double fit = predicted_fit(b.mesh, field_);
+    ChordSet cs = compute_chords(b.mesh);  // of b.mesh, kept from the check of each collapse taken
     st.quads_before = b.mesh.num_faces();
-    st.chords_before = compute_chords(b.mesh).chords.size();
+    st.chords_before = cs.chords.size();
     st.fit_before = fit;
     std::set<std::vector<Pair>> refused;  // chords (by their rungs' stable ids) refused since their rungs last moved
     const std::size_t max_trials =
         std::min(o_.max_trials, static_cast<std::size_t>(o_.max_work / static_cast<double>(std::max<std::size_t>(1, st.quads_before))));
     while (st.trials < max_trials) {
-      const ChordSet cs = compute_chords(b.mesh);
       std::vector<std::pair<double, std::size_t>> candidates;
       for (std::size_t i = 0; i < cs.chords.size(); ++i) {
         double log_sum = 0;
@@ -70,6 +70,7 @@ class Coarsener {
       }
       std::sort(candidates.begin(), candidates.end());
       bool taken = false;
+      ChordSet next;
       for (const auto& [score, i] : candidates) {
         std::vector<Pair> key;
         for (HalfedgeId h : cs.chords[i].crossed) key.push_back(sorted_pair(b.stable[b.mesh.from(h).idx()], b.stable[b.mesh.to(h).idx()]));
@@ -78,7 +79,7 @@ class Coarsener {
         if (st.trials >= max_trials) break;
         ++st.trials;
         std::vector<std::uint32_t> touched;
-        if (try_collapse(b, cs.chords[i], &fit, &touched, &st)) {
+        if (try_collapse(b, cs.chords[i], &fit, &touched, &next, &st)) {
           ++st.collapses;
           taken = true;
           const std::set<std::uint32_t> near(touched.begin(), touched.end());
@@ -91,6 +92,7 @@ class Coarsener {
         refused.insert(key);
       }
       if (!taken) break;
+      cs = std::move(next);
     }
     // The output's guarantees.
     const SurfaceMesh& m = b.mesh;
@@ -99,15 +101,14 @@ class Coarsener {
     }
     if (find_non_simple(m)) throw std::logic_error("coarsen guarantee 'simple' broken on component '" + o_.name + "'");
     if (find_3connectivity_violation(m)) throw std::logic_error("coarsen guarantee '3-connected' broken on component '" + o_.name + "'");
-    const ChordSet out_chords = compute_chords(m);
-    if (out_chords.self_intersecting() > 0) {
+    if (cs.self_intersecting() > 0) {
       throw std::logic_error("coarsen guarantee 'every chord simple' broken on component '" + o_.name + "'");
     }
     if (predicted_fit(m, field_) > st.fit_before + 1e-12) {
       throw std::logic_error("coarsen guarantee 'predicted fit no worse' broken on component '" + o_.name + "'");
     }
     st.quads_after = m.num_faces();
-    st.chords_after = out_chords.chords.size();
+    st.chords_after = cs.chords.size();
     st.fit_after = fit;
     for (FaceId f : m.faces()) {
       r.where.face_region.push_back(s_.region[f.idx()]);
@@ -143,8 +144,9 @@ class Coarsener {
   }
 
   // Collapses chord c of b if that is valid and lowers *fit (see the header); then updates s_,
-  // b, *fit and returns the stable ids of the smoothed rings.
-  bool try_collapse(BuiltSoup& b, const Chord& c, double* fit, std::vector<std::uint32_t>* touched, CoarsenStats* st) {
+  // b, *fit, sets *chords to the new mesh's chords and returns the stable ids of the smoothed rings.
+  bool try_collapse(BuiltSoup& b, const Chord& c, double* fit, std::vector<std::uint32_t>* touched, ChordSet* chords,
+                    CoarsenStats* st) {
     const SurfaceMesh& m = b.mesh;
     // No quad with feature edges on both sides.
     for (HalfedgeId h : c.crossed) {
@@ -163,7 +165,8 @@ class Coarsener {
     }
     std::map<std::uint32_t, std::vector<std::uint32_t>> classes;  // root -> rung ends merged into it
     for (const auto& [v, k] : kinds) classes[merged.find(v)].push_back(v);
-    QuadSoup t = s_;
+    QuadSoup t;  // the quads are filled below
+    t.pos = s_.pos;
     std::vector<char> fixed = fixed_;
     for (const auto& [root, members] : classes) {
       std::vector<std::uint32_t> corners, lines;
@@ -184,9 +187,6 @@ class Coarsener {
     // The quads left, over the merged points.
     std::vector<char> removed(s_.quads.size(), 0);
     for (FaceId q : c.quads) removed[q.idx()] = 1;
-    t.quads.clear();
-    t.group.clear();
-    t.region.clear();
     for (std::size_t f = 0; f < s_.quads.size(); ++f) {
       if (removed[f]) continue;
       detail::Quad q = s_.quads[f];
@@ -206,10 +206,11 @@ class Coarsener {
     } catch (const std::exception&) {
       return ++st->refused_topology, false;
     }
-    if (!is_connected(n.mesh) || genus(n.mesh) != 0 || find_non_simple(n.mesh) || find_3connectivity_violation(n.mesh) ||
-        compute_chords(n.mesh).self_intersecting() > 0) {
+    if (!is_connected(n.mesh) || genus(n.mesh) != 0 || find_non_simple(n.mesh) || find_3connectivity_violation(n.mesh)) {
       return ++st->refused_topology, false;
     }
+    ChordSet n_chords = compute_chords(n.mesh);
+    if (n_chords.self_intersecting() > 0) return ++st->refused_topology, false;
     // Feature edges: the images of those that were not rungs, among the new mesh's edges.
     std::set<Pair> image;
     for (const Pair& e : feature_) {
@@ -261,6 +262,7 @@ class Coarsener {
     fixed_ = std::move(fixed);
     feature_ = std::move(features);
     b = std::move(n);
+    *chords = std::move(n_chords);
     *fit = new_fit;
     return true;
   }
