@@ -33,6 +33,12 @@ struct CoarseCandidate {
 // is used when its mean |log(length / target)| is below this times the one it would replace.
 inline constexpr double kClearGain = 0.95;
 
+// The coarsened split and the passes of the surface stage with other sparsification options are
+// used only when the smallest quad corner sine stays at least this times that of what they
+// replace (fewer, larger coarse quads, looser approximations and thinner sparse triangles can
+// turn sharper).
+inline constexpr double kSineKept = 0.8;
+
 // The refinement options of a job (stages.surface.uniform), and report.json's "uniform" entry of
 // a refinement: whether the chord-uniform candidate was kept, both fits, and why not.
 surface::RefineOptions refine_options(const Job& job, const std::string& name);

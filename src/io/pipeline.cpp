@@ -406,6 +406,16 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
         }
         mesh = std::move(rr.mesh);
         surf["edge_length_over_target"] = length_ratio_summary(mesh, field);
+        // A candidate replaces the refinement: its surface, its Lemma 5 scheme (reported in its
+        // `entry`) and its fit.
+        const auto take = [&](CoarseCandidate& cand, const nlohmann::json& entry) {
+          mesh = std::move(cand.rr.mesh);
+          if (sjob.hex.enabled) {
+            lemma5 = std::move(cand.lemma5);
+            surf["coarse_scheme"] = entry["coarse_scheme"];
+          }
+          surf["edge_length_over_target"] = cand.length;
+        };
         bool merged_used = false;
         if (triangles && sjob.surface.merge) {
           // The sparse triangles merged into polygons before the split (surface/merge.h): used when
@@ -437,12 +447,7 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
                            m2->length["mean_abs_log"].get<double>(), split_fit);
               mj["used"] = merged_used = true;
               mj["unmerged_mean_abs_log"] = split_fit;
-              mesh = std::move(m2->rr.mesh);
-              if (sjob.hex.enabled) {
-                lemma5 = std::move(m2->lemma5);
-                surf["coarse_scheme"] = mj["coarse_scheme"];
-              }
-              surf["edge_length_over_target"] = m2->length;
+              take(*m2, mj);
             }
           }
           surf["merge"] = mj;
@@ -496,11 +501,11 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
             cj["unused"] = e.what();
           }
           if (coarsened) {
-            // Fewer, larger coarse quads can turn sharper: the same guard as the second tolerance's.
+            // Fewer, larger coarse quads can turn sharper: the same guard as the passes below.
             const double sine = min_corner_sine(coarsened->rr.mesh), current = min_corner_sine(mesh);
             cj["refined_min_corner_sine"] = sine;
             cj["replaced_min_corner_sine"] = current;
-            if (sine < 0.8 * current) {
+            if (sine < kSineKept * current) {
               cj["unused"] = "its smallest corner sine is lower";
               coarsened.reset();
             }
@@ -513,12 +518,7 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
                          cj["quads_after"].get<std::size_t>(), coarsened->rr.mesh.num_faces(),
                          coarsened->length["mean_abs_log"].get<double>(), fit);
             cj["replaced_mean_abs_log"] = fit;
-            mesh = std::move(coarsened->rr.mesh);
-            if (sjob.hex.enabled) {
-              lemma5 = std::move(coarsened->lemma5);
-              surf["coarse_scheme"] = cj["coarse_scheme"];
-            }
-            surf["edge_length_over_target"] = coarsened->length;
+            take(*coarsened, cj);
             if (surf.contains("coarse")) surf["coarse"]["used"] = "coarsened";
             if (surf.contains("merge") && surf["merge"]["used"].get<bool>()) {
               surf["merge"]["used"] = false;
@@ -555,7 +555,7 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
         const double fit = surf["edge_length_over_target"]["mean_abs_log"].get<double>(), sine = min_corner_sine(mesh);
         report["mean_abs_log"] = fit;
         report["min_corner_sine"] = sine;
-        use = fit < gain * first_fit && sine >= 0.8 * first_sine;
+        use = fit < gain * first_fit && sine >= kSineKept * first_sine;
         if (!use) {
           report["unused"] = fit < gain * first_fit ? "its smallest corner sine is lower"
                              : gain < 1            ? "its edges fit the density less than 5 % better"
