@@ -23,8 +23,6 @@ namespace {
 using detail::BuiltSoup;
 using detail::Quad;
 using detail::QuadSoup;
-using Built = BuiltSoup;
-using State = QuadSoup;
 
 class Collapser {
  public:
@@ -57,7 +55,7 @@ class Collapser {
   CollapseStats run(SurfaceMesh* out) {
     CollapseStats st;
     st.quads_before = s_.quads.size();
-    Built b = detail::build_soup(s_);
+    BuiltSoup b = detail::build_soup(s_);
     std::set<std::array<std::uint32_t, 5>> refused;  // (sorted quad's stable ids, merged corner)
     for (bool first = true;; first = false) {
       const ChordSet chords = compute_chords(b.mesh);
@@ -152,8 +150,8 @@ class Collapser {
     throw std::logic_error("collapse: two passes of a chord through a quad do not cross");
   }
 
-  // Mesh faces are in State order (build() adds them so), so face f's region is s_.region[f].
-  bool is_feature(const Built& b, VertexId v) const { return feature_[b.stable[v.idx()]] != 0; }
+  // Mesh faces are in soup order (build_soup() adds them so), so face f's region is s_.region[f].
+  bool is_feature(const BuiltSoup& b, VertexId v) const { return feature_[b.stable[v.idx()]] != 0; }
 
   // Smallest corner sine of quad f about the input's normal at its centre (in its region).
   double corner_sine(const SurfaceMesh& m, FaceId f, std::uint32_t region) const {
@@ -162,7 +160,7 @@ class Collapser {
 
   // Removes quad q of b.mesh merging corner w into corner u, smooths, checks; on success
   // updates s_ and returns the stable ids of the smoothed ring.
-  bool try_collapse(const Built& b, FaceId q, VertexId u, VertexId w, std::vector<std::uint32_t>* ring_out) {
+  bool try_collapse(const BuiltSoup& b, FaceId q, VertexId u, VertexId w, std::vector<std::uint32_t>* ring_out) {
     const SurfaceMesh& m = b.mesh;
     const bool fu = is_feature(b, u), fw = is_feature(b, w);
     if (fu && fw) return false;
@@ -192,7 +190,7 @@ class Collapser {
       if (x != u && x != w && m.degree(x) < 4) return false;
     }
     // The candidate state.
-    State t = s_;
+    QuadSoup t = s_;
     const std::uint32_t su = b.stable[u.idx()], sw = b.stable[w.idx()];
     const std::uint32_t q_region = s_.region[q.idx()];
     t.quads.erase(t.quads.begin() + q.idx());
@@ -202,7 +200,7 @@ class Collapser {
       for (std::uint32_t& v : f) v = v == sw ? su : v;
     }
     if (!u_fixed) t.pos[su] = projector_.nearest((s_.pos[su] + s_.pos[sw]) * 0.5, false, q_region).first;
-    Built c;
+    BuiltSoup c;
     try {
       c = detail::build_soup(t);
     } catch (const std::exception&) {
@@ -234,7 +232,7 @@ class Collapser {
   std::vector<char> sharp_;  // per input edge: a feature edge (sharp_edges)
   std::vector<std::uint32_t> region_of_face_;
   Projector projector_;
-  State s_;
+  QuadSoup s_;
   std::vector<Vec3> original_;
   std::vector<char> feature_;  // per stable id: on a feature line of the input
   double input_min_sine_ = 1;  // smallest corner sine of the input
