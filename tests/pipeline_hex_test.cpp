@@ -346,6 +346,7 @@ TEST_CASE("Gmsh quad ball at 0.3: the pairs' chords doubled by §3.1 collapsed a
   CHECK(c["quads_before"] == s["pair"]["cancel"]["quads_after"]);
   CHECK(c["quads_after"] == s["pair"]["refine"]["coarse_quads"]);
   CHECK(s["pair"]["coarse_scheme"]["found"] == true);
+  CHECK(s["coarse_scheme"] == s["pair"]["coarse_scheme"]);  // the scheme of the coarse mesh used
   const double median = s["edge_length_over_target"]["median"].get<double>();
   CHECK(median >= 0.8);
   CHECK(median <= 1.25);

@@ -479,9 +479,7 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
                          c.name, pr["triangles"].get<std::size_t>(), pr["quads"].get<std::size_t>(),
                          pr["alone"].get<std::size_t>(), paired->rr.mesh.num_faces(), choice["pair_mean_abs_log"].get<double>(),
                          split_fit);
-            mesh = std::move(paired->rr.mesh);
-            if (sjob.hex.enabled) lemma5 = std::move(paired->lemma5);
-            surf["edge_length_over_target"] = paired->length;
+            take(*paired, pr);
           } else {
             spdlog::debug("{}: the paired triangles are not used ({})", c.name,
                           pr.contains("unused") ? pr["unused"].get<std::string>() : "the split fits better");
