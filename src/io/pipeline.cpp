@@ -364,9 +364,6 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
           }
           break;
         }
-        // The split of the sparse triangles, for coarsening it by chord collapses below.
-        std::optional<SurfaceMesh> split_coarse;
-        if (sparse && sjob.surface.coarsen) split_coarse = mesh;
         surface::RefineResult rr = surface::refine(mesh, field, refine_options(sjob, c.name));
         surf["refine"] = {{"coarse_quads", rr.stats.coarse_quads}, {"quads", rr.stats.quads},
                           {"matching_cost", rr.stats.matching_cost}, {"canonical_cycles", rr.stats.canonical_cycles},
@@ -404,6 +401,9 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
         if (sjob.hex.enabled) {
           lemma5 = lemma5_scheme(mesh, rr, hex_options(sjob.hex, c.name, group).scheme.search, c.name, &surf["coarse_scheme"]);
         }
+        // The split of the sparse triangles, kept for coarsening it by chord collapses below.
+        std::optional<SurfaceMesh> split_coarse;
+        if (sparse && sjob.surface.coarsen) split_coarse = std::move(mesh);
         mesh = std::move(rr.mesh);
         surf["edge_length_over_target"] = length_ratio_summary(mesh, field);
         // A candidate replaces the refinement: its surface, its Lemma 5 scheme (reported in its
