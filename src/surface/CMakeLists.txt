@@ -6,7 +6,7 @@ add_library(hexcycle_surface
   decompose.cpp
   layout.cpp
   refine.cpp
-  sparsify.cpp pair.cpp merge.cpp
+  sparsify.cpp remesh.cpp pair.cpp merge.cpp
   tri_surface.cpp
   project.cpp quad_soup.cpp coarsen.cpp
 )
