@@ -392,7 +392,7 @@ TEST_CASE("sparsify moves curved regions within the tolerance; refined points go
                                      (dir / "job.json").string()))
         .report["components"][0];
   };
-  const nlohmann::json a = run(0.2, R"({"sparsify_tolerance_alt": 0, "sparsify_min_angle_alt": 0})");
+  const nlohmann::json a = run(0.2, R"({"sparsify_tolerance_alt": 0, "sparsify_min_angle_alt": 0, "remesh_alt": []})");
   const nlohmann::json e = run(0.2, R"({"sparsify_tolerance": 0})");
   CHECK(a["surface"]["sparsify"]["approximated"].get<std::size_t>() > 0);
   CHECK(a["surface"]["sparsify"]["max_deviation"].get<double>() <= 0.25 * 0.2);
@@ -408,7 +408,7 @@ TEST_CASE("sparsify moves curved regions within the tolerance; refined points go
   // that tolerance, and that fits the boss at 0.2 more than 5 % better with the same smallest
   // corner sine: it is used, within its own tolerance.
   CHECK(io::Job{}.surface.sparsify_tolerance_alt == 0.4);
-  const nlohmann::json t2 = run(0.2, R"({"sparsify_tolerance_alt": 0.4, "sparsify_min_angle_alt": 0})");
+  const nlohmann::json t2 = run(0.2, R"({"sparsify_tolerance_alt": 0.4, "sparsify_min_angle_alt": 0, "remesh_alt": []})");
   const nlohmann::json& alt = t2["surface"]["tolerance_alt"];
   INFO(alt.dump());
   CHECK(alt["used"] == true);
@@ -443,6 +443,20 @@ TEST_CASE("sparsify moves curved regions within the tolerance; refined points go
   CHECK(t3["chords"]["self_intersecting"] == 0);
   CHECK(job_error_path(R"({"components": [{"file": "a.obj"}], "stages": {"surface": {"sparsify_min_angle_alt": 50}}})") ==
         "/stages/surface/sparsify_min_angle_alt");
+  // The remeshing passes: lengths as a list, each in (0, 8]; a sharp angle in [1, 90].
+  CHECK(io::Job{}.surface.remesh_alt == std::vector<double>{2.5, 3});
+  CHECK(io::Job{}.surface.remesh_sharp_angle == 55);
+  CHECK(io::Job{}.surface.remesh == 0);
+  CHECK(io::parse_job(R"({"components": [{"file": "a.obj"}], "stages": {"surface": {"remesh_alt": [2], "remesh": 1.5}}})", "j")
+            .surface.remesh_alt == std::vector<double>{2});
+  CHECK(job_error_path(R"({"components": [{"file": "a.obj"}], "stages": {"surface": {"remesh_alt": [2, 0]}}})") ==
+        "/stages/surface/remesh_alt/1");
+  CHECK(job_error_path(R"({"components": [{"file": "a.obj"}], "stages": {"surface": {"remesh_alt": 2}}})") ==
+        "/stages/surface/remesh_alt");
+  CHECK(job_error_path(R"({"components": [{"file": "a.obj"}], "stages": {"surface": {"remesh_sharp_angle": 100}}})") ==
+        "/stages/surface/remesh_sharp_angle");
+  CHECK(job_error_path(R"({"components": [{"file": "a.obj"}], "stages": {"surface": {"remesh": -1}}})") ==
+        "/stages/surface/remesh");
   // An exact sparsification has nothing to try again.
   CHECK_FALSE(e["surface"].contains("tolerance_alt"));
   CHECK(job_error_path(R"({"components": [{"file": "a.obj"}], "stages": {"surface": {"sparsify_tolerance_alt": 2}}})") ==
@@ -450,14 +464,14 @@ TEST_CASE("sparsify moves curved regions within the tolerance; refined points go
   // Size 0.1 with tolerance 0.5: without smoothing, one refined quad folds when put back on the
   // input, so the stage runs again with the exact sparsification and says why; the smoothing
   // on the input (10 sweeps by default) unfolds it, and the approximation is kept.
-  const nlohmann::json g = run(0.1, R"({"sparsify_tolerance": 0.5, "sparsify_tolerance_alt": 0})");
+  const nlohmann::json g = run(0.1, R"({"sparsify_tolerance": 0.5, "sparsify_tolerance_alt": 0, "remesh_alt": []})");
   CHECK(g["surface"]["sparsify"]["approximated"].get<std::size_t>() > 0);
   CHECK(g["surface"]["project"]["folded_quads"] == 0);
   CHECK(g["surface"]["project"]["min_corner_sine_before"].get<double>() <= 0);
   CHECK(g["surface"]["project"]["min_corner_sine"].get<double>() > 0);
   CHECK(job_error_path(R"({"components": [{"file": "a.obj"}], "stages": {"surface": {"smooth_sweeps": 1.5}}})") ==
         "/stages/surface/smooth_sweeps");
-  const nlohmann::json f = run(0.1, R"({"sparsify_tolerance": 0.5, "smooth_sweeps": 0, "sparsify_tolerance_alt": 0})");
+  const nlohmann::json f = run(0.1, R"({"sparsify_tolerance": 0.5, "smooth_sweeps": 0, "sparsify_tolerance_alt": 0, "remesh_alt": []})");
   CHECK(f["surface"]["sparsify"]["approximated"] == 0);
   CHECK(f["surface"]["sparsify"]["approximation_refused"].get<std::string>().find("folded") != std::string::npos);
   CHECK_FALSE(f["surface"].contains("project"));

@@ -295,6 +295,7 @@ TEST_CASE("Gmsh triangle chamfer at 0.3: the split coarsened by chord collapses 
   const SurfaceMesh in = gmsh_part("chamfer_tri");
   io::Job job;  // without the pass with smaller sparse angles, which fits better still (job_test)
   job.surface.sparsify_min_angle_alt = 0;
+  job.surface.remesh_alt.clear();  // and without remeshing, which follows when the median stays below 0.8
   const io::ComponentOutcome r = run(in, "chamfer_tri", 0.3, job);
   const nlohmann::json& s = r.json["surface"];
   INFO(s.dump().substr(0, 3000));
@@ -333,6 +334,55 @@ TEST_CASE("Gmsh triangle chamfer at 0.3: the split coarsened by chord collapses 
   CHECK(median_d >= 0.8);
   CHECK(median_d <= 1.25);
   CHECK(d.json["chords"]["self_intersecting"] == 0);
+}
+
+// Remeshing the sparse triangles (surface/remesh.h): the Gmsh triangle boss at 0.3 comes from an
+// input of size 0.35, so its sparse triangles are about as fine as the size (the circles' 7 and
+// 8 points are corners, as the cylinder's facets meet at more than 30 degrees) and every pass
+// before leaves the median at 0.51. Remeshed with sharp angle 55 the circles coarsen and the
+// median comes into the band; the result meshes, every point on the input.
+TEST_CASE("Gmsh triangle boss at 0.3: the sparse triangles remeshed for the size fit it, and mesh") {
+  const SurfaceMesh in = gmsh_part("boss_tri");
+  const io::ComponentOutcome r = run(in, "boss_tri", 0.3);
+  const nlohmann::json& s = r.json["surface"];
+  INFO(s.dump().substr(0, 3000));
+  REQUIRE(s.contains("remesh"));
+  CHECK(s["remesh"]["corners"] == 8);
+  CHECK(s["remesh"]["max_off_input"].get<double>() <= 1e-9);
+  CHECK(s["remesh"]["min_angle"].get<double>() >= 15 - 1e-9);
+  // The passes are tried in order (lengths 2.5, 3; sharp angles 30, 55) while the median is short.
+  const nlohmann::json* used = nullptr;
+  double fit = s["remesh_alt_0"]["first_mean_abs_log"].get<double>();
+  for (int k = 0; k < 4 && s.contains("remesh_alt_" + std::to_string(k)); ++k) {
+    const nlohmann::json& a = s["remesh_alt_" + std::to_string(k)];
+    CHECK(a["first_mean_abs_log"].get<double>() == fit);
+    if (a["used"] == true) {
+      CHECK(a["mean_abs_log"].get<double>() < fit);
+      CHECK(a["min_corner_sine"].get<double>() >= 0.8 * a["first_min_corner_sine"].get<double>());
+      fit = a["mean_abs_log"].get<double>();
+      used = &a;
+    }
+  }
+  REQUIRE(used != nullptr);
+  CHECK((*used)["sharp_angle"] == 55);
+  CHECK(s["remesh"]["length"] == (*used)["length"]);
+  CHECK(s["edge_length_over_target"]["mean_abs_log"].get<double>() == fit);
+  CHECK(fit < 0.8 * s["remesh_alt_0"]["first_mean_abs_log"].get<double>());
+  const double median = s["edge_length_over_target"]["median"].get<double>();
+  CHECK(median >= 0.8);
+  CHECK(median <= 1.25);
+  CHECK(s["project"]["folded_quads"] == 0);
+  CHECK(s["coarse_scheme"]["found"] == true);
+  check_meshed(r);
+  CHECK(max_distance_to_input(r.surface, in) <= 1e-9);
+  // Off, the stage ends as before with the short edges.
+  io::Job off;
+  off.surface.remesh_alt.clear();
+  off.hex.enabled = false;
+  const io::ComponentOutcome q = run(in, "boss_tri", 0.3, off);
+  CHECK_FALSE(q.json["surface"].contains("remesh"));
+  CHECK(q.json["surface"]["edge_length_over_target"]["median"].get<double>() < 0.8);
+  CHECK(q.json["surface"]["edge_length_over_target"]["mean_abs_log"] == s["remesh_alt_0"]["first_mean_abs_log"]);
 }
 
 TEST_CASE("Gmsh quad ball at 0.3: the pairs' chords doubled by §3.1 collapsed again, a better fit, and meshes") {

@@ -131,7 +131,7 @@ void parse_stages(const Node& s, Job& job) {
   s.expect_object({"load", "surface", "hex"});
   if (s.has("surface")) {
     const Node su = s.at("surface");
-    su.expect_object({"modify", "sparsify", "plane_angle", "sparsify_min_angle", "sparsify_tolerance", "sparsify_tolerance_alt", "sparsify_min_angle_alt", "sparsify_max_edge",
+    su.expect_object({"modify", "sparsify", "plane_angle", "sparsify_min_angle", "sparsify_tolerance", "sparsify_tolerance_alt", "sparsify_min_angle_alt", "sparsify_max_edge", "remesh", "remesh_alt", "remesh_sharp_angle",
                       "sharp_angle", "smooth_sweeps", "cancel", "coarse", "merge", "uniform", "coarsen"});
     if (su.has("modify")) job.surface.modify = su.at("modify").boolean();
     if (su.has("merge")) job.surface.merge = su.at("merge").boolean();
@@ -166,6 +166,18 @@ void parse_stages(const Node& s, Job& job) {
     number_in("sparsify_tolerance", &job.surface.sparsify_tolerance, 0, 1, "(a fraction of the target size)");
     number_in("sparsify_tolerance_alt", &job.surface.sparsify_tolerance_alt, 0, 1, "(a fraction of the target size)");
     number_in("sparsify_min_angle_alt", &job.surface.sparsify_min_angle_alt, 0, 40, "degrees");
+    number_in("remesh", &job.surface.remesh, 0, 8, "(a multiple of the target size; 0: off)");
+    if (su.has("remesh_alt")) {
+      const Node r = su.at("remesh_alt");
+      job.surface.remesh_alt.clear();
+      for (std::size_t i = 0; i < r.size(); ++i) {
+        job.surface.remesh_alt.push_back(r.at(i).number());
+        if (!(job.surface.remesh_alt.back() > 0 && job.surface.remesh_alt.back() <= 8)) {
+          r.at(i).fail("must be in (0, 8] (a multiple of the target size)");
+        }
+      }
+    }
+    number_in("remesh_sharp_angle", &job.surface.remesh_sharp_angle, 1, 90, "degrees");
     number_in("sparsify_max_edge", &job.surface.sparsify_max_edge, 1, 10, "(a multiple of the target size)");
     number_in("sharp_angle", &job.surface.sharp_angle, 1, 90, "degrees");
     if (su.has("smooth_sweeps")) {

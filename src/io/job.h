@@ -46,6 +46,11 @@ struct SurfaceStageOptions {
                                        // median edge length came out below 0.8 × the target (0: none)
   double sparsify_min_angle_alt = 15;  // degrees: a second smallest angle tried when the edges still came out short
                                        // (median length / target below 0.8); 0: off
+  double remesh = 0;              // × target size: the sparse triangles remeshed at this edge length (surface/remesh.h); 0: not
+  std::vector<double> remesh_alt = {2.5, 3};  // such lengths tried when the edges still came out short (median length /
+                                              // target below 0.8), each with sharp_angle and remesh_sharp_angle; empty: off
+  double remesh_sharp_angle = 55; // degrees: the second sharp angle of those passes (a coarsely drawn circle's facets
+                                  // meet at up to 51 degrees for seven segments)
   double sparsify_max_edge = 3;   // × target size: longest edge a removal that moves the surface makes
   double sharp_angle = 30;        // degrees: input edges bending more are feature lines when sparsify moves the surface
   std::string cancel = "collapse"; // kept density: "collapse" self-crossings first (surface/collapse.h) and double the

@@ -17,6 +17,7 @@
 #include "surface/project.h"
 #include "surface/quadrangulate.h"
 #include "surface/refine.h"
+#include "surface/remesh.h"
 #include "surface/sparsify.h"
 
 namespace hexcycle::io {
@@ -272,6 +273,22 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
             so.sharp_angle_deg = sjob.surface.sharp_angle;
           }
           surface::SparsifyResult sr = surface::sparsify(mesh, so);
+          if (approximate && sjob.surface.remesh > 0) {
+            // The sparse triangles remeshed at a length made for the size (surface/remesh.h).
+            surface::RemeshOptions ro;
+            ro.name = c.name;
+            ro.length = sjob.surface.remesh;
+            ro.tolerance = sjob.surface.sparsify_tolerance;
+            const surface::RemeshStats rs = surface::remesh_sparse(sr, so.target_size, ro);
+            surf["remesh"] = {{"length", ro.length}, {"vertices_before", rs.vertices_before}, {"triangles_before", rs.triangles_before},
+                              {"vertices", rs.vertices}, {"triangles", rs.triangles}, {"corners", rs.corners},
+                              {"splits", rs.splits}, {"collapses", rs.collapses}, {"flips", rs.flips}, {"moves", rs.moves},
+                              {"min_angle", rs.min_angle_deg}, {"max_off_input", rs.max_off_input}};
+            if (sjob.output.timings) surf["remesh"]["seconds"] = rs.seconds;
+            sr.stats.triangles = rs.triangles;
+            sr.stats.vertices = rs.vertices;
+            sr.stats.min_angle_deg = rs.min_angle_deg;
+          }
           const std::size_t sparse_quads = 3 * sr.stats.triangles;
           std::size_t other_quads = 0;
           if (sjob.surface.sparsify == "always") {
@@ -596,6 +613,24 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
       ajob.surface.sparsify_min_angle = angle_alt;
       alternative(ajob, "min_angle_alt", {{"min_angle", angle_alt}}, "smallest angle " + std::to_string(angle_alt).substr(0, 4) + " deg",
                   1.0);
+    }
+    if (job.surface.remesh == 0 && job.surface.sparsify_tolerance > 0) {
+      // The sparse triangles are about as fine as the input (surface/remesh.h): remeshed at
+      // lengths made for the size, with the job's sharp angle and with a larger one (the facets
+      // of a coarsely drawn cylinder are then no feature lines). Any gain is taken, as above.
+      std::vector<double> sharp{job.surface.sharp_angle};
+      if (job.surface.remesh_sharp_angle != job.surface.sharp_angle) sharp.push_back(job.surface.remesh_sharp_angle);
+      int k = 0;
+      for (double length : job.surface.remesh_alt) {
+        for (double angle : sharp) {
+          if (!short_edges()) continue;
+          Job ajob = best_job;
+          ajob.surface.remesh = length;
+          ajob.surface.sharp_angle = angle;
+          alternative(ajob, "remesh_alt_" + std::to_string(k++), {{"length", length}, {"sharp_angle", angle}},
+                      fmt::format("remeshing at {:g} x the size, sharp angle {:g} deg", length, angle), 1.0);
+        }
+      }
     }
   } catch (const MeshingError& e) {
     out.failed = true;
