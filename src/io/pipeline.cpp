@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 
 #include <spdlog/spdlog.h>
 
@@ -23,6 +24,17 @@
 namespace hexcycle::io {
 
 namespace {
+
+// Whether an edge of m has faces whose normals differ by more than lo and at most hi degrees. O(n).
+bool has_dihedral_in(const SurfaceMesh& m, double lo, double hi) {
+  const double c_lo = std::cos(lo * std::numbers::pi / 180), c_hi = std::cos(hi * std::numbers::pi / 180);
+  for (EdgeId e : m.edges()) {
+    const HalfedgeId h = SurfaceMesh::halfedge(e);
+    const double c = dot(face_normal(m, m.face(h)), face_normal(m, m.face(SurfaceMesh::twin(h))));
+    if (c < c_lo && c >= c_hi) return true;
+  }
+  return false;
+}
 
 nlohmann::json chord_summary(const SurfaceMesh& mesh) {
   const ChordSet chords = compute_chords(mesh);
@@ -618,8 +630,12 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
       // The sparse triangles are about as fine as the input (surface/remesh.h): remeshed at
       // lengths made for the size, with the job's sharp angle and with a larger one (the facets
       // of a coarsely drawn cylinder are then no feature lines). Any gain is taken, as above.
+      // The second sharp angle only when some input edge bends by an angle between the two (else
+      // both find the same feature lines).
       std::vector<double> sharp{job.surface.sharp_angle};
-      if (job.surface.remesh_sharp_angle != job.surface.sharp_angle) sharp.push_back(job.surface.remesh_sharp_angle);
+      const double lo = std::min(job.surface.sharp_angle, job.surface.remesh_sharp_angle);
+      const double hi = std::max(job.surface.sharp_angle, job.surface.remesh_sharp_angle);
+      if (lo < hi && has_dihedral_in(c.mesh, lo, hi)) sharp.push_back(job.surface.remesh_sharp_angle);
       int k = 0;
       for (double length : job.surface.remesh_alt) {
         for (double angle : sharp) {
