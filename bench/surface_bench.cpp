@@ -17,6 +17,8 @@
 // two, and the boss's sparse triangles.
 // A seventh times the chord collapses (surface/coarsen.h): box grids of about 1e3, 1e4 and 1e5
 // quads coarsened towards 2.5 cells, and the split of the boss's sparse triangles at 0.3.
+// An eighth times the remeshing of the boss's sparse triangles at 2.5 × the size (surface/remesh.h)
+// at 0.3 and at sizes giving about 1e4 and 1e5 quads once split.
 // Each case runs in its own child process so that its peak resident memory is its own.
 // --sweep N instead refines N graded instances (boxes, cubed spheres, an O-grid cylinder; one or
 // two point/box attractors of random place, size, radius and growth, seeded by the instance
@@ -47,6 +49,7 @@
 #include "surface/project.h"
 #include "surface/quadrangulate.h"
 #include "surface/refine.h"
+#include "surface/remesh.h"
 #include "surface/sparsify.h"
 
 using namespace hexcycle;
@@ -330,5 +333,19 @@ int main(int argc, char** argv) {
     const SurfaceMesh split = surface::quadrangulate(sp.mesh, qo).mesh;
     run_coarsen_case("boss split 0.3", split, surface::split_on_input(split, sp), sp, 0.3);
   });
+  std::printf("\n%-22s %9s %9s %7s %7s %9s %7s %9s %9s\n", "remesh 2.5", "tris", "tris_out", "splits", "collapse", "flips",
+              "min_deg", "total_s", "peak_MiB");
+  for (const auto& [h, q] : {std::pair{0.3, 0u}, std::pair{0.03, 10000u}, std::pair{0.01, 100000u}}) {
+    if (q > max_quads) continue;
+    const std::string name = "boss sparse " + std::to_string(h).substr(0, 4);
+    bench::run_in_child(name, 22, [&] {
+      surface::SparsifyResult sp = sparse_boss(h);
+      surface::RemeshOptions ro;
+      ro.length = 2.5;
+      const surface::RemeshStats st = surface::remesh_sparse(sp, [h = h](const Vec3&, int) { return h; }, ro);
+      std::printf("%-22s %9zu %9zu %7zu %7zu %9zu %7.1f %9.3f %9.0f\n", name.c_str(), st.triangles_before, st.triangles, st.splits,
+                  st.collapses, st.flips, st.min_angle_deg, st.seconds, bench::peak_rss_mib());
+    });
+  }
   return 0;
 }
