@@ -383,19 +383,25 @@ TEST_CASE("Gmsh triangle boss at 0.3: the sparse triangles remeshed for the size
   CHECK_FALSE(q.json["surface"].contains("remesh"));
   CHECK(q.json["surface"]["edge_length_over_target"]["median"].get<double>() < 0.8);
   CHECK(q.json["surface"]["edge_length_over_target"]["mean_abs_log"] == s["remesh_alt_0"]["first_mean_abs_log"]);
-  // The quad notch at 0.3 has no edge bending by 30–55 degrees: one pass per length, with the
-  // sharp angle 30 (the second would find the same feature lines), both refused by the corner-
-  // sine guard (remeshed angles of 15 degrees against the sparse 20).
+  // The quad chamfer at 0.3 has no edge bending by 30–55 degrees: one pass per length, with the
+  // sharp angle 30 (the second would find the same feature lines); its median stays below 0.8.
   io::Job surface_only;
   surface_only.hex.enabled = false;
+  const nlohmann::json ch = run(gmsh_part("chamfer_quad"), "chamfer_quad", 0.3, surface_only).json["surface"];
+  INFO(ch.dump().substr(0, 2000));
+  CHECK(ch["remesh_alt_0"]["sharp_angle"] == 30);
+  CHECK(ch["remesh_alt_1"]["sharp_angle"] == 30);
+  CHECK(ch["remesh_alt_1"]["length"] == 3);
+  CHECK_FALSE(ch.contains("remesh_alt_2"));
+  // The quad notch at 0.3: the first pass brings the median into the band (the vertices of its
+  // thinnest triangles moved at the end, it keeps the corner-sine guard), so no other runs.
   const nlohmann::json n = run(gmsh_part("notch_quad"), "notch_quad", 0.3, surface_only).json["surface"];
   INFO(n.dump().substr(0, 2000));
-  CHECK(n["remesh_alt_0"]["sharp_angle"] == 30);
-  CHECK(n["remesh_alt_1"]["sharp_angle"] == 30);
-  CHECK(n["remesh_alt_1"]["length"] == 3);
-  CHECK_FALSE(n.contains("remesh_alt_2"));
-  CHECK(n["remesh_alt_0"]["used"] == false);
-  CHECK(n["remesh_alt_0"]["unused"] == "its smallest corner sine is lower");
+  CHECK(n["remesh_alt_0"]["used"] == true);
+  CHECK(n["remesh"]["repairs"].get<int>() > 0);
+  CHECK(n["remesh_alt_0"]["min_corner_sine"].get<double>() >= 0.8 * n["remesh_alt_0"]["first_min_corner_sine"].get<double>());
+  CHECK(n["edge_length_over_target"]["median"].get<double>() >= 0.8);
+  CHECK_FALSE(n.contains("remesh_alt_1"));
   // The triangle L-block at 0.2 fits in the first pass (median 1.0): no pass runs.
   const nlohmann::json l = run(gmsh_part("lblock_tri"), "lblock_tri", 0.2, surface_only).json["surface"];
   CHECK(l["edge_length_over_target"]["median"].get<double>() >= 0.8);

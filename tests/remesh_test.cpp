@@ -172,6 +172,26 @@ TEST_CASE("remeshing the sparse Gmsh triangle boss at 0.3: its circles coarsen, 
   CHECK(st.max_off_input < 1e-9);
 }
 
+TEST_CASE("remeshing the sparse Gmsh quad notch at 0.3: the thinnest triangles repaired at the end") {
+  const SurfaceMesh in = test::build(test::read_test_obj(std::string(HEXCYCLE_SOURCE_DIR) + "/tests/data/surface/notch_quad.obj"));
+  surface::RemeshOptions ro;
+  ro.length = 2.5;
+  ro.repair_angle_deg = 0;
+  surface::SparsifyResult plain = sparse_of(in, 0.3);
+  const surface::RemeshStats a = surface::remesh_sparse(plain, uniform(0.3), ro);
+  ro.repair_angle_deg = 20;
+  surface::SparsifyResult repaired = sparse_of(in, 0.3);
+  const surface::RemeshStats b = surface::remesh_sparse(repaired, uniform(0.3), ro);
+  MESSAGE("smallest angle ", a.min_angle_deg, " without the repair, ", b.min_angle_deg, " with it (", b.repairs, " moves)");
+  CHECK(a.repairs == 0);
+  CHECK(b.repairs > 0);
+  CHECK(b.min_angle_deg > a.min_angle_deg + 1);
+  CHECK(a.min_angle_deg >= 15 - 1e-9);
+  check_closed(repaired.mesh);
+  CHECK(repaired.mesh.num_faces() == plain.mesh.num_faces());  // moves only
+  for (VertexId v : repaired.mesh.vertices()) CHECK(off_input(repaired, repaired.mesh.position(v)) < 1e-9);
+}
+
 TEST_CASE("remeshing needs the input data of an approximating sparsification") {
   const SurfaceMesh in = test::build(box_surface(2, 2, 2));
   surface::SparsifyResult exact = surface::sparsify(in);  // no target size: no input data

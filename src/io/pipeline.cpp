@@ -294,7 +294,7 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
             const surface::RemeshStats rs = surface::remesh_sparse(sr, so.target_size, ro);
             surf["remesh"] = {{"length", ro.length}, {"vertices_before", rs.vertices_before}, {"triangles_before", rs.triangles_before},
                               {"vertices", rs.vertices}, {"triangles", rs.triangles}, {"corners", rs.corners},
-                              {"splits", rs.splits}, {"collapses", rs.collapses}, {"flips", rs.flips}, {"moves", rs.moves},
+                              {"splits", rs.splits}, {"collapses", rs.collapses}, {"flips", rs.flips}, {"moves", rs.moves}, {"repairs", rs.repairs},
                               {"min_angle", rs.min_angle_deg}, {"max_off_input", rs.max_off_input}};
             if (sjob.output.timings) surf["remesh"]["seconds"] = rs.seconds;
             sr.stats.triangles = rs.triangles;

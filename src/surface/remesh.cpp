@@ -87,6 +87,7 @@ class Remesher {
       st->moves += smooth();
       st->flips += flip_delaunay(4);
     }
+    if (o_.repair_angle_deg > 0) st->repairs = repair_angles(o_.repair_angle_deg * std::numbers::pi / 180);
   }
 
   std::size_t corners() const { return corners_; }
@@ -378,7 +379,39 @@ class Remesher {
 
   // Moves v half way to the mean of its neighbours (a line vertex: of its two feature
   // neighbours), in its tangent plane, and back onto the input.
-  bool move(std::uint32_t v) {
+  // Vertices of triangles with an angle below `bound` moved (a full, half or quarter step towards
+  // their neighbours' mean) when that raises the smallest angle around them; at most 3 sweeps.
+  std::size_t repair_angles(double bound) {
+    std::size_t n = 0;
+    for (int sweep = 0; sweep < 3; ++sweep) {
+      std::vector<std::uint32_t> todo;
+      for (std::size_t t = 0; t < s_.tris.size(); ++t) {
+        if (!s_.alive[t] || s_.min_angle(s_.tris[t]) >= bound) continue;
+        for (std::uint32_t v : s_.tris[t]) {
+          if (kind_[v] != Kind::corner) todo.push_back(v);
+        }
+      }
+      std::sort(todo.begin(), todo.end());
+      todo.erase(std::unique(todo.begin(), todo.end()), todo.end());
+      std::size_t k = 0;
+      for (std::uint32_t v : todo) {
+        for (double lambda : {1.0, 0.5, 0.25}) {
+          if (move(v, lambda, true)) {
+            ++k;
+            break;
+          }
+        }
+      }
+      n += k;
+      if (k == 0) break;
+    }
+    return n;
+  }
+
+  // Moves v by `lambda` of the way to the mean of its neighbours (a line vertex: of its two
+  // feature neighbours), in its tangent plane, and back onto the input; with `raise`, only when
+  // the smallest angle around v grows.
+  bool move(std::uint32_t v, double lambda = 0.5, bool raise = false) {
     const Vec3 p = s_.p[v];
     Vec3 mean, n;
     double shortest = std::numeric_limits<double>::infinity();
@@ -390,10 +423,11 @@ class Remesher {
     mean = mean / static_cast<double>(nb.size());
     for (std::uint32_t t : s_.at[v]) n += s_.area_vector(s_.tris[t]);
     n = normalized(n);
-    Vec3 step = (mean - p) * 0.5;
+    Vec3 step = (mean - p) * lambda;
     if (kind_[v] == Kind::free) step = step - n * dot(step, n);
     const std::optional<Vec3> x = onto_input(p + step, kind_[v] == Kind::line, region(v), 0.5 * shortest);
     if (!x || norm(*x - p) < 1e-12 * shortest) return false;
+    double before = std::numbers::pi, after = std::numbers::pi;
     for (std::uint32_t t : s_.at[v]) {
       std::array<Vec3, 3> q = corners_of(s_.tris[t]);
       for (int k = 0; k < 3; ++k) {
@@ -402,7 +436,10 @@ class Remesher {
       if (!acceptable(q, normal(corners_of(s_.tris[t])), s_.min_angle(s_.tris[t])) || !near_input(q, s_.patch[t], s_.group[t])) {
         return false;
       }
+      before = std::min(before, s_.min_angle(s_.tris[t]));
+      after = std::min(after, min_angle(q));
     }
+    if (raise && !(after > before + 1e-12)) return false;
     if (kind_[v] == Kind::line) {
       for (std::uint32_t w : fn_[v]) {
         if (!near_line(*x, s_.p[w], s_.group[s_.at[v].front()])) return false;

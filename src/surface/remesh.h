@@ -13,7 +13,9 @@
 // opposite angles sum to more than pi (Delaunay), and moves every vertex half way to the mean of
 // its neighbours in its tangent plane; every vertex then goes back onto the input: a vertex on a
 // feature line onto the input's feature lines, any other onto the input's triangles of its
-// region. L is `length` × the target size at the edge's midpoint.
+// region. L is `length` × the target size at the edge's midpoint. At the end, the vertices of
+// triangles with an angle below repair_angle_deg are moved (a full, half or quarter step towards
+// their neighbours' mean) when that raises the smallest angle around them, with the same checks.
 //  - Vertices are corners (one or more than two feature edges, or two turning by more than
 //    corner_angle_deg), on a feature line (two feature edges), or free. Corners never move. A
 //    vertex on a line moves along it and collapses only along a feature edge; a free vertex
@@ -45,6 +47,8 @@ struct RemeshOptions {
   double tolerance = 0.25;         // × target size: farthest a collapse, flip or move may take the surface from the input
   double min_angle_deg = 15;       // no operation makes a triangle angle below this (unless one was there)
   double corner_angle_deg = 60;    // a vertex on two feature edges turning by more is a corner
+  double repair_angle_deg = 20;    // at the end, the vertices of triangles with a smaller angle are moved
+                                   // when that raises the smallest angle around them (0: not)
 };
 
 struct RemeshStats {
@@ -52,6 +56,7 @@ struct RemeshStats {
   std::size_t vertices = 0, triangles = 0;
   std::size_t corners = 0;          // vertices that never move
   std::size_t splits = 0, collapses = 0, flips = 0, moves = 0;
+  std::size_t repairs = 0;          // moves that raised a small angle (repair_angle_deg)
   double min_angle_deg = 0;         // smallest triangle angle of the output
   double max_off_input = 0;         // largest distance of an output vertex from the input
   double seconds = 0;
