@@ -455,6 +455,7 @@ TEST_CASE("auto pillow for quality: tried below pillow_retry_sj, and kept when i
 
 // The same with the retry off keeps the flat hexes; the quad notch at 0.3 (0.049 without) tries
 // the pillow and keeps its own mesh (0.043 with it), hex for hex the mesh made without the retry.
+// The notch's surface is the one before the remeshing passes (session 22), which it now takes.
 // In the long label: four hex meshings, slow under the sanitizers.
 TEST_CASE("auto pillow for quality: off keeps the plain mesh; not kept when no better" * doctest::skip()) {
   io::Job off;
@@ -467,8 +468,12 @@ TEST_CASE("auto pillow for quality: off keeps the plain mesh; not kept when no b
   // The reused complex under the pillow: one more hex per surface quad.
   CHECK(with.hex->mesh.hexes.size() == without.hex->mesh.hexes.size() + with.surface.num_faces());
   const SurfaceMesh notch = gmsh_part("notch_quad");
-  const io::ComponentOutcome kept = run(notch, "notch_quad", 0.3);
-  const io::ComponentOutcome plain = run(notch, "notch_quad", 0.3, off);
+  io::Job unremeshed;
+  unremeshed.surface.remesh_alt.clear();
+  io::Job unremeshed_off = off;
+  unremeshed_off.surface.remesh_alt.clear();
+  const io::ComponentOutcome kept = run(notch, "notch_quad", 0.3, unremeshed);
+  const io::ComponentOutcome plain = run(notch, "notch_quad", 0.3, unremeshed_off);
   check_meshed(kept);
   CHECK_FALSE(kept.hex->stats.pillowed);
   CHECK(kept.hex->stats.pillow_tried.find("not kept: its smallest scaled Jacobian is") != std::string::npos);
