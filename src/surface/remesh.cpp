@@ -23,7 +23,6 @@ namespace hexcycle::surface {
 namespace {
 
 using detail::angle_at;
-using detail::to_poly;
 using detail::Tri;
 using detail::TriSurface;
 
@@ -32,9 +31,7 @@ enum class Kind : std::uint8_t { free, line, corner };
 // Largest turn of a triangle's normal an operation may make (against the triangle it replaces).
 constexpr double kMaxTurnDeg = 60;
 
-double min_angle(const std::array<Vec3, 3>& q) {
-  return std::min({angle_at(q[0], q[1], q[2]), angle_at(q[1], q[2], q[0]), angle_at(q[2], q[0], q[1])});
-}
+double min_angle(const std::array<Vec3, 3>& q) { return detail::min_angle(q[0], q[1], q[2]); }
 
 Vec3 normal(const std::array<Vec3, 3>& q) { return normalized(cross(q[1] - q[0], q[2] - q[0])); }
 
@@ -475,34 +472,10 @@ RemeshStats remesh_sparse(SparsifyResult& sparse, const std::function<double(con
   Remesher rm(sparse, target_size, options);
   rm.run(&st);
 
-  const TriSurface& s = rm.surface();
-  const PolyMesh out = to_poly(s);
-  SurfaceMesh mesh;
-  try {
-    mesh = SurfaceMesh::from_poly(out);
-  } catch (const std::exception& e) {
-    throw std::logic_error(std::string("remesh: the output is not a closed manifold surface: ") + e.what());
-  }
-  mesh.validate();
-  if (mesh.euler_characteristic() != 2) throw std::logic_error("remesh: the output is not of genus 0");
-  if (auto bad = find_non_simple(mesh)) throw std::logic_error("remesh: the output is not simple: " + *bad);
-  std::vector<std::uint32_t> orig;  // output vertex id -> remesher vertex id
-  for (std::uint32_t v = 0; v < s.p.size(); ++v) {
-    if (s.vertex_alive[v]) orig.push_back(v);
-  }
-  std::vector<std::uint32_t> patch;
-  double smallest = std::numbers::pi;
-  for (std::size_t t = 0; t < s.tris.size(); ++t) {
-    if (!s.alive[t]) continue;
-    patch.push_back(s.patch[t]);
-    smallest = std::min(smallest, s.min_angle(s.tris[t]));
-  }
-  if (smallest <= 0) throw std::logic_error("remesh: the output has a degenerate triangle");
-  std::vector<char> feature(mesh.num_edges(), 0);
-  for (EdgeId e : mesh.edges()) {
-    const HalfedgeId h = SurfaceMesh::halfedge(e);
-    feature[e.idx()] = rm.feature(orig[mesh.from(h).idx()], orig[mesh.to(h).idx()]) ? 1 : 0;
-  }
+  detail::CheckedMesh out =
+      detail::checked_mesh(rm.surface(), "remesh", [&rm](std::uint32_t u, std::uint32_t w) { return rm.feature(u, w); });
+  const SurfaceMesh& mesh = out.mesh;
+  const std::vector<char>& feature = out.feature_edge;
   // Every vertex on the input, and both ends of a feature edge on its feature lines (to rounding
   // relative to the model's size).
   std::vector<std::size_t> features(mesh.num_vertices(), 0);
@@ -526,12 +499,12 @@ RemeshStats remesh_sparse(SparsifyResult& sparse, const std::function<double(con
     }
   }
   st.corners = rm.corners();
-  sparse.mesh = std::move(mesh);
-  sparse.face_patch = std::move(patch);
-  sparse.feature_edge = std::move(feature);
+  st.min_angle_deg = out.min_angle * 180 / std::numbers::pi;
+  sparse.mesh = std::move(out.mesh);
+  sparse.face_patch = std::move(out.face_patch);
+  sparse.feature_edge = std::move(out.feature_edge);
   st.vertices = sparse.mesh.num_vertices();
   st.triangles = sparse.mesh.num_faces();
-  st.min_angle_deg = smallest * 180 / std::numbers::pi;
   st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return st;
 }

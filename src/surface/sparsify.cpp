@@ -77,14 +77,6 @@ class Sparsifier {
 
   bool approximating() const { return approx_; }
 
-  double smallest_angle() const {
-    double m = std::numbers::pi;
-    for (std::size_t t = 0; t < s_.tris.size(); ++t) {
-      if (s_.alive[t]) m = std::min(m, s_.min_angle(s_.tris[t]));
-    }
-    return m;
-  }
-
   bool tracked_feature(std::uint32_t u, std::uint32_t w) const { return std::binary_search(feat_[u].begin(), feat_[u].end(), w); }
   std::size_t approximated() const { return approximated_; }
   const std::vector<std::uint32_t>& features_at(std::uint32_t u) const { return feat_[u]; }
@@ -702,42 +694,26 @@ SparsifyResult sparsify(const SurfaceMesh& input, const SparsifyOptions& options
   sp.rounds(&r.stats);
   sp.detour(&r.stats);
 
-  const PolyMesh out = to_poly(s);
-  const double min_angle = sp.smallest_angle();
-  try {
-    r.mesh = SurfaceMesh::from_poly(out);
-  } catch (const std::exception& e) {
-    throw std::logic_error(std::string("sparsify: the output is not a closed manifold surface: ") + e.what());
-  }
-  r.mesh.validate();
+  detail::CheckedMesh out = detail::checked_mesh(s, "sparsify", sp.approximating() ? [&sp](std::uint32_t u, std::uint32_t w) {
+    return sp.tracked_feature(u, w);
+  } : std::function<bool(std::uint32_t, std::uint32_t)>());
+  r.mesh = std::move(out.mesh);
   if (sp.approximating()) {
-    // Output edges on feature lines; the input's feature edges (before any removal).
-    std::vector<std::uint32_t> orig;  // output vertex id -> surface vertex id
-    for (std::uint32_t v = 0; v < s.p.size(); ++v) {
-      if (s.vertex_alive[v]) orig.push_back(v);
-    }
-    for (std::size_t t = 0; t < s.tris.size(); ++t) {
-      if (s.alive[t]) r.face_patch.push_back(s.patch[t]);
-    }
-    r.feature_edge.assign(r.mesh.num_edges(), 0);
-    for (EdgeId e : r.mesh.edges()) {
-      const HalfedgeId h = SurfaceMesh::halfedge(e);
-      r.feature_edge[e.idx()] = sp.tracked_feature(orig[r.mesh.from(h).idx()], orig[r.mesh.to(h).idx()]) ? 1 : 0;
-    }
+    // Output edges on feature lines (tracked from the input's feature edges, before any removal).
+    r.face_patch = std::move(out.face_patch);
+    r.feature_edge = std::move(out.feature_edge);
     r.stats.approximated = sp.approximated();
     for (std::size_t t = 0; t < s.tris.size(); ++t) {
       if (!s.alive[t]) continue;
       for (std::uint32_t v : s.under[t]) r.stats.max_deviation = std::max(r.stats.max_deviation, s.distance(v, s.tris[t]));
     }
   }
-  if (r.mesh.euler_characteristic() != 2) throw std::logic_error("sparsify: the output is not of genus 0");
-  if (auto bad = find_non_simple(r.mesh)) throw std::logic_error("sparsify: the output is not simple: " + *bad);
-  if (min_angle <= 0) throw std::logic_error("sparsify: the output has a degenerate triangle");
+  const double min_angle = out.min_angle;
   r.stats.vertices = r.mesh.num_vertices();
   r.stats.triangles = r.mesh.num_faces();
   r.stats.min_angle_deg = min_angle * 180 / std::numbers::pi;
   r.stats.area_change = area0 > 0 ? std::abs(area(s) - area0) / area0 : 0;
-  r.stats.volume_change = volume0 != 0 ? std::abs(signed_volume(out) - volume0) / std::abs(volume0) : 0;
+  r.stats.volume_change = volume0 != 0 ? std::abs(signed_volume(out.poly) - volume0) / std::abs(volume0) : 0;
   r.stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;
 }

@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+
+#include "core/topology.h"
 
 namespace hexcycle::surface::detail {
 
@@ -55,6 +58,38 @@ double area(const TriSurface& s) {
     if (s.alive[t]) a += 0.5 * norm(s.area_vector(s.tris[t]));
   }
   return a;
+}
+
+CheckedMesh checked_mesh(const TriSurface& s, const std::string& who, const std::function<bool(std::uint32_t, std::uint32_t)>& feature) {
+  CheckedMesh r;
+  r.poly = to_poly(s);
+  try {
+    r.mesh = SurfaceMesh::from_poly(r.poly);
+  } catch (const std::exception& e) {
+    throw std::logic_error(who + ": the output is not a closed manifold surface: " + e.what());
+  }
+  r.mesh.validate();
+  if (r.mesh.euler_characteristic() != 2) throw std::logic_error(who + ": the output is not of genus 0");
+  if (auto bad = find_non_simple(r.mesh)) throw std::logic_error(who + ": the output is not simple: " + *bad);
+  r.min_angle = 3.14159265358979323846;
+  for (std::size_t t = 0; t < s.tris.size(); ++t) {
+    if (s.alive[t]) r.min_angle = std::min(r.min_angle, s.min_angle(s.tris[t]));
+  }
+  if (r.min_angle <= 0) throw std::logic_error(who + ": the output has a degenerate triangle");
+  if (!feature) return r;
+  std::vector<std::uint32_t> orig;  // output vertex id -> id in s
+  for (std::uint32_t v = 0; v < s.p.size(); ++v) {
+    if (s.vertex_alive[v]) orig.push_back(v);
+  }
+  for (std::size_t t = 0; t < s.tris.size(); ++t) {
+    if (s.alive[t]) r.face_patch.push_back(s.patch[t]);
+  }
+  r.feature_edge.assign(r.mesh.num_edges(), 0);
+  for (EdgeId e : r.mesh.edges()) {
+    const HalfedgeId h = SurfaceMesh::halfedge(e);
+    r.feature_edge[e.idx()] = feature(orig[r.mesh.from(h).idx()], orig[r.mesh.to(h).idx()]) ? 1 : 0;
+  }
+  return r;
 }
 
 PolyMesh to_poly(const TriSurface& s) {

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <array>
 #include <cstdint>
+#include <functional>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -16,6 +18,11 @@ using Tri = std::array<std::uint32_t, 3>;
 
 // The angle at a between b and c (0 when degenerate).
 double angle_at(const Vec3& a, const Vec3& b, const Vec3& c);
+
+// The smallest angle of triangle (a, b, c).
+inline double min_angle(const Vec3& a, const Vec3& b, const Vec3& c) {
+  return std::min({angle_at(a, b, c), angle_at(b, c, a), angle_at(c, a, b)});
+}
 
 // A triangle soup with vertex-to-triangle lists, edited in place by vertex removals and flips. Triangles
 // keep their orientation; a dead triangle stays in `tris` with alive = 0.
@@ -52,10 +59,7 @@ class TriSurface {
 
   Vec3 area_vector(const Tri& t) const { return cross(p[t[1]] - p[t[0]], p[t[2]] - p[t[0]]); }
 
-  double min_angle(const Tri& t) const {
-    return std::min({angle_at(p[t[0]], p[t[1]], p[t[2]]), angle_at(p[t[1]], p[t[2]], p[t[0]]),
-                     angle_at(p[t[2]], p[t[0]], p[t[1]])});
-  }
+  double min_angle(const Tri& t) const { return detail::min_angle(p[t[0]], p[t[1]], p[t[2]]); }
 
   std::vector<std::uint32_t> neighbours(std::uint32_t u) const {
     std::vector<std::uint32_t> n;
@@ -92,6 +96,20 @@ class TriSurface {
     l.erase(std::find(l.begin(), l.end(), t));
   }
 };
+
+// The alive triangles of s as a closed surface mesh, checked: manifold, simple, of genus 0 and
+// with no degenerate triangle (otherwise std::logic_error "`who`: the output ..." naming the
+// check). With `feature`: each face's patch (s.track) and, per edge, whether feature(u, w) holds
+// for its ends' ids in s. O(n).
+struct CheckedMesh {
+  PolyMesh poly;                     // to_poly(s)
+  SurfaceMesh mesh;
+  double min_angle = 0;              // smallest triangle angle, radians
+  std::vector<std::uint32_t> face_patch;
+  std::vector<char> feature_edge;
+};
+CheckedMesh checked_mesh(const TriSurface& s, const std::string& who,
+                         const std::function<bool(std::uint32_t, std::uint32_t)>& feature = {});
 
 // Every face of m as triangles (a quad along a diagonal whose two triangles face the quad's
 // way, the shorter one when both do; an n-gon as a fan around its centroid, a new point). O(n).
