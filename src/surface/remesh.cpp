@@ -247,7 +247,7 @@ class Remesher {
     std::vector<std::uint32_t> common;
     std::set_intersection(na.begin(), na.end(), nb.begin(), nb.end(), std::back_inserter(common));
     if (common.size() != 2 || !(std::minmax(c, d) == std::minmax(common[0], common[1]))) return false;
-    if (s_.neighbours(c).size() <= 3 || s_.neighbours(d).size() <= 3) return false;
+    if (s_.at[c].size() <= 3 || s_.at[d].size() <= 3) return false;  // degree = triangles around
     std::uint32_t e = UINT32_MAX;  // b's other feature neighbour
     if (kind_[b] == Kind::line) {
       e = fn_[b][0] == a ? fn_[b][1] : fn_[b][0];
@@ -335,20 +335,21 @@ class Remesher {
     if (t1 == UINT32_MAX || t2 == UINT32_MAX) return false;
     const std::uint32_t c = opposite(t1, a, b), d = opposite(t2, a, b);
     if (c == d || s_.triangle_with(c, d) != UINT32_MAX || s_.triangle_with(d, c) != UINT32_MAX) return false;
-    const std::array<std::uint32_t, 4> v{a, b, c, d};
-    const std::array<int, 4> change{-1, -1, 1, 1};
-    int before = 0, after = 0;
-    for (int k = 0; k < 4; ++k) {
-      const int deg = static_cast<int>(s_.at[v[k]].size());  // a closed surface: degree = triangles around
-      if (k < 2 && deg <= 3) return false;
-      const int aimed = aimed_degree(v[k]);
-      if (aimed < 0) continue;
-      before += std::abs(deg - aimed);
-      after += std::abs(deg + change[k] - aimed);
-    }
-    if (delaunay ? angle_at(s_.p[c], s_.p[a], s_.p[b]) + angle_at(s_.p[d], s_.p[a], s_.p[b]) <= std::numbers::pi + 1e-9
-                 : after >= before) {
-      return false;
+    if (s_.at[a].size() <= 3 || s_.at[b].size() <= 3) return false;  // degree = triangles around
+    if (delaunay) {
+      if (angle_at(s_.p[c], s_.p[a], s_.p[b]) + angle_at(s_.p[d], s_.p[a], s_.p[b]) <= std::numbers::pi + 1e-9) return false;
+    } else {
+      // The distance of the four degrees from those aimed at must drop (a corner's does not count).
+      const std::array<std::uint32_t, 4> v{a, b, c, d};
+      const std::array<int, 4> change{-1, -1, 1, 1};
+      int before = 0, after = 0;
+      for (int k = 0; k < 4; ++k) {
+        const int deg = static_cast<int>(s_.at[v[k]].size()), aimed = aimed_degree(v[k]);
+        if (aimed < 0) continue;
+        before += std::abs(deg - aimed);
+        after += std::abs(deg + change[k] - aimed);
+      }
+      if (after >= before) return false;
     }
     const Vec3 n0 = normalized(normal(corners_of(s_.tris[t1])) + normal(corners_of(s_.tris[t2])));
     const double a0 = std::min(s_.min_angle(s_.tris[t1]), s_.min_angle(s_.tris[t2]));
@@ -374,8 +375,6 @@ class Remesher {
     return n;
   }
 
-  // Moves v half way to the mean of its neighbours (a line vertex: of its two feature
-  // neighbours), in its tangent plane, and back onto the input.
   // Vertices of triangles with an angle below `bound` moved (a full, half or quarter step towards
   // their neighbours' mean) when that raises the smallest angle around them; at most 3 sweeps.
   std::size_t repair_angles(double bound) {
@@ -465,7 +464,8 @@ RemeshStats remesh_sparse(SparsifyResult& sparse, const std::function<double(con
       sparse.feature_edge.size() != sparse.mesh.num_edges()) {
     throw MeshingError(options.name, "remesh", "the sparse triangles carry no input data (an exact sparsification)");
   }
-  if (!(options.length > 0) || options.rounds < 0) throw MeshingError(options.name, "remesh", "the edge length must be positive");
+  if (!(options.length > 0)) throw MeshingError(options.name, "remesh", "the edge length must be positive");
+  if (options.rounds < 0) throw MeshingError(options.name, "remesh", "the number of rounds must not be negative");
   RemeshStats st;
   st.vertices_before = sparse.mesh.num_vertices();
   st.triangles_before = sparse.mesh.num_faces();
@@ -478,12 +478,11 @@ RemeshStats remesh_sparse(SparsifyResult& sparse, const std::function<double(con
   const std::vector<char>& feature = out.feature_edge;
   // Every vertex on the input, and both ends of a feature edge on its feature lines (to rounding
   // relative to the model's size).
-  std::vector<std::size_t> features(mesh.num_vertices(), 0);
+  std::vector<char> on_line(mesh.num_vertices(), 0);
   for (EdgeId e : mesh.edges()) {
     if (!feature[e.idx()]) continue;
     const HalfedgeId h = SurfaceMesh::halfedge(e);
-    ++features[mesh.from(h).idx()];
-    ++features[mesh.to(h).idx()];
+    on_line[mesh.from(h).idx()] = on_line[mesh.to(h).idx()] = 1;
   }
   double extent = 0;
   for (VertexId v : mesh.vertices()) extent = std::max(extent, norm(mesh.position(v) - mesh.position(VertexId(0))));
@@ -494,7 +493,7 @@ RemeshStats remesh_sparse(SparsifyResult& sparse, const std::function<double(con
     const double off = norm(proj.nearest(p, false).first - p);
     st.max_off_input = std::max(st.max_off_input, off);
     if (off > eps) throw std::logic_error("remesh: output guarantee 'every vertex lies on the input' broken");
-    if (features[v.idx()] > 0 && norm(proj.nearest(p, true).first - p) > eps) {
+    if (on_line[v.idx()] && norm(proj.nearest(p, true).first - p) > eps) {
       throw std::logic_error("remesh: output guarantee 'feature edges end on the input's feature lines' broken");
     }
   }
