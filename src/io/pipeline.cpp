@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <numbers>
 
 #include <spdlog/spdlog.h>
 
@@ -18,23 +17,13 @@
 #include "surface/project.h"
 #include "surface/quadrangulate.h"
 #include "surface/refine.h"
+#include "surface/regions.h"
 #include "surface/remesh.h"
 #include "surface/sparsify.h"
 
 namespace hexcycle::io {
 
 namespace {
-
-// Whether an edge of m has faces whose normals differ by more than lo and at most hi degrees. O(n).
-bool has_dihedral_in(const SurfaceMesh& m, double lo, double hi) {
-  const double c_lo = std::cos(lo * std::numbers::pi / 180), c_hi = std::cos(hi * std::numbers::pi / 180);
-  for (EdgeId e : m.edges()) {
-    const HalfedgeId h = SurfaceMesh::halfedge(e);
-    const double c = dot(face_normal(m, m.face(h)), face_normal(m, m.face(SurfaceMesh::twin(h))));
-    if (c < c_lo && c >= c_hi) return true;
-  }
-  return false;
-}
 
 nlohmann::json chord_summary(const SurfaceMesh& mesh) {
   const ChordSet chords = compute_chords(mesh);
@@ -630,12 +619,12 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
       // The sparse triangles are about as fine as the input (surface/remesh.h): remeshed at
       // lengths made for the size, with the job's sharp angle and with a larger one (the facets
       // of a coarsely drawn cylinder are then no feature lines). Any gain is taken, as above.
-      // The second sharp angle only when some input edge bends by an angle between the two (else
-      // both find the same feature lines).
+      // The second sharp angle only when it makes other input edges feature lines (else both
+      // passes would be the same).
       std::vector<double> sharp{job.surface.sharp_angle};
-      const double lo = std::min(job.surface.sharp_angle, job.surface.remesh_sharp_angle);
-      const double hi = std::max(job.surface.sharp_angle, job.surface.remesh_sharp_angle);
-      if (lo < hi && has_dihedral_in(c.mesh, lo, hi)) sharp.push_back(job.surface.remesh_sharp_angle);
+      if (surface::sharp_edges(c.mesh, job.surface.remesh_sharp_angle) != surface::sharp_edges(c.mesh, job.surface.sharp_angle)) {
+        sharp.push_back(job.surface.remesh_sharp_angle);
+      }
       int k = 0;
       for (double length : job.surface.remesh_alt) {
         for (double angle : sharp) {
