@@ -5,11 +5,17 @@ and 0.1, two at a time. Prints one line per run (quads, median edge length / tar
 within 0.8-1.25, mean |log(length / target)|, the coarse mesh used; with --hex the hexes and
 the smallest / mean scaled Jacobian) and a summary line.
 
-  python3 bench/gmsh_parts_sweep.py [--hex] [--set STAGE.KEY=VALUE ...] [--sizes 0.3,0.2]
+  python3 bench/gmsh_parts_sweep.py [--hex] [--peer] [--set STAGE.KEY=VALUE ...] [--sizes 0.3,0.2]
       [--timeout S] [--bin build/hexcycle] [--json OUT.json] [FILE ...]
 
 Without --hex the hex stage is off (surface only: seconds). With it the whole sweep takes
 about 10 minutes on 2 cores. A run past --timeout seconds (default 600) counts as failed.
+
+With --peer, Gmsh meshes each part's CAD model at each size as an all-quad surface
+(bench/gmsh_quad_peer.py: full-quad recombinations at 1, 1.5, 2 and 3 x the size, its best fit
+kept), and each line and the summary add its figures and the ratios of mean |log| and of
+quads, ours / Gmsh's. Gmsh's quads have self-crossing chords (no hex mesh of ours follows
+from them), so it is the peer for the fit to the size, not for the whole stage.
 """
 import argparse
 import concurrent.futures
@@ -53,10 +59,22 @@ def run_one(args, path, size):
     }, None
 
 
+def run_peer(part, size):
+    """Gmsh's best all-quad fit for one part and size (bench/gmsh_quad_peer.py), or None."""
+    script = os.path.join(ROOT, "bench", "gmsh_quad_peer.py")
+    p = subprocess.run(["/usr/bin/python3", script, part, str(size)], capture_output=True, text=True)
+    if p.returncode != 0:
+        print(f"peer {part} {size} failed: {(p.stderr.strip().splitlines() or ['exit %d' % p.returncode])[-1]}",
+              file=sys.stderr)
+        return None
+    return json.loads(p.stdout.strip().splitlines()[-1])["best"]
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("files", nargs="*", help="surface files (default: the 10 Gmsh parts)")
     ap.add_argument("--hex", action="store_true", help="run the hex stage too")
+    ap.add_argument("--peer", action="store_true", help="compare with Gmsh's all-quad surfaces (python3-gmsh)")
     ap.add_argument("--set", action="append", default=[], help="a stage option, as hexcycle mesh --set")
     ap.add_argument("--sizes", default="0.3,0.2,0.15,0.1")
     ap.add_argument("--timeout", type=float, default=600)
@@ -65,7 +83,11 @@ def main():
     args = ap.parse_args()
     files = args.files or [os.path.join(ROOT, "tests", "data", "surface", p + ".obj") for p in PARTS]
     runs = [(f, float(h)) for f in files for h in args.sizes.split(",")]
-    results = {}
+    results, peers = {}, {}
+    if args.peer:
+        cad = sorted({(os.path.basename(f).rsplit(".", 1)[0].rsplit("_", 1)[0], h) for f, h in runs})
+        with concurrent.futures.ThreadPoolExecutor(2) as pool:
+            peers = dict(zip(cad, pool.map(lambda a: run_peer(*a), cad)))
     with concurrent.futures.ThreadPoolExecutor(2) as pool:
         for (f, h), (r, err) in zip(runs, pool.map(lambda a: run_one(args, *a), runs)):
             name = os.path.basename(f).rsplit(".", 1)[0]
@@ -75,6 +97,11 @@ def main():
                 continue
             line = (f"{name:14s} {h:5} quads {r['quads']:6d} median {r['median']:.3f} in-band {r['in_band']:.3f} "
                     f"mean|log| {r['mean_abs_log']:.3f} coarse {r['coarse']:6s} uniform {'yes' if r['uniform'] else 'no ':3s}")
+            peer = peers.get((name.rsplit("_", 1)[0], h))
+            if peer:
+                r["peer"] = peer
+                line += (f" | gmsh quads {peer['quads']:6d} median {peer['median']:.3f} in-band {peer['in_band']:.3f} "
+                         f"mean|log| {peer['mean_abs_log']:.3f} (alg {peer['alg']}, {peer['factor']:g} x)")
             if args.hex:
                 line += f" hexes {r['hexes']:6d} SJ {r['min_sj']:.3f} / {r['mean_sj']:.2f} {r['seconds']:6.1f} s"
             print(line, flush=True)
@@ -85,6 +112,14 @@ def main():
     if args.hex and ok:
         summary += (f" hexes {sum(r['hexes'] for r in ok)} mean min SJ {sum(r['min_sj'] for r in ok) / len(ok):.4f} "
                     f"min SJ<0.05 {sum(r['min_sj'] < 0.05 for r in ok)} seconds {sum(r['seconds'] for r in ok):.0f}")
+    compared = [r for r in ok if r.get("peer")]
+    if compared:
+        g = [r["peer"] for r in compared]
+        summary += (f"\ngmsh ({len(g)} runs): medians<0.8 {sum(p['median'] < 0.8 for p in g)} "
+                    f"mean in-band {sum(p['in_band'] for p in g) / len(g):.3f} "
+                    f"sum mean|log| {sum(p['mean_abs_log'] for p in g):.2f} quads {sum(p['quads'] for p in g)}; "
+                    f"ours / gmsh: sum mean|log| {sum(r['mean_abs_log'] for r in compared) / sum(p['mean_abs_log'] for p in g):.2f} "
+                    f"quads {sum(r['quads'] for r in compared) / sum(p['quads'] for p in g):.2f}")
     print(summary)
     if args.json:
         with open(args.json, "w") as out:
