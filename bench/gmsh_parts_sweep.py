@@ -15,7 +15,9 @@ With --peer, Gmsh meshes each part's CAD model at each size as an all-quad surfa
 (bench/gmsh_quad_peer.py: full-quad recombinations at 1, 1.5, 2 and 3 x the size, its best fit
 kept), and each line and the summary add its figures and the ratios of mean |log| and of
 quads, ours / Gmsh's. Gmsh's quads have self-crossing chords (no hex mesh of ours follows
-from them), so it is the peer for the fit to the size, not for the whole stage.
+from them), so it is the peer for the fit to the size, not for the whole stage. With --hex too,
+Gmsh also meshes each solid as hexahedra split from tetrahedra at 2 x the size (its all-hex
+route), and the hex figures of both are compared.
 """
 import argparse
 import concurrent.futures
@@ -59,15 +61,21 @@ def run_one(args, path, size):
     }, None
 
 
-def run_peer(part, size):
-    """Gmsh's best all-quad fit for one part and size (bench/gmsh_quad_peer.py), or None."""
+def run_peer(args, part, size):
+    """Gmsh's best all-quad fit for one part and size (bench/gmsh_quad_peer.py), with its hexes
+    under "hex" when --hex; None when it fails."""
     script = os.path.join(ROOT, "bench", "gmsh_quad_peer.py")
-    p = subprocess.run(["/usr/bin/python3", script, part, str(size)], capture_output=True, text=True)
+    cmd = ["/usr/bin/python3", script, part, str(size)] + (["--hex", "--bin", args.bin] if args.hex else [])
+    p = subprocess.run(cmd, capture_output=True, text=True)
     if p.returncode != 0:
         print(f"peer {part} {size} failed: {(p.stderr.strip().splitlines() or ['exit %d' % p.returncode])[-1]}",
               file=sys.stderr)
         return None
-    return json.loads(p.stdout.strip().splitlines()[-1])["best"]
+    rows = [json.loads(line) for line in p.stdout.strip().splitlines()]
+    best = rows[-1]["best"]
+    if best is not None and args.hex:
+        best["hex"] = next((r["hex"] for r in rows if "hex" in r), None)
+    return best
 
 
 def main():
@@ -87,7 +95,7 @@ def main():
     if args.peer:
         cad = sorted({(os.path.basename(f).rsplit(".", 1)[0].rsplit("_", 1)[0], h) for f, h in runs})
         with concurrent.futures.ThreadPoolExecutor(2) as pool:
-            peers = dict(zip(cad, pool.map(lambda a: run_peer(*a), cad)))
+            peers = dict(zip(cad, pool.map(lambda a: run_peer(args, *a), cad)))
     with concurrent.futures.ThreadPoolExecutor(2) as pool:
         for (f, h), (r, err) in zip(runs, pool.map(lambda a: run_one(args, *a), runs)):
             name = os.path.basename(f).rsplit(".", 1)[0]
@@ -104,6 +112,9 @@ def main():
                          f"mean|log| {peer['mean_abs_log']:.3f} (alg {peer['alg']}, {peer['factor']:g} x)")
             if args.hex:
                 line += f" hexes {r['hexes']:6d} SJ {r['min_sj']:.3f} / {r['mean_sj']:.2f} {r['seconds']:6.1f} s"
+                ph = (peer or {}).get("hex") or {}
+                if "hexes" in ph:
+                    line += f" | gmsh hexes {ph['hexes']:6d} SJ {ph['min_sj']:.3f} / {ph['mean_sj']:.2f}"
             print(line, flush=True)
     ok = [r for r in results.values() if r]
     summary = (f"runs {len(results)} failed {len(results) - len(ok)} medians<0.8 {sum(r['median'] < 0.8 for r in ok)} "
@@ -120,6 +131,15 @@ def main():
                     f"sum mean|log| {sum(p['mean_abs_log'] for p in g):.2f} quads {sum(p['quads'] for p in g)}; "
                     f"ours / gmsh: sum mean|log| {sum(r['mean_abs_log'] for r in compared) / sum(p['mean_abs_log'] for p in g):.2f} "
                     f"quads {sum(r['quads'] for r in compared) / sum(p['quads'] for p in g):.2f}")
+        hexed = [r for r in compared if args.hex and "hexes" in (r["peer"].get("hex") or {})]
+        if hexed:
+            h = [r["peer"]["hex"] for r in hexed]
+            summary += (f"\ngmsh hexes ({len(h)} runs): {sum(x['hexes'] for x in h)} mean min SJ "
+                        f"{sum(x['min_sj'] for x in h) / len(h):.4f} min SJ<0.05 {sum(x['min_sj'] < 0.05 for x in h)} "
+                        f"mean SJ {sum(x['mean_sj'] for x in h) / len(h):.3f}; ours on those runs: "
+                        f"{sum(r['hexes'] for r in hexed)} mean min SJ {sum(r['min_sj'] for r in hexed) / len(h):.4f} "
+                        f"min SJ<0.05 {sum(r['min_sj'] < 0.05 for r in hexed)} "
+                        f"mean SJ {sum(r['mean_sj'] for r in hexed) / len(h):.3f}")
     print(summary)
     if args.json:
         with open(args.json, "w") as out:

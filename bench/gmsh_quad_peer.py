@@ -17,6 +17,13 @@ stop on the periodic surfaces of the boss and the ball, "not ready yet for perio
 surfaces", with an uncaught C++ exception); such a setting prints {"failed": ...}.
 
   /usr/bin/python3 bench/gmsh_quad_peer.py PART SIZE [--factors 1,1.5,2,3] [--algs 2,3,1+sub]
+      [--hex [--hex-factor 2] [--bin build/hexcycle]]
+
+With --hex it also meshes the solid: tetrahedra at hex-factor x SIZE split into four hexahedra
+each (Mesh.SubdivisionAlgorithm 2, Gmsh's way to an all-hex mesh of any solid; the split halves
+the edges, hence the factor 2), measured by `hexcycle quality` (hexes, smallest and mean scaled
+Jacobian) and by the fit of its boundary quads as above, printed as {"hex": ...} before the
+last line.
 
 Needs python3-gmsh (Debian's gmsh module is for /usr/bin/python3). Used by
 bench/gmsh_parts_sweep.py --peer.
@@ -28,6 +35,7 @@ import math
 import os
 import subprocess
 import sys
+import tempfile
 import time
 
 import gmsh
@@ -92,16 +100,60 @@ def mesh_one(part_name, size, alg, factor):
     gmsh.finalize()
 
 
+def mesh_hex(part_name, size, factor, path):
+    """Meshes the solid as hexahedra split from tetrahedra, writes it to path, prints its fit."""
+    part = load_parts()
+    gmsh.initialize()
+    gmsh.option.setNumber("General.Terminal", 0)
+    gmsh.model.add(part_name)
+    part(part_name)
+    gmsh.option.setNumber("Mesh.MeshSizeMin", factor * size)
+    gmsh.option.setNumber("Mesh.MeshSizeMax", factor * size)
+    gmsh.option.setNumber("Mesh.SubdivisionAlgorithm", 2)
+    start = time.perf_counter()
+    gmsh.model.mesh.generate(3)
+    seconds = time.perf_counter() - start
+    gmsh.option.setNumber("Mesh.MshFileVersion", 4.1)
+    gmsh.write(path)
+    print(json.dumps({"factor": factor, "seconds": seconds, "boundary": measure(size)}))
+    gmsh.finalize()
+
+
+def run_hex(args):
+    """The --hex row: Gmsh's hexes of the solid and their quality by hexcycle."""
+    with tempfile.TemporaryDirectory() as tmp:
+        path = os.path.join(tmp, "peer.msh")
+        p = subprocess.run([sys.executable, os.path.abspath(__file__), args.part, str(args.size), "--one-hex",
+                            str(args.hex_factor), path], capture_output=True, text=True)
+        if p.returncode != 0:
+            return {"failed": (p.stderr.strip().splitlines() or ["exit %d" % p.returncode])[-1]}
+        row = json.loads(p.stdout.strip().splitlines()[-1])
+        q = subprocess.run([args.bin, "quality", path, "--worst", "0"], capture_output=True, text=True)
+        if q.returncode != 0:
+            return {"failed": "hexcycle quality: " + (q.stderr.strip().splitlines() or ["exit %d" % q.returncode])[-1]}
+        quality = json.loads(q.stdout)
+        row.update({"hexes": quality["hexes"], "min_sj": quality["min_scaled_jacobian"],
+                    "mean_sj": quality["avg_scaled_jacobian"], "inverted": quality["inverted"]})
+        return row
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("part", help="boss, notch, chamfer, lblock or ball")
     ap.add_argument("size", type=float, help="the target edge length")
     ap.add_argument("--factors", default="1,1.5,2,3", help="Gmsh sizes tried, as multiples of SIZE")
     ap.add_argument("--algs", default="2,3,1+sub", help="Mesh.RecombinationAlgorithm values tried (+sub: subdivided)")
+    ap.add_argument("--hex", action="store_true", help="also mesh the solid as hexahedra split from tetrahedra")
+    ap.add_argument("--hex-factor", type=float, default=2, help="the tetrahedra's size, as a multiple of SIZE")
+    ap.add_argument("--bin", default=os.path.join(ROOT, "build", "hexcycle"), help="hexcycle, for the hexes' quality")
     ap.add_argument("--one", nargs=2, metavar=("ALG", "FACTOR"), help=argparse.SUPPRESS)
+    ap.add_argument("--one-hex", nargs=2, metavar=("FACTOR", "PATH"), help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.one:
         mesh_one(args.part, args.size, args.one[0], float(args.one[1]))
+        return
+    if args.one_hex:
+        mesh_hex(args.part, args.size, float(args.one_hex[0]), args.one_hex[1])
         return
     best = None
     for alg in args.algs.split(","):
@@ -116,6 +168,8 @@ def main():
             print(json.dumps(row), flush=True)
             if row["triangles"] == 0 and (best is None or row["mean_abs_log"] < best["mean_abs_log"]):
                 best = row
+    if args.hex:
+        print(json.dumps({"hex": run_hex(args)}), flush=True)
     print(json.dumps({"best": best}))
 
 
