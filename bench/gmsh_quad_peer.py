@@ -11,7 +11,8 @@ length of every edge over SIZE (median = the element at floor((n - 1) / 2) of th
 ratios, in-band = fraction within 0.8-1.25, mean |log|). Full-quad meshing and the
 subdivision split a recombined mesh, so edges come out at about half of Gmsh's size: the
 factors let Gmsh try larger sizes. Prints one JSON object per setting on a line, and last {"best": ...}, the
-all-quad setting with the smallest mean |log| (the peer at its best for this size). Each
+all-quad setting with the smallest mean |log| (the peer at its best for this size; null, and
+exit status 1, when no setting gave one). Each
 setting runs in its own process: Gmsh aborts on some (Gmsh 4.8's full-quad recombinations
 stop on the periodic surfaces of the boss and the ball, "not ready yet for periodic
 surfaces", with an uncaught C++ exception); such a setting prints {"failed": ...}.
@@ -81,38 +82,38 @@ def measure(size):
     }
 
 
-def mesh_one(part_name, size, alg, factor):
-    """Meshes one setting and prints its row (run in a child process)."""
-    part = load_parts()
+def generate(part_name, gmsh_size, dim, options):
+    """Meshes the part in dimension dim at Gmsh size gmsh_size with the given Gmsh options;
+    returns the seconds taken (Gmsh stays initialised: the caller measures and finalises)."""
     gmsh.initialize()
     gmsh.option.setNumber("General.Terminal", 0)
     gmsh.model.add(part_name)
-    part(part_name)
-    gmsh.option.setNumber("Mesh.MeshSizeMin", factor * size)
-    gmsh.option.setNumber("Mesh.MeshSizeMax", factor * size)
-    gmsh.option.setNumber("Mesh.RecombineAll", 1)
-    gmsh.option.setNumber("Mesh.RecombinationAlgorithm", int(alg.split("+")[0]))
-    gmsh.option.setNumber("Mesh.SubdivisionAlgorithm", 1 if alg.endswith("+sub") else 0)
+    load_parts()(part_name)
+    if not gmsh.model.getEntities(3):
+        sys.exit(f"gmsh_quad_peer.py: no part named {part_name!r} in make_gmsh_surfaces.py")
+    gmsh.option.setNumber("Mesh.MeshSizeMin", gmsh_size)
+    gmsh.option.setNumber("Mesh.MeshSizeMax", gmsh_size)
+    for name, value in options.items():
+        gmsh.option.setNumber(name, value)
     start = time.perf_counter()
-    gmsh.model.mesh.generate(2)
-    seconds = time.perf_counter() - start
+    gmsh.model.mesh.generate(dim)
+    return time.perf_counter() - start
+
+
+def mesh_one(part_name, size, alg, factor):
+    """Meshes one setting and prints its row (run in a child process)."""
+    seconds = generate(part_name, factor * size, 2, {
+        "Mesh.RecombineAll": 1,
+        "Mesh.RecombinationAlgorithm": int(alg.split("+")[0]),
+        "Mesh.SubdivisionAlgorithm": 1 if alg.endswith("+sub") else 0,
+    })
     print(json.dumps({"alg": alg, "factor": factor, "seconds": seconds, **measure(size)}))
     gmsh.finalize()
 
 
 def mesh_hex(part_name, size, factor, path):
     """Meshes the solid as hexahedra split from tetrahedra, writes it to path, prints its fit."""
-    part = load_parts()
-    gmsh.initialize()
-    gmsh.option.setNumber("General.Terminal", 0)
-    gmsh.model.add(part_name)
-    part(part_name)
-    gmsh.option.setNumber("Mesh.MeshSizeMin", factor * size)
-    gmsh.option.setNumber("Mesh.MeshSizeMax", factor * size)
-    gmsh.option.setNumber("Mesh.SubdivisionAlgorithm", 2)
-    start = time.perf_counter()
-    gmsh.model.mesh.generate(3)
-    seconds = time.perf_counter() - start
+    seconds = generate(part_name, factor * size, 3, {"Mesh.SubdivisionAlgorithm": 2})
     gmsh.option.setNumber("Mesh.MshFileVersion", 4.1)
     gmsh.write(path)
     print(json.dumps({"factor": factor, "seconds": seconds, "boundary": measure(size)}))
@@ -149,6 +150,8 @@ def main():
     ap.add_argument("--one", nargs=2, metavar=("ALG", "FACTOR"), help=argparse.SUPPRESS)
     ap.add_argument("--one-hex", nargs=2, metavar=("FACTOR", "PATH"), help=argparse.SUPPRESS)
     args = ap.parse_args()
+    if not args.size > 0:
+        ap.error(f"SIZE must be positive, not {args.size}")
     if args.one:
         mesh_one(args.part, args.size, args.one[0], float(args.one[1]))
         return
@@ -171,6 +174,8 @@ def main():
     if args.hex:
         print(json.dumps({"hex": run_hex(args)}), flush=True)
     print(json.dumps({"best": best}))
+    if best is None:
+        sys.exit(f"gmsh_quad_peer.py: no all-quad mesh of {args.part} at {args.size}")
 
 
 if __name__ == "__main__":
