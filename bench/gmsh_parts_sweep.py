@@ -12,7 +12,7 @@ Without --hex the hex stage is off (surface only: seconds). With it the whole sw
 about 10 minutes on 2 cores. A run past --timeout seconds (default 600) counts as failed.
 
 With --peer, Gmsh meshes each part's CAD model at each size as an all-quad surface
-(bench/gmsh_quad_peer.py: full-quad recombinations at 1, 1.5, 2 and 3 x the size, its best fit
+(bench/gmsh_quad_peer.py: its three all-quad ways at 1, 1.5, 2 and 3 x the size, the best fit
 kept), and each line and the summary add its figures and the ratios of mean |log| and of
 quads, ours / Gmsh's. Gmsh's quads have self-crossing chords (no hex mesh of ours follows
 from them), so it is the peer for the fit to the size, not for the whole stage. With --hex too,

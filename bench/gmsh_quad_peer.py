@@ -5,17 +5,17 @@ Meshes the OpenCASCADE part of tests/data/surface/make_gmsh_surfaces.py (boss, n
 lblock, ball) as an all-quad surface in Gmsh's three ways (Mesh.RecombineAll = 1 and
 Mesh.RecombinationAlgorithm 2 "simple full-quad", 3 "blossom full-quad", or 1 "blossom" with
 Mesh.SubdivisionAlgorithm 1, written "1+sub": every element split into quads, as the bundled
-*_quad.obj were made) at Gmsh sizes factor x SIZE for each factor given, and measures each
-mesh as hexcycle's report does: the
-length of every edge over SIZE (median = the element at floor((n - 1) / 2) of the sorted
-ratios, in-band = fraction within 0.8-1.25, mean |log|). Full-quad meshing and the
-subdivision split a recombined mesh, so edges come out at about half of Gmsh's size: the
-factors let Gmsh try larger sizes. Prints one JSON object per setting on a line, and last {"best": ...}, the
-all-quad setting with the smallest mean |log| (the peer at its best for this size; null, and
-exit status 1, when no setting gave one). Each
-setting runs in its own process: Gmsh aborts on some (Gmsh 4.8's full-quad recombinations
-stop on the periodic surfaces of the boss and the ball, "not ready yet for periodic
-surfaces", with an uncaught C++ exception); such a setting prints {"failed": ...}.
+*_quad.obj were made) at Gmsh sizes factor x SIZE for each factor given. Each mesh is measured
+as hexcycle's report does: the length of every edge over SIZE (median = the element at
+floor((n - 1) / 2) of the sorted ratios, in-band = fraction within 0.8-1.25, mean |log|).
+Full-quad meshing and the subdivision split a recombined mesh, so edges come out at about half
+of Gmsh's size: the factors let Gmsh try larger sizes.
+
+Prints one JSON object per setting on a line, and last {"best": ...}: the all-quad setting with
+the smallest mean |log| (the peer at its best for this size; null, and exit status 1, when no
+setting gave one). Each setting runs in its own process: Gmsh aborts on some (Gmsh 4.8's
+full-quad recombinations stop on the periodic surfaces of the boss and the ball, "not ready yet
+for periodic surfaces", with an uncaught C++ exception); such a setting prints {"failed": ...}.
 
   /usr/bin/python3 bench/gmsh_quad_peer.py PART SIZE [--factors 1,1.5,2,3] [--algs 2,3,1+sub]
       [--hex [--hex-factor 2] [--bin build/hexcycle]]
