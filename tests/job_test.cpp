@@ -306,6 +306,16 @@ TEST_CASE("stages.hex.valence_retry sets the weight of the retry after a smoothi
   CHECK(job_error_path(head + R"({"valence_retry": "yes"}}})") == "/stages/hex/valence_retry");
 }
 
+TEST_CASE("stages.hex.valence_retry_sj sets the smallest scaled Jacobian below which the valence retry is made for quality") {
+  const std::string head = R"({"components": [{"file": "a.obj"}], "stages": {"hex": )";
+  CHECK(io::hex_options(io::parse_job(head + "{}}}", "j").hex, "c", 0).valence_retry_sj == 0.1);
+  CHECK(io::hex_options(io::parse_job(head + R"({"valence_retry_sj": 0.2}}})", "j").hex, "c", 0).valence_retry_sj == 0.2);
+  CHECK(io::hex_options(io::parse_job(head + R"({"valence_retry_sj": 0}}})", "j").hex, "c", 0).valence_retry_sj == 0);
+  CHECK(job_error_path(head + R"({"valence_retry_sj": -0.1}}})") == "/stages/hex/valence_retry_sj");
+  CHECK(job_error_path(head + R"({"valence_retry_sj": 1.5}}})") == "/stages/hex/valence_retry_sj");
+  CHECK(job_error_path(head + R"({"valence_retry_sj": "low"}}})") == "/stages/hex/valence_retry_sj");
+}
+
 TEST_CASE("stages.surface.sparsify merges coplanar faces of a refined quad input with self-intersecting chords") {
   const std::string head = R"({"components": [{"file": "a.obj"}], "stages": {"surface": )";
   const io::Job dflt = io::parse_job(head + "{}}}", "j");

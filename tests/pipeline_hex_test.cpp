@@ -460,6 +460,7 @@ TEST_CASE("auto pillow for quality: tried below pillow_retry_sj, and kept when i
 TEST_CASE("auto pillow for quality: off keeps the plain mesh; not kept when no better" * doctest::skip()) {
   io::Job off;
   off.hex.pillow_retry_sj = 0;
+  off.hex.valence_retry_sj = 0;  // the pillow alone: no valence retry for quality (below) in either run
   const io::ComponentOutcome with = run(gmsh_part("ball_quad"), "ball_quad", 0.2);
   const io::ComponentOutcome without = run(gmsh_part("ball_quad"), "ball_quad", 0.2, off);
   check_meshed(without);
@@ -470,6 +471,7 @@ TEST_CASE("auto pillow for quality: off keeps the plain mesh; not kept when no b
   const SurfaceMesh notch = gmsh_part("notch_quad");
   io::Job unremeshed;
   unremeshed.surface.remesh_alt.clear();
+  unremeshed.hex.valence_retry_sj = 0;
   io::Job unremeshed_off = off;
   unremeshed_off.surface.remesh_alt.clear();
   const io::ComponentOutcome kept = run(notch, "notch_quad", 0.3, unremeshed);
@@ -480,6 +482,48 @@ TEST_CASE("auto pillow for quality: off keeps the plain mesh; not kept when no b
   CHECK(kept.json["hex"]["pillow"]["tried"] == kept.hex->stats.pillow_tried);
   CHECK(kept.hex->quality.min_scaled_jacobian == plain.hex->quality.min_scaled_jacobian);
   CHECK(kept.hex->mesh.hexes == plain.hex->mesh.hexes);
+}
+
+// The valence retry for quality (hex.valence_retry_sj, 0.1). The quad notch at 0.3 meshes at
+// valence weight 1 with a smallest scaled Jacobian of 0.040 (an interior point where 48 hexes
+// meet, from the Lemma 5 order under a pillow layer); at weight 5 its own search gives 0.128,
+// and that mesh is kept: hex for hex the mesh asked for at weight 5. The triangle notch at 0.3
+// gives 0.073 at both weights: the first is kept, hex for hex the mesh made without the retry.
+TEST_CASE("valence retry for quality: made below valence_retry_sj, kept when its smallest scaled Jacobian is larger") {
+  io::Job off;
+  off.hex.valence_retry_sj = 0;
+  io::Job five;
+  five.hex.valence_weight = 5;
+  const SurfaceMesh notch = gmsh_part("notch_quad");
+  const io::ComponentOutcome kept = run(notch, "notch_quad", 0.3);
+  const io::ComponentOutcome first = run(notch, "notch_quad", 0.3, off);
+  const io::ComponentOutcome asked = run(notch, "notch_quad", 0.3, five);
+  check_meshed(kept);
+  check_meshed(first);
+  CHECK(first.hex->stats.valence_quality.empty());
+  CHECK_FALSE(first.json["hex"].contains("valence_quality_retry"));
+  CHECK(first.hex->quality.min_scaled_jacobian < 0.1);
+  CHECK(kept.hex->stats.valence_quality_kept);
+  CHECK(kept.hex->stats.valence_quality_min_sj == first.hex->quality.min_scaled_jacobian);
+  CHECK(kept.hex->quality.min_scaled_jacobian > first.hex->quality.min_scaled_jacobian);
+  CHECK(kept.hex->stats.valence_quality.find(": kept") != std::string::npos);
+  CHECK(kept.json["hex"]["valence_quality_retry"]["kept"] == true);
+  CHECK(kept.json["hex"]["valence_quality_retry"]["first_min_scaled_jacobian"] == first.hex->quality.min_scaled_jacobian);
+  CHECK(kept.hex->mesh.hexes == asked.hex->mesh.hexes);
+  CHECK(kept.hex->mesh.points == asked.hex->mesh.points);
+  // Asked for at weight 5 at the start, there is no retry (its weight is not larger).
+  CHECK(asked.hex->stats.valence_quality.empty());
+
+  const SurfaceMesh tri = gmsh_part("notch_tri");
+  const io::ComponentOutcome tried = run(tri, "notch_tri", 0.3);
+  const io::ComponentOutcome plain = run(tri, "notch_tri", 0.3, off);
+  check_meshed(tried);
+  REQUIRE(plain.hex->quality.min_scaled_jacobian < 0.1);
+  CHECK_FALSE(tried.hex->stats.valence_quality_kept);
+  CHECK(tried.hex->stats.valence_quality.find(": not kept") != std::string::npos);
+  CHECK(tried.json["hex"]["valence_quality_retry"]["kept"] == false);
+  CHECK(tried.hex->mesh.hexes == plain.hex->mesh.hexes);
+  CHECK(tried.hex->mesh.points == plain.hex->mesh.points);
 }
 
 // A random radial sphere has no feature line, but its approximate sparse triangles bend by more

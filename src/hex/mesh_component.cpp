@@ -680,8 +680,11 @@ std::optional<PeelResult> lemma5_complex(const SurfaceMesh& refined, const HexOp
   return glue_lemma5(refined, refined.num_vertices(), options, order, 0, stats);
 }
 
-MeshComponentResult mesh_component(const SurfaceMesh& surface, const HexOptions& options,
-                                   const std::optional<Scheme>& external) {
+namespace {
+
+// mesh_component without the retry for quality.
+MeshComponentResult mesh_component_once(const SurfaceMesh& surface, const HexOptions& options,
+                                        const std::optional<Scheme>& external) {
   std::size_t splits = 0;
   bool glued5 = false, coarse_failed = false;
   try {
@@ -700,7 +703,7 @@ MeshComponentResult mesh_component(const SurfaceMesh& surface, const HexOptions&
       v.scheme.valence_weight = options.valence_retry;
       v.valence_retry = 0;
       try {
-        MeshComponentResult r = mesh_component(surface, v, external);
+        MeshComponentResult r = mesh_component_once(surface, v, external);
         r.stats.valence_retry = before();
         return r;
       } catch (const MeshingError& second) {
@@ -741,6 +744,43 @@ MeshComponentResult mesh_component(const SurfaceMesh& surface, const HexOptions&
       throw MeshingError(options.component, second.stage(), second.why() + "; before that, with §4 splits, " + before());
     }
   }
+}
+
+}  // namespace
+
+MeshComponentResult mesh_component(const SurfaceMesh& surface, const HexOptions& options,
+                                   const std::optional<Scheme>& external) {
+  MeshComponentResult first = mesh_component_once(surface, options, external);
+  // For quality: the valence weight of the retry gives complexes of their own (fewer layers
+  // squeezed against the surface, fewer interior points where dozens of hexes meet). On the 40
+  // Gmsh part/size runs of bench/gmsh_parts_sweep.py its smallest scaled Jacobian is larger in
+  // 28, smaller in others, so both are made and the better kept.
+  const double sj = first.quality.min_scaled_jacobian;
+  if (!(sj < options.valence_retry_sj) || !(options.valence_retry > options.scheme.valence_weight) ||
+      !first.stats.valence_retry.empty()) {
+    return first;
+  }
+  HexOptions v = options;
+  v.scheme.valence_weight = options.valence_retry;
+  v.valence_retry = 0;
+  v.valence_retry_sj = 0;
+  const std::string weights =
+      fmt::format("the smallest scaled Jacobian at valence weight {:g} is {:.3g}; at {:g}, ", options.scheme.valence_weight, sj,
+                  options.valence_retry);
+  try {
+    MeshComponentResult r = mesh_component_once(surface, v, external);
+    if (r.quality.min_scaled_jacobian > sj) {
+      r.stats.valence_quality = weights + fmt::format("{:.3g}: kept", r.quality.min_scaled_jacobian);
+      r.stats.valence_quality_min_sj = sj;
+      r.stats.valence_quality_kept = true;
+      return r;
+    }
+    first.stats.valence_quality = weights + fmt::format("{:.3g}: not kept", r.quality.min_scaled_jacobian);
+  } catch (const MeshingError& e) {
+    first.stats.valence_quality = weights + "no mesh (stage " + e.stage() + ": " + e.why() + "): not kept";
+  }
+  first.stats.valence_quality_min_sj = sj;
+  return first;
 }
 
 }  // namespace hexcycle::hex

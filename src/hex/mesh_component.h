@@ -59,6 +59,8 @@ struct HexOptions {
                               // first attempt fails)
   double valence_retry = 5;   // when smoothing fails: mesh_component again with this valence weight of the
                               // scheme score (SchemeOptions::valence_weight), if it is larger (0: none)
+  double valence_retry_sj = 0.1;  // a mesh whose smallest scaled Jacobian is below this is made again with the
+                                  // valence weight valence_retry, the one with the larger smallest kept (0: never)
 };
 
 struct HexStats {
@@ -79,6 +81,9 @@ struct HexStats {
   bool pillow_reused_split = false;  // the pillow's inner copy took the glued complex (split parts, Lemma 5; no new search)
   std::string lemma5_retry;   // why the first attempt failed when the retry with the Lemma 5 complex meshed
   std::string valence_retry;  // why the first attempt failed when the retry with HexOptions::valence_retry meshed
+  std::string valence_quality;  // the retry for quality (HexOptions::valence_retry_sj): what it gave, and whether kept
+  double valence_quality_min_sj = 0;  // the smallest scaled Jacobian of the first attempt, when the retry was made
+  bool valence_quality_kept = false;  // the retry's mesh was kept
   bool lemma5_glued = false;  // the refinement's curves were peeled in reverse insertion order and a complex of
                               // the coarse surface left glued on (Scheme::inserted)
   bool lemma5_coarse_failed = false;  // the coarse mesh (Scheme::coarse) found no complex: the Lemma 5 way
@@ -122,8 +127,11 @@ std::optional<PeelResult> lemma5_complex(const SurfaceMesh& refined, const HexOp
 // refinement's inserted curves, the Lemma 5 complex is tried (lemma5_first) if it was not the one
 // that failed; then, when the attempt with §4 splits failed, the whole component is meshed again
 // without them); std::invalid_argument for
-// a bad external scheme; std::logic_error if a combinatorial check fails (a bug).
-// O(peel) + O(smoother) + O(hexes log hexes).
+// a bad external scheme; std::logic_error if a combinatorial check fails (a bug). A mesh whose
+// smallest scaled Jacobian is below HexOptions::valence_retry_sj (not itself the valence retry's)
+// is made again, all of the above, with the valence weight valence_retry, and the mesh with the
+// larger smallest scaled Jacobian is kept (the first one on a tie or when the retry fails).
+// O(peel) + O(smoother) + O(hexes log hexes), twice with the retry.
 MeshComponentResult mesh_component(const SurfaceMesh& surface, const HexOptions& options,
                                    const std::optional<Scheme>& external);
 

@@ -193,7 +193,7 @@ void parse_stages(const Node& s, Job& job) {
   if (s.has("hex")) {
     const Node h = s.at("hex");
     h.expect_object({"enabled", "sharp_angle", "max_backtracks", "max_depth", "sweeps", "search_checks",
-                     "lookahead_checks", "smooth", "untangle_rounds", "pillow", "pillow_retry_sj", "valence_weight", "valence_retry",
+                     "lookahead_checks", "smooth", "untangle_rounds", "pillow", "pillow_retry_sj", "valence_weight", "valence_retry", "valence_retry_sj",
                      "split"});
     HexStageOptions& x = job.hex;
     if (h.has("enabled")) x.enabled = h.at("enabled").boolean();
@@ -234,6 +234,10 @@ void parse_stages(const Node& s, Job& job) {
     if (h.has("valence_retry")) {
       x.valence_retry = h.at("valence_retry").number();
       if (!(x.valence_retry >= 0 && x.valence_retry <= 100)) h.at("valence_retry").fail("must be in [0, 100]");
+    }
+    if (h.has("valence_retry_sj")) {
+      x.valence_retry_sj = h.at("valence_retry_sj").number();
+      if (!(x.valence_retry_sj >= 0 && x.valence_retry_sj <= 1)) h.at("valence_retry_sj").fail("must be in [0, 1]");
     }
   }
 }

@@ -86,6 +86,8 @@ struct HexStageOptions {
                                 // layer too, the better kept (0: never)
   double valence_weight = 1;    // weight of the edge-valence term of the scheme score (0: geometry only)
   double valence_retry = 5;     // after a smoothing failure, the component again with this valence weight (0: none)
+  double valence_retry_sj = 0.1;  // a mesh whose smallest scaled Jacobian is below this is made again with the
+                                  // valence weight valence_retry, the better kept (0: never)
   std::string split = "auto";   // "auto", "never": §4 splits where no chord is attractive (hex/mesh_component.h)
 };
 

@@ -94,6 +94,7 @@ hex::HexOptions hex_options(const HexStageOptions& stage, const std::string& com
   o.embed.smoothing.max_untangle_rounds = stage.untangle_rounds;
   o.scheme.valence_weight = stage.valence_weight;
   o.valence_retry = stage.valence_retry;
+  o.valence_retry_sj = stage.valence_retry_sj;
   o.split = stage.split == "never" ? hex::SplitMode::never : hex::SplitMode::automatic;
   o.pillow = stage.pillow == "always" ? hex::PillowMode::always
              : stage.pillow == "never" ? hex::PillowMode::never
@@ -148,6 +149,11 @@ nlohmann::json hex_result_json(const hex::MeshComponentResult& r, bool timings) 
   if (!r.stats.split_failure.empty()) j["split_failure"] = r.stats.split_failure;
   if (!r.stats.lemma5_retry.empty()) j["lemma5_retry"] = r.stats.lemma5_retry;
   if (!r.stats.valence_retry.empty()) j["valence_retry"] = r.stats.valence_retry;
+  if (!r.stats.valence_quality.empty()) {
+    j["valence_quality_retry"] = {{"result", r.stats.valence_quality},
+                                  {"kept", r.stats.valence_quality_kept},
+                                  {"first_min_scaled_jacobian", r.stats.valence_quality_min_sj}};
+  }
   j["quality"] = quality_json(r.quality);
   j["smoothing"] = {{"untangled", r.stats.smoothing.untangled},
                     {"inverted_before", r.stats.smoothing.inverted_before},
