@@ -296,24 +296,21 @@ TEST_CASE("stages.hex.lookahead_checks bounds the lookahead retry; 0 turns it of
   CHECK(job_error_path(head + R"({"lookahead_checks": "many"}}})") == "/stages/hex/lookahead_checks");
 }
 
-TEST_CASE("stages.hex.valence_retry sets the weight of the retry after a smoothing failure") {
+TEST_CASE("stages.hex.valence_retry (the retry's weight) and valence_retry_sj (below it, the retry for quality)") {
   const std::string head = R"({"components": [{"file": "a.obj"}], "stages": {"hex": )";
-  CHECK(io::hex_options(io::parse_job(head + "{}}}", "j").hex, "c", 0).valence_retry == 5);
-  CHECK(io::hex_options(io::parse_job(head + R"({"valence_retry": 8}}})", "j").hex, "c", 0).valence_retry == 8);
-  CHECK(io::hex_options(io::parse_job(head + R"({"valence_retry": 0}}})", "j").hex, "c", 0).valence_retry == 0);
-  CHECK(job_error_path(head + R"({"valence_retry": -1}}})") == "/stages/hex/valence_retry");
-  CHECK(job_error_path(head + R"({"valence_retry": 1000}}})") == "/stages/hex/valence_retry");
-  CHECK(job_error_path(head + R"({"valence_retry": "yes"}}})") == "/stages/hex/valence_retry");
-}
-
-TEST_CASE("stages.hex.valence_retry_sj sets the smallest scaled Jacobian below which the valence retry is made for quality") {
-  const std::string head = R"({"components": [{"file": "a.obj"}], "stages": {"hex": )";
-  CHECK(io::hex_options(io::parse_job(head + "{}}}", "j").hex, "c", 0).valence_retry_sj == 0.1);
-  CHECK(io::hex_options(io::parse_job(head + R"({"valence_retry_sj": 0.2}}})", "j").hex, "c", 0).valence_retry_sj == 0.2);
-  CHECK(io::hex_options(io::parse_job(head + R"({"valence_retry_sj": 0}}})", "j").hex, "c", 0).valence_retry_sj == 0);
-  CHECK(job_error_path(head + R"({"valence_retry_sj": -0.1}}})") == "/stages/hex/valence_retry_sj");
-  CHECK(job_error_path(head + R"({"valence_retry_sj": 1.5}}})") == "/stages/hex/valence_retry_sj");
-  CHECK(job_error_path(head + R"({"valence_retry_sj": "low"}}})") == "/stages/hex/valence_retry_sj");
+  const auto options = [&](const std::string& hex) { return io::hex_options(io::parse_job(head + hex + "}}", "j").hex, "c", 0); };
+  CHECK(options("{}").valence_retry == 5);
+  CHECK(options(R"({"valence_retry": 8})").valence_retry == 8);
+  CHECK(options(R"({"valence_retry": 0})").valence_retry == 0);
+  CHECK(options("{}").valence_retry_sj == 0.1);
+  CHECK(options(R"({"valence_retry_sj": 0.2})").valence_retry_sj == 0.2);
+  CHECK(options(R"({"valence_retry_sj": 0})").valence_retry_sj == 0);
+  for (const std::string bad : {"-1", "1000", R"("yes")"}) {
+    CHECK(job_error_path(head + R"({"valence_retry": )" + bad + "}}}") == "/stages/hex/valence_retry");
+  }
+  for (const std::string bad : {"-0.1", "1.5", R"("low")"}) {
+    CHECK(job_error_path(head + R"({"valence_retry_sj": )" + bad + "}}}") == "/stages/hex/valence_retry_sj");
+  }
 }
 
 TEST_CASE("stages.surface.sparsify merges coplanar faces of a refined quad input with self-intersecting chords") {
