@@ -39,7 +39,7 @@ hexcycle_test(scheme_search hexcycle_io)
 hexcycle_test(mesh_component hexcycle_io)
 # Two halves of about equal time, so that ctest -j2 runs them side by side (the sanitizer run's
 # longest suite otherwise).
-set(pipeline_hex_b_cases "*radial*,*triangle?ball*,*auto?pillow?for?quality:?tried*")
+set(pipeline_hex_b_cases "*radial*,*triangle?ball*,*auto?pillow?for?quality:?tried*,*valence?retry?for?quality*")
 set(pipeline_hex_args --test-case-exclude=${pipeline_hex_b_cases})
 hexcycle_test(pipeline_hex hexcycle_io)
 add_test(NAME pipeline_hex_b COMMAND pipeline_hex_test --test-case=${pipeline_hex_b_cases})
