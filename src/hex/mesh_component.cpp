@@ -682,6 +682,17 @@ std::optional<PeelResult> lemma5_complex(const SurfaceMesh& refined, const HexOp
 
 namespace {
 
+// The options of a valence retry (HexOptions::valence_retry as the weight, no retry of its own),
+// or nothing when that weight is not larger than the options' own.
+std::optional<HexOptions> valence_retry_options(const HexOptions& options) {
+  if (!(options.valence_retry > options.scheme.valence_weight)) return std::nullopt;
+  HexOptions v = options;
+  v.scheme.valence_weight = options.valence_retry;
+  v.valence_retry = 0;
+  v.valence_retry_sj = 0;
+  return v;
+}
+
 // mesh_component without the retry for quality.
 MeshComponentResult mesh_component_once(const SurfaceMesh& surface, const HexOptions& options,
                                         const std::optional<Scheme>& external) {
@@ -698,12 +709,10 @@ MeshComponentResult mesh_component_once(const SurfaceMesh& surface, const HexOpt
     // meshes so, README), a complex of its own. The retry is mesh_component with that weight,
     // with its own Lemma 5 and split retries but no further valence retry (the notch at 0.11
     // meshes only through the Lemma 5 complex of weight 5).
-    if (first.stage() == "hex smoothing" && options.valence_retry > options.scheme.valence_weight) {
-      HexOptions v = options;
-      v.scheme.valence_weight = options.valence_retry;
-      v.valence_retry = 0;
+    const std::optional<HexOptions> v = valence_retry_options(options);
+    if (first.stage() == "hex smoothing" && v) {
       try {
-        MeshComponentResult r = mesh_component_once(surface, v, external);
+        MeshComponentResult r = mesh_component_once(surface, *v, external);
         r.stats.valence_retry = before();
         return r;
       } catch (const MeshingError& second) {
@@ -756,19 +765,13 @@ MeshComponentResult mesh_component(const SurfaceMesh& surface, const HexOptions&
   // Gmsh part/size runs of bench/gmsh_parts_sweep.py its smallest scaled Jacobian is larger in
   // 28, smaller in others, so both are made and the better kept.
   const double sj = first.quality.min_scaled_jacobian;
-  if (!(sj < options.valence_retry_sj) || !(options.valence_retry > options.scheme.valence_weight) ||
-      !first.stats.valence_retry.empty()) {
-    return first;
-  }
-  HexOptions v = options;
-  v.scheme.valence_weight = options.valence_retry;
-  v.valence_retry = 0;
-  v.valence_retry_sj = 0;
+  const std::optional<HexOptions> v = valence_retry_options(options);
+  if (!(sj < options.valence_retry_sj) || !v || !first.stats.valence_retry.empty()) return first;
   const std::string weights =
       fmt::format("the smallest scaled Jacobian at valence weight {:g} is {:.3g}; at {:g}, ", options.scheme.valence_weight, sj,
                   options.valence_retry);
   try {
-    MeshComponentResult r = mesh_component_once(surface, v, external);
+    MeshComponentResult r = mesh_component_once(surface, *v, external);
     if (r.quality.min_scaled_jacobian > sj) {
       r.stats.valence_quality = weights + fmt::format("{:.3g}: kept", r.quality.min_scaled_jacobian);
       r.stats.valence_quality_min_sj = sj;

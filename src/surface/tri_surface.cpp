@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <stdexcept>
 
 #include "core/topology.h"
@@ -71,7 +72,7 @@ CheckedMesh checked_mesh(const TriSurface& s, const std::string& who, const std:
   r.mesh.validate();
   if (r.mesh.euler_characteristic() != 2) throw std::logic_error(who + ": the output is not of genus 0");
   if (auto bad = find_non_simple(r.mesh)) throw std::logic_error(who + ": the output is not simple: " + *bad);
-  r.min_angle = 3.14159265358979323846;
+  r.min_angle = std::numbers::pi;
   for (std::size_t t = 0; t < s.tris.size(); ++t) {
     if (s.alive[t]) r.min_angle = std::min(r.min_angle, s.min_angle(s.tris[t]));
   }
