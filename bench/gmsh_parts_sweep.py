@@ -30,6 +30,11 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 PARTS = [f"{p}_{k}" for p in ("boss", "notch", "chamfer", "lblock", "ball") for k in ("quad", "tri")]
 
 
+def failure(p):
+    """Why a finished subprocess failed: the last line of its stderr, else its exit status."""
+    return (p.stderr.strip().splitlines() or ["exit %d" % p.returncode])[-1]
+
+
 def run_one(args, path, size):
     cmd = [args.bin, "mesh", path, "--size", str(size), "--json"]
     if not args.hex:
@@ -41,7 +46,7 @@ def run_one(args, path, size):
     except subprocess.TimeoutExpired:
         return None, "timeout"
     if p.returncode != 0:
-        return None, (p.stderr.strip().splitlines() or ["exit %d" % p.returncode])[-1]
+        return None, failure(p)
     d = json.loads(p.stdout)
     c = d["components"][0]
     s = c.get("surface", {})
@@ -61,6 +66,11 @@ def run_one(args, path, size):
     }, None
 
 
+def cad_part(path):
+    """The CAD part a bundled surface was made from: boss_quad.obj -> boss."""
+    return os.path.basename(path).rsplit(".", 1)[0].rsplit("_", 1)[0]
+
+
 def run_peer(args, part, size):
     """Gmsh's best all-quad fit for one part and size (bench/gmsh_quad_peer.py), with its hexes
     under "hex" when --hex; None when it fails."""
@@ -68,8 +78,7 @@ def run_peer(args, part, size):
     cmd = ["/usr/bin/python3", script, part, str(size)] + (["--hex", "--bin", args.bin] if args.hex else [])
     p = subprocess.run(cmd, capture_output=True, text=True)
     if p.returncode != 0:
-        print(f"peer {part} {size} failed: {(p.stderr.strip().splitlines() or ['exit %d' % p.returncode])[-1]}",
-              file=sys.stderr)
+        print(f"peer {part} {size} failed: {failure(p)}", file=sys.stderr)
         return None
     rows = [json.loads(line) for line in p.stdout.strip().splitlines()]
     best = rows[-1]["best"]
@@ -93,7 +102,7 @@ def main():
     runs = [(f, float(h)) for f in files for h in args.sizes.split(",")]
     results, peers = {}, {}
     if args.peer:
-        cad = sorted({(os.path.basename(f).rsplit(".", 1)[0].rsplit("_", 1)[0], h) for f, h in runs})
+        cad = sorted({(cad_part(f), h) for f, h in runs})
         with concurrent.futures.ThreadPoolExecutor(2) as pool:
             peers = dict(zip(cad, pool.map(lambda a: run_peer(args, *a), cad)))
     with concurrent.futures.ThreadPoolExecutor(2) as pool:
@@ -105,7 +114,7 @@ def main():
                 continue
             line = (f"{name:14s} {h:5} quads {r['quads']:6d} median {r['median']:.3f} in-band {r['in_band']:.3f} "
                     f"mean|log| {r['mean_abs_log']:.3f} coarse {r['coarse']:6s} uniform {'yes' if r['uniform'] else 'no ':3s}")
-            peer = peers.get((name.rsplit("_", 1)[0], h))
+            peer = peers.get((cad_part(f), h))
             if peer:
                 r["peer"] = peer
                 line += (f" | gmsh quads {peer['quads']:6d} median {peer['median']:.3f} in-band {peer['in_band']:.3f} "

@@ -44,6 +44,11 @@ import gmsh
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
+def failure(p):
+    """Why a finished subprocess failed: the last line of its stderr, else its exit status."""
+    return (p.stderr.strip().splitlines() or ["exit %d" % p.returncode])[-1]
+
+
 def load_parts():
     path = os.path.join(ROOT, "tests", "data", "surface", "make_gmsh_surfaces.py")
     spec = importlib.util.spec_from_file_location("make_gmsh_surfaces", path)
@@ -122,16 +127,18 @@ def mesh_hex(part_name, size, factor, path):
 
 def run_hex(args):
     """The --hex row: Gmsh's hexes of the solid and their quality by hexcycle."""
+    if not os.access(args.bin, os.X_OK):
+        return {"failed": f"no hexcycle binary at {args.bin} (--bin)"}
     with tempfile.TemporaryDirectory() as tmp:
         path = os.path.join(tmp, "peer.msh")
         p = subprocess.run([sys.executable, os.path.abspath(__file__), args.part, str(args.size), "--one-hex",
                             str(args.hex_factor), path], capture_output=True, text=True)
         if p.returncode != 0:
-            return {"failed": (p.stderr.strip().splitlines() or ["exit %d" % p.returncode])[-1]}
+            return {"failed": failure(p)}
         row = json.loads(p.stdout.strip().splitlines()[-1])
         q = subprocess.run([args.bin, "quality", path, "--worst", "0"], capture_output=True, text=True)
         if q.returncode != 0:
-            return {"failed": "hexcycle quality: " + (q.stderr.strip().splitlines() or ["exit %d" % q.returncode])[-1]}
+            return {"failed": "hexcycle quality: " + failure(q)}
         quality = json.loads(q.stdout)
         row.update({"hexes": quality["hexes"], "min_sj": quality["min_scaled_jacobian"],
                     "mean_sj": quality["avg_scaled_jacobian"], "inverted": quality["inverted"]})
@@ -164,7 +171,7 @@ def main():
             p = subprocess.run([sys.executable, os.path.abspath(__file__), args.part, str(args.size), "--one", str(alg),
                                 str(factor)], capture_output=True, text=True)
             if p.returncode != 0:
-                reason = (p.stderr.strip().splitlines() or ["exit %d" % p.returncode])[-1]
+                reason = failure(p)
                 print(json.dumps({"alg": alg, "factor": factor, "failed": reason}), flush=True)
                 continue
             row = json.loads(p.stdout.strip().splitlines()[-1])
