@@ -55,3 +55,10 @@ if(HEXCYCLE_SYSTEM_PYTHON)
   add_test(NAME external_tools COMMAND ${HEXCYCLE_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/external_tools_test.py $<TARGET_FILE:hexcycle> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/external_tools)
   set_tests_properties(external_tools PROPERTIES LABELS external SKIP_RETURN_CODE 77)
 endif()
+# The outputs of a small set of cases against golden files (tools/same_outputs.py; numbers within
+# 1e-9 relative): a change that alters a mesh, a surface or a report fails here. After a change
+# that is meant to alter them: python3 tools/same_outputs.py record --bin build/hexcycle --golden tests/data/golden
+if(HEXCYCLE_SYSTEM_PYTHON)
+  add_test(NAME same_outputs COMMAND ${HEXCYCLE_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/tools/same_outputs.py check
+           --bin $<TARGET_FILE:hexcycle> --golden ${CMAKE_CURRENT_SOURCE_DIR}/data/golden)
+endif()
