@@ -40,6 +40,7 @@ add_subdirectory(src/matching)
 add_subdirectory(src/flow)
 add_subdirectory(src/surface)
 add_subdirectory(src/hex)
+add_subdirectory(src/pipeline)
 add_subdirectory(src/io)
 add_subdirectory(src/cli)
 

@@ -20,7 +20,7 @@ if(lemon_FOUND OR LEMON_FOUND)
 endif()
 
 add_executable(hex_bench hex_bench.cpp)
-target_link_libraries(hex_bench PRIVATE hexcycle_hex)
+target_link_libraries(hex_bench PRIVATE hexcycle_pipeline)
 hexcycle_strict(hex_bench)
 
 add_executable(surface_bench surface_bench.cpp)

@@ -13,7 +13,7 @@
 #include "bench_util.h"
 #include "core/shapes.h"
 #include "core/surface_mesh.h"
-#include "hex/mesh_component.h"
+#include "pipeline/hex_stage.h"
 
 using namespace hexcycle;
 
@@ -33,10 +33,15 @@ void run_case(const Case& c, bool smooth) {
   PolyMesh p = c.make(c.n);
   orient_outward(p);
   const SurfaceMesh m = SurfaceMesh::from_poly(p);
-  hex::HexOptions o;
-  o.component = c.name;
-  o.embed.smooth = smooth;
-  const hex::MeshComponentResult r = hex::mesh_component(m, o, std::nullopt);
+  pipeline::HexStageOptions o;
+  o.mesh.component = c.name;
+  o.mesh.embed.smooth = smooth;
+  const pipeline::HexStageResult stage = pipeline::run_hex_stage(m, o, std::nullopt);
+  if (!stage.mesh) {
+    std::printf("%-14s failed: %s\n", c.name.c_str(), stage.failure->what.c_str());
+    return;
+  }
+  const hex::MeshComponentResult& r = *stage.mesh;
   std::printf("%-14s %8zu %9zu %5zu %9.2f %9.2f %9.2f %9.2f %9.2f %8.0f %7.3f %7.3f %8.2f\n", c.name.c_str(),
               m.num_faces(), r.mesh.hexes.size(), r.stats.eliminations, r.stats.search_seconds, r.stats.build_seconds,
               r.stats.check_seconds, r.stats.smooth_seconds, total.seconds(), bench::peak_rss_mib(),

@@ -258,7 +258,7 @@ TEST_CASE("chord collapses leave a grid at the size as it is, and refuse bad inp
     surface::coarsen_chords(crossing, oc.where, oc.sparse, uniform(1));
     FAIL("a self-intersecting chord was accepted");
   } catch (const MeshingError& e) {
-    CHECK(e.stage() == "coarsen");
+    CHECK(e.stage() == Stage::coarsen);
     const std::string what = e.what();
     CAPTURE(what);
     CHECK(what.find("chord") != std::string::npos);

@@ -11,7 +11,8 @@
 #include "hex/quality.h"
 #include "io/job.h"
 #include "io/model.h"
-#include "io/pipeline.h"
+#include "io/run_job.h"
+#include "hex_stage.h"
 
 // Hex meshes of the CAD-like parts in tests/data/hex (boundaries of structured Gmsh hex meshes,
 // written by tools/gmsh_hex_parts.py; their chords are simple, so no surface stage is needed)
@@ -19,6 +20,7 @@
 
 using namespace hexcycle;
 using namespace hexcycle::hex;
+using hexcycle::test::mesh_component;
 
 namespace {
 
@@ -78,7 +80,9 @@ TEST_CASE("CAD-like Gmsh parts: simple chords, valid hex meshes with the boundar
     CHECK_FALSE(t.not_3connected);
     CHECK(compute_chords(surface).self_intersecting() == 0);
 
-    const HexOptions options = io::hex_options(io::HexStageOptions{}, part.name, 1);
+    HexOptions options;
+    options.component = part.name;
+    options.group = 1;
     const MeshComponentResult r = mesh_component(surface, options, std::nullopt);
     check_mesh(surface, r, part.min_sj, part.mean_sj);
     MESSAGE(name << ": " << surface.num_faces() << " quads -> " << r.mesh.hexes.size() << " hexes, SJ min "
@@ -98,11 +102,10 @@ TEST_CASE("cylinder refined by the surface stage: no inverted hex") {
   REQUIRE(model.components.size() == 1);
   for (double size : {0.3, 0.25}) {
     CAPTURE(size);
-    io::Job job;
-    job.name = "cylinder";
-    job.density.type = "uniform";
+    pipeline::Options job;
+    job.density.type = pipeline::DensityType::uniform;
     job.density.size = size;
-    const io::ComponentOutcome out = io::process_component(model.components[0], model.source, job, 1);
+    const io::ComponentOutcome out = io::process_component(model.components[0], model.source, job, 1, false);
     CHECK_MESSAGE(!out.failed, out.json.dump());
     REQUIRE(out.hex.has_value());
     check_mesh(out.surface, *out.hex, 0.05, 0.5);

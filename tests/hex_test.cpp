@@ -23,10 +23,12 @@
 #include "hex/mesh_component.h"
 #include "hex/scheme.h"
 
+#include "hex_stage.h"
 #include "test_meshes.h"
 
 using namespace hexcycle;
 using namespace hexcycle::hex;
+using hexcycle::test::mesh_component;
 
 namespace {
 

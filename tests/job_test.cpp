@@ -8,7 +8,6 @@
 #include "core/errors.h"
 #include "core/shapes.h"
 #include "io/job.h"
-#include "io/pipeline.h"
 #include "io/obj.h"
 #include "io/run_job.h"
 #include "test_meshes.h"
@@ -144,10 +143,10 @@ TEST_CASE("density fields in the job: groups and attractors, with their JSON pat
                                           " \"size\": 0.05, \"growth\": 1.3}, {\"type\": \"box\", \"min\": [0, 0, 0],"
                                           " \"max\": [1, 1, 1], \"size\": 0.1}]}}",
                                    "");
-  CHECK(ok.density.group_size.at(3) == 0.25);
-  REQUIRE(ok.density.attractors.size() == 2);
-  CHECK(ok.density.attractors[0].growth == 1.3);
-  CHECK(ok.density.attractors[1].type == "box");
+  CHECK(ok.options.density.group_size.at(3) == 0.25);
+  REQUIRE(ok.options.density.attractors.size() == 2);
+  CHECK(ok.options.density.attractors[0].growth == 1.3);
+  CHECK(ok.options.density.attractors[1].kind == surface::Attractor::Kind::box);
   CHECK(job_error_path(head + "{\"type\": \"uniform\", \"size\": 1, \"groups\": {\"x\": 1}}}") == "/density/groups/x");
   CHECK(job_error_path(head + "{\"type\": \"uniform\", \"size\": 1, \"attractors\": [{\"type\": \"point\", \"size\": 1}]}}") ==
         "/density/attractors/0");
@@ -188,23 +187,23 @@ TEST_CASE("the executable maps errors to exit codes and messages") {
 TEST_CASE("stages.hex pillow, pillow_retry_sj, split and valence_weight reach the hex options; bad values name their path") {
   const std::string head = R"({"components": [{"file": "a.obj"}], "stages": {"hex": )";
   const io::Job dflt = io::parse_job(head + "{}}}", "job.json");
-  CHECK(dflt.hex.pillow == "auto");
-  CHECK(dflt.hex.split == "auto");
-  CHECK(dflt.hex.valence_weight == 1);
+  CHECK(dflt.options.hex.mesh.pillow == hex::PillowMode::automatic);
+  CHECK(dflt.options.hex.mesh.split == hex::SplitMode::automatic);
+  CHECK(dflt.options.hex.mesh.scheme.valence_weight == 1);
   const io::Job j = io::parse_job(head + R"({"pillow": "always", "split": "never", "valence_weight": 2.5}}})", "job.json");
-  const hex::HexOptions o = io::hex_options(j.hex, "c", 0);
+  const hex::HexOptions o = j.options.hex.mesh;
   CHECK(o.pillow == hex::PillowMode::always);
   CHECK(o.split == hex::SplitMode::never);
   CHECK(o.scheme.valence_weight == 2.5);
-  CHECK(io::hex_options(io::parse_job(head + R"({"pillow": "never"}}})", "j").hex, "c", 0).pillow == hex::PillowMode::never);
-  CHECK(io::hex_options(dflt.hex, "c", 0).pillow == hex::PillowMode::automatic);
-  CHECK(io::hex_options(dflt.hex, "c", 0).split == hex::SplitMode::automatic);
+  CHECK(io::parse_job(head + R"({"pillow": "never"}}})", "j").options.hex.mesh.pillow == hex::PillowMode::never);
+  CHECK(dflt.options.hex.mesh.pillow == hex::PillowMode::automatic);
+  CHECK(dflt.options.hex.mesh.split == hex::SplitMode::automatic);
   CHECK(job_error_path(head + R"({"pillow": "sometimes"}}})") == "/stages/hex/pillow");
   CHECK(job_error_path(head + R"({"split": true}}})") == "/stages/hex/split");
   CHECK(job_error_path(head + R"({"split": "always"}}})") == "/stages/hex/split");
   CHECK(job_error_path(head + R"({"valence_weight": -1}}})") == "/stages/hex/valence_weight");
-  CHECK(io::hex_options(dflt.hex, "c", 0).pillow_retry_sj == 0.1);
-  CHECK(io::hex_options(io::parse_job(head + R"({"pillow_retry_sj": 0.25}}})", "j").hex, "c", 0).pillow_retry_sj == 0.25);
+  CHECK(dflt.options.hex.mesh.pillow_retry_sj == 0.1);
+  CHECK(io::parse_job(head + R"({"pillow_retry_sj": 0.25}}})", "j").options.hex.mesh.pillow_retry_sj == 0.25);
   CHECK(job_error_path(head + R"({"pillow_retry_sj": 1.5}}})") == "/stages/hex/pillow_retry_sj");
   CHECK(job_error_path(head + R"({"pillow_retry_sj": "high"}}})") == "/stages/hex/pillow_retry_sj");
 }
@@ -213,14 +212,14 @@ TEST_CASE("--set STAGE.KEY=VALUE overrides stage options as the job file's stage
   io::Job job = io::parse_job(R"({"components": [{"file": "a.obj"}], "stages": {"hex": {"pillow": "never"}}})", "job.json");
   io::apply_stage_settings(job, {"surface.sparsify=always", "stages.hex.untangle_rounds=200", "hex.pillow=always",
                                  "surface.sparsify_tolerance=0.4", "hex.smooth=false", "surface.sparsify=\"never\""});
-  CHECK(job.surface.sparsify == "never");  // the later setting wins; a quoted string is JSON
-  CHECK(job.hex.untangle_rounds == 200);
-  CHECK(job.hex.pillow == "always");
-  CHECK(job.surface.sparsify_tolerance == doctest::Approx(0.4));
-  CHECK(!job.hex.smooth);
-  CHECK(job.hex.max_backtracks == io::Job{}.hex.max_backtracks);  // untouched
+  CHECK(job.options.surface.sparsify == pipeline::SparsifyMode::never);  // the later setting wins; a quoted string is JSON
+  CHECK(job.options.hex.mesh.embed.smoothing.max_untangle_rounds == 200);
+  CHECK(job.options.hex.mesh.pillow == hex::PillowMode::always);
+  CHECK(job.options.surface.sparsify_tolerance == doctest::Approx(0.4));
+  CHECK(!job.options.hex.mesh.embed.smooth);
+  CHECK(job.options.hex.mesh.scheme.max_backtracks == io::Job{}.options.hex.mesh.scheme.max_backtracks);  // untouched
   io::apply_stage_settings(job, {});
-  CHECK(job.hex.pillow == "always");
+  CHECK(job.options.hex.mesh.pillow == hex::PillowMode::always);
   const auto error_of = [](const std::string& setting) {
     io::Job j;
     try {
@@ -232,28 +231,28 @@ TEST_CASE("--set STAGE.KEY=VALUE overrides stage options as the job file's stage
   };
   CHECK(error_of("hex.pillow=sometimes").find("--set stages/hex/pillow") == 0);
   CHECK(error_of("surface.cancel=both").find("--set stages/surface/cancel: must be \"collapse\", \"collapse_split\" or \"split\"") == 0);
-  CHECK(io::Job{}.surface.cancel == "collapse");
+  CHECK(io::Job{}.options.surface.cancel == pipeline::CancelMode::collapse);
   io::apply_stage_settings(job, {"surface.cancel=split"});
-  CHECK(job.surface.cancel == "split");
+  CHECK(job.options.surface.cancel == pipeline::CancelMode::split);
   CHECK(job_error_path(R"({"components": [{"file": "a.obj"}], "stages": {"surface": {"cancel": 1}}})") == "/stages/surface/cancel");
   CHECK(error_of("surface.coarse=triple").find("--set stages/surface/coarse: must be \"auto\", \"split\" or \"pair\"") == 0);
-  CHECK(io::Job{}.surface.coarse == "auto");
+  CHECK(io::Job{}.options.surface.coarse == pipeline::CoarseMode::automatic);
   io::apply_stage_settings(job, {"surface.coarse=pair"});
-  CHECK(job.surface.coarse == "pair");
+  CHECK(job.options.surface.coarse == pipeline::CoarseMode::pair);
   CHECK(job_error_path(R"({"components": [{"file": "a.obj"}], "stages": {"surface": {"coarse": "both"}}})") == "/stages/surface/coarse");
   CHECK(error_of("surface.merge=yes").find("--set stages/surface/merge: expected true or false") == 0);
-  CHECK(io::Job{}.surface.merge);
+  CHECK(io::Job{}.options.surface.merge);
   io::apply_stage_settings(job, {"surface.merge=false"});
-  CHECK_FALSE(job.surface.merge);
+  CHECK_FALSE(job.options.surface.merge);
   CHECK(job_error_path(R"({"components": [{"file": "a.obj"}], "stages": {"surface": {"merge": 0}}})") == "/stages/surface/merge");
   CHECK(error_of("surface.uniform=maybe").find("--set stages/surface/uniform: expected true or false") == 0);
-  CHECK(io::Job{}.surface.uniform);
+  CHECK(io::Job{}.options.surface.uniform);
   io::apply_stage_settings(job, {"surface.uniform=false"});
-  CHECK_FALSE(job.surface.uniform);
+  CHECK_FALSE(job.options.surface.uniform);
   CHECK(job_error_path(R"({"components": [{"file": "a.obj"}], "stages": {"surface": {"uniform": "no"}}})") == "/stages/surface/uniform");
-  CHECK(io::Job{}.surface.coarsen);
+  CHECK(io::Job{}.options.surface.coarsen);
   io::apply_stage_settings(job, {"surface.coarsen=false"});
-  CHECK_FALSE(job.surface.coarsen);
+  CHECK_FALSE(job.options.surface.coarsen);
   CHECK(job_error_path(R"({"components": [{"file": "a.obj"}], "stages": {"surface": {"coarsen": 1}}})") == "/stages/surface/coarsen");
   CHECK(error_of("hex.untangle_rounds=abc").find("expected an integer") != std::string::npos);
   CHECK(error_of("surface.nope=1").find("--set stages/surface/nope: unknown key") == 0);
@@ -275,9 +274,9 @@ TEST_CASE("--set STAGE.KEY=VALUE overrides stage options as the job file's stage
 
 TEST_CASE("stages.hex.untangle_rounds reaches the smoother; bad values name their path") {
   const std::string head = R"({"components": [{"file": "a.obj"}], "stages": {"hex": )";
-  CHECK(io::hex_options(io::parse_job(head + "{}}}", "j").hex, "c", 0).embed.smoothing.max_untangle_rounds == 60);
+  CHECK(io::parse_job(head + "{}}}", "j").options.hex.mesh.embed.smoothing.max_untangle_rounds == 60);
   const io::Job j = io::parse_job(head + R"({"untangle_rounds": 250}}})", "j");
-  CHECK(io::hex_options(j.hex, "c", 0).embed.smoothing.max_untangle_rounds == 250);
+  CHECK(j.options.hex.mesh.embed.smoothing.max_untangle_rounds == 250);
   CHECK(job_error_path(head + R"({"untangle_rounds": -1}}})") == "/stages/hex/untangle_rounds");
   CHECK(job_error_path(head + R"({"untangle_rounds": 2.5}}})") == "/stages/hex/untangle_rounds");
   CHECK(job_error_path(head + R"({"untangle_round": 5}}})") == "/stages/hex/untangle_round");
@@ -285,20 +284,20 @@ TEST_CASE("stages.hex.untangle_rounds reaches the smoother; bad values name thei
 
 TEST_CASE("stages.hex.lookahead_checks bounds the lookahead retry; 0 turns it off") {
   const std::string head = R"({"components": [{"file": "a.obj"}], "stages": {"hex": )";
-  const hex::HexOptions dflt = io::hex_options(io::parse_job(head + "{}}}", "j").hex, "c", 0);
+  const hex::HexOptions dflt = io::parse_job(head + "{}}}", "j").options.hex.mesh;
   CHECK(dflt.scheme.lookahead_max_checks == hex::SchemeOptions{}.lookahead_max_checks);
   CHECK(dflt.scheme.lookahead_max_faces == hex::SchemeOptions{}.lookahead_max_faces);
-  const hex::HexOptions some = io::hex_options(io::parse_job(head + R"({"lookahead_checks": 500}}})", "j").hex, "c", 0);
+  const hex::HexOptions some = io::parse_job(head + R"({"lookahead_checks": 500}}})", "j").options.hex.mesh;
   CHECK(some.scheme.lookahead_max_checks == 500);
   CHECK(some.scheme.lookahead_max_faces == hex::SchemeOptions{}.lookahead_max_faces);
-  CHECK(io::hex_options(io::parse_job(head + R"({"lookahead_checks": 0}}})", "j").hex, "c", 0).scheme.lookahead_max_faces == 0);
+  CHECK(io::parse_job(head + R"({"lookahead_checks": 0}}})", "j").options.hex.mesh.scheme.lookahead_max_faces == 0);
   CHECK(job_error_path(head + R"({"lookahead_checks": -3}}})") == "/stages/hex/lookahead_checks");
   CHECK(job_error_path(head + R"({"lookahead_checks": "many"}}})") == "/stages/hex/lookahead_checks");
 }
 
 TEST_CASE("stages.hex.valence_retry (the retry's weight) and valence_retry_sj (below it, the retry for quality)") {
   const std::string head = R"({"components": [{"file": "a.obj"}], "stages": {"hex": )";
-  const auto options = [&](const std::string& hex) { return io::hex_options(io::parse_job(head + hex + "}}", "j").hex, "c", 0); };
+  const auto options = [&](const std::string& hex) { return io::parse_job(head + hex + "}}", "j").options.hex; };
   CHECK(options("{}").valence_retry == 5);
   CHECK(options(R"({"valence_retry": 8})").valence_retry == 8);
   CHECK(options(R"({"valence_retry": 0})").valence_retry == 0);
@@ -316,24 +315,24 @@ TEST_CASE("stages.hex.valence_retry (the retry's weight) and valence_retry_sj (b
 TEST_CASE("stages.surface.sparsify merges coplanar faces of a refined quad input with self-intersecting chords") {
   const std::string head = R"({"components": [{"file": "a.obj"}], "stages": {"surface": )";
   const io::Job dflt = io::parse_job(head + "{}}}", "j");
-  CHECK(dflt.surface.sparsify == "auto");
-  CHECK(dflt.surface.plane_angle == 0.01);
-  CHECK(dflt.surface.sparsify_min_angle == 20);
+  CHECK(dflt.options.surface.sparsify == pipeline::SparsifyMode::automatic);
+  CHECK(dflt.options.surface.plane_angle == 0.01);
+  CHECK(dflt.options.surface.sparsify_min_angle == 20);
   const io::Job j = io::parse_job(head + R"({"sparsify": "never", "plane_angle": 0.5, "sparsify_min_angle": 10}}})", "j");
-  CHECK(j.surface.sparsify == "never");
-  CHECK(j.surface.plane_angle == 0.5);
-  CHECK(j.surface.sparsify_min_angle == 10);
+  CHECK(j.options.surface.sparsify == pipeline::SparsifyMode::never);
+  CHECK(j.options.surface.plane_angle == 0.5);
+  CHECK(j.options.surface.sparsify_min_angle == 10);
   CHECK(job_error_path(head + R"({"sparsify": true}}})") == "/stages/surface/sparsify");
   CHECK(job_error_path(head + R"({"sparsify": "sometimes"}}})") == "/stages/surface/sparsify");
   CHECK(job_error_path(head + R"({"plane_angle": -1}}})") == "/stages/surface/plane_angle");
   CHECK(job_error_path(head + R"({"sparsify_min_angle": 50}}})") == "/stages/surface/sparsify_min_angle");
-  CHECK(dflt.surface.sparsify_tolerance == 0.25);
-  CHECK(dflt.surface.sparsify_max_edge == 3);
-  CHECK(dflt.surface.sharp_angle == 30);
+  CHECK(dflt.options.surface.sparsify_tolerance == 0.25);
+  CHECK(dflt.options.surface.sparsify_max_edge == 3);
+  CHECK(dflt.options.surface.sharp_angle == 30);
   const io::Job t = io::parse_job(head + R"({"sparsify_tolerance": 0, "sparsify_max_edge": 2, "sharp_angle": 45}}})", "j");
-  CHECK(t.surface.sparsify_tolerance == 0);
-  CHECK(t.surface.sparsify_max_edge == 2);
-  CHECK(t.surface.sharp_angle == 45);
+  CHECK(t.options.surface.sparsify_tolerance == 0);
+  CHECK(t.options.surface.sparsify_max_edge == 2);
+  CHECK(t.options.surface.sharp_angle == 45);
   CHECK(job_error_path(head + R"({"sparsify_tolerance": -0.1}}})") == "/stages/surface/sparsify_tolerance");
   CHECK(job_error_path(head + R"({"sparsify_tolerance": 2}}})") == "/stages/surface/sparsify_tolerance");
   CHECK(job_error_path(head + R"({"sparsify_max_edge": 0.5}}})") == "/stages/surface/sparsify_max_edge");
@@ -414,7 +413,7 @@ TEST_CASE("sparsify moves curved regions within the tolerance; refined points go
   // With sparsify_tolerance_alt 0.4 (the default since session 20) the stage runs once more with
   // that tolerance, and that fits the boss at 0.2 more than 5 % better with the same smallest
   // corner sine: it is used, within its own tolerance.
-  CHECK(io::Job{}.surface.sparsify_tolerance_alt == 0.4);
+  CHECK(io::Job{}.options.surface.sparsify_tolerance_alt == 0.4);
   const nlohmann::json t2 = run(0.2, R"({"sparsify_tolerance_alt": 0.4, "sparsify_min_angle_alt": 0, "remesh_alt": []})");
   const nlohmann::json& alt = t2["surface"]["tolerance_alt"];
   INFO(alt.dump());
@@ -430,7 +429,7 @@ TEST_CASE("sparsify moves curved regions within the tolerance; refined points go
   // With sparsify_min_angle_alt 15 (the default since session 21) the stage runs once more from
   // there with sparse triangles of angles down to 15 degrees: fewer, larger triangles, a fit more
   // than 5 % better again and a median in the band.
-  CHECK(io::Job{}.surface.sparsify_min_angle_alt == 15);
+  CHECK(io::Job{}.options.surface.sparsify_min_angle_alt == 15);
   const nlohmann::json t3 = run(0.2, "{}");
   const nlohmann::json& angle = t3["surface"]["min_angle_alt"];
   INFO(angle.dump());
@@ -451,11 +450,11 @@ TEST_CASE("sparsify moves curved regions within the tolerance; refined points go
   CHECK(job_error_path(R"({"components": [{"file": "a.obj"}], "stages": {"surface": {"sparsify_min_angle_alt": 50}}})") ==
         "/stages/surface/sparsify_min_angle_alt");
   // The remeshing passes: lengths as a list, each in (0, 8]; a sharp angle in [1, 90].
-  CHECK(io::Job{}.surface.remesh_alt == std::vector<double>{2.5, 3});
-  CHECK(io::Job{}.surface.remesh_sharp_angle == 55);
-  CHECK(io::Job{}.surface.remesh == 0);
+  CHECK(io::Job{}.options.surface.remesh_alt == std::vector<double>{2.5, 3});
+  CHECK(io::Job{}.options.surface.remesh_sharp_angle == 55);
+  CHECK(io::Job{}.options.surface.remesh == 0);
   CHECK(io::parse_job(R"({"components": [{"file": "a.obj"}], "stages": {"surface": {"remesh_alt": [2], "remesh": 1.5}}})", "j")
-            .surface.remesh_alt == std::vector<double>{2});
+            .options.surface.remesh_alt == std::vector<double>{2});
   CHECK(job_error_path(R"({"components": [{"file": "a.obj"}], "stages": {"surface": {"remesh_alt": [2, 0]}}})") ==
         "/stages/surface/remesh_alt/1");
   CHECK(job_error_path(R"({"components": [{"file": "a.obj"}], "stages": {"surface": {"remesh_alt": 2}}})") ==
@@ -488,9 +487,9 @@ TEST_CASE("sparsify moves curved regions within the tolerance; refined points go
 TEST_CASE("density type input: the input's own edge lengths times a scale; a quad input is sparsified and refined") {
   const std::string head = R"({"components": [{"file": "a.obj"}], "density": )";
   const io::Job j = io::parse_job(head + R"({"type": "input", "scale": 0.5}})", "j");
-  CHECK(j.density.type == "input");
-  CHECK(j.density.scale == 0.5);
-  CHECK(io::parse_job(head + R"({"type": "input"}})", "j").density.scale == 1);
+  CHECK(j.options.density.type == pipeline::DensityType::input);
+  CHECK(j.options.density.scale == 0.5);
+  CHECK(io::parse_job(head + R"({"type": "input"}})", "j").options.density.scale == 1);
   CHECK(job_error_path(head + R"({"type": "input", "scale": 0}})") == "/density/scale");
   CHECK(job_error_path(head + R"({"type": "input", "size": 1}})") == "/density/size");
   CHECK(job_error_path(head + R"({"type": "uniform", "size": 1, "scale": 2}})") == "/density/scale");

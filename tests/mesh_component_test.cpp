@@ -13,16 +13,19 @@
 #include "hex/mesh_component.h"
 #include "core/chords.h"
 #include "hex/scheme.h"
-#include "io/pipeline.h"
+#include "io/model.h"
+#include "pipeline/coarse_candidates.h"
 #include "io/surface_io.h"
 #include "surface/cancel.h"
 #include "surface/quadrangulate.h"
 #include "surface/refine.h"
 
+#include "hex_stage.h"
 #include "test_meshes.h"
 
 using namespace hexcycle;
 using namespace hexcycle::hex;
+using hexcycle::test::mesh_component;
 
 namespace {
 
@@ -41,7 +44,9 @@ SurfaceMesh data_surface(const std::string& rel) {
 // Default job options with the untangling starved to `rounds` rounds of `iterations`
 // iterations, no pillow and no split: a complex that is hard to untangle then fails.
 HexOptions starved_options(const std::string& component, int rounds, int iterations) {
-  HexOptions o = io::hex_options(io::HexStageOptions{}, component, 1);
+  HexOptions o;
+  o.component = component;
+  o.group = 1;
   o.pillow = PillowMode::never;
   o.split = SplitMode::never;
   o.embed.smoothing.max_untangle_rounds = rounds;
@@ -233,7 +238,7 @@ TEST_CASE("Lemma 5 with a split coarse complex: the inserted curves peeled, the 
   const SurfaceMesh coarse = test::build(cubed_sphere(4));
   surface::DensityField uniform = surface::DensityField::uniform(0.2);
   const surface::RefineResult rr = surface::refine(coarse, uniform);
-  const Scheme order = io::lemma5_scheme(coarse, rr, {0, 0, 0}, "lemma5", nullptr);  // coarse part: no scheme
+  const Scheme order = pipeline::lemma5_scheme(coarse, rr, {0, 0, 0}, "lemma5", nullptr);  // coarse part: no scheme
   REQUIRE(order.inserted > 0);
   HexOptions o;
   o.component = "lemma5";
@@ -281,7 +286,7 @@ TEST_CASE("mesh_component takes the Lemma 5 way when the geometric peel of a ref
   const SurfaceMesh coarse = surface::cancel_self_intersections(test::build(test::random_radial_sphere(1, 7))).mesh;
   const surface::DensityField field = surface::DensityField::uniform(0.25);
   const surface::RefineResult rr = surface::refine(coarse, field);
-  Scheme order = io::lemma5_scheme(coarse, rr, {0, 0, 0}, "lemma5", nullptr);
+  Scheme order = pipeline::lemma5_scheme(coarse, rr, {0, 0, 0}, "lemma5", nullptr);
   order.order.resize(order.inserted);
   HexOptions o;
   o.component = "radial7";
@@ -309,7 +314,7 @@ TEST_CASE("a smoothing failure gives the untangling's inverted corners, first an
   try {
     (void)mesh_component(s, o, std::nullopt);
   } catch (const MeshingError& e) {
-    CHECK(e.stage() == "hex smoothing");
+    CHECK(e.stage() == Stage::hex_smoothing);
     why = e.why();
   }
   INFO(why);
@@ -334,7 +339,7 @@ TEST_CASE("without a complex of the coarse mesh the Lemma 5 retry is skipped, an
   const SurfaceMesh coarse = data_surface("scheme/no_scheme.obj");
   const surface::DensityField field = surface::DensityField::uniform(0.3);
   const surface::RefineResult rr = surface::refine(coarse, field);
-  const Scheme order = io::lemma5_scheme(coarse, rr, {0, 0, 0}, "no_scheme", nullptr);
+  const Scheme order = pipeline::lemma5_scheme(coarse, rr, {0, 0, 0}, "no_scheme", nullptr);
   REQUIRE(order.inserted > 0);
   REQUIRE(order.coarse.num_faces() == coarse.num_faces());
   HexOptions o;
@@ -361,24 +366,25 @@ TEST_CASE("a complex that does not smooth is retried once with the larger valenc
   // The flange (tests/data/hex) with the untangling starved to 8 rounds of 5 iterations: the
   // complex of the default weight (1) keeps inverted hexes, the one of weight 5 untangles.
   const SurfaceMesh s = data_surface("hex/flange.obj");
-  const HexOptions o = starved_options("flange", 8, 5);
-  REQUIRE(o.scheme.valence_weight == 1);
+  pipeline::HexStageOptions o;
+  o.mesh = starved_options("flange", 8, 5);
+  REQUIRE(o.mesh.scheme.valence_weight == 1);
   REQUIRE(o.valence_retry == 5);
-  const MeshComponentResult r = mesh_component(s, o, std::nullopt);
-  CHECK(r.stats.valence_retry.rfind("stage hex smoothing: ", 0) == 0);
-  CHECK(r.quality.inverted == 0);
-  validate_hex_complex(r.mesh, s);
+  const pipeline::HexStageResult r = pipeline::run_hex_stage(s, o, std::nullopt);
+  REQUIRE(r.mesh);
+  CHECK(r.valence_retry.rfind("stage hex smoothing: ", 0) == 0);
+  CHECK(r.mesh->quality.inverted == 0);
+  validate_hex_complex(r.mesh->mesh, s);
   // The same as asking for weight 5 from the start (the retry is that attempt).
-  HexOptions five = o;
-  five.scheme.valence_weight = 5;
-  const MeshComponentResult direct = mesh_component(s, five, std::nullopt);
-  CHECK(direct.stats.valence_retry.empty());
-  CHECK(direct.mesh.hexes == r.mesh.hexes);
-  CHECK(direct.mesh.points == r.mesh.points);
+  pipeline::HexStageOptions five = o;
+  five.mesh.scheme.valence_weight = 5;
+  const pipeline::HexStageResult direct = pipeline::run_hex_stage(s, five, std::nullopt);
+  REQUIRE(direct.mesh);
+  CHECK(direct.valence_retry.empty());
+  CHECK(direct.mesh->mesh.hexes == r.mesh->mesh.hexes);
+  CHECK(direct.mesh->mesh.points == r.mesh->mesh.points);
   // Without the retry the first failure stands; with both failing, the message has both.
-  HexOptions none = o;
-  none.valence_retry = 0;
-  CHECK_THROWS_WITH_AS(mesh_component(s, none, std::nullopt), doctest::Contains("stage hex smoothing"), MeshingError);
+  CHECK_THROWS_WITH_AS(mesh_component(s, o.mesh, std::nullopt, 0), doctest::Contains("stage hex smoothing"), MeshingError);
   CHECK_THROWS_WITH_AS(mesh_component(s, starved_options("flange", 4, 1), std::nullopt),
                        doctest::Contains("; before that, with the valence weight 1, stage hex smoothing: "), MeshingError);
 }
@@ -390,5 +396,7 @@ TEST_CASE("a separator whose Algorithm 1 disc has a vertex of two neighbours is 
   // no perfect scheme, fails as a MeshingError.
   const SurfaceMesh s = test::build(io::read_surface(std::string(HEXCYCLE_SOURCE_DIR) + "/tests/data/hex/degenerate_disc.obj"));
   REQUIRE(s.num_faces() == 162);
-  CHECK_THROWS_AS(mesh_component(s, io::hex_options(io::Job{}.hex, "degenerate_disc", 0), std::nullopt), MeshingError);
+  HexOptions o;
+  o.component = "degenerate_disc";
+  CHECK_THROWS_AS(mesh_component(s, o, std::nullopt), MeshingError);
 }

@@ -12,7 +12,8 @@
 #include "hex/complex.h"
 #include "io/job.h"
 #include "io/model.h"
-#include "io/pipeline.h"
+#include "io/run_job.h"
+#include "pipeline/options.h"
 #include "io/surface_io.h"
 #include "surface/project.h"
 
@@ -23,16 +24,16 @@ using namespace hexcycle;
 namespace {
 
 // The pipeline on one component; size > 0 sets a uniform density on `job`.
-io::ComponentOutcome run(const SurfaceMesh& m, const std::string& name, double size, io::Job job = {}) {
+io::ComponentOutcome run(const SurfaceMesh& m, const std::string& name, double size, pipeline::Options job = {}) {
   if (size > 0) {
-    job.density.type = "uniform";
+    job.density.type = pipeline::DensityType::uniform;
     job.density.size = size;
   }
   io::SurfaceComponent c;
   c.name = name;
   c.mesh = m;
   c.face_line.assign(m.num_faces(), 0);
-  return io::process_component(c, name, job, 0);
+  return io::process_component(c, name, job, 0, false);
 }
 
 // A bundled Gmsh part, tests/data/surface/NAME.obj, loaded as the CLI loads it (io::load_model_file
@@ -132,8 +133,8 @@ TEST_CASE("a Gmsh quad ball kept at its density: diagonal collapses remove every
   CHECK(r.json["surface"]["cancel"]["split"] == false);
   CHECK(r.surface.num_faces() == m.num_faces() - r.json["surface"]["collapse"]["collapses"].get<std::size_t>());
   // Same input, "split": §3.1's four times as many quads.
-  io::Job job;
-  job.surface.cancel = "split";
+  pipeline::Options job;
+  job.surface.cancel = pipeline::CancelMode::split;
   job.hex.enabled = false;
   const io::ComponentOutcome s = run(m, "ball", 0, job);
   CHECK_FALSE(s.json["surface"].contains("collapse"));
@@ -219,8 +220,8 @@ TEST_CASE("Gmsh triangle L-block at 0.2: the paired sparse triangles fit the siz
   check_meshed(r);
   CHECK(max_distance_to_input(r.surface, in) <= 1e-9);
   // With the split asked for, the same part keeps the shorter edges (the surface stage only).
-  io::Job split;
-  split.surface.coarse = "split";
+  pipeline::Options split;
+  split.surface.coarse = pipeline::CoarseMode::split;
   split.hex.enabled = false;
   const io::ComponentOutcome q = run(in, "lblock_tri", 0.2, split);
   CHECK_FALSE(q.json["surface"].contains("coarse"));
@@ -243,7 +244,7 @@ TEST_CASE("Gmsh triangle notch at 0.3: coplanar sparse triangles merged, the spl
   CHECK(s["coarse_scheme"]["found"] == true);
   check_meshed(r);
   CHECK(max_distance_to_input(r.surface, in) <= 1e-9);
-  io::Job plain;
+  pipeline::Options plain;
   plain.surface.merge = false;
   plain.hex.enabled = false;
   const io::ComponentOutcome q = run(in, "notch_tri", 0.3, plain);
@@ -275,7 +276,7 @@ TEST_CASE("Gmsh quad notch at 0.15: the chord-uniform refinement fits the size, 
   CHECK(s["coarse_scheme"]["found"] == true);
   check_meshed(r);
   CHECK(max_distance_to_input(r.surface, in) <= 1e-9);
-  io::Job general;
+  pipeline::Options general;
   general.surface.uniform = false;
   general.hex.enabled = false;
   const io::ComponentOutcome q = run(in, "notch_quad", 0.15, general);
@@ -293,7 +294,7 @@ TEST_CASE("Gmsh quad notch at 0.15: the chord-uniform refinement fits the size, 
 // halved by §3.1 along the chords it doubles, gets those collapsed back.
 TEST_CASE("Gmsh triangle chamfer at 0.3: the split coarsened by chord collapses fits the size better, and meshes") {
   const SurfaceMesh in = gmsh_part("chamfer_tri");
-  io::Job job;  // without the pass with smaller sparse angles, which fits better still (job_test)
+  pipeline::Options job;  // without the pass with smaller sparse angles, which fits better still (job_test)
   job.surface.sparsify_min_angle_alt = 0;
   job.surface.remesh_alt.clear();  // and without remeshing, which follows when the median stays below 0.8
   const io::ComponentOutcome r = run(in, "chamfer_tri", 0.3, job);
@@ -312,7 +313,7 @@ TEST_CASE("Gmsh triangle chamfer at 0.3: the split coarsened by chord collapses 
   CHECK(s["refine"]["coarse_quads"].get<int>() == c["quads_before"].get<int>());  // the split's refinement, replaced
   check_meshed(r);
   CHECK(max_distance_to_input(r.surface, in) <= 1e-9);
-  io::Job off = job;
+  pipeline::Options off = job;
   off.surface.coarsen = false;
   off.hex.enabled = false;
   const io::ComponentOutcome q = run(in, "chamfer_tri", 0.3, off);
@@ -321,7 +322,7 @@ TEST_CASE("Gmsh triangle chamfer at 0.3: the split coarsened by chord collapses 
   CHECK(q.json["quads"].get<int>() > r.json["quads"].get<int>());
   // With the defaults the pass with sparse angles down to 15 degrees follows and fits better
   // still, by less than 5 %: taken (any gain counts for that last pass), the median in the band.
-  io::Job surface_only;
+  pipeline::Options surface_only;
   surface_only.hex.enabled = false;
   const io::ComponentOutcome d = run(in, "chamfer_tri", 0.3, surface_only);
   const nlohmann::json& a = d.json["surface"]["min_angle_alt"];
@@ -376,7 +377,7 @@ TEST_CASE("Gmsh triangle boss at 0.3: the sparse triangles remeshed for the size
   check_meshed(r);
   CHECK(max_distance_to_input(r.surface, in) <= 1e-9);
   // Off, the stage ends as before with the short edges.
-  io::Job off;
+  pipeline::Options off;
   off.surface.remesh_alt.clear();
   off.hex.enabled = false;
   const io::ComponentOutcome q = run(in, "boss_tri", 0.3, off);
@@ -385,7 +386,7 @@ TEST_CASE("Gmsh triangle boss at 0.3: the sparse triangles remeshed for the size
   CHECK(q.json["surface"]["edge_length_over_target"]["mean_abs_log"] == s["remesh_alt_0"]["first_mean_abs_log"]);
   // The quad chamfer at 0.3 has no edge bending by 30–55 degrees: one pass per length, with the
   // sharp angle 30 (the second would find the same feature lines); its median stays below 0.8.
-  io::Job surface_only;
+  pipeline::Options surface_only;
   surface_only.hex.enabled = false;
   const nlohmann::json ch = run(gmsh_part("chamfer_quad"), "chamfer_quad", 0.3, surface_only).json["surface"];
   INFO(ch.dump().substr(0, 2000));
@@ -426,7 +427,7 @@ TEST_CASE("Gmsh quad ball at 0.3: the pairs' chords doubled by §3.1 collapsed a
   CHECK(median <= 1.25);
   check_meshed(r);
   CHECK(max_distance_to_input(r.surface, in) <= 1e-9);
-  io::Job off;
+  pipeline::Options off;
   off.surface.coarsen = false;
   off.hex.enabled = false;
   const io::ComponentOutcome q = run(in, "ball_quad", 0.3, off);
@@ -458,8 +459,8 @@ TEST_CASE("auto pillow for quality: tried below pillow_retry_sj, and kept when i
 // The notch's surface is the one before the remeshing passes (session 22), which it now takes.
 // In the long label: four hex meshings, slow under the sanitizers.
 TEST_CASE("auto pillow for quality: off keeps the plain mesh; not kept when no better" * doctest::skip()) {
-  io::Job off;
-  off.hex.pillow_retry_sj = 0;
+  pipeline::Options off;
+  off.hex.mesh.pillow_retry_sj = 0;
   off.hex.valence_retry_sj = 0;  // the pillow alone: no valence retry for quality (below) in either run
   const io::ComponentOutcome with = run(gmsh_part("ball_quad"), "ball_quad", 0.2);
   const io::ComponentOutcome without = run(gmsh_part("ball_quad"), "ball_quad", 0.2, off);
@@ -469,10 +470,10 @@ TEST_CASE("auto pillow for quality: off keeps the plain mesh; not kept when no b
   // The reused complex under the pillow: one more hex per surface quad.
   CHECK(with.hex->mesh.hexes.size() == without.hex->mesh.hexes.size() + with.surface.num_faces());
   const SurfaceMesh notch = gmsh_part("notch_quad");
-  io::Job unremeshed;
+  pipeline::Options unremeshed;
   unremeshed.surface.remesh_alt.clear();
   unremeshed.hex.valence_retry_sj = 0;
-  io::Job unremeshed_off = off;
+  pipeline::Options unremeshed_off = off;
   unremeshed_off.surface.remesh_alt.clear();
   const io::ComponentOutcome kept = run(notch, "notch_quad", 0.3, unremeshed);
   const io::ComponentOutcome plain = run(notch, "notch_quad", 0.3, unremeshed_off);
@@ -490,37 +491,33 @@ TEST_CASE("auto pillow for quality: off keeps the plain mesh; not kept when no b
 // and that mesh is kept: hex for hex the mesh asked for at weight 5. The triangle notch at 0.3
 // gives 0.073 at both weights: the first is kept, hex for hex the mesh made without the retry.
 TEST_CASE("valence retry for quality: made below valence_retry_sj, kept when its smallest scaled Jacobian is larger") {
-  io::Job off;
+  pipeline::Options off;
   off.hex.valence_retry_sj = 0;
-  io::Job five;
-  five.hex.valence_weight = 5;
+  pipeline::Options five;
+  five.hex.mesh.scheme.valence_weight = 5;
   const SurfaceMesh notch = gmsh_part("notch_quad");
   const io::ComponentOutcome kept = run(notch, "notch_quad", 0.3);
   const io::ComponentOutcome first = run(notch, "notch_quad", 0.3, off);
   const io::ComponentOutcome asked = run(notch, "notch_quad", 0.3, five);
   check_meshed(kept);
   check_meshed(first);
-  CHECK(first.hex->stats.valence_quality.empty());
   CHECK_FALSE(first.json["hex"].contains("valence_quality_retry"));
   CHECK(first.hex->quality.min_scaled_jacobian < 0.1);
-  CHECK(kept.hex->stats.valence_quality_kept);
-  CHECK(kept.hex->stats.valence_quality_min_sj == first.hex->quality.min_scaled_jacobian);
   CHECK(kept.hex->quality.min_scaled_jacobian > first.hex->quality.min_scaled_jacobian);
-  CHECK(kept.hex->stats.valence_quality.find(": kept") != std::string::npos);
+  CHECK(kept.json["hex"]["valence_quality_retry"]["result"].get<std::string>().find(": kept") != std::string::npos);
   CHECK(kept.json["hex"]["valence_quality_retry"]["kept"] == true);
   CHECK(kept.json["hex"]["valence_quality_retry"]["first_min_scaled_jacobian"] == first.hex->quality.min_scaled_jacobian);
   CHECK(kept.hex->mesh.hexes == asked.hex->mesh.hexes);
   CHECK(kept.hex->mesh.points == asked.hex->mesh.points);
   // Asked for at weight 5 at the start, there is no retry (its weight is not larger).
-  CHECK(asked.hex->stats.valence_quality.empty());
+  CHECK_FALSE(asked.json["hex"].contains("valence_quality_retry"));
 
   const SurfaceMesh tri = gmsh_part("notch_tri");
   const io::ComponentOutcome tried = run(tri, "notch_tri", 0.3);
   const io::ComponentOutcome plain = run(tri, "notch_tri", 0.3, off);
   check_meshed(tried);
   REQUIRE(plain.hex->quality.min_scaled_jacobian < 0.1);
-  CHECK_FALSE(tried.hex->stats.valence_quality_kept);
-  CHECK(tried.hex->stats.valence_quality.find(": not kept") != std::string::npos);
+  CHECK(tried.json["hex"]["valence_quality_retry"]["result"].get<std::string>().find(": not kept") != std::string::npos);
   CHECK(tried.json["hex"]["valence_quality_retry"]["kept"] == false);
   CHECK(tried.hex->mesh.hexes == plain.hex->mesh.hexes);
   CHECK(tried.hex->mesh.points == plain.hex->mesh.points);
@@ -534,7 +531,7 @@ TEST_CASE("random radial spheres refined: the paired triangles' regions are the 
     for (double size : {0.5, 0.3, 0.15}) {
       CAPTURE(seed);
       CAPTURE(size);
-      io::Job job;
+      pipeline::Options job;
       job.hex.enabled = false;
       const io::ComponentOutcome r = run(test::build(test::random_radial_sphere(2, seed)), "radial", size, job);
       INFO(r.json["surface"].dump().substr(0, 2000));
@@ -553,9 +550,9 @@ TEST_CASE("Gmsh quad L-block and boss, sparsified exactly, pairs of coplanar tri
   for (const char* name : {"lblock_quad", "boss_quad"}) {
     CAPTURE(name);
     const SurfaceMesh in = gmsh_part(name);
-    io::Job job;
+    pipeline::Options job;
     job.surface.sparsify_tolerance = 0;
-    job.surface.coarse = "pair";
+    job.surface.coarse = pipeline::CoarseMode::pair;
     job.hex.enabled = false;
     const io::ComponentOutcome r = run(in, name, 0.2, job);
     const nlohmann::json& s = r.json["surface"];

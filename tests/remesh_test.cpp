@@ -199,7 +199,7 @@ TEST_CASE("remeshing needs the input data of an approximating sparsification") {
     surface::remesh_sparse(exact, uniform(0.3));
     FAIL("no error");
   } catch (const MeshingError& e) {
-    CHECK(e.stage() == "remesh");
+    CHECK(e.stage() == Stage::remesh);
   }
   surface::SparsifyResult s = sparse_of(in, 0.3);
   surface::RemeshOptions ro;

@@ -17,7 +17,8 @@
 #include "hex/scheme.h"
 #include "hex/scheme_search.h"
 #include "io/model.h"
-#include "io/pipeline.h"
+#include "io/job.h"
+#include "pipeline/coarse_candidates.h"
 #include "surface/cancel.h"
 #include "surface/refine.h"
 #include "test_meshes.h"
@@ -210,9 +211,9 @@ TEST_CASE("Lemma 5: reversed insertion order completed by the coarse scheme is a
     CAPTURE(which);
     const auto [coarse, rr] = lemma5_refinement(which);
     REQUIRE(rr.mesh.num_faces() > coarse.num_faces());
-    nlohmann::json report;
-    const Scheme s = io::lemma5_scheme(coarse, rr, {}, "lemma5", &report);
-    CHECK(report["found"].get<bool>());
+    pipeline::CoarseSchemeReport report;
+    const Scheme s = pipeline::lemma5_scheme(coarse, rr, {}, "lemma5", &report);
+    CHECK(report.found);
     const auto why = check_scheme(rr.mesh, s);
     CHECK_MESSAGE(!why, why.value_or(""));
     if (!why) ++checked;
@@ -228,7 +229,7 @@ TEST_CASE("Lemma 5: peeling the inserted curves in reverse insertion order leave
     CAPTURE(which);
     const auto [coarse, rr] = lemma5_refinement(which);
     // The search is off: the order's coarse part is the chords in id order, not a scheme.
-    const Scheme s = io::lemma5_scheme(coarse, rr, {0, 0, 0}, "lemma5", nullptr);
+    const Scheme s = pipeline::lemma5_scheme(coarse, rr, {0, 0, 0}, "lemma5", nullptr);
     REQUIRE(s.inserted > 0);
     const PrefixPeel pre = peel_prefix(rr.mesh, {}, s, s.inserted, "prefix");
     CHECK(pre.complex.steps.size() == s.inserted);
@@ -306,11 +307,10 @@ TEST_CASE("peel_prefix: a bad prefix is refused") {
 TEST_CASE("job key stages.hex.search_checks sets the combinatorial search budget") {
   const std::string head = R"({"components": [{"shape": {"type": "box", "cells": [1, 1, 1], "size": [1, 1, 1]}}], "stages": {"hex": )";
   const io::Job j = io::parse_job(head + R"({"search_checks": 5000}}})", "job.json");
-  CHECK(j.hex.search_checks == 5000);
-  const HexOptions o = io::hex_options(j.hex, "c", 0);
+  const HexOptions o = j.options.hex.mesh;
   CHECK(o.scheme.search.max_checks == 5000);
   CHECK(o.scheme.combinatorial);
-  CHECK_FALSE(io::hex_options(io::parse_job(head + R"({"search_checks": 0}}})", "job.json").hex, "c", 0).scheme.combinatorial);
+  CHECK_FALSE(io::parse_job(head + R"({"search_checks": 0}}})", "job.json").options.hex.mesh.scheme.combinatorial);
   CHECK_THROWS_WITH_AS(io::parse_job(head + R"({"search_checks": -1}}})", "job.json"),
                        doctest::Contains("/stages/hex/search_checks"), JobError);
 }

@@ -9,7 +9,7 @@ add_executable(hexcycle
   cmd_run.cpp
   cmd_mesh.cpp
 )
-target_link_libraries(hexcycle PRIVATE hexcycle_io hexcycle_hex hexcycle_surface hexcycle_core CLI11::CLI11 spdlog::spdlog)
+target_link_libraries(hexcycle PRIVATE hexcycle_io hexcycle_pipeline hexcycle_hex hexcycle_core CLI11::CLI11 spdlog::spdlog)
 hexcycle_strict(hexcycle)
 target_compile_definitions(hexcycle PRIVATE HEXCYCLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 set_target_properties(hexcycle PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

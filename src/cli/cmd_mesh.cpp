@@ -1,9 +1,8 @@
 // `hexcycle mesh SURFACE [--size H | --input-density] [-o OUT] [--surface-out S] [--json] [--set K=V ...]`: the one-shot form of a
-// job for one model file (DESIGN.md): every closed component goes through the stages of
-// io/pipeline.h; the hex meshes go to OUT (.vtk .vtu .msh .mesh), the final quad surfaces to S
+// job for one model file (DESIGN.md), run by io::run_job as `hexcycle run` runs a job: the hex
+// meshes of every closed component go to OUT (.vtk .vtu .msh .mesh), the final quad surfaces to S
 // (.obj .vtk), a JSON summary to stdout with --json. Exit 0 ok, 1 a component failed to mesh
 // (nothing is written then), 2 bad input or usage.
-#include <chrono>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -13,11 +12,8 @@
 
 #include "cli/commands.h"
 #include "core/errors.h"
-#include "hex/quality.h"
-#include "io/hex_io.h"
 #include "io/job.h"
-#include "io/model.h"
-#include "io/pipeline.h"
+#include "io/run_job.h"
 #include "io/surface_io.h"
 
 namespace hexcycle::cli {
@@ -59,74 +55,31 @@ void add_mesh_command(CLI::App& root, std::vector<Command>& out) {
                                                   (hex_out ? ".vtk .vtu .msh .mesh" : ".obj .vtk") + ")");
                      }
                    }
+                   // A job of one component file: its closed components meshed as `run` does, all
+                   // written into OUT and S (nothing per component, no report).
                    io::Job job;
                    job.name = args->path;
+                   job.components.push_back({args->path, args->path, std::nullopt, {}});
                    if (args->size) {
-                     job.density.type = "uniform";
-                     job.density.size = *args->size;
+                     job.options.density.type = pipeline::DensityType::uniform;
+                     job.options.density.size = *args->size;
                    }
-                   if (args->input_density) job.density.type = "input";
+                   if (args->input_density) job.options.density.type = pipeline::DensityType::input;
+                   job.output.surface_formats.clear();
+                   job.output.hex_formats.clear();
+                   job.output.report = false;
+                   job.output.pictures = false;
                    job.output.timings = true;
+                   job.output.hex_file = args->output;
+                   job.output.surface_file = args->surface_out;
                    io::apply_stage_settings(job, args->settings);
-                   using Clock = std::chrono::steady_clock;
-                   const auto t0 = Clock::now();
-                   const io::LoadedModel model = io::load_model_file(args->path, args->path, {});
-                   const double load_s = std::chrono::duration<double>(Clock::now() - t0).count();
-
-                   hex::HexMesh all;
-                   PolyMesh surface;
-                   nlohmann::json comps = nlohmann::json::array();
-                   std::size_t failed = 0, quads = 0;
-                   double search = 0, build = 0, check = 0, smooth = 0;
-                   const auto ts = Clock::now();
-                   for (std::size_t k = 0; k < model.components.size(); ++k) {
-                     io::ComponentOutcome r =
-                         io::process_component(model.components[k], model.source, job, static_cast<int>(k) + 1);
-                     failed += r.failed ? 1 : 0;
-                     quads += r.surface.num_faces();
-                     if (r.hex) {
-                       search += r.hex->stats.search_seconds;
-                       build += r.hex->stats.build_seconds;
-                       check += r.hex->stats.check_seconds;
-                       smooth += r.hex->stats.smooth_seconds;
-                       const auto offset = static_cast<std::uint32_t>(all.points.size());
-                       all.points.insert(all.points.end(), r.hex->mesh.points.begin(), r.hex->mesh.points.end());
-                       for (auto hx : r.hex->mesh.hexes) {
-                         for (std::uint32_t& v : hx) v += offset;
-                         all.hexes.push_back(hx);
-                       }
-                       all.hex_group.insert(all.hex_group.end(), r.hex->mesh.hex_group.begin(), r.hex->mesh.hex_group.end());
-                     }
-                     surface.append(r.surface.to_poly(), static_cast<int>(k) + 1);
-                     comps.push_back(std::move(r.json));
-                   }
-                   const double stages_s = std::chrono::duration<double>(Clock::now() - ts).count();
-                   const auto tw = Clock::now();
-                   if (failed == 0) {
-                     if (!args->output.empty()) io::write_hex_mesh(args->output, all);
-                     if (!args->surface_out.empty()) io::write_surface(args->surface_out, surface);
-                   }
-                   const double write_s = std::chrono::duration<double>(Clock::now() - tw).count();
-                   if (args->json) {
-                     nlohmann::json j;
-                     j["file"] = args->path;
-                     j["quads"] = quads;
-                     j["hexes"] = all.hexes.size();
-                     j["failed"] = failed;
-                     if (failed == 0 && !all.hexes.empty()) {  // no hexes (hex stage off): no quality to report
-                       j["quality"] = io::quality_json(hex::mesh_quality(all));
-                     }
-                     j["components"] = std::move(comps);
-                     const double hex_s = search + build + check + smooth;
-                     j["seconds"] = {{"load", load_s}, {"surface", std::max(0.0, stages_s - hex_s)}, {"search", search},
-                                     {"build", build}, {"check", check}, {"smooth", smooth}, {"write", write_s}};
-                     std::cout << j.dump() << '\n';
-                   }
-                   if (failed > 0) {
-                     spdlog::error("{} of {} components failed to mesh; nothing written", failed, model.components.size());
+                   const io::RunResult r = io::run_job(job);
+                   if (args->json) std::cout << io::mesh_summary(r, args->path).dump() << '\n';
+                   if (r.failed > 0) {
+                     spdlog::error("{} of {} components failed to mesh; nothing written", r.failed, r.components);
                      return 1;
                    }
-                   spdlog::info("{} quads -> {} hexes", quads, all.hexes.size());
+                   spdlog::info("{} quads -> {} hexes", r.quads, r.hexes);
                    return 0;
                  }});
 }

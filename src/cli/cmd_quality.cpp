@@ -9,7 +9,7 @@
 #include "cli/commands.h"
 #include "hex/quality.h"
 #include "io/hex_io.h"
-#include "io/pipeline.h"
+#include "io/report_json.h"
 
 namespace hexcycle::cli {
 

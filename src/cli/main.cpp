@@ -10,6 +10,7 @@
 
 #include "cli/commands.h"
 #include "core/errors.h"
+#include "core/version.h"
 
 int main(int argc, char** argv) {
   using namespace hexcycle;
@@ -20,7 +21,7 @@ int main(int argc, char** argv) {
   bool quiet = false;
   app.add_flag("-v,--verbose", verbosity, "More log output (-vv for trace)");
   app.add_flag("-q,--quiet", quiet, "Only errors on stderr");
-  app.set_version_flag("--version", "hexcycle 0.1.0");
+  app.set_version_flag("--version", std::string("hexcycle ") + kVersion);
 
   std::vector<cli::Command> commands;
   cli::add_run_command(app, commands);

@@ -6,5 +6,7 @@ add_library(hexcycle_core
   chords.cpp
   shapes.cpp
 )
-target_include_directories(hexcycle_core PUBLIC ${PROJECT_SOURCE_DIR}/src)
+# core/version.h: the version of project(), written once there.
+configure_file(version.h.in ${PROJECT_BINARY_DIR}/generated/core/version.h @ONLY)
+target_include_directories(hexcycle_core PUBLIC ${PROJECT_SOURCE_DIR}/src ${PROJECT_BINARY_DIR}/generated)
 hexcycle_strict(hexcycle_core)

@@ -1,6 +1,7 @@
 #pragma once
 // Error types a user can act on. A broken invariant is std::logic_error instead.
 #include <cstddef>
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 
@@ -48,19 +49,51 @@ class JobError : public std::runtime_error {
   std::string path_;
 };
 
+// The stage of a meshing failure (MeshingError::stage), in pipeline order.
+enum class Stage : std::uint8_t {
+  quadrangulate,
+  sparsify,
+  remesh,
+  collapse,
+  cancel,
+  refine,
+  coarsen,
+  hex_scheme,
+  hex_complex,
+  hex_smoothing,
+};
+
+// The stage's name as reports and messages write it ("hex scheme"). O(1).
+inline const char* to_string(Stage s) {
+  switch (s) {
+    case Stage::quadrangulate: return "quadrangulate";
+    case Stage::sparsify: return "sparsify";
+    case Stage::remesh: return "remesh";
+    case Stage::collapse: return "collapse";
+    case Stage::cancel: return "cancel";
+    case Stage::refine: return "refine";
+    case Stage::coarsen: return "coarsen";
+    case Stage::hex_scheme: return "hex scheme";
+    case Stage::hex_complex: return "hex complex";
+    case Stage::hex_smoothing: return "hex smoothing";
+  }
+  return "?";
+}
+
 // A component failed to mesh: names the component, the stage and why.
 class MeshingError : public std::runtime_error {
  public:
-  MeshingError(std::string component, std::string stage, const std::string& why)
-      : std::runtime_error("component '" + component + "', stage " + stage + ": " + why),
-        component_(std::move(component)), stage_(std::move(stage)), why_(why) {}
+  MeshingError(std::string component, Stage stage, const std::string& why)
+      : std::runtime_error("component '" + component + "', stage " + to_string(stage) + ": " + why),
+        component_(std::move(component)), stage_(stage), why_(why) {}
   const std::string& component() const { return component_; }
-  const std::string& stage() const { return stage_; }
+  Stage stage() const { return stage_; }
+  const char* stage_name() const { return to_string(stage_); }
   const std::string& why() const { return why_; }  // what() without the component and stage
 
  private:
   std::string component_;
-  std::string stage_;
+  Stage stage_;
   std::string why_;
 };
 

@@ -10,5 +10,5 @@ add_library(hexcycle_hex
   smooth.cpp
   split.cpp
 )
-target_link_libraries(hexcycle_hex PUBLIC hexcycle_core hexcycle_flow hexcycle_surface)
+target_link_libraries(hexcycle_hex PUBLIC hexcycle_core hexcycle_flow PRIVATE spdlog::spdlog)
 hexcycle_strict(hexcycle_hex)

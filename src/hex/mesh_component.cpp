@@ -38,7 +38,7 @@ std::size_t check_and_smooth(MeshComponentResult& out, const SurfaceMesh& surfac
     if (options.validate) validate_hex_complex(out.mesh, surface);
     const std::optional<std::string> thin = find_thin_interior_edge(out.mesh, surface);
     out.stats.check_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (thin) throw MeshingError(options.component, "hex complex", "no embedding exists: " + *thin);
+    if (thin) throw MeshingError(options.component, Stage::hex_complex, "no embedding exists: " + *thin);
   }
   EmbedResult e = smooth_interior(out.mesh, surface.num_vertices(), options.embed);
   out.stats.smooth_seconds += e.seconds;
@@ -77,7 +77,7 @@ std::size_t check_and_smooth(MeshComponentResult& out, const SurfaceMesh& surfac
                    : " (not falling over the last " + std::to_string(kWindow) + " rounds)";
     }
   }
-  throw MeshingError(options.component, "hex smoothing",
+  throw MeshingError(options.component, Stage::hex_smoothing,
                      std::to_string(out.quality.inverted) + " of " + std::to_string(out.quality.hexes) +
                          " hexes are still inverted or degenerate after smoothing" +
                          (out.stats.pillowed ? " (with a pillow layer)" : "") +
@@ -212,7 +212,7 @@ std::vector<std::uint32_t> coarse_vertices(const PeelSurface& rest, const Scheme
 // fails or the glued complex has an interior edge in fewer than three hexes. The coarse mesh's
 // complex depends on neither `s` nor `fixed` (its points are fixed as they are), so once it has
 // failed (st.lemma5_coarse_failed) the next call returns nullopt at once: under a pillow, or in
-// mesh_component's retry, it would repeat the same search.
+// the pipeline's retry, it would repeat the same search.
 std::optional<PeelResult> glue_lemma5(const SurfaceMesh& s, std::size_t fixed, const HexOptions& options,
                                       const Scheme& external, int depth, HexStats& st) {
   const bool by_coarse = external.coarse.num_faces() > 0;
@@ -234,7 +234,7 @@ std::optional<PeelResult> glue_lemma5(const SurfaceMesh& s, std::size_t fixed, c
   }
   add_stats(st, pre.complex.stats);
   // With the coarse mesh in the order, the coarse surface left is the coarse mesh itself (same
-  // connectivity, coarse_vertices): its complex is the one mesh_component would search on it, on
+  // connectivity, coarse_vertices): its complex is the one an attempt would search on it, on
   // its own geometry and with its points fixed (the peeled surface's geometry is only the initial
   // embedding's guess). The glued complex keeps the peeled positions of its boundary, and the
   // smoother moves the rest. Without it, the peeled surface is searched.
@@ -262,7 +262,7 @@ std::optional<PeelResult> glue_lemma5(const SurfaceMesh& s, std::size_t fixed, c
     sub = build_complex(*coarse, rest_fixed, coarse->num_vertices(), options, std::nullopt, depth, sub_stats);
   } catch (const MeshingError& e) {
     spdlog::debug("{}: Lemma 5: the coarse surface left ({} quads) failed: stage {}", options.component,
-                  coarse->num_faces(), e.stage());
+                  coarse->num_faces(), e.stage_name());
     st.lemma5_coarse_failed = st.lemma5_coarse_failed || by_coarse;
     return std::nullopt;
   }
@@ -354,7 +354,7 @@ std::optional<PeelResult> split_complex(const SurfaceMesh& s, const ChordSet& ch
       sub = build_complex(part.mesh, below(fixed), below(original), options, std::nullopt, depth + 1, sub_stats);
     } catch (const MeshingError& e) {
       spdlog::debug("{}: split level {}: part {} ({} quads) failed: stage {}", options.component, depth + 1, k,
-                    part.mesh.num_faces(), e.stage());
+                    part.mesh.num_faces(), e.stage_name());
       return std::nullopt;  // this part has no scheme within the budget: the caller peels `s` whole
     }
     first_hex[k + 1] = out.mesh.hexes.size() + sub.mesh.hexes.size();
@@ -380,9 +380,38 @@ std::optional<PeelResult> split_complex(const SurfaceMesh& s, const ChordSet& ch
   return out;
 }
 
+// The steps of build_complex's ladder; each returns a complex or passes on to the next, the last
+// returns one or throws.
+enum class ComplexStep : std::uint8_t {
+  glue_lemma5,         // Lemma 5 with the coarse mesh meshed on its own (glue_lemma5)
+  split_unattractive,  // when no chord is attractive (§4): a split, its parts built recursively
+  peel_geometric,      // the geometric peel without the lookahead retry and the combinatorial search
+  peel_cheap,          // the geometric peel with its lookahead retry, without the combinatorial search
+  split,               // a split whose parts search in full (unless split_unattractive made one)
+  peel_last,           // the whole peel with the combinatorial search (without its lookahead retry)
+  peel_full,           // the whole peel with every search, when nothing else is allowed
+};
+
+// The order of build_complex's attempts (see there).
+std::vector<ComplexStep> complex_ladder(bool may_split, bool lemma5, bool lemma5_first, bool lookahead) {
+  std::vector<ComplexStep> ladder;
+  if (lemma5 && lemma5_first) ladder.push_back(ComplexStep::glue_lemma5);
+  if (may_split) ladder.push_back(ComplexStep::split_unattractive);
+  if (lemma5) {
+    ladder.push_back(ComplexStep::peel_geometric);
+    ladder.push_back(ComplexStep::glue_lemma5);
+    if (lookahead) ladder.push_back(ComplexStep::peel_cheap);
+  } else if (may_split) {
+    ladder.push_back(ComplexStep::peel_cheap);
+  }
+  if (may_split) ladder.push_back(ComplexStep::split);
+  ladder.push_back(may_split || lemma5 ? ComplexStep::peel_last : ComplexStep::peel_full);
+  return ladder;
+}
+
 // The hex complex of `s` (points 0..n-1 its vertices; vertices below `fixed` are fixed points,
-// vertices from `original` on lie inside the discs of enclosing splits).
-// When the split is allowed (options.split, depth, size), the order of attempts is:
+// vertices from `original` on lie inside the discs of enclosing splits), by complex_ladder.
+// When the split is allowed (options.split, depth, size), the order is:
 //  1. when no chord is attractive (§4), a split along a separating cycle (split.h), both parts
 //     built recursively;
 //  2. the geometric peel (with the lookahead retry) without its most expensive fallback, the
@@ -393,12 +422,13 @@ std::optional<PeelResult> split_complex(const SurfaceMesh& s, const ChordSet& ch
 //  4. the whole peel with the combinatorial search.
 // Without the split, the whole peel only. When `external` names a refinement's inserted curves
 // (Scheme::inserted), Lemma 5 with the coarse mesh meshed on its own (glue_lemma5) has a
-// guarantee, and the attempts ahead of it are only the cheap ones: in 1 the parts search
+// guarantee, and the attempts ahead of it are only the cheap ones, so that a large refinement
+// does not spend its time on searches that fail before the guaranteed way: in 1 the parts search
 // geometrically only (no lookahead, no combinatorial search, also in their splits), and 2 is the
 // geometric peel, then glue_lemma5, then the lookahead retry; 3 and 4 follow as above (without
 // the split: the geometric peel, glue_lemma5, then the whole peel). The geometric peel goes ahead
-// of glue_lemma5 because it gives better hexes when it succeeds (boss_tri.obj --size 0.1:
-// average scaled Jacobian 0.81 against 0.67). The stats are added to `st`. Throws as peel does.
+// of glue_lemma5 because it gives better hexes when it succeeds. With options.lemma5_first,
+// glue_lemma5 comes first of all. The stats are added to `st`. Throws as peel does.
 PeelResult build_complex(const SurfaceMesh& s, std::size_t fixed, std::size_t original, const HexOptions& options,
                          const std::optional<Scheme>& external, int depth, HexStats& st) {
   SchemeOptions so = options.scheme;
@@ -434,7 +464,7 @@ PeelResult build_complex(const SurfaceMesh& s, std::size_t fixed, std::size_t or
     try {
       return peel_with(o);
     } catch (const MeshingError& e) {
-      if (e.stage() != "hex scheme") throw;
+      if (e.stage() != Stage::hex_scheme) throw;
       failed = e;
     }
     return std::nullopt;
@@ -451,25 +481,7 @@ PeelResult build_complex(const SurfaceMesh& s, std::size_t fixed, std::size_t or
     if (!so.combinatorial && failed) throw *failed;
     return peel_with(last);
   };
-  // With a refinement's inserted curves, Lemma 5 with the coarse mesh meshed on its own
-  // (glue_lemma5) has a guarantee: the attempts ahead of it are the cheap ones (the geometric
-  // peel without its lookahead retry, and an up-front split whose parts search that way), so that
-  // a large refinement does not spend its time on searches that fail before the guaranteed way.
   const bool lemma5 = external && external->inserted > 0;
-  if (lemma5 && options.lemma5_first) {
-    if (std::optional<PeelResult> r = glue_lemma5(s, fixed, options, *external, depth, st)) return std::move(*r);
-  }
-  auto lemma5_way = [&]() -> std::optional<PeelResult> {
-    if (std::optional<PeelResult> r = try_peel(geometric)) return r;
-    if (std::optional<PeelResult> r = glue_lemma5(s, fixed, options, *external, depth, st)) return r;
-    if (so.lookahead_max_faces > 0) return try_peel(cheap);
-    return std::nullopt;
-  };
-  if (!may_split) {
-    if (!lemma5) return peel_with(so);
-    if (std::optional<PeelResult> r = lemma5_way()) return std::move(*r);
-    return last_peel();
-  }
   bool split_tried = false;  // with the full searches in the parts
   // A split whose parts search with the full options, or geometrically only (`full` false: no
   // lookahead, no combinatorial search, also in their own splits).
@@ -493,19 +505,26 @@ PeelResult build_complex(const SurfaceMesh& s, std::size_t fixed, std::size_t or
     }
     return std::nullopt;
   };
-  {
-    const auto t0 = std::chrono::steady_clock::now();
-    const std::optional<SchemeStep> first = best_first_step(s, so);
-    st.split_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (!(first && !first->pinned && first->score >= options.attractive_score)) {
-      if (std::optional<PeelResult> r = try_split(!lemma5)) return std::move(*r);
+  for (const ComplexStep step : complex_ladder(may_split, lemma5, options.lemma5_first, so.lookahead_max_faces > 0)) {
+    std::optional<PeelResult> r;
+    switch (step) {
+      case ComplexStep::glue_lemma5: r = glue_lemma5(s, fixed, options, *external, depth, st); break;
+      case ComplexStep::split_unattractive: {
+        const auto t0 = std::chrono::steady_clock::now();
+        const std::optional<SchemeStep> first = best_first_step(s, so);
+        st.split_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        if (!(first && !first->pinned && first->score >= options.attractive_score)) r = try_split(!lemma5);
+        break;
+      }
+      case ComplexStep::peel_geometric: r = try_peel(geometric); break;
+      case ComplexStep::peel_cheap: r = try_peel(cheap); break;
+      case ComplexStep::split: if (!split_tried) r = try_split(true); break;
+      case ComplexStep::peel_last: return last_peel();
+      case ComplexStep::peel_full: return peel_with(so);
     }
+    if (r) return std::move(*r);
   }
-  if (std::optional<PeelResult> r = lemma5 ? lemma5_way() : try_peel(cheap)) return std::move(*r);
-  if (!split_tried) {
-    if (std::optional<PeelResult> r = try_split(true)) return std::move(*r);
-  }
-  return last_peel();
+  throw std::logic_error("build_complex invariant 'the ladder ends with a peel' broken");
 }
 
 }  // namespace
@@ -579,7 +598,7 @@ MeshComponentResult mesh_once(const SurfaceMesh& surface, const HexOptions& opti
     try {
       bad = check_and_smooth(out, surface, options);
     } catch (const MeshingError& e) {
-      if (options.pillow != PillowMode::automatic || e.stage() != "hex complex") throw;
+      if (options.pillow != PillowMode::automatic || e.stage() != Stage::hex_complex) throw;
       reason = "without it " + e.why();
       embeddable = false;  // an interior edge in too few hexes stays so under a pillow
     }
@@ -680,110 +699,14 @@ std::optional<PeelResult> lemma5_complex(const SurfaceMesh& refined, const HexOp
   return glue_lemma5(refined, refined.num_vertices(), options, order, 0, stats);
 }
 
-namespace {
-
-// The options of a valence retry (HexOptions::valence_retry as the weight, no retry of its own),
-// or nothing when that weight is not larger than the options' own.
-std::optional<HexOptions> valence_retry_options(const HexOptions& options) {
-  if (!(options.valence_retry > options.scheme.valence_weight)) return std::nullopt;
-  HexOptions v = options;
-  v.scheme.valence_weight = options.valence_retry;
-  v.valence_retry = 0;
-  v.valence_retry_sj = 0;
-  return v;
-}
-
-// mesh_component without the retry for quality.
-MeshComponentResult mesh_component_once(const SurfaceMesh& surface, const HexOptions& options,
-                                        const std::optional<Scheme>& external) {
-  std::size_t splits = 0;
-  bool glued5 = false, coarse_failed = false;
+MeshAttempt mesh_attempt(const SurfaceMesh& surface, const HexOptions& options, const std::optional<Scheme>& external) {
+  MeshAttempt a;
   try {
-    return mesh_once(surface, options, external, splits, glued5, coarse_failed);
-  } catch (const MeshingError& first) {
-    // The latest failure; each retry that fails puts its own in front of it.
-    std::string stage = first.stage(), why = first.why();
-    const auto before = [&]() { return "stage " + stage + ": " + why; };
-    // A complex that does not smooth: a larger valence weight gives sheets that settle the edge
-    // valences closer to their targets (fewer, less squeezed layers; notch_tri.obj --size 0.1
-    // meshes so, README), a complex of its own. The retry is mesh_component with that weight,
-    // with its own Lemma 5 and split retries but no further valence retry (the notch at 0.11
-    // meshes only through the Lemma 5 complex of weight 5).
-    const std::optional<HexOptions> v = valence_retry_options(options);
-    if (first.stage() == "hex smoothing" && v) {
-      try {
-        MeshComponentResult r = mesh_component_once(surface, *v, external);
-        r.stats.valence_retry = before();
-        return r;
-      } catch (const MeshingError& second) {
-        why = second.why() + "; before that, with the valence weight " + fmt::format("{:g}", options.scheme.valence_weight) +
-              ", " + before();
-        stage = second.stage();
-      }
-    }
-    // A complex whose smoothing failed (or no complex): the Lemma 5 one is another complex.
-    // Without the coarse mesh's complex there is none, and a retry that puts it first would
-    // repeat the attempt that just failed.
-    const bool lemma5_retry = external && external->inserted > 0 && !glued5 && !options.lemma5_first;
-    if (lemma5_retry && coarse_failed) {
-      why += "; no retry with the Lemma 5 complex first: the coarse mesh found no complex";
-    } else if (lemma5_retry) {
-      HexOptions l5 = options;
-      l5.lemma5_first = true;
-      std::size_t l5_splits = 0;
-      bool l5_coarse_failed = false;
-      try {
-        MeshComponentResult r = mesh_once(surface, l5, external, l5_splits, glued5, l5_coarse_failed);
-        r.stats.lemma5_retry = before();
-        return r;
-      } catch (const MeshingError& second) {
-        why = second.why() + "; before that, without the Lemma 5 complex, " + before();
-        stage = second.stage();
-      }
-    }
-    if (splits == 0) throw MeshingError(options.component, stage, why);
-    // The split parts did not give a valid mesh: the whole component without splits.
-    HexOptions whole = options;
-    whole.split = SplitMode::never;
-    try {
-      MeshComponentResult r = mesh_once(surface, whole, external, splits, glued5, coarse_failed);
-      r.stats.split_failure = before();
-      return r;
-    } catch (const MeshingError& second) {
-      throw MeshingError(options.component, second.stage(), second.why() + "; before that, with §4 splits, " + before());
-    }
-  }
-}
-
-}  // namespace
-
-MeshComponentResult mesh_component(const SurfaceMesh& surface, const HexOptions& options,
-                                   const std::optional<Scheme>& external) {
-  MeshComponentResult first = mesh_component_once(surface, options, external);
-  // For quality: the valence weight of the retry gives complexes of their own (fewer layers
-  // squeezed against the surface, fewer interior points where dozens of hexes meet). On the 40
-  // Gmsh part/size runs of bench/gmsh_parts_sweep.py its smallest scaled Jacobian is larger in
-  // 28, smaller in others, so both are made and the better kept.
-  const double sj = first.quality.min_scaled_jacobian;
-  const std::optional<HexOptions> v = valence_retry_options(options);
-  if (!(sj < options.valence_retry_sj) || !v || !first.stats.valence_retry.empty()) return first;
-  const std::string weights =
-      fmt::format("the smallest scaled Jacobian at valence weight {:g} is {:.3g}; at {:g}, ", options.scheme.valence_weight, sj,
-                  options.valence_retry);
-  try {
-    MeshComponentResult r = mesh_component_once(surface, *v, external);
-    if (r.quality.min_scaled_jacobian > sj) {
-      r.stats.valence_quality = weights + fmt::format("{:.3g}: kept", r.quality.min_scaled_jacobian);
-      r.stats.valence_quality_min_sj = sj;
-      r.stats.valence_quality_kept = true;
-      return r;
-    }
-    first.stats.valence_quality = weights + fmt::format("{:.3g}: not kept", r.quality.min_scaled_jacobian);
+    a.result = mesh_once(surface, options, external, a.splits, a.lemma5_glued, a.lemma5_coarse_failed);
   } catch (const MeshingError& e) {
-    first.stats.valence_quality = weights + "no mesh (stage " + e.stage() + ": " + e.why() + "): not kept";
+    a.failure = e;
   }
-  first.stats.valence_quality_min_sj = sj;
-  return first;
+  return a;
 }
 
 }  // namespace hexcycle::hex

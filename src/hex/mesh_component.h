@@ -1,11 +1,12 @@
 #pragma once
-// hex::mesh_component: the whole hexahedral meshing of one closed genus-0 quad component —
+// hex::mesh_attempt: one attempt at the hexahedral mesh of a closed genus-0 quad component —
 // scheme search and sheets (scheme.h), combinatorial checks (complex.h), smoothing with the
 // boundary fixed (embed.h / smooth.h) and quality (quality.h).
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "core/errors.h"
 #include "core/surface_mesh.h"
 #include "hex/embed.h"
 #include "hex/hex_mesh.h"
@@ -55,12 +56,8 @@ struct HexOptions {
                                     // with schemes (one below the top)
   SplitOptions split_options;
   bool lemma5_first = false;  // with a refinement's inserted curves (Scheme::inserted): the Lemma 5
-                              // complex before any other attempt (mesh_component retries so when the
-                              // first attempt fails)
-  double valence_retry = 5;   // when smoothing fails: mesh_component again with this valence weight of the
-                              // scheme score (SchemeOptions::valence_weight), if it is larger (0: none)
-  double valence_retry_sj = 0.1;  // a mesh whose smallest scaled Jacobian is below this is made again with the
-                                  // valence weight valence_retry, the one with the larger smallest kept (0: never)
+                              // complex before any other attempt (the pipeline's retry when the first
+                              // attempt fails, pipeline/hex_stage.h)
 };
 
 struct HexStats {
@@ -73,17 +70,11 @@ struct HexStats {
   std::size_t splits_rejected = 0;  // splits given up because the glued parts left an interior edge in
                                     // fewer than three hexes (complex.h, find_thin_interior_edge)
   double split_seconds = 0; // attractiveness tests, separators and disc meshes
-  std::string split_failure; // why the attempt with splits failed, when the whole component was meshed instead
   bool pillowed = false;    // a pillow layer was inserted (sheet 0 of hex_sheet)
   std::string pillow_reason;
   std::string pillow_tried;  // automatic: a pillow layer tried for quality and not kept, and why
   double pillow_retry_min_sj = 0;  // the smallest scaled Jacobian without the pillow when it was tried for quality
   bool pillow_reused_split = false;  // the pillow's inner copy took the glued complex (split parts, Lemma 5; no new search)
-  std::string lemma5_retry;   // why the first attempt failed when the retry with the Lemma 5 complex meshed
-  std::string valence_retry;  // why the first attempt failed when the retry with HexOptions::valence_retry meshed
-  std::string valence_quality;  // the retry for quality (HexOptions::valence_retry_sj): what it gave, and whether kept
-  double valence_quality_min_sj = 0;  // the smallest scaled Jacobian of the first attempt, when the retry was made
-  bool valence_quality_kept = false;  // the retry's mesh was kept
   bool lemma5_glued = false;  // the refinement's curves were peeled in reverse insertion order and a complex of
                               // the coarse surface left glued on (Scheme::inserted)
   bool lemma5_coarse_failed = false;  // the coarse mesh (Scheme::coarse) found no complex: the Lemma 5 way
@@ -110,7 +101,7 @@ SurfaceMesh pillow_inner_surface(const SurfaceMesh& surface, double depth);
 // component of its own (§4 splits and every search, as options allow) and its complex glued on,
 // checked against `refined` (validate_hex_complex). The proof of Lemma 5 needs of the coarse
 // complex only that it exists, so this meshes whenever the coarse mesh does, also when the coarse
-// complex comes from split parts (whose orders are not schemes of the refinement). mesh_component
+// complex comes from split parts (whose orders are not schemes of the refinement). build_complex
 // takes this way when the geometric peel fails, before its splits and the combinatorial search.
 // nullopt (logged at debug) when the prefix or the coarse surface fails, or the glued complex
 // has an interior edge in fewer than three hexes. The stats are added to `stats`;
@@ -118,21 +109,24 @@ SurfaceMesh pillow_inner_surface(const SurfaceMesh& surface, double depth);
 std::optional<PeelResult> lemma5_complex(const SurfaceMesh& refined, const HexOptions& options, const Scheme& order,
                                          HexStats& stats);
 
-// Meshes a closed all-quad genus-0 surface that is simple and 3-connected (run_job checks
-// that). Throws MeshingError(options.component, stage, why) when a chord self-intersects ("needs
-// the surface stage"), when no elimination scheme is found (naming the blocked chords), or when
-// some hex is still inverted after smoothing (naming the worst hexes; with PillowMode::automatic
-// a pillow layer is tried first, see above; when the first attempt fails in smoothing, the whole
-// of this with the valence weight HexOptions::valence_retry follows; when that fails too and `external` names a
-// refinement's inserted curves, the Lemma 5 complex is tried (lemma5_first) if it was not the one
-// that failed; then, when the attempt with §4 splits failed, the whole component is meshed again
-// without them); std::invalid_argument for
-// a bad external scheme; std::logic_error if a combinatorial check fails (a bug). A mesh whose
-// smallest scaled Jacobian is below HexOptions::valence_retry_sj (not itself the valence retry's)
-// is made again, all of the above, with the valence weight valence_retry, and the mesh with the
-// larger smallest scaled Jacobian is kept (the first one on a tie or when the retry fails).
-// O(peel) + O(smoother) + O(hexes log hexes), twice with the retry.
-MeshComponentResult mesh_component(const SurfaceMesh& surface, const HexOptions& options,
-                                   const std::optional<Scheme>& external);
+// One attempt at meshing a closed all-quad genus-0 surface that is simple and 3-connected (the
+// pipeline checks that): the complex with the §4 splits options.split allows (build_complex's
+// ladder), the pillow layer as PillowMode says, smoothing with the boundary fixed and quality.
+// The alternatives across attempts (other valence weights, the Lemma 5 complex first, no splits)
+// are the pipeline's (pipeline/hex_stage.h).
+struct MeshAttempt {
+  std::optional<MeshComponentResult> result;
+  std::optional<MeshingError> failure;  // when there is no result: a chord self-intersects ("needs the
+                                        // surface stage"), no elimination scheme is found (naming the
+                                        // blocked chords), or hexes stay inverted after smoothing
+                                        // (naming the worst)
+  std::size_t splits = 0;               // §4 splits made (also when it failed after the complex was built)
+  bool lemma5_glued = false;            // the complex came from the Lemma 5 way (HexStats::lemma5_glued)
+  bool lemma5_coarse_failed = false;    // HexStats::lemma5_coarse_failed, also when it failed
+};
+
+// Throws std::invalid_argument for a bad external scheme; std::logic_error if a combinatorial
+// check fails (a bug). O(peel) + O(smoother) + O(hexes log hexes).
+MeshAttempt mesh_attempt(const SurfaceMesh& surface, const HexOptions& options, const std::optional<Scheme>& external);
 
 }  // namespace hexcycle::hex

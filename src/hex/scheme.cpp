@@ -492,7 +492,7 @@ PeelResult peel(const SurfaceMesh& surface, const SchemeOptions& options, const 
                 const std::string& component) {
   const ChordSet original = compute_chords(surface);
   if (original.self_intersecting() > 0) {
-    throw MeshingError(component, "hex scheme",
+    throw MeshingError(component, Stage::hex_scheme,
                        std::to_string(original.self_intersecting()) +
                            " chords self-intersect; removing them needs the surface stage (§3.1), not built yet");
   }
@@ -534,7 +534,7 @@ PeelResult peel(const SurfaceMesh& surface, const SchemeOptions& options, const 
     why += "; combinatorial search (" + std::to_string(sr.stats.states) + " states, " + std::to_string(sr.stats.restarts) +
            " descents, " + std::to_string(sr.stats.dead_states) + " dead sets): " + sr.failure;
   }
-  if (!a.result) throw MeshingError(component, "hex scheme", why);
+  if (!a.result) throw MeshingError(component, Stage::hex_scheme, why);
   a.result->stats.external_used = use_external_first;
   return std::move(*a.result);
 }
@@ -543,7 +543,7 @@ PrefixPeel peel_prefix(const SurfaceMesh& surface, const SchemeOptions& options,
                        const std::string& component) {
   const ChordSet original = compute_chords(surface);
   if (original.self_intersecting() > 0) {
-    throw MeshingError(component, "hex scheme", std::to_string(original.self_intersecting()) + " chords self-intersect");
+    throw MeshingError(component, Stage::hex_scheme, std::to_string(original.self_intersecting()) + " chords self-intersect");
   }
   if (count == 0 || count > order.order.size()) {
     throw std::invalid_argument("peel_prefix: prefix of " + std::to_string(count) + " entries of an order of " +
@@ -559,7 +559,7 @@ PrefixPeel peel_prefix(const SurfaceMesh& surface, const SchemeOptions& options,
   const auto t0 = Clock::now();
   Attempt a = run_search(surface, original, options, rank, false, count);
   if (!a.result) {
-    throw MeshingError(component, "hex scheme", "the first " + std::to_string(count) + " chords of the order: " + a.failure);
+    throw MeshingError(component, Stage::hex_scheme, "the first " + std::to_string(count) + " chords of the order: " + a.failure);
   }
   a.result->stats.external_used = true;
   a.result->stats.search_seconds = since(t0) - a.result->stats.build_seconds;

@@ -36,6 +36,7 @@
 #include <string>
 #include <vector>
 
+#include "core/angles.h"
 #include "core/surface_mesh.h"
 #include "hex/elimination.h"
 #include "hex/hex_mesh.h"
@@ -77,7 +78,7 @@ struct SearchOptions {
 
 struct SchemeOptions {
   SchemeMode mode = SchemeMode::geometric;
-  double sharp_angle_deg = 30;  // an edge is sharp when its two face normals differ by more
+  double sharp_angle_deg = kSharpAngleDeg; // an edge is sharp when its two face normals differ by more
   int max_backtracks = 200;     // total undone eliminations before giving up
   int max_depth = 16;           // how many eliminations a backtrack can undo
   int sweeps = 40;              // Jacobi sweeps of the initial embedding of each sheet
@@ -148,7 +149,7 @@ std::optional<SchemeStep> best_first_step(const SurfaceMesh& surface, const Sche
 
 // Finds a perfect elimination scheme of a closed all-quad genus-0 surface whose chords are
 // simple, building the hex complex on the way. Precondition: the surface is simple and
-// 3-connected (as run_job checks). Throws MeshingError(component, "hex scheme", …) when no
+// 3-connected (as run_job checks). Throws MeshingError(component, Stage::hex_scheme, …) when no
 // scheme is found within the budget, naming every chord of the dead end and why each side is
 // blocked; std::invalid_argument when an external ChordRef is not an edge of the surface.
 // O(eliminations · (n + options' feasibility checks)) plus backtracking.
@@ -160,7 +161,7 @@ PeelResult peel(const SurfaceMesh& surface, const SchemeOptions& options, const 
 // side and breaking ties (as SchemeMode::external), with backtracking; no other chord is
 // eliminated. For a refinement's inserted curves in reverse insertion order (surface/refine.h)
 // the rest has the coarse mesh's connectivity, and any hex complex of it completes the sheets.
-// Throws MeshingError(component, "hex scheme", …) when the prefix cannot be eliminated within the
+// Throws MeshingError(component, Stage::hex_scheme, …) when the prefix cannot be eliminated within the
 // budget, std::invalid_argument when an entry is not an edge or the entries repeat a chord.
 // O(count · (n + options' feasibility checks)) plus backtracking.
 struct PrefixPeel {

@@ -46,13 +46,14 @@
 #include <string>
 #include <vector>
 
+#include "core/angles.h"
 #include "core/chords.h"
 #include "core/surface_mesh.h"
 
 namespace hexcycle::hex {
 
 struct SplitOptions {
-  double sharp_angle_deg = 30;    // an edge whose face normals differ by more is sharp
+  double sharp_angle_deg = kSharpAngleDeg;   // an edge whose face normals differ by more is sharp
   double convex_weight = 20;      // cost multiplier of convex sharp edges (cutting them makes bad wedges)
   double concave_weight = 0.5;    // cost multiplier of reflex sharp edges: the best place to cut
   std::size_t max_pairs = 16;     // chord pairs tried

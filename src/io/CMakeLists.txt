@@ -22,10 +22,10 @@ add_library(hexcycle_io
   render.cpp
   pictures.cpp
   report_html.cpp
-  pipeline.cpp coarse_candidates.cpp
+  report_json.cpp
   run_job.cpp
 )
-target_link_libraries(hexcycle_io PUBLIC hexcycle_core hexcycle_hex hexcycle_matching hexcycle_flow nlohmann_json::nlohmann_json spdlog::spdlog)
+target_link_libraries(hexcycle_io PUBLIC hexcycle_core hexcycle_hex hexcycle_pipeline hexcycle_matching hexcycle_flow nlohmann_json::nlohmann_json PRIVATE spdlog::spdlog)
 hexcycle_strict(hexcycle_io)
 # The readers, writers and the job share nlohmann-json and spdlog: one translation unit
 # compiles in about a third of the time the files take one by one.

@@ -1,5 +1,6 @@
 #include "io/job.h"
 
+#include <array>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -126,6 +127,18 @@ std::vector<std::string> parse_formats(const Node& n, std::initializer_list<cons
   return out;
 }
 
+// A string among `names` (an enum's values in order), as that enum.
+template <class E, std::size_t N>
+E choice(const Node& n, const std::array<const char*, N>& names) {
+  const std::string v = n.str();
+  std::string list;
+  for (std::size_t k = 0; k < N; ++k) {
+    if (v == names[k]) return static_cast<E>(k);
+    list += std::string(k == 0 ? "" : k + 1 == N ? " or " : ", ") + "\"" + names[k] + "\"";
+  }
+  n.fail("must be " + list);
+}
+
 // The "stages" object (job files and `hexcycle mesh --set`).
 void parse_stages(const Node& s, Job& job) {
   s.expect_object({"load", "surface", "hex"});
@@ -133,56 +146,41 @@ void parse_stages(const Node& s, Job& job) {
     const Node su = s.at("surface");
     su.expect_object({"modify", "sparsify", "plane_angle", "sparsify_min_angle", "sparsify_tolerance", "sparsify_tolerance_alt", "sparsify_min_angle_alt", "sparsify_max_edge", "remesh", "remesh_alt", "remesh_sharp_angle",
                       "sharp_angle", "smooth_sweeps", "cancel", "coarse", "merge", "uniform", "coarsen"});
-    if (su.has("modify")) job.surface.modify = su.at("modify").boolean();
-    if (su.has("merge")) job.surface.merge = su.at("merge").boolean();
-    if (su.has("uniform")) job.surface.uniform = su.at("uniform").boolean();
-    if (su.has("coarsen")) job.surface.coarsen = su.at("coarsen").boolean();
-    if (su.has("cancel")) {
-      job.surface.cancel = su.at("cancel").str();
-      if (job.surface.cancel != "collapse" && job.surface.cancel != "collapse_split" && job.surface.cancel != "split") {
-        su.at("cancel").fail("must be \"collapse\", \"collapse_split\" or \"split\"");
-      }
-    }
-    if (su.has("coarse")) {
-      job.surface.coarse = su.at("coarse").str();
-      if (job.surface.coarse != "auto" && job.surface.coarse != "split" && job.surface.coarse != "pair") {
-        su.at("coarse").fail("must be \"auto\", \"split\" or \"pair\"");
-      }
-    }
-    if (su.has("sparsify")) {
-      job.surface.sparsify = su.at("sparsify").str();
-      if (job.surface.sparsify != "auto" && job.surface.sparsify != "always" && job.surface.sparsify != "never") {
-        su.at("sparsify").fail("must be \"auto\", \"always\" or \"never\"");
-      }
-    }
+    pipeline::SurfaceOptions& o = job.options.surface;
+    if (su.has("modify")) o.modify = su.at("modify").boolean();
+    if (su.has("merge")) o.merge = su.at("merge").boolean();
+    if (su.has("uniform")) o.uniform = su.at("uniform").boolean();
+    if (su.has("coarsen")) o.coarsen = su.at("coarsen").boolean();
+    using pipeline::CancelMode, pipeline::CoarseMode, pipeline::SparsifyMode;
+    if (su.has("cancel")) o.cancel = choice<CancelMode>(su.at("cancel"), std::array{"collapse", "collapse_split", "split"});
+    if (su.has("coarse")) o.coarse = choice<CoarseMode>(su.at("coarse"), std::array{"auto", "split", "pair"});
+    if (su.has("sparsify")) o.sparsify = choice<SparsifyMode>(su.at("sparsify"), std::array{"auto", "always", "never"});
     // A number in [lo, hi], `what` saying in what unit.
     const auto number_in = [&](const char* key, double* value, double lo, double hi, const std::string& what) {
       if (!su.has(key)) return;
       *value = su.at(key).number();
       if (!(*value >= lo && *value <= hi)) su.at(key).fail("must be in [" + number_text(lo) + ", " + number_text(hi) + "] " + what);
     };
-    number_in("plane_angle", &job.surface.plane_angle, 0, 10, "degrees");
-    number_in("sparsify_min_angle", &job.surface.sparsify_min_angle, 0, 40, "degrees");
-    number_in("sparsify_tolerance", &job.surface.sparsify_tolerance, 0, 1, "(a fraction of the target size)");
-    number_in("sparsify_tolerance_alt", &job.surface.sparsify_tolerance_alt, 0, 1, "(a fraction of the target size)");
-    number_in("sparsify_min_angle_alt", &job.surface.sparsify_min_angle_alt, 0, 40, "degrees");
-    number_in("remesh", &job.surface.remesh, 0, 8, "(a multiple of the target size; 0: off)");
+    number_in("plane_angle", &o.plane_angle, 0, 10, "degrees");
+    number_in("sparsify_min_angle", &o.sparsify_min_angle, 0, 40, "degrees");
+    number_in("sparsify_tolerance", &o.sparsify_tolerance, 0, 1, "(a fraction of the target size)");
+    number_in("sparsify_tolerance_alt", &o.sparsify_tolerance_alt, 0, 1, "(a fraction of the target size)");
+    number_in("sparsify_min_angle_alt", &o.sparsify_min_angle_alt, 0, 40, "degrees");
+    number_in("remesh", &o.remesh, 0, 8, "(a multiple of the target size; 0: off)");
     if (su.has("remesh_alt")) {
       const Node r = su.at("remesh_alt");
-      job.surface.remesh_alt.clear();
+      o.remesh_alt.clear();
       for (std::size_t i = 0; i < r.size(); ++i) {
-        job.surface.remesh_alt.push_back(r.at(i).number());
-        if (!(job.surface.remesh_alt.back() > 0 && job.surface.remesh_alt.back() <= 8)) {
-          r.at(i).fail("must be in (0, 8] (a multiple of the target size)");
-        }
+        o.remesh_alt.push_back(r.at(i).number());
+        if (!(o.remesh_alt.back() > 0 && o.remesh_alt.back() <= 8)) r.at(i).fail("must be in (0, 8] (a multiple of the target size)");
       }
     }
-    number_in("remesh_sharp_angle", &job.surface.remesh_sharp_angle, 1, 90, "degrees");
-    number_in("sparsify_max_edge", &job.surface.sparsify_max_edge, 1, 10, "(a multiple of the target size)");
-    number_in("sharp_angle", &job.surface.sharp_angle, 1, 90, "degrees");
+    number_in("remesh_sharp_angle", &o.remesh_sharp_angle, 1, 90, "degrees");
+    number_in("sparsify_max_edge", &o.sparsify_max_edge, 1, 10, "(a multiple of the target size)");
+    number_in("sharp_angle", &o.sharp_angle, 1, 90, "degrees");
     if (su.has("smooth_sweeps")) {
-      job.surface.smooth_sweeps = su.at("smooth_sweeps").integer();
-      if (!(job.surface.smooth_sweeps >= 0 && job.surface.smooth_sweeps <= 1000)) su.at("smooth_sweeps").fail("must be in [0, 1000]");
+      o.smooth_sweeps = su.at("smooth_sweeps").integer();
+      if (!(o.smooth_sweeps >= 0 && o.smooth_sweeps <= 1000)) su.at("smooth_sweeps").fail("must be in [0, 1000]");
     }
   }
   if (s.has("load")) {
@@ -195,50 +193,44 @@ void parse_stages(const Node& s, Job& job) {
     h.expect_object({"enabled", "sharp_angle", "max_backtracks", "max_depth", "sweeps", "search_checks",
                      "lookahead_checks", "smooth", "untangle_rounds", "pillow", "pillow_retry_sj", "valence_weight", "valence_retry", "valence_retry_sj",
                      "split"});
-    HexStageOptions& x = job.hex;
+    pipeline::HexStageOptions& x = job.options.hex;
+    hex::HexOptions& m = x.mesh;
     if (h.has("enabled")) x.enabled = h.at("enabled").boolean();
     if (h.has("sharp_angle")) {
-      x.sharp_angle = h.at("sharp_angle").number();
-      if (!(x.sharp_angle > 0 && x.sharp_angle < 180)) h.at("sharp_angle").fail("the sharp angle must be in (0, 180) degrees");
+      m.scheme.sharp_angle_deg = h.at("sharp_angle").number();
+      if (!(m.scheme.sharp_angle_deg > 0 && m.scheme.sharp_angle_deg < 180)) h.at("sharp_angle").fail("the sharp angle must be in (0, 180) degrees");
     }
-    auto count = [&](const char* key, int& dst) {
-      if (!h.has(key)) return;
-      dst = h.at(key).integer();
-      if (dst < 0) h.at(key).fail("must be at least 0");
+    auto count = [&](const char* key) -> std::optional<int> {
+      if (!h.has(key)) return std::nullopt;
+      const int v = h.at(key).integer();
+      if (v < 0) h.at(key).fail("must be at least 0");
+      return v;
     };
-    count("max_backtracks", x.max_backtracks);
-    count("max_depth", x.max_depth);
-    count("sweeps", x.sweeps);
-    count("search_checks", x.search_checks);
-    count("lookahead_checks", x.lookahead_checks);
-    count("untangle_rounds", x.untangle_rounds);
-    if (h.has("smooth")) x.smooth = h.at("smooth").boolean();
-    if (h.has("pillow")) {
-      x.pillow = h.at("pillow").str();
-      if (x.pillow != "auto" && x.pillow != "always" && x.pillow != "never") {
-        h.at("pillow").fail("must be \"auto\", \"always\" or \"never\"");
-      }
+    if (const auto v = count("max_backtracks")) m.scheme.max_backtracks = *v;
+    if (const auto v = count("max_depth")) m.scheme.max_depth = *v;
+    if (const auto v = count("sweeps")) m.scheme.sweeps = *v;
+    if (const auto v = count("search_checks")) {
+      m.scheme.search.max_checks = static_cast<std::size_t>(*v);
+      m.scheme.combinatorial = *v > 0;
     }
-    if (h.has("split")) {
-      x.split = h.at("split").str();
-      if (x.split != "auto" && x.split != "never") h.at("split").fail("must be \"auto\" or \"never\"");
+    if (const auto v = count("lookahead_checks")) {
+      // 0 turns the lookahead retry off; any other budget keeps its default surface size.
+      m.scheme.lookahead_max_checks = static_cast<std::size_t>(*v);
+      m.scheme.lookahead_max_faces = *v == 0 ? 0 : hex::SchemeOptions{}.lookahead_max_faces;
     }
-    if (h.has("valence_weight")) {
-      x.valence_weight = h.at("valence_weight").number();
-      if (!(x.valence_weight >= 0 && x.valence_weight <= 100)) h.at("valence_weight").fail("must be in [0, 100]");
-    }
-    if (h.has("pillow_retry_sj")) {
-      x.pillow_retry_sj = h.at("pillow_retry_sj").number();
-      if (!(x.pillow_retry_sj >= 0 && x.pillow_retry_sj <= 1)) h.at("pillow_retry_sj").fail("must be in [0, 1]");
-    }
-    if (h.has("valence_retry")) {
-      x.valence_retry = h.at("valence_retry").number();
-      if (!(x.valence_retry >= 0 && x.valence_retry <= 100)) h.at("valence_retry").fail("must be in [0, 100]");
-    }
-    if (h.has("valence_retry_sj")) {
-      x.valence_retry_sj = h.at("valence_retry_sj").number();
-      if (!(x.valence_retry_sj >= 0 && x.valence_retry_sj <= 1)) h.at("valence_retry_sj").fail("must be in [0, 1]");
-    }
+    if (const auto v = count("untangle_rounds")) m.embed.smoothing.max_untangle_rounds = *v;
+    if (h.has("smooth")) m.embed.smooth = h.at("smooth").boolean();
+    if (h.has("pillow")) m.pillow = choice<hex::PillowMode>(h.at("pillow"), std::array{"auto", "always", "never"});
+    if (h.has("split")) m.split = choice<hex::SplitMode>(h.at("split"), std::array{"auto", "never"});
+    const auto number_in = [&](const char* key, double* value, double hi) {
+      if (!h.has(key)) return;
+      *value = h.at(key).number();
+      if (!(*value >= 0 && *value <= hi)) h.at(key).fail("must be in [0, " + number_text(hi) + "]");
+    };
+    number_in("valence_weight", &m.scheme.valence_weight, 100);
+    number_in("pillow_retry_sj", &m.pillow_retry_sj, 1);
+    number_in("valence_retry", &x.valence_retry, 100);
+    number_in("valence_retry_sj", &x.valence_retry_sj, 1);
   }
 }
 
@@ -287,17 +279,21 @@ Job parse_job(const std::string& text, const std::string& path) {
   if (root.has("density")) {
     const Node d = root.at("density");
     d.expect_object({"type", "size", "scale", "groups", "attractors"});
-    if (d.has("type")) job.density.type = d.at("type").str();
-    if (job.density.type == "uniform" || job.density.type == "input") {
-      if (job.density.type == "uniform") {
+    pipeline::DensitySpec& density = job.options.density;
+    std::string type = pipeline::to_string(density.type);
+    if (d.has("type")) type = d.at("type").str();
+    if (type == "uniform" || type == "input") {
+      if (type == "uniform") {
+        density.type = pipeline::DensityType::uniform;
         if (!d.has("size")) d.fail("a uniform density needs 'size' (target edge length)");
         if (d.has("scale")) d.at("scale").fail("'scale' belongs to the input density; a uniform one takes 'size'");
-        job.density.size = d.at("size").number();
-        if (!(job.density.size > 0)) d.at("size").fail("the target edge length must be positive");
+        density.size = d.at("size").number();
+        if (!(density.size > 0)) d.at("size").fail("the target edge length must be positive");
       } else {
+        density.type = pipeline::DensityType::input;
         if (d.has("size")) d.at("size").fail("the input density takes its sizes from the input's edges ('scale' multiplies them)");
-        if (d.has("scale")) job.density.scale = d.at("scale").number();
-        if (!(job.density.scale > 0)) d.at("scale").fail("the scale must be positive");
+        if (d.has("scale")) density.scale = d.at("scale").number();
+        if (!(density.scale > 0)) d.at("scale").fail("the scale must be positive");
       }
       if (d.has("groups")) {
         const Node g = d.at("groups");
@@ -314,7 +310,7 @@ Job parse_job(const std::string& text, const std::string& path) {
           }
           const double sz = gi.number();
           if (!(sz > 0)) gi.fail("the target edge length must be positive");
-          job.density.group_size[static_cast<int>(tag)] = sz;
+          density.group_size[static_cast<int>(tag)] = sz;
         }
       }
       if (d.has("attractors")) {
@@ -322,41 +318,44 @@ Job parse_job(const std::string& text, const std::string& path) {
         for (std::size_t i = 0; i < list.size(); ++i) {
           const Node a = list.at(i);
           a.expect_object({"type", "center", "radius", "min", "max", "size", "growth"});
-          AttractorSpec spec;
+          surface::Attractor spec;
           if (!a.has("type")) a.fail("missing key 'type' (point or box)");
-          spec.type = a.at("type").str();
+          const std::string kind = a.at("type").str();
           auto vec = [&](const char* key) {
             const Node v = a.at(key);
             if (v.size() != 3) v.fail("expected [x, y, z]");
             return Vec3{v.at(std::size_t{0}).number(), v.at(std::size_t{1}).number(), v.at(std::size_t{2}).number()};
           };
-          if (spec.type == "point") {
+          if (kind == "point") {
+            spec.kind = surface::Attractor::Kind::point;
             if (!a.has("center")) a.fail("a point attractor needs 'center'");
             if (a.has("min") || a.has("max")) a.fail("a point attractor takes 'center' and 'radius', not 'min'/'max'");
             spec.a = vec("center");
             if (a.has("radius")) spec.radius = a.at("radius").number();
             if (spec.radius < 0) a.at("radius").fail("the radius must not be negative");
-          } else if (spec.type == "box") {
+          } else if (kind == "box") {
+            spec.kind = surface::Attractor::Kind::box;
             if (!a.has("min") || !a.has("max")) a.fail("a box attractor needs 'min' and 'max'");
             if (a.has("center") || a.has("radius")) a.fail("a box attractor takes 'min' and 'max', not 'center'/'radius'");
             spec.a = vec("min");
             spec.b = vec("max");
             if (!(spec.a.x <= spec.b.x && spec.a.y <= spec.b.y && spec.a.z <= spec.b.z)) a.at("max").fail("max must not be below min");
           } else {
-            a.at("type").fail("unknown attractor type '" + spec.type + "' (known: point, box)");
+            a.at("type").fail("unknown attractor type '" + kind + "' (known: point, box)");
           }
           if (!a.has("size")) a.fail("an attractor needs 'size' (the target edge length at it)");
           spec.size = a.at("size").number();
           if (!(spec.size > 0)) a.at("size").fail("the target edge length must be positive");
           if (a.has("growth")) spec.growth = a.at("growth").number();
           if (!(spec.growth >= 1)) a.at("growth").fail("the growth rate must be at least 1");
-          job.density.attractors.push_back(spec);
+          density.attractors.push_back(spec);
         }
       }
-    } else if (job.density.type == "keep") {
+    } else if (type == "keep") {
+      density.type = pipeline::DensityType::keep;
       if (d.has("size") || d.has("scale") || d.has("groups") || d.has("attractors")) d.fail("'keep' takes no size, scale, groups or attractors");
     } else {
-      d.at("type").fail("unknown density type '" + job.density.type + "' (known: keep, uniform, input)");
+      d.at("type").fail("unknown density type '" + type + "' (known: keep, uniform, input)");
     }
   }
   if (root.has("stages")) parse_stages(root.at("stages"), job);

@@ -1,18 +1,20 @@
 #include "io/run_job.h"
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 
 #include <spdlog/spdlog.h>
 
 #include "core/errors.h"
+#include "core/version.h"
 #include "io/atomic_file.h"
 #include "io/hex_io.h"
-#include "io/model.h"
 #include "io/pictures.h"
-#include "io/pipeline.h"
 #include "io/report_html.h"
+#include "io/report_json.h"
 #include "io/surface_io.h"
+#include "pipeline/component.h"
 
 namespace hexcycle::io {
 
@@ -28,10 +30,20 @@ struct Processed {
 
 }  // namespace
 
+ComponentOutcome process_component(const SurfaceComponent& c, const std::string& source, const pipeline::Options& options,
+                                   int group, bool timings) {
+  pipeline::ComponentResult r = pipeline::run_component(c.mesh, {c.name, source, c.face_line, group}, options);
+  ComponentOutcome out;
+  out.json = component_json(r, c.name, source, timings);
+  out.failed = r.status == pipeline::ComponentStatus::failed;
+  out.surface = std::move(r.surface.mesh);
+  if (r.hex && r.hex->mesh) out.hex = std::move(r.hex->mesh);
+  return out;
+}
+
 RunResult run_job(const Job& job) {
   RunResult result;
   std::vector<LoadedModel> models;
-  nlohmann::json timings = nlohmann::json::object();
   const auto t_load = Clock::now();
   for (const ComponentSpec& spec : job.components) {
     LoadOptions lo;
@@ -45,47 +57,57 @@ RunResult run_job(const Job& job) {
       models.push_back(load_model_file(spec.name, spec.file, lo));
     }
   }
-  timings["load"] = seconds_since(t_load);
+  result.load_seconds = seconds_since(t_load);
 
   // Every stage on every component; bad input throws before anything is written.
   std::vector<Processed> done;
-  std::size_t failed = 0;
   const auto t_stages = Clock::now();
   for (const LoadedModel& model : models) {
     for (const SurfaceComponent& c : model.components) {
-      Processed p{c.name, process_component(c, model.source, job, static_cast<int>(done.size()) + 1)};
+      Processed p{c.name, process_component(c, model.source, job.options, static_cast<int>(done.size()) + 1, job.output.timings)};
       if (model.stats.faces_flipped_for_consistency || model.stats.components_flipped_outward) {
         p.outcome.json["orientation_fixed"] = {{"faces_flipped", model.stats.faces_flipped_for_consistency},
                                                {"components_flipped_outward", model.stats.components_flipped_outward}};
       }
-      failed += p.outcome.failed ? 1 : 0;
+      result.failed += p.outcome.failed ? 1 : 0;
+      result.quads += p.outcome.surface.num_faces();
+      if (p.outcome.hex) {
+        const hex::HexStats& st = p.outcome.hex->stats;
+        result.hexes += p.outcome.hex->mesh.hexes.size();
+        result.search_seconds += st.search_seconds;
+        result.build_seconds += st.build_seconds;
+        result.check_seconds += st.check_seconds;
+        result.smooth_seconds += st.smooth_seconds;
+      }
       done.push_back(std::move(p));
     }
   }
-  timings["stages"] = seconds_since(t_stages);
+  result.stages_seconds = seconds_since(t_stages);
 
   const auto t_write = Clock::now();
-  const std::filesystem::path dir(job.output.directory);
-  std::filesystem::create_directories(dir);
+  const OutputSpec& out = job.output;
+  const std::filesystem::path dir(out.directory);
+  const bool per_component = !out.surface_formats.empty() || !out.hex_formats.empty() || out.pictures || out.report;
+  if (per_component) std::filesystem::create_directories(dir);
   for (Processed& p : done) {
     nlohmann::json files = nlohmann::json::array();
     auto wrote = [&](const std::string& path) {
       result.written.push_back(path);
       files.push_back(path);
     };
-    for (const std::string& fmt : job.output.surface_formats) {
+    for (const std::string& fmt : out.surface_formats) {
       const std::string path = (dir / (p.name + ".surface." + fmt)).string();
       write_surface(path, p.outcome.surface.to_poly());
       wrote(path);
     }
     if (p.outcome.hex) {
-      for (const std::string& fmt : job.output.hex_formats) {
+      for (const std::string& fmt : out.hex_formats) {
         const std::string path = (dir / (p.name + ".hex." + fmt)).string();
         write_hex_mesh(path, p.outcome.hex->mesh);
         wrote(path);
       }
     }
-    if (job.output.pictures && p.outcome.surface.num_faces() > 0) {
+    if (out.pictures && p.outcome.surface.num_faces() > 0) {
       const std::string png = p.name + ".surface.png";
       PictureOptions po;
       po.chords = p.outcome.surface.is_quad_mesh();
@@ -96,37 +118,79 @@ RunResult run_job(const Job& job) {
       p.outcome.json["pictures"] = nlohmann::json::array(
           {{{"file", png}, {"caption", "final surface with its chords (self-intersecting ones in red)"}}});
     }
-    p.outcome.json["outputs"] = files;
+    if (per_component) p.outcome.json["outputs"] = files;
   }
-  timings["write"] = seconds_since(t_write);
+  // Every component in one file: the hexes with their points renumbered, the surfaces with one
+  // face group per component.
+  hex::HexMesh all;
+  PolyMesh surfaces;
+  for (std::size_t k = 0; k < done.size(); ++k) {
+    const ComponentOutcome& o = done[k].outcome;
+    if (o.hex) {
+      const auto offset = static_cast<std::uint32_t>(all.points.size());
+      all.points.insert(all.points.end(), o.hex->mesh.points.begin(), o.hex->mesh.points.end());
+      for (auto hx : o.hex->mesh.hexes) {
+        for (std::uint32_t& v : hx) v += offset;
+        all.hexes.push_back(hx);
+      }
+      all.hex_group.insert(all.hex_group.end(), o.hex->mesh.hex_group.begin(), o.hex->mesh.hex_group.end());
+    }
+    if (!out.surface_file.empty()) surfaces.append(o.surface.to_poly(), static_cast<int>(k) + 1);
+  }
+  if (result.failed == 0) {
+    if (!all.hexes.empty()) result.quality = hex::mesh_quality(all);
+    if (!out.hex_file.empty()) {
+      write_hex_mesh(out.hex_file, all);
+      result.written.push_back(out.hex_file);
+    }
+    if (!out.surface_file.empty()) {
+      write_surface(out.surface_file, surfaces);
+      result.written.push_back(out.surface_file);
+    }
+  }
+  result.write_seconds = seconds_since(t_write);
 
   nlohmann::json report;
   report["job"] = job.name;
-  report["hexcycle_version"] = "0.1.0";
-  report["density"] = job.density.type;
+  report["hexcycle_version"] = kVersion;
+  report["density"] = pipeline::to_string(job.options.density.type);
   nlohmann::json comps = nlohmann::json::array();
   for (Processed& p : done) comps.push_back(std::move(p.outcome.json));
   report["components"] = std::move(comps);
-  report["failed"] = failed;
-  if (job.output.timings) report["seconds"] = timings;
-  spdlog::info("seconds: load {:.3f}, stages {:.3f}, write {:.3f}", timings["load"].get<double>(),
-               timings["stages"].get<double>(), timings["write"].get<double>());
-  if (job.output.report) {
+  report["failed"] = result.failed;
+  if (out.timings) {
+    report["seconds"] = {{"load", result.load_seconds}, {"stages", result.stages_seconds}, {"write", result.write_seconds}};
+  }
+  spdlog::info("seconds: load {:.3f}, stages {:.3f}, write {:.3f}", result.load_seconds, result.stages_seconds, result.write_seconds);
+  if (out.report) {
     const std::string path = (dir / "report.json").string();
     AtomicFile f(path);
     f.stream() << report.dump(2) << '\n';
     f.commit();
     result.written.push_back(path);
-    if (job.output.pictures) {
+    if (out.pictures) {
       const std::string html = (dir / "report.html").string();
       write_report_html(html, report);
       result.written.push_back(html);
     }
   }
   result.components = done.size();
-  result.failed = failed;
   result.report = std::move(report);
   return result;
+}
+
+nlohmann::json mesh_summary(const RunResult& r, const std::string& file) {
+  nlohmann::json j;
+  j["file"] = file;
+  j["quads"] = r.quads;
+  j["hexes"] = r.hexes;
+  j["failed"] = r.failed;
+  if (r.quality) j["quality"] = quality_json(*r.quality);  // no hexes (hex stage off): no quality to report
+  j["components"] = r.report["components"];
+  const double hex_s = r.search_seconds + r.build_seconds + r.check_seconds + r.smooth_seconds;
+  j["seconds"] = {{"load", r.load_seconds}, {"surface", std::max(0.0, r.stages_seconds - hex_s)}, {"search", r.search_seconds},
+                  {"build", r.build_seconds}, {"check", r.check_seconds}, {"smooth", r.smooth_seconds}, {"write", r.write_seconds}};
+  return j;
 }
 
 }  // namespace hexcycle::io

@@ -76,11 +76,11 @@ SurfaceMesh split_quads(const SurfaceMesh& mesh) {
 
 CancelResult cancel_self_intersections(const SurfaceMesh& mesh, const CancelOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
-  if (!mesh.is_quad_mesh()) throw MeshingError(options.name, "cancel", "the surface is not all quads");
-  if (!is_connected(mesh) || genus(mesh) != 0) throw MeshingError(options.name, "cancel", "the surface is not a connected genus-0 surface");
+  if (!mesh.is_quad_mesh()) throw MeshingError(options.name, Stage::cancel, "the surface is not all quads");
+  if (!is_connected(mesh) || genus(mesh) != 0) throw MeshingError(options.name, Stage::cancel, "the surface is not a connected genus-0 surface");
   if (options.require_3connected) {
-    if (auto bad = find_non_simple(mesh)) throw MeshingError(options.name, "cancel", *bad);
-    if (auto bad = find_3connectivity_violation(mesh)) throw MeshingError(options.name, "cancel", *bad);
+    if (auto bad = find_non_simple(mesh)) throw MeshingError(options.name, Stage::cancel, *bad);
+    if (auto bad = find_3connectivity_violation(mesh)) throw MeshingError(options.name, Stage::cancel, *bad);
   }
   const ChordSet before = compute_chords(mesh);
   CancelResult r;

@@ -291,17 +291,17 @@ double predicted_fit(const SurfaceMesh& m, const DensityField& field) {
 CoarsenResult coarsen_chords(const SurfaceMesh& coarse, const CoarseOnInput& where, const SparsifyResult& sparse,
                              const DensityField& field, const CoarsenOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
-  if (field.keep) throw MeshingError(options.name, "coarsen", "no density field to coarsen to");
-  if (!coarse.is_quad_mesh()) throw MeshingError(options.name, "coarsen", "the surface is not all quads");
-  if (!is_connected(coarse) || genus(coarse) != 0) throw MeshingError(options.name, "coarsen", "the surface is not a connected genus-0 surface");
-  if (const auto w = find_non_simple(coarse)) throw MeshingError(options.name, "coarsen", "the surface is not simple: " + *w);
+  if (field.keep) throw MeshingError(options.name, Stage::coarsen, "no density field to coarsen to");
+  if (!coarse.is_quad_mesh()) throw MeshingError(options.name, Stage::coarsen, "the surface is not all quads");
+  if (!is_connected(coarse) || genus(coarse) != 0) throw MeshingError(options.name, Stage::coarsen, "the surface is not a connected genus-0 surface");
+  if (const auto w = find_non_simple(coarse)) throw MeshingError(options.name, Stage::coarsen, "the surface is not simple: " + *w);
   if (const auto w = find_3connectivity_violation(coarse)) {
-    throw MeshingError(options.name, "coarsen", "the surface is not 3-connected: " + *w);
+    throw MeshingError(options.name, Stage::coarsen, "the surface is not 3-connected: " + *w);
   }
-  if (compute_chords(coarse).self_intersecting() > 0) throw MeshingError(options.name, "coarsen", "a chord is not simple");
+  if (compute_chords(coarse).self_intersecting() > 0) throw MeshingError(options.name, Stage::coarsen, "a chord is not simple");
   if (where.face_region.size() != coarse.num_faces() || where.feature_edge.size() != coarse.num_edges() ||
       where.fixed.size() != coarse.num_vertices()) {
-    throw MeshingError(options.name, "coarsen", "the regions, feature edges and fixed vertices do not match the surface");
+    throw MeshingError(options.name, Stage::coarsen, "the regions, feature edges and fixed vertices do not match the surface");
   }
   Coarsener c(coarse, where, sparse, field, options);
   CoarsenResult r = c.run();

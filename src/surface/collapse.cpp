@@ -242,11 +242,11 @@ class Collapser {
 
 CollapseResult collapse_self_crossings(const SurfaceMesh& input, const CollapseOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
-  if (!input.is_quad_mesh()) throw MeshingError(options.name, "collapse", "the surface is not all quads");
-  if (!is_connected(input) || genus(input) != 0) throw MeshingError(options.name, "collapse", "the surface is not a connected genus-0 surface");
-  if (const auto w = find_non_simple(input)) throw MeshingError(options.name, "collapse", "the surface is not simple: " + *w);
+  if (!input.is_quad_mesh()) throw MeshingError(options.name, Stage::collapse, "the surface is not all quads");
+  if (!is_connected(input) || genus(input) != 0) throw MeshingError(options.name, Stage::collapse, "the surface is not a connected genus-0 surface");
+  if (const auto w = find_non_simple(input)) throw MeshingError(options.name, Stage::collapse, "the surface is not simple: " + *w);
   if (const auto w = find_3connectivity_violation(input)) {
-    throw MeshingError(options.name, "collapse", "the surface is not 3-connected: " + *w);
+    throw MeshingError(options.name, Stage::collapse, "the surface is not 3-connected: " + *w);
   }
   CollapseResult r;
   Collapser c(input, options);

@@ -29,13 +29,14 @@
 #include <cstddef>
 #include <string>
 
+#include "core/angles.h"
 #include "core/surface_mesh.h"
 
 namespace hexcycle::surface {
 
 struct CollapseOptions {
   std::string name = "surface";  // names the component in errors
-  double sharp_angle_deg = 30;   // input edges bending more (or between face groups) are feature lines
+  double sharp_angle_deg = kSharpAngleDeg;  // input edges bending more (or between face groups) are feature lines
   double min_corner_sine = 0.1;  // corners near a collapse, after smoothing, turn at least this much
   int smooth_sweeps = 10;        // smoothing sweeps over the two rings of quads around each collapse
 };

@@ -28,12 +28,13 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/angles.h"
 #include "core/surface_mesh.h"
 
 namespace hexcycle::surface {
 
 struct MergeOptions {
-  double plane_angle_deg = 0.01;  // faces whose normals differ by at most this lie in one plane
+  double plane_angle_deg = kPlaneAngleDeg; // faces whose normals differ by at most this lie in one plane
   double max_corner_deg = 170;    // every corner of a merged polygon stays below this
   double min_split_sine = 0.5;    // a merge may lower its split's smallest corner sine down to this
   std::size_t max_sides = 16;     // largest polygon made

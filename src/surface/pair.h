@@ -31,12 +31,13 @@
 #include <string>
 #include <vector>
 
+#include "core/angles.h"
 #include "core/surface_mesh.h"
 
 namespace hexcycle::surface {
 
 struct PairOptions {
-  double sharp_angle_deg = 30;   // edges bending more than this (or between groups) are feature edges
+  double sharp_angle_deg = kSharpAngleDeg;  // edges bending more than this (or between groups) are feature edges
   double max_corner_deg = 170;   // a pair's corners at the common side's ends stay below this
   double max_bend_deg = 180;     // a pair's triangles' normals differ at most this (small: planar quads only)
   int max_rounds = 50;           // matchings solved for the degree-4 rule, per pairing

@@ -200,10 +200,10 @@ std::string find_straight_corner(const SurfaceMesh& coarse, const SurfaceMesh& r
 RefineResult refine(const SurfaceMesh& coarse, const DensityField& field, const RefineOptions& options) {
   RefineResult r;
   r.stats.coarse_quads = coarse.num_faces();
-  if (!coarse.is_quad_mesh()) throw MeshingError(options.name, "refine", "the coarse surface is not all quads");
+  if (!coarse.is_quad_mesh()) throw MeshingError(options.name, Stage::refine, "the coarse surface is not all quads");
   const ChordSet chords = compute_chords(coarse);
   if (chords.self_intersecting() != 0) {
-    throw MeshingError(options.name, "refine", std::to_string(chords.self_intersecting()) + " chords self-intersect (run cancel first)");
+    throw MeshingError(options.name, Stage::refine, std::to_string(chords.self_intersecting()) + " chords self-intersect (run cancel first)");
   }
   if (field.keep) {
     r.mesh = coarse;
@@ -232,7 +232,7 @@ RefineResult refine(const SurfaceMesh& coarse, const DensityField& field, const 
     const matching::Solution sol = matching::solve_bmatching(model.problem);
     r.stats.seconds_matching += since(t);
     if (sol.status != matching::Status::Optimal) {
-      throw MeshingError(options.name, "refine", "the refinement model is infeasible: " + sol.infeasibility_reason);
+      throw MeshingError(options.name, Stage::refine, "the refinement model is infeasible: " + sol.infeasibility_reason);
     }
     r.stats.matching_cost = sol.cost;
     std::vector<std::int64_t> x(sol.x.begin(), sol.x.begin() + static_cast<long>(coarse.num_edges()));

@@ -34,7 +34,7 @@ Model build_model(const SurfaceMesh& mesh, const ChordSet& chords, const Density
   model.targets.resize(ne);
   for (EdgeId e : mesh.edges()) {
     const double s = segments_wanted(mesh, e, field);
-    if (!std::isfinite(s)) throw MeshingError(options.name, "refine", "the density field is not finite on edge " + std::to_string(e.idx()));
+    if (!std::isfinite(s)) throw MeshingError(options.name, Stage::refine, "the density field is not finite on edge " + std::to_string(e.idx()));
     model.targets[e.idx()] = s - 1;
   }
   // A chord is frozen (x = 0 on all its edges, so the zero rule of §3.2.1 holds trivially) when

@@ -462,10 +462,10 @@ RemeshStats remesh_sparse(SparsifyResult& sparse, const std::function<double(con
   const auto t0 = std::chrono::steady_clock::now();
   if (sparse.input_triangles.num_faces() == 0 || sparse.face_patch.size() != sparse.mesh.num_faces() ||
       sparse.feature_edge.size() != sparse.mesh.num_edges()) {
-    throw MeshingError(options.name, "remesh", "the sparse triangles carry no input data (an exact sparsification)");
+    throw MeshingError(options.name, Stage::remesh, "the sparse triangles carry no input data (an exact sparsification)");
   }
-  if (!(options.length > 0)) throw MeshingError(options.name, "remesh", "the edge length must be positive");
-  if (options.rounds < 0) throw MeshingError(options.name, "remesh", "the number of rounds must not be negative");
+  if (!(options.length > 0)) throw MeshingError(options.name, Stage::remesh, "the edge length must be positive");
+  if (options.rounds < 0) throw MeshingError(options.name, Stage::remesh, "the number of rounds must not be negative");
   RemeshStats st;
   st.vertices_before = sparse.mesh.num_vertices();
   st.triangles_before = sparse.mesh.num_faces();

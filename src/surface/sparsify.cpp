@@ -669,9 +669,9 @@ class Sparsifier {
 
 SparsifyResult sparsify(const SurfaceMesh& input, const SparsifyOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
-  if (!is_connected(input)) throw MeshingError(options.name, "sparsify", "the surface is not connected");
+  if (!is_connected(input)) throw MeshingError(options.name, Stage::sparsify, "the surface is not connected");
   if (genus(input) != 0) {
-    throw MeshingError(options.name, "sparsify",
+    throw MeshingError(options.name, Stage::sparsify,
                        "the surface has genus " + std::to_string(genus(input)) + "; only balls (genus 0) can be meshed");
   }
   SparsifyResult r;

@@ -44,6 +44,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/angles.h"
 #include "core/poly_mesh.h"
 #include "core/surface_mesh.h"
 
@@ -51,14 +52,14 @@ namespace hexcycle::surface {
 
 struct SparsifyOptions {
   std::string name = "surface";  // names the component in errors
-  double plane_angle_deg = 0.01;  // faces whose normals differ by at most this lie in one plane
+  double plane_angle_deg = kPlaneAngleDeg; // faces whose normals differ by at most this lie in one plane
   double min_angle_deg = 20;      // removals make no triangle angle below this (unless one was there)
   int max_rounds = 100;           // rounds of removals and flips
   // Approximation (see above); off while target_size is empty.
   std::function<double(const Vec3& p, int group)> target_size;
   double tolerance = 0.5;          // × target size: farthest a removed input vertex may lie from the output
   double max_edge = 3;             // × target size at its midpoint: longest edge an approximating removal makes
-  double sharp_angle_deg = 30;     // input edges with a larger dihedral angle (or between groups) are feature lines
+  double sharp_angle_deg = kSharpAngleDeg;    // input edges with a larger dihedral angle (or between groups) are feature lines
   double max_bend_deg = 60;        // largest angle between the normals across a new non-feature edge
 };
 

@@ -1,0 +1,149 @@
+#include "pipeline/component.h"
+
+#include <spdlog/spdlog.h>
+
+#include "core/chords.h"
+#include "core/errors.h"
+#include "core/topology.h"
+
+namespace hexcycle::pipeline {
+
+namespace {
+
+// The cancel modes in the order they are tried (component.h).
+constexpr CancelMode kCancelLadder[] = {CancelMode::collapse, CancelMode::collapse_split, CancelMode::split};
+
+// The mode after `mode` in kCancelLadder; collapse_split only when §3.1 cancelled crossings
+// after the collapses (else it would make the same surface). Precondition: mode is not the last.
+CancelMode next_cancel_mode(CancelMode mode, bool cancelled) {
+  std::size_t k = 0;
+  while (kCancelLadder[k] != mode) ++k;
+  const CancelMode next = kCancelLadder[k + 1];
+  return next == CancelMode::collapse_split && !cancelled ? CancelMode::split : next;
+}
+
+// The checks that need no stage: what no stage can repair, and with SurfaceOptions::modify false
+// what none may. Throws InputError or JobError.
+void check_input(const SurfaceMesh& mesh, const TopologyReport& topo, const ComponentInfo& info, const Options& options) {
+  const std::string who = "component '" + info.name + "'";
+  if (topo.genus != 0) {
+    throw InputError(info.source, 0, who + " has genus " + std::to_string(topo.genus) + "; only balls (genus 0) are supported");
+  }
+  if (topo.non_simple) throw InputError(info.source, 0, who + ": " + *topo.non_simple);
+  const bool quads = mesh.is_quad_mesh();
+  if (!options.surface.modify) {
+    // The surface is prescribed: it must be hex-meshable as it is.
+    for (FaceId f : mesh.faces()) {
+      if (mesh.valence(f) != 4) {
+        const std::size_t line = f.idx() < info.face_line.size() ? info.face_line[f.idx()] : 0;
+        throw InputError(info.source, line,
+                         who + ": face has " + std::to_string(mesh.valence(f)) +
+                             " sides; quads are required when stages.surface.modify is false");
+      }
+    }
+    if (mesh.num_faces() % 2 != 0) {
+      throw InputError(info.source, 0, who + " has " + std::to_string(mesh.num_faces()) +
+                                           " quads: a ball with an odd number of quads has no hexahedral mesh");
+    }
+    if (topo.not_3connected) throw InputError(info.source, 0, who + ": " + *topo.not_3connected);
+    if (compute_chords(mesh).self_intersecting() > 0) {
+      throw InputError(info.source, 0, who + " has self-intersecting chords; they can only be removed by changing the "
+                                             "surface (stages.surface.modify is false)");
+    }
+    if (options.density.type != DensityType::keep) {
+      throw JobError("/density", "a density other than keep changes the surface, but stages.surface.modify is false");
+    }
+  }
+  if (quads && topo.not_3connected) throw InputError(info.source, 0, who + ": " + *topo.not_3connected);
+}
+
+// One attempt of the cancel ladder: the surface stage with `surface`'s options, then the hex stage.
+ComponentResult run_attempt(const SurfaceMesh& mesh, const ComponentInfo& info, const Options& options,
+                            const SurfaceOptions& surface, const surface::DensityField& field) {
+  ComponentResult out;
+  const SchemeNeeds needs{options.hex.enabled, options.hex.mesh.scheme.search};
+  out.surface = run_surface_stage(mesh, field, surface, needs, info.name);
+  const SurfaceReport& report = out.surface.report;
+  if (out.surface.failure) {
+    out.status = ComponentStatus::failed;
+    out.failure = out.surface.failure;
+    spdlog::error("{}", out.failure->what);
+    return out;
+  }
+  const SurfaceMesh& final_surface = out.surface.mesh;
+  out.chords = chord_counts(final_surface);
+  spdlog::info("{}: {} quads, {} chords, {} self-intersecting", info.name, final_surface.num_faces(), out.chords->count,
+               out.chords->self_intersecting);
+  out.status = ComponentStatus::surface_ok;
+  if (!options.hex.enabled) return out;
+  HexStageOptions hex = options.hex;
+  hex.mesh.component = info.name;
+  hex.mesh.group = info.group;
+  out.hex = run_hex_stage(final_surface, hex, out.surface.lemma5);
+  if (out.hex->mesh) {
+    out.status = ComponentStatus::meshed;
+    spdlog::info("{}: {} hexes, min scaled Jacobian {:.3f}", info.name, out.hex->mesh->mesh.hexes.size(),
+                 out.hex->mesh->quality.min_scaled_jacobian);
+    return out;
+  }
+  out.status = ComponentStatus::failed;
+  out.failure = out.hex->failure;
+  // A hex-stage failure on a collapsed surface is followed by the next cancel attempt.
+  const bool another = surface.cancel != CancelMode::split && report.collapse;
+  if (another) {
+    spdlog::warn("{}", out.failure->what);
+  } else {
+    spdlog::error("{}", out.failure->what);
+  }
+  if (field.keep && report.cancel && report.cancel->stats.crossings_cancelled > 0) {
+    // A refinement comes with an elimination scheme by construction (Lemma 5); keeping the
+    // density of a cancelled surface does not.
+    out.hint =
+        "the surface had self-intersecting chords, so §3.1 split it and no Lemma 5 scheme exists; a refinement has "
+        "one: density {\"type\": \"input\"} (hexcycle mesh --input-density) or a uniform size (--size) sparsifies "
+        "and refines the input instead (its nodes are then not kept)";
+    spdlog::info("{}: {}", info.name, out.hint);
+  }
+  return out;
+}
+
+}  // namespace
+
+const char* to_string(ComponentStatus s) {
+  switch (s) {
+    case ComponentStatus::surface_ok: return "surface ok";
+    case ComponentStatus::meshed: return "meshed";
+    case ComponentStatus::failed: return "failed";
+  }
+  return "?";
+}
+
+ComponentResult run_component(const SurfaceMesh& mesh, const ComponentInfo& info, const Options& options) {
+  const TopologyReport topo = check_topology(mesh);
+  InputFacts facts{mesh.num_vertices(), mesh.num_edges(), mesh.num_faces(), topo.euler, topo.genus};
+  check_input(mesh, topo, info, options);
+  std::optional<ChordCounts> chords_before;
+  if (mesh.is_quad_mesh()) chords_before = chord_counts(mesh);
+  const surface::DensityField field = density_field(options.density, mesh);
+  std::vector<CancelAttempt> failed;
+  SurfaceOptions surface = options.surface;
+  for (;;) {
+    ComponentResult r = run_attempt(mesh, info, options, surface, field);
+    const SurfaceReport& report = r.surface.report;
+    // A collapsed surface is small but may have no scheme, or smooth badly, where a split one
+    // meshes: then the next mode.
+    if (!(r.status == ComponentStatus::failed && r.hex && surface.cancel != CancelMode::split && report.collapse)) {
+      r.input = facts;
+      r.chords_before = report.chords_before ? report.chords_before : chords_before;
+      r.cancel_attempts = std::move(failed);
+      return r;
+    }
+    const CancelMode next = next_cancel_mode(surface.cancel, report.cancel && report.cancel->stats.crossings_cancelled > 0);
+    spdlog::warn("{}: the collapsed surface did not mesh ({}); trying {}", info.name, to_string(r.failure->stage),
+                 next == CancelMode::split ? "§3.1's split of the input" : "§3.1's split of the collapsed surface");
+    failed.push_back({surface.cancel, *report.collapse, *r.failure, r.hint});
+    surface.cancel = next;
+  }
+}
+
+}  // namespace hexcycle::pipeline
