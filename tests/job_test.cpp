@@ -184,7 +184,7 @@ TEST_CASE("the executable maps errors to exit codes and messages") {
   CHECK(r.exit_code == 2);
 }
 
-TEST_CASE("stages.hex pillow, pillow_retry_sj, split and valence_weight reach the hex options; bad values name their path") {
+TEST_CASE("stages.hex pillow, pillow_retry_sj, split, valence_weight and sharp_angle reach the hex options; bad values name their path") {
   const std::string head = R"({"components": [{"file": "a.obj"}], "stages": {"hex": )";
   const io::Job dflt = io::parse_job(head + "{}}}", "job.json");
   CHECK(dflt.options.hex.mesh.pillow == hex::PillowMode::automatic);
@@ -198,6 +198,11 @@ TEST_CASE("stages.hex pillow, pillow_retry_sj, split and valence_weight reach th
   CHECK(io::parse_job(head + R"({"pillow": "never"}}})", "j").options.hex.mesh.pillow == hex::PillowMode::never);
   CHECK(dflt.options.hex.mesh.pillow == hex::PillowMode::automatic);
   CHECK(dflt.options.hex.mesh.split == hex::SplitMode::automatic);
+  // The sharp angle decides both the scheme's sharp edges and the §4 split's edge costs.
+  CHECK(dflt.options.hex.mesh.split_options.sharp_angle_deg == 30);
+  const hex::HexOptions sharp = io::parse_job(head + R"({"sharp_angle": 40}}})", "j").options.hex.mesh;
+  CHECK(sharp.scheme.sharp_angle_deg == 40);
+  CHECK(sharp.split_options.sharp_angle_deg == 40);
   CHECK(job_error_path(head + R"({"pillow": "sometimes"}}})") == "/stages/hex/pillow");
   CHECK(job_error_path(head + R"({"split": true}}})") == "/stages/hex/split");
   CHECK(job_error_path(head + R"({"split": "always"}}})") == "/stages/hex/split");

@@ -199,6 +199,7 @@ void parse_stages(const Node& s, Job& job) {
     if (h.has("sharp_angle")) {
       m.scheme.sharp_angle_deg = h.at("sharp_angle").number();
       if (!(m.scheme.sharp_angle_deg > 0 && m.scheme.sharp_angle_deg < 180)) h.at("sharp_angle").fail("the sharp angle must be in (0, 180) degrees");
+      m.split_options.sharp_angle_deg = m.scheme.sharp_angle_deg;  // §4.1's edge costs: the same sharp edges
     }
     auto count = [&](const char* key) -> std::optional<int> {
       if (!h.has(key)) return std::nullopt;
