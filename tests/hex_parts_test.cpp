@@ -31,7 +31,7 @@ struct Part {
   double mean_sj;
 };
 
-// Floors well below today's figures (README table) but far above a mesh that only just
+// Floors well below today's figures (docs/benchmarks.md) but far above a mesh that only just
 // untangled: a scheme or smoother regression shows up here.
 const std::vector<Part> kParts = {
     {"lbracket", 782, 0.5, 0.9}, {"tblock", 654, 0.5, 0.9}, {"uchannel", 1032, 0.5, 0.9},

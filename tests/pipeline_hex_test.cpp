@@ -577,7 +577,7 @@ TEST_CASE("Gmsh quad parts: sparsified (§3.4), refined, meshed" * doctest::skip
 
 TEST_CASE("Gmsh quad parts kept at their density: collapsed, the chords left doubled, meshed" * doctest::skip()) {
   // Before the collapses the boss and the notch (§3.1 alone: 3840 and 4440 quads) found no
-  // scheme in 9-17 minutes. The README's table has these runs' figures.
+  // scheme in 9-17 minutes. docs/benchmarks.md has these runs' figures.
   for (const std::string f : {"lblock_quad.obj", "boss_quad.obj", "notch_quad.obj", "chamfer_quad.obj"}) {
     CAPTURE(f);
     const SurfaceMesh m = gmsh(f);

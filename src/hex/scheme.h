@@ -71,8 +71,7 @@ enum class SchemeMode : std::uint8_t {
 // and the external order both fail.
 struct SearchOptions {
   std::size_t max_states = 20000;      // states expanded in all descents together
-  std::size_t max_checks = 1000000;    // feasibility checks (the dominant cost: ~0.1 ms each on chords
-                                       // of length 50) in all descents
+  std::size_t max_checks = 1000000;    // feasibility checks (the dominant cost) in all descents
   std::size_t restarts = 12;           // descents after the first
 };
 

@@ -12,10 +12,10 @@
 // Order of the candidates at a state: chords the hint names come first, in the hint's order;
 // then by a one-step lookahead, the most chords still feasible after the elimination first
 // (the chord that blocks the fewest others); then by original chord id. Without the lookahead
-// a depth-first search dies in dead ends decided long before (on surfaces that went through
-// §3.1, tens of thousands of states were not enough; with it, tens). The first descent follows
-// this order; later descents (restarts, with doubling budgets) break lookahead ties at random
-// from a fixed seed, so results repeat run to run.
+// a depth-first search dies in dead ends decided long before, as on surfaces that went through
+// §3.1 (docs/method.md, "The lookahead retry and the combinatorial search"). The first descent
+// follows this order; later descents (restarts, with doubling budgets) break lookahead ties at
+// random from a fixed seed, so results repeat run to run.
 #include <cstddef>
 #include <optional>
 #include <string>

@@ -1,8 +1,8 @@
 #pragma once
 // Minimal PNG writer (8-bit RGB, no dependency, files every viewer opens): each row with the PNG
 // filter of smallest absolute sum, then one deflate block with the fixed Huffman codes and
-// greedy LZ77 matches (hash chains). Report pictures (flat background, shaded faces) come out
-// about 1.25 × what zlib's level 6 makes of them (README, "File formats").
+// greedy LZ77 matches (hash chains). Report pictures (flat background, shaded faces) come out a
+// little larger than zlib's level 6 makes of them (docs/benchmarks.md, "Pictures").
 #include <cstdint>
 #include <string>
 #include <vector>

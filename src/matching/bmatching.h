@@ -96,8 +96,8 @@ struct Options {
 };
 
 // Solves the problem. Precondition: validate_problem passes (it is called; throws
-// std::invalid_argument otherwise). O(n m log n) worst case; on box-surface refinement instances
-// the measured growth is n^1.2 to n^1.5 between 10^4 and 10^6 quads (bench/bmatch_bench).
+// std::invalid_argument otherwise). O(n m log n) worst case, far less on refinement instances
+// (their growth: docs/benchmarks.md, "b-matching").
 Solution solve_bmatching(const Problem&, const Options& = {});
 
 struct VerifyResult {

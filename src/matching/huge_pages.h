@@ -1,8 +1,8 @@
 #pragma once
 // Internal: large solver arrays ask for transparent huge pages before they are first touched.
 // Random access over hundreds of megabytes otherwise costs one page fault per 4 KB and many TLB
-// misses (measured: 4.3e5 faults and about 15% of the solve at 10^6 quads). A no-op where the
-// platform has no madvise(MADV_HUGEPAGE) or the kernel does not grant huge pages.
+// misses, a sizeable part of a large solve (docs/method.md, "b-matching solver"). A no-op where
+// the platform has no madvise(MADV_HUGEPAGE) or the kernel does not grant huge pages.
 #include <cstddef>
 #include <cstdint>
 #include <vector>

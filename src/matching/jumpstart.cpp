@@ -42,8 +42,8 @@ StartState jump_start(const PieceGraph& g) {
   // A work budget (arcs scanned, kWorkPerArc per arc of the cover) keeps the jump-start cheap
   // when it would need many phases (random costs: many distinct path lengths, each phase's
   // searches covering most of the graph); if it runs out, the caller falls back to the cold
-  // start. Mesh instances need one phase of about 3.5 scans per arc; random sparse ones spend
-  // more than 8 in their first phase and would need ~100 phases, so they stop after one.
+  // start. Mesh instances need one phase, well within the budget; random sparse ones exceed it
+  // in their first phase and would need many more, so they stop after one.
   mcf.solve(kMaxPhases, kWorkPerArc * (g.adj.size() + 2 * static_cast<std::uint64_t>(n)));
   st.phases = mcf.phases();
   if (!mcf.complete()) {

@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "core/surface_mesh.h"
-#include "pipeline/attempt.h"
+#include "pipeline/failure.h"
 #include "pipeline/hex_stage.h"
 #include "pipeline/options.h"
 #include "pipeline/surface_stage.h"

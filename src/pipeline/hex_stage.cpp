@@ -27,9 +27,18 @@ Outcome run_ladder(const SurfaceMesh& surface, const hex::HexOptions& options, d
   Stage stage = Stage::hex_scheme;
   std::string why;
   const auto before = [&]() { return std::string("stage ") + to_string(stage) + ": " + why; };
-  const auto failed = [&](const MeshingError& e, const std::string& in_front_of) {
-    why = e.why() + in_front_of + before();
-    stage = e.stage();
+  // One more attempt with `o`: true when it meshed (its note, why the ones before failed, in
+  // out.*note); else its failure goes in front of those before, after `in_front_of`.
+  const auto attempt = [&](const hex::HexOptions& o, std::string Outcome::*note, const char* in_front_of) {
+    hex::MeshAttempt a = hex::mesh_attempt(surface, o, external);
+    if (a.result) {
+      out.mesh = std::move(a.result);
+      out.*note = before();
+      return true;
+    }
+    why = a.failure->why() + in_front_of + before();
+    stage = a.failure->stage();
+    return false;
   };
   for (const Rung rung : kFailureLadder) {
     switch (rung) {
@@ -67,26 +76,14 @@ Outcome run_ladder(const SurfaceMesh& surface, const hex::HexOptions& options, d
         }
         hex::HexOptions l5 = options;
         l5.lemma5_first = true;
-        hex::MeshAttempt a = hex::mesh_attempt(surface, l5, external);
-        if (a.result) {
-          out.mesh = std::move(a.result);
-          out.lemma5_retry = before();
-          return out;
-        }
-        failed(*a.failure, "; before that, without the Lemma 5 complex, ");
+        if (attempt(l5, &Outcome::lemma5_retry, "; before that, without the Lemma 5 complex, ")) return out;
         break;
       }
       case Rung::no_split: {
         if (first.splits == 0) break;
         hex::HexOptions whole = options;
         whole.split = hex::SplitMode::never;
-        hex::MeshAttempt a = hex::mesh_attempt(surface, whole, external);
-        if (a.result) {
-          out.mesh = std::move(a.result);
-          out.split_failure = before();
-          return out;
-        }
-        failed(*a.failure, "; before that, with §4 splits, ");
+        if (attempt(whole, &Outcome::split_failure, "; before that, with §4 splits, ")) return out;
         break;
       }
     }

@@ -16,7 +16,7 @@
 
 #include "core/surface_mesh.h"
 #include "hex/mesh_component.h"
-#include "pipeline/attempt.h"
+#include "pipeline/failure.h"
 #include "pipeline/options.h"
 
 namespace hexcycle::pipeline {

@@ -17,7 +17,7 @@
 
 #include "core/surface_mesh.h"
 #include "hex/scheme.h"
-#include "pipeline/attempt.h"
+#include "pipeline/failure.h"
 #include "pipeline/options.h"
 #include "pipeline/surface_report.h"
 #include "surface/density.h"

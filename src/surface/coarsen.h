@@ -42,7 +42,7 @@ struct CoarsenOptions {
   double straight_deg = 5;       // two feature edges at a vertex bending by more make it a corner
   int smooth_sweeps = 10;        // smoothing sweeps over the two rings of quads around each collapse
   std::size_t max_trials = 4000; // collapses tried at most (each O(n) for n quads) ...
-  double max_work = 5e5;         // ... and at most max_work / n of them (a trial takes about 3-50 us per quad)
+  double max_work = 5e5;         // ... and at most max_work / n of them (a bound on the time)
 };
 
 struct CoarsenStats {

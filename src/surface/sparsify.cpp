@@ -298,16 +298,16 @@ class Sparsifier {
   }
 
   // The greedy rounds stall where every single removal leaves a triangle below the angle bound
-  // but a few removals and flips together do not: an L-block's faces keep 60 vertices at 20°,
-  // and reach their 12 corners at 26.6° through triangles of 18.4°. So the rounds run again,
-  // removing only without moving the surface, with half the bound and then with the bound (a
-  // detour). Then, while some triangle below the bound has one of the detour's removed
-  // vertices in its plane and inside its circumcircle, the one nearest the circumcentre of the
-  // thinnest such triangle is put back (Delaunay-style; a 2 × 0.6 face needs its long sides'
-  // midpoints back), and flips follow. The detour is kept when it ends with fewer vertices and
-  // no triangle below 0.9 × the bound unless the stalled result had one as thin at one of its
-  // corners (an input's thin triangles stay thin, the detour spreads none); otherwise the
-  // stalled result stays.
+  // but a few removals and flips together do not: a face whose corners alone would triangulate
+  // above the bound is reached only through thinner triangles (docs/method.md, "Sparsification").
+  // So the rounds run again, removing only without moving the surface, with half the bound and
+  // then with the bound (a detour). Then, while some triangle below the bound has one of the
+  // detour's removed vertices in its plane and inside its circumcircle, the one nearest the
+  // circumcentre of the thinnest such triangle is put back (Delaunay-style; a 2 × 0.6 face needs
+  // its long sides' midpoints back), and flips follow. The detour is kept when it ends with fewer
+  // vertices and no triangle below 0.9 × the bound unless the stalled result had one as thin at
+  // one of its corners (an input's thin triangles stay thin, the detour spreads none); otherwise
+  // the stalled result stays.
   void detour(SparsifyStats* stats) {
     const double bound = min_angle_;
     // Per vertex, the smallest angle of the stalled result's triangles at it.

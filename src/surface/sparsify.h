@@ -20,7 +20,7 @@
 // vertices lies in its plane inside its circumcircle, the one nearest the circumcentre (of the
 // thinnest such triangle) is put back. The detour is kept when it ends with fewer vertices and
 // no angle below 0.9 × min_angle_deg except at a corner where the stalled result had one as
-// small. It takes an L-block's faces from 60 vertices to their 12 corners.
+// small, so planar faces can come down to their corners.
 //
 // Approximation (when `target_size` is set). Vertices on curved regions and on curved feature
 // lines may go too. Feature edges are then fixed once on the input (its dihedral angle above
