@@ -74,7 +74,7 @@ std::optional<CoarseCandidate> refine_merged(const surface::MergeResult& merged,
 // of the coarse mesh. No result (the reason in report.candidate.unused) when the pairing fails,
 // the refinement folds a quad when put back, its mean |log(edge length / target)| is not below
 // fit_to_beat, or the coarse mesh has no scheme: without one, Lemma 5 gives no order for free.
-// `sharp_angle` is the one of the pairs' feature edges and collapses.
+// `sharp_angle` is the one of the pairs' feature edges and collapses (the pass's own).
 std::optional<CoarseCandidate> refine_paired(const SurfaceMesh& triangles, const surface::SparsifyResult* sparse,
                                              const CandidateContext& ctx, double sharp_angle, double fit_to_beat,
                                              PairReport& report);

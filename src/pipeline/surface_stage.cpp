@@ -37,7 +37,6 @@ struct PassInput {
   bool quads;  // the input is all quads
   const surface::DensityField& field;
   const SurfaceOptions& options;
-  double pair_sharp_angle;  // the pairs' sharp angle: the job's own, also in passes with another one
   const SchemeNeeds& needs;
   const std::string& name;
 };
@@ -109,7 +108,7 @@ void try_paired(Refined& at) {
   const double split_fit = r.fit->mean_abs_log;
   const double to_beat = at.in.options.coarse == CoarseMode::pair ? std::numeric_limits<double>::infinity() : split_fit;
   try {
-    paired = refine_paired(*at.triangles, at.sparse, at.ctx, at.in.pair_sharp_angle, to_beat, pr);
+    paired = refine_paired(*at.triangles, at.sparse, at.ctx, at.in.options.sharp_angle, to_beat, pr);
   } catch (const MeshingError& e) {
     pr.candidate.unused = e.what();
   }
@@ -439,7 +438,7 @@ std::vector<Alternative> alternative_ladder(const SurfaceMesh& input, const Surf
 SurfaceStageResult run_surface_stage(const SurfaceMesh& input, const surface::DensityField& field,
                                      const SurfaceOptions& options, const SchemeNeeds& needs, const std::string& name) {
   const bool quads = input.is_quad_mesh();
-  Pass best = run_pass({input, quads, field, options, options.sharp_angle, needs, name});
+  Pass best = run_pass({input, quads, field, options, needs, name});
   std::vector<AlternativeReport> tried;
   if (!best.failure) {
     SurfaceOptions best_options = options;
@@ -452,7 +451,7 @@ SurfaceStageResult run_surface_stage(const SurfaceMesh& input, const surface::De
       const double first_fit = best.report.fit->mean_abs_log, first_sine = min_corner_sine(best.mesh);
       rep.first_fit = first_fit;
       rep.first_min_corner_sine = first_sine;
-      Pass p = run_pass({input, quads, field, a, options.sharp_angle, needs, name});
+      Pass p = run_pass({input, quads, field, a, needs, name});
       bool use = false;
       if (p.failure) {
         rep.unused = p.failure->what;
