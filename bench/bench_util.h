@@ -47,7 +47,8 @@ void run_in_child(const std::string& label, int width, Fn&& fn) {
   }
   int status = 0;
   waitpid(pid, &status, 0);
-  if (!WIFEXITED(status)) std::printf("%-*s crashed (signal %d)\n", width, label.c_str(), WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+  if (!WIFEXITED(status))
+    std::printf("%-*s crashed (signal %d)\n", width, label.c_str(), WIFSIGNALED(status) ? WTERMSIG(status) : 0);
 }
 
 }  // namespace hexcycle::bench

@@ -13,9 +13,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <ctime>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <random>
 #include <string>
 #include <unordered_map>
@@ -151,7 +151,10 @@ double lemon_solve(const Problem& p, bool& ok, std::size_t& lemon_nodes) {
   }
   std::vector<std::vector<ListGraph::Node>> copies(p.num_nodes);
   for (std::uint32_t v = 0; v < p.num_nodes; ++v) {
-    if (b[v] < 0) { ok = false; return 0; }
+    if (b[v] < 0) {
+      ok = false;
+      return 0;
+    }
     for (std::int64_t k = 0; k < b[v]; ++k) copies[v].push_back(g.addNode());
   }
   double base = 0;
@@ -213,15 +216,18 @@ void run(const std::string& name, const Problem& p, std::size_t lemon_max_nodes)
   (void)lemon_max_nodes;
   peer = "LEMON not found";
 #endif
-  std::printf("%-28s %9u %10zu %9.3f %8.3f %7.3f %8.3f %8.1f %8s %8zu %8zu  %s\n", name.c_str(), p.num_nodes,
-              p.edges.size(), secs, cpu, s.stats.seconds_jumpstart, s.stats.seconds_blossom, mem,
-              s.status == Status::Optimal ? "optimal" : "infeas", s.stats.deficient_after_jumpstart,
-              s.stats.blossoms_formed, peer.c_str());
+  std::printf("%-28s %9u %10zu %9.3f %8.3f %7.3f %8.3f %8.1f %8s %8zu %8zu  %s\n", name.c_str(), p.num_nodes, p.edges.size(),
+              secs, cpu, s.stats.seconds_jumpstart, s.stats.seconds_blossom, mem,
+              s.status == Status::Optimal ? "optimal" : "infeas", s.stats.deficient_after_jumpstart, s.stats.blossoms_formed,
+              peer.c_str());
   if (g_stats)
-    std::printf("  stats: pieces %zu augmentations %zu dual_updates %zu formed %zu expanded %zu restarts %zu final %zu events %zu stale %zu nesting %zu jump %.3f (%zu phases) blossom %.3f%s\n",
-                s.stats.pieces, s.stats.augmentations, s.stats.dual_updates, s.stats.blossoms_formed,
-                s.stats.blossoms_expanded, s.stats.search_restarts, s.stats.final_blossoms, s.stats.events, s.stats.stale_events, s.stats.max_nesting, s.stats.seconds_jumpstart, s.stats.jumpstart_phases,
-                s.stats.seconds_blossom, s.stats.jumpstart_abandoned ? " (jump-start abandoned)" : "");
+    std::printf(
+        "  stats: pieces %zu augmentations %zu dual_updates %zu formed %zu expanded %zu restarts %zu final %zu events %zu stale "
+        "%zu nesting %zu jump %.3f (%zu phases) blossom %.3f%s\n",
+        s.stats.pieces, s.stats.augmentations, s.stats.dual_updates, s.stats.blossoms_formed, s.stats.blossoms_expanded,
+        s.stats.search_restarts, s.stats.final_blossoms, s.stats.events, s.stats.stale_events, s.stats.max_nesting,
+        s.stats.seconds_jumpstart, s.stats.jumpstart_phases, s.stats.seconds_blossom,
+        s.stats.jumpstart_abandoned ? " (jump-start abandoned)" : "");
   std::fflush(stdout);
 }
 
@@ -268,7 +274,8 @@ int main(int argc, char** argv) {
   }
   std::mt19937 rng(seed);
   std::printf("%-28s %9s %10s %9s %8s %7s %8s %8s %8s %8s %8s  %s\n", "instance", "nodes", "edges", "seconds", "cpu_s", "jump",
-              "blossom", "peakMB", "status", "deficit", "blossoms", "LEMON MaxWeightedPerfectMatching on node-split reduction (time, ratio)");
+              "blossom", "peakMB", "status", "deficit", "blossoms",
+              "LEMON MaxWeightedPerfectMatching on node-split reduction (time, ratio)");
   if (one_random > 0) {
     run("random sparse n=" + std::to_string(one_random), random_sparse(one_random, rng), lemon_max);
     return 0;
@@ -278,15 +285,16 @@ int main(int argc, char** argv) {
     run("box", refinement(dg, one[3], rng), lemon_max);
     return 0;
   }
-  struct Box { int a, b, c; };
+  struct Box {
+    int a, b, c;
+  };
   const Box boxes[] = {{10, 10, 20}, {40, 40, 41}, {120, 120, 150}, {400, 400, 425}};  // 1e3 .. 1e6 quads
   for (const Box& bx : boxes) {
     const DualGraph dg = box_dual(bx.a, bx.b, bx.c);
     if (dg.nodes > max_quads * 1.3) continue;
     for (int tmax : {1, 4, 16}) {
       const Problem p = refinement(dg, tmax, rng);
-      run("box " + std::to_string(bx.a) + "x" + std::to_string(bx.b) + "x" + std::to_string(bx.c) + " t<=" +
-              std::to_string(tmax),
+      run("box " + std::to_string(bx.a) + "x" + std::to_string(bx.b) + "x" + std::to_string(bx.c) + " t<=" + std::to_string(tmax),
           p, lemon_max);
     }
   }

@@ -15,15 +15,15 @@ using namespace hexcycle;
 
 int main(int argc, char** argv) {
   const double max_quads = argc > 1 ? std::atof(argv[1]) : 1.1e6;
-  std::printf("%-8s %10s %10s %10s %10s %10s %10s %10s\n", "surface", "quads", "build_s", "chords_s", "3conn_s",
-              "simple_s", "chords", "peak_MiB");
+  std::printf("%-8s %10s %10s %10s %10s %10s %10s %10s\n", "surface", "quads", "build_s", "chords_s", "3conn_s", "simple_s",
+              "chords", "peak_MiB");
   struct Case {
     const char* name;
     int n;
   };
   // box n×n×n has 6n² quads: n = 41, 129, 408 give about 1e4, 1e5, 1e6.
-  for (const Case c : {Case{"box", 41}, Case{"box", 129}, Case{"box", 408}, Case{"sphere", 41}, Case{"sphere", 129},
-                       Case{"sphere", 408}}) {
+  for (const Case c :
+       {Case{"box", 41}, Case{"box", 129}, Case{"box", 408}, Case{"sphere", 41}, Case{"sphere", 129}, Case{"sphere", 408}}) {
     if (6.0 * c.n * c.n > max_quads) continue;
     const PolyMesh poly = std::string(c.name) == "box" ? box_surface(c.n, c.n, c.n) : cubed_sphere(c.n);
     bench::Stopwatch tb;

@@ -42,10 +42,10 @@ void run_case(const Case& c, bool smooth) {
     return;
   }
   const hex::MeshComponentResult& r = *stage.mesh;
-  std::printf("%-14s %8zu %9zu %5zu %9.2f %9.2f %9.2f %9.2f %9.2f %8.0f %7.3f %7.3f %8.2f\n", c.name.c_str(),
-              m.num_faces(), r.mesh.hexes.size(), r.stats.eliminations, r.stats.search_seconds, r.stats.build_seconds,
-              r.stats.check_seconds, r.stats.smooth_seconds, total.seconds(), bench::peak_rss_mib(),
-              r.quality.min_scaled_jacobian, r.quality.mean_scaled_jacobian, r.quality.max_condition);
+  std::printf("%-14s %8zu %9zu %5zu %9.2f %9.2f %9.2f %9.2f %9.2f %8.0f %7.3f %7.3f %8.2f\n", c.name.c_str(), m.num_faces(),
+              r.mesh.hexes.size(), r.stats.eliminations, r.stats.search_seconds, r.stats.build_seconds, r.stats.check_seconds,
+              r.stats.smooth_seconds, total.seconds(), bench::peak_rss_mib(), r.quality.min_scaled_jacobian,
+              r.quality.mean_scaled_jacobian, r.quality.max_condition);
   std::fflush(stdout);
 }
 
@@ -66,8 +66,8 @@ int main(int argc, char** argv) {
   for (int n : {22, 46, 100}) {
     if (static_cast<std::size_t>(n) * n * n <= max_hexes) cases.push_back({"box " + std::to_string(n) + "^3", box, n});
   }
-  std::printf("%-14s %8s %9s %5s %9s %9s %9s %9s %9s %8s %7s %7s %8s\n", "case", "quads", "hexes", "elim", "search_s",
-              "build_s", "check_s", "smooth_s", "total_s", "peak_MiB", "min_sj", "avg_sj", "max_cond");
+  std::printf("%-14s %8s %9s %5s %9s %9s %9s %9s %9s %8s %7s %7s %8s\n", "case", "quads", "hexes", "elim", "search_s", "build_s",
+              "check_s", "smooth_s", "total_s", "peak_MiB", "min_sj", "avg_sj", "max_cond");
   for (const Case& c : cases) {
     bench::run_in_child(c.name, 14, [&] { run_case(c, smooth); });
   }

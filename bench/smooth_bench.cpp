@@ -72,8 +72,8 @@ void run(int n) {
       "%.1f ms/iteration\n"
       "  after:  inverted %zu  min SJ %.4f  avg SJ %.4f  avg cond %.4f  max cond %.4f  (Verdict min SJ %.4f)\n",
       mesh.hexes.size(), build_s, quality_s, 1e9 * quality_s / static_cast<double>(mesh.hexes.size()), q0.inverted,
-      q0.min_scaled_jacobian, q0.mean_scaled_jacobian, r.seconds, r.untangle_seconds, r.untangle_rounds(),
-      r.untangle_iterations, r.quality_seconds, r.quality_iterations, r.sj_iterations, r.evaluations,
+      q0.min_scaled_jacobian, q0.mean_scaled_jacobian, r.seconds, r.untangle_seconds, r.untangle_rounds(), r.untangle_iterations,
+      r.quality_seconds, r.quality_iterations, r.sj_iterations, r.evaluations,
       1e3 * (r.untangle_seconds + r.quality_seconds) / std::max(1, r.evaluations),
       1e3 * (r.untangle_seconds + r.quality_seconds) / std::max(1, iterations), q1.inverted, q1.min_scaled_jacobian,
       q1.mean_scaled_jacobian, q1.mean_condition, q1.max_condition, q1.verdict_min_scaled_jacobian);

@@ -8,31 +8,28 @@
 // A second table times the sparsification (§3.4) of fine box grids (every point but the corners
 // and a few on the edges removed) and cubed spheres (none removed) of about 1e4, 1e5 and 1e6 quads.
 // A third one times the surface stage on the Gmsh boss (tests/data/surface/boss_quad.obj)
-// refined to 0.2 (its cylinder approximated) and to about 1e4, 1e5 and 1e6 quads: sparsify with approximation, quadrangulate, refine,
-// put the points back on the input and smooth them there (surface/project.h).
-// A fourth one times the diagonal collapses (surface/collapse.h) of the Gmsh boss kept at its
-// density and of random radial spheres of about 1e3, 1e4 and 3e4 quads.
-// A fifth and a sixth time the pairing of triangles (surface/pair.h) and the merging of coplanar
-// triangles into polygons (surface/merge.h): cubed spheres and box grids with their quads cut in
-// two, and the boss's sparse triangles.
-// A seventh times the chord collapses (surface/coarsen.h): box grids of about 1e3, 1e4 and 1e5
-// quads coarsened towards 2.5 cells, and the split of the boss's sparse triangles at 0.3.
-// An eighth times the remeshing of the boss's sparse triangles at 2.5 × the size (surface/remesh.h)
-// at 0.3 and at sizes giving about 1e4 and 1e5 quads once split.
-// Each case runs in its own child process so that its peak resident memory is its own.
+// refined to 0.2 (its cylinder approximated) and to about 1e4, 1e5 and 1e6 quads: sparsify with approximation, quadrangulate,
+// refine, put the points back on the input and smooth them there (surface/project.h). A fourth one times the diagonal collapses
+// (surface/collapse.h) of the Gmsh boss kept at its density and of random radial spheres of about 1e3, 1e4 and 3e4 quads. A fifth
+// and a sixth time the pairing of triangles (surface/pair.h) and the merging of coplanar triangles into polygons
+// (surface/merge.h): cubed spheres and box grids with their quads cut in two, and the boss's sparse triangles. A seventh times
+// the chord collapses (surface/coarsen.h): box grids of about 1e3, 1e4 and 1e5 quads coarsened towards 2.5 cells, and the split
+// of the boss's sparse triangles at 0.3. An eighth times the remeshing of the boss's sparse triangles at 2.5 × the size
+// (surface/remesh.h) at 0.3 and at sizes giving about 1e4 and 1e5 quads once split. Each case runs in its own child process so
+// that its peak resident memory is its own.
 // --sweep N instead refines N graded instances (boxes, cubed spheres, an O-grid cylinder; one or
 // two point/box attractors of random place, size, radius and growth, seeded by the instance
 // number) with the fallback off, prints every one whose general layout fails a check (among them
 // those with a straight corner on a coarse edge, three corners on it, left after refine's new
-// solves against them), counts the instances that needed such solves, and counts the refined quads with a corner that is not convex on the surface (scaled Jacobian
-// against the coarse quad's normal <= 0).
+// solves against them), counts the instances that needed such solves, and counts the refined quads with a corner that is not
+// convex on the surface (scaled Jacobian against the coarse quad's normal <= 0).
 //   surface_bench [--max-quads N] [--sweep N [--first S]]
 
 #include <array>
 #include <cmath>
 #include <cstdio>
-#include <random>
 #include <cstring>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -74,11 +71,13 @@ void run_case(const Case& c) {
   o.name = c.name;
   const surface::RefineResult r = surface::refine(m, c.field, o);
   const surface::RefineStats& s = r.stats;
-  const char* uniform = s.uniform_used ? "yes" : s.general_fit > 0 ? "no" : "-";  // "-": not laid out (general_fit is set when it is)
-  std::printf("%-22s %6zu %9zu %7zu %6zu %8.3f %8.3f %8.3f %8.3f %8.3f %8.3f %9.0f %7s %s\n", c.name.c_str(), s.coarse_quads, s.quads,
-              s.turning_cycles, s.paths,
-              s.seconds_model, s.seconds_matching, s.seconds_decomposition, s.seconds_layout, s.seconds_checks, total.seconds(),
-              bench::peak_rss_mib(), uniform, s.fallback_used ? ("yes (" + s.fallback_reason + ")").c_str() : "no");
+  const char* uniform = s.uniform_used      ? "yes"
+                        : s.general_fit > 0 ? "no"
+                                            : "-";  // "-": not laid out (general_fit is set when it is)
+  std::printf("%-22s %6zu %9zu %7zu %6zu %8.3f %8.3f %8.3f %8.3f %8.3f %8.3f %9.0f %7s %s\n", c.name.c_str(), s.coarse_quads,
+              s.quads, s.turning_cycles, s.paths, s.seconds_model, s.seconds_matching, s.seconds_decomposition, s.seconds_layout,
+              s.seconds_checks, total.seconds(), bench::peak_rss_mib(), uniform,
+              s.fallback_used ? ("yes (" + s.fallback_reason + ")").c_str() : "no");
   std::fflush(stdout);
 }
 
@@ -109,7 +108,8 @@ void run_approx_case(const std::string& name, const SurfaceMesh& in, double h) {
   surface::RefineResult r = surface::refine(coarse, uniform(h));
   const double refine_s = part.seconds();
   part = bench::Stopwatch();
-  const surface::ProjectStats ps = surface::project_refinement(r.mesh, r.coarse_face, coarse, r.subdivisions, surface::split_on_input(coarse, sp), sp, 10);
+  const surface::ProjectStats ps =
+      surface::project_refinement(r.mesh, r.coarse_face, coarse, r.subdivisions, surface::split_on_input(coarse, sp), sp, 10);
   std::printf("%-22s %6zu %6zu %7zu %9zu %8.3f %8.3f %9.3f %8.3f %9.0f %5zu/%zu\n", name.c_str(), sp.stats.triangles,
               sp.stats.approximated, coarse.num_faces(), r.mesh.num_faces(), sparse_s, refine_s, part.seconds(), total.seconds(),
               bench::peak_rss_mib(), ps.folded_before, ps.folded_quads);
@@ -160,9 +160,10 @@ void sweep(int first, int n) {
       std::printf("seed %d (%s): %s\n", seed, meshes[g.mesh].first.c_str(), e.what());
     }
   }
-  std::printf("sweep: %d instances, %zu failed (%zu of them with a straight corner on a coarse edge), %zu solved again "
-              "against a straight corner, %zu quads, %zu turning cycles, %zu paths, %zu quads with a non-convex corner, %.2f s\n",
-              n, failed, straight, retried, quads, turning, paths, bad, total.seconds());
+  std::printf(
+      "sweep: %d instances, %zu failed (%zu of them with a straight corner on a coarse edge), %zu solved again "
+      "against a straight corner, %zu quads, %zu turning cycles, %zu paths, %zu quads with a non-convex corner, %.2f s\n",
+      n, failed, straight, retried, quads, turning, paths, bad, total.seconds());
 }
 
 // Pairing triangles into quads (surface/pair.h): a cubed sphere with its quads cut in two, or
@@ -172,8 +173,9 @@ void run_pair_case(const std::string& name, const SurfaceMesh& tri, const std::v
   const surface::PairOutcome r = surface::pair_triangles(tri, feature);
   const double total = clock.seconds();
   const surface::PairStats& s = r.stats;
-  std::printf("%-22s %9zu %7zu %6zu %6zu %6zu %7zu/%-6zu %9zu %9.3f %9.0f %s\n", name.c_str(), s.triangles, s.regions, s.midpoints,
-              s.alone, s.lane_edges, s.flips, s.flip_trials, s.quads, total, bench::peak_rss_mib(), r.failure.c_str());
+  std::printf("%-22s %9zu %7zu %6zu %6zu %6zu %7zu/%-6zu %9zu %9.3f %9.0f %s\n", name.c_str(), s.triangles, s.regions,
+              s.midpoints, s.alone, s.lane_edges, s.flips, s.flip_trials, s.quads, total, bench::peak_rss_mib(),
+              r.failure.c_str());
   std::fflush(stdout);
 }
 
@@ -241,8 +243,8 @@ int main(int argc, char** argv) {
     f.attractors.push_back(a);
     cases.push_back({"box 12^3 point-graded", box_surface(12, 12, 12, 3, 3, 3), f, 100000});
   }
-  std::printf("%-22s %6s %9s %7s %6s %8s %8s %8s %8s %8s %8s %9s %7s %s\n", "case", "coarse", "quads", "turning", "paths", "model_s", "match_s", "decomp_s", "layout_s",
-              "checks_s", "total_s", "peak_MiB", "uniform", "fallback");
+  std::printf("%-22s %6s %9s %7s %6s %8s %8s %8s %8s %8s %8s %9s %7s %s\n", "case", "coarse", "quads", "turning", "paths",
+              "model_s", "match_s", "decomp_s", "layout_s", "checks_s", "total_s", "peak_MiB", "uniform", "fallback");
   for (const Case& c : cases) {
     if (c.expected_quads > max_quads) continue;
     bench::run_in_child(c.name, 22, [&] { run_case(c); });
@@ -258,9 +260,11 @@ int main(int argc, char** argv) {
   }
   std::printf("\n%-22s %6s %6s %7s %9s %8s %8s %9s %8s %9s %s\n", "boss_quad approximate", "tris", "approx", "coarse", "quads",
               "sparse_s", "refine_s", "project_s", "total_s", "peak_MiB", "folded");
-  const SurfaceMesh boss =
-      io::load_model_file("boss", std::string(HEXCYCLE_SOURCE_DIR) + "/tests/data/surface/boss_quad.obj", {}).components.at(0).mesh;
-  for (const auto& [h, q] : {std::pair{0.2, 500u}, std::pair{0.03, 10000u}, std::pair{0.01, 100000u}, std::pair{0.003, 1000000u}}) {
+  const SurfaceMesh boss = io::load_model_file("boss", std::string(HEXCYCLE_SOURCE_DIR) + "/tests/data/surface/boss_quad.obj", {})
+                               .components.at(0)
+                               .mesh;
+  for (const auto& [h, q] :
+       {std::pair{0.2, 500u}, std::pair{0.03, 10000u}, std::pair{0.01, 100000u}, std::pair{0.003, 1000000u}}) {
     if (q > max_quads) continue;
     const std::string name = "boss size " + std::to_string(h).substr(0, 5);
     bench::run_in_child(name, 22, [&] { run_approx_case(name, boss, h); });
@@ -297,13 +301,15 @@ int main(int argc, char** argv) {
       run_pair_case(name, sp.mesh, sp.feature_edge);
     });
   }
-  std::printf("\n%-22s %9s %9s %9s %6s %9s %9s %9s\n", "merge", "triangles", "merges", "split_bk", "rounds", "polygons", "total_s",
-              "peak_MiB");
+  std::printf("\n%-22s %9s %9s %9s %6s %9s %9s %9s\n", "merge", "triangles", "merges", "split_bk", "rounds", "polygons",
+              "total_s", "peak_MiB");
   for (int n : {41, 129, 408}) {
     if (static_cast<std::size_t>(6 * n * n) > max_quads * 11 / 10) continue;
     const std::string box = "cut box n=" + std::to_string(n), sphere = "cut sphere n=" + std::to_string(n);
-    bench::run_in_child(box, 22, [&] { run_merge_case(box, SurfaceMesh::from_poly(test::cut_quads(box_surface(n, n, n), true)), {}); });
-    bench::run_in_child(sphere, 22, [&] { run_merge_case(sphere, SurfaceMesh::from_poly(test::cut_quads(cubed_sphere(n))), {}); });
+    bench::run_in_child(box, 22,
+                        [&] { run_merge_case(box, SurfaceMesh::from_poly(test::cut_quads(box_surface(n, n, n), true)), {}); });
+    bench::run_in_child(sphere, 22,
+                        [&] { run_merge_case(sphere, SurfaceMesh::from_poly(test::cut_quads(cubed_sphere(n))), {}); });
   }
   for (const auto& [h, q] : {std::pair{0.03, 10000u}, std::pair{0.01, 100000u}}) {
     if (q > max_quads) continue;
@@ -342,9 +348,10 @@ int main(int argc, char** argv) {
       surface::SparsifyResult sp = sparse_boss(h);
       surface::RemeshOptions ro;
       ro.length = 2.5;
-      const surface::RemeshStats st = surface::remesh_sparse(sp, [h = h](const Vec3&, int) { return h; }, ro);
-      std::printf("%-22s %9zu %9zu %7zu %7zu %9zu %7.1f %9.3f %9.0f\n", name.c_str(), st.triangles_before, st.triangles, st.splits,
-                  st.collapses, st.flips, st.min_angle_deg, st.seconds, bench::peak_rss_mib());
+      const surface::RemeshStats st = surface::remesh_sparse(
+          sp, [h = h](const Vec3&, int) { return h; }, ro);
+      std::printf("%-22s %9zu %9zu %7zu %7zu %9zu %7.1f %9.3f %9.0f\n", name.c_str(), st.triangles_before, st.triangles,
+                  st.splits, st.collapses, st.flips, st.min_angle_deg, st.seconds, bench::peak_rss_mib());
     });
   }
   return 0;

@@ -96,13 +96,29 @@ TEST_CASE("bad inputs name the JSON path") {
   CHECK(path_of_error(R"({"nodes": 2, "b": [1, 1], "edges": [{"u": 0, "v": 1, "upper": 1}]})") == "/edges/0/lower");
   CHECK(path_of_error(R"({"nodes": 2, "b": [1, 1], "edges": [{"u": 0, "v": 2, "lower": 0, "upper": 1}]})") == "/edges/0/v");
   CHECK(path_of_error(R"({"nodes": 2, "b": [1, 1], "edges": [{"u": 0, "v": 1, "lower": 2, "upper": 1}]})") == "/edges/0/lower");
-  CHECK(path_of_error(R"({"nodes": 2, "b": [1, 1], "edges": [{"u": 0, "v": 1, "lower": 0, "upper": 2, "cost": [[0, 0], [1, 5], [2, 6]]}]})") == "/edges/0/cost/1");
-  CHECK(path_of_error(R"({"nodes": 2, "b": [1, 1], "edges": [{"u": 0, "v": 1, "lower": 0, "upper": 2, "cost": [[0, 0], [2, 5], [1, 6]]}]})") == "/edges/0/cost/2/0");
-  CHECK(path_of_error(R"({"nodes": 2, "b": [1, 1], "edges": [{"u": 0, "v": 1, "lower": 0, "upper": 2, "cost": [[0, 0], [1, 5]]}]})") == "/edges/0/cost/1/0");
-  CHECK(path_of_error(R"({"nodes": 2, "b": [1, 1], "edges": [{"u": 0, "v": 1, "lower": 0, "upper": 2, "cost": [[1, 0], [2, 5]]}]})") == "/edges/0/cost/0/0");
-  CHECK(path_of_error(R"({"nodes": 2, "b": [1, 1], "edges": [{"u": 0, "v": 1, "lower": 0, "upper": 2, "cost": [[0, 0], [1.5, 1], [2, 5]]}]})") == "/edges/0/cost/1/0");
-  CHECK(path_of_error(R"({"nodes": 2, "b": [1, 1], "edges": [{"u": 0, "v": 1, "lower": 0, "upper": 1, "colour": 3}]})") == "/edges/0/colour");
-  CHECK(path_of_error(R"({"nodes": 2, "b": [1, 1], "edges": [{"u": 0, "v": 1, "lower": 0, "upper": 1, "cost": [[0, "a"], [1, 0]]}]})") == "/edges/0/cost/0/1");
+  CHECK(
+      path_of_error(
+          R"({"nodes": 2, "b": [1, 1], "edges": [{"u": 0, "v": 1, "lower": 0, "upper": 2, "cost": [[0, 0], [1, 5], [2, 6]]}]})") ==
+      "/edges/0/cost/1");
+  CHECK(
+      path_of_error(
+          R"({"nodes": 2, "b": [1, 1], "edges": [{"u": 0, "v": 1, "lower": 0, "upper": 2, "cost": [[0, 0], [2, 5], [1, 6]]}]})") ==
+      "/edges/0/cost/2/0");
+  CHECK(path_of_error(
+            R"({"nodes": 2, "b": [1, 1], "edges": [{"u": 0, "v": 1, "lower": 0, "upper": 2, "cost": [[0, 0], [1, 5]]}]})") ==
+        "/edges/0/cost/1/0");
+  CHECK(path_of_error(
+            R"({"nodes": 2, "b": [1, 1], "edges": [{"u": 0, "v": 1, "lower": 0, "upper": 2, "cost": [[1, 0], [2, 5]]}]})") ==
+        "/edges/0/cost/0/0");
+  CHECK(
+      path_of_error(
+          R"({"nodes": 2, "b": [1, 1], "edges": [{"u": 0, "v": 1, "lower": 0, "upper": 2, "cost": [[0, 0], [1.5, 1], [2, 5]]}]})") ==
+      "/edges/0/cost/1/0");
+  CHECK(path_of_error(R"({"nodes": 2, "b": [1, 1], "edges": [{"u": 0, "v": 1, "lower": 0, "upper": 1, "colour": 3}]})") ==
+        "/edges/0/colour");
+  CHECK(path_of_error(
+            R"({"nodes": 2, "b": [1, 1], "edges": [{"u": 0, "v": 1, "lower": 0, "upper": 1, "cost": [[0, "a"], [1, 0]]}]})") ==
+        "/edges/0/cost/0/1");
 }
 
 TEST_CASE("the binary: optimal, infeasible, and bad inputs exit 2 naming the path") {
@@ -113,7 +129,8 @@ TEST_CASE("the binary: optimal, infeasible, and bad inputs exit 2 naming the pat
   CHECK(j["status"] == "optimal");
   CHECK(j["cost"] == 1);
 
-  Run inf = run_binary(R"({"nodes": 3, "b": [1, 1, 1], "edges": [{"u": 0, "v": 1, "lower": 0, "upper": 1}, {"u": 1, "v": 2, "lower": 0, "upper": 1}, {"u": 0, "v": 2, "lower": 0, "upper": 1}]})");
+  Run inf = run_binary(
+      R"({"nodes": 3, "b": [1, 1, 1], "edges": [{"u": 0, "v": 1, "lower": 0, "upper": 1}, {"u": 1, "v": 2, "lower": 0, "upper": 1}, {"u": 0, "v": 2, "lower": 0, "upper": 1}]})");
   CHECK(inf.code == 0);
   CHECK(inf.out == "{\"status\":\"infeasible\"}\n");
   CHECK(ok.out.rfind("{\"status\":\"optimal\",\"cost\":1,\"x\":[", 0) == 0);
@@ -127,11 +144,15 @@ TEST_CASE("the binary: optimal, infeasible, and bad inputs exit 2 naming the pat
       {R"({"nodes": 2, "b": [1, 1], "edges": [{"u": 0, "v": 1, "lower": 0}]})", "/edges/0/upper: missing required key"},
       {R"({"nodes": 2, "b": [1, -1], "edges": []})", "/b/1"},
       {R"({"nodes": 2, "b": [1, 1], "edges": [{"u": 0, "v": 1, "lower": 2, "upper": 1}]})", "/edges/0/lower"},
-      {R"({"nodes": 2, "b": [1, 1], "edges": [{"u": 0, "v": 1, "lower": 0, "upper": 2, "cost": [[0, 0], [1, 5], [2, 6]]}]})", "/edges/0/cost/1"},
-      {R"({"nodes": 2, "b": [1, 1], "edges": [{"u": 0, "v": 1, "lower": 0, "upper": 2, "cost": [[0, 0], [2, 5], [1, 6]]}]})", "/edges/0/cost/2/0"},
-      {R"({"nodes": 2, "b": [1, 1], "edges": [{"u": 0, "v": 1, "lower": 0, "upper": 2, "cost": [[0, 0], [1, 5]]}]})", "/edges/0/cost/1/0"},
+      {R"({"nodes": 2, "b": [1, 1], "edges": [{"u": 0, "v": 1, "lower": 0, "upper": 2, "cost": [[0, 0], [1, 5], [2, 6]]}]})",
+       "/edges/0/cost/1"},
+      {R"({"nodes": 2, "b": [1, 1], "edges": [{"u": 0, "v": 1, "lower": 0, "upper": 2, "cost": [[0, 0], [2, 5], [1, 6]]}]})",
+       "/edges/0/cost/2/0"},
+      {R"({"nodes": 2, "b": [1, 1], "edges": [{"u": 0, "v": 1, "lower": 0, "upper": 2, "cost": [[0, 0], [1, 5]]}]})",
+       "/edges/0/cost/1/0"},
       {R"({"nodes": 2, "b": [1, 1], "edges": [{"u": 3, "v": 1, "lower": 0, "upper": 2}]})", "/edges/0/u"},
-      {R"({"nodes": 2, "b": [1, 1], "edges": [{"u": 0, "v": 1, "lower": 0, "upper": 2, "cost": [[0, 0], [0.5, 1], [2, 5]]}]})", "/edges/0/cost/1/0"},
+      {R"({"nodes": 2, "b": [1, 1], "edges": [{"u": 0, "v": 1, "lower": 0, "upper": 2, "cost": [[0, 0], [0.5, 1], [2, 5]]}]})",
+       "/edges/0/cost/1/0"},
       {R"({"nodes": 2, "b": [1, 1], "edges": [ )", "not valid JSON"},
   };
   for (const Bad& b : bad) {

@@ -63,9 +63,7 @@ struct Box {
   Vec3 s;
   double c(const Vec3& p, int axis) const { return axis == 0 ? p.x : axis == 1 ? p.y : p.z; }
   double size(int axis) const { return c(s, axis); }
-  bool at_bound(const Vec3& p, int axis) const {
-    return std::abs(c(p, axis)) < 1e-9 || std::abs(c(p, axis) - size(axis)) < 1e-9;
-  }
+  bool at_bound(const Vec3& p, int axis) const { return std::abs(c(p, axis)) < 1e-9 || std::abs(c(p, axis) - size(axis)) < 1e-9; }
   bool on_face(const Vec3& p, int group) const {
     const int axis = (group - 1) / 2;
     return std::abs(c(p, axis) - (group % 2 == 0 ? size(axis) : 0.0)) < 1e-9;
@@ -107,7 +105,6 @@ void check_box(const SurfaceMesh& in, const surface::CoarsenResult& r, const Box
   }
   CHECK(corners == 8);
 }
-
 
 // The feature lines kept: every corner of the input's feature lines (one feature edge, three or
 // more, or two bending by more than a degree) is an output vertex at its place, points along
@@ -173,8 +170,9 @@ TEST_CASE("chord collapses coarsen a fine box grid towards the size, keeping its
   for (VertexId v : r.mesh.vertices()) {
     for (int a = 0; a < 3; ++a) coords[a].insert(std::round(box.c(r.mesh.position(v), a) * 1e9) / 1e9);
   }
-  const std::size_t cells = 2 * ((coords[0].size() - 1) * (coords[1].size() - 1) + (coords[1].size() - 1) * (coords[2].size() - 1) +
-                                 (coords[2].size() - 1) * (coords[0].size() - 1));
+  const std::size_t cells =
+      2 * ((coords[0].size() - 1) * (coords[1].size() - 1) + (coords[1].size() - 1) * (coords[2].size() - 1) +
+           (coords[2].size() - 1) * (coords[0].size() - 1));
   CHECK(cells == r.mesh.num_faces());
   for (int a = 0; a < 3; ++a) {
     CAPTURE(a);
@@ -269,7 +267,8 @@ TEST_CASE("chord collapses leave a grid at the size as it is, and refuse bad inp
 // around the triangle vertices), coarsened: the guarantees hold, points stay on the input,
 // corners keep the bound, feature points stay where they were.
 TEST_CASE("chord collapses on the split of the sparse Gmsh chamfer at 0.3") {
-  const SurfaceMesh in = test::build(test::read_test_obj(std::string(HEXCYCLE_SOURCE_DIR) + "/tests/data/surface/chamfer_tri.obj"));
+  const SurfaceMesh in =
+      test::build(test::read_test_obj(std::string(HEXCYCLE_SOURCE_DIR) + "/tests/data/surface/chamfer_tri.obj"));
   surface::SparsifyOptions so;
   so.target_size = [](const Vec3&, int) { return 0.3; };
   so.tolerance = 0.25;
@@ -292,8 +291,9 @@ TEST_CASE("chord collapses on the split of the sparse Gmsh chamfer at 0.3") {
     const PolyMesh& t = sparse.input_triangles;
     for (std::size_t f = 0; f < t.num_faces(); ++f) {
       const auto& c = t.face(f);
-      best = std::min(best, norm(surface::closest_point_on_triangle(r.mesh.position(v), t.points[c[0]], t.points[c[1]], t.points[c[2]]) -
-                                 r.mesh.position(v)));
+      best = std::min(
+          best, norm(surface::closest_point_on_triangle(r.mesh.position(v), t.points[c[0]], t.points[c[1]], t.points[c[2]]) -
+                     r.mesh.position(v)));
     }
     CHECK(best < 1e-9);
   }
@@ -325,7 +325,8 @@ TEST_CASE("chord collapses on the split of the sparse Gmsh chamfer at 0.3") {
         if (!sparse.feature_edge[s.idx()]) continue;
         const HalfedgeId g = SurfaceMesh::halfedge(s);
         best = std::min(best, norm(surface::closest_point_on_segment(x, sparse.mesh.position(sparse.mesh.from(g)),
-                                                                     sparse.mesh.position(sparse.mesh.to(g))) - x));
+                                                                     sparse.mesh.position(sparse.mesh.to(g))) -
+                                   x));
       }
       CHECK(best < 1e-9);
     }

@@ -141,7 +141,8 @@ void check_collapse(const SurfaceMesh& in, const surface::CollapseResult& r, con
 
 TEST_CASE("diagonal collapses on the Gmsh quad parts: fewer self-crossings, same surface, features and corners kept") {
   for (const char* part : {"ball", "boss", "notch", "lblock", "chamfer"}) {
-    const SurfaceMesh in = test::build(test::read_test_obj(std::string(HEXCYCLE_SOURCE_DIR) + "/tests/data/surface/" + part + "_quad.obj"));
+    const SurfaceMesh in =
+        test::build(test::read_test_obj(std::string(HEXCYCLE_SOURCE_DIR) + "/tests/data/surface/" + part + "_quad.obj"));
     REQUIRE(self_crossing_quads(in) > 0);
     const surface::CollapseResult r = surface::collapse_self_crossings(in);
     check_collapse(in, r, part);

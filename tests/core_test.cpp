@@ -274,9 +274,9 @@ TEST_CASE("3-connectivity agrees with a brute-force vertex-pair removal on small
     }
     return true;
   };
-  for (const PolyMesh& p : {box_surface(1, 1, 1), box_surface(2, 1, 1), test::radial_of_polygon(3),
-                            test::radial_of_polygon(5), cubed_sphere(2), o_grid_cylinder(1, 1, 1),
-                            test::random_radial_sphere(1, 3), test::random_radial_sphere(2, 5)}) {
+  for (const PolyMesh& p :
+       {box_surface(1, 1, 1), box_surface(2, 1, 1), test::radial_of_polygon(3), test::radial_of_polygon(5), cubed_sphere(2),
+        o_grid_cylinder(1, 1, 1), test::random_radial_sphere(1, 3), test::random_radial_sphere(2, 5)}) {
     const SurfaceMesh m = build(p);
     CHECK(brute(m) == !find_3connectivity_violation(m).has_value());
   }

@@ -37,7 +37,8 @@ TEST_CASE("max flow equals the brute-force minimum cut on 600 random tiny graphs
     flow::FlowProblem p;
     p.num_nodes = 2 + rng() % 7;
     p.source = rng() % p.num_nodes;
-    do p.sink = rng() % p.num_nodes; while (p.sink == p.source);
+    do p.sink = rng() % p.num_nodes;
+    while (p.sink == p.source);
     const int m = static_cast<int>(rng() % 20);
     for (int i = 0; i < m; ++i) {
       flow::Arc a;
@@ -107,8 +108,8 @@ TEST_CASE("DIMACS reader: good file and bad lines with their line numbers") {
   CHECK(line_of("p max 3 1\nn 1 s\nn 3 t\na 1 2 -3\n") == 4);
   CHECK(line_of("p max 3 1\nn 1 s\nn 3 t\na 1 2 x\n") == 4);
   CHECK(line_of("p max 3 1\nn 1 s\nx 3 t\n") == 3);
-  CHECK(line_of("p max 3 1\nn 1 s\nn 3 t\n") == 0);   // declared 1 arc, none given
-  CHECK(line_of("p max 3 0\nn 1 s\n") == 0);          // no sink
+  CHECK(line_of("p max 3 1\nn 1 s\nn 3 t\n") == 0);  // declared 1 arc, none given
+  CHECK(line_of("p max 3 0\nn 1 s\n") == 0);         // no sink
 
   // The executable prints the fixed JSON of DESIGN.md.
   const std::string outf = (dir / "out.json").string();

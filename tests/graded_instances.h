@@ -17,10 +17,12 @@ namespace hexcycle::test {
 
 // The sweep's coarse meshes, named, oriented outward. O(size).
 inline std::vector<std::pair<std::string, SurfaceMesh>> graded_meshes() {
-  const std::vector<std::pair<std::string, PolyMesh>> shapes = {
-      {"box 3x2x2", box_surface(3, 2, 2, 3, 2, 2)}, {"box 2^3", box_surface(2, 2, 2, 2, 2, 2)},
-      {"box 4x3x2", box_surface(4, 3, 2, 2, 1.5, 1)}, {"sphere 2", cubed_sphere(2)},
-      {"sphere 3", cubed_sphere(3)}, {"cylinder", o_grid_cylinder(2, 1, 2)}};
+  const std::vector<std::pair<std::string, PolyMesh>> shapes = {{"box 3x2x2", box_surface(3, 2, 2, 3, 2, 2)},
+                                                                {"box 2^3", box_surface(2, 2, 2, 2, 2, 2)},
+                                                                {"box 4x3x2", box_surface(4, 3, 2, 2, 1.5, 1)},
+                                                                {"sphere 2", cubed_sphere(2)},
+                                                                {"sphere 3", cubed_sphere(3)},
+                                                                {"cylinder", o_grid_cylinder(2, 1, 2)}};
   std::vector<std::pair<std::string, SurfaceMesh>> out;
   for (const auto& [name, p] : shapes) {
     PolyMesh q = p;

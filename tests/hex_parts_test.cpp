@@ -9,10 +9,10 @@
 #include "hex/complex.h"
 #include "hex/mesh_component.h"
 #include "hex/quality.h"
+#include "hex_stage.h"
 #include "io/job.h"
 #include "io/model.h"
 #include "io/run_job.h"
-#include "hex_stage.h"
 
 // Hex meshes of the CAD-like parts in tests/data/hex (boundaries of structured Gmsh hex meshes,
 // written by tools/gmsh_hex_parts.py; their chords are simple, so no surface stage is needed)
@@ -34,9 +34,8 @@ struct Part {
 // Floors well below today's figures (docs/benchmarks.md) but far above a mesh that only just
 // untangled: a scheme or smoother regression shows up here.
 const std::vector<Part> kParts = {
-    {"lbracket", 782, 0.5, 0.9}, {"tblock", 654, 0.5, 0.9}, {"uchannel", 1032, 0.5, 0.9},
-    {"stairs", 960, 0.5, 0.9},   {"curved", 570, 0.5, 0.9}, {"boss", 630, 0.05, 0.5},
-    {"flange", 320, 0.05, 0.5},
+    {"lbracket", 782, 0.5, 0.9}, {"tblock", 654, 0.5, 0.9}, {"uchannel", 1032, 0.5, 0.9}, {"stairs", 960, 0.5, 0.9},
+    {"curved", 570, 0.5, 0.9},   {"boss", 630, 0.05, 0.5},  {"flange", 320, 0.05, 0.5},
 };
 
 bool same_bits(const Vec3& a, const Vec3& b) { return std::memcmp(&a, &b, sizeof(Vec3)) == 0; }
@@ -86,10 +85,9 @@ TEST_CASE("CAD-like Gmsh parts: simple chords, valid hex meshes with the boundar
     const MeshComponentResult r = mesh_component(surface, options, std::nullopt);
     check_mesh(surface, r, part.min_sj, part.mean_sj);
     MESSAGE(name << ": " << surface.num_faces() << " quads -> " << r.mesh.hexes.size() << " hexes, SJ min "
-                      << r.quality.min_scaled_jacobian << " avg " << r.quality.mean_scaled_jacobian << ", cond avg "
-                      << r.quality.mean_condition << " max " << r.quality.max_condition << ", "
-                      << r.stats.smoothing.inverted_before << " inverted at the smoothing start, "
-                      << r.stats.smooth_seconds << " s");
+                 << r.quality.min_scaled_jacobian << " avg " << r.quality.mean_scaled_jacobian << ", cond avg "
+                 << r.quality.mean_condition << " max " << r.quality.max_condition << ", " << r.stats.smoothing.inverted_before
+                 << " inverted at the smoothing start, " << r.stats.smooth_seconds << " s");
   }
 }
 

@@ -198,7 +198,8 @@ TEST_CASE("OFF reader: bad input names the file, the line and the problem") {
   expect_surface_error(tmp.write("h.off", "PLY\n"), 1, "not an OFF file");
   expect_surface_error(tmp.write("b.off", "OFF BINARY\n"), 1, "binary OFF");
   expect_surface_error(tmp.write("4.off", "4OFF\n"), 1, "homogeneous");
-  expect_surface_error(tmp.write("t.off", "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1"), 8, "unexpected end of file (expected face vertex index)");
+  expect_surface_error(tmp.write("t.off", "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1"), 8,
+                       "unexpected end of file (expected face vertex index)");
   expect_surface_error(tmp.write("t2.off", "OFF\n4 5 0\n" + tet), 10, "file ends after 4 of the 5 faces");
   expect_surface_error(tmp.write("t3.off", "OFF\n5 4 0\n" + tet), 10, "file ends after 3 of the 4 faces");
   expect_surface_error(tmp.write("c.off", "OFF\n4 3 0\n" + tet), 10, "unexpected data after the 3 faces");
@@ -239,9 +240,10 @@ TEST_CASE("MSH 2.2 reader: physical tags, names, elements repeated per physical 
   CHECK(m.group_names[0] == std::pair<int, std::string>{10, "bottom face"});
   CHECK(io::load_model_file("t", msh, {}).components.size() == 1);
   // Without physical groups the elementary entity is the group.
-  const std::string e = tmp.write("e.msh",
-                                  "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n4\n1 0 0 0\n2 1 0 0\n3 0 1 0\n4 0 0 1\n$EndNodes\n"
-                                  "$Elements\n4\n1 2 2 0 4 1 3 2\n2 2 2 0 5 1 2 4\n3 2 2 0 5 1 4 3\n4 2 2 0 5 2 3 4\n$EndElements\n");
+  const std::string e =
+      tmp.write("e.msh",
+                "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n4\n1 0 0 0\n2 1 0 0\n3 0 1 0\n4 0 0 1\n$EndNodes\n"
+                "$Elements\n4\n1 2 2 0 4 1 3 2\n2 2 2 0 5 1 2 4\n3 2 2 0 5 1 4 3\n4 2 2 0 5 2 3 4\n$EndElements\n");
   CHECK(io::read_surface(e).face_group == std::vector<int>{4, 5, 5, 5});
 }
 
@@ -249,9 +251,11 @@ TEST_CASE("MSH 4.1 reader: entities map to physical tags; entity tags when there
   TempDir tmp;
   const std::string head = "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n";
   const std::string nodes = "$Nodes\n2 4 1 40\n2 1 0 2\n10\n20\n0 0 0\n1 0 0\n2 2 1 2\n30\n40\n0 1 0 0 0\n0 0 1 0 0\n$EndNodes\n";
-  const std::string elements = "$Elements\n3 5 1 5\n1 1 1 1\n1 10 20\n2 1 2 1\n2 10 30 20\n2 2 2 3\n3 10 20 40\n4 10 40 30\n5 20 30 40\n$EndElements\n";
+  const std::string elements =
+      "$Elements\n3 5 1 5\n1 1 1 1\n1 10 20\n2 1 2 1\n2 10 30 20\n2 2 2 3\n3 10 20 40\n4 10 40 30\n5 20 30 40\n$EndElements\n";
   const std::string ent = "$Entities\n0 1 2 0\n1 0 0 0 1 0 0 1 5 0\n1 0 0 0 1 1 0 1 7 0\n2 0 0 0 1 1 1 2 8 9 0\n$EndEntities\n";
-  const std::string with = tmp.write("w.msh", head + "$PhysicalNames\n1\n2 8 \"eight\"\n$EndPhysicalNames\n" + ent + nodes + elements);
+  const std::string with =
+      tmp.write("w.msh", head + "$PhysicalNames\n1\n2 8 \"eight\"\n$EndPhysicalNames\n" + ent + nodes + elements);
   const PolyMesh m = io::read_surface(with);
   CHECK(m.points.size() == 4);
   CHECK(m.face_group == std::vector<int>{7, 8, 8, 8});
@@ -268,7 +272,8 @@ TEST_CASE("MSH reader: bad input names the file, the line and the problem") {
   const std::string nodes = "$Nodes\n1 4 1 4\n2 1 0 4\n1\n2\n3\n4\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n$EndNodes\n";
   const std::string tris = "1 1 3 2\n2 1 2 4\n3 1 4 3\n4 2 3 4\n";
   auto elements = [&](const std::string& body, int n = 4) {
-    return "$Elements\n1 " + std::to_string(n) + " 1 " + std::to_string(n) + "\n2 1 2 " + std::to_string(n) + "\n" + body + "$EndElements\n";
+    return "$Elements\n1 " + std::to_string(n) + " 1 " + std::to_string(n) + "\n2 1 2 " + std::to_string(n) + "\n" + body +
+           "$EndElements\n";
   };
   // Binary, real Gmsh layout: the format line then a binary int.
   std::string bin = "$MeshFormat\n4.1 1 8\n";
@@ -277,27 +282,39 @@ TEST_CASE("MSH reader: bad input names the file, the line and the problem") {
   expect_surface_error(tmp.write("v40.msh", "$MeshFormat\n4 0 8\n$EndMeshFormat\n"), 2, "MSH version 4 is not supported");
   expect_surface_error(tmp.write("v1.msh", "$NOD\n1\n1 0 0 0\n$ENDNOD\n"), 1, "MSH version 1");
   expect_surface_error(tmp.write("no.msh", "hello\n"), 1, "not a Gmsh MSH file");
-  expect_surface_error(tmp.write("trunc.msh", head + "$Nodes\n1 4 1 4\n2 1 0 4\n1\n2\n3\n4\n0 0 0\n1 0 0\n"), 12, "file ends inside a node block");
-  expect_surface_error(tmp.write("count.msh", head + "$Nodes\n1 5 1 5\n2 1 0 4\n1\n2\n3\n4\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n$EndNodes\n"),
-                       15, "hold 4 nodes but the $Nodes header announced 5");
-  expect_surface_error(tmp.write("ecount.msh", head + nodes + elements(tris, 5)), 23, "expected an element tag, found '$EndElements' (wrong element count?)");
+  expect_surface_error(tmp.write("trunc.msh", head + "$Nodes\n1 4 1 4\n2 1 0 4\n1\n2\n3\n4\n0 0 0\n1 0 0\n"), 12,
+                       "file ends inside a node block");
+  expect_surface_error(
+      tmp.write("count.msh", head + "$Nodes\n1 5 1 5\n2 1 0 4\n1\n2\n3\n4\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n$EndNodes\n"), 15,
+      "hold 4 nodes but the $Nodes header announced 5");
+  expect_surface_error(tmp.write("ecount.msh", head + nodes + elements(tris, 5)), 23,
+                       "expected an element tag, found '$EndElements' (wrong element count?)");
   expect_surface_error(tmp.write("ecount2.msh", head + nodes + "$Elements\n1 3 1 3\n2 1 2 3\n" + tris + "$EndElements\n"), 22,
                        "expected $EndElements, found '4 2 3 4' (wrong element count?)");
   expect_surface_error(tmp.write("idx.msh", head + nodes + elements("1 1 3 2\n2 1 2 9\n3 1 4 3\n4 2 3 4\n")), 20,
                        "refers to node 9, which is not in $Nodes");
-  expect_surface_error(tmp.write("nan.msh", head + "$Nodes\n1 4 1 4\n2 1 0 4\n1\n2\n3\n4\n0 0 0\n1 inf 0\n0 1 0\n0 0 1\n$EndNodes\n" + elements(tris)),
-                       12, "NaN or infinite");
-  expect_surface_error(tmp.write("short.msh", head + nodes + elements("1 1 3 2\n2 1 2\n3 1 4 3\n4 2 3 4\n")), 20, "line ends early");
-  expect_surface_error(tmp.write("long.msh", head + nodes + elements("1 1 3 2 4\n2 1 2 4\n3 1 4 3\n4 2 3 4\n")), 19, "too many nodes");
-  expect_surface_error(tmp.write("dup.msh", head + "$Nodes\n1 4 1 4\n2 1 0 4\n1\n2\n2\n4\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n$EndNodes\n" + elements(tris)),
-                       13, "node tag 2 is defined twice");
+  expect_surface_error(
+      tmp.write("nan.msh",
+                head + "$Nodes\n1 4 1 4\n2 1 0 4\n1\n2\n3\n4\n0 0 0\n1 inf 0\n0 1 0\n0 0 1\n$EndNodes\n" + elements(tris)),
+      12, "NaN or infinite");
+  expect_surface_error(tmp.write("short.msh", head + nodes + elements("1 1 3 2\n2 1 2\n3 1 4 3\n4 2 3 4\n")), 20,
+                       "line ends early");
+  expect_surface_error(tmp.write("long.msh", head + nodes + elements("1 1 3 2 4\n2 1 2 4\n3 1 4 3\n4 2 3 4\n")), 19,
+                       "too many nodes");
+  expect_surface_error(
+      tmp.write("dup.msh",
+                head + "$Nodes\n1 4 1 4\n2 1 0 4\n1\n2\n2\n4\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n$EndNodes\n" + elements(tris)),
+      13, "node tag 2 is defined twice");
   const std::string vol = "$Elements\n2 5 1 5\n2 1 2 4\n" + tris + "3 1 4 1\n5 1 2 3 4\n$EndElements\n";
-  expect_surface_error(tmp.write("vol.msh", head + nodes + vol), 24, "1 volume elements; a surface file may only hold triangles and quads");
+  expect_surface_error(tmp.write("vol.msh", head + nodes + vol), 24,
+                       "1 volume elements; a surface file may only hold triangles and quads");
   expect_surface_error(tmp.write("q.msh", head + nodes + "$Elements\n1 1 1 1\n2 1 9 1\n1 1 2 3 4 1 2\n$EndElements\n"), 19,
                        "6-node triangle) is not supported in a surface");
   expect_surface_error(tmp.write("none.msh", head + nodes + "$Elements\n0 0 0 0\n$EndElements\n"), 0, "no surface elements");
-  expect_surface_error(tmp.write("unused.msh", head + "$Nodes\n1 5 1 5\n2 1 0 5\n1\n2\n3\n4\n5\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n5 5 5\n$EndNodes\n" + elements(tris)),
-                       16, "node 5 is used by no triangle or quad (unused vertex)");
+  expect_surface_error(
+      tmp.write("unused.msh", head + "$Nodes\n1 5 1 5\n2 1 0 5\n1\n2\n3\n4\n5\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n5 5 5\n$EndNodes\n" +
+                                  elements(tris)),
+      16, "node 5 is used by no triangle or quad (unused vertex)");
   expect_surface_error(tmp.write("noend.msh", head + "$Comments\nblah\n"), 4, "has no $EndComments");
   expect_surface_error(tmp.write("order.msh", head + elements(tris) + nodes), 4, "$Elements comes before $Nodes");
 }
@@ -305,22 +322,21 @@ TEST_CASE("MSH reader: bad input names the file, the line and the problem") {
 TEST_CASE("VTK reader: POLYDATA classic and 5.1 layouts, UNSTRUCTURED_GRID, strips, pixels, attributes") {
   TempDir tmp;
   const std::string pts = "POINTS 4 float\n0 0 0 1 0 0\n0 1 0\n0 0 1\n";
-  const std::string classic = tmp.write("c.vtk",
-                                        "# vtk DataFile Version 4.2\ntet\nASCII\nDATASET POLYDATA\n" + pts +
-                                            "VERTICES 1 2\n1 0\nPOLYGONS 4 16\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n"
-                                            "POINT_DATA 4\nNORMALS n float\n0 0 1 0 0 1 0 0 1 0 0 1\n"
-                                            "CELL_DATA 5\nSCALARS q float 1\nLOOKUP_TABLE default\n9 9 9 9 9\n"
-                                            "FIELD FieldData 1\ngmsh:physical 1 5 int\n0 4 4 4 5\n");
+  const std::string classic = tmp.write("c.vtk", "# vtk DataFile Version 4.2\ntet\nASCII\nDATASET POLYDATA\n" + pts +
+                                                     "VERTICES 1 2\n1 0\nPOLYGONS 4 16\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n"
+                                                     "POINT_DATA 4\nNORMALS n float\n0 0 1 0 0 1 0 0 1 0 0 1\n"
+                                                     "CELL_DATA 5\nSCALARS q float 1\nLOOKUP_TABLE default\n9 9 9 9 9\n"
+                                                     "FIELD FieldData 1\ngmsh:physical 1 5 int\n0 4 4 4 5\n");
   PolyMesh m = io::read_surface(classic);
   CHECK(m.num_faces() == 4);
   CHECK(m.face_group == std::vector<int>{4, 4, 4, 5});
   CHECK(m.face_line == std::vector<std::uint32_t>{12, 13, 14, 15});
   CHECK(io::load_model_file("t", classic, {}).components.size() == 1);
-  const std::string v51 = tmp.write("n.vtk",
-                                    "# vtk DataFile Version 5.1\ntet\nASCII\nDATASET POLYDATA\n" + pts +
-                                        "METADATA\nINFORMATION 0\n\n"
-                                        "POLYGONS 5 12\nOFFSETS vtktypeint64\n0 3 6 9 12\nCONNECTIVITY vtktypeint64\n0 2 1\n0 1 3\n0 3 2\n1 2 3\n"
-                                        "CELL_DATA 4\nSCALARS group int\nLOOKUP_TABLE default\n1 2 3 4\n");
+  const std::string v51 = tmp.write(
+      "n.vtk", "# vtk DataFile Version 5.1\ntet\nASCII\nDATASET POLYDATA\n" + pts +
+                   "METADATA\nINFORMATION 0\n\n"
+                   "POLYGONS 5 12\nOFFSETS vtktypeint64\n0 3 6 9 12\nCONNECTIVITY vtktypeint64\n0 2 1\n0 1 3\n0 3 2\n1 2 3\n"
+                   "CELL_DATA 4\nSCALARS group int\nLOOKUP_TABLE default\n1 2 3 4\n");
   m = io::read_surface(v51);
   CHECK(m.face_group == std::vector<int>{1, 2, 3, 4});
   CHECK(m.face_line == std::vector<std::uint32_t>{16, 17, 18, 19});
@@ -352,27 +368,37 @@ TEST_CASE("VTK reader: bad input names the file, the line and the problem") {
   const std::string head = "# vtk DataFile Version 3.0\nt\nASCII\nDATASET POLYDATA\n";
   const std::string pts = "POINTS 4 double\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n";
   const std::string polys = "POLYGONS 4 16\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
-  expect_surface_error(tmp.write("bin.vtk", "# vtk DataFile Version 3.0\nt\nBINARY\nDATASET POLYDATA\n"), 3, "binary VTK files are not supported");
+  expect_surface_error(tmp.write("bin.vtk", "# vtk DataFile Version 3.0\nt\nBINARY\nDATASET POLYDATA\n"), 3,
+                       "binary VTK files are not supported");
   expect_surface_error(tmp.write("not.vtk", "hello\n"), 1, "not a legacy VTK file");
-  expect_surface_error(tmp.write("sg.vtk", "# vtk DataFile Version 3.0\nt\nASCII\nDATASET STRUCTURED_GRID\n"), 4, "STRUCTURED_GRID is not supported");
-  expect_surface_error(tmp.write("trunc.vtk", head + pts + "POLYGONS 4 16\n3 0 2 1\n3 0 1 3\n"), 12, "file ends after 2 of the 4 cells");
+  expect_surface_error(tmp.write("sg.vtk", "# vtk DataFile Version 3.0\nt\nASCII\nDATASET STRUCTURED_GRID\n"), 4,
+                       "STRUCTURED_GRID is not supported");
+  expect_surface_error(tmp.write("trunc.vtk", head + pts + "POLYGONS 4 16\n3 0 2 1\n3 0 1 3\n"), 12,
+                       "file ends after 2 of the 4 cells");
   expect_surface_error(tmp.write("size.vtk", head + pts + "POLYGONS 4 17\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n"), 14,
                        "announced a list size of 17 but its cells hold 16");
   expect_surface_error(tmp.write("ptrunc.vtk", head + "POINTS 5 double\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n" + polys), 10,
                        "expected a point coordinate, found 'POLYGONS'");
   expect_surface_error(tmp.write("idx.vtk", head + pts + "POLYGONS 4 16\n3 0 2 1\n3 0 1 3\n3 0 4 2\n3 1 2 3\n"), 13,
                        "point index 4 is out of range: there are 4 points");
-  expect_surface_error(tmp.write("nan.vtk", head + "POINTS 4 double\n0 0 0\n1 0 0\n0 nan 0\n0 0 1\n" + polys), 8, "NaN or infinite");
+  expect_surface_error(tmp.write("nan.vtk", head + "POINTS 4 double\n0 0 0\n1 0 0\n0 nan 0\n0 0 1\n" + polys), 8,
+                       "NaN or infinite");
   expect_surface_error(tmp.write("kw.vtk", head + pts + polys + "COLORS 4\n"), 15, "unknown or unsupported VTK keyword 'COLORS'");
-  expect_surface_error(tmp.write("cd.vtk", head + pts + polys + "CELL_DATA 3\n"), 15, "CELL_DATA announces 3 values but there are 4 cells");
+  expect_surface_error(tmp.write("cd.vtk", head + pts + polys + "CELL_DATA 3\n"), 15,
+                       "CELL_DATA announces 3 values but there are 4 cells");
   const std::string ug = "# vtk DataFile Version 3.0\nt\nASCII\nDATASET UNSTRUCTURED_GRID\n" + pts;
-  expect_surface_error(tmp.write("vol.vtk", ug + "CELLS 1 5\n4 0 1 2 3\nCELL_TYPES 1\n10\n"), 11, "is a tetrahedron (10), a volume cell");
-  expect_surface_error(tmp.write("q.vtk", ug + "CELLS 1 7\n6 0 1 2 3 0 1\nCELL_TYPES 1\n22\n"), 11, "quadratic triangle (22), which is not supported");
-  expect_surface_error(tmp.write("n.vtk", ug + "CELLS 1 5\n4 0 1 2 3\nCELL_TYPES 1\n5\n"), 11, "cell 0 has 4 points but a triangle (5) has 3");
-  expect_surface_error(tmp.write("ct.vtk", ug + "CELLS 1 5\n4 0 1 2 3\nCELL_TYPES 2\n9 9\n"), 12, "CELL_TYPES announces 2 cells but CELLS has 1");
-  expect_surface_error(tmp.write("off.vtk", "# vtk DataFile Version 5.1\nt\nASCII\nDATASET POLYDATA\n" + pts +
-                                                "POLYGONS 3 6\nOFFSETS vtktypeint64\n0 4 3\nCONNECTIVITY vtktypeint64\n0 1 2 0 1 3\n"),
-                       12, "offset 3 is invalid");
+  expect_surface_error(tmp.write("vol.vtk", ug + "CELLS 1 5\n4 0 1 2 3\nCELL_TYPES 1\n10\n"), 11,
+                       "is a tetrahedron (10), a volume cell");
+  expect_surface_error(tmp.write("q.vtk", ug + "CELLS 1 7\n6 0 1 2 3 0 1\nCELL_TYPES 1\n22\n"), 11,
+                       "quadratic triangle (22), which is not supported");
+  expect_surface_error(tmp.write("n.vtk", ug + "CELLS 1 5\n4 0 1 2 3\nCELL_TYPES 1\n5\n"), 11,
+                       "cell 0 has 4 points but a triangle (5) has 3");
+  expect_surface_error(tmp.write("ct.vtk", ug + "CELLS 1 5\n4 0 1 2 3\nCELL_TYPES 2\n9 9\n"), 12,
+                       "CELL_TYPES announces 2 cells but CELLS has 1");
+  expect_surface_error(
+      tmp.write("off.vtk", "# vtk DataFile Version 5.1\nt\nASCII\nDATASET POLYDATA\n" + pts +
+                               "POLYGONS 3 6\nOFFSETS vtktypeint64\n0 4 3\nCONNECTIVITY vtktypeint64\n0 1 2 0 1 3\n"),
+      12, "offset 3 is invalid");
 }
 
 TEST_CASE("bad surfaces of DESIGN.md's list are reported with file, line and problem, in every format") {
@@ -449,8 +475,10 @@ TEST_CASE("the hexcycle binary exits with 2 and names the file and line on bad s
     std::string file;
     std::string expect;
   };
-  const std::string nan_off = tmp.write("nan.off", "OFF\n4 4 0\n0 0 0\n1 nan 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n");
-  const std::string bin_msh = tmp.write("bin.msh", "$MeshFormat\n4.1 1 8\n" + std::string("\x01\x00\x00\x00", 4) + "\n$EndMeshFormat\n");
+  const std::string nan_off =
+      tmp.write("nan.off", "OFF\n4 4 0\n0 0 0\n1 nan 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n");
+  const std::string bin_msh =
+      tmp.write("bin.msh", "$MeshFormat\n4.1 1 8\n" + std::string("\x01\x00\x00\x00", 4) + "\n$EndMeshFormat\n");
   PolyMesh tri;
   tri.points = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
   tri.add_face({0, 2, 1}, 1);
@@ -583,7 +611,8 @@ TEST_CASE("hex round trips: write -> read gives the same points, hexes, groups a
       CHECK(got.quads.empty());
     }
   }
-  expect_input_error([&] { io::write_hex_mesh(tmp.path("h.stl"), plain); }, tmp.path("h.stl"), 0, "unknown hex mesh output format");
+  expect_input_error([&] { io::write_hex_mesh(tmp.path("h.stl"), plain); }, tmp.path("h.stl"), 0,
+                     "unknown hex mesh output format");
   hex::HexMesh bad = plain;
   bad.hexes[0][3] = 99;
   CHECK_THROWS_AS(io::write_hex_mesh(tmp.path("bad.vtk"), bad), std::logic_error);
@@ -619,35 +648,39 @@ TEST_CASE("hex readers: Gmsh-made hexahedra (transfinite box) are positively ori
 TEST_CASE("hex readers accept other producers' layouts") {
   TempDir tmp;
   // VTK 5.1 layout with a voxel, boundary quads to skip and a CellEntityIds field.
-  const std::string pts = "POINTS 12 double\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n1 0 1\n1 1 1\n0 1 1\n2 0 0\n2 1 0\n2 0 1\n2 1 1\n";
-  const std::string v = tmp.write("a.vtk", "# vtk DataFile Version 5.1\nx\nASCII\nDATASET UNSTRUCTURED_GRID\n" + pts +
-                                               "CELLS 4 20\nOFFSETS vtktypeint64\n0 8 16 20\nCONNECTIVITY vtktypeint64\n"
-                                               "0 1 2 3 4 5 6 7\n1 8 2 9 5 10 6 11\n0 3 2 1\n"
-                                               "CELL_TYPES 3\n12\n11\n9\nCELL_DATA 3\nFIELD FieldData 1\nCellEntityIds 1 3 int\n4 5 6\n");
+  const std::string pts =
+      "POINTS 12 double\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n1 0 1\n1 1 1\n0 1 1\n2 0 0\n2 1 0\n2 0 1\n2 1 1\n";
+  const std::string v =
+      tmp.write("a.vtk", "# vtk DataFile Version 5.1\nx\nASCII\nDATASET UNSTRUCTURED_GRID\n" + pts +
+                             "CELLS 4 20\nOFFSETS vtktypeint64\n0 8 16 20\nCONNECTIVITY vtktypeint64\n"
+                             "0 1 2 3 4 5 6 7\n1 8 2 9 5 10 6 11\n0 3 2 1\n"
+                             "CELL_TYPES 3\n12\n11\n9\nCELL_DATA 3\nFIELD FieldData 1\nCellEntityIds 1 3 int\n4 5 6\n");
   hex::HexMesh m = io::read_hex_mesh(v);
   REQUIRE(m.hexes.size() == 2);
   CHECK(m.hexes[1] == std::array<std::uint32_t, 8>{1, 8, 9, 2, 5, 10, 11, 6});
   CHECK(m.hex_group == std::vector<int>{4, 5});
   CHECK(positively_oriented(m));
   // MEDIT with comments, other sections and Dimension on its own line.
-  const std::string mesh = tmp.write("a.mesh",
-                                     "MeshVersionFormatted 1\n# comment\nDimension\n3\nVertices\n8\n0 0 0 1\n1 0 0 1\n1 1 0 1\n0 1 0 1\n"
-                                     "0 0 1 1\n1 0 1 1\n1 1 1 1\n0 1 1 1\nCorners\n1\n1\nEdges\n1\n1 2 0\nTetrahedra\n0\n"
-                                     "Hexahedra\n1\n1 2 3 4 5 6 7 8 0\nEnd\n");
+  const std::string mesh =
+      tmp.write("a.mesh",
+                "MeshVersionFormatted 1\n# comment\nDimension\n3\nVertices\n8\n0 0 0 1\n1 0 0 1\n1 1 0 1\n0 1 0 1\n"
+                "0 0 1 1\n1 0 1 1\n1 1 1 1\n0 1 1 1\nCorners\n1\n1\nEdges\n1\n1 2 0\nTetrahedra\n0\n"
+                "Hexahedra\n1\n1 2 3 4 5 6 7 8 0\nEnd\n");
   m = io::read_hex_mesh(mesh);
   CHECK(m.hexes.size() == 1);
   CHECK(m.hex_group.empty());
   // VTU with self-closing and skipped arrays, comments and single quotes.
-  const std::string vtu = tmp.write("a.vtu",
-                                    "<?xml version='1.0'?>\n<!-- made by hand -->\n<VTKFile type='UnstructuredGrid' version='1.0'>\n"
-                                    "<UnstructuredGrid><FieldData/><Piece NumberOfPoints='8' NumberOfCells='1'>\n"
-                                    "<PointData><DataArray type='Float32' Name='t' format='binary'>AAAA</DataArray></PointData>\n"
-                                    "<Points><DataArray type='Float32' NumberOfComponents='3' format='ascii'>0 0 0 1 0 0 1 1 0 0 1 0\n"
-                                    "0 0 1 1 0 1 1 1 1 0 1 1</DataArray></Points>\n"
-                                    "<Cells><DataArray type='Int32' Name='offsets' format='ascii'>8</DataArray>\n"
-                                    "<DataArray type='Int32' Name='connectivity' format='ascii'>0 1 2 3 4 5 6 7</DataArray>\n"
-                                    "<DataArray type='UInt8' Name='types' format='ascii'>12</DataArray></Cells>\n"
-                                    "</Piece></UnstructuredGrid></VTKFile>\n");
+  const std::string vtu =
+      tmp.write("a.vtu",
+                "<?xml version='1.0'?>\n<!-- made by hand -->\n<VTKFile type='UnstructuredGrid' version='1.0'>\n"
+                "<UnstructuredGrid><FieldData/><Piece NumberOfPoints='8' NumberOfCells='1'>\n"
+                "<PointData><DataArray type='Float32' Name='t' format='binary'>AAAA</DataArray></PointData>\n"
+                "<Points><DataArray type='Float32' NumberOfComponents='3' format='ascii'>0 0 0 1 0 0 1 1 0 0 1 0\n"
+                "0 0 1 1 0 1 1 1 1 0 1 1</DataArray></Points>\n"
+                "<Cells><DataArray type='Int32' Name='offsets' format='ascii'>8</DataArray>\n"
+                "<DataArray type='Int32' Name='connectivity' format='ascii'>0 1 2 3 4 5 6 7</DataArray>\n"
+                "<DataArray type='UInt8' Name='types' format='ascii'>12</DataArray></Cells>\n"
+                "</Piece></UnstructuredGrid></VTKFile>\n");
   m = io::read_hex_mesh(vtu);
   CHECK(m.hexes.size() == 1);
   CHECK(positively_oriented(m));
@@ -658,54 +691,73 @@ TEST_CASE("hex readers: bad input names the file, the line and the problem") {
   // VTK legacy.
   const std::string vh = "# vtk DataFile Version 3.0\nx\nASCII\nDATASET UNSTRUCTURED_GRID\n";
   const std::string pts = "POINTS 8 double\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n1 0 1\n1 1 1\n0 1 1\n";
-  expect_hex_error(tmp.write("tet.vtk", vh + pts + "CELLS 1 5\n4 0 1 2 3\nCELL_TYPES 1\n10\n"), 15, "is a tetrahedron (10); a hex mesh may only hold hexahedra");
-  expect_hex_error(tmp.write("idx.vtk", vh + pts + "CELLS 1 9\n8 0 1 2 3 4 5 6 8\nCELL_TYPES 1\n12\n"), 15, "point index 8 is out of range");
-  expect_hex_error(tmp.write("cnt.vtk", vh + pts + "CELLS 1 9\n7 0 1 2 3 4 5 6\nCELL_TYPES 1\n12\n"), 15, "announced a list size of 9 but its cells hold 8");
-  expect_hex_error(tmp.write("nan.vtk", vh + "POINTS 8 double\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n1 0 1\n1 1 nan\n0 1 1\n"), 12, "NaN or infinite");
+  expect_hex_error(tmp.write("tet.vtk", vh + pts + "CELLS 1 5\n4 0 1 2 3\nCELL_TYPES 1\n10\n"), 15,
+                   "is a tetrahedron (10); a hex mesh may only hold hexahedra");
+  expect_hex_error(tmp.write("idx.vtk", vh + pts + "CELLS 1 9\n8 0 1 2 3 4 5 6 8\nCELL_TYPES 1\n12\n"), 15,
+                   "point index 8 is out of range");
+  expect_hex_error(tmp.write("cnt.vtk", vh + pts + "CELLS 1 9\n7 0 1 2 3 4 5 6\nCELL_TYPES 1\n12\n"), 15,
+                   "announced a list size of 9 but its cells hold 8");
+  expect_hex_error(tmp.write("nan.vtk", vh + "POINTS 8 double\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n1 0 1\n1 1 nan\n0 1 1\n"), 12,
+                   "NaN or infinite");
   expect_hex_error(tmp.write("trunc.vtk", vh + pts + "CELLS 2 18\n8 0 1 2 3 4 5 6 7\n"), 15, "file ends after 1 of the 2 cells");
-  expect_hex_error(tmp.write("poly.vtk", "# vtk DataFile Version 3.0\nx\nASCII\nDATASET POLYDATA\n" + pts), 4, "holds no hexahedra");
+  expect_hex_error(tmp.write("poly.vtk", "# vtk DataFile Version 3.0\nx\nASCII\nDATASET POLYDATA\n" + pts), 4,
+                   "holds no hexahedra");
   expect_hex_error(tmp.write("bin.vtk", "# vtk DataFile Version 3.0\nx\nBINARY\nDATASET UNSTRUCTURED_GRID\n"), 3, "binary VTK");
   expect_hex_error(tmp.write("none.vtk", vh + pts + "CELLS 1 5\n4 0 1 2 3\nCELL_TYPES 1\n9\n"), 0, "no hexahedra in the file");
   // VTU.
   auto vtu = [](const std::string& points, const std::string& conn, const std::string& offsets, const std::string& types,
                 const std::string& extra = "") {
-    return "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\">\n<UnstructuredGrid>\n<Piece NumberOfPoints=\"8\" NumberOfCells=\"1\">\n"
-           "<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n" + points +
-           "\n</DataArray>\n</Points>\n<Cells>\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n" + conn +
-           "\n</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n" + offsets +
-           "\n</DataArray>\n<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n" + types + "\n</DataArray>\n</Cells>\n" + extra +
-           "</Piece>\n</UnstructuredGrid>\n</VTKFile>\n";
+    return "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\">\n<UnstructuredGrid>\n<Piece NumberOfPoints=\"8\" "
+           "NumberOfCells=\"1\">\n"
+           "<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n" +
+           points + "\n</DataArray>\n</Points>\n<Cells>\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n" +
+           conn + "\n</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n" + offsets +
+           "\n</DataArray>\n<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n" + types + "\n</DataArray>\n</Cells>\n" +
+           extra + "</Piece>\n</UnstructuredGrid>\n</VTKFile>\n";
   };
   const std::string p8 = "0 0 0 1 0 0 1 1 0 0 1 0 0 0 1 1 0 1 1 1 1 0 1 1";
   CHECK(io::read_hex_mesh(tmp.write("ok.vtu", vtu(p8, "0 1 2 3 4 5 6 7", "8", "12"))).hexes.size() == 1);
   expect_hex_error(tmp.write("tet.vtu", vtu(p8, "0 1 2 3", "4", "10")), 17, "is a tetrahedron (10)");
   expect_hex_error(tmp.write("idx.vtu", vtu(p8, "0 1 2 3 4 5 6 9", "8", "12")), 17, "refers to point 9 but there are 8 points");
-  expect_hex_error(tmp.write("cnt.vtu", vtu("0 0 0 1 0 0", "0 1 2 3 4 5 6 7", "8", "12")), 4, "holds 6 numbers but NumberOfPoints=8 needs 24");
-  expect_hex_error(tmp.write("nan.vtu", vtu("0 0 0 1 0 0 1 1 0 0 1 0 0 0 1 1 0 1 1 1 1 0 nan 1", "0 1 2 3 4 5 6 7", "8", "12")), 4, "NaN or infinite");
+  expect_hex_error(tmp.write("cnt.vtu", vtu("0 0 0 1 0 0", "0 1 2 3 4 5 6 7", "8", "12")), 4,
+                   "holds 6 numbers but NumberOfPoints=8 needs 24");
+  expect_hex_error(tmp.write("nan.vtu", vtu("0 0 0 1 0 0 1 1 0 0 1 0 0 0 1 1 0 1 1 1 1 0 nan 1", "0 1 2 3 4 5 6 7", "8", "12")),
+                   4, "NaN or infinite");
   expect_hex_error(tmp.write("txt.vtu", vtu(p8, "0 1 2 three 4 5 6 7", "8", "12")), 12, "expected a number, found 'three'");
   const std::string whole = vtu(p8, "0 1 2 3 4 5 6 7", "8", "12");
-  expect_hex_error(tmp.write("trunc.vtu", whole.substr(0, whole.find("0 1 2 3 4 5 6 7") + 15)), 11, "file ends inside DataArray connectivity");
+  expect_hex_error(tmp.write("trunc.vtu", whole.substr(0, whole.find("0 1 2 3 4 5 6 7") + 15)), 11,
+                   "file ends inside DataArray connectivity");
   std::string bin = vtu(p8, "0 1 2 3 4 5 6 7", "8", "12");
   bin.replace(bin.find("format=\"ascii\""), 14, "format=\"binary\"");
   expect_hex_error(tmp.write("bin.vtu", bin), 6, "only ASCII VTU data arrays are supported");
-  expect_hex_error(tmp.write("app.vtu", vtu(p8, "0 1 2 3 4 5 6 7", "8", "12", "<AppendedData encoding=\"raw\">_\x01\x02</AppendedData>\n")), 21,
-                   "appended (binary) VTU data is not supported");
-  expect_hex_error(tmp.write("mis.vtu", vtu(p8, "0 1 2 3 4 5 6 7", "8", "12", "</Cells>\n")), 21, "closing tag </Cells> does not match");
+  expect_hex_error(
+      tmp.write("app.vtu", vtu(p8, "0 1 2 3 4 5 6 7", "8", "12", "<AppendedData encoding=\"raw\">_\x01\x02</AppendedData>\n")),
+      21, "appended (binary) VTU data is not supported");
+  expect_hex_error(tmp.write("mis.vtu", vtu(p8, "0 1 2 3 4 5 6 7", "8", "12", "</Cells>\n")), 21,
+                   "closing tag </Cells> does not match");
   // MSH.
   const std::string mh = "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n";
-  const std::string nodes = "$Nodes\n1 8 1 8\n3 1 0 8\n1\n2\n3\n4\n5\n6\n7\n8\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n1 0 1\n1 1 1\n0 1 1\n$EndNodes\n";
+  const std::string nodes =
+      "$Nodes\n1 8 1 8\n3 1 0 8\n1\n2\n3\n4\n5\n6\n7\n8\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n1 0 1\n1 1 1\n0 1 1\n$EndNodes\n";
   expect_hex_error(tmp.write("tet.msh", mh + nodes + "$Elements\n1 1 1 1\n3 1 4 1\n1 1 2 3 5\n$EndElements\n"), 27,
                    "element type 4 (4-node tetrahedron) is not a first-order hexahedron");
-  expect_hex_error(tmp.write("idx.msh", mh + nodes + "$Elements\n1 1 1 1\n3 1 5 1\n1 1 2 3 4 5 6 7 9\n$EndElements\n"), 27, "refers to node 9");
+  expect_hex_error(tmp.write("idx.msh", mh + nodes + "$Elements\n1 1 1 1\n3 1 5 1\n1 1 2 3 4 5 6 7 9\n$EndElements\n"), 27,
+                   "refers to node 9");
   expect_hex_error(tmp.write("cnt.msh", mh + nodes + "$Elements\n1 2 1 2\n3 1 5 2\n1 1 2 3 4 5 6 7 8\n$EndElements\n"), 28,
                    "expected an element tag, found '$EndElements'");
   expect_hex_error(tmp.write("bin.msh", "$MeshFormat\n4.1 1 8\n"), 2, "binary MSH files are not supported");
-  expect_hex_error(tmp.write("quad.msh", mh + nodes + "$Elements\n1 1 1 1\n2 1 3 1\n1 1 2 3 4\n$EndElements\n"), 0, "no hexahedra in the file");
+  expect_hex_error(tmp.write("quad.msh", mh + nodes + "$Elements\n1 1 1 1\n2 1 3 1\n1 1 2 3 4\n$EndElements\n"), 0,
+                   "no hexahedra in the file");
   // MEDIT.
-  const std::string md = "MeshVersionFormatted 2\nDimension 3\nVertices\n8\n0 0 0 0\n1 0 0 0\n1 1 0 0\n0 1 0 0\n0 0 1 0\n1 0 1 0\n1 1 1 0\n0 1 1 0\n";
-  expect_hex_error(tmp.write("tet.mesh", md + "Tetrahedra\n1\n1 2 3 5 0\nEnd\n"), 13, "1 Tetrahedra: a hex mesh may only hold Hexahedra");
-  expect_hex_error(tmp.write("idx.mesh", md + "Hexahedra\n1\n1 2 3 4 5 6 7 0 0\nEnd\n"), 15, "vertex index 0 is out of range: the vertices are numbered 1..8");
-  expect_hex_error(tmp.write("cnt.mesh", md + "Hexahedra\n2\n1 2 3 4 5 6 7 8 0\nEnd\n"), 16, "expected a hexahedron vertex index, found 'End'");
+  const std::string md =
+      "MeshVersionFormatted 2\nDimension 3\nVertices\n8\n0 0 0 0\n1 0 0 0\n1 1 0 0\n0 1 0 0\n0 0 1 0\n1 0 1 0\n1 1 1 0\n0 1 1 "
+      "0\n";
+  expect_hex_error(tmp.write("tet.mesh", md + "Tetrahedra\n1\n1 2 3 5 0\nEnd\n"), 13,
+                   "1 Tetrahedra: a hex mesh may only hold Hexahedra");
+  expect_hex_error(tmp.write("idx.mesh", md + "Hexahedra\n1\n1 2 3 4 5 6 7 0 0\nEnd\n"), 15,
+                   "vertex index 0 is out of range: the vertices are numbered 1..8");
+  expect_hex_error(tmp.write("cnt.mesh", md + "Hexahedra\n2\n1 2 3 4 5 6 7 8 0\nEnd\n"), 16,
+                   "expected a hexahedron vertex index, found 'End'");
   expect_hex_error(tmp.write("trunc.mesh", md + "Hexahedra\n2\n1 2 3 4 5 6 7 8 0\n"), 15, "file ends after 1 of the 2 Hexahedra");
   expect_hex_error(tmp.write("nan.mesh", "MeshVersionFormatted 2\nDimension 3\nVertices\n1\n0 nan 0 0\n"), 5, "NaN or infinite");
   expect_hex_error(tmp.write("dim.mesh", "MeshVersionFormatted 2\nDimension 2\n"), 2, "a hex mesh needs Dimension 3");

@@ -63,13 +63,11 @@ TEST_CASE("job errors name their JSON path") {
   CHECK(job_error_path("{\"components\": [{\"shape\": {\"type\": \"torus\"}}]}") == "/components/0/shape/type");
   CHECK(job_error_path("{\"components\": [{\"shape\": {\"type\": \"box\", \"cells\": [1, 0, 2]}}]}") ==
         "/components/0/shape/cells/1");
-  CHECK(job_error_path("{\"components\": [{\"shape\": {\"type\": \"box\", \"cells\": [1, 2]}}]}") ==
-        "/components/0/shape/cells");
+  CHECK(job_error_path("{\"components\": [{\"shape\": {\"type\": \"box\", \"cells\": [1, 2]}}]}") == "/components/0/shape/cells");
   CHECK(job_error_path("{\"components\": [{\"file\": \"a.obj\"}], \"density\": {\"type\": \"uniform\"}}") == "/density");
   CHECK(job_error_path("{\"components\": [{\"file\": \"a.obj\"}], \"density\": {\"type\": \"uniform\", \"size\": -1}}") ==
         "/density/size");
-  CHECK(job_error_path("{\"components\": [{\"file\": \"a.obj\"}], \"output\": {\"surface\": [\"stl\"]}}") ==
-        "/output/surface/0");
+  CHECK(job_error_path("{\"components\": [{\"file\": \"a.obj\"}], \"output\": {\"surface\": [\"stl\"]}}") == "/output/surface/0");
   CHECK(job_error_path("{\"components\": [{\"file\": \"a.obj\"}], \"output\": {\"report\": \"yes\"}}") == "/output/report");
   CHECK(job_error_path("{\"components\": [{\"name\": \"a\", \"file\": \"a.obj\"}, {\"name\": \"a\", \"file\": \"b.obj\"}]}") ==
         "/components/1/name");
@@ -88,9 +86,11 @@ TEST_CASE("relative component files resolve against the job's folder") {
 TEST_CASE("run_job writes surfaces and a report, byte-identical on a second run") {
   const fs::path dir = fresh_dir("determinism");
   io::write_obj((dir / "cyl.obj").string(), o_grid_cylinder(2, 1, 3));
-  const std::string text = "{\"name\": \"t\", \"components\": [{\"name\": \"c\", \"file\": \"cyl.obj\"},"
-                           " {\"name\": \"s\", \"shape\": {\"type\": \"sphere\", \"cells\": [3]}}],"
-                           " \"output\": {\"directory\": \"" + (dir / "out").string() + "\", \"surface\": [\"obj\"]}}";
+  const std::string text =
+      "{\"name\": \"t\", \"components\": [{\"name\": \"c\", \"file\": \"cyl.obj\"},"
+      " {\"name\": \"s\", \"shape\": {\"type\": \"sphere\", \"cells\": [3]}}],"
+      " \"output\": {\"directory\": \"" +
+      (dir / "out").string() + "\", \"surface\": [\"obj\"]}}";
   const io::Job job = io::parse_job(text, (dir / "job.json").string());
   const io::RunResult a = io::run_job(job);
   CHECK(a.components == 2);
@@ -110,8 +110,10 @@ TEST_CASE("bad input stops the job before anything is written") {
   const fs::path dir = fresh_dir("bad");
   io::write_obj((dir / "good.obj").string(), box_surface(1, 1, 1));
   std::ofstream(dir / "open.obj") << "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nf 1 2 4\nf 2 3 4\n";
-  const std::string text = "{\"components\": [{\"file\": \"good.obj\"}, {\"file\": \"open.obj\"}],"
-                           " \"output\": {\"directory\": \"" + (dir / "out").string() + "\"}}";
+  const std::string text =
+      "{\"components\": [{\"file\": \"good.obj\"}, {\"file\": \"open.obj\"}],"
+      " \"output\": {\"directory\": \"" +
+      (dir / "out").string() + "\"}}";
   const io::Job job = io::parse_job(text, (dir / "job.json").string());
   CHECK_THROWS_WITH_AS(io::run_job(job), doctest::Contains("open.obj"), InputError);
   CHECK_FALSE(fs::exists(dir / "out"));
@@ -121,10 +123,10 @@ TEST_CASE("a prescribed surface (stages.surface.modify false) must already be he
   const fs::path dir = fresh_dir("refused");
   std::ofstream(dir / "tet.obj") << "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 2 3 4\nf 3 1 4\n";
   auto job_for = [&](const std::string& file, bool modify) {
-    return io::parse_job("{\"components\": [{\"file\": \"" + file + "\"}], \"stages\": {\"surface\": {\"modify\": " +
-                             (modify ? "true" : "false") + "}, \"hex\": {\"enabled\": false}}, \"output\": {\"directory\": \"" +
-                             (dir / "out").string() + "\"}}",
-                         (dir / "job.json").string());
+    return io::parse_job(
+        "{\"components\": [{\"file\": \"" + file + "\"}], \"stages\": {\"surface\": {\"modify\": " + (modify ? "true" : "false") +
+            "}, \"hex\": {\"enabled\": false}}, \"output\": {\"directory\": \"" + (dir / "out").string() + "\"}}",
+        (dir / "job.json").string());
   };
   CHECK_THROWS_WITH_AS(io::run_job(job_for("tet.obj", false)), doctest::Contains("quads are required"), InputError);
   // With the surface stage allowed to change it, the triangles become 12 quads.
@@ -138,10 +140,11 @@ TEST_CASE("a prescribed surface (stages.surface.modify false) must already be he
 
 TEST_CASE("density fields in the job: groups and attractors, with their JSON paths in errors") {
   const std::string head = "{\"components\": [{\"file\": \"a.obj\"}], \"density\": ";
-  const io::Job ok = io::parse_job(head + "{\"type\": \"uniform\", \"size\": 0.5, \"groups\": {\"3\": 0.25},"
-                                          " \"attractors\": [{\"type\": \"point\", \"center\": [0, 0, 1], \"radius\": 0.1,"
-                                          " \"size\": 0.05, \"growth\": 1.3}, {\"type\": \"box\", \"min\": [0, 0, 0],"
-                                          " \"max\": [1, 1, 1], \"size\": 0.1}]}}",
+  const io::Job ok = io::parse_job(head +
+                                       "{\"type\": \"uniform\", \"size\": 0.5, \"groups\": {\"3\": 0.25},"
+                                       " \"attractors\": [{\"type\": \"point\", \"center\": [0, 0, 1], \"radius\": 0.1,"
+                                       " \"size\": 0.05, \"growth\": 1.3}, {\"type\": \"box\", \"min\": [0, 0, 0],"
+                                       " \"max\": [1, 1, 1], \"size\": 0.1}]}}",
                                    "");
   CHECK(ok.options.density.group_size.at(3) == 0.25);
   REQUIRE(ok.options.density.attractors.size() == 2);
@@ -184,7 +187,9 @@ TEST_CASE("the executable maps errors to exit codes and messages") {
   CHECK(r.exit_code == 2);
 }
 
-TEST_CASE("stages.hex pillow, pillow_retry_sj, split, valence_weight and sharp_angle reach the hex options; bad values name their path") {
+TEST_CASE(
+    "stages.hex pillow, pillow_retry_sj, split, valence_weight and sharp_angle reach the hex options; bad values name their "
+    "path") {
   const std::string head = R"({"components": [{"file": "a.obj"}], "stages": {"hex": )";
   const io::Job dflt = io::parse_job(head + "{}}}", "job.json");
   CHECK(dflt.options.hex.mesh.pillow == hex::PillowMode::automatic);
@@ -235,16 +240,19 @@ TEST_CASE("--set STAGE.KEY=VALUE overrides stage options as the job file's stage
     return std::string("<no error>");
   };
   CHECK(error_of("hex.pillow=sometimes").find("--set stages/hex/pillow") == 0);
-  CHECK(error_of("surface.cancel=both").find("--set stages/surface/cancel: must be \"collapse\", \"collapse_split\" or \"split\"") == 0);
+  CHECK(error_of("surface.cancel=both")
+            .find("--set stages/surface/cancel: must be \"collapse\", \"collapse_split\" or \"split\"") == 0);
   CHECK(io::Job{}.options.surface.cancel == pipeline::CancelMode::collapse);
   io::apply_stage_settings(job, {"surface.cancel=split"});
   CHECK(job.options.surface.cancel == pipeline::CancelMode::split);
-  CHECK(job_error_path(R"({"components": [{"file": "a.obj"}], "stages": {"surface": {"cancel": 1}}})") == "/stages/surface/cancel");
+  CHECK(job_error_path(R"({"components": [{"file": "a.obj"}], "stages": {"surface": {"cancel": 1}}})") ==
+        "/stages/surface/cancel");
   CHECK(error_of("surface.coarse=triple").find("--set stages/surface/coarse: must be \"auto\", \"split\" or \"pair\"") == 0);
   CHECK(io::Job{}.options.surface.coarse == pipeline::CoarseMode::automatic);
   io::apply_stage_settings(job, {"surface.coarse=pair"});
   CHECK(job.options.surface.coarse == pipeline::CoarseMode::pair);
-  CHECK(job_error_path(R"({"components": [{"file": "a.obj"}], "stages": {"surface": {"coarse": "both"}}})") == "/stages/surface/coarse");
+  CHECK(job_error_path(R"({"components": [{"file": "a.obj"}], "stages": {"surface": {"coarse": "both"}}})") ==
+        "/stages/surface/coarse");
   CHECK(error_of("surface.merge=yes").find("--set stages/surface/merge: expected true or false") == 0);
   CHECK(io::Job{}.options.surface.merge);
   io::apply_stage_settings(job, {"surface.merge=false"});
@@ -254,11 +262,13 @@ TEST_CASE("--set STAGE.KEY=VALUE overrides stage options as the job file's stage
   CHECK(io::Job{}.options.surface.uniform);
   io::apply_stage_settings(job, {"surface.uniform=false"});
   CHECK_FALSE(job.options.surface.uniform);
-  CHECK(job_error_path(R"({"components": [{"file": "a.obj"}], "stages": {"surface": {"uniform": "no"}}})") == "/stages/surface/uniform");
+  CHECK(job_error_path(R"({"components": [{"file": "a.obj"}], "stages": {"surface": {"uniform": "no"}}})") ==
+        "/stages/surface/uniform");
   CHECK(io::Job{}.options.surface.coarsen);
   io::apply_stage_settings(job, {"surface.coarsen=false"});
   CHECK_FALSE(job.options.surface.coarsen);
-  CHECK(job_error_path(R"({"components": [{"file": "a.obj"}], "stages": {"surface": {"coarsen": 1}}})") == "/stages/surface/coarsen");
+  CHECK(job_error_path(R"({"components": [{"file": "a.obj"}], "stages": {"surface": {"coarsen": 1}}})") ==
+        "/stages/surface/coarsen");
   CHECK(error_of("hex.untangle_rounds=abc").find("expected an integer") != std::string::npos);
   CHECK(error_of("surface.nope=1").find("--set stages/surface/nope: unknown key") == 0);
   CHECK(error_of("mesh.x=1").find("--set stages/mesh: unknown key") == 0);
@@ -271,8 +281,8 @@ TEST_CASE("--set STAGE.KEY=VALUE overrides stage options as the job file's stage
   CHECK(r.exit_code == 2);
   CHECK(r.err.find("--set stages/hex/pillow") != std::string::npos);
   // --set before the file: one value per --set, the file stays the positional.
-  r = run_binary("mesh --set hex.pillow=always --set hex.smooth=true " + std::string(HEXCYCLE_SOURCE_DIR) + "/models/cylinder.obj -o " +
-                 (dir / "c.vtk").string());
+  r = run_binary("mesh --set hex.pillow=always --set hex.smooth=true " + std::string(HEXCYCLE_SOURCE_DIR) +
+                 "/models/cylinder.obj -o " + (dir / "c.vtk").string());
   CHECK(r.exit_code == 0);
   CHECK(fs::exists(dir / "c.vtk"));
 }
@@ -374,9 +384,10 @@ TEST_CASE("stages.surface.sparsify merges coplanar faces of a refined quad input
   // none goes and it is quadrangulated as it is.
   auto run_tri = [&](const std::string& file, double size) {
     return io::run_job(io::parse_job("{\"components\": [{\"file\": \"" + std::string(HEXCYCLE_SOURCE_DIR) +
-                                         "/tests/data/surface/" + file + "\"}], \"density\": {\"type\": \"uniform\", \"size\": " +
-                                         std::to_string(size) + "}, \"stages\": {\"hex\": {\"enabled\": false}}, \"output\": " +
-                                         "{\"directory\": \"" + (dir / "tri").string() + "\", \"pictures\": false}}",
+                                         "/tests/data/surface/" + file +
+                                         "\"}], \"density\": {\"type\": \"uniform\", \"size\": " + std::to_string(size) +
+                                         "}, \"stages\": {\"hex\": {\"enabled\": false}}, \"output\": " + "{\"directory\": \"" +
+                                         (dir / "tri").string() + "\", \"pictures\": false}}",
                                      (dir / "job.json").string()))
         .report["components"][0];
   };
@@ -412,7 +423,8 @@ TEST_CASE("sparsify moves curved regions within the tolerance; refined points go
   CHECK(e["surface"]["sparsify"]["approximated"] == 0);
   CHECK_FALSE(e["surface"].contains("project"));
   CHECK(a["surface"]["sparsify"]["triangles"] < e["surface"]["sparsify"]["triangles"]);
-  CHECK(a["surface"]["edge_length_over_target"]["median"].get<double>() > e["surface"]["edge_length_over_target"]["median"].get<double>());
+  CHECK(a["surface"]["edge_length_over_target"]["median"].get<double>() >
+        e["surface"]["edge_length_over_target"]["median"].get<double>());
   CHECK(a["chords"]["self_intersecting"] == 0);
   CHECK_FALSE(a["surface"].contains("tolerance_alt"));
   // With sparsify_tolerance_alt 0.4 (the default since session 20) the stage runs once more with
@@ -482,7 +494,8 @@ TEST_CASE("sparsify moves curved regions within the tolerance; refined points go
   CHECK(g["surface"]["project"]["min_corner_sine"].get<double>() > 0);
   CHECK(job_error_path(R"({"components": [{"file": "a.obj"}], "stages": {"surface": {"smooth_sweeps": 1.5}}})") ==
         "/stages/surface/smooth_sweeps");
-  const nlohmann::json f = run(0.1, R"({"sparsify_tolerance": 0.5, "smooth_sweeps": 0, "sparsify_tolerance_alt": 0, "remesh_alt": []})");
+  const nlohmann::json f =
+      run(0.1, R"({"sparsify_tolerance": 0.5, "smooth_sweeps": 0, "sparsify_tolerance_alt": 0, "remesh_alt": []})");
   CHECK(f["surface"]["sparsify"]["approximated"] == 0);
   CHECK(f["surface"]["sparsify"]["approximation_refused"].get<std::string>().find("folded") != std::string::npos);
   CHECK_FALSE(f["surface"].contains("project"));
@@ -502,10 +515,11 @@ TEST_CASE("density type input: the input's own edge lengths times a scale; a qua
 
   const fs::path dir = fresh_dir("input_density");
   const std::string boss = std::string(HEXCYCLE_SOURCE_DIR) + "/tests/data/surface/boss_quad.obj";
-  const io::RunResult r = io::run_job(io::parse_job(
-      "{\"components\": [{\"file\": \"" + boss + "\"}], \"density\": {\"type\": \"input\"}, \"stages\": "
-      "{\"hex\": {\"enabled\": false}}, \"output\": {\"directory\": \"" + (dir / "out").string() + "\", \"pictures\": false}}",
-      (dir / "job.json").string()));
+  const io::RunResult r = io::run_job(io::parse_job("{\"components\": [{\"file\": \"" + boss +
+                                                        "\"}], \"density\": {\"type\": \"input\"}, \"stages\": "
+                                                        "{\"hex\": {\"enabled\": false}}, \"output\": {\"directory\": \"" +
+                                                        (dir / "out").string() + "\", \"pictures\": false}}",
+                                                    (dir / "job.json").string()));
   const nlohmann::json c = r.report["components"][0];
   CHECK(c["surface"]["sparsify"]["used"] == true);
   CHECK(c["chords"]["self_intersecting"] == 0);
@@ -527,10 +541,12 @@ TEST_CASE("a cancelled surface kept at its density that fails to mesh gets a hin
   // starved: it fails in the hex stage, and the failure names the way that has a Lemma 5 scheme.
   const fs::path dir = fresh_dir("hint");
   io::write_obj((dir / "radial.obj").string(), test::random_radial_sphere(2, 1));
-  const std::string common = "\"stages\": {\"hex\": {\"max_backtracks\": 0, \"search_checks\": 0, \"lookahead_checks\": 0,"
-                             " \"split\": \"never\", \"pillow\": \"never\"}}, \"output\": {\"directory\": \"" +
-                             (dir / "out").string() + "\", \"pictures\": false}}";
-  const io::RunResult r = io::run_job(io::parse_job("{\"components\": [{\"file\": \"radial.obj\"}], " + common, (dir / "job.json").string()));
+  const std::string common =
+      "\"stages\": {\"hex\": {\"max_backtracks\": 0, \"search_checks\": 0, \"lookahead_checks\": 0,"
+      " \"split\": \"never\", \"pillow\": \"never\"}}, \"output\": {\"directory\": \"" +
+      (dir / "out").string() + "\", \"pictures\": false}}";
+  const io::RunResult r =
+      io::run_job(io::parse_job("{\"components\": [{\"file\": \"radial.obj\"}], " + common, (dir / "job.json").string()));
   const nlohmann::json c = r.report["components"][0];
   REQUIRE(c["status"] == "failed");
   CHECK(c["surface"]["cancel"]["crossings_cancelled"].get<int>() > 0);
@@ -546,6 +562,7 @@ TEST_CASE("a cancelled surface kept at its density that fails to mesh gets a hin
   CHECK(c["surface"]["cancel"]["only_self_intersecting"] == false);
   // A surface that was not split gets no hint.
   io::write_obj((dir / "box.obj").string(), box_surface(1, 1, 1));
-  const io::RunResult b = io::run_job(io::parse_job("{\"components\": [{\"file\": \"box.obj\"}], " + common, (dir / "job.json").string()));
+  const io::RunResult b =
+      io::run_job(io::parse_job("{\"components\": [{\"file\": \"box.obj\"}], " + common, (dir / "job.json").string()));
   CHECK_FALSE(b.report["components"][0].contains("failure"));
 }

@@ -203,7 +203,9 @@ TEST_CASE("medium random instances verify") {
         INFO(v.message);
         CHECK(v.ok);
       }
-      formed += s.stats.blossoms_formed; exp += s.stats.blossoms_expanded; fb += s.stats.final_blossoms;
+      formed += s.stats.blossoms_formed;
+      exp += s.stats.blossoms_expanded;
+      fb += s.stats.final_blossoms;
     }
   }
   CHECK(feas > 400);
@@ -233,7 +235,10 @@ Solution solve_checked(const Problem& p, bool invariants = true) {
 // Successive shortest paths (Bellman-Ford) min-cost flow for bipartite b-matching: left nodes
 // supply b, right nodes demand b; unit-slope arcs per piece. Returns kNoSol if infeasible.
 std::int64_t bipartite_mcf(const Problem& p, const std::vector<bool>& left) {
-  struct Arc { int to; std::int64_t cap, cost; };
+  struct Arc {
+    int to;
+    std::int64_t cap, cost;
+  };
   const int n = static_cast<int>(p.num_nodes) + 2, s = n - 2, t = n - 1;
   std::vector<Arc> arcs;
   std::vector<std::vector<int>> adj(static_cast<std::size_t>(n));
@@ -335,8 +340,8 @@ std::vector<std::pair<std::uint32_t, std::uint32_t>> box_dual(int a, int b, int 
 
 // §3.2.1 refinement instance: lower 1, w |x - t| around target t, upper 2t + 2, a free loop per
 // node with upper = sum of incident uppers, b = that sum rounded up to even.
-Problem refinement(std::uint32_t nodes, const std::vector<std::pair<std::uint32_t, std::uint32_t>>& edges,
-                   std::mt19937& rng, std::vector<std::int64_t>& target, std::vector<std::int64_t>& weight) {
+Problem refinement(std::uint32_t nodes, const std::vector<std::pair<std::uint32_t, std::uint32_t>>& edges, std::mt19937& rng,
+                   std::vector<std::int64_t>& target, std::vector<std::int64_t>& weight) {
   Problem p;
   p.num_nodes = nodes;
   std::vector<std::int64_t> up(nodes, 0);
@@ -361,8 +366,8 @@ Problem refinement(std::uint32_t nodes, const std::vector<std::pair<std::uint32_
 
 // Independent check: only parities bind, so the optimum is a minimum-weight T-join (T = nodes
 // whose target degree has the wrong parity; each edge flips at cost w). Brute force.
-std::int64_t tjoin_brute(std::uint32_t nodes, const std::vector<std::pair<std::uint32_t, std::uint32_t>>& edges,
-                         const Problem& p, const std::vector<std::int64_t>& target, const std::vector<std::int64_t>& w) {
+std::int64_t tjoin_brute(std::uint32_t nodes, const std::vector<std::pair<std::uint32_t, std::uint32_t>>& edges, const Problem& p,
+                         const std::vector<std::int64_t>& target, const std::vector<std::int64_t>& w) {
   std::vector<int> odd(nodes, 0);
   for (std::size_t e = 0; e < edges.size(); ++e) {
     odd[edges[e].first] ^= static_cast<int>(target[e] & 1);
@@ -391,8 +396,13 @@ TEST_CASE("two triangles joined by a bridge force a blossom") {
   Problem p;
   p.num_nodes = 6;
   p.b.assign(6, 1);
-  p.edges = {plain(0, 1, 0, 1), plain(1, 2, 0, 1), plain(2, 0, 0, 1), plain(3, 4, 0, 1),
-             plain(4, 5, 0, 1), plain(5, 3, 0, 1), plain(2, 3, 0, 1, {{0, 0}, {1, 10}})};
+  p.edges = {plain(0, 1, 0, 1),
+             plain(1, 2, 0, 1),
+             plain(2, 0, 0, 1),
+             plain(3, 4, 0, 1),
+             plain(4, 5, 0, 1),
+             plain(5, 3, 0, 1),
+             plain(2, 3, 0, 1, {{0, 0}, {1, 10}})};
   const Solution s = solve_checked(p);
   REQUIRE(s.status == Status::Optimal);
   CHECK(s.cost == 10);
@@ -441,8 +451,8 @@ TEST_CASE("infeasibility is detected with a reason") {
   Problem tutte;  // even total, fractionally feasible, but two odd components hang off node 0
   tutte.num_nodes = 7;
   tutte.b.assign(7, 1);
-  tutte.edges = {plain(1, 2, 0, 1), plain(2, 3, 0, 1), plain(3, 1, 0, 1), plain(4, 5, 0, 1), plain(5, 6, 0, 1),
-                 plain(6, 4, 0, 1), plain(0, 1, 0, 1), plain(0, 4, 0, 1)};
+  tutte.edges = {plain(1, 2, 0, 1), plain(2, 3, 0, 1), plain(3, 1, 0, 1), plain(4, 5, 0, 1),
+                 plain(5, 6, 0, 1), plain(6, 4, 0, 1), plain(0, 1, 0, 1), plain(0, 4, 0, 1)};
   tutte.b[0] = 1;
   tutte.edges.push_back(plain(0, 0, 0, 1));
   tutte.b[0] = 2;  // 0 can take one unit from each side? No: a loop keeps parity; total 8 is even
@@ -496,8 +506,11 @@ TEST_CASE("bipartite instances agree with a simple min-cost flow") {
 
 TEST_CASE("refinement model on box surfaces: T-join brute force on small boxes, certificate up to 10^4 quads") {
   std::mt19937 rng(2024);
-  struct Box { int a, b, c; bool brute; };
-  const Box boxes[] = {{1, 1, 1, true}, {1, 1, 2, true}, {2, 2, 2, false}, {3, 4, 5, false},
+  struct Box {
+    int a, b, c;
+    bool brute;
+  };
+  const Box boxes[] = {{1, 1, 1, true},     {1, 1, 2, true},     {2, 2, 2, false},   {3, 4, 5, false},
                        {10, 10, 10, false}, {20, 20, 25, false}, {40, 40, 41, false}};
   for (const Box& bx : boxes) {
     std::uint32_t nodes = 0;

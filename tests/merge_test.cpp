@@ -77,7 +77,8 @@ void check_merge(const SurfaceMesh& in, const std::vector<char>& feature, const 
     std::map<std::pair<std::uint32_t, std::uint32_t>, char> flag;
     for (EdgeId e : out.edges()) {
       const HalfedgeId h = SurfaceMesh::halfedge(e);
-      flag[{std::min(out.from(h).idx(), out.to(h).idx()), std::max(out.from(h).idx(), out.to(h).idx())}] = r.feature_edge[e.idx()];
+      flag[{std::min(out.from(h).idx(), out.to(h).idx()), std::max(out.from(h).idx(), out.to(h).idx())}] =
+          r.feature_edge[e.idx()];
     }
     for (EdgeId e : in.edges()) {
       if (!feature[e.idx()]) continue;
@@ -98,7 +99,8 @@ void check_merge(const SurfaceMesh& in, const std::vector<char>& feature, const 
 }
 
 surface::SparsifyResult sparse_part(const std::string& name, double size) {
-  const SurfaceMesh in = test::build(test::read_test_obj(std::string(HEXCYCLE_SOURCE_DIR) + "/tests/data/surface/" + name + ".obj"));
+  const SurfaceMesh in =
+      test::build(test::read_test_obj(std::string(HEXCYCLE_SOURCE_DIR) + "/tests/data/surface/" + name + ".obj"));
   surface::SparsifyOptions so;
   so.target_size = [size](const Vec3&, int) { return size; };
   so.tolerance = 0.25;
@@ -242,7 +244,8 @@ TEST_CASE("sparse Gmsh parts: polygons split back while a chord crosses itself")
     const char* name;
     bool split_back;
   };
-  for (const Case& c : {Case{"boss_quad", true}, Case{"lblock_quad", false}, Case{"notch_tri", true}, Case{"chamfer_quad", true}}) {
+  for (const Case& c :
+       {Case{"boss_quad", true}, Case{"lblock_quad", false}, Case{"notch_tri", true}, Case{"chamfer_quad", true}}) {
     CAPTURE(c.name);
     const surface::SparsifyResult sr = sparse_part(c.name, 0.3);
     const surface::MergeResult r = surface::merge_coplanar(sr.mesh, sr.feature_edge);

@@ -6,16 +6,16 @@
 #include <set>
 #include <string>
 
+#include "core/chords.h"
 #include "core/errors.h"
 #include "core/shapes.h"
 #include "core/surface_mesh.h"
 #include "hex/complex.h"
 #include "hex/mesh_component.h"
-#include "core/chords.h"
 #include "hex/scheme.h"
 #include "io/model.h"
-#include "pipeline/coarse_candidates.h"
 #include "io/surface_io.h"
+#include "pipeline/coarse_candidates.h"
 #include "surface/cancel.h"
 #include "surface/quadrangulate.h"
 #include "surface/refine.h"
@@ -95,8 +95,8 @@ TEST_CASE("pillow_inner_surface: same connectivity, every vertex moved inward by
     h = h0;
     do {
       const HalfedgeId f = s.halfedge(s.face(h));
-      const Vec3 n = cross(s.position(s.to(s.next(f))) - s.position(s.from(f)),
-                           s.position(s.to(s.next(s.next(f)))) - s.position(s.to(f)));
+      const Vec3 n =
+          cross(s.position(s.to(s.next(f))) - s.position(s.from(f)), s.position(s.to(s.next(s.next(f)))) - s.position(s.to(f)));
       CHECK(dot(in.position(v) - s.position(v), n) < 0);
       h = s.rotate(h);
     } while (h != h0);
@@ -326,8 +326,7 @@ TEST_CASE("a smoothing failure gives the untangling's inverted corners, first an
   const std::size_t mid = why.find(after_first, at);
   REQUIRE(mid != std::string::npos);
   const std::size_t last = std::stoul(why.substr(mid + after_first.size()));
-  CHECK(why.find(" after round 12 (still falling: more rounds, stages.hex.untangle_rounds, may help)", mid) !=
-        std::string::npos);
+  CHECK(why.find(" after round 12 (still falling: more rounds, stages.hex.untangle_rounds, may help)", mid) != std::string::npos);
   CHECK(last < first);
   CHECK(last > 0);
 }

@@ -50,11 +50,11 @@ double angle_at(const Vec3& at, const Vec3& p, const Vec3& q) {
 SurfaceMesh jittered_icosahedron(unsigned seed) {
   const double g = (1 + std::sqrt(5.0)) / 2;
   PolyMesh p;
-  p.points = {{-1, g, 0}, {1, g, 0}, {-1, -g, 0}, {1, -g, 0}, {0, -1, g}, {0, 1, g},
-              {0, -1, -g}, {0, 1, -g}, {g, 0, -1}, {g, 0, 1}, {-g, 0, -1}, {-g, 0, 1}};
-  const std::uint32_t f[20][3] = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
+  p.points = {{-1, g, 0},  {1, g, 0},  {-1, -g, 0}, {1, -g, 0}, {0, -1, g},  {0, 1, g},
+              {0, -1, -g}, {0, 1, -g}, {g, 0, -1},  {g, 0, 1},  {-g, 0, -1}, {-g, 0, 1}};
+  const std::uint32_t f[20][3] = {{0, 11, 5},  {0, 5, 1},  {0, 1, 7},  {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
                                   {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
-                                  {3, 8, 9},  {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
+                                  {3, 8, 9},   {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
   for (const auto& t : f) p.add_face({t[0], t[1], t[2]});
   unsigned s = seed;
   const auto rnd = [&] {
@@ -141,7 +141,9 @@ TEST_CASE("pairing a triangulated box keeps every quad inside one face group and
   }
 }
 
-TEST_CASE("an octahedron: every edge is sharp, every region odd; the midpoints and the lanes still give a valid quad mesh on the faces") {
+TEST_CASE(
+    "an octahedron: every edge is sharp, every region odd; the midpoints and the lanes still give a valid quad mesh on the "
+    "faces") {
   PolyMesh p;
   p.points = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
   const std::uint32_t f[8][3] = {{0, 2, 4}, {2, 1, 4}, {1, 3, 4}, {3, 0, 4}, {2, 0, 5}, {1, 2, 5}, {3, 1, 5}, {0, 3, 5}};
@@ -265,4 +267,3 @@ TEST_CASE("pairs of coplanar triangles only: every quad of a paired cubed sphere
   REQUIRE(b.result.has_value());
   CHECK(a.result->mesh.to_poly().face_verts == b.result->mesh.to_poly().face_verts);
 }
-

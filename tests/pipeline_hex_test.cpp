@@ -13,8 +13,8 @@
 #include "io/job.h"
 #include "io/model.h"
 #include "io/run_job.h"
-#include "pipeline/options.h"
 #include "io/surface_io.h"
+#include "pipeline/options.h"
 #include "surface/project.h"
 
 #include "test_meshes.h"
@@ -39,7 +39,9 @@ io::ComponentOutcome run(const SurfaceMesh& m, const std::string& name, double s
 // A bundled Gmsh part, tests/data/surface/NAME.obj, loaded as the CLI loads it (io::load_model_file
 // orients and orders it like `hexcycle mesh`; the sparse triangulation depends on that order).
 SurfaceMesh gmsh_part(const std::string& name) {
-  return io::load_model_file(name, std::string(HEXCYCLE_SOURCE_DIR) + "/tests/data/surface/" + name + ".obj", {}).components.at(0).mesh;
+  return io::load_model_file(name, std::string(HEXCYCLE_SOURCE_DIR) + "/tests/data/surface/" + name + ".obj", {})
+      .components.at(0)
+      .mesh;
 }
 
 void check_meshed(const io::ComponentOutcome& r) {
@@ -167,9 +169,7 @@ TEST_CASE("sweep: random radial spheres, cancelled, meshed" * doctest::skip()) {
   CHECK(meshed >= 8);
 }
 
-TEST_CASE("Gmsh triangle ball (quadrangulated)") {
-  check_meshed(run(gmsh("ball_tri.obj"), "ball_tri", 0));
-}
+TEST_CASE("Gmsh triangle ball (quadrangulated)") { check_meshed(run(gmsh("ball_tri.obj"), "ball_tri", 0)); }
 
 TEST_CASE("Gmsh triangle parts (quadrangulated): L-block, notch, boss" * doctest::skip()) {
   for (const char* f : {"lblock_tri.obj", "notch_tri.obj", "boss_tri.obj"}) {
@@ -254,7 +254,8 @@ TEST_CASE("Gmsh triangle notch at 0.3: coplanar sparse triangles merged, the spl
   const double merged = s["edge_length_over_target"]["in_band"].get<double>();
   const double split = q.json["surface"]["edge_length_over_target"]["in_band"].get<double>();
   CHECK(merged > split + 0.1);
-  CHECK(s["edge_length_over_target"]["mean_abs_log"].get<double>() < q.json["surface"]["edge_length_over_target"]["mean_abs_log"].get<double>());
+  CHECK(s["edge_length_over_target"]["mean_abs_log"].get<double>() <
+        q.json["surface"]["edge_length_over_target"]["mean_abs_log"].get<double>());
 }
 
 // On a uniform field the chord-uniform refinement (one count per coarse chord, a grid in every
@@ -567,7 +568,8 @@ TEST_CASE("Gmsh quad L-block and boss, sparsified exactly, pairs of coplanar tri
 }
 
 TEST_CASE("Gmsh quad parts: sparsified (§3.4), refined, meshed" * doctest::skip()) {
-  for (const auto& [f, size] : {std::pair{"lblock_quad.obj", 0.2}, std::pair{"notch_quad.obj", 0.15}, std::pair{"boss_quad.obj", 0.15}}) {
+  for (const auto& [f, size] :
+       {std::pair{"lblock_quad.obj", 0.2}, std::pair{"notch_quad.obj", 0.15}, std::pair{"boss_quad.obj", 0.15}}) {
     CAPTURE(f);
     const io::ComponentOutcome r = run(gmsh(f), f, size);
     CHECK(r.json["surface"]["sparsify"]["used"] == true);

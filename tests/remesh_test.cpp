@@ -143,7 +143,9 @@ TEST_CASE("remeshing the sparse Gmsh triangle boss at 0.3: its circles coarsen, 
   const SurfaceMesh& m = s.mesh;
   check_closed(m);
   CHECK(st.corners == 8);  // the block's
-  const auto on_top_circle = [](const Vec3& p) { return std::abs(p.z - 1.1) < 1e-9 && std::abs(std::hypot(p.x - 1, p.y - 0.6) - 0.35) < 0.2; };
+  const auto on_top_circle = [](const Vec3& p) {
+    return std::abs(p.z - 1.1) < 1e-9 && std::abs(std::hypot(p.x - 1, p.y - 0.6) - 0.35) < 0.2;
+  };
   std::size_t before = 0, after = 0;
   for (VertexId v : sparse.vertices()) before += on_top_circle(sparse.position(v)) ? 1 : 0;
   for (VertexId v : m.vertices()) after += on_top_circle(m.position(v)) ? 1 : 0;
@@ -159,7 +161,8 @@ TEST_CASE("remeshing the sparse Gmsh triangle boss at 0.3: its circles coarsen, 
   for (FaceId f : m.faces()) {
     const std::vector<VertexId> v = m.face_vertices(f);
     const Vec3 a = m.position(v[0]), b = m.position(v[1]), c = m.position(v[2]);
-    for (const Vec3& x : {(a + b + c) / 3.0, (a + b) * 0.5, (b + c) * 0.5, (c + a) * 0.5}) worst = std::max(worst, off_input(s, x));
+    for (const Vec3& x : {(a + b + c) / 3.0, (a + b) * 0.5, (b + c) * 0.5, (c + a) * 0.5})
+      worst = std::max(worst, off_input(s, x));
   }
   CHECK(worst <= 0.25 * 0.3 + 1e-9);
   for (EdgeId e : m.edges()) {
@@ -173,7 +176,8 @@ TEST_CASE("remeshing the sparse Gmsh triangle boss at 0.3: its circles coarsen, 
 }
 
 TEST_CASE("remeshing the sparse Gmsh quad notch at 0.3: the thinnest triangles repaired at the end") {
-  const SurfaceMesh in = test::build(test::read_test_obj(std::string(HEXCYCLE_SOURCE_DIR) + "/tests/data/surface/notch_quad.obj"));
+  const SurfaceMesh in =
+      test::build(test::read_test_obj(std::string(HEXCYCLE_SOURCE_DIR) + "/tests/data/surface/notch_quad.obj"));
   surface::RemeshOptions ro;
   ro.length = 2.5;
   ro.repair_angle_deg = 0;

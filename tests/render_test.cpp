@@ -77,7 +77,8 @@ TEST_CASE("PNG encoding: signature, chunk layout, and an independent decoder giv
       if (y < 40) img.set(x, y, static_cast<std::uint8_t>(x), static_cast<std::uint8_t>(2 * y), static_cast<std::uint8_t>(x + y));
       else if (y < 50) {
         seed = seed * 1664525u + 1013904223u;
-        img.set(x, y, static_cast<std::uint8_t>(seed >> 24), static_cast<std::uint8_t>(seed >> 16), static_cast<std::uint8_t>(seed >> 8));
+        img.set(x, y, static_cast<std::uint8_t>(seed >> 24), static_cast<std::uint8_t>(seed >> 16),
+                static_cast<std::uint8_t>(seed >> 8));
       }
     }
   }

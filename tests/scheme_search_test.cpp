@@ -16,8 +16,8 @@
 #include "hex/elimination.h"
 #include "hex/scheme.h"
 #include "hex/scheme_search.h"
-#include "io/model.h"
 #include "io/job.h"
+#include "io/model.h"
 #include "pipeline/coarse_candidates.h"
 #include "surface/cancel.h"
 #include "surface/refine.h"
@@ -86,8 +86,8 @@ HexComplexStats build_with(const SurfaceMesh& m, const Scheme& scheme) {
 }  // namespace
 
 TEST_CASE("combinatorial search finds schemes on boxes, the cubed sphere and the O-grid cylinder") {
-  for (const PolyMesh& p : {box_surface(1, 1, 1), box_surface(1, 1, 2), box_surface(3, 2, 2), cubed_sphere(3),
-                            o_grid_cylinder(2, 2, 3)}) {
+  for (const PolyMesh& p :
+       {box_surface(1, 1, 1), box_surface(1, 1, 2), box_surface(3, 2, 2), cubed_sphere(3), o_grid_cylinder(2, 2, 3)}) {
     const SurfaceMesh m = test::build(p);
     const SearchResult r = search_scheme(m, {}, std::nullopt);
     REQUIRE_MESSAGE(r.scheme, r.failure);
@@ -305,7 +305,8 @@ TEST_CASE("peel_prefix: a bad prefix is refused") {
 }
 
 TEST_CASE("job key stages.hex.search_checks sets the combinatorial search budget") {
-  const std::string head = R"({"components": [{"shape": {"type": "box", "cells": [1, 1, 1], "size": [1, 1, 1]}}], "stages": {"hex": )";
+  const std::string head =
+      R"({"components": [{"shape": {"type": "box", "cells": [1, 1, 1], "size": [1, 1, 1]}}], "stages": {"hex": )";
   const io::Job j = io::parse_job(head + R"({"search_checks": 5000}}})", "job.json");
   const HexOptions o = j.options.hex.mesh;
   CHECK(o.scheme.search.max_checks == 5000);
@@ -327,8 +328,7 @@ TEST_CASE("peel: after the plain geometric search fails, the lookahead retry and
   // gives the order.
   SchemeOptions lookahead_only;
   lookahead_only.combinatorial = false;
-  CHECK_THROWS_WITH_AS(peel(m, lookahead_only, std::nullopt, "lookahead"), doctest::Contains("with the lookahead"),
-                       MeshingError);
+  CHECK_THROWS_WITH_AS(peel(m, lookahead_only, std::nullopt, "lookahead"), doctest::Contains("with the lookahead"), MeshingError);
   const PeelResult r = peel(m, {}, std::nullopt, "all");
   CHECK_FALSE(r.stats.lookahead_used);
   CHECK(r.stats.combinatorial_used);

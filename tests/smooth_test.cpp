@@ -126,9 +126,11 @@ Grid o_grid_cylinder(int n, int r, int layers, double height) {
     if (area < 0) std::swap(q[1], q[3]);
     quads.push_back(q);
   };
-  std::vector<std::vector<std::uint32_t>> inner(static_cast<std::size_t>(n + 1), std::vector<std::uint32_t>(static_cast<std::size_t>(n + 1)));
+  std::vector<std::vector<std::uint32_t>> inner(static_cast<std::size_t>(n + 1),
+                                                std::vector<std::uint32_t>(static_cast<std::size_t>(n + 1)));
   for (int i = 0; i <= n; ++i)
-    for (int j = 0; j <= n; ++j) inner[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)] = point(-a + 2 * a * i / n, -a + 2 * a * j / n);
+    for (int j = 0; j <= n; ++j)
+      inner[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)] = point(-a + 2 * a * i / n, -a + 2 * a * j / n);
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j) {
       const auto I = static_cast<std::size_t>(i), J = static_cast<std::size_t>(j);
@@ -607,6 +609,6 @@ TEST_CASE("phase 3 (scaled-Jacobian term) lifts the worst corner and keeps the m
   CHECK(rb.mean_sj_after >= ra.mean_sj_after - 0.01);
   CHECK(mesh_quality(b.mesh).max_condition < 2 * mesh_quality(a.mesh).max_condition);  // no collapsed edges
   CHECK(boundary_bit_identical(g, b.mesh));
-  MESSAGE("O-grid cylinder min SJ " << ra.min_sj_after << " -> " << rb.min_sj_after << ", mean " << ra.mean_sj_after
-                                    << " -> " << rb.mean_sj_after);
+  MESSAGE("O-grid cylinder min SJ " << ra.min_sj_after << " -> " << rb.min_sj_after << ", mean " << ra.mean_sj_after << " -> "
+                                    << rb.mean_sj_after);
 }

@@ -216,7 +216,8 @@ std::vector<HalfedgeId> chain(const SurfaceMesh& m, const std::vector<std::uint8
       if (!first.valid()) first = h;
     }
   std::vector<HalfedgeId> c;
-  for (HalfedgeId h = first; h.valid() && (c.empty() || h != first) && c.size() <= m.num_edges(); h = out[m.to(h).idx()]) c.push_back(h);
+  for (HalfedgeId h = first; h.valid() && (c.empty() || h != first) && c.size() <= m.num_edges(); h = out[m.to(h).idx()])
+    c.push_back(h);
   return c;
 }
 
@@ -342,7 +343,8 @@ TEST_CASE("split: find_separator re-cuts to avoid neighbouring equal labels") {
       ++runs;
     }
   }
-  MESSAGE("re-cuts for equal neighbours: " << recuts << "; separators still with equal neighbours: " << with_uturns << " of " << runs);
+  MESSAGE("re-cuts for equal neighbours: " << recuts << "; separators still with equal neighbours: " << with_uturns << " of "
+                                           << runs);
   CHECK(recuts >= 1);
   CHECK(with_uturns == 0);
 }
@@ -416,11 +418,13 @@ TEST_CASE("split: timing on 10^4 and 10^5-quad cubed spheres" * doctest::skip())
     const SplitParts s = split_along(m, chords, *sep);
     const auto t2 = std::chrono::steady_clock::now();
     const std::clock_t c2 = std::clock();
-    std::printf("split timing: %zu quads, |C| = %zu, sides %zu/%zu, disc %zu quads; find_separator %.3f s wall %.3f s cpu (%zu pairs, %zu flows %.3f s), split_along+checks %.3f s wall %.3f s cpu (CG %zu it)\n",
-                m.num_faces(), sep->cycle.size(), sep->faces[0], sep->faces[1], s.disc_quads,
-                std::chrono::duration<double>(t1 - t0).count(), double(c1 - c0) / CLOCKS_PER_SEC, stats.pairs_tried,
-                stats.flows, stats.flow_seconds, std::chrono::duration<double>(t2 - t1).count(), double(c2 - c1) / CLOCKS_PER_SEC,
-                s.harmonic_iterations);
+    std::printf(
+        "split timing: %zu quads, |C| = %zu, sides %zu/%zu, disc %zu quads; find_separator %.3f s wall %.3f s cpu (%zu pairs, "
+        "%zu flows %.3f s), split_along+checks %.3f s wall %.3f s cpu (CG %zu it)\n",
+        m.num_faces(), sep->cycle.size(), sep->faces[0], sep->faces[1], s.disc_quads,
+        std::chrono::duration<double>(t1 - t0).count(), double(c1 - c0) / CLOCKS_PER_SEC, stats.pairs_tried, stats.flows,
+        stats.flow_seconds, std::chrono::duration<double>(t2 - t1).count(), double(c2 - c1) / CLOCKS_PER_SEC,
+        s.harmonic_iterations);
   }
 }
 
@@ -571,7 +575,8 @@ TEST_CASE("split: the parts can be split again (recursion keeps every invariant)
       }
       level = std::move(next);
     }
-    MESSAGE(std::string(name) << ": " << quads << " quads, " << splits << " splits over 3 levels, " << level.size() << " parts at the last");
+    MESSAGE(std::string(name) << ": " << quads << " quads, " << splits << " splits over 3 levels, " << level.size()
+                              << " parts at the last");
     CHECK(splits >= 5);
   }
   SplitStats stats;
@@ -604,8 +609,8 @@ TEST_CASE("split parts: sheets that leave a disc edge in a single hex are flagge
     for (int k = 0; k < 2; ++k) {
       const std::vector<std::uint32_t>& g = parts.global[k];
       const SurfaceMesh part = renumber_part(parts.part[k], g).mesh;
-      const std::size_t original = static_cast<std::size_t>(
-          std::count_if(g.begin(), g.end(), [&](std::uint32_t x) { return x < m.num_vertices(); }));
+      const std::size_t original =
+          static_cast<std::size_t>(std::count_if(g.begin(), g.end(), [&](std::uint32_t x) { return x < m.num_vertices(); }));
       for (const bool penalty : {false, true}) {
         hex::SchemeOptions o;
         o.fixed_vertices = original;
@@ -655,7 +660,8 @@ TEST_CASE("split: random cycles with neighbouring equal labels (one or several U
       Separator& sep = *bond;
       std::size_t u = 0;
       for (std::size_t i = 0; i < sep.cycle.size(); ++i)
-        u += chords.edge_chord[SurfaceMesh::edge(sep.cycle[i]).idx()] == chords.edge_chord[SurfaceMesh::edge(sep.cycle[(i + 1) % sep.cycle.size()]).idx()];
+        u += chords.edge_chord[SurfaceMesh::edge(sep.cycle[i]).idx()] ==
+             chords.edge_chord[SurfaceMesh::edge(sep.cycle[(i + 1) % sep.cycle.size()]).idx()];
       if (u == 0) continue;
       const SplitParts s = split_along(m, chords, sep);
       check_split(m, sep, s);

@@ -3,17 +3,17 @@
 #include <map>
 #include <set>
 
+#include <fstream>
+#include <sstream>
 #include "core/chords.h"
 #include "core/errors.h"
 #include "core/shapes.h"
 #include "core/topology.h"
-#include <fstream>
-#include <sstream>
 
+#include "graded_instances.h"
 #include "surface/cancel.h"
 #include "surface/collapse.h"
 #include "surface/quadrangulate.h"
-#include "graded_instances.h"
 #include "test_meshes.h"
 
 using namespace hexcycle;
@@ -254,7 +254,8 @@ TEST_CASE("cancel: doubling only the self-intersecting chords (after collapses) 
   }
   for (const char* part : {"boss", "notch", "lblock", "chamfer"}) {
     CAPTURE(part);
-    const SurfaceMesh in = build(test::read_test_obj(std::string(HEXCYCLE_SOURCE_DIR) + "/tests/data/surface/" + part + "_quad.obj"));
+    const SurfaceMesh in =
+        build(test::read_test_obj(std::string(HEXCYCLE_SOURCE_DIR) + "/tests/data/surface/" + part + "_quad.obj"));
     const SurfaceMesh collapsed = collapse_self_crossings(in).mesh;
     REQUIRE(compute_chords(collapsed).self_intersecting() > 0);  // what the collapses leave
     check_selective_cancel(collapsed);
@@ -387,7 +388,7 @@ TEST_CASE("refine: path ends wrap around the end quad's centre; turns pass it on
     bool paths;
   };
   const SurfaceMesh meshes[] = {build(box_surface(3, 2, 2, 3, 2, 2)), build(cubed_sphere(3)), build(o_grid_cylinder(2, 1, 2))};
-  const Case cases[] = {{0, 9, true, 0.1, true}, {0, 8, true, 0.05, true}, {1, 5, true, 0.1, true},
+  const Case cases[] = {{0, 9, true, 0.1, true},  {0, 8, true, 0.05, true},    {1, 5, true, 0.1, true},
                         {2, 6, false, 0.1, true}, {1, 35, false, 0.05, false}, {0, 31, false, 0.1, false}};
   for (const Case& c : cases) {
     const SurfaceMesh& m = meshes[c.mesh];
@@ -608,9 +609,10 @@ TEST_CASE("decompose: a path with alternating turns is split into straight piece
 TEST_CASE("layout: a turning path laid out by hand is a refinement") {
   const SurfaceMesh m = build(box_surface(3, 3, 3, 3, 3, 3));
   for (int variant = 0; variant < 2; ++variant) {
-    const std::vector<FaceId> chain = variant == 0 ? std::vector<FaceId>{quad_at(m, 0.5, 0.5), quad_at(m, 1.5, 0.5), quad_at(m, 1.5, 1.5)}
-                                                   : std::vector<FaceId>{quad_at(m, 0.5, 0.5), quad_at(m, 1.5, 0.5), quad_at(m, 2.5, 0.5),
-                                                                         quad_at(m, 2.5, 1.5), quad_at(m, 2.5, 2.5)};
+    const std::vector<FaceId> chain = variant == 0
+                                          ? std::vector<FaceId>{quad_at(m, 0.5, 0.5), quad_at(m, 1.5, 0.5), quad_at(m, 1.5, 1.5)}
+                                          : std::vector<FaceId>{quad_at(m, 0.5, 0.5), quad_at(m, 1.5, 0.5), quad_at(m, 2.5, 0.5),
+                                                                quad_at(m, 2.5, 1.5), quad_at(m, 2.5, 2.5)};
     const std::vector<std::int64_t> x = chain_x(m, chain);
     detail::Decomposition d;
     detail::Curve c;
@@ -656,8 +658,8 @@ double point_segment_distance(const Vec3& p, const Vec3& a, const Vec3& b) {
 double point_triangle_distance(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
   const Vec3 n = normalized(cross(b - a, c - a));
   const Vec3 foot = p - n * dot(p - a, n);
-  const bool inside = dot(cross(b - a, foot - a), n) >= 0 && dot(cross(c - b, foot - b), n) >= 0 &&
-                      dot(cross(a - c, foot - c), n) >= 0;
+  const bool inside =
+      dot(cross(b - a, foot - a), n) >= 0 && dot(cross(c - b, foot - b), n) >= 0 && dot(cross(a - c, foot - c), n) >= 0;
   if (inside) return std::abs(dot(p - a, n));
   return std::min({point_segment_distance(p, a, b), point_segment_distance(p, b, c), point_segment_distance(p, c, a)});
 }
@@ -693,8 +695,10 @@ double smallest_angle_deg(const SurfaceMesh& m, FaceId f) {
   const std::vector<VertexId> v = m.face_vertices(f);
   double smallest = 180;
   for (std::size_t k = 0; k < v.size(); ++k) {
-    const Vec3 p = m.position(v[k]), e1 = m.position(v[(k + 1) % v.size()]) - p, e2 = m.position(v[(k + v.size() - 1) % v.size()]) - p;
-    smallest = std::min(smallest, std::acos(std::clamp(dot(e1, e2) / (norm(e1) * norm(e2)), -1.0, 1.0)) * 180 / 3.141592653589793);
+    const Vec3 p = m.position(v[k]), e1 = m.position(v[(k + 1) % v.size()]) - p,
+               e2 = m.position(v[(k + v.size() - 1) % v.size()]) - p;
+    smallest =
+        std::min(smallest, std::acos(std::clamp(dot(e1, e2) / (norm(e1) * norm(e2)), -1.0, 1.0)) * 180 / 3.141592653589793);
   }
   return smallest;
 }
@@ -774,7 +778,8 @@ TEST_CASE("sparsify: group boundaries are feature lines") {
   for (FaceId f : r.mesh.faces()) {
     if (r.mesh.group(f) != 7) continue;
     const std::vector<VertexId> vs = r.mesh.face_vertices(f);
-    group_area += 0.5 * norm(cross(r.mesh.position(vs[1]) - r.mesh.position(vs[0]), r.mesh.position(vs[2]) - r.mesh.position(vs[0])));
+    group_area +=
+        0.5 * norm(cross(r.mesh.position(vs[1]) - r.mesh.position(vs[0]), r.mesh.position(vs[2]) - r.mesh.position(vs[0])));
   }
   CHECK(group_area == doctest::Approx(0.5).epsilon(1e-12));
 }
@@ -1051,7 +1056,8 @@ TEST_CASE("project: refined points of an approximate coarse surface go back on t
     // Smoothing on the input: the points stay on it, those on feature lines stay put, no corner
     // gets worse than it was or 0.5, and the worst corner does not get worse.
     RefineResult sm = refine(coarse, uniform(h));
-    const ProjectStats ss = project_refinement(sm.mesh, sm.coarse_face, coarse, sm.subdivisions, split_on_input(coarse, r), r, 10);
+    const ProjectStats ss =
+        project_refinement(sm.mesh, sm.coarse_face, coarse, sm.subdivisions, split_on_input(coarse, r), r, 10);
     CHECK(ss.smoothing_moves > 0);
     CHECK(ss.folded_quads == 0);
     CHECK(ss.min_corner_before == doctest::Approx(st.min_corner_after));
@@ -1160,7 +1166,8 @@ TEST_CASE("quadrangulate: shaped triangles give their quads better angles at the
     // The triangles' own angles stay; the angles at the side midpoints and the centre improve.
     const auto [worst_p, mean_p] = added_corner_sine(qp, r.mesh.num_vertices());
     const auto [worst_s, mean_s] = added_corner_sine(qs, r.mesh.num_vertices());
-    MESSAGE(std::string(name), ": sine at added corners, smallest / mean: ", worst_p, " / ", mean_p, " (centroids), ", worst_s, " / ", mean_s, " (shaped)");
+    MESSAGE(std::string(name), ": sine at added corners, smallest / mean: ", worst_p, " / ", mean_p, " (centroids), ", worst_s,
+            " / ", mean_s, " (shaped)");
     CHECK(worst_s >= worst_p);
     CHECK(mean_s > mean_p);
   }
@@ -1207,8 +1214,8 @@ TEST_CASE("refine: on a uniform field the chord-uniform candidate is kept when i
   CHECK(u.stats.uniform_fit < u.stats.general_fit);
   CHECK(u.mesh.num_faces() < g.mesh.num_faces());
   CHECK(median_ratio(u.mesh, f) > median_ratio(g.mesh, f));
-  MESSAGE("general: " << g.mesh.num_faces() << " quads, median " << median_ratio(g.mesh, f) << "; chord-uniform: "
-                      << u.mesh.num_faces() << " quads, median " << median_ratio(u.mesh, f));
+  MESSAGE("general: " << g.mesh.num_faces() << " quads, median " << median_ratio(g.mesh, f)
+                      << "; chord-uniform: " << u.mesh.num_faces() << " quads, median " << median_ratio(u.mesh, f));
   // Still a refinement as refine guarantees it, with the Lemma 5 order over every refined chord.
   CHECK(check_refinement(coarse, u.mesh, u.subdivisions).empty());
   CHECK(find_straight_corner(coarse, u.mesh).empty());

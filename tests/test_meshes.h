@@ -1,13 +1,13 @@
 #pragma once
 // Small meshes built by hand for the tests.
 #include <array>
+#include <cmath>
 #include <fstream>
+#include <map>
+#include <numbers>
 #include <sstream>
 #include <stdexcept>
 #include <string>
-#include <cmath>
-#include <map>
-#include <numbers>
 
 #include "core/poly_mesh.h"
 #include "core/shapes.h"
@@ -194,7 +194,8 @@ inline PolyMesh random_radial_sphere(int n, unsigned seed) {
   std::map<std::pair<std::uint32_t, std::uint32_t>, std::uint32_t> tri_of;
   for (std::size_t t = 0; t < tris.size(); ++t)
     for (int i = 0; i < 3; ++i)
-      tri_of[{tris[t][static_cast<std::size_t>(i)], tris[t][static_cast<std::size_t>((i + 1) % 3)]}] = static_cast<std::uint32_t>(t);
+      tri_of[{tris[t][static_cast<std::size_t>(i)], tris[t][static_cast<std::size_t>((i + 1) % 3)]}] =
+          static_cast<std::uint32_t>(t);
   for (const auto& [edge, t] : tri_of) {
     if (edge.first > edge.second) continue;
     const std::uint32_t other = tri_of.at({edge.second, edge.first});

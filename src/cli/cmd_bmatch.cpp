@@ -2,8 +2,8 @@
 #include <iostream>
 #include <memory>
 
-#include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
+#include <nlohmann/json.hpp>
 
 #include "cli/commands.h"
 #include "io/bmatch_json.h"
@@ -18,14 +18,13 @@ void add_bmatch_command(CLI::App& root, std::vector<Command>& out) {
                    const io::BmatchInstance inst = io::read_bmatch(*path);
                    const matching::Solution s = matching::solve_bmatching(inst.problem);
                    const matching::Stats& st = s.stats;
-                   if (s.status == matching::Status::Infeasible)
-                     spdlog::info("bmatch: infeasible: {}", s.infeasibility_reason);
-                   spdlog::debug("bmatch: {} pieces, deficiency {} after jump-start, {} blossoms, {} dual updates, "
-                                 "{} augmentations, {:.3f} s (jump-start {:.3f} s, blossom {:.3f} s)",
-                                 st.pieces, st.deficient_after_jumpstart, st.blossoms_formed, st.dual_updates,
-                                 st.augmentations, st.seconds_total, st.seconds_jumpstart, st.seconds_blossom);
-                   if (inst.cost_scale != 1)
-                     spdlog::debug("bmatch: non-integer costs scaled by {} and rounded", inst.cost_scale);
+                   if (s.status == matching::Status::Infeasible) spdlog::info("bmatch: infeasible: {}", s.infeasibility_reason);
+                   spdlog::debug(
+                       "bmatch: {} pieces, deficiency {} after jump-start, {} blossoms, {} dual updates, "
+                       "{} augmentations, {:.3f} s (jump-start {:.3f} s, blossom {:.3f} s)",
+                       st.pieces, st.deficient_after_jumpstart, st.blossoms_formed, st.dual_updates, st.augmentations,
+                       st.seconds_total, st.seconds_jumpstart, st.seconds_blossom);
+                   if (inst.cost_scale != 1) spdlog::debug("bmatch: non-integer costs scaled by {} and rounded", inst.cost_scale);
                    std::cout << io::bmatch_solution_json(inst, s).dump() << '\n';
                    return 0;
                  }});

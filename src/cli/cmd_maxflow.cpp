@@ -1,8 +1,8 @@
 // `hexcycle maxflow FILE.max`: maximum flow of a DIMACS problem and its minimum cut.
 #include <iostream>
 
-#include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
+#include <nlohmann/json.hpp>
 
 #include "cli/commands.h"
 #include "io/dimacs.h"

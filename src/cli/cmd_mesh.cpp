@@ -1,14 +1,14 @@
-// `hexcycle mesh SURFACE [--size H | --input-density] [-o OUT] [--surface-out S] [--json] [--set K=V ...]`: the one-shot form of a
-// job for one model file (DESIGN.md), run by io::run_job as `hexcycle run` runs a job: the hex
-// meshes of every closed component go to OUT (.vtk .vtu .msh .mesh), the final quad surfaces to S
+// `hexcycle mesh SURFACE [--size H | --input-density] [-o OUT] [--surface-out S] [--json] [--set K=V ...]`: the one-shot form of
+// a job for one model file (DESIGN.md), run by io::run_job as `hexcycle run` runs a job: the hex meshes of every closed component
+// go to OUT (.vtk .vtu .msh .mesh), the final quad surfaces to S
 // (.obj .vtk), a JSON summary to stdout with --json. Exit 0 ok, 1 a component failed to mesh
 // (nothing is written then), 2 bad input or usage.
 #include <iostream>
 #include <memory>
 #include <optional>
 
-#include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
+#include <nlohmann/json.hpp>
 
 #include "cli/commands.h"
 #include "core/errors.h"
@@ -31,15 +31,16 @@ void add_mesh_command(CLI::App& root, std::vector<Command>& out) {
   auto args = std::make_shared<Args>();
   CLI::App* app = root.add_subcommand("mesh", "Hexahedral mesh of every closed component of one surface file");
   app->add_option("SURFACE", args->path, "Surface file (.obj .off .msh .vtk)")->required();
-  CLI::Option* size = app->add_option("--size", args->size,
-                                      "Uniform target edge length (omitted: keep the input density, only remove self-intersections)");
+  CLI::Option* size = app->add_option(
+      "--size", args->size, "Uniform target edge length (omitted: keep the input density, only remove self-intersections)");
   app->add_flag("--input-density", args->input_density,
                 "Refine to the input's own local edge length (sparsified first, so a Lemma 5 scheme exists)")
       ->excludes(size);
   app->add_option("-o,--output", args->output, "Hex mesh file (.vtk .vtu .msh .mesh)");
   app->add_option("--surface-out", args->surface_out, "Final quad surface (.obj .vtk)");
   app->add_flag("--json", args->json, "JSON summary on stdout");
-  app->add_option("--set", args->settings, "A stage option as in a job file, STAGE.KEY=VALUE (e.g. surface.sparsify=always); repeatable")
+  app->add_option("--set", args->settings,
+                  "A stage option as in a job file, STAGE.KEY=VALUE (e.g. surface.sparsify=always); repeatable")
       ->allow_extra_args(false);  // one setting per --set, so a file after it stays the positional
   out.push_back({app, [args]() {
                    if (args->size && !(*args->size > 0)) throw std::invalid_argument("--size must be a positive length");
@@ -51,8 +52,9 @@ void add_mesh_command(CLI::App& root, std::vector<Command>& out) {
                      const bool ok = hex_out ? (ext == ".vtk" || ext == ".vtu" || ext == ".msh" || ext == ".mesh")
                                              : (ext == ".obj" || ext == ".vtk");
                      if (!ok) {
-                       throw InputError(p, 0, "unknown extension '" + ext + "' (known: " +
-                                                  (hex_out ? ".vtk .vtu .msh .mesh" : ".obj .vtk") + ")");
+                       throw InputError(
+                           p, 0,
+                           "unknown extension '" + ext + "' (known: " + (hex_out ? ".vtk .vtu .msh .mesh" : ".obj .vtk") + ")");
                      }
                    }
                    // A job of one component file: its closed components meshed as `run` does, all

@@ -15,7 +15,8 @@ void add_render_command(CLI::App& root, std::vector<Command>& out) {
     std::vector<int> size;
   };
   auto args = std::make_shared<Args>();
-  CLI::App* app = root.add_subcommand("render", "Render a surface to PNG (with --chords: its dual cycles, self-intersecting ones in red)");
+  CLI::App* app =
+      root.add_subcommand("render", "Render a surface to PNG (with --chords: its dual cycles, self-intersecting ones in red)");
   app->add_option("SURFACE", args->input, "Surface file (.obj .off .msh .vtk)")->required();
   app->add_option("-o,--output", args->output, "Output picture (.png)")->required();
   app->add_flag("--chords", args->options.chords, "Draw the chords");

@@ -17,8 +17,7 @@ void add_shape_command(CLI::App& root, std::vector<Command>& out) {
   auto args = std::make_shared<Args>();
   CLI::App* app = root.add_subcommand("shape", "Write a built-in quad surface: box, sphere (cubed sphere), cylinder (O-grid)");
   app->add_option("NAME", args->params.name, "box | sphere | cylinder")->required();
-  app->add_option("-n,--cells", args->n,
-                  "Resolution: box NX NY NZ; sphere N; cylinder N RINGS LAYERS")->expected(1, 3);
+  app->add_option("-n,--cells", args->n, "Resolution: box NX NY NZ; sphere N; cylinder N RINGS LAYERS")->expected(1, 3);
   app->add_option("-s,--size", args->size, "Sizes: box SX SY SZ; sphere RADIUS; cylinder RADIUS HEIGHT")->expected(1, 3);
   app->add_option("-o,--output", args->output, "Output surface (.obj .vtk)")->required();
   out.push_back({app, [args]() {
@@ -33,9 +32,15 @@ void add_shape_command(CLI::App& root, std::vector<Command>& out) {
                      p.sz = s.size() > 1 ? s[1] : 2 * p.sx;
                    } else {
                      if (!n.empty()) p.nx = p.ny = p.nz = n[0];
-                     if (n.size() == 3) { p.ny = n[1]; p.nz = n[2]; }
+                     if (n.size() == 3) {
+                       p.ny = n[1];
+                       p.nz = n[2];
+                     }
                      if (!s.empty()) p.sx = p.sy = p.sz = s[0];
-                     if (s.size() == 3) { p.sy = s[1]; p.sz = s[2]; }
+                     if (s.size() == 3) {
+                       p.sy = s[1];
+                       p.sz = s[2];
+                     }
                    }
                    const PolyMesh mesh = make_shape(p);
                    io::write_surface(args->output, mesh);

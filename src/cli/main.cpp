@@ -3,10 +3,10 @@
 // 0 ok, 1 a component failed to mesh, 2 bad input or usage, 3 internal error (our bug).
 #include <iostream>
 
-#include <CLI/CLI.hpp>
-#include <nlohmann/json.hpp>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 #include "cli/commands.h"
 #include "core/errors.h"
@@ -42,10 +42,10 @@ int main(int argc, char** argv) {
   auto logger = spdlog::stderr_color_mt("hexcycle");
   spdlog::set_default_logger(logger);
   spdlog::set_pattern("[%l] %v");
-  spdlog::set_level(quiet ? spdlog::level::err
-                          : verbosity >= 2 ? spdlog::level::trace
-                          : verbosity == 1 ? spdlog::level::debug
-                                           : spdlog::level::info);
+  spdlog::set_level(quiet            ? spdlog::level::err
+                    : verbosity >= 2 ? spdlog::level::trace
+                    : verbosity == 1 ? spdlog::level::debug
+                                     : spdlog::level::info);
   try {
     for (const cli::Command& c : commands) {
       if (c.app->parsed()) return c.run();

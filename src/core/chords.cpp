@@ -58,9 +58,8 @@ ChordSet compute_chords(const SurfaceMesh& mesh) {
       pairs.push_back({std::min(a, b), std::max(a, b), 1});
     }
   }
-  std::sort(pairs.begin(), pairs.end(), [](const ChordCrossing& p, const ChordCrossing& q) {
-    return p.a != q.a ? p.a < q.a : p.b < q.b;
-  });
+  std::sort(pairs.begin(), pairs.end(),
+            [](const ChordCrossing& p, const ChordCrossing& q) { return p.a != q.a ? p.a < q.a : p.b < q.b; });
   for (const ChordCrossing& p : pairs) {
     if (!set.crossings.empty() && set.crossings.back().a == p.a && set.crossings.back().b == p.b) {
       ++set.crossings.back().count;

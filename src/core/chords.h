@@ -14,9 +14,9 @@ struct Chord {
   // crossed[i] (a halfedge of quads[i]) and leaves through next(next(crossed[i])), whose twin
   // is crossed[i+1]; crossed[0] is halfedge 0 of the chord's smallest edge.
   std::vector<HalfedgeId> crossed;
-  std::vector<FaceId> quads;  // quads[i] == face(crossed[i]); a quad passed twice appears twice
-  std::uint32_t self_crossings = 0;                 // number of quads passed twice
-  std::vector<FaceId> self_crossing_quads;          // those quads, ascending
+  std::vector<FaceId> quads;                // quads[i] == face(crossed[i]); a quad passed twice appears twice
+  std::uint32_t self_crossings = 0;         // number of quads passed twice
+  std::vector<FaceId> self_crossing_quads;  // those quads, ascending
   bool simple() const { return self_crossings == 0; }
   std::size_t length() const { return quads.size(); }
 };
@@ -27,10 +27,10 @@ struct ChordCrossing {
 };
 
 struct ChordSet {
-  std::vector<Chord> chords;                         // ordered by their smallest edge id
-  std::vector<std::uint32_t> edge_chord;             // chord through each edge
+  std::vector<Chord> chords;                              // ordered by their smallest edge id
+  std::vector<std::uint32_t> edge_chord;                  // chord through each edge
   std::vector<std::array<std::uint32_t, 2>> face_chords;  // chords through each quad: [through halfedge(f)'s pair, the other]
-  std::vector<ChordCrossing> crossings;              // distinct chord pairs that cross, sorted by (a, b)
+  std::vector<ChordCrossing> crossings;                   // distinct chord pairs that cross, sorted by (a, b)
   std::size_t self_intersecting() const;
 };
 

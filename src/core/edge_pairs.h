@@ -10,10 +10,10 @@
 namespace hexcycle {
 
 struct EdgePairs {
-  std::vector<std::uint32_t> side_face;  // face of each side
-  std::vector<std::uint32_t> side_from;  // source vertex of each side
-  std::vector<std::uint32_t> side_to;    // target vertex of each side
-  std::vector<std::uint32_t> side_group; // undirected edge (group) of each side
+  std::vector<std::uint32_t> side_face;   // face of each side
+  std::vector<std::uint32_t> side_from;   // source vertex of each side
+  std::vector<std::uint32_t> side_to;     // target vertex of each side
+  std::vector<std::uint32_t> side_group;  // undirected edge (group) of each side
   // Sides of group g: group_sides[group_start[g] .. group_start[g+1]). Groups are numbered by
   // their first side, sides within a group in ascending order.
   std::vector<std::uint32_t> group_start;

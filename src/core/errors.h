@@ -41,8 +41,7 @@ class FormatError : public std::runtime_error {
 // Bad job file: names the JSON path (for example "/components/0/size").
 class JobError : public std::runtime_error {
  public:
-  JobError(std::string path, const std::string& what)
-      : std::runtime_error(path + ": " + what), path_(std::move(path)) {}
+  JobError(std::string path, const std::string& what) : std::runtime_error(path + ": " + what), path_(std::move(path)) {}
   const std::string& path() const { return path_; }
 
  private:
@@ -85,7 +84,9 @@ class MeshingError : public std::runtime_error {
  public:
   MeshingError(std::string component, Stage stage, const std::string& why)
       : std::runtime_error("component '" + component + "', stage " + to_string(stage) + ": " + why),
-        component_(std::move(component)), stage_(stage), why_(why) {}
+        component_(std::move(component)),
+        stage_(stage),
+        why_(why) {}
   const std::string& component() const { return component_; }
   Stage stage() const { return stage_; }
   const char* stage_name() const { return to_string(stage_); }

@@ -36,9 +36,7 @@ std::string PolyMesh::face_label(std::size_t f) const {
   return s;
 }
 
-static std::size_t face_line_of(const PolyMesh& m, std::size_t f) {
-  return f < m.face_line.size() ? m.face_line[f] : 0;
-}
+static std::size_t face_line_of(const PolyMesh& m, std::size_t f) { return f < m.face_line.size() ? m.face_line[f] : 0; }
 
 void check_poly_mesh(const PolyMesh& mesh) {
   const std::size_t n = mesh.points.size();
@@ -172,8 +170,8 @@ OrientStats orient_outward(PolyMesh& mesh) {
             stack.push_back(g);
           } else if (state[g] != want) {
             throw FormatError("the surface containing " + mesh.face_label(f0) +
-                                  " is not orientable (orientation conflict at edge " + std::to_string(pairs.side_from[s]) +
-                                  "-" + std::to_string(pairs.side_to[s]) + ")",
+                                  " is not orientable (orientation conflict at edge " + std::to_string(pairs.side_from[s]) + "-" +
+                                  std::to_string(pairs.side_to[s]) + ")",
                               face_line_of(mesh, g));
           }
         }

@@ -15,8 +15,8 @@ struct PolyMesh {
   std::vector<Vec3> points;
   std::vector<std::uint32_t> face_start{0};  // face f has vertices face_verts[face_start[f] .. face_start[f+1])
   std::vector<std::uint32_t> face_verts;
-  std::vector<int> face_group;               // one per face; 0 when the format has no groups
-  std::vector<std::uint32_t> face_line;      // source line of each face, 0 when unknown
+  std::vector<int> face_group;                           // one per face; 0 when the format has no groups
+  std::vector<std::uint32_t> face_line;                  // source line of each face, 0 when unknown
   std::vector<std::pair<int, std::string>> group_names;  // optional names of groups, by tag
 
   std::size_t num_faces() const { return face_start.size() - 1; }

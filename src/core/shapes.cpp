@@ -37,7 +37,8 @@ PolyMesh box_surface(int nx, int ny, int nz, double sx, double sy, double sz) {
   PointTable pts(m);
   const std::uint64_t X = static_cast<std::uint64_t>(nx) + 1, Y = static_cast<std::uint64_t>(ny) + 1;
   auto id = [&](int i, int j, int k) {
-    const std::uint64_t key = (static_cast<std::uint64_t>(k) * Y + static_cast<std::uint64_t>(j)) * X + static_cast<std::uint64_t>(i);
+    const std::uint64_t key =
+        (static_cast<std::uint64_t>(k) * Y + static_cast<std::uint64_t>(j)) * X + static_cast<std::uint64_t>(i);
     return pts.get(key, Vec3{sx * i / nx, sy * j / ny, sz * k / nz});
   };
   // Each side: fixed axis `a` at index `at`, spanning axes b, c; emitted counter-clockwise seen
@@ -96,17 +97,27 @@ PolyMesh o_grid_cylinder(int n, int rings, int layers, double radius, double hei
   // Index i along the square's boundary loop → grid coordinates (a, b), counter-clockwise from (0, 0).
   auto loop_ab = [&](int i, int& a, int& b) {
     i %= loop;
-    if (i < n) { a = i; b = 0; }
-    else if (i < 2 * n) { a = n; b = i - n; }
-    else if (i < 3 * n) { a = 3 * n - i; b = n; }
-    else { a = 0; b = 4 * n - i; }
+    if (i < n) {
+      a = i;
+      b = 0;
+    } else if (i < 2 * n) {
+      a = n;
+      b = i - n;
+    } else if (i < 3 * n) {
+      a = 3 * n - i;
+      b = n;
+    } else {
+      a = 0;
+      b = 4 * n - i;
+    }
   };
   const std::uint64_t G = static_cast<std::uint64_t>(n + 1) * static_cast<std::uint64_t>(n + 1);
   const std::uint64_t R = static_cast<std::uint64_t>(rings) * static_cast<std::uint64_t>(loop);
   // Keys: cap c grid point (a, b); cap c ring j ≥ 1 point i; side layer l (0 < l < layers) point i.
   auto grid_pt = [&](int c, int a, int b) {
     const double z = c == 0 ? 0.0 : height;
-    const std::uint64_t key = static_cast<std::uint64_t>(c) * G + static_cast<std::uint64_t>(b) * (n + 1) + static_cast<std::uint64_t>(a);
+    const std::uint64_t key =
+        static_cast<std::uint64_t>(c) * G + static_cast<std::uint64_t>(b) * (n + 1) + static_cast<std::uint64_t>(a);
     return pts.get(key, Vec3{s * (-1 + 2.0 * a / n), s * (-1 + 2.0 * b / n), z});
   };
   auto ring_pt = [&](int c, int j, int i) {
@@ -124,7 +135,8 @@ PolyMesh o_grid_cylinder(int n, int rings, int layers, double radius, double hei
     const double t = static_cast<double>(j) / rings;
     Vec3 p = sq * (1 - t) + circ * t;
     p.z = c == 0 ? 0.0 : height;
-    const std::uint64_t key = 2 * G + static_cast<std::uint64_t>(c) * R + static_cast<std::uint64_t>(j - 1) * loop + static_cast<std::uint64_t>(i);
+    const std::uint64_t key =
+        2 * G + static_cast<std::uint64_t>(c) * R + static_cast<std::uint64_t>(j - 1) * loop + static_cast<std::uint64_t>(i);
     return pts.get(key, p);
   };
   auto side_pt = [&](int l, int i) {

@@ -29,8 +29,8 @@ std::vector<std::string> shape_names();
 // sizes; throws std::invalid_argument on an unknown name or a bad parameter.
 struct ShapeParams {
   std::string name = "box";
-  int nx = 2, ny = 2, nz = 2;    // box cells; sphere uses nx; cylinder: nx = n, ny = rings, nz = layers
-  double sx = 1, sy = 1, sz = 1; // box sizes; sphere radius sx; cylinder radius sx, height sz
+  int nx = 2, ny = 2, nz = 2;     // box cells; sphere uses nx; cylinder: nx = n, ny = rings, nz = layers
+  double sx = 1, sy = 1, sz = 1;  // box sizes; sphere radius sx; cylinder radius sx, height sz
 };
 PolyMesh make_shape(const ShapeParams& p);
 

@@ -34,8 +34,8 @@ SurfaceMesh SurfaceMesh::from_poly(const PolyMesh& poly) {
     }
     const std::uint32_t s1 = pairs.group_sides[pairs.group_start[g] + 1];
     if (pairs.side_from[s0] == pairs.side_from[s1]) {
-      throw FormatError(poly.face_label(pairs.side_face[s0]) + " and " + poly.face_label(pairs.side_face[s1]) +
-                            " traverse " + where + " in the same direction (inconsistent orientation)",
+      throw FormatError(poly.face_label(pairs.side_face[s0]) + " and " + poly.face_label(pairs.side_face[s1]) + " traverse " +
+                            where + " in the same direction (inconsistent orientation)",
                         line_of(poly, pairs.side_face[s1]));
     }
     side_he[s0] = static_cast<std::uint32_t>(2 * g);
@@ -174,7 +174,8 @@ void SurfaceMesh::validate() const {
     if (steps < 3) fail("a face has at least 3 sides", at);
   }
   for (HalfedgeId h : halfedges()) {
-    if (seen[h.idx()] == UINT32_MAX) fail("every halfedge lies on its face's boundary cycle", "halfedge " + std::to_string(h.idx()));
+    if (seen[h.idx()] == UINT32_MAX)
+      fail("every halfedge lies on its face's boundary cycle", "halfedge " + std::to_string(h.idx()));
   }
   // Vertex fans: every outgoing halfedge reached from halfedge(v), no vertex twice in a face.
   std::vector<std::uint32_t> out_count(nv, 0);

@@ -27,7 +27,10 @@ class IdRange {
    public:
     explicit Iterator(std::uint32_t i) : i_(i) {}
     IdT operator*() const { return IdT(i_); }
-    Iterator& operator++() { ++i_; return *this; }
+    Iterator& operator++() {
+      ++i_;
+      return *this;
+    }
     bool operator!=(const Iterator& o) const { return i_ != o.i_; }
     bool operator==(const Iterator& o) const { return i_ == o.i_; }
 

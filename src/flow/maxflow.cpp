@@ -28,9 +28,9 @@ namespace {
 
 // Residual graph in compressed form: residual arc 2i is input arc i, 2i+1 its reverse.
 struct Residual {
-  std::vector<std::uint32_t> head;      // per residual arc
-  std::vector<std::int64_t> cap;        // residual capacity per residual arc
-  std::vector<std::uint32_t> start;     // CSR: residual arcs out of node v
+  std::vector<std::uint32_t> head;   // per residual arc
+  std::vector<std::int64_t> cap;     // residual capacity per residual arc
+  std::vector<std::uint32_t> start;  // CSR: residual arcs out of node v
   std::vector<std::uint32_t> out;
 };
 

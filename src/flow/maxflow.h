@@ -19,15 +19,15 @@ struct FlowProblem {
 };
 
 struct FlowStats {
-  std::size_t phases = 0;          // breadth-first layerings
+  std::size_t phases = 0;  // breadth-first layerings
   std::size_t augmenting_paths = 0;
   double seconds = 0;
 };
 
 struct FlowResult {
   std::int64_t value = 0;
-  std::vector<std::int64_t> flow;      // per input arc
-  std::vector<char> source_side;       // per node: reachable from the source in the residual graph
+  std::vector<std::int64_t> flow;  // per input arc
+  std::vector<char> source_side;   // per node: reachable from the source in the residual graph
   FlowStats stats;
 };
 

@@ -102,7 +102,8 @@ HexComplexStats validate_hex_complex(const HexMesh& mesh, const SurfaceMesh& bou
   for (std::size_t c = 0; c < nc; ++c) {
     for (std::uint32_t s = 0; s < 6; ++s) {
       std::array<std::uint32_t, 4> v{};
-      for (int k = 0; k < 4; ++k) v[static_cast<std::size_t>(k)] = mesh.hexes[c][static_cast<std::size_t>(kHexFaces[s][static_cast<std::size_t>(k)])];
+      for (int k = 0; k < 4; ++k)
+        v[static_cast<std::size_t>(k)] = mesh.hexes[c][static_cast<std::size_t>(kHexFaces[s][static_cast<std::size_t>(k)])];
       faces.push_back(make_face(v, static_cast<std::uint32_t>(c), s));
     }
   }
@@ -151,22 +152,24 @@ HexComplexStats validate_hex_complex(const HexMesh& mesh, const SurfaceMesh& bou
   }
   std::sort(surf.begin(), surf.end(), [](const FaceRec& a, const FaceRec& b) { return a.key < b.key; });
   if (surf.size() != bfaces.size()) {
-    fail("boundary equals the surface", std::to_string(bfaces.size()) + " boundary faces for " + std::to_string(surf.size()) +
-                                            " surface quads");
+    fail("boundary equals the surface",
+         std::to_string(bfaces.size()) + " boundary faces for " + std::to_string(surf.size()) + " surface quads");
   }
   for (std::size_t k = 0; k < surf.size(); ++k) {
     if (surf[k].key != bfaces[k].key) {
-      fail("boundary equals the surface", "surface face " + std::to_string(surf[k].slot) + " is not a boundary face of the complex");
+      fail("boundary equals the surface",
+           "surface face " + std::to_string(surf[k].slot) + " is not a boundary face of the complex");
     }
     if (!same_cycle(surf[k], bfaces[k])) {
-      fail("hexes positively oriented", "surface face " + std::to_string(surf[k].slot) + " is traversed the other way by " +
-                                            cell_name(bfaces[k].cell));
+      fail("hexes positively oriented",
+           "surface face " + std::to_string(surf[k].slot) + " is traversed the other way by " + cell_name(bfaces[k].cell));
     }
   }
 
   const std::vector<EdgeHex> eh = edge_hexes(mesh);
   for (std::size_t i = 0; i < eh.size(); ++i) st.edges += i == 0 || eh[i].u != eh[i - 1].u || eh[i].v != eh[i - 1].v;
-  st.euler = static_cast<long>(st.vertices) - static_cast<long>(st.edges) + static_cast<long>(st.faces) - static_cast<long>(st.cells);
+  st.euler =
+      static_cast<long>(st.vertices) - static_cast<long>(st.edges) + static_cast<long>(st.faces) - static_cast<long>(st.cells);
   if (st.euler != 1) fail("Euler characteristic of a ball", "V - E + F - C = " + std::to_string(st.euler));
   return st;
 }

@@ -54,8 +54,8 @@ bool contains_sorted(const std::vector<T>& v, const T& x) {
 struct LocalStrip {
   std::vector<std::pair<VertexId, VertexId>> image;    // (a_i, b_i) sorted by a_i
   std::vector<std::pair<VertexId, VertexId>> members;  // (b_i, a_i) sorted
-  std::vector<FaceId> quads;                            // strip quads, sorted
-  std::vector<EdgeId> dropped;                          // crossed edges and A-side strip edges, sorted
+  std::vector<FaceId> quads;                           // strip quads, sorted
+  std::vector<EdgeId> dropped;                         // crossed edges and A-side strip edges, sorted
 
   VertexId img(VertexId v) const {
     auto it = std::lower_bound(image.begin(), image.end(), std::make_pair(v, VertexId(0u)));
@@ -167,8 +167,8 @@ Feasibility check_elimination(const SurfaceMesh& m, const Chord& chord, Side sid
       }
       if (k > 0 && ends[k].first == ends[k - 1].first) {
         return {Blocker::not_simple, "edges " + std::to_string(ends[k - 1].second.idx()) + " and " +
-                                         std::to_string(ends[k].second.idx()) + " would both join vertices " + vid(r) +
-                                         " and " + vid(ends[k].first)};
+                                         std::to_string(ends[k].second.idx()) + " would both join vertices " + vid(r) + " and " +
+                                         vid(ends[k].first)};
       }
     }
   }

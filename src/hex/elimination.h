@@ -114,10 +114,10 @@ ContractedSurface contract_with_origins(const SurfaceMesh& mesh, const std::vect
 PeelSurface make_peel_surface(const SurfaceMesh& mesh);
 
 struct Sheet {
-  PeelSurface next;                                  // the contracted surface
-  std::vector<std::array<std::uint32_t, 8>> hexes;   // one per quad of side A, VTK order, global ids
-  std::vector<Vec3> fresh_points;  // positions of the new global points first_global, first_global + 1, ...
-  std::size_t side_quads = 0;      // |A|
+  PeelSurface next;                                 // the contracted surface
+  std::vector<std::array<std::uint32_t, 8>> hexes;  // one per quad of side A, VTK order, global ids
+  std::vector<Vec3> fresh_points;                   // positions of the new global points first_global, first_global + 1, ...
+  std::size_t side_quads = 0;                       // |A|
 };
 
 // Eliminates `chord` with the sheet on `side` and builds the contracted surface as a new mesh.

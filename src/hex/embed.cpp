@@ -58,8 +58,8 @@ HarmonicStats harmonic_positions(HexMesh& mesh, const std::vector<char>& fixed, 
   for (std::size_t h = 0; h < mesh.hexes.size(); ++h) {
     for (std::uint32_t v : mesh.hexes[h]) {
       if (v >= np) {
-        throw std::invalid_argument("harmonic_positions: hex " + std::to_string(h) + " references point " +
-                                    std::to_string(v) + " of " + std::to_string(np));
+        throw std::invalid_argument("harmonic_positions: hex " + std::to_string(h) + " references point " + std::to_string(v) +
+                                    " of " + std::to_string(np));
       }
     }
     for (const auto& e : kHexEdges) {

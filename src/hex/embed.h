@@ -21,8 +21,8 @@ std::vector<Vec3> harmonic_extension(const std::vector<std::uint32_t>& start, co
                                      const std::vector<char>& fixed, std::vector<Vec3> values, int sweeps);
 
 struct HarmonicStats {
-  int iterations = 0;       // conjugate-gradient iterations (the three coordinates together)
-  double residual = 0;      // final relative residual (max over coordinates)
+  int iterations = 0;   // conjugate-gradient iterations (the three coordinates together)
+  double residual = 0;  // final relative residual (max over coordinates)
 };
 
 // Positions of the points with fixed[v] == 0 that minimise Σ over hex edges |x_u - x_v|² (the
@@ -40,7 +40,7 @@ enum class EmbedStart : std::uint8_t {
 const char* to_string(EmbedStart s);
 
 struct EmbedOptions {
-  bool smooth = true;     // run smooth_hex_mesh (false: keep the peeling positions)
+  bool smooth = true;          // run smooth_hex_mesh (false: keep the peeling positions)
   bool harmonic_start = true;  // a tangled peel embedding: also try the harmonic one (see below)
   SmoothOptions smoothing;
   // When the first start fails, the second is dropped after this many untangling rounds if it
@@ -49,8 +49,8 @@ struct EmbedOptions {
 };
 
 struct EmbedResult {
-  SmoothResult smoothing;   // of the start that was kept; default-constructed when smoothing was off
-  QualitySummary quality;   // of the final positions
+  SmoothResult smoothing;               // of the start that was kept; default-constructed when smoothing was off
+  QualitySummary quality;               // of the final positions
   EmbedStart start = EmbedStart::peel;  // the start the kept positions were smoothed from
   std::size_t peel_inverted = 0;        // inverted hexes of the peel embedding
   std::size_t harmonic_inverted = 0;    // of the harmonic one (0 when not computed)

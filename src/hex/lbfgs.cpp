@@ -70,9 +70,18 @@ struct Solver {
   LbfgsResult result;
 
   Solver(const LbfgsObjective& fn, std::span<double> xx, const LbfgsOptions& o)
-      : f(fn), opt(o), x(xx), n(xx.size()), g(n), d(n), xt(n), gt(n),
-        S(static_cast<std::size_t>(o.memory) * n), Y(static_cast<std::size_t>(o.memory) * n),
-        rho(static_cast<std::size_t>(o.memory)), alpha(static_cast<std::size_t>(o.memory)) {}
+      : f(fn),
+        opt(o),
+        x(xx),
+        n(xx.size()),
+        g(n),
+        d(n),
+        xt(n),
+        gt(n),
+        S(static_cast<std::size_t>(o.memory) * n),
+        Y(static_cast<std::size_t>(o.memory) * n),
+        rho(static_cast<std::size_t>(o.memory)),
+        alpha(static_cast<std::size_t>(o.memory)) {}
 
   std::span<double> s_of(int k) { return {S.data() + static_cast<std::size_t>(k) * n, n}; }
   std::span<double> y_of(int k) { return {Y.data() + static_cast<std::size_t>(k) * n, n}; }
@@ -154,8 +163,7 @@ struct Solver {
   }
 
   // Alg. 3.6: lo satisfies sufficient decrease and has the lowest f so far.
-  double zoom(double f0, double dphi0, double lo, double flo, double glo, double hi, double fhi, double ghi,
-              int budget) {
+  double zoom(double f0, double dphi0, double lo, double flo, double glo, double hi, double fhi, double ghi, int budget) {
     const double c2 = opt.wolfe_c2;
     while (budget-- > 0) {
       const double a = cubic_step(lo, flo, glo, hi, fhi, ghi);

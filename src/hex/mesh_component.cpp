@@ -68,13 +68,12 @@ std::size_t check_and_smooth(MeshComponentResult& out, const SurfaceMesh& surfac
   std::string trend;
   const std::vector<std::size_t>& ic = out.stats.smoothing.inverted_corners;
   if (!ic.empty()) {
-    trend = "; untangling: " + std::to_string(ic.front()) + " inverted corners after round 1, " +
-            std::to_string(ic.back()) + " after round " + std::to_string(ic.size());
+    trend = "; untangling: " + std::to_string(ic.front()) + " inverted corners after round 1, " + std::to_string(ic.back()) +
+            " after round " + std::to_string(ic.size());
     constexpr std::size_t kWindow = 10;
     if (ic.size() > kWindow) {
-      trend += ic.back() < ic[ic.size() - 1 - kWindow]
-                   ? " (still falling: more rounds, stages.hex.untangle_rounds, may help)"
-                   : " (not falling over the last " + std::to_string(kWindow) + " rounds)";
+      trend += ic.back() < ic[ic.size() - 1 - kWindow] ? " (still falling: more rounds, stages.hex.untangle_rounds, may help)"
+                                                       : " (not falling over the last " + std::to_string(kWindow) + " rounds)";
     }
   }
   throw MeshingError(options.component, Stage::hex_smoothing,
@@ -91,7 +90,6 @@ Scheme scheme_of(const std::vector<SchemeStep>& steps) {
   for (const SchemeStep& st : steps) s.order.push_back(st.chord);
   return s;
 }
-
 
 // The search and build counters of a peel (or of split parts) added to `st`.
 void add_stats(HexStats& st, const SchemeStats& p) {
@@ -192,7 +190,8 @@ std::vector<std::uint32_t> coarse_vertices(const PeelSurface& rest, const Scheme
     if (rotation < 0) throw broken("the neighbours of face " + std::to_string(f.idx()) + " are not its coarse quad's");
     for (std::size_t i = 0; i < 4; ++i) {
       const std::uint32_t v = m.from(h[i]).idx(), w = c.from(g[(i + static_cast<std::size_t>(rotation)) % 4]).idx();
-      if (to_coarse[v] != kUnset && to_coarse[v] != w) throw broken("vertex " + std::to_string(v) + " maps to two coarse vertices");
+      if (to_coarse[v] != kUnset && to_coarse[v] != w)
+        throw broken("vertex " + std::to_string(v) + " maps to two coarse vertices");
       to_coarse[v] = w;
     }
   }
@@ -213,8 +212,8 @@ std::vector<std::uint32_t> coarse_vertices(const PeelSurface& rest, const Scheme
 // complex depends on neither `s` nor `fixed` (its points are fixed as they are), so once it has
 // failed (st.lemma5_coarse_failed) the next call returns nullopt at once: under a pillow, or in
 // the pipeline's retry, it would repeat the same search.
-std::optional<PeelResult> glue_lemma5(const SurfaceMesh& s, std::size_t fixed, const HexOptions& options,
-                                      const Scheme& external, int depth, HexStats& st) {
+std::optional<PeelResult> glue_lemma5(const SurfaceMesh& s, std::size_t fixed, const HexOptions& options, const Scheme& external,
+                                      int depth, HexStats& st) {
   const bool by_coarse = external.coarse.num_faces() > 0;
   if (by_coarse && st.lemma5_coarse_failed) {
     spdlog::debug("{}: Lemma 5: not tried again (the coarse mesh found no complex before)", options.component);
@@ -228,8 +227,7 @@ std::optional<PeelResult> glue_lemma5(const SurfaceMesh& s, std::size_t fixed, c
   try {
     pre = peel_prefix(s, so, external, external.inserted, options.component);
   } catch (const MeshingError& e) {
-    spdlog::debug("{}: Lemma 5: the {} inserted curves could not be peeled: {}", options.component, external.inserted,
-                  e.why());
+    spdlog::debug("{}: Lemma 5: the {} inserted curves could not be peeled: {}", options.component, external.inserted, e.why());
     return std::nullopt;
   }
   add_stats(st, pre.complex.stats);
@@ -254,15 +252,15 @@ std::optional<PeelResult> glue_lemma5(const SurfaceMesh& s, std::size_t fixed, c
   }
   spdlog::debug("{}: Lemma 5: {} inserted curves peeled in {:.1f} s ({} hexes); the coarse surface left has {} quads",
                 options.component, external.inserted,
-                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
-                pre.complex.mesh.hexes.size(), coarse->num_faces());
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), pre.complex.mesh.hexes.size(),
+                coarse->num_faces());
   HexStats sub_stats;
   PeelResult sub;
   try {
     sub = build_complex(*coarse, rest_fixed, coarse->num_vertices(), options, std::nullopt, depth, sub_stats);
   } catch (const MeshingError& e) {
-    spdlog::debug("{}: Lemma 5: the coarse surface left ({} quads) failed: stage {}", options.component,
-                  coarse->num_faces(), e.stage_name());
+    spdlog::debug("{}: Lemma 5: the coarse surface left ({} quads) failed: stage {}", options.component, coarse->num_faces(),
+                  e.stage_name());
     st.lemma5_coarse_failed = st.lemma5_coarse_failed || by_coarse;
     return std::nullopt;
   }
@@ -327,9 +325,8 @@ std::optional<std::string> meet_outside_disc(const HexMesh& mesh, const std::siz
 // the disc and checked against `s`; nullopt when a part finds no scheme, the parts' complexes
 // meet outside the disc (meet_outside_disc) or the glued complex has an interior edge in fewer
 // than three hexes, or split_along finds the disc degenerate (DegenerateDisc). Throws as split_along otherwise.
-std::optional<PeelResult> split_complex(const SurfaceMesh& s, const ChordSet& chords, const Separator& sep,
-                                        std::size_t fixed, std::size_t original, const HexOptions& options, int depth,
-                                        HexStats& st) {
+std::optional<PeelResult> split_complex(const SurfaceMesh& s, const ChordSet& chords, const Separator& sep, std::size_t fixed,
+                                        std::size_t original, const HexOptions& options, int depth, HexStats& st) {
   SplitParts parts;
   try {
     parts = split_along(s, chords, sep);
@@ -370,8 +367,8 @@ std::optional<PeelResult> split_complex(const SurfaceMesh& s, const ChordSet& ch
   // Both parts may have left a disc edge in a single hex (scheme.h makes that a last resort):
   // the glued complex has no embedding, and the caller peels `s` whole.
   if (find_thin_interior_edge(out.mesh, s)) {
-    spdlog::debug("{}: split level {}: the glued parts leave an interior edge in fewer than three hexes",
-                  options.component, depth);
+    spdlog::debug("{}: split level {}: the glued parts leave an interior edge in fewer than three hexes", options.component,
+                  depth);
     ++st.splits_rejected;
     return std::nullopt;
   }
@@ -441,8 +438,7 @@ PeelResult build_complex(const SurfaceMesh& s, std::size_t fixed, std::size_t or
   so.search.max_checks >>= shift;
   so.search.max_states >>= shift;
   const bool may_split = options.split != SplitMode::never && depth < options.max_split_depth &&
-                         s.num_faces() >= options.min_split_faces &&
-                         !(external && options.scheme.mode == SchemeMode::external);
+                         s.num_faces() >= options.min_split_faces && !(external && options.scheme.mode == SchemeMode::external);
   auto peel_with = [&](const SchemeOptions& o) {
     const auto t0 = std::chrono::steady_clock::now();
     try {
@@ -450,11 +446,10 @@ PeelResult build_complex(const SurfaceMesh& s, std::size_t fixed, std::size_t or
       add_stats(st, p.stats);
       return p;
     } catch (const MeshingError& e) {
-      spdlog::debug("{}: split level {}: peel of {} quads ({}) failed after {:.1f} s", options.component, depth,
-                    s.num_faces(),
-                    o.combinatorial                ? "with the combinatorial search"
-                    : o.lookahead_max_faces > 0    ? "geometric and lookahead"
-                                                   : "geometric",
+      spdlog::debug("{}: split level {}: peel of {} quads ({}) failed after {:.1f} s", options.component, depth, s.num_faces(),
+                    o.combinatorial             ? "with the combinatorial search"
+                    : o.lookahead_max_faces > 0 ? "geometric and lookahead"
+                                                : "geometric",
                     std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
       throw;
     }
@@ -518,7 +513,9 @@ PeelResult build_complex(const SurfaceMesh& s, std::size_t fixed, std::size_t or
       }
       case ComplexStep::peel_geometric: r = try_peel(geometric); break;
       case ComplexStep::peel_cheap: r = try_peel(cheap); break;
-      case ComplexStep::split: if (!split_tried) r = try_split(true); break;
+      case ComplexStep::split:
+        if (!split_tried) r = try_split(true);
+        break;
       case ComplexStep::peel_last: return last_peel();
       case ComplexStep::peel_full: return peel_with(so);
     }
@@ -575,8 +572,8 @@ MeshComponentResult mesh_once(const SurfaceMesh& surface, const HexOptions& opti
   PeelResult p = build_complex(surface, surface.num_vertices(), surface.num_vertices(), options, external, 0, out.stats);
   splits = out.stats.splits;
   glued5 = out.stats.lemma5_glued;
-  const std::size_t pinned = static_cast<std::size_t>(
-      std::count_if(p.steps.begin(), p.steps.end(), [](const SchemeStep& s) { return s.pinned; }));
+  const std::size_t pinned =
+      static_cast<std::size_t>(std::count_if(p.steps.begin(), p.steps.end(), [](const SchemeStep& s) { return s.pinned; }));
   const Scheme found = scheme_of(p.steps);
   // A complex built from split parts is valid for any surface with the same connectivity, but
   // its order is not one of the surface's (the parts' steps name their own chords): `p` stays
@@ -605,8 +602,8 @@ MeshComponentResult mesh_once(const SurfaceMesh& surface, const HexOptions& opti
     if (reason.empty() && bad == 0) {
       if (options.pillow != PillowMode::automatic || !(out.quality.min_scaled_jacobian < options.pillow_retry_sj)) return out;
       char buf[128];
-      std::snprintf(buf, sizeof buf, "the smallest scaled Jacobian without it is %.3g (below %.3g)", out.quality.min_scaled_jacobian,
-                    options.pillow_retry_sj);
+      std::snprintf(buf, sizeof buf, "the smallest scaled Jacobian without it is %.3g (below %.3g)",
+                    out.quality.min_scaled_jacobian, options.pillow_retry_sj);
       reason = buf;
       out.stats.pillow_retry_min_sj = out.quality.min_scaled_jacobian;
       plain = out;

@@ -46,14 +46,14 @@ struct HexOptions {
   bool validate = true;  // run validate_hex_complex on the result (a failure is our bug)
   int group = 0;         // hex_group of every hex
   PillowMode pillow = PillowMode::automatic;
-  double pillow_depth = 0.3;  // inner copy's offset, in mean lengths of the vertex's edges
+  double pillow_depth = 0.3;     // inner copy's offset, in mean lengths of the vertex's edges
   double pillow_retry_sj = 0.1;  // automatic: see PillowMode (0: never for quality)
   SplitMode split = SplitMode::automatic;
-  double attractive_score = 0.5;    // a first elimination scoring this (scheme.h) needs no split
-  int max_split_depth = 3;          // splits of splits (up to 2^depth parts)
-  std::size_t min_split_faces = 48; // smaller surfaces are peeled whole
-  int split_candidates = 3;         // top-level separators tried, cheapest first, until one gives two parts
-                                    // with schemes (one below the top)
+  double attractive_score = 0.5;     // a first elimination scoring this (scheme.h) needs no split
+  int max_split_depth = 3;           // splits of splits (up to 2^depth parts)
+  std::size_t min_split_faces = 48;  // smaller surfaces are peeled whole
+  int split_candidates = 3;          // top-level separators tried, cheapest first, until one gives two parts
+                                     // with schemes (one below the top)
   SplitOptions split_options;
   bool lemma5_first = false;  // with a refinement's inserted curves (Scheme::inserted): the Lemma 5
                               // complex before any other attempt (the pipeline's retry when the first
@@ -66,17 +66,17 @@ struct HexStats {
   std::size_t hexes = 0, points = 0, interior_points = 0;
   bool external_scheme_used = false;
   bool combinatorial_search_used = false;  // the combinatorial search (scheme_search.h) gave the order
-  std::size_t splits = 0;   // §4 splits (each makes two parts of one surface)
-  std::size_t splits_rejected = 0;  // splits given up because the glued parts left an interior edge in
-                                    // fewer than three hexes (complex.h, find_thin_interior_edge)
-  double split_seconds = 0; // attractiveness tests, separators and disc meshes
-  bool pillowed = false;    // a pillow layer was inserted (sheet 0 of hex_sheet)
+  std::size_t splits = 0;                  // §4 splits (each makes two parts of one surface)
+  std::size_t splits_rejected = 0;         // splits given up because the glued parts left an interior edge in
+                                           // fewer than three hexes (complex.h, find_thin_interior_edge)
+  double split_seconds = 0;                // attractiveness tests, separators and disc meshes
+  bool pillowed = false;                   // a pillow layer was inserted (sheet 0 of hex_sheet)
   std::string pillow_reason;
-  std::string pillow_tried;  // automatic: a pillow layer tried for quality and not kept, and why
-  double pillow_retry_min_sj = 0;  // the smallest scaled Jacobian without the pillow when it was tried for quality
-  bool pillow_reused_split = false;  // the pillow's inner copy took the glued complex (split parts, Lemma 5; no new search)
-  bool lemma5_glued = false;  // the refinement's curves were peeled in reverse insertion order and a complex of
-                              // the coarse surface left glued on (Scheme::inserted)
+  std::string pillow_tried;           // automatic: a pillow layer tried for quality and not kept, and why
+  double pillow_retry_min_sj = 0;     // the smallest scaled Jacobian without the pillow when it was tried for quality
+  bool pillow_reused_split = false;   // the pillow's inner copy took the glued complex (split parts, Lemma 5; no new search)
+  bool lemma5_glued = false;          // the refinement's curves were peeled in reverse insertion order and a complex of
+                                      // the coarse surface left glued on (Scheme::inserted)
   bool lemma5_coarse_failed = false;  // the coarse mesh (Scheme::coarse) found no complex: the Lemma 5 way
                                       // is not tried again in this attempt, nor in a retry
   SmoothResult smoothing;

@@ -27,8 +27,8 @@ namespace hexcycle::hex {
 
 // For corner c of a VTK hexahedron, its three neighbours (e1, e2, e3) in right-handed order:
 // on a unit cube with VTK numbering, det[e1, e2, e3] = +1 at every corner.
-inline constexpr std::array<std::array<int, 3>, 8> kHexCornerNeighbours = {{
-    {1, 3, 4}, {2, 0, 5}, {3, 1, 6}, {0, 2, 7}, {7, 5, 0}, {4, 6, 1}, {5, 7, 2}, {6, 4, 3}}};
+inline constexpr std::array<std::array<int, 3>, 8> kHexCornerNeighbours = {
+    {{1, 3, 4}, {2, 0, 5}, {3, 1, 6}, {0, 2, 7}, {7, 5, 0}, {4, 6, 1}, {5, 7, 2}, {6, 4, 3}}};
 
 // Below this |det| of the unit-column corner matrix a corner counts as degenerate (-1).
 inline constexpr double kDegenerateScaledDet = 1e-12;
@@ -37,7 +37,7 @@ inline constexpr double kInfiniteCondition = 1e30;
 
 // Scaled Jacobian and condition number of one corner matrix [e1, e2, e3]. O(1), no throw.
 struct CornerQuality {
-  double scaled_jacobian = -1;         // det of unit columns, clamped to [-1, 1]; -1 if degenerate
+  double scaled_jacobian = -1;            // det of unit columns, clamped to [-1, 1]; -1 if degenerate
   double condition = kInfiniteCondition;  // ‖A‖_F ‖A⁻¹‖_F, or kInfiniteCondition if det <= tiny
   bool degenerate = true;
 };
@@ -45,12 +45,12 @@ CornerQuality corner_quality(const Vec3& e1, const Vec3& e2, const Vec3& e3);
 
 // Quality of one hex given its 8 corner positions in VTK order. O(1), no throw.
 struct HexQuality {
-  double scaled_jacobian = -1;  // paper: min over the 8 corners
-  double condition = kInfiniteCondition;  // paper: max over the 8 corners (cube = 3)
-  double verdict_scaled_jacobian = -1;    // Verdict: min over the 8 corners and the centre
+  double scaled_jacobian = -1;                    // paper: min over the 8 corners
+  double condition = kInfiniteCondition;          // paper: max over the 8 corners (cube = 3)
+  double verdict_scaled_jacobian = -1;            // Verdict: min over the 8 corners and the centre
   double verdict_condition = kInfiniteCondition;  // Verdict: max corner κ / 3 (cube = 1)
-  int worst_corner = 0;   // corner with the smallest scaled Jacobian (lowest index on ties)
-  bool degenerate = true;  // some corner is degenerate (a degenerate centre only sets verdict_*)
+  int worst_corner = 0;                           // corner with the smallest scaled Jacobian (lowest index on ties)
+  bool degenerate = true;                         // some corner is degenerate (a degenerate centre only sets verdict_*)
 };
 HexQuality hex_quality(const std::array<Vec3, 8>& p);
 
@@ -75,9 +75,9 @@ struct QualitySummary {
   double mean_scaled_jacobian = 1;
   double mean_condition = 3;
   double max_condition = 3;
-  std::size_t infinite_condition = 0;  // hexes with an inverted or degenerate corner
-  Histogram scaled_jacobian_histogram;  // 20 bins of width 0.1 over [-1, 1]
-  Histogram condition_histogram;        // paper κ: bins from 3 to kInfiniteCondition
+  std::size_t infinite_condition = 0;      // hexes with an inverted or degenerate corner
+  Histogram scaled_jacobian_histogram;     // 20 bins of width 0.1 over [-1, 1]
+  Histogram condition_histogram;           // paper κ: bins from 3 to kInfiniteCondition
   std::vector<std::uint32_t> worst_hexes;  // lowest paper scaled Jacobian first, ties by id
 
   // Verdict-compatible values (labelled separately in every report).

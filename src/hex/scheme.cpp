@@ -5,8 +5,8 @@
 #include <cmath>
 #include <deque>
 #include <numbers>
-#include <unordered_map>
 #include <stdexcept>
+#include <unordered_map>
 
 #include "core/chords.h"
 #include "core/errors.h"
@@ -28,12 +28,12 @@ struct Option {
   long bucket = 0;           // score in steps of 0.05
   double score = 0, alignment = 0;
   bool sharp = false;
-  bool folds = false;  // the new surface would fold back onto itself along the merged edges
-  bool pinned = false;  // a hex corner with all four points on the input surface would be flat or inverted
-  bool disc_single = false;  // an edge of a split's disc would end in a single hex (valence_deviation)
-  double valence = 0;   // valence_deviation
+  bool folds = false;         // the new surface would fold back onto itself along the merged edges
+  bool pinned = false;        // a hex corner with all four points on the input surface would be flat or inverted
+  bool disc_single = false;   // an edge of a split's disc would end in a single hex (valence_deviation)
+  double valence = 0;         // valence_deviation
   std::size_t side_size = 0;  // |A|, computed when the option's group is reached
-  int la_class = 0;  // lookahead attempt: 0 near the best lookahead, 1 below it (0 otherwise)
+  int la_class = 0;           // lookahead attempt: 0 near the best lookahead, 1 below it (0 otherwise)
 };
 
 // A corner pinned by the fixed boundary scoring below this can never become a good hex corner.
@@ -77,7 +77,7 @@ class Valences {
   }
 
  private:
-  std::unordered_map<std::uint64_t, int> count_;     // looked up only: its order reaches nothing
+  std::unordered_map<std::uint64_t, int> count_;  // looked up only: its order reaches nothing
   std::unordered_map<std::uint64_t, double> target_;
 };
 
@@ -130,8 +130,8 @@ struct Level {
 // so a corner that is flat or inverted there stays so. At walk vertex a with image b, the hex
 // of a face f of A around a has the corner (a; next in f, previous in f, b); it is valid when b
 // lies inside f's plane. 1 when there is no such corner. O(|C| · degree).
-double pinned_corner_sj(const PeelSurface& s, const Chord& ch, const std::vector<std::uint32_t>& mark, std::uint32_t c,
-                        Side side, std::size_t fixed) {
+double pinned_corner_sj(const PeelSurface& s, const Chord& ch, const std::vector<std::uint32_t>& mark, std::uint32_t c, Side side,
+                        std::size_t fixed) {
   const SurfaceMesh& m = s.mesh;
   double worst = 1;
   for (HalfedgeId hc : ch.crossed) {
@@ -267,8 +267,8 @@ std::optional<Option> next_feasible(Level& L, SchemeStats& st) {
         Option& o = L.options[k];
         o.side_size = side_faces(m, L.chords.chords[o.chord], o.side).faces.size();
       }
-      std::stable_sort(L.options.begin() + static_cast<std::ptrdiff_t>(L.cursor), L.options.begin() + static_cast<std::ptrdiff_t>(e),
-                       [](const Option& a, const Option& b) {
+      std::stable_sort(L.options.begin() + static_cast<std::ptrdiff_t>(L.cursor),
+                       L.options.begin() + static_cast<std::ptrdiff_t>(e), [](const Option& a, const Option& b) {
                          if (a.side_size != b.side_size) return a.side_size < b.side_size;
                          if (a.origin != b.origin) return a.origin < b.origin;
                          return a.side < b.side;
@@ -305,8 +305,8 @@ std::string dead_end_report(const Level& L, const SurfaceMesh& original, const C
          std::to_string(ch.length()) + ":";
     for (Side side : {Side::left, Side::right}) {
       const Feasibility f = check_elimination(m, ch, side);
-      s += std::string(" ") + side_name(side) + " side " + blocker_name(f.blocker) + (f.detail.empty() ? "" : " (" + f.detail + ")") +
-           (side == Side::left ? ";" : ".");
+      s += std::string(" ") + side_name(side) + " side " + blocker_name(f.blocker) +
+           (f.detail.empty() ? "" : " (" + f.detail + ")") + (side == Side::left ? ";" : ".");
     }
   }
   if (shown < L.chords.chords.size()) s += " ... and " + std::to_string(L.chords.chords.size() - shown) + " more chords";
@@ -330,8 +330,7 @@ SchemeStep step_of(const Option& o, const SurfaceMesh& surface, const ChordSet& 
 // classes if asked) and sorted. `input_vertices`: the peeled input's vertex count. O(scoring).
 // With prefix > 0 only the options of chords ranked below it are kept (peel_prefix).
 Level make_level(PeelSurface s, const ChordSet& original, const std::vector<int>& ext_rank, const SchemeOptions& opt,
-                 std::size_t input_vertices, const Valences& val, bool with_lookahead, SchemeStats& st,
-                 std::size_t prefix = 0) {
+                 std::size_t input_vertices, const Valences& val, bool with_lookahead, SchemeStats& st, std::size_t prefix = 0) {
   Level L;
   L.surface = std::move(s);
   L.chords = compute_chords(L.surface.mesh);
@@ -553,8 +552,8 @@ PrefixPeel peel_prefix(const SurfaceMesh& surface, const SchemeOptions& options,
   const std::size_t named = static_cast<std::size_t>(
       std::count_if(rank.begin(), rank.end(), [&](int r) { return static_cast<std::size_t>(r) < count; }));
   if (named != count) {
-    throw std::invalid_argument("peel_prefix: the first " + std::to_string(count) + " entries name " +
-                                std::to_string(named) + " different chords");
+    throw std::invalid_argument("peel_prefix: the first " + std::to_string(count) + " entries name " + std::to_string(named) +
+                                " different chords");
   }
   const auto t0 = Clock::now();
   Attempt a = run_search(surface, original, options, rank, false, count);

@@ -70,43 +70,43 @@ enum class SchemeMode : std::uint8_t {
 // Budget of the combinatorial search (scheme_search.h), the fallback when the geometric search
 // and the external order both fail.
 struct SearchOptions {
-  std::size_t max_states = 20000;      // states expanded in all descents together
-  std::size_t max_checks = 1000000;    // feasibility checks (the dominant cost) in all descents
-  std::size_t restarts = 12;           // descents after the first
+  std::size_t max_states = 20000;    // states expanded in all descents together
+  std::size_t max_checks = 1000000;  // feasibility checks (the dominant cost) in all descents
+  std::size_t restarts = 12;         // descents after the first
 };
 
 struct SchemeOptions {
   SchemeMode mode = SchemeMode::geometric;
-  double sharp_angle_deg = kSharpAngleDeg; // an edge is sharp when its two face normals differ by more
-  int max_backtracks = 200;     // total undone eliminations before giving up
-  int max_depth = 16;           // how many eliminations a backtrack can undo
-  int sweeps = 40;              // Jacobi sweeps of the initial embedding of each sheet
-  std::size_t lookahead_max_faces = 20000;  // then retry the geometric search with a lookahead
-                                            // (scheme.h) on surfaces up to this size (0: never)
+  double sharp_angle_deg = kSharpAngleDeg;     // an edge is sharp when its two face normals differ by more
+  int max_backtracks = 200;                    // total undone eliminations before giving up
+  int max_depth = 16;                          // how many eliminations a backtrack can undo
+  int sweeps = 40;                             // Jacobi sweeps of the initial embedding of each sheet
+  std::size_t lookahead_max_faces = 20000;     // then retry the geometric search with a lookahead
+                                               // (scheme.h) on surfaces up to this size (0: never)
   std::size_t lookahead_max_checks = 1000000;  // the retry gives up after this many feasibility
-                                            // checks (its lookaheads' included): a bound on its time
-  bool combinatorial = true;    // last, fall back on the combinatorial search (scheme_search.h)
-  double valence_weight = 1;    // weight of the valence term of the score (0: geometry only)
-  std::size_t fixed_vertices = SIZE_MAX;  // surface vertices with a smaller index are fixed points (the
-                                // input surface's), so the pinned-corner penalty applies to them; 0 for a
-                                // surface whose points may all move (the inner copy of a pillow layer),
-                                // a part's count of input vertices after a split (mesh_component.h)
-  std::size_t original_vertices = SIZE_MAX;  // surface vertices with this index or above lie inside a
-                                // split's disc (mesh_component.h): an option that leaves an edge with such
-                                // an end in a single hex is taken only as a last resort (scheme.cpp)
+                                               // checks (its lookaheads' included): a bound on its time
+  bool combinatorial = true;                   // last, fall back on the combinatorial search (scheme_search.h)
+  double valence_weight = 1;                   // weight of the valence term of the score (0: geometry only)
+  std::size_t fixed_vertices = SIZE_MAX;       // surface vertices with a smaller index are fixed points (the
+                                               // input surface's), so the pinned-corner penalty applies to them; 0 for a
+                                               // surface whose points may all move (the inner copy of a pillow layer),
+                                               // a part's count of input vertices after a split (mesh_component.h)
+  std::size_t original_vertices = SIZE_MAX;    // surface vertices with this index or above lie inside a
+                                               // split's disc (mesh_component.h): an option that leaves an edge with such
+                                               // an end in a single hex is taken only as a last resort (scheme.cpp)
   SearchOptions search;
 };
 
 struct SchemeStep {
-  ChordRef chord;                // the original chord eliminated
-  std::uint32_t side_face = 0;   // an original quad whose copy was on side A (got the sheet)
-  std::size_t sheet_hexes = 0;   // |A|
+  ChordRef chord;               // the original chord eliminated
+  std::uint32_t side_face = 0;  // an original quad whose copy was on side A (got the sheet)
+  std::size_t sheet_hexes = 0;  // |A|
   double score = 0;
-  bool sharp = false;            // L or R consisted of sharp edges
-  bool folds = false;            // predicted to fold the surface (taken as a last resort)
-  bool pinned = false;           // a corner with all four points on the input surface is flat or
-                                 // inverted (taken as a last resort; smoothing cannot repair it)
-  bool disc_single = false;      // an edge inside a split's disc ends in a single hex (last resort)
+  bool sharp = false;        // L or R consisted of sharp edges
+  bool folds = false;        // predicted to fold the surface (taken as a last resort)
+  bool pinned = false;       // a corner with all four points on the input surface is flat or
+                             // inverted (taken as a last resort; smoothing cannot repair it)
+  bool disc_single = false;  // an edge inside a split's disc ends in a single hex (last resort)
   double alignment = 0;
 };
 
@@ -117,13 +117,13 @@ struct SchemeStats {
   std::size_t backtracks = 0;
   std::size_t feasibility_checks = 0;
   std::size_t options_scored = 0;
-  bool external_used = false;  // the external scheme decided the order (mode or fallback)
+  bool external_used = false;       // the external scheme decided the order (mode or fallback)
   bool lookahead_used = false;      // the geometric search with the lookahead succeeded
   bool combinatorial_used = false;  // the combinatorial search's scheme decided the order
 };
 
 struct PeelResult {
-  HexMesh mesh;                       // points 0..n-1 are the surface's vertices; initial embedding
+  HexMesh mesh;                          // points 0..n-1 are the surface's vertices; initial embedding
   std::vector<std::uint32_t> hex_sheet;  // elimination step that emitted each hex (last: the final cube)
   std::vector<SchemeStep> steps;
   SchemeStats stats;

@@ -264,8 +264,8 @@ SearchResult search_scheme(const SurfaceMesh& surface, const SearchOptions& opti
     }
     if (out.stats.states >= options.max_states || out.stats.feasibility_checks >= options.max_checks) {
       out.failure = "search budget exhausted (" + std::to_string(out.stats.states) + " states, " +
-                    std::to_string(out.stats.feasibility_checks) + " feasibility checks, " +
-                    std::to_string(out.stats.restarts) + " descents)";
+                    std::to_string(out.stats.feasibility_checks) + " feasibility checks, " + std::to_string(out.stats.restarts) +
+                    " descents)";
       break;
     }
     budget = std::min(budget * 2, options.max_states - out.stats.states);
@@ -287,14 +287,16 @@ std::optional<std::string> check_scheme(const SurfaceMesh& surface, const Scheme
     if (s.mesh.num_faces() == 6) return std::nullopt;
     const ChordRef ref = scheme.order[k];
     const auto target = chord_of_edge(surface, original, ref);
-    if (!target) return "entry " + std::to_string(k) + " (" + std::to_string(ref.u) + "," + std::to_string(ref.v) + ") is not an edge";
+    if (!target)
+      return "entry " + std::to_string(k) + " (" + std::to_string(ref.u) + "," + std::to_string(ref.v) + ") is not an edge";
     const ChordSet cs = compute_chords(s.mesh);
     const Chord* found = nullptr;
     for (const Chord& c : cs.chords) {
       if (origin_of(s, original, c) == *target) found = &c;
     }
     if (!found) return "entry " + std::to_string(k) + " names a chord already eliminated";
-    if (cs.chords.size() <= 3) return "entry " + std::to_string(k) + ": only three chords remain but the surface is not a hexahedron's";
+    if (cs.chords.size() <= 3)
+      return "entry " + std::to_string(k) + ": only three chords remain but the surface is not a hexahedron's";
     if (!feasible_either(s.mesh, *found, st)) {
       return "entry " + std::to_string(k) + " (" + std::to_string(ref.u) + "," + std::to_string(ref.v) +
              "): the chord cannot be eliminated after the entries before it (neither side is feasible)";

@@ -85,8 +85,8 @@ double trilinear_volume(const std::array<Vec3, 8>& p) {
 // values may be anything). Writes e, ∂f/∂J and det per lane. Returns false, with e and dfdj
 // unset, when barrier is set and a selected lane has det <= 0.
 template <std::size_t L>
-[[gnu::always_inline]] inline bool corner_energies(const double (&j)[3][3][L], const bool (&sel)[L], double eps, double theta, bool barrier,
-                     double (&e)[L], double (&dfdj)[3][3][L], double (&det)[L]) {
+[[gnu::always_inline]] inline bool corner_energies(const double (&j)[3][3][L], const bool (&sel)[L], double eps, double theta,
+                                                   bool barrier, double (&e)[L], double (&dfdj)[3][3][L], double (&det)[L]) {
   double kc[3][3][L];  // cofactor columns: ∂det/∂j0 = j1×j2, ∂det/∂j1 = j2×j0, ∂det/∂j2 = j0×j1
   double tr[L];
   for (std::size_t c = 0; c < L; ++c) {
@@ -142,8 +142,7 @@ template <std::size_t L>
 
 }  // namespace
 
-double corner_energy(const double (&j)[3][3], double eps, double theta, bool barrier, double (&dfdj)[3][3],
-                     double& det) {
+double corner_energy(const double (&j)[3][3], double eps, double theta, bool barrier, double (&dfdj)[3][3], double& det) {
   double jl[3][3][1], dl[3][3][1], e[1], dt[1];
   const bool sel[1] = {true};
   for (std::size_t col = 0; col < 3; ++col)
@@ -202,9 +201,9 @@ struct HexLoop {
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
 __attribute__((target_clones("avx2", "default")))
 #endif
-HexLoop hex_loop(const std::array<std::uint32_t, 8>* hexes, const std::uint32_t* active, std::size_t nactive,
-                 const double* inv_size, const std::uint8_t* corner_mask, const double* pos, double* grad, double eps,
-                 double theta, bool barrier) {
+HexLoop
+hex_loop(const std::array<std::uint32_t, 8>* hexes, const std::uint32_t* active, std::size_t nactive, const double* inv_size,
+         const std::uint8_t* corner_mask, const double* pos, double* grad, double eps, double theta, bool barrier) {
   double energy = 0;
   double dmin = std::numeric_limits<double>::infinity();
   std::size_t ninv = 0;
@@ -294,9 +293,8 @@ struct Problem {
   // each hex axis, rescaled to the hex's reference volume s_h³. A rectangular box of any aspect
   // then has J = I at every corner, so the energy improves angles without forcing cubes.
   void set_box_references() {
-    constexpr std::size_t axis_edges[3][4][2] = {{{0, 1}, {3, 2}, {4, 5}, {7, 6}},
-                                                 {{0, 3}, {1, 2}, {4, 7}, {5, 6}},
-                                                 {{0, 4}, {1, 5}, {2, 6}, {3, 7}}};
+    constexpr std::size_t axis_edges[3][4][2] = {
+        {{0, 1}, {3, 2}, {4, 5}, {7, 6}}, {{0, 3}, {1, 2}, {4, 7}, {5, 6}}, {{0, 4}, {1, 5}, {2, 6}, {3, 7}}};
     for (std::size_t k = 0; k < active.size(); ++k) {
       const auto& hex = mesh.hexes[active[k]];
       double len[3];
@@ -401,8 +399,8 @@ void check_input(const HexMesh& mesh, const std::vector<char>& fixed, const Smoo
   for (std::size_t h = 0; h < mesh.hexes.size(); ++h) {
     for (std::uint32_t v : mesh.hexes[h]) {
       if (v >= mesh.points.size()) {
-        throw std::invalid_argument("smooth_hex_mesh: hex " + std::to_string(h) + " references point " +
-                                    std::to_string(v) + " of " + std::to_string(mesh.points.size()));
+        throw std::invalid_argument("smooth_hex_mesh: hex " + std::to_string(h) + " references point " + std::to_string(v) +
+                                    " of " + std::to_string(mesh.points.size()));
       }
       if (!is_finite(mesh.points[v])) {
         throw std::invalid_argument("smooth_hex_mesh: point " + std::to_string(v) + " has a non-finite coordinate");
@@ -540,7 +538,8 @@ SmoothResult smooth_hex_mesh(HexMesh& mesh, const std::vector<char>& fixed, cons
     for (std::size_t c = 0; c < 8; ++c) {
       const auto& nb = kHexCornerNeighbours[c];
       bool any = free_of[hex[c]] != kNotFree;
-      for (int k = 0; k < 3; ++k) any = any || free_of[hex[static_cast<std::size_t>(nb[static_cast<std::size_t>(k)])]] != kNotFree;
+      for (int k = 0; k < 3; ++k)
+        any = any || free_of[hex[static_cast<std::size_t>(nb[static_cast<std::size_t>(k)])]] != kNotFree;
       if (any) {
         mask |= 1u << c;
         continue;
@@ -577,9 +576,7 @@ SmoothResult smooth_hex_mesh(HexMesh& mesh, const std::vector<char>& fixed, cons
     for (std::size_t k = 0; k < 3; ++k) y[3 * f + k] = pb.pos[3 * pb.free_points[f] + k];
   const std::vector<double> y_input = y;
   const double ncorners = static_cast<double>(std::max<std::size_t>(pb.active_corners, 1));
-  const LbfgsObjective objective = [&pb](std::span<const double> x, std::span<double> grad) {
-    return pb.evaluate(x, grad);
-  };
+  const LbfgsObjective objective = [&pb](std::span<const double> x, std::span<double> grad) { return pb.evaluate(x, grad); };
 
   // Phase 1: untangling with the ε schedule of the paper (§ "Choice of ε").
   const auto t1 = Clock::now();

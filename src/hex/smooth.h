@@ -25,13 +25,13 @@
 namespace hexcycle::hex {
 
 struct SmoothOptions {
-  double theta = 0.5;               // weight of the volume term while untangling, in [0, 1)
-  double quality_theta = 0.2;       // weight of the volume term in the quality phase, in [0, 1)
-  int max_untangle_rounds = 60;     // outer ε rounds of phase 1
-  int untangle_iterations = 400;    // L-BFGS iterations per round
-  int quality_iterations = 300;     // L-BFGS iterations of phase 2 (0 = no quality phase)
-  int sj_iterations = 300;          // L-BFGS iterations of phase 3 (0 = none)
-  double sj_weight = 3.0;           // phase 3: weight of Σ 1/(corner scaled Jacobian) added to phase 2's energy
+  double theta = 0.5;             // weight of the volume term while untangling, in [0, 1)
+  double quality_theta = 0.2;     // weight of the volume term in the quality phase, in [0, 1)
+  int max_untangle_rounds = 60;   // outer ε rounds of phase 1
+  int untangle_iterations = 400;  // L-BFGS iterations per round
+  int quality_iterations = 300;   // L-BFGS iterations of phase 2 (0 = no quality phase)
+  int sj_iterations = 300;        // L-BFGS iterations of phase 3 (0 = none)
+  double sj_weight = 3.0;         // phase 3: weight of Σ 1/(corner scaled Jacobian) added to phase 2's energy
   int lbfgs_memory = 7;
   double gradient_tolerance = 1e-6;  // on max |∂E/∂x| in units of the mean edge length
   double relative_decrease = 1e-9;   // L-BFGS stop on relative energy decrease
@@ -39,7 +39,7 @@ struct SmoothOptions {
   bool stop_when_untangled = true;   // phase 1 ends at the first round without inverted corner
   bool anisotropic_quality = true;   // quality phase: reference boxes with the hexes' aspect
   int size_smoothing_passes = 5;     // smoothing of the per-hex reference size field
-  bool never_worsen = true;  // keep the input when it had no inverted hex and a higher min SJ
+  bool never_worsen = true;          // keep the input when it had no inverted hex and a higher min SJ
   // Giving up early: phase 1 stops after round abandon_round (> 0) when more than abandon_above
   // corners are still inverted, and the result says `abandoned` (smooth_interior uses it to drop a
   // second start that is far behind the first). 0: never.
@@ -53,29 +53,28 @@ struct SmoothResult {
   std::size_t active_hexes = 0;     // hexes with at least one free point
   std::size_t inverted_before = 0;  // hexes with scaled Jacobian <= 0
   std::size_t inverted_after = 0;
-  std::size_t fixed_inverted_corners = 0;  // inverted corners whose 4 points are all fixed
+  std::size_t fixed_inverted_corners = 0;       // inverted corners whose 4 points are all fixed
   std::vector<std::uint32_t> infeasible_hexes;  // hexes with such a corner (ascending; up to 10)
-  double min_sj_before = 1, min_sj_after = 1;    // paper scaled Jacobian (min over corners)
+  double min_sj_before = 1, min_sj_after = 1;   // paper scaled Jacobian (min over corners)
   double mean_sj_before = 1, mean_sj_after = 1;
   double energy_before = 0;  // mean corner energy at the start: ε = 0 if valid, else ε = 1
   double energy_after = 0;   // mean corner energy at the end: ε = 0 if valid, else final ε
   double final_epsilon = 0;
   std::vector<std::size_t> inverted_corners;  // after each phase-1 round: active corners with det J <= 0
   int untangle_rounds() const { return static_cast<int>(inverted_corners.size()); }
-  bool abandoned = false;                     // phase 1 stopped at options.abandon_round
+  bool abandoned = false;       // phase 1 stopped at options.abandon_round
   int untangle_iterations = 0;  // L-BFGS iterations, all rounds
   int quality_iterations = 0;
-  int sj_iterations = 0;        // phase 3
-  int evaluations = 0;          // energy + gradient evaluations
-  bool kept_input = false;      // never_worsen restored the input positions
+  int sj_iterations = 0;    // phase 3
+  int evaluations = 0;      // energy + gradient evaluations
+  bool kept_input = false;  // never_worsen restored the input positions
   double untangle_seconds = 0, quality_seconds = 0, seconds = 0;
   std::vector<std::uint32_t> worst_hexes;  // lowest scaled Jacobian first (up to 10)
 };
 
 // f_ε of one corner: j[col] is column col of J (the edge to neighbour col over s_h). Writes
 // ∂f/∂J (same layout) and det J; with barrier (ε = 0) returns +inf when det J <= 0. O(1).
-double corner_energy(const double (&j)[3][3], double eps, double theta, bool barrier, double (&dfdj)[3][3],
-                     double& det);
+double corner_energy(const double (&j)[3][3], double eps, double theta, bool barrier, double (&dfdj)[3][3], double& det);
 
 // Moves the points with fixed[v] == 0 that belong to some hex; all other points keep their
 // exact bits. With an inverted corner whose 4 points are all fixed, nothing moves (no valid

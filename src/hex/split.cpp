@@ -8,8 +8,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "core/union_find.h"
 #include "core/topology.h"
+#include "core/union_find.h"
 #include "flow/maxflow.h"
 
 namespace hexcycle::hex {
@@ -47,8 +47,8 @@ DualGraph dual_graph(const SurfaceMesh& m) {
 
 // Breadth-first search from `sources` (in the given order) never entering a face with
 // blocked[f]; returns the visiting order, and the distances in *dist if given.
-std::vector<std::uint32_t> bfs(const DualGraph& g, const std::vector<std::uint32_t>& sources,
-                               const std::vector<char>& blocked, std::vector<std::uint32_t>* dist = nullptr) {
+std::vector<std::uint32_t> bfs(const DualGraph& g, const std::vector<std::uint32_t>& sources, const std::vector<char>& blocked,
+                               std::vector<std::uint32_t>* dist = nullptr) {
   const std::size_t n = g.start.size() - 1;
   std::vector<std::uint32_t> d(n, kNone), order;
   order.reserve(n);
@@ -122,9 +122,8 @@ struct PairCut {
 };
 
 // §4.1 for one chord pair: forced sets, min cut, bond, re-cuts against equal neighbours.
-std::optional<PairCut> cut_pair(const SurfaceMesh& m, const DualGraph& g, const ChordSet& chords,
-                                std::vector<std::int64_t> caps, std::uint32_t d1, std::uint32_t d2, double fraction,
-                                const SplitOptions& opt, SplitStats& stats) {
+std::optional<PairCut> cut_pair(const SurfaceMesh& m, const DualGraph& g, const ChordSet& chords, std::vector<std::int64_t> caps,
+                                std::uint32_t d1, std::uint32_t d2, double fraction, const SplitOptions& opt, SplitStats& stats) {
   const std::size_t nf = m.num_faces();
   std::vector<char> in1(nf, 0), in2(nf, 0);
   std::vector<std::uint32_t> q1, q2;
@@ -257,8 +256,8 @@ std::string check_separator(const SurfaceMesh& m, const ChordSet& chords, const 
   return "";
 }
 
-std::vector<Separator> find_separators(const SurfaceMesh& m, const ChordSet& chords, const SplitOptions& opt,
-                                       SplitStats& stats, std::size_t max_count) {
+std::vector<Separator> find_separators(const SurfaceMesh& m, const ChordSet& chords, const SplitOptions& opt, SplitStats& stats,
+                                       std::size_t max_count) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::size_t nf = m.num_faces(), nc = chords.chords.size();
   if (chords.edge_chord.size() != m.num_edges() || chords.face_chords.size() != nf)
@@ -285,7 +284,8 @@ std::vector<Separator> find_separators(const SurfaceMesh& m, const ChordSet& cho
   // Candidates: farthest-point sampling over chords (mean dual BFS distance of their quads),
   // seeded by the chord farthest from chord 0. Pairs of candidates without a common quad
   // (distance ≥ 1) are tried farthest first.
-  const std::size_t want = std::min<std::size_t>(nc, 2 + static_cast<std::size_t>(std::ceil(std::sqrt(2.0 * static_cast<double>(opt.max_pairs)))));
+  const std::size_t want =
+      std::min<std::size_t>(nc, 2 + static_cast<std::size_t>(std::ceil(std::sqrt(2.0 * static_cast<double>(opt.max_pairs)))));
   std::vector<std::uint32_t> mind(nf, kNone), cand;
   std::vector<std::vector<std::uint32_t>> cand_dist;
   auto bfs_from = [&](std::uint32_t c) {
@@ -339,7 +339,8 @@ std::vector<Separator> find_separators(const SurfaceMesh& m, const ChordSet& cho
       for (std::uint8_t x : s.face_side) ++s.faces[x];
       s.chord[0] = d1;
       s.chord[1] = d2;
-      const double imbalance = std::abs(static_cast<double>(s.faces[0]) - static_cast<double>(s.faces[1])) / static_cast<double>(nf);
+      const double imbalance =
+          std::abs(static_cast<double>(s.faces[0]) - static_cast<double>(s.faces[1])) / static_cast<double>(nf);
       const double score = s.cost * (1 + opt.balance_weight * imbalance);
       const bool seen = std::any_of(found.begin(), found.end(), [&](const auto& f) { return f.second.face_side == s.face_side; });
       if (!seen) found.emplace_back(score, std::move(s));
@@ -379,11 +380,12 @@ struct Disc {
 // The inner disc: the dual of Algorithm 1's path arrangement for the inner cycle's labels.
 // Returns the crossing quads (region codes, counter-clockwise) and, per inner edge t, the region
 // of its start vertex b_t in *inner.
-std::vector<std::array<std::uint32_t, 4>> arrangement(const std::vector<std::uint32_t>& label,
-                                                      std::vector<std::uint32_t>* inner, std::uint32_t* regions) {
+std::vector<std::array<std::uint32_t, 4>> arrangement(const std::vector<std::uint32_t>& label, std::vector<std::uint32_t>* inner,
+                                                      std::uint32_t* regions) {
   const std::size_t m = label.size();
   // Pairing: each first unprocessed end with the next unprocessed end of its label.
-  std::vector<std::uint32_t> partner(m, kNone), next_same(m, kNone), last(*std::max_element(label.begin(), label.end()) + 1, kNone);
+  std::vector<std::uint32_t> partner(m, kNone), next_same(m, kNone),
+      last(*std::max_element(label.begin(), label.end()) + 1, kNone);
   for (std::size_t i = m; i-- > 0;) next_same[i] = last[label[i]], last[label[i]] = static_cast<std::uint32_t>(i);
   std::vector<std::array<std::uint32_t, 2>> path;  // (start, end), in laying order
   std::vector<std::uint32_t> path_of(m, kNone);
@@ -391,7 +393,8 @@ std::vector<std::array<std::uint32_t, 4>> arrangement(const std::vector<std::uin
     if (partner[v] != kNone) continue;
     std::uint32_t w = next_same[v];
     while (w != kNone && partner[w] != kNone) w = next_same[w];
-    if (w == kNone) throw std::logic_error("split check 'pairing' failed: label " + std::to_string(label[v]) + " has an odd count");
+    if (w == kNone)
+      throw std::logic_error("split check 'pairing' failed: label " + std::to_string(label[v]) + " has an odd count");
     partner[v] = w, partner[w] = v;
     path_of[v] = path_of[w] = static_cast<std::uint32_t>(path.size());
     path.push_back({v, w});
@@ -497,8 +500,7 @@ Disc mesh_disc(const std::vector<std::uint32_t>& label) {
 }
 
 // Uniform-Laplacian harmonic positions of the free vertices (conjugate gradients per coordinate).
-std::size_t harmonic(const std::vector<std::vector<std::uint32_t>>& nbr, std::size_t nfree,
-                     std::vector<Vec3>& pos) {
+std::size_t harmonic(const std::vector<std::vector<std::uint32_t>>& nbr, std::size_t nfree, std::vector<Vec3>& pos) {
   // Unknowns 0..nfree-1; vertices ≥ nfree are fixed.
   std::vector<Vec3> b(nfree), x(nfree), r(nfree), p(nfree), ap(nfree);
   for (std::size_t v = 0; v < nfree; ++v)
@@ -545,8 +547,8 @@ std::size_t harmonic(const std::vector<std::vector<std::uint32_t>>& nbr, std::si
   throw std::logic_error("split check '" + check + "' failed: " + what);
 }
 
-void check_parts(const SplitParts& s, const std::vector<std::uint32_t>& cycle_global,
-                 const std::vector<std::uint8_t>& face_side, std::size_t disc_quads) {
+void check_parts(const SplitParts& s, const std::vector<std::uint32_t>& cycle_global, const std::vector<std::uint8_t>& face_side,
+                 std::size_t disc_quads) {
   std::vector<std::uint32_t> covered(face_side.size(), 0);
   std::vector<std::vector<std::uint32_t>> disc[2];
   for (int k = 0; k < 2; ++k) {
@@ -587,7 +589,8 @@ void check_parts(const SplitParts& s, const std::vector<std::uint32_t>& cycle_gl
         for (VertexId v : p.face_vertices(f)) vs.push_back(s.global[k][v.idx()]);
         disc[k].push_back(std::move(vs));
       } else {
-        if (in >= face_side.size() || face_side[in] != k) fail("partition", who + "face " + std::to_string(f.idx()) + " is from the other side");
+        if (in >= face_side.size() || face_side[in] != k)
+          fail("partition", who + "face " + std::to_string(f.idx()) + " is from the other side");
         ++covered[in];
       }
     }

@@ -53,14 +53,14 @@
 namespace hexcycle::hex {
 
 struct SplitOptions {
-  double sharp_angle_deg = kSharpAngleDeg;   // an edge whose face normals differ by more is sharp
-  double convex_weight = 20;      // cost multiplier of convex sharp edges (cutting them makes bad wedges)
-  double concave_weight = 0.5;    // cost multiplier of reflex sharp edges: the best place to cut
-  std::size_t max_pairs = 16;     // chord pairs tried
-  double min_side_fraction = 0.3; // each side holds at least this fraction of the faces
-  double tight_side_fraction = 0.45;  // a second cut per pair with this fraction (nearly halves); ≤ min: none
-  double balance_weight = 1;      // score = cost · (1 + balance_weight · |F0 − F1| / F)
-  std::size_t max_recuts = 6;     // re-cuts per pair to avoid neighbouring equal labels (then accepted)
+  double sharp_angle_deg = kSharpAngleDeg;  // an edge whose face normals differ by more is sharp
+  double convex_weight = 20;                // cost multiplier of convex sharp edges (cutting them makes bad wedges)
+  double concave_weight = 0.5;              // cost multiplier of reflex sharp edges: the best place to cut
+  std::size_t max_pairs = 16;               // chord pairs tried
+  double min_side_fraction = 0.3;           // each side holds at least this fraction of the faces
+  double tight_side_fraction = 0.45;        // a second cut per pair with this fraction (nearly halves); ≤ min: none
+  double balance_weight = 1;                // score = cost · (1 + balance_weight · |F0 − F1| / F)
+  std::size_t max_recuts = 6;               // re-cuts per pair to avoid neighbouring equal labels (then accepted)
 };
 
 struct Separator {
@@ -80,10 +80,11 @@ struct SplitStats {
 std::vector<double> separator_edge_costs(const SurfaceMesh& surface, const SplitOptions& options);
 
 // §4.1: the cheapest balanced simple separating cycle over up to max_pairs chord pairs, or
-// nullopt when no pair gives one (no two chords without a common quad, or balance impossible). Precondition: closed quad mesh with `chords` its
-// chords, all simple (std::invalid_argument if the sizes disagree or a chord self-intersects). O(max_pairs · (n + max-flow on the band)).
-std::optional<Separator> find_separator(const SurfaceMesh& surface, const ChordSet& chords,
-                                        const SplitOptions& options, SplitStats& stats);
+// nullopt when no pair gives one (no two chords without a common quad, or balance impossible). Precondition: closed quad mesh
+// with `chords` its chords, all simple (std::invalid_argument if the sizes disagree or a chord self-intersects). O(max_pairs · (n
+// + max-flow on the band)).
+std::optional<Separator> find_separator(const SurfaceMesh& surface, const ChordSet& chords, const SplitOptions& options,
+                                        SplitStats& stats);
 
 // The up to `max_count` cheapest distinct separators of the same search (different sides of the
 // faces), cheapest first: the first is find_separator's. O(find_separator).
@@ -98,13 +99,13 @@ struct SplitParts {
   // Part k: the faces of side k in input order, then the disc quads (disc quad j is face
   // faces[k] + j in both parts, reversed in part 0), oriented outward; disc faces get group 0.
   SurfaceMesh part[2];
-  std::vector<std::uint32_t> global[2];       // per part vertex: 0..n-1 input vertices, n.. disc vertices
-  std::size_t disc_points = 0;                // new vertices: ids n .. n+disc_points-1
-  std::vector<std::uint32_t> input_face[2];   // per part face: the input face, or UINT32_MAX for a disc face
-  std::vector<Vec3> disc_positions;           // position of disc vertex n+i (harmonic interpolation of C)
-  std::size_t disc_quads = 0;                 // quads of the disc (ring + corner quads + crossings)
-  std::size_t corner_quads = 0;               // corner quads for neighbouring equal labels (0 or ≥ 2)
-  std::size_t harmonic_iterations = 0;        // conjugate-gradient iterations
+  std::vector<std::uint32_t> global[2];      // per part vertex: 0..n-1 input vertices, n.. disc vertices
+  std::size_t disc_points = 0;               // new vertices: ids n .. n+disc_points-1
+  std::vector<std::uint32_t> input_face[2];  // per part face: the input face, or UINT32_MAX for a disc face
+  std::vector<Vec3> disc_positions;          // position of disc vertex n+i (harmonic interpolation of C)
+  std::size_t disc_quads = 0;                // quads of the disc (ring + corner quads + crossings)
+  std::size_t corner_quads = 0;              // corner quads for neighbouring equal labels (0 or ≥ 2)
+  std::size_t harmonic_iterations = 0;       // conjugate-gradient iterations
 };
 
 // Thrown by split_along when the disc has a vertex with fewer than three neighbours (two arcs

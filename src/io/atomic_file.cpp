@@ -1,8 +1,8 @@
 #include "io/atomic_file.h"
 
+#include <unistd.h>
 #include <cstdio>
 #include <filesystem>
-#include <unistd.h>
 
 #include "core/errors.h"
 

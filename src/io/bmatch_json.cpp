@@ -65,8 +65,7 @@ BmatchInstance parse_bmatch(const json& j) {
   if (b.size() != p.num_nodes)
     fail("/b", "has " + std::to_string(b.size()) + " entries, expected nodes = " + std::to_string(p.num_nodes));
   p.b.resize(p.num_nodes);
-  for (std::size_t v = 0; v < b.size(); ++v)
-    p.b[v] = integer(b[v], "/b/" + std::to_string(v), "b", 0, kMaxValue);
+  for (std::size_t v = 0; v < b.size(); ++v) p.b[v] = integer(b[v], "/b/" + std::to_string(v), "b", 0, kMaxValue);
   const json& edges = need(j, "edges", "/");
   if (!edges.is_array()) fail("/edges", "must be an array");
   p.edges.resize(edges.size());
@@ -84,8 +83,7 @@ BmatchInstance parse_bmatch(const json& j) {
     ed.v = static_cast<std::uint32_t>(integer(need(je, "v", ep), ep + "/v", "node index", 0, maxnode));
     ed.lower = integer(need(je, "lower", ep), ep + "/lower", "lower", 0, kMaxValue);
     ed.upper = integer(need(je, "upper", ep), ep + "/upper", "upper", 0, kMaxValue);
-    if (ed.lower > ed.upper)
-      fail(ep + "/lower", "lower " + std::to_string(ed.lower) + " > upper " + std::to_string(ed.upper));
+    if (ed.lower > ed.upper) fail(ep + "/lower", "lower " + std::to_string(ed.lower) + " > upper " + std::to_string(ed.upper));
     auto it = je.find("cost");
     if (it == je.end()) continue;
     const json& c = *it;
@@ -101,11 +99,11 @@ BmatchInstance parse_bmatch(const json& j) {
       if (!std::isfinite(cv) || std::abs(cv) > kMaxCost) fail(pp + "/1", "cost must be finite and at most 4e12 in size");
       if (cv != std::floor(cv)) all_integer = false;
       if (i > 0 && x <= pts.back().first)
-        fail(pp + "/0", "x must be strictly increasing (" + std::to_string(x) + " after " + std::to_string(pts.back().first) + ")");
+        fail(pp + "/0",
+             "x must be strictly increasing (" + std::to_string(x) + " after " + std::to_string(pts.back().first) + ")");
       pts.push_back({x, cv});
     }
-    if (pts.front().first != ed.lower)
-      fail(cp + "/0/0", "the first point must have x = lower = " + std::to_string(ed.lower));
+    if (pts.front().first != ed.lower) fail(cp + "/0/0", "the first point must have x = lower = " + std::to_string(ed.lower));
     if (pts.back().first != ed.upper)
       fail(cp + "/" + std::to_string(pts.size() - 1) + "/0", "the last point must have x = upper = " + std::to_string(ed.upper));
     for (std::size_t i = 2; i < pts.size(); ++i) {
@@ -113,8 +111,9 @@ BmatchInstance parse_bmatch(const json& j) {
       const long double s1 = (static_cast<long double>(m.second) - a.second) / static_cast<long double>(m.first - a.first);
       const long double s2 = (static_cast<long double>(z.second) - m.second) / static_cast<long double>(z.first - m.first);
       if (s1 > s2 + 1e-12L * (1 + std::fabs(s2)))
-        fail(cp + "/" + std::to_string(i - 1), "cost is not convex at this point (slope " + std::to_string(static_cast<double>(s1)) +
-                                                   " then " + std::to_string(static_cast<double>(s2)) + ")");
+        fail(cp + "/" + std::to_string(i - 1), "cost is not convex at this point (slope " +
+                                                   std::to_string(static_cast<double>(s1)) + " then " +
+                                                   std::to_string(static_cast<double>(s2)) + ")");
     }
   }
   inst.cost_scale = all_integer ? 1 : 1000000;

@@ -17,9 +17,9 @@
 namespace hexcycle::io {
 
 struct BmatchInstance {
-  matching::Problem problem;  // integer costs, scaled by cost_scale
+  matching::Problem problem;                                              // integer costs, scaled by cost_scale
   std::vector<std::vector<std::pair<std::int64_t, double>>> cost_points;  // input numbers per edge
-  std::int64_t cost_scale = 1;  // 1 or 1000000
+  std::int64_t cost_scale = 1;                                            // 1 or 1000000
 };
 
 // Parses an instance. Throws JobError naming the JSON path (e.g. "/edges/3/cost/1") and the

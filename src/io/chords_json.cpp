@@ -31,8 +31,8 @@ nlohmann::json chords_json(const SurfaceMesh& mesh, const ChordSet& set, bool wi
 }
 
 nlohmann::json chords_json(const std::vector<const SurfaceMesh*>& meshes, bool with_pairs) {
-  nlohmann::json all{{"quads", 0}, {"num_chords", 0}, {"chords", nlohmann::json::array()}, {"self_intersecting", 0},
-                     {"crossing_pairs", 0}};
+  nlohmann::json all{
+      {"quads", 0}, {"num_chords", 0}, {"chords", nlohmann::json::array()}, {"self_intersecting", 0}, {"crossing_pairs", 0}};
   if (with_pairs) all["crossings"] = nlohmann::json::array();
   std::size_t offset = 0;
   for (std::size_t c = 0; c < meshes.size(); ++c) {

@@ -64,8 +64,9 @@ flow::FlowProblem read_dimacs_max(const std::string& path) {
   if (!have_t) throw InputError(path, 0, "no sink line 'n ID t'");
   if (p.source == p.sink) throw InputError(path, 0, "source and sink are the same node");
   if (static_cast<long long>(p.arcs.size()) != declared_arcs) {
-    throw InputError(path, 0, "the problem line declares " + std::to_string(declared_arcs) + " arcs, the file has " +
-                                  std::to_string(p.arcs.size()));
+    throw InputError(
+        path, 0,
+        "the problem line declares " + std::to_string(declared_arcs) + " arcs, the file has " + std::to_string(p.arcs.size()));
   }
   return p;
 }

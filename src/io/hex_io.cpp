@@ -13,8 +13,8 @@ void check_hex_mesh_for_writing(const hex::HexMesh& mesh, const HexBoundary* bou
   for (std::size_t h = 0; h < mesh.hexes.size(); ++h) {
     for (std::uint32_t v : mesh.hexes[h]) {
       if (v >= n) {
-        throw std::logic_error("hex mesh to write: hex " + std::to_string(h) + " refers to point " + std::to_string(v) +
-                               " of " + std::to_string(n));
+        throw std::logic_error("hex mesh to write: hex " + std::to_string(h) + " refers to point " + std::to_string(v) + " of " +
+                               std::to_string(n));
       }
     }
   }
@@ -26,8 +26,8 @@ void check_hex_mesh_for_writing(const hex::HexMesh& mesh, const HexBoundary* bou
   for (std::size_t q = 0; q < boundary->quads.size(); ++q) {
     for (std::uint32_t v : boundary->quads[q]) {
       if (v >= n) {
-        throw std::logic_error("hex mesh to write: boundary quad " + std::to_string(q) + " refers to point " +
-                               std::to_string(v) + " of " + std::to_string(n));
+        throw std::logic_error("hex mesh to write: boundary quad " + std::to_string(q) + " refers to point " + std::to_string(v) +
+                               " of " + std::to_string(n));
       }
     }
   }

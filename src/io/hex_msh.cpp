@@ -11,15 +11,16 @@ namespace {
 
 // Blocks for runs of elements with the same group: entity tags 1..k by increasing group,
 // physical tag = group when > 0. Keeps the element order.
-void add_blocks(std::vector<MshWriteBlock>& blocks, int dim, int type, const std::vector<int>& groups,
-                std::size_t count, const std::uint32_t* nodes, std::size_t per) {
+void add_blocks(std::vector<MshWriteBlock>& blocks, int dim, int type, const std::vector<int>& groups, std::size_t count,
+                const std::uint32_t* nodes, std::size_t per) {
   std::vector<int> distinct(groups);
   std::sort(distinct.begin(), distinct.end());
   distinct.erase(std::unique(distinct.begin(), distinct.end()), distinct.end());
   const std::size_t first = blocks.size();
   for (std::size_t e = 0; e < count; ++e) {
     const int g = groups.empty() ? 0 : groups[e];
-    const int entity = groups.empty() ? 1 : static_cast<int>(std::lower_bound(distinct.begin(), distinct.end(), g) - distinct.begin()) + 1;
+    const int entity =
+        groups.empty() ? 1 : static_cast<int>(std::lower_bound(distinct.begin(), distinct.end(), g) - distinct.begin()) + 1;
     if (blocks.size() == first || blocks.back().entity != entity) blocks.push_back({dim, entity, g > 0 ? g : 0, type, {}});
     blocks.back().nodes.insert(blocks.back().nodes.end(), nodes + e * per, nodes + (e + 1) * per);
   }
@@ -53,9 +54,9 @@ hex::HexMesh read_hex_msh(const std::string& path, HexBoundary* boundary) {
       continue;
     }
     if (d.elem_type[e] != 5) {
-      throw InputError(path, d.elem_line[e], "element type " + std::to_string(d.elem_type[e]) + " (" +
-                                                 msh_element_type(d.elem_type[e]).name +
-                                                 ") is not a first-order hexahedron; a hex mesh may only hold type 5");
+      throw InputError(path, d.elem_line[e],
+                       "element type " + std::to_string(d.elem_type[e]) + " (" + msh_element_type(d.elem_type[e]).name +
+                           ") is not a first-order hexahedron; a hex mesh may only hold type 5");
     }
     m.hexes.push_back({v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7]});
     groups.push_back(d.elem_physical[e]);

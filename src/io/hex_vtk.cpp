@@ -37,7 +37,8 @@ void write_hex_vtk(const std::string& path, const hex::HexMesh& mesh) {
 
 hex::HexMesh read_hex_vtk(const std::string& path) {
   VtkData d = parse_vtk_legacy(path);
-  if (d.dataset != "UNSTRUCTURED_GRID") throw InputError(path, 4, "a " + d.dataset + " dataset holds no hexahedra (expected UNSTRUCTURED_GRID)");
+  if (d.dataset != "UNSTRUCTURED_GRID")
+    throw InputError(path, 4, "a " + d.dataset + " dataset holds no hexahedra (expected UNSTRUCTURED_GRID)");
   hex::HexMesh m;
   m.points = std::move(d.points);
   std::vector<int> groups;
@@ -51,8 +52,9 @@ hex::HexMesh read_hex_vtk(const std::string& path) {
     } else if (!vtk_cell_is_volume(type) && type <= kVtkQuad) {
       continue;  // boundary markers
     } else {
-      throw InputError(path, d.cell_line[c], "cell " + std::to_string(c) + " is a " + vtk_cell_type_name(type) +
-                                                 "; a hex mesh may only hold hexahedra (12)");
+      throw InputError(
+          path, d.cell_line[c],
+          "cell " + std::to_string(c) + " is a " + vtk_cell_type_name(type) + "; a hex mesh may only hold hexahedra (12)");
     }
     if (!d.cell_group.empty()) groups.push_back(d.cell_group[c]);
   }

@@ -111,10 +111,12 @@ bool next_tag(TextScanner& in, std::size_t& pos, XmlTag& tag) {
       while (i < t.size() && !is_space(t[i]) && t[i] != '=' && t[i] != '>') ++i;
       const std::string_view key = t.substr(kb, i - kb);
       while (i < t.size() && is_space(t[i])) ++i;
-      if (i >= t.size() || t[i] != '=') fail_here("malformed attribute '" + quote_token(key) + "' in <" + quote_token(tag.name) + ">");
+      if (i >= t.size() || t[i] != '=')
+        fail_here("malformed attribute '" + quote_token(key) + "' in <" + quote_token(tag.name) + ">");
       ++i;
       while (i < t.size() && is_space(t[i])) ++i;
-      if (i >= t.size() || (t[i] != '"' && t[i] != '\'')) fail_here("attribute value must be quoted in <" + quote_token(tag.name) + ">");
+      if (i >= t.size() || (t[i] != '"' && t[i] != '\''))
+        fail_here("attribute value must be quoted in <" + quote_token(tag.name) + ">");
       const char q = t[i++];
       const std::size_t vb = i;
       while (i < t.size() && t[i] != q) ++i;
@@ -222,7 +224,8 @@ hex::HexMesh read_hex_vtu(const std::string& path) {
     if (tag.name == "DataArray") {
       const std::string_view parent = stack.empty() ? std::string_view() : stack.back();
       const std::string_view name = tag.attr("Name");
-      const bool want = parent == "Points" || (parent == "Cells" && (name == "connectivity" || name == "offsets" || name == "types")) ||
+      const bool want = parent == "Points" ||
+                        (parent == "Cells" && (name == "connectivity" || name == "offsets" || name == "types")) ||
                         (parent == "CellData" && group.empty() &&
                          (name == "group" || name == "CellEntityIds" || name == "gmsh:physical" || name == "medit:ref"));
       if (want && !tag.self_closing) {
@@ -286,8 +289,8 @@ hex::HexMesh read_hex_vtu(const std::string& path) {
   for (std::size_t c = 0; c < types.size(); ++c) {
     const long long off = offsets[c];
     if (off < prev || off > static_cast<long long>(conn.size())) {
-      in.fail("offset " + std::to_string(off) + " of cell " + std::to_string(c) + " is invalid (offsets never decrease and end at " +
-              std::to_string(conn.size()) + ")");
+      in.fail("offset " + std::to_string(off) + " of cell " + std::to_string(c) +
+              " is invalid (offsets never decrease and end at " + std::to_string(conn.size()) + ")");
     }
     const long long k = off - prev;
     const long long type = types[c];
@@ -316,7 +319,8 @@ hex::HexMesh read_hex_vtu(const std::string& path) {
     }
   }
   if (prev != static_cast<long long>(conn.size())) {
-    in.fail("the last offset is " + std::to_string(prev) + " but the connectivity has " + std::to_string(conn.size()) + " entries");
+    in.fail("the last offset is " + std::to_string(prev) + " but the connectivity has " + std::to_string(conn.size()) +
+            " entries");
   }
   if (m.hexes.empty()) in.fail("no hexahedra in the file");
   if (std::any_of(groups.begin(), groups.end(), [](int g) { return g != 0; })) m.hex_group = std::move(groups);

@@ -97,16 +97,34 @@ ShapeParams parse_shape(const Node& n) {
   }
   if (!size.empty() && size.size() != want_size) n.at("size").fail(p.name + " takes " + std::to_string(want_size) + " sizes");
   if (p.name == "box") {
-    if (!cells.empty()) { p.nx = cells[0]; p.ny = cells[1]; p.nz = cells[2]; }
-    if (!size.empty()) { p.sx = size[0]; p.sy = size[1]; p.sz = size[2]; }
+    if (!cells.empty()) {
+      p.nx = cells[0];
+      p.ny = cells[1];
+      p.nz = cells[2];
+    }
+    if (!size.empty()) {
+      p.sx = size[0];
+      p.sy = size[1];
+      p.sz = size[2];
+    }
   } else if (p.name == "sphere") {
     p.nx = cells.empty() ? 4 : cells[0];
     if (!size.empty()) p.sx = size[0];
   } else {
-    p.nx = 2; p.ny = 1; p.nz = 2;
-    if (!cells.empty()) { p.nx = cells[0]; p.ny = cells[1]; p.nz = cells[2]; }
-    p.sx = 1; p.sz = 2;
-    if (!size.empty()) { p.sx = size[0]; p.sz = size[1]; }
+    p.nx = 2;
+    p.ny = 1;
+    p.nz = 2;
+    if (!cells.empty()) {
+      p.nx = cells[0];
+      p.ny = cells[1];
+      p.nz = cells[2];
+    }
+    p.sx = 1;
+    p.sz = 2;
+    if (!size.empty()) {
+      p.sx = size[0];
+      p.sz = size[1];
+    }
   }
   return p;
 }
@@ -144,8 +162,9 @@ void parse_stages(const Node& s, Job& job) {
   s.expect_object({"load", "surface", "hex"});
   if (s.has("surface")) {
     const Node su = s.at("surface");
-    su.expect_object({"modify", "sparsify", "plane_angle", "sparsify_min_angle", "sparsify_tolerance", "sparsify_tolerance_alt", "sparsify_min_angle_alt", "sparsify_max_edge", "remesh", "remesh_alt", "remesh_sharp_angle",
-                      "sharp_angle", "smooth_sweeps", "cancel", "coarse", "merge", "uniform", "coarsen"});
+    su.expect_object({"modify", "sparsify", "plane_angle", "sparsify_min_angle", "sparsify_tolerance", "sparsify_tolerance_alt",
+                      "sparsify_min_angle_alt", "sparsify_max_edge", "remesh", "remesh_alt", "remesh_sharp_angle", "sharp_angle",
+                      "smooth_sweeps", "cancel", "coarse", "merge", "uniform", "coarsen"});
     pipeline::SurfaceOptions& o = job.options.surface;
     if (su.has("modify")) o.modify = su.at("modify").boolean();
     if (su.has("merge")) o.merge = su.at("merge").boolean();
@@ -159,7 +178,8 @@ void parse_stages(const Node& s, Job& job) {
     const auto number_in = [&](const char* key, double* value, double lo, double hi, const std::string& what) {
       if (!su.has(key)) return;
       *value = su.at(key).number();
-      if (!(*value >= lo && *value <= hi)) su.at(key).fail("must be in [" + number_text(lo) + ", " + number_text(hi) + "] " + what);
+      if (!(*value >= lo && *value <= hi))
+        su.at(key).fail("must be in [" + number_text(lo) + ", " + number_text(hi) + "] " + what);
     };
     number_in("plane_angle", &o.plane_angle, 0, 10, "degrees");
     number_in("sparsify_min_angle", &o.sparsify_min_angle, 0, 40, "degrees");
@@ -172,7 +192,8 @@ void parse_stages(const Node& s, Job& job) {
       o.remesh_alt.clear();
       for (std::size_t i = 0; i < r.size(); ++i) {
         o.remesh_alt.push_back(r.at(i).number());
-        if (!(o.remesh_alt.back() > 0 && o.remesh_alt.back() <= 8)) r.at(i).fail("must be in (0, 8] (a multiple of the target size)");
+        if (!(o.remesh_alt.back() > 0 && o.remesh_alt.back() <= 8))
+          r.at(i).fail("must be in (0, 8] (a multiple of the target size)");
       }
     }
     number_in("remesh_sharp_angle", &o.remesh_sharp_angle, 1, 90, "degrees");
@@ -190,15 +211,16 @@ void parse_stages(const Node& s, Job& job) {
   }
   if (s.has("hex")) {
     const Node h = s.at("hex");
-    h.expect_object({"enabled", "sharp_angle", "max_backtracks", "max_depth", "sweeps", "search_checks",
-                     "lookahead_checks", "smooth", "untangle_rounds", "pillow", "pillow_retry_sj", "valence_weight", "valence_retry", "valence_retry_sj",
-                     "split"});
+    h.expect_object({"enabled", "sharp_angle", "max_backtracks", "max_depth", "sweeps", "search_checks", "lookahead_checks",
+                     "smooth", "untangle_rounds", "pillow", "pillow_retry_sj", "valence_weight", "valence_retry",
+                     "valence_retry_sj", "split"});
     pipeline::HexStageOptions& x = job.options.hex;
     hex::HexOptions& m = x.mesh;
     if (h.has("enabled")) x.enabled = h.at("enabled").boolean();
     if (h.has("sharp_angle")) {
       m.scheme.sharp_angle_deg = h.at("sharp_angle").number();
-      if (!(m.scheme.sharp_angle_deg > 0 && m.scheme.sharp_angle_deg < 180)) h.at("sharp_angle").fail("the sharp angle must be in (0, 180) degrees");
+      if (!(m.scheme.sharp_angle_deg > 0 && m.scheme.sharp_angle_deg < 180))
+        h.at("sharp_angle").fail("the sharp angle must be in (0, 180) degrees");
       m.split_options.sharp_angle_deg = m.scheme.sharp_angle_deg;  // §4.1's edge costs: the same sharp edges
     }
     auto count = [&](const char* key) -> std::optional<int> {
@@ -292,7 +314,8 @@ Job parse_job(const std::string& text, const std::string& path) {
         if (!(density.size > 0)) d.at("size").fail("the target edge length must be positive");
       } else {
         density.type = pipeline::DensityType::input;
-        if (d.has("size")) d.at("size").fail("the input density takes its sizes from the input's edges ('scale' multiplies them)");
+        if (d.has("size"))
+          d.at("size").fail("the input density takes its sizes from the input's edges ('scale' multiplies them)");
         if (d.has("scale")) density.scale = d.at("scale").number();
         if (!(density.scale > 0)) d.at("scale").fail("the scale must be positive");
       }
@@ -340,7 +363,8 @@ Job parse_job(const std::string& text, const std::string& path) {
             if (a.has("center") || a.has("radius")) a.fail("a box attractor takes 'min' and 'max', not 'center'/'radius'");
             spec.a = vec("min");
             spec.b = vec("max");
-            if (!(spec.a.x <= spec.b.x && spec.a.y <= spec.b.y && spec.a.z <= spec.b.z)) a.at("max").fail("max must not be below min");
+            if (!(spec.a.x <= spec.b.x && spec.a.y <= spec.b.y && spec.a.z <= spec.b.z))
+              a.at("max").fail("max must not be below min");
           } else {
             a.at("type").fail("unknown attractor type '" + kind + "' (known: point, box)");
           }
@@ -354,7 +378,8 @@ Job parse_job(const std::string& text, const std::string& path) {
       }
     } else if (type == "keep") {
       density.type = pipeline::DensityType::keep;
-      if (d.has("size") || d.has("scale") || d.has("groups") || d.has("attractors")) d.fail("'keep' takes no size, scale, groups or attractors");
+      if (d.has("size") || d.has("scale") || d.has("groups") || d.has("attractors"))
+        d.fail("'keep' takes no size, scale, groups or attractors");
     } else {
       d.at("type").fail("unknown density type '" + type + "' (known: keep, uniform, input)");
     }

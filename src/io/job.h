@@ -14,9 +14,9 @@ namespace hexcycle::io {
 
 struct ComponentSpec {
   std::string name;
-  std::string file;                   // resolved against the job file's folder; empty for a shape
-  std::optional<ShapeParams> shape;   // a built-in shape instead of a file
-  std::vector<int> groups;            // face groups to take from the file (empty: all)
+  std::string file;                  // resolved against the job file's folder; empty for a shape
+  std::optional<ShapeParams> shape;  // a built-in shape instead of a file
+  std::vector<int> groups;           // face groups to take from the file (empty: all)
 };
 
 struct LoadStageOptions {
@@ -24,14 +24,14 @@ struct LoadStageOptions {
 };
 
 struct OutputSpec {
-  std::string directory = "out";               // resolved against the working directory
+  std::string directory = "out";                    // resolved against the working directory
   std::vector<std::string> surface_formats{"obj"};  // "obj", "vtk"
   std::vector<std::string> hex_formats{"vtk"};      // "vtk", "vtu", "msh", "mesh"
-  std::string hex_file;      // every component's hexes in one file (format by extension), when none failed
+  std::string hex_file;                             // every component's hexes in one file (format by extension), when none failed
   std::string surface_file;  // every final surface in one file (face group k + 1 for component k), when none failed
-  bool report = true;                          // write report.json
-  bool timings = false;                        // put seconds per stage in report.json (not byte-stable)
-  bool pictures = true;                        // PNG pictures per component and report.html
+  bool report = true;        // write report.json
+  bool timings = false;      // put seconds per stage in report.json (not byte-stable)
+  bool pictures = true;      // PNG pictures per component and report.html
 };
 
 struct Job {

@@ -10,9 +10,9 @@
 namespace hexcycle::io {
 
 struct SurfaceComponent {
-  std::string name;      // "<model>" or "<model>#k" when the source has several closed components
-  SurfaceMesh mesh;      // oriented outward, validated
-  std::size_t source_first_face = 0;  // smallest face index of the component in the source
+  std::string name;                      // "<model>" or "<model>#k" when the source has several closed components
+  SurfaceMesh mesh;                      // oriented outward, validated
+  std::size_t source_first_face = 0;     // smallest face index of the component in the source
   std::vector<std::uint32_t> face_line;  // source line of each face (0 when unknown), for messages
 };
 
@@ -30,8 +30,8 @@ struct LoadedModel {
 };
 
 struct LoadOptions {
-  bool fix_orientation = true;      // false: inconsistent orientation is an error
-  std::vector<int> groups;          // keep only faces of these groups (empty: all)
+  bool fix_orientation = true;  // false: inconsistent orientation is an error
+  std::vector<int> groups;      // keep only faces of these groups (empty: all)
 };
 
 // Splits a checked soup into edge-connected components, orients each outward and builds its

@@ -102,8 +102,7 @@ class NodeMap {
         auto it = std::lower_bound(sorted_.begin(), sorted_.end(), std::pair<long long, std::uint32_t>{tag, 0});
         return (it != sorted_.end() && it->first == tag) ? it->second : UINT32_MAX;
       }
-      case Mode::Empty:
-        break;
+      case Mode::Empty: break;
     }
     return UINT32_MAX;
   }
@@ -231,7 +230,8 @@ void parse_nodes(TextScanner& in, MshData& d) {
     in.end_line("the node count line");
     d.nodes.reserve(std::min<std::size_t>(static_cast<std::size_t>(n), cap));
     for (long long i = 0; i < n; ++i) {
-      if (in.at_end()) in.fail("file ends after " + std::to_string(i) + " of the " + std::to_string(n) + " nodes $Nodes announced");
+      if (in.at_end())
+        in.fail("file ends after " + std::to_string(i) + " of the " + std::to_string(n) + " nodes $Nodes announced");
       const std::string_view t = in.token("node tag");
       long long tag = 0;
       if (!parse_integer(t, tag)) {
@@ -258,7 +258,8 @@ void parse_nodes(TextScanner& in, MshData& d) {
     const std::size_t block_line = in.line();
     in.end_line("a node block header is 'dim entity parametric count'");
     if (static_cast<long long>(d.nodes.size()) + nn > total) {
-      in.fail_at(block_line, "the node blocks hold more than the " + std::to_string(total) + " nodes the $Nodes header announced");
+      in.fail_at(block_line,
+                 "the node blocks hold more than the " + std::to_string(total) + " nodes the $Nodes header announced");
     }
     tags.clear();
     for (long long i = 0; i < nn; ++i) {
@@ -316,7 +317,8 @@ void parse_elements(TextScanner& in, MshData& d, unsigned dims, const NodeMap& m
     const long long n = in.integer_in("number of elements", 0, kMaxCount);
     in.end_line("the element count line");
     for (long long i = 0; i < n; ++i) {
-      if (in.at_end()) in.fail("file ends after " + std::to_string(i) + " of the " + std::to_string(n) + " elements $Elements announced");
+      if (in.at_end())
+        in.fail("file ends after " + std::to_string(i) + " of the " + std::to_string(n) + " elements $Elements announced");
       const std::string_view t = in.token("element tag");
       long long tag = 0;
       if (!parse_integer(t, tag)) {
@@ -350,7 +352,8 @@ void parse_elements(TextScanner& in, MshData& d, unsigned dims, const NodeMap& m
   in.end_line("the $Elements header is 'blocks elements min-tag max-tag'");
   long long seen = 0;
   for (long long b = 0; b < blocks; ++b) {
-    if (in.at_end()) in.fail("file ends inside $Elements (block " + std::to_string(b + 1) + " of " + std::to_string(blocks) + ")");
+    if (in.at_end())
+      in.fail("file ends inside $Elements (block " + std::to_string(b + 1) + " of " + std::to_string(blocks) + ")");
     const int edim = static_cast<int>(in.integer_in("entity dimension", 0, 3));
     const int etag = static_cast<int>(in.integer_in("entity tag", INT32_MIN, INT32_MAX, true));
     const long long code = in.integer_in_line("element type");
@@ -359,10 +362,13 @@ void parse_elements(TextScanner& in, MshData& d, unsigned dims, const NodeMap& m
     const std::size_t block_line = in.line();
     in.end_line("an element block header is 'dim entity type count'");
     if (type.dim != edim) {
-      in.fail_at(block_line, "element type " + std::to_string(code) + " (" + type.name + ") in an entity of dimension " + std::to_string(edim));
+      in.fail_at(block_line, "element type " + std::to_string(code) + " (" + type.name + ") in an entity of dimension " +
+                                 std::to_string(edim));
     }
     seen += ne;
-    if (seen > total) in.fail_at(block_line, "the element blocks hold more than the " + std::to_string(total) + " elements the $Elements header announced");
+    if (seen > total)
+      in.fail_at(block_line,
+                 "the element blocks hold more than the " + std::to_string(total) + " elements the $Elements header announced");
     const auto it = phys[static_cast<std::size_t>(edim)].find(etag);
     const int physical = it == phys[static_cast<std::size_t>(edim)].end() ? 0 : it->second;
     for (long long i = 0; i < ne; ++i) {
@@ -380,7 +386,8 @@ void parse_elements(TextScanner& in, MshData& d, unsigned dims, const NodeMap& m
     }
   }
   if (seen != total) {
-    in.fail("the element blocks hold " + std::to_string(seen) + " elements but the $Elements header announced " + std::to_string(total));
+    in.fail("the element blocks hold " + std::to_string(seen) + " elements but the $Elements header announced " +
+            std::to_string(total));
   }
   expect_end(in, "$EndElements", "wrong element count?");
 }
@@ -399,7 +406,8 @@ MshData parse_msh(const std::string& path, unsigned dims) {
     const std::size_t line = in.line();
     const std::string_view head = in.rest_of_line();
     if (d.major_version == 0) {
-      if (head == "$NOD") in.fail_at(line, "MSH version 1 is not supported; save as MSH 4.1 or 2.2 (Gmsh option Mesh.MshFileVersion)");
+      if (head == "$NOD")
+        in.fail_at(line, "MSH version 1 is not supported; save as MSH 4.1 or 2.2 (Gmsh option Mesh.MshFileVersion)");
       if (head != "$MeshFormat") in.fail_at(line, "not a Gmsh MSH file: expected $MeshFormat, found '" + quote_token(head) + "'");
       parse_format(in, d);
       continue;

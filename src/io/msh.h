@@ -23,21 +23,21 @@ struct MshPhysicalName {
 
 // The elements of one dimension of an MSH file, with everything needed for messages.
 struct MshData {
-  int major_version = 0;                // 2 or 4
-  std::vector<Vec3> nodes;              // in file order
-  std::vector<long long> node_tag;      // the file's tag of each node
-  std::vector<std::uint32_t> node_line; // line of each node's coordinates
+  int major_version = 0;                 // 2 or 4
+  std::vector<Vec3> nodes;               // in file order
+  std::vector<long long> node_tag;       // the file's tag of each node
+  std::vector<std::uint32_t> node_line;  // line of each node's coordinates
   // Kept elements (those of the requested dimensions), in file order.
   std::vector<int> elem_type;
-  std::vector<int> elem_dim;           // Gmsh element type (2 triangle, 3 quad, 5 hexahedron, ...)
-  std::vector<int> elem_entity;         // elementary entity tag (0 when unknown)
-  std::vector<int> elem_physical;       // first physical tag (0 when none)
+  std::vector<int> elem_dim;       // Gmsh element type (2 triangle, 3 quad, 5 hexahedron, ...)
+  std::vector<int> elem_entity;    // elementary entity tag (0 when unknown)
+  std::vector<int> elem_physical;  // first physical tag (0 when none)
   std::vector<std::uint32_t> elem_line;
   std::vector<std::uint32_t> elem_start{0};  // element e has nodes elem_nodes[elem_start[e] .. elem_start[e+1])
   std::vector<std::uint32_t> elem_nodes;     // 0-based node indices
   bool physical_from_entities[4] = {false, false, false, false};  // 4.1: some entity of that dimension has a physical tag
   std::vector<MshPhysicalName> physical_names;
-  std::size_t skipped[4] = {0, 0, 0, 0};      // elements not kept, by dimension
+  std::size_t skipped[4] = {0, 0, 0, 0};  // elements not kept, by dimension
   std::size_t first_skipped_line[4] = {0, 0, 0, 0};
 };
 
@@ -71,9 +71,9 @@ void write_msh_surface(const std::string& path, const PolyMesh& mesh);
 // One block of elements to write: all of one type in one entity.
 struct MshWriteBlock {
   int dim = 0;
-  int entity = 0;          // > 0
-  int physical = 0;        // 0: the entity has no physical tag
-  int type = 0;            // Gmsh element type
+  int entity = 0;                    // > 0
+  int physical = 0;                  // 0: the entity has no physical tag
+  int type = 0;                      // Gmsh element type
   std::vector<std::uint32_t> nodes;  // 0-based, msh_element_type(type).nodes per element
 };
 

@@ -106,8 +106,9 @@ void write_msh_surface(const std::string& path, const PolyMesh& mesh) {
   for (std::size_t f = 0; f < mesh.num_faces(); ++f) {
     const auto fv = mesh.face(f);
     if (fv.size() != 3 && fv.size() != 4) {
-      throw InputError(path, 0, mesh.face_label(f) + " has " + std::to_string(fv.size()) +
-                                    " sides; MSH stores only triangles and quads (write .obj or .vtk instead)");
+      throw InputError(path, 0,
+                       mesh.face_label(f) + " has " + std::to_string(fv.size()) +
+                           " sides; MSH stores only triangles and quads (write .obj or .vtk instead)");
     }
     const int type = fv.size() == 3 ? 2 : 3;
     const int g = groups[f];

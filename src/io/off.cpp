@@ -19,7 +19,8 @@ PolyMesh read_off(const std::string& path) {
   }
   const std::string_view prefix = head.substr(0, head.size() - 3);
   for (char c : prefix) {
-    if (c == '4' || c == 'n') in.fail("'" + quote_token(head) + "' (homogeneous or n-dimensional OFF) is not supported; use 3D OFF");
+    if (c == '4' || c == 'n')
+      in.fail("'" + quote_token(head) + "' (homogeneous or n-dimensional OFF) is not supported; use 3D OFF");
     if (c != 'S' && c != 'T' && c != 'C' && c != 'N') in.fail("unknown OFF header '" + quote_token(head) + "'");
   }
   long long nv = 0;
@@ -35,7 +36,8 @@ PolyMesh read_off(const std::string& path) {
   const long long nf = in.integer_in_line("the face count");
   if (!in.line_done()) (void)in.integer_in_line("the edge count");
   in.end_line("the counts line is 'vertices faces edges'");
-  if (nv < 0 || nv >= static_cast<long long>(UINT32_MAX)) in.fail_at(counts_line, "vertex count " + std::to_string(nv) + " is out of range");
+  if (nv < 0 || nv >= static_cast<long long>(UINT32_MAX))
+    in.fail_at(counts_line, "vertex count " + std::to_string(nv) + " is out of range");
   if (nf <= 0 || nf >= static_cast<long long>(UINT32_MAX)) {
     in.fail_at(counts_line, nf == 0 ? std::string("the file has no faces (face count 0)")
                                     : "face count " + std::to_string(nf) + " is out of range");
@@ -45,7 +47,8 @@ PolyMesh read_off(const std::string& path) {
   const std::size_t cap = in.text().size() / 2 + 1;
   m.points.reserve(std::min<std::size_t>(static_cast<std::size_t>(nv), cap / 3));
   for (long long i = 0; i < nv; ++i) {
-    if (in.at_end()) in.fail("file ends after " + std::to_string(i) + " of the " + std::to_string(nv) + " vertices the header announced");
+    if (in.at_end())
+      in.fail("file ends after " + std::to_string(i) + " of the " + std::to_string(nv) + " vertices the header announced");
     Vec3 p;
     p.x = in.real("vertex x coordinate");
     p.y = in.real_in_line("vertex y coordinate");
@@ -58,11 +61,14 @@ PolyMesh read_off(const std::string& path) {
   std::uint32_t face[64];
   std::vector<std::uint32_t> big;
   for (long long f = 0; f < nf; ++f) {
-    if (in.at_end()) in.fail("file ends after " + std::to_string(f) + " of the " + std::to_string(nf) + " faces the header announced");
+    if (in.at_end())
+      in.fail("file ends after " + std::to_string(f) + " of the " + std::to_string(nf) + " faces the header announced");
     const long long k = in.integer("face vertex count");
     const auto line = static_cast<std::uint32_t>(in.line());
     if (k < 3) in.fail("face " + std::to_string(f) + " has " + std::to_string(k) + " vertices; a face needs at least 3");
-    if (k > nv) in.fail("face " + std::to_string(f) + " has " + std::to_string(k) + " vertices but the file has only " + std::to_string(nv));
+    if (k > nv)
+      in.fail("face " + std::to_string(f) + " has " + std::to_string(k) + " vertices but the file has only " +
+              std::to_string(nv));
     std::uint32_t* dst = face;
     if (k > 64) {
       big.resize(static_cast<std::size_t>(k));

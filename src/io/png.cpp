@@ -92,11 +92,13 @@ void put_literal(BitWriter& w, int sym) {
 }
 
 void put_match(BitWriter& w, int length, int distance) {
-  static constexpr int len_base[29] = {3, 4, 5, 6, 7, 8, 9, 10, 11, 13, 15, 17, 19, 23, 27, 31, 35, 43, 51, 59, 67, 83, 99, 115, 131, 163, 195, 227, 258};
+  static constexpr int len_base[29] = {3,  4,  5,  6,  7,  8,  9,  10, 11,  13,  15,  17,  19,  23, 27,
+                                       31, 35, 43, 51, 59, 67, 83, 99, 115, 131, 163, 195, 227, 258};
   static constexpr int len_extra[29] = {0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2, 2, 3, 3, 3, 3, 4, 4, 4, 4, 5, 5, 5, 5, 0};
-  static constexpr int dist_base[30] = {1, 2, 3, 4, 5, 7, 9, 13, 17, 25, 33, 49, 65, 97, 129, 193, 257, 385, 513, 769,
-                                        1025, 1537, 2049, 3073, 4097, 6145, 8193, 12289, 16385, 24577};
-  static constexpr int dist_extra[30] = {0, 0, 0, 0, 1, 1, 2, 2, 3, 3, 4, 4, 5, 5, 6, 6, 7, 7, 8, 8, 9, 9, 10, 10, 11, 11, 12, 12, 13, 13};
+  static constexpr int dist_base[30] = {1,   2,   3,   4,   5,   7,    9,    13,   17,   25,   33,   49,   65,    97,    129,
+                                        193, 257, 385, 513, 769, 1025, 1537, 2049, 3073, 4097, 6145, 8193, 12289, 16385, 24577};
+  static constexpr int dist_extra[30] = {0, 0, 0, 0, 1, 1, 2, 2,  3,  3,  4,  4,  5,  5,  6,
+                                         6, 7, 7, 8, 8, 9, 9, 10, 10, 11, 11, 12, 12, 13, 13};
   int l = 28;
   while (len_base[l] > length) --l;
   put_literal(w, 257 + l);
@@ -117,7 +119,8 @@ std::vector<std::uint8_t> deflate_fixed(const std::vector<std::uint8_t>& in) {
   w.bits(1, 2);  // fixed Huffman codes
   std::vector<std::int32_t> head(std::size_t{1} << kHashBits, -1), prev(in.size(), -1);
   const auto hash = [&](std::size_t i) {
-    return ((static_cast<std::uint32_t>(in[i]) << 10) ^ (static_cast<std::uint32_t>(in[i + 1]) << 5) ^ in[i + 2]) & ((1u << kHashBits) - 1);
+    return ((static_cast<std::uint32_t>(in[i]) << 10) ^ (static_cast<std::uint32_t>(in[i + 1]) << 5) ^ in[i + 2]) &
+           ((1u << kHashBits) - 1);
   };
   const auto insert = [&](std::size_t i) {
     if (i + kMinMatch > in.size()) return;

@@ -15,12 +15,36 @@ Rgb palette(std::size_t i) {
   const double p = v * (1 - s), q = v * (1 - s * f), t = v * (1 - s * (1 - f));
   double r = v, g = t, b = p;
   switch (k) {
-    case 0: r = v; g = t; b = p; break;
-    case 1: r = q; g = v; b = p; break;
-    case 2: r = p; g = v; b = t; break;
-    case 3: r = p; g = q; b = v; break;
-    case 4: r = t; g = p; b = v; break;
-    default: r = v; g = p; b = q; break;
+    case 0:
+      r = v;
+      g = t;
+      b = p;
+      break;
+    case 1:
+      r = q;
+      g = v;
+      b = p;
+      break;
+    case 2:
+      r = p;
+      g = v;
+      b = t;
+      break;
+    case 3:
+      r = p;
+      g = q;
+      b = v;
+      break;
+    case 4:
+      r = t;
+      g = p;
+      b = v;
+      break;
+    default:
+      r = v;
+      g = p;
+      b = q;
+      break;
   }
   return {static_cast<std::uint8_t>(r * 255), static_cast<std::uint8_t>(g * 255), static_cast<std::uint8_t>(b * 255)};
 }
@@ -69,7 +93,8 @@ class Raster {
  public:
   Raster(const RenderOptions& o)
       : image_(o.width, o.height, o.background[0], o.background[1], o.background[2]),
-        depth_(static_cast<std::size_t>(o.width) * static_cast<std::size_t>(o.height), -std::numeric_limits<double>::infinity()) {}
+        depth_(static_cast<std::size_t>(o.width) * static_cast<std::size_t>(o.height), -std::numeric_limits<double>::infinity()) {
+  }
 
   void triangle(const Vec3& a, const Vec3& b, const Vec3& c, const Rgb& color) {
     const double area = (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
@@ -106,7 +131,8 @@ class Raster {
         for (int dx = -r; dx <= width - 1 - r; ++dx) {
           const int px = static_cast<int>(std::floor(x)) + dx, py = static_cast<int>(std::floor(y)) + dy;
           if (px < 0 || py < 0 || px >= image_.width || py >= image_.height) continue;
-          const double d = depth_[static_cast<std::size_t>(py) * static_cast<std::size_t>(image_.width) + static_cast<std::size_t>(px)];
+          const double d =
+              depth_[static_cast<std::size_t>(py) * static_cast<std::size_t>(image_.width) + static_cast<std::size_t>(px)];
           if (z + bias >= d) image_.set(px, py, color[0], color[1], color[2]);
         }
       }

@@ -16,8 +16,9 @@ json chords_json(const ChordCounts& c) {
 }
 
 json fit_json(const LengthFit& f) {
-  return {{"min", f.min}, {"p10", f.p10}, {"median", f.median}, {"p90", f.p90}, {"max", f.max},
-          {"mean_abs_log", f.mean_abs_log}, {"in_band", f.in_band}};
+  return {{"min", f.min},        {"p10", f.p10}, {"median", f.median},
+          {"p90", f.p90},        {"max", f.max}, {"mean_abs_log", f.mean_abs_log},
+          {"in_band", f.in_band}};
 }
 
 json coarse_scheme_json(const CoarseSchemeReport& r) {
@@ -39,35 +40,54 @@ json uniform_json(const RefineReport& r) {
 
 json refine_json(const RefineReport& r, bool timings) {
   const surface::RefineStats& s = r.stats;
-  json j = {{"coarse_quads", s.coarse_quads}, {"quads", s.quads},
-            {"matching_cost", s.matching_cost}, {"canonical_cycles", s.canonical_cycles},
-            {"turning_cycles", s.turning_cycles}, {"paths", s.paths},
-            {"path_splits", s.path_splits}, {"chords_frozen", s.chords_frozen},
-            {"straight_retries", s.straight_retries}, {"fallback_used", s.fallback_used},
+  json j = {{"coarse_quads", s.coarse_quads},
+            {"quads", s.quads},
+            {"matching_cost", s.matching_cost},
+            {"canonical_cycles", s.canonical_cycles},
+            {"turning_cycles", s.turning_cycles},
+            {"paths", s.paths},
+            {"path_splits", s.path_splits},
+            {"chords_frozen", s.chords_frozen},
+            {"straight_retries", s.straight_retries},
+            {"fallback_used", s.fallback_used},
             {"uniform", uniform_json(r)}};
   if (s.fallback_used) j["fallback_reason"] = s.fallback_reason;
   if (timings) {
-    j["seconds"] = {{"model", s.seconds_model}, {"matching", s.seconds_matching}, {"decomposition", s.seconds_decomposition},
-                    {"layout", s.seconds_layout}, {"checks", s.seconds_checks}};
+    j["seconds"] = {{"model", s.seconds_model},
+                    {"matching", s.seconds_matching},
+                    {"decomposition", s.seconds_decomposition},
+                    {"layout", s.seconds_layout},
+                    {"checks", s.seconds_checks}};
   }
   return j;
 }
 
 json project_json(const surface::ProjectStats& p) {
-  return {{"moved", p.moved}, {"on_features", p.on_features}, {"max_move", p.max_move},
-          {"folded_before", p.folded_before}, {"folded_quads", p.folded_quads},
+  return {{"moved", p.moved},
+          {"on_features", p.on_features},
+          {"max_move", p.max_move},
+          {"folded_before", p.folded_before},
+          {"folded_quads", p.folded_quads},
           {"smoothing_moves", p.smoothing_moves},
-          {"min_corner_sine_before", p.min_corner_before}, {"min_corner_sine", p.min_corner_after}};
+          {"min_corner_sine_before", p.min_corner_before},
+          {"min_corner_sine", p.min_corner_after}};
 }
 
 json coarsen_json(const surface::CoarsenStats& cs, bool timings) {
-  json j = {{"collapses", cs.collapses},         {"trials", cs.trials},
-            {"quads_before", cs.quads_before},   {"quads_after", cs.quads_after},
-            {"chords_before", cs.chords_before}, {"chords_after", cs.chords_after},
-            {"predicted_fit_before", cs.fit_before}, {"predicted_fit_after", cs.fit_after},
+  json j = {{"collapses", cs.collapses},
+            {"trials", cs.trials},
+            {"quads_before", cs.quads_before},
+            {"quads_after", cs.quads_after},
+            {"chords_before", cs.chords_before},
+            {"chords_after", cs.chords_after},
+            {"predicted_fit_before", cs.fit_before},
+            {"predicted_fit_after", cs.fit_after},
             {"min_corner_sine", cs.min_corner_sine},
-            {"refused", {{"feature_line", cs.refused_feature}, {"topology", cs.refused_topology},
-                         {"corner_sine", cs.refused_corner}, {"predicted_fit", cs.refused_fit}}}};
+            {"refused",
+             {{"feature_line", cs.refused_feature},
+              {"topology", cs.refused_topology},
+              {"corner_sine", cs.refused_corner},
+              {"predicted_fit", cs.refused_fit}}}};
   if (timings) j["seconds"] = cs.seconds;
   return j;
 }
@@ -76,12 +96,17 @@ json coarsen_json(const surface::CoarsenStats& cs, bool timings) {
 void add_candidate(json& j, const CandidateReport& c) {
   if (c.refine) {
     const surface::RefineStats& s = c.refine->stats;
-    j["refine"] = {{"coarse_quads", s.coarse_quads}, {"quads", s.quads}, {"chords_frozen", s.chords_frozen},
-                   {"fallback_used", s.fallback_used}, {"uniform", uniform_json(*c.refine)}};
+    j["refine"] = {{"coarse_quads", s.coarse_quads},
+                   {"quads", s.quads},
+                   {"chords_frozen", s.chords_frozen},
+                   {"fallback_used", s.fallback_used},
+                   {"uniform", uniform_json(*c.refine)}};
   }
   if (c.project) {
     const surface::ProjectStats& p = *c.project;
-    j["project"] = {{"moved", p.moved}, {"folded_before", p.folded_before}, {"folded_quads", p.folded_quads},
+    j["project"] = {{"moved", p.moved},
+                    {"folded_before", p.folded_before},
+                    {"folded_quads", p.folded_quads},
                     {"min_corner_sine", p.min_corner_after}};
   }
   if (c.fit) j["edge_length_over_target"] = fit_json(*c.fit);
@@ -91,12 +116,18 @@ void add_candidate(json& j, const CandidateReport& c) {
 
 json sparsify_json(const SparsifyReport& r, bool timings) {
   const surface::SparsifyStats& s = r.stats;
-  json j = {{"used", r.used}, {"vertices_before", s.input_vertices},
-            {"faces_before", s.input_faces}, {"vertices", s.vertices},
-            {"triangles", s.triangles}, {"coarse_quads", r.coarse_quads},
-            {"removed", s.removed}, {"flips", s.flips},
-            {"min_angle", s.min_angle_deg}, {"area_change", s.area_change},
-            {"volume_change", s.volume_change}, {"approximated", s.approximated},
+  json j = {{"used", r.used},
+            {"vertices_before", s.input_vertices},
+            {"faces_before", s.input_faces},
+            {"vertices", s.vertices},
+            {"triangles", s.triangles},
+            {"coarse_quads", r.coarse_quads},
+            {"removed", s.removed},
+            {"flips", s.flips},
+            {"min_angle", s.min_angle_deg},
+            {"area_change", s.area_change},
+            {"volume_change", s.volume_change},
+            {"approximated", s.approximated},
             {"max_deviation", s.max_deviation},
             {"detour", {{"removed", s.detour_removed}, {"put_back", s.put_back}}}};
   if (!r.approximation_refused.empty()) j["approximation_refused"] = r.approximation_refused;
@@ -107,18 +138,32 @@ json sparsify_json(const SparsifyReport& r, bool timings) {
 
 json remesh_json(const RemeshReport& r, bool timings) {
   const surface::RemeshStats& rs = r.stats;
-  json j = {{"length", r.length}, {"vertices_before", rs.vertices_before}, {"triangles_before", rs.triangles_before},
-            {"vertices", rs.vertices}, {"triangles", rs.triangles}, {"corners", rs.corners},
-            {"splits", rs.splits}, {"collapses", rs.collapses}, {"flips", rs.flips}, {"moves", rs.moves}, {"repairs", rs.repairs},
-            {"min_angle", rs.min_angle_deg}, {"max_off_input", rs.max_off_input}};
+  json j = {{"length", r.length},
+            {"vertices_before", rs.vertices_before},
+            {"triangles_before", rs.triangles_before},
+            {"vertices", rs.vertices},
+            {"triangles", rs.triangles},
+            {"corners", rs.corners},
+            {"splits", rs.splits},
+            {"collapses", rs.collapses},
+            {"flips", rs.flips},
+            {"moves", rs.moves},
+            {"repairs", rs.repairs},
+            {"min_angle", rs.min_angle_deg},
+            {"max_off_input", rs.max_off_input}};
   if (timings) j["seconds"] = rs.seconds;
   return j;
 }
 
 json collapse_json(const surface::CollapseStats& cs, bool timings) {
-  json j = {{"self_crossings_before", cs.self_crossings_before}, {"self_crossings_after", cs.self_crossings_after},
-            {"collapses", cs.collapses}, {"splitting", cs.splitting}, {"refused", cs.refused},
-            {"quads_before", cs.quads_before}, {"quads_after", cs.quads_after}, {"moved", cs.moved},
+  json j = {{"self_crossings_before", cs.self_crossings_before},
+            {"self_crossings_after", cs.self_crossings_after},
+            {"collapses", cs.collapses},
+            {"splitting", cs.splitting},
+            {"refused", cs.refused},
+            {"quads_before", cs.quads_before},
+            {"quads_after", cs.quads_after},
+            {"moved", cs.moved},
             {"min_corner_sine", cs.min_corner_sine}};
   if (timings) j["seconds"] = cs.seconds;
   return j;
@@ -145,16 +190,24 @@ json pair_json(const PairReport& r, bool timings) {
   json j = json::object();
   if (r.stats) {
     const surface::PairStats& ps = *r.stats;
-    j = {{"triangles", ps.triangles},   {"regions", ps.regions},         {"odd_regions", ps.odd_regions},
-         {"midpoints", ps.midpoints},   {"flips", ps.flips},             {"flip_trials", ps.flip_trials},
-         {"alone", ps.alone},           {"lane_edges", ps.lane_edges},   {"quads", ps.quads},
+    j = {{"triangles", ps.triangles},
+         {"regions", ps.regions},
+         {"odd_regions", ps.odd_regions},
+         {"midpoints", ps.midpoints},
+         {"flips", ps.flips},
+         {"flip_trials", ps.flip_trials},
+         {"alone", ps.alone},
+         {"lane_edges", ps.lane_edges},
+         {"quads", ps.quads},
          {"min_corner_sine", ps.min_corner_sine}};
     if (timings) j["seconds"] = ps.seconds;
   }
   if (r.collapse) {
     const surface::CollapseStats& c = *r.collapse;
-    j["collapse"] = {{"self_crossings_before", c.self_crossings_before}, {"self_crossings_after", c.self_crossings_after},
-                     {"collapses", c.collapses}, {"quads_after", c.quads_after}};
+    j["collapse"] = {{"self_crossings_before", c.self_crossings_before},
+                     {"self_crossings_after", c.self_crossings_after},
+                     {"collapses", c.collapses},
+                     {"quads_after", c.quads_after}};
   }
   if (r.cancel) j["cancel"] = {{"crossings_cancelled", r.cancel->crossings_cancelled}, {"quads_after", r.cancel->quads_after}};
   if (r.coarsen) j["coarsen"] = coarsen_json(*r.coarsen, timings);
@@ -214,8 +267,7 @@ json quality_json(const hex::QualitySummary& s) {
   j["avg_condition"] = s.mean_condition;
   j["max_condition"] = s.max_condition;
   j["infinite_condition"] = s.infinite_condition;
-  j["histogram"] = {{"scaled_jacobian", histogram(s.scaled_jacobian_histogram)},
-                    {"condition", histogram(s.condition_histogram)}};
+  j["histogram"] = {{"scaled_jacobian", histogram(s.scaled_jacobian_histogram)}, {"condition", histogram(s.condition_histogram)}};
   j["worst_hexes"] = s.worst_hexes;
   j["verdict"] = {{"min_scaled_jacobian", s.verdict_min_scaled_jacobian},
                   {"avg_scaled_jacobian", s.verdict_mean_scaled_jacobian},
@@ -230,7 +282,8 @@ json surface_json(const SurfaceReport& r, bool timings) {
   if (r.remesh) j["remesh"] = remesh_json(*r.remesh, timings);
   if (r.sparsify) j["sparsify"] = sparsify_json(*r.sparsify, timings);
   if (r.quadrangulate) {
-    j["quadrangulate"] = {{"triangles", r.quadrangulate->input_triangles}, {"polygons", r.quadrangulate->input_polygons},
+    j["quadrangulate"] = {{"triangles", r.quadrangulate->input_triangles},
+                          {"polygons", r.quadrangulate->input_polygons},
                           {"quads", r.quadrangulate->output_quads}};
   }
   if (r.collapse) j["collapse"] = collapse_json(*r.collapse, timings);
@@ -239,7 +292,8 @@ json surface_json(const SurfaceReport& r, bool timings) {
     j["cancel"] = {{"crossings_cancelled", c.crossings_cancelled},
                    {"self_intersecting_before", c.self_intersecting_before},
                    {"self_intersecting_after", c.self_intersecting_after},
-                   {"split", c.split}, {"only_self_intersecting", r.cancel->only_self_intersecting}};
+                   {"split", c.split},
+                   {"only_self_intersecting", r.cancel->only_self_intersecting}};
   }
   if (r.refine) j["refine"] = refine_json(*r.refine, timings);
   if (r.project) j["project"] = project_json(*r.project);
@@ -279,9 +333,8 @@ json hex_result_json(const HexStageResult& h, bool timings) {
   if (!h.lemma5_retry.empty()) j["lemma5_retry"] = h.lemma5_retry;
   if (!h.valence_retry.empty()) j["valence_retry"] = h.valence_retry;
   if (!h.valence_quality.empty()) {
-    j["valence_quality_retry"] = {{"result", h.valence_quality},
-                                  {"kept", h.valence_quality_kept},
-                                  {"first_min_scaled_jacobian", h.valence_quality_min_sj}};
+    j["valence_quality_retry"] = {
+        {"result", h.valence_quality}, {"kept", h.valence_quality_kept}, {"first_min_scaled_jacobian", h.valence_quality_min_sj}};
   }
   j["quality"] = quality_json(r.quality);
   j["smoothing"] = {{"untangled", r.stats.smoothing.untangled},
@@ -301,8 +354,11 @@ json component_json(const ComponentResult& r, const std::string& name, const std
   json j;
   j["name"] = name;
   j["source"] = source;
-  j["input"] = {{"vertices", r.input.vertices}, {"edges", r.input.edges}, {"faces", r.input.faces},
-                {"euler_characteristic", r.input.euler_characteristic}, {"genus", r.input.genus}};
+  j["input"] = {{"vertices", r.input.vertices},
+                {"edges", r.input.edges},
+                {"faces", r.input.faces},
+                {"euler_characteristic", r.input.euler_characteristic},
+                {"genus", r.input.genus}};
   if (r.chords_before) j["chords_before"] = chords_json(*r.chords_before);
   j["surface"] = surface_json(r.surface.report, timings);
   if (r.surface.failure) {
@@ -323,7 +379,8 @@ json component_json(const ComponentResult& r, const std::string& name, const std
   if (!r.cancel_attempts.empty()) {
     json attempts = json::array();
     for (const CancelAttempt& a : r.cancel_attempts) {
-      attempts.push_back({{"cancel", to_string(a.mode)}, {"surface", collapse_json(a.collapse, timings)},
+      attempts.push_back({{"cancel", to_string(a.mode)},
+                          {"surface", collapse_json(a.collapse, timings)},
                           {"failure", failure_json(a.failure, a.hint)}});
     }
     j["cancel_attempts"] = std::move(attempts);

@@ -115,8 +115,8 @@ RunResult run_job(const Job& job) {
       po.render.height = 600;
       write_surface_picture((dir / png).string(), p.outcome.surface, po);
       result.written.push_back((dir / png).string());
-      p.outcome.json["pictures"] = nlohmann::json::array(
-          {{{"file", png}, {"caption", "final surface with its chords (self-intersecting ones in red)"}}});
+      p.outcome.json["pictures"] =
+          nlohmann::json::array({{{"file", png}, {"caption", "final surface with its chords (self-intersecting ones in red)"}}});
     }
     if (per_component) p.outcome.json["outputs"] = files;
   }
@@ -161,7 +161,8 @@ RunResult run_job(const Job& job) {
   if (out.timings) {
     report["seconds"] = {{"load", result.load_seconds}, {"stages", result.stages_seconds}, {"write", result.write_seconds}};
   }
-  spdlog::info("seconds: load {:.3f}, stages {:.3f}, write {:.3f}", result.load_seconds, result.stages_seconds, result.write_seconds);
+  spdlog::info("seconds: load {:.3f}, stages {:.3f}, write {:.3f}", result.load_seconds, result.stages_seconds,
+               result.write_seconds);
   if (out.report) {
     const std::string path = (dir / "report.json").string();
     AtomicFile f(path);
@@ -188,8 +189,10 @@ nlohmann::json mesh_summary(const RunResult& r, const std::string& file) {
   if (r.quality) j["quality"] = quality_json(*r.quality);  // no hexes (hex stage off): no quality to report
   j["components"] = r.report["components"];
   const double hex_s = r.search_seconds + r.build_seconds + r.check_seconds + r.smooth_seconds;
-  j["seconds"] = {{"load", r.load_seconds}, {"surface", std::max(0.0, r.stages_seconds - hex_s)}, {"search", r.search_seconds},
-                  {"build", r.build_seconds}, {"check", r.check_seconds}, {"smooth", r.smooth_seconds}, {"write", r.write_seconds}};
+  j["seconds"] = {{"load", r.load_seconds},     {"surface", std::max(0.0, r.stages_seconds - hex_s)},
+                  {"search", r.search_seconds}, {"build", r.build_seconds},
+                  {"check", r.check_seconds},   {"smooth", r.smooth_seconds},
+                  {"write", r.write_seconds}};
   return j;
 }
 

@@ -24,18 +24,18 @@ struct ComponentOutcome {
 // pipeline::run_component on one loaded component and its report entry (seconds with
 // `timings`); `group` tags its hexes. Throws InputError naming `source` for input no stage can
 // (or, with stages.surface.modify false, may) repair. O(the stages).
-ComponentOutcome process_component(const SurfaceComponent& component, const std::string& source,
-                                   const pipeline::Options& options, int group, bool timings);
+ComponentOutcome process_component(const SurfaceComponent& component, const std::string& source, const pipeline::Options& options,
+                                   int group, bool timings);
 
 struct RunResult {
-  nlohmann::json report;        // what report.json holds
-  std::size_t components = 0;   // closed surface components processed
-  std::size_t failed = 0;       // components that failed to mesh (exit code 1)
-  std::size_t quads = 0, hexes = 0;  // over all components
+  nlohmann::json report;                       // what report.json holds
+  std::size_t components = 0;                  // closed surface components processed
+  std::size_t failed = 0;                      // components that failed to mesh (exit code 1)
+  std::size_t quads = 0, hexes = 0;            // over all components
   std::optional<hex::QualitySummary> quality;  // of all hexes together, when every component meshed
   double load_seconds = 0, stages_seconds = 0, write_seconds = 0;
   double search_seconds = 0, build_seconds = 0, check_seconds = 0, smooth_seconds = 0;  // the hex stages'
-  std::vector<std::string> written;  // files written, in order
+  std::vector<std::string> written;                                                     // files written, in order
 };
 
 // Loads every component and checks it (closed, manifold, oriented outward, genus 0, simple),

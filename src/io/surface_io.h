@@ -11,8 +11,8 @@ namespace hexcycle::io {
 // and the problem. O(file size).
 PolyMesh read_surface(const std::string& path);
 
-// Writes a surface: .obj, .vtk (legacy UNSTRUCTURED_GRID), .off or .msh (4.1), through a temporary file renamed into place. Throws
-// InputError on an unknown extension or a failed write. O(n).
+// Writes a surface: .obj, .vtk (legacy UNSTRUCTURED_GRID), .off or .msh (4.1), through a temporary file renamed into place.
+// Throws InputError on an unknown extension or a failed write. O(n).
 void write_surface(const std::string& path, const PolyMesh& mesh);
 
 // Lower-case extension with the dot (".obj"), or "" if none.

@@ -173,8 +173,8 @@ long long TextScanner::integer_in_line(std::string_view what) {
 long long TextScanner::integer_in(std::string_view what, long long lo, long long hi, bool in_line) {
   const long long v = in_line ? integer_in_line(what) : integer(what);
   if (v < lo || v > hi) {
-    fail(std::string(what) + " " + std::to_string(v) + " is out of range [" + std::to_string(lo) + ", " +
-         std::to_string(hi) + "]");
+    fail(std::string(what) + " " + std::to_string(v) + " is out of range [" + std::to_string(lo) + ", " + std::to_string(hi) +
+         "]");
   }
   return v;
 }

@@ -66,7 +66,7 @@ class TextScanner {
   [[noreturn]] void fail_at(std::size_t line, const std::string& what) const;
 
  private:
-  void skip_blanks();         // spaces, tabs, '\r' (not '\n')
+  void skip_blanks();              // spaces, tabs, '\r' (not '\n')
   void skip_space_and_comments();  // everything blank, including line ends and comments
   std::string_view scan_token();
   std::string path_;

@@ -44,8 +44,8 @@ std::string vtk_cell_type_name(int type) {
 }
 
 bool vtk_cell_is_volume(int type) {
-  return (type >= 10 && type <= 16) || (type >= 24 && type <= 27) || type == 29 || (type >= 31 && type <= 33) ||
-         type == 42 || (type >= 71 && type <= 74) || (type >= 78 && type <= 81);
+  return (type >= 10 && type <= 16) || (type >= 24 && type <= 27) || type == 29 || (type >= 31 && type <= 33) || type == 42 ||
+         (type >= 71 && type <= 74) || (type >= 78 && type <= 81);
 }
 
 namespace {
@@ -83,8 +83,10 @@ void read_cells(TextScanner& in, std::string_view kw, Cells& out, std::size_t np
     for (long long i = 0; i < n; ++i) {
       const long long o = in.integer("an offset");
       if (o < 0 || o > size || (i == 0 && o != 0) || (i > 0 && o < offsets[static_cast<std::size_t>(i - 1)])) {
-        in.fail("offset " + std::to_string(o) + " is invalid (offsets start at 0, never decrease and end at the "
-                "connectivity size " + std::to_string(size) + ")");
+        in.fail("offset " + std::to_string(o) +
+                " is invalid (offsets start at 0, never decrease and end at the "
+                "connectivity size " +
+                std::to_string(size) + ")");
       }
       offsets[static_cast<std::size_t>(i)] = static_cast<std::uint32_t>(o);
     }
@@ -92,7 +94,8 @@ void read_cells(TextScanner& in, std::string_view kw, Cells& out, std::size_t np
       in.fail("the last offset is " + std::to_string(offsets.back()) + " but the connectivity size is " + std::to_string(size));
     }
     const std::string_view conn = in.token("CONNECTIVITY");
-    if (conn != "CONNECTIVITY") in.fail("expected CONNECTIVITY after the offsets, found '" + quote_token(conn) + "' (wrong count?)");
+    if (conn != "CONNECTIVITY")
+      in.fail("expected CONNECTIVITY after the offsets, found '" + quote_token(conn) + "' (wrong count?)");
     in.rest_of_line();
     const std::size_t base = out.verts.size();
     std::size_t c = 0;
@@ -112,7 +115,9 @@ void read_cells(TextScanner& in, std::string_view kw, Cells& out, std::size_t np
   }
   long long used = 0;
   for (long long i = 0; i < n; ++i) {
-    if (in.at_end()) in.fail("file ends after " + std::to_string(i) + " of the " + std::to_string(n) + " cells " + std::string(kw) + " announced");
+    if (in.at_end())
+      in.fail("file ends after " + std::to_string(i) + " of the " + std::to_string(n) + " cells " + std::string(kw) +
+              " announced");
     const std::string_view t = in.token("a cell point count");
     long long k = 0;
     if (!parse_integer(t, k)) in.fail("expected a cell point count, found '" + quote_token(t) + "' (wrong cell count?)");
@@ -170,7 +175,8 @@ VtkData parse_vtk_legacy(const std::string& path) {
   VtkData d;
   if (in.text().empty()) in.fail("empty file (expected '# vtk DataFile Version')");
   const std::string_view head = in.rest_of_line();
-  if (head.substr(0, 5) != "# vtk") in.fail_at(1, "not a legacy VTK file: the first line must start with '# vtk DataFile Version'");
+  if (head.substr(0, 5) != "# vtk")
+    in.fail_at(1, "not a legacy VTK file: the first line must start with '# vtk DataFile Version'");
   in.rest_of_line();  // title
   if (in.at_end()) in.fail("file ends before the ASCII/BINARY line");
   const std::size_t fmt_line = in.line();
@@ -201,7 +207,8 @@ VtkData parse_vtk_legacy(const std::string& path) {
       in.end_line("the line is 'POINTS count type'");
       d.points.reserve(static_cast<std::size_t>(std::min<long long>(n, static_cast<long long>(in.text().size() / 6 + 1))));
       for (long long i = 0; i < n; ++i) {
-        if (in.at_end()) in.fail("file ends after " + std::to_string(i) + " of the " + std::to_string(n) + " points POINTS announced");
+        if (in.at_end())
+          in.fail("file ends after " + std::to_string(i) + " of the " + std::to_string(n) + " points POINTS announced");
         Vec3 p;
         p.x = in.real("a point coordinate");
         p.y = in.real("a point coordinate");
@@ -225,7 +232,8 @@ VtkData parse_vtk_legacy(const std::string& path) {
       const std::size_t kw_line = in.line();
       in.end_line("the line is 'CELL_TYPES count'");
       if (static_cast<std::size_t>(n) != category[0].size()) {
-        in.fail_at(kw_line, "CELL_TYPES announces " + std::to_string(n) + " cells but CELLS has " + std::to_string(category[0].size()));
+        in.fail_at(kw_line,
+                   "CELL_TYPES announces " + std::to_string(n) + " cells but CELLS has " + std::to_string(category[0].size()));
       }
       d.cell_type.reserve(static_cast<std::size_t>(n));
       for (long long i = 0; i < n; ++i) {
@@ -238,13 +246,14 @@ VtkData parse_vtk_legacy(const std::string& path) {
       const std::size_t kw_line = in.line();
       in.end_line("the line is '" + std::string(kw) + " count'");
       attributes = kw == "CELL_DATA" ? 2 : 1;
-      total_cells = poly ? category[0].size() + category[1].size() + category[2].size() + category[3].size()
-                         : category[0].size();
+      total_cells = poly ? category[0].size() + category[1].size() + category[2].size() + category[3].size() : category[0].size();
       if (attributes == 2 && static_cast<std::size_t>(attr_n) != total_cells) {
-        in.fail_at(kw_line, "CELL_DATA announces " + std::to_string(attr_n) + " values but there are " + std::to_string(total_cells) + " cells");
+        in.fail_at(kw_line, "CELL_DATA announces " + std::to_string(attr_n) + " values but there are " +
+                                std::to_string(total_cells) + " cells");
       }
       if (attributes == 1 && static_cast<std::size_t>(attr_n) != d.points.size()) {
-        in.fail_at(kw_line, "POINT_DATA announces " + std::to_string(attr_n) + " values but there are " + std::to_string(d.points.size()) + " points");
+        in.fail_at(kw_line, "POINT_DATA announces " + std::to_string(attr_n) + " values but there are " +
+                                std::to_string(d.points.size()) + " points");
       }
     } else if (kw == "FIELD") {
       in.token_in_line("the field name");
@@ -264,8 +273,7 @@ VtkData parse_vtk_legacy(const std::string& path) {
         skip_optional_metadata(in);
       }
     } else if (kw == "SCALARS" || kw == "COLOR_SCALARS" || kw == "LOOKUP_TABLE" || kw == "VECTORS" || kw == "NORMALS" ||
-               kw == "TEXTURE_COORDINATES" || kw == "TENSORS" || kw == "TENSORS6" || kw == "GLOBAL_IDS" ||
-               kw == "PEDIGREE_IDS") {
+               kw == "TEXTURE_COORDINATES" || kw == "TENSORS" || kw == "TENSORS6" || kw == "GLOBAL_IDS" || kw == "PEDIGREE_IDS") {
       const std::string_view name = in.token_in_line("the attribute name");
       if (kw == "LOOKUP_TABLE") {
         const long long size = count(in, "the table size");
@@ -327,8 +335,11 @@ VtkData parse_vtk_legacy(const std::string& path) {
       case kVtkVertex: need = 1; break;
       case kVtkLine: need = 2; break;
       case kVtkTriangle: need = 3; break;
-      case kVtkPixel: case kVtkQuad: case kVtkTetra: need = 4; break;
-      case kVtkVoxel: case kVtkHexahedron: need = 8; break;
+      case kVtkPixel:
+      case kVtkQuad:
+      case kVtkTetra: need = 4; break;
+      case kVtkVoxel:
+      case kVtkHexahedron: need = 8; break;
       case kVtkWedge: need = 6; break;
       case kVtkPyramid: need = 5; break;
       default: break;
@@ -353,11 +364,13 @@ PolyMesh read_vtk_surface(const std::string& path) {
     const int g = d.cell_group.empty() ? 0 : d.cell_group[c];
     const std::uint32_t line = d.cell_line[c];
     switch (type) {
-      case kVtkVertex: case kVtkPolyVertex: case kVtkLine: case kVtkPolyLine:
-        break;
-      case kVtkTriangle: case kVtkPolygon: case kVtkQuad:
-        m.add_face(cv, g, line);
-        break;
+      case kVtkVertex:
+      case kVtkPolyVertex:
+      case kVtkLine:
+      case kVtkPolyLine: break;
+      case kVtkTriangle:
+      case kVtkPolygon:
+      case kVtkQuad: m.add_face(cv, g, line); break;
       case kVtkPixel:
         buf[0] = cv[0], buf[1] = cv[1], buf[2] = cv[3], buf[3] = cv[2];
         m.add_face(std::span<const std::uint32_t>(buf, 4), g, line);
@@ -372,12 +385,14 @@ PolyMesh read_vtk_surface(const std::string& path) {
         break;
       default:
         if (vtk_cell_is_volume(type)) {
-          throw InputError(path, line, "cell " + std::to_string(c) + " is a " + vtk_cell_type_name(type) +
-                                           ", a volume cell; a surface file may only hold triangles, quads and polygons");
+          throw InputError(path, line,
+                           "cell " + std::to_string(c) + " is a " + vtk_cell_type_name(type) +
+                               ", a volume cell; a surface file may only hold triangles, quads and polygons");
         }
-        throw InputError(path, line, "cell " + std::to_string(c) + " is a " + vtk_cell_type_name(type) +
-                                         ", which is not supported in a surface (only triangles, quads, polygons, pixels "
-                                         "and triangle strips; first-order cells)");
+        throw InputError(path, line,
+                         "cell " + std::to_string(c) + " is a " + vtk_cell_type_name(type) +
+                             ", which is not supported in a surface (only triangles, quads, polygons, pixels "
+                             "and triangle strips; first-order cells)");
     }
   }
   if (m.num_faces() == 0) throw InputError(path, 0, "no surface cells (triangles, quads or polygons) in the file");

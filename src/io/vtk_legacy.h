@@ -14,9 +14,20 @@ namespace hexcycle::io {
 
 // VTK cell types used here.
 enum VtkCellType : std::uint8_t {
-  kVtkVertex = 1, kVtkPolyVertex = 2, kVtkLine = 3, kVtkPolyLine = 4, kVtkTriangle = 5, kVtkTriangleStrip = 6,
-  kVtkPolygon = 7, kVtkPixel = 8, kVtkQuad = 9, kVtkTetra = 10, kVtkVoxel = 11, kVtkHexahedron = 12,
-  kVtkWedge = 13, kVtkPyramid = 14,
+  kVtkVertex = 1,
+  kVtkPolyVertex = 2,
+  kVtkLine = 3,
+  kVtkPolyLine = 4,
+  kVtkTriangle = 5,
+  kVtkTriangleStrip = 6,
+  kVtkPolygon = 7,
+  kVtkPixel = 8,
+  kVtkQuad = 9,
+  kVtkTetra = 10,
+  kVtkVoxel = 11,
+  kVtkHexahedron = 12,
+  kVtkWedge = 13,
+  kVtkPyramid = 14,
 };
 // "hexahedron (12)"; "cell type 99" for types without a name here.
 std::string vtk_cell_type_name(int type);
@@ -24,14 +35,14 @@ std::string vtk_cell_type_name(int type);
 bool vtk_cell_is_volume(int type);
 
 struct VtkData {
-  std::string dataset;                        // "POLYDATA" or "UNSTRUCTURED_GRID"
+  std::string dataset;  // "POLYDATA" or "UNSTRUCTURED_GRID"
   std::vector<Vec3> points;
-  std::vector<std::uint32_t> cell_start{0};   // cell c has points cell_verts[cell_start[c] .. cell_start[c+1])
+  std::vector<std::uint32_t> cell_start{0};  // cell c has points cell_verts[cell_start[c] .. cell_start[c+1])
   std::vector<std::uint32_t> cell_verts;
-  std::vector<std::uint8_t> cell_type;        // POLYDATA: poly-vertex, poly-line, polygon, triangle strip
-  std::vector<std::uint32_t> cell_line;       // line of each cell in the file
-  std::vector<int> cell_group;                // empty when the file has no group field
-  std::string group_field;                    // its name
+  std::vector<std::uint8_t> cell_type;   // POLYDATA: poly-vertex, poly-line, polygon, triangle strip
+  std::vector<std::uint32_t> cell_line;  // line of each cell in the file
+  std::vector<int> cell_group;           // empty when the file has no group field
+  std::string group_field;               // its name
 };
 
 // Parses the file; cells in VTK's order (for POLYDATA: vertices, lines, polygons, strips).

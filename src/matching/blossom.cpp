@@ -101,8 +101,8 @@ bool Phase::solve_all() {
       std::uint32_t r = 0;
       while (def_[r] == 0) ++r;
       res_.feasible = false;
-      res_.reason = "node " + std::to_string(r) + " keeps deficiency " + std::to_string(def_[r]) + " (" +
-                    std::to_string(left) + " units left in total): no augmenting path remains, so an odd set "
+      res_.reason = "node " + std::to_string(r) + " keeps deficiency " + std::to_string(def_[r]) + " (" + std::to_string(left) +
+                    " units left in total): no augmenting path remains, so an odd set "
                     "or a cut around its alternating tree is deficient";
       return false;
     }
@@ -267,12 +267,18 @@ Outcome Phase::form_blossom(std::uint32_t n1, std::uint32_t n2, std::uint32_t e,
   while (lca == kNone) {
     if (pedge_[a1] != kNone) {
       a1 = parent_surf(a1);
-      if (mark_[a1] == stamp_) { lca = a1; break; }
+      if (mark_[a1] == stamp_) {
+        lca = a1;
+        break;
+      }
       mark_[a1] = stamp_;
     }
     if (pedge_[a2] != kNone) {
       a2 = parent_surf(a2);
-      if (mark_[a2] == stamp_) { lca = a2; break; }
+      if (mark_[a2] == stamp_) {
+        lca = a2;
+        break;
+      }
       mark_[a2] = stamp_;
     }
   }

@@ -127,8 +127,7 @@ void Phase::augment_one(const AugCall& c) {
 // A walk passes through part p over cycle steps (e_in, s_in) and (e_out, s_out) (steps as
 // applied, before flipping). If p is a blossom, route inside it from the stem entry to the
 // other step's endpoint and make that step p's stem.
-void Phase::traverse_part(std::uint32_t p, std::uint32_t e_in, int s_in, std::uint32_t e_out, int s_out,
-                          std::uint32_t depth) {
+void Phase::traverse_part(std::uint32_t p, std::uint32_t e_in, int s_in, std::uint32_t e_out, int s_out, std::uint32_t depth) {
   if (!is_blossom(p)) return;
   const Blossom& pb = B(p);
   const bool in_is_stem = e_in == pb.stem && s_in == pb.stem_s;

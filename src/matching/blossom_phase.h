@@ -101,15 +101,20 @@ class Phase {
     return id;
   }
   // Calls f on every original node of id. Reentrant: nested calls use the stack above `base`.
-  template <class F> void for_nodes(std::uint32_t id, F&& f) const {
-    if (!is_blossom(id)) { f(id); return; }
+  template <class F>
+  void for_nodes(std::uint32_t id, F&& f) const {
+    if (!is_blossom(id)) {
+      f(id);
+      return;
+    }
     const std::size_t base = walk_.size();
     walk_.push_back(id);
     while (walk_.size() > base) {
       const std::uint32_t b = walk_.back();
       walk_.pop_back();
       for (const CycleStep& c : B(b).cyc) {
-        if (is_blossom(c.part)) walk_.push_back(c.part); else f(c.part);
+        if (is_blossom(c.part)) walk_.push_back(c.part);
+        else f(c.part);
       }
     }
   }
@@ -141,9 +146,7 @@ class Phase {
   std::int64_t residual(std::uint32_t e, int s) const { return s > 0 ? g_.cap[e] - x_[e] : x_[e]; }
 
   // ---- lazy duals
-  std::int64_t lazy(std::uint32_t surf) const {
-    return label_[surf] == 0 ? 0 : label_[surf] * (delta_ - tlab_[surf]);
-  }
+  std::int64_t lazy(std::uint32_t surf) const { return label_[surf] == 0 ? 0 : label_[surf] * (delta_ - tlab_[surf]); }
   // Node duals: pi_[v] + off_[top] (committed changes of the surface blossom) + its lazy change.
   std::int64_t pi_now(std::uint32_t v) const {
     const std::uint32_t t = top_[v];
@@ -309,8 +312,8 @@ class Phase {
   std::vector<std::int8_t> label_, ps_;
   std::vector<std::int64_t> tlab_, fz_, off_;
   std::vector<std::uint32_t> nsize_, new_nodes_;  // sizes; nodes added to the blossom being formed
-  std::vector<std::uint8_t> new_full_;             // per new node: all its pieces change class
-  std::vector<std::uint32_t> open_nodes_;          // new original nodes, for the closure scan
+  std::vector<std::uint8_t> new_full_;            // per new node: all its pieces change class
+  std::vector<std::uint32_t> open_nodes_;         // new original nodes, for the closure scan
   struct AugCall {
     std::uint32_t b, w;
     int a;
@@ -318,9 +321,9 @@ class Phase {
     std::uint32_t pos;    // chain_[pos] == b and chain_[pos - 1] is b's part holding w, or kNone
     std::uint32_t depth;  // nesting level below the blossom augment_blossom started at
   };
-  std::vector<AugCall> aug_stack_;  // pending augment_one calls (augment_blossom is iterative)
-  std::vector<std::uint32_t> chain_;  // blossom chains of the walk's nodes: w, its parent, ...
-  mutable std::vector<std::uint32_t> walk_;        // for_nodes stack
+  std::vector<AugCall> aug_stack_;           // pending augment_one calls (augment_blossom is iterative)
+  std::vector<std::uint32_t> chain_;         // blossom chains of the walk's nodes: w, its parent, ...
+  mutable std::vector<std::uint32_t> walk_;  // for_nodes stack
   std::vector<std::uint32_t> scratch_p1_, scratch_p2_, scratch_tops_, scratch_freed_, scratch_work_, scratch_parts_;
   std::vector<std::uint32_t> mark_;
   std::uint32_t stamp_ = 0;
@@ -340,6 +343,7 @@ class Phase {
   std::vector<std::uint32_t> scratch_mem_;           // dissolve_tree swaps buffers with members_
   std::vector<std::uint32_t> touched_;               // roots of the last augmentation
   std::vector<std::uint32_t> scratch_roots_;
-  BlossomResult res_;};
+  BlossomResult res_;
+};
 
 }  // namespace hexcycle::matching::detail::bp

@@ -50,16 +50,16 @@ enum class Status { Optimal, Infeasible };
 struct Stats {
   double seconds_total = 0, seconds_jumpstart = 0, seconds_blossom = 0;
   std::size_t blossoms_formed = 0, dual_updates = 0, augmentations = 0;
-  std::size_t pieces = 0;              // internal edges (one per linear piece of capacity > 0)
+  std::size_t pieces = 0;                     // internal edges (one per linear piece of capacity > 0)
   std::size_t deficient_after_jumpstart = 0;  // total deficiency left by rounding
-  std::size_t blossoms_expanded = 0;   // blossoms dissolved (dual reached 0)
-  std::size_t search_restarts = 0;     // searches restarted after an inner blossom expansion
-  std::size_t final_blossoms = 0;      // blossoms with positive dual in the certificate
-  std::size_t events = 0, stale_events = 0;  // event queue pushes; popped events found outdated
-  std::size_t max_nesting = 0;         // deepest blossom nesting an augmentation walked through
-  std::size_t jumpstart_phases = 0;    // min-cost flow phases (shortest-path computations)
-  bool exact = true;                   // false if slopes had to be rounded (see header comment)
-  bool jumpstart_abandoned = false;    // the min-cost flow exceeded its work budget (cold start)
+  std::size_t blossoms_expanded = 0;          // blossoms dissolved (dual reached 0)
+  std::size_t search_restarts = 0;            // searches restarted after an inner blossom expansion
+  std::size_t final_blossoms = 0;             // blossoms with positive dual in the certificate
+  std::size_t events = 0, stale_events = 0;   // event queue pushes; popped events found outdated
+  std::size_t max_nesting = 0;                // deepest blossom nesting an augmentation walked through
+  std::size_t jumpstart_phases = 0;           // min-cost flow phases (shortest-path computations)
+  bool exact = true;                          // false if slopes had to be rounded (see header comment)
+  bool jumpstart_abandoned = false;           // the min-cost flow exceeded its work budget (cold start)
 };
 
 // Dual certificate, in internal units: every piece slope is multiplied by 4 * cost_scale.
@@ -80,18 +80,18 @@ struct BlossomDual {
 
 struct Solution {
   Status status = Status::Infeasible;
-  std::int64_t cost = 0;             // sum C_e(x_e), rounded to an integer if slopes are fractional
-  double cost_value = 0;             // sum C_e(x_e) as a double (exact value when representable)
-  std::vector<std::int64_t> x;       // per input edge (empty if infeasible)
-  std::string infeasibility_reason;  // empty if optimal
-  std::int64_t cost_scale = 1;       // see the header comment
+  std::int64_t cost = 0;                // sum C_e(x_e), rounded to an integer if slopes are fractional
+  double cost_value = 0;                // sum C_e(x_e) as a double (exact value when representable)
+  std::vector<std::int64_t> x;          // per input edge (empty if infeasible)
+  std::string infeasibility_reason;     // empty if optimal
+  std::int64_t cost_scale = 1;          // see the header comment
   std::vector<std::int64_t> node_dual;  // pi_v, internal units
   std::vector<BlossomDual> blossoms;    // z_B > 0 only; laminar family
   Stats stats;
 };
 
 struct Options {
-  bool jumpstart = true;  // false: start the blossom phase from x = 0 with all nodes deficient
+  bool jumpstart = true;          // false: start the blossom phase from x = 0 with all nodes deficient
   bool check_invariants = false;  // debug: validate primal/dual invariants after every search
 };
 

@@ -18,7 +18,7 @@ struct PieceGraph {
   std::vector<std::int64_t> cap;      // > 0
   std::vector<std::int64_t> slope;    // scaled slope (flow cost)
   std::vector<std::uint32_t> src_edge, src_piece;
-  std::vector<std::uint32_t> first_piece;  // per input edge, size edges + 1
+  std::vector<std::uint32_t> first_piece;     // per input edge, size edges + 1
   std::vector<std::uint32_t> adj_start, adj;  // CSR incidence, a loop listed once
   std::int64_t scale = 1;
   bool exact = true;
@@ -30,7 +30,6 @@ struct PieceGraph {
 PieceGraph build_piece_graph(const Problem&);
 
 // Distributes x_e - lower over the pieces of edge e in order (convexity: cheaper pieces first).
-void fill_pieces(const PieceGraph&, const Problem&, const std::vector<std::int64_t>& x,
-                 std::vector<std::int64_t>& piece_x);
+void fill_pieces(const PieceGraph&, const Problem&, const std::vector<std::int64_t>& x, std::vector<std::int64_t>& piece_x);
 
 }  // namespace hexcycle::matching::detail

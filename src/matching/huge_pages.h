@@ -28,13 +28,15 @@ inline void advise_huge_pages(const void* p, std::size_t bytes) {
 }
 
 // Reserves capacity n in the empty vector v and advises huge pages on it. O(1).
-template <class T> void reserve_huge(std::vector<T>& v, std::size_t n) {
+template <class T>
+void reserve_huge(std::vector<T>& v, std::size_t n) {
   v.reserve(n);
   advise_huge_pages(v.data(), n * sizeof(T));
 }
 
 // v = n copies of value, in a fresh buffer advised for huge pages. O(n).
-template <class T> void assign_huge(std::vector<T>& v, std::size_t n, const T& value) {
+template <class T>
+void assign_huge(std::vector<T>& v, std::size_t n, const T& value) {
   std::vector<T>().swap(v);
   reserve_huge(v, n);
   v.assign(n, value);

@@ -63,8 +63,7 @@ StartState jump_start(const PieceGraph& g) {
       st.reason = "the relaxation without odd-set constraints is infeasible";
     } else {
       st.reason = "node " + std::to_string(bad) + " cannot meet its demand b = " + std::to_string(g.b[bad]) +
-                  " even fractionally: the edges leaving a set of " + std::to_string(set_size) +
-                  " nodes around it are saturated";
+                  " even fractionally: the edges leaving a set of " + std::to_string(set_size) + " nodes around it are saturated";
     }
     return st;
   }
@@ -97,7 +96,7 @@ StartState jump_start(const PieceGraph& g) {
   std::vector<std::uint32_t> it(half_start.begin(), half_start.end() - 1);
   std::vector<char> used(g.m(), 0);
   std::vector<std::uint32_t> on_stack(n, kNone);  // position in node stack
-  std::vector<std::uint32_t> nodes, edges;       // walk: nodes[i] -edges[i]- nodes[i+1]
+  std::vector<std::uint32_t> nodes, edges;        // walk: nodes[i] -edges[i]- nodes[i+1]
   for (std::uint32_t start = 0; start < n; ++start) {
     for (;;) {
       while (it[start] < half_start[start + 1] && used[half[it[start]]]) ++it[start];

@@ -207,8 +207,7 @@ void DoubleCoverFlow::blocking_flow() {
       work_ += 2 * (g_.adj_start[v + 1] - g_.adj_start[v]) + 1;  // this search and the paths' scans
       for (std::uint32_t i = g_.adj_start[v]; i < g_.adj_start[v + 1]; ++i) {
         const Arc a = arc(x, i);
-        if (a.residual > 0 && level_[a.head] == kUnset && a.cost + pot_[x] - pot_[a.head] == 0)
-          visit(a.head, level_[x] + 1);
+        if (a.residual > 0 && level_[a.head] == kUnset && a.cost + pot_[x] - pot_[a.head] == 0) visit(a.head, level_[x] + 1);
       }
     }
     std::int64_t progress = 0;
@@ -222,8 +221,7 @@ void DoubleCoverFlow::blocking_flow() {
             const std::uint32_t x = path_nodes.back();
             if (x != s && ex_[x] < 0) {
               std::int64_t f = std::min(ex_[s], -ex_[x]);
-              for (std::size_t k = 0; k < path_arcs.size(); ++k)
-                f = std::min(f, arc(path_nodes[k], path_arcs[k]).residual);
+              for (std::size_t k = 0; k < path_arcs.size(); ++k) f = std::min(f, arc(path_nodes[k], path_arcs[k]).residual);
               for (std::size_t k = 0; k < path_arcs.size(); ++k) push(path_nodes[k], path_arcs[k], f);
               sent = f;
               break;

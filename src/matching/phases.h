@@ -15,7 +15,7 @@ struct StartState {
   bool feasible = true;
   std::string reason;
   std::vector<std::int64_t> x, pi, def;
-  std::uint32_t phases = 0;       // min-cost flow phases of the jump-start
+  std::uint32_t phases = 0;      // min-cost flow phases of the jump-start
   bool budget_exceeded = false;  // jump-start gave up (work budget); use cold_start instead
 };
 
@@ -33,7 +33,7 @@ struct BlossomResult {
   std::vector<BlossomDual> blossoms;  // z > 0, nodes sorted, f as piece ids in PieceRef::edge
   std::size_t blossoms_formed = 0, dual_updates = 0, augmentations = 0, expanded = 0, restarts = 0;
   std::size_t events = 0, stale_events = 0;  // heap pushes; pops that were outdated
-  std::size_t max_depth = 0;  // deepest blossom nesting an augmentation walked through
+  std::size_t max_depth = 0;                 // deepest blossom nesting an augmentation walked through
 };
 
 // Repairs all deficiencies keeping dual feasibility and complementary slackness (see

@@ -20,8 +20,7 @@ __extension__ typedef __int128 i128;
 
 void validate_problem(const Problem& p) {
   if (p.b.size() != p.num_nodes)
-    throw std::invalid_argument("b has " + std::to_string(p.b.size()) + " entries, expected " +
-                                std::to_string(p.num_nodes));
+    throw std::invalid_argument("b has " + std::to_string(p.b.size()) + " entries, expected " + std::to_string(p.num_nodes));
   for (std::size_t v = 0; v < p.b.size(); ++v)
     if (p.b[v] < 0) throw std::invalid_argument("node " + std::to_string(v) + ": negative b");
   for (std::size_t e = 0; e < p.edges.size(); ++e) {
@@ -31,8 +30,7 @@ void validate_problem(const Problem& p) {
     if (ed.lower > ed.upper) bad_edge(e, "lower > upper");
     if (ed.upper > (std::int64_t{1} << 40)) bad_edge(e, "upper bound too large");
     if (ed.cost.empty()) continue;
-    if (ed.cost.front().x != ed.lower || ed.cost.back().x != ed.upper)
-      bad_edge(e, "cost points do not span [lower, upper]");
+    if (ed.cost.front().x != ed.lower || ed.cost.back().x != ed.upper) bad_edge(e, "cost points do not span [lower, upper]");
     for (std::size_t i = 0; i < ed.cost.size(); ++i) {
       if (ed.cost[i].cost > (std::int64_t{1} << 52) || ed.cost[i].cost < -(std::int64_t{1} << 52))
         bad_edge(e, "cost value too large");
@@ -77,7 +75,8 @@ PieceGraph build_piece_graph(const Problem& p) {
       if (dc % dx == 0) continue;  // integer slope (the common case: no gcd)
       const std::int64_t den = dx / std::gcd(dc < 0 ? -dc : dc, dx);
       const std::int64_t l = std::lcm(scale, den);
-      if (l > kMaxScale) exact = false; else scale = l;
+      if (l > kMaxScale) exact = false;
+      else scale = l;
     }
   if (!exact) scale = kMaxScale;
   g.scale = scale;
@@ -102,9 +101,7 @@ PieceGraph build_piece_graph(const Problem& p) {
       // merge collinear pieces
       std::size_t j = i;
       const std::int64_t dc0 = pts[i].cost - pts[i - 1].cost, dx0 = pts[i].x - pts[i - 1].x;
-      while (j + 1 < npts &&
-             i128(pts[j + 1].cost - pts[j].cost) * dx0 == i128(dc0) * (pts[j + 1].x - pts[j].x))
-        ++j;
+      while (j + 1 < npts && i128(pts[j + 1].cost - pts[j].cost) * dx0 == i128(dc0) * (pts[j + 1].x - pts[j].x)) ++j;
       const std::int64_t cap = pts[j].x - pts[i - 1].x;
       const std::int64_t dc = pts[j].cost - pts[i - 1].cost;
       if (cap == 0) {
@@ -148,8 +145,7 @@ PieceGraph build_piece_graph(const Problem& p) {
   return g;
 }
 
-void fill_pieces(const PieceGraph& g, const Problem& p, const std::vector<std::int64_t>& x,
-                 std::vector<std::int64_t>& piece_x) {
+void fill_pieces(const PieceGraph& g, const Problem& p, const std::vector<std::int64_t>& x, std::vector<std::int64_t>& piece_x) {
   piece_x.assign(g.m(), 0);
   for (std::size_t ei = 0; ei < p.edges.size(); ++ei) {
     std::int64_t rest = x[ei] - p.edges[ei].lower;

@@ -64,7 +64,10 @@ VerifyResult verify(const Problem& p, const Solution& s) {
       return r;
     }
     for (std::uint32_t v : b.nodes) {
-      if (v >= g.n) { r.message = name + ": node out of range"; return r; }
+      if (v >= g.n) {
+        r.message = name + ": node out of range";
+        return r;
+      }
       in[v] = 1;
     }
     std::int64_t bs = 0, uf = 0, xin = 0, xf = 0;
@@ -75,7 +78,10 @@ VerifyResult verify(const Problem& p, const Solution& s) {
         return r;
       }
       const std::uint32_t e = g.first_piece[f.edge] + f.piece;
-      if (in[g.eu[e]] == in[g.ev[e]]) { r.message = name + ": F piece not in the cut"; return r; }
+      if (in[g.eu[e]] == in[g.ev[e]]) {
+        r.message = name + ": F piece not in the cut";
+        return r;
+      }
       inf[e] = 1;
       rc[e] += b.z;
       uf += g.cap[e];
@@ -86,8 +92,14 @@ VerifyResult verify(const Problem& p, const Solution& s) {
         rc[e] += b.z;
         xin += px[e];
       }
-    if ((bs + uf) % 2 == 0) { r.message = name + ": b(S) + u(F) is even"; return r; }
-    if (b.z > 0 && xin + xf != (bs + uf - 1) / 2) { r.message = name + ": positive dual but not tight"; return r; }
+    if ((bs + uf) % 2 == 0) {
+      r.message = name + ": b(S) + u(F) is even";
+      return r;
+    }
+    if (b.z > 0 && xin + xf != (bs + uf - 1) / 2) {
+      r.message = name + ": positive dual but not tight";
+      return r;
+    }
     for (std::uint32_t v : b.nodes) in[v] = 0;
     for (const PieceRef& f : b.f) inf[g.first_piece[f.edge] + f.piece] = 0;
   }

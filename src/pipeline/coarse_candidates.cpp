@@ -71,9 +71,9 @@ bool accept_candidate(CoarseCandidate& out, SurfaceMesh coarse, const surface::D
 }
 
 // The chord collapses of surface/coarsen.h on a candidate's coarse mesh; their stats in *stats.
-surface::CoarsenResult coarsen(const SurfaceMesh& coarse, const surface::CoarseOnInput& where, const surface::SparsifyResult& sparse,
-                               const surface::DensityField& field, const CandidateContext& ctx,
-                               std::optional<surface::CoarsenStats>& stats) {
+surface::CoarsenResult coarsen(const SurfaceMesh& coarse, const surface::CoarseOnInput& where,
+                               const surface::SparsifyResult& sparse, const surface::DensityField& field,
+                               const CandidateContext& ctx, std::optional<surface::CoarsenStats>& stats) {
   surface::CoarsenOptions o;
   o.name = ctx.name;
   o.smooth_sweeps = ctx.options.smooth_sweeps;
@@ -222,7 +222,8 @@ std::optional<CoarseCandidate> refine_paired(const SurfaceMesh& triangles, const
     }
     // The sparse vertices that the collapses did not move are on the input already.
     std::map<std::array<double, 3>, char> on_input;
-    for (VertexId v : triangles.vertices()) on_input[{triangles.position(v).x, triangles.position(v).y, triangles.position(v).z}] = 1;
+    for (VertexId v : triangles.vertices())
+      on_input[{triangles.position(v).x, triangles.position(v).y, triangles.position(v).z}] = 1;
     for (VertexId v : coarse.vertices()) {
       const Vec3& p = coarse.position(v);
       where.fixed.push_back(on_input.count({p.x, p.y, p.z}) ? 1 : 0);

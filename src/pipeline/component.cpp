@@ -42,13 +42,16 @@ void check_input(const SurfaceMesh& mesh, const TopologyReport& topo, const Comp
       }
     }
     if (mesh.num_faces() % 2 != 0) {
-      throw InputError(info.source, 0, who + " has " + std::to_string(mesh.num_faces()) +
-                                           " quads: a ball with an odd number of quads has no hexahedral mesh");
+      throw InputError(
+          info.source, 0,
+          who + " has " + std::to_string(mesh.num_faces()) + " quads: a ball with an odd number of quads has no hexahedral mesh");
     }
     if (topo.not_3connected) throw InputError(info.source, 0, who + ": " + *topo.not_3connected);
     if (compute_chords(mesh).self_intersecting() > 0) {
-      throw InputError(info.source, 0, who + " has self-intersecting chords; they can only be removed by changing the "
-                                             "surface (stages.surface.modify is false)");
+      throw InputError(info.source, 0,
+                       who +
+                           " has self-intersecting chords; they can only be removed by changing the "
+                           "surface (stages.surface.modify is false)");
     }
     if (options.density.type != DensityType::keep) {
       throw JobError("/density", "a density other than keep changes the surface, but stages.surface.modify is false");

@@ -20,10 +20,10 @@ namespace hexcycle::pipeline {
 
 // Where a component comes from, for messages and tags.
 struct ComponentInfo {
-  std::string name;                      // names it in logs and failures
-  std::string source;                    // the file it was read from (InputError names it)
+  std::string name;                          // names it in logs and failures
+  std::string source;                        // the file it was read from (InputError names it)
   std::span<const std::uint32_t> face_line;  // source line of each face (0: unknown), may be empty
-  int group = 0;                         // hex_group of its hexes
+  int group = 0;                             // hex_group of its hexes
 };
 
 struct InputFacts {
@@ -49,8 +49,8 @@ struct ComponentResult {
   std::optional<ChordCounts> chords;         // of the final surface (when the surface stage succeeded)
   std::optional<HexStageResult> hex;         // when the hex stage ran (its mesh or its failure)
   ComponentStatus status = ComponentStatus::surface_ok;
-  std::optional<Failure> failure;            // of the surface or hex stage, when status is failed
-  std::string hint;                          // what the user may do about the failure
+  std::optional<Failure> failure;              // of the surface or hex stage, when status is failed
+  std::string hint;                            // what the user may do about the failure
   std::vector<CancelAttempt> cancel_attempts;  // failed attempts before the last, in order
 };
 

@@ -25,9 +25,9 @@ struct HexStageResult {
   std::optional<hex::MeshComponentResult> mesh;  // the kept attempt's
   std::optional<Failure> failure;                // when no rung meshed: the last failure, with those before
   // What the ladder did, for the report (empty: that rung did not mesh the kept result).
-  std::string valence_retry;  // why the first attempt failed, when rung 2 meshed
-  std::string lemma5_retry;   // why the attempts before failed, when rung 3 meshed
-  std::string split_failure;  // why the attempts before failed, when rung 4 meshed
+  std::string valence_retry;          // why the first attempt failed, when rung 2 meshed
+  std::string lemma5_retry;           // why the attempts before failed, when rung 3 meshed
+  std::string split_failure;          // why the attempts before failed, when rung 4 meshed
   std::string valence_quality;        // the retry for quality: what it gave, and whether kept
   double valence_quality_min_sj = 0;  // the first mesh's smallest scaled Jacobian, when the retry was made
   bool valence_quality_kept = false;

@@ -22,9 +22,9 @@ enum class DensityType : std::uint8_t {
 
 struct DensitySpec {
   DensityType type = DensityType::keep;
-  double size = 0;                          // uniform: background target edge length
-  double scale = 1;                         // input: factor on the input's mean edge length at each vertex
-  std::map<int, double> group_size;         // per face group, overriding the background
+  double size = 0;                   // uniform: background target edge length
+  double scale = 1;                  // input: factor on the input's mean edge length at each vertex
+  std::map<int, double> group_size;  // per face group, overriding the background
   std::vector<surface::Attractor> attractors;
 };
 
@@ -53,18 +53,18 @@ enum class CoarseMode : std::uint8_t {
 struct SurfaceOptions {
   bool modify = true;  // false: the surface must already be all quads with simple chords (kept exactly)
   SparsifyMode sparsify = SparsifyMode::automatic;
-  double plane_angle = kPlaneAngleDeg;                                 // degrees (sparsify, merge, pairs)
+  double plane_angle = kPlaneAngleDeg;                                   // degrees (sparsify, merge, pairs)
   double sparsify_min_angle = surface::SparsifyOptions{}.min_angle_deg;  // degrees
-  double sparsify_tolerance = 0.25;      // × target size: how far sparsify may move the surface (0: exactly)
-  double sparsify_tolerance_alt = 0.4;   // tried when curved regions were coarsened and the edges came out short (0: none)
-  double sparsify_min_angle_alt = 15;    // degrees: tried when the edges still came out short (0: none)
-  double remesh = 0;                     // × target size: the sparse triangles remeshed at this length (0: not)
+  double sparsify_tolerance = 0.25;           // × target size: how far sparsify may move the surface (0: exactly)
+  double sparsify_tolerance_alt = 0.4;        // tried when curved regions were coarsened and the edges came out short (0: none)
+  double sparsify_min_angle_alt = 15;         // degrees: tried when the edges still came out short (0: none)
+  double remesh = 0;                          // × target size: the sparse triangles remeshed at this length (0: not)
   std::vector<double> remesh_alt = {2.5, 3};  // lengths tried when the edges still came out short (empty: none)
-  double remesh_sharp_angle = 55;        // degrees: the second sharp angle of those passes
+  double remesh_sharp_angle = 55;             // degrees: the second sharp angle of those passes
   double sparsify_max_edge = surface::SparsifyOptions{}.max_edge;  // × target size
-  double sharp_angle = kSharpAngleDeg;   // degrees: feature lines when sparsify moves the surface
-  CancelMode cancel = CancelMode::collapse;  // a failed hex stage tries the next mode
-  int smooth_sweeps = 10;                // smoothing sweeps on the input of a refinement of a sparsified surface
+  double sharp_angle = kSharpAngleDeg;                             // degrees: feature lines when sparsify moves the surface
+  CancelMode cancel = CancelMode::collapse;                        // a failed hex stage tries the next mode
+  int smooth_sweeps = 10;  // smoothing sweeps on the input of a refinement of a sparsified surface
   CoarseMode coarse = CoarseMode::automatic;
   bool merge = true;    // the split's sparse triangles also merged into convex coplanar polygons (surface/merge.h)
   bool uniform = true;  // each refinement also lays out the chord-uniform one (surface/refine.h)
@@ -72,8 +72,8 @@ struct SurfaceOptions {
 };
 
 struct HexStageOptions {
-  bool enabled = true;      // false: surface analysis only
-  hex::HexOptions mesh;     // one attempt (hex::mesh_attempt); component and group are set per component
+  bool enabled = true;            // false: surface analysis only
+  hex::HexOptions mesh;           // one attempt (hex::mesh_attempt); component and group are set per component
   double valence_retry = 5;       // the valence weight of the retries (0: none)
   double valence_retry_sj = 0.1;  // a mesh whose smallest scaled Jacobian is below this is made again at
                                   // valence_retry, the better kept (0: never)

@@ -25,7 +25,9 @@ ChordCounts chord_counts(const SurfaceMesh& mesh) {
 LengthFit length_fit(const SurfaceMesh& mesh, const surface::DensityField& field) {
   std::vector<double> r = surface::length_ratios(mesh, field);
   std::sort(r.begin(), r.end());
-  auto q = [&](double t) { return r.empty() ? 0.0 : r[static_cast<std::size_t>(std::floor(t * static_cast<double>(r.size() - 1)))]; };
+  auto q = [&](double t) {
+    return r.empty() ? 0.0 : r[static_cast<std::size_t>(std::floor(t * static_cast<double>(r.size() - 1)))];
+  };
   double log_sum = 0;
   std::size_t in_band = 0;
   for (double x : r) {
@@ -42,7 +44,8 @@ double min_corner_sine(const SurfaceMesh& m) {
     const std::vector<VertexId> v = m.face_vertices(f);
     const Vec3 n = face_normal(m, f);
     for (std::size_t i = 0; i < v.size(); ++i) {
-      const Vec3 a = m.position(v[(i + 1) % v.size()]) - m.position(v[i]), b = m.position(v[(i + v.size() - 1) % v.size()]) - m.position(v[i]);
+      const Vec3 a = m.position(v[(i + 1) % v.size()]) - m.position(v[i]),
+                 b = m.position(v[(i + v.size() - 1) % v.size()]) - m.position(v[i]);
       const double len = norm(a) * norm(b);
       worst = std::min(worst, len > 0 ? dot(cross(a, b), n) / len : -1.0);
     }

@@ -64,7 +64,7 @@ struct CandidateReport {
 
 struct SparsifyReport {
   bool used = false;
-  surface::SparsifyStats stats;  // triangles, vertices and smallest angle after the remeshing when it ran
+  surface::SparsifyStats stats;          // triangles, vertices and smallest angle after the remeshing when it ran
   std::size_t coarse_quads = 0;          // 3 per sparse triangle
   std::size_t coarse_quads_without = 0;  // without sparsifying (0: not counted)
   std::string approximation_refused;     // why the approximate sparsification was not used
@@ -115,7 +115,7 @@ struct CoarsenReport {
 
 // A pass of the surface stage with other sparsification options (pipeline/surface_stage.h).
 struct AlternativeReport {
-  std::string key;  // "tolerance_alt", "min_angle_alt", "remesh_alt_<k>"
+  std::string key;                                                  // "tolerance_alt", "min_angle_alt", "remesh_alt_<k>"
   std::optional<double> tolerance, min_angle, length, sharp_angle;  // the options it changed
   bool used = false;
   double first_fit = 0, first_min_corner_sine = 0;  // of what it would replace

@@ -50,9 +50,9 @@ constexpr Candidate kCandidateLadder[] = {Candidate::merged, Candidate::paired, 
 struct Refined {
   Pass& p;
   const PassInput& in;
-  const SurfaceMesh* triangles;            // the sparse triangles, when sparsified
-  const surface::SparsifyResult* sparse;   // an approximate sparsification's data
-  const SurfaceMesh* split;                // the split of the sparse triangles (for coarsening it)
+  const SurfaceMesh* triangles;           // the sparse triangles, when sparsified
+  const surface::SparsifyResult* sparse;  // an approximate sparsification's data
+  const SurfaceMesh* split;               // the split of the sparse triangles (for coarsening it)
   CandidateContext ctx;
 
   // A candidate replaces the refinement: its surface, its Lemma 5 scheme (reported in its
@@ -85,10 +85,11 @@ void try_merged(Refined& at) {
     // A gain of less than 5 % is not worth a coarse mesh with no theorem behind its scheme search.
     std::optional<CoarseCandidate> m2 = refine_merged(mr, *at.triangles, at.sparse, at.ctx, kClearGain * split_fit, mj.candidate);
     if (m2) {
-      spdlog::info("{}: merged {} sparse triangles into {} polygons ({} split back), refined to {} quads: mean "
-                   "|log(length / target)| {:.3f} against {:.3f} unmerged",
-                   at.in.name, at.triangles->num_faces(), mr.stats.polygons, mr.stats.split_back, m2->rr.mesh.num_faces(),
-                   m2->fit.mean_abs_log, split_fit);
+      spdlog::info(
+          "{}: merged {} sparse triangles into {} polygons ({} split back), refined to {} quads: mean "
+          "|log(length / target)| {:.3f} against {:.3f} unmerged",
+          at.in.name, at.triangles->num_faces(), mr.stats.polygons, mr.stats.split_back, m2->rr.mesh.num_faces(),
+          m2->fit.mean_abs_log, split_fit);
       mj.used = true;
       mj.unmerged_fit = split_fit;
       at.take(*m2, mj.candidate);
@@ -122,10 +123,11 @@ void try_paired(Refined& at) {
     r.merge->candidate.unused = "the pairs fit better";
   }
   if (paired) {
-    spdlog::info("{}: paired {} triangles into {} quads ({} alone), refined to {} quads: mean |log(length / target)| "
-                 "{:.3f} against {:.3f} split",
-                 at.in.name, pr.stats->triangles, pr.stats->quads, pr.stats->alone, paired->rr.mesh.num_faces(),
-                 paired->fit.mean_abs_log, split_fit);
+    spdlog::info(
+        "{}: paired {} triangles into {} quads ({} alone), refined to {} quads: mean |log(length / target)| "
+        "{:.3f} against {:.3f} split",
+        at.in.name, pr.stats->triangles, pr.stats->quads, pr.stats->alone, paired->rr.mesh.num_faces(), paired->fit.mean_abs_log,
+        split_fit);
     at.take(*paired, pr.candidate);
   } else {
     spdlog::debug("{}: the paired triangles are not used ({})", at.in.name,
@@ -161,10 +163,11 @@ void try_coarsened(Refined& at) {
   }
   cj.used = coarsened.has_value();
   if (coarsened) {
-    spdlog::info("{}: coarsened the split by {} chord collapses ({} -> {} coarse quads), refined to {} quads: mean "
-                 "|log(length / target)| {:.3f} against {:.3f}",
-                 at.in.name, cj.stats->collapses, cj.stats->quads_before, cj.stats->quads_after, coarsened->rr.mesh.num_faces(),
-                 coarsened->fit.mean_abs_log, fit);
+    spdlog::info(
+        "{}: coarsened the split by {} chord collapses ({} -> {} coarse quads), refined to {} quads: mean "
+        "|log(length / target)| {:.3f} against {:.3f}",
+        at.in.name, cj.stats->collapses, cj.stats->quads_before, cj.stats->quads_after, coarsened->rr.mesh.num_faces(),
+        coarsened->fit.mean_abs_log, fit);
     cj.replaced_fit = fit;
     at.take(*coarsened, cj.candidate);
     if (r.coarse) r.coarse->used = CoarseChoice::coarsened;
@@ -236,10 +239,11 @@ bool run_steps(Pass& p, const PassInput& in, bool approximate, std::string& refu
     }
     r.sparsify = SparsifyReport{sparsify, sr.stats, sparse_quads, other_quads, refused};
     if (sparsify) {
-      spdlog::info("{}: sparsified {} faces to {} triangles ({} of {} vertices kept, {} removals moved the surface by "
-                   "at most {:.3g}, smallest angle {:.1f} deg)",
-                   name, sr.stats.input_faces, sr.stats.triangles, sr.stats.vertices, sr.stats.input_vertices,
-                   sr.stats.approximated, sr.stats.max_deviation, sr.stats.min_angle_deg);
+      spdlog::info(
+          "{}: sparsified {} faces to {} triangles ({} of {} vertices kept, {} removals moved the surface by "
+          "at most {:.3g}, smallest angle {:.1f} deg)",
+          name, sr.stats.input_faces, sr.stats.triangles, sr.stats.vertices, sr.stats.input_vertices, sr.stats.approximated,
+          sr.stats.max_deviation, sr.stats.min_angle_deg);
       mesh = sr.mesh;
       triangles = sr.mesh;
       if (approximate) sparse = std::move(sr);
@@ -287,9 +291,10 @@ bool run_steps(Pass& p, const PassInput& in, bool approximate, std::string& refu
   if (field.keep) {
     // Said before the search, which can take many minutes to fail on such a surface.
     if (cr.stats.split && in.needs.lemma5) {
-      spdlog::warn("{}: kept at its own density, the split surface has no Lemma 5 scheme, so the hex stage's search may "
-                   "fail; a refinement (--size or --input-density) has one",
-                   name);
+      spdlog::warn(
+          "{}: kept at its own density, the split surface has no Lemma 5 scheme, so the hex stage's search may "
+          "fail; a refinement (--size or --input-density) has one",
+          name);
     }
     return true;
   }
@@ -298,8 +303,8 @@ bool run_steps(Pass& p, const PassInput& in, bool approximate, std::string& refu
   if (sparse) {
     // The refined points on the approximate coarse surface go back onto the input, by region,
     // and are smoothed on it.
-    const surface::ProjectStats ps = surface::project_refinement(rr.mesh, rr.coarse_face, mesh, rr.subdivisions,
-                                                                 surface::split_on_input(mesh, *sparse), *sparse, so.smooth_sweeps);
+    const surface::ProjectStats ps = surface::project_refinement(
+        rr.mesh, rr.coarse_face, mesh, rr.subdivisions, surface::split_on_input(mesh, *sparse), *sparse, so.smooth_sweeps);
     r.project = ps;
     // Quads the layout made non-convex on the coarse surface are there without it too; a
     // fold that putting back adds is refused.
@@ -320,8 +325,12 @@ bool run_steps(Pass& p, const PassInput& in, bool approximate, std::string& refu
   if (sparse && so.coarsen) split_coarse = std::move(mesh);
   mesh = std::move(rr.mesh);
   r.fit = length_fit(mesh, field);
-  Refined refined{p, in, triangles ? &*triangles : nullptr, sparse ? &*sparse : nullptr,
-                  split_coarse ? &*split_coarse : nullptr, {field, so, in.needs.search, name}};
+  Refined refined{p,
+                  in,
+                  triangles ? &*triangles : nullptr,
+                  sparse ? &*sparse : nullptr,
+                  split_coarse ? &*split_coarse : nullptr,
+                  {field, so, in.needs.search, name}};
   for (const Candidate c : kCandidateLadder) {
     switch (c) {
       case Candidate::merged: try_merged(refined); break;
@@ -353,7 +362,7 @@ Pass run_pass(const PassInput& in) {
 
 // A pass with other options, tried after the first.
 struct Alternative {
-  std::string key;      // the report entry ("remesh_alt_" gets its number when it runs)
+  std::string key;  // the report entry ("remesh_alt_" gets its number when it runs)
   std::function<bool(const SurfaceReport& best, const SurfaceOptions& best_options)> when;
   std::function<SurfaceOptions(const SurfaceOptions& best_options)> options;
   AlternativeReport report;  // the options it changes
@@ -435,8 +444,8 @@ std::vector<Alternative> alternative_ladder(const SurfaceMesh& input, const Surf
 
 }  // namespace
 
-SurfaceStageResult run_surface_stage(const SurfaceMesh& input, const surface::DensityField& field,
-                                     const SurfaceOptions& options, const SchemeNeeds& needs, const std::string& name) {
+SurfaceStageResult run_surface_stage(const SurfaceMesh& input, const surface::DensityField& field, const SurfaceOptions& options,
+                                     const SchemeNeeds& needs, const std::string& name) {
   const bool quads = input.is_quad_mesh();
   Pass best = run_pass({input, quads, field, options, needs, name});
   std::vector<AlternativeReport> tried;
@@ -462,8 +471,8 @@ SurfaceStageResult run_surface_stage(const SurfaceMesh& input, const surface::De
         use = fit < alt.gain * first_fit && sine >= kSineKept * first_sine;
         if (!use) {
           rep.unused = fit < alt.gain * first_fit ? "its smallest corner sine is lower"
-                       : alt.gain < 1            ? "its edges fit the density less than 5 % better"
-                                                 : "its edges fit the density no better";
+                       : alt.gain < 1             ? "its edges fit the density less than 5 % better"
+                                                  : "its edges fit the density no better";
         }
       }
       if (use) {

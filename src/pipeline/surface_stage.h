@@ -41,7 +41,7 @@ struct SurfaceStageResult {
 // Runs the stage on `input` (closed, simple, oriented outward, genus 0) for `name`. A failure of
 // a stage it runs is returned in `failure`; std::logic_error for a broken invariant.
 // O(passes · (sparsify + refine + candidates)).
-SurfaceStageResult run_surface_stage(const SurfaceMesh& input, const surface::DensityField& field,
-                                     const SurfaceOptions& options, const SchemeNeeds& needs, const std::string& name);
+SurfaceStageResult run_surface_stage(const SurfaceMesh& input, const surface::DensityField& field, const SurfaceOptions& options,
+                                     const SchemeNeeds& needs, const std::string& name);
 
 }  // namespace hexcycle::pipeline

@@ -34,13 +34,13 @@ Corners corners(const SurfaceMesh& m, FaceId f) {
 // boundary step: i_{k+1} lies towards o_k).
 constexpr double kInner = 0.3;
 constexpr std::array<std::array<double, 2>, 8> kInnerUv = {{{0.5 - kInner, 0.5},
-                                                             {0.5 - kInner / 2, 0.5 - kInner / 2},
-                                                             {0.5, 0.5 - kInner},
-                                                             {0.5 + kInner / 2, 0.5 - kInner / 2},
-                                                             {0.5 + kInner, 0.5},
-                                                             {0.5 + kInner / 2, 0.5 + kInner / 2},
-                                                             {0.5, 0.5 + kInner},
-                                                             {0.5 - kInner / 2, 0.5 + kInner / 2}}};
+                                                            {0.5 - kInner / 2, 0.5 - kInner / 2},
+                                                            {0.5, 0.5 - kInner},
+                                                            {0.5 + kInner / 2, 0.5 - kInner / 2},
+                                                            {0.5 + kInner, 0.5},
+                                                            {0.5 + kInner / 2, 0.5 + kInner / 2},
+                                                            {0.5, 0.5 + kInner},
+                                                            {0.5 - kInner / 2, 0.5 + kInner / 2}}};
 
 std::string check_output(const SurfaceMesh& m, const ChordSet& chords, bool connectivity) {
   if (chords.self_intersecting() != 0) return "every chord is simple";
@@ -77,7 +77,8 @@ SurfaceMesh split_quads(const SurfaceMesh& mesh) {
 CancelResult cancel_self_intersections(const SurfaceMesh& mesh, const CancelOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   if (!mesh.is_quad_mesh()) throw MeshingError(options.name, Stage::cancel, "the surface is not all quads");
-  if (!is_connected(mesh) || genus(mesh) != 0) throw MeshingError(options.name, Stage::cancel, "the surface is not a connected genus-0 surface");
+  if (!is_connected(mesh) || genus(mesh) != 0)
+    throw MeshingError(options.name, Stage::cancel, "the surface is not a connected genus-0 surface");
   if (options.require_3connected) {
     if (auto bad = find_non_simple(mesh)) throw MeshingError(options.name, Stage::cancel, *bad);
     if (auto bad = find_3connectivity_violation(mesh)) throw MeshingError(options.name, Stage::cancel, *bad);

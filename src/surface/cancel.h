@@ -24,8 +24,8 @@
 namespace hexcycle::surface {
 
 struct CancelOptions {
-  std::string name = "surface";  // names the component in errors
-  bool always_split = false;     // false: a mesh whose chords are all simple is returned unchanged
+  std::string name = "surface";    // names the component in errors
+  bool always_split = false;       // false: a mesh whose chords are all simple is returned unchanged
   bool require_3connected = true;  // false: accept (and only check chords on) a non-3-connected input
   // true: double only the chords that self-intersect (each of their quads split in two across
   // them, in four where two such lanes cross, the template at their self-crossings) and keep the

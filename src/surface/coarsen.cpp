@@ -58,8 +58,8 @@ class Coarsener {
     st.chords_before = cs.chords.size();
     st.fit_before = fit;
     std::set<std::vector<Pair>> refused;  // chords (by their rungs' stable ids) refused since their rungs last moved
-    const std::size_t max_trials =
-        std::min(o_.max_trials, static_cast<std::size_t>(o_.max_work / static_cast<double>(std::max<std::size_t>(1, st.quads_before))));
+    const std::size_t max_trials = std::min(
+        o_.max_trials, static_cast<std::size_t>(o_.max_work / static_cast<double>(std::max<std::size_t>(1, st.quads_before))));
     while (st.trials < max_trials) {
       std::vector<std::pair<double, std::size_t>> candidates;
       for (std::size_t i = 0; i < cs.chords.size(); ++i) {
@@ -73,7 +73,8 @@ class Coarsener {
       ChordSet next;
       for (const auto& [score, i] : candidates) {
         std::vector<Pair> key;
-        for (HalfedgeId h : cs.chords[i].crossed) key.push_back(sorted_pair(b.stable[b.mesh.from(h).idx()], b.stable[b.mesh.to(h).idx()]));
+        for (HalfedgeId h : cs.chords[i].crossed)
+          key.push_back(sorted_pair(b.stable[b.mesh.from(h).idx()], b.stable[b.mesh.to(h).idx()]));
         std::sort(key.begin(), key.end());
         if (refused.count(key)) continue;
         if (st.trials >= max_trials) break;
@@ -84,7 +85,8 @@ class Coarsener {
           taken = true;
           const std::set<std::uint32_t> near(touched.begin(), touched.end());
           for (auto it = refused.begin(); it != refused.end();) {
-            const bool moved = std::any_of(it->begin(), it->end(), [&](const Pair& p) { return near.count(p.first) || near.count(p.second); });
+            const bool moved =
+                std::any_of(it->begin(), it->end(), [&](const Pair& p) { return near.count(p.first) || near.count(p.second); });
             it = moved ? refused.erase(it) : std::next(it);
           }
           break;
@@ -100,7 +102,8 @@ class Coarsener {
       throw std::logic_error("coarsen guarantee 'closed genus-0 quad mesh' broken on component '" + o_.name + "'");
     }
     if (find_non_simple(m)) throw std::logic_error("coarsen guarantee 'simple' broken on component '" + o_.name + "'");
-    if (find_3connectivity_violation(m)) throw std::logic_error("coarsen guarantee '3-connected' broken on component '" + o_.name + "'");
+    if (find_3connectivity_violation(m))
+      throw std::logic_error("coarsen guarantee '3-connected' broken on component '" + o_.name + "'");
     if (cs.self_intersecting() > 0) {
       throw std::logic_error("coarsen guarantee 'every chord simple' broken on component '" + o_.name + "'");
     }
@@ -244,7 +247,8 @@ class Coarsener {
       bound = std::min(bound, detail::quad_corner_sine(m, f, projector_, s_.region[f.idx()]));
     }
     double worst = 1;
-    for (FaceId f : detail::faces_at(n.mesh, ring)) worst = std::min(worst, detail::quad_corner_sine(n.mesh, f, projector_, t.region[f.idx()]));
+    for (FaceId f : detail::faces_at(n.mesh, ring))
+      worst = std::min(worst, detail::quad_corner_sine(n.mesh, f, projector_, t.region[f.idx()]));
     if (worst < bound) return ++st->refused_corner, false;
     const double new_fit = predicted_fit(n.mesh, field_);
     if (new_fit >= *fit * (1 - 1e-9)) return ++st->refused_fit, false;  // a gain, not a rounding
@@ -293,8 +297,10 @@ CoarsenResult coarsen_chords(const SurfaceMesh& coarse, const CoarseOnInput& whe
   const auto t0 = std::chrono::steady_clock::now();
   if (field.keep) throw MeshingError(options.name, Stage::coarsen, "no density field to coarsen to");
   if (!coarse.is_quad_mesh()) throw MeshingError(options.name, Stage::coarsen, "the surface is not all quads");
-  if (!is_connected(coarse) || genus(coarse) != 0) throw MeshingError(options.name, Stage::coarsen, "the surface is not a connected genus-0 surface");
-  if (const auto w = find_non_simple(coarse)) throw MeshingError(options.name, Stage::coarsen, "the surface is not simple: " + *w);
+  if (!is_connected(coarse) || genus(coarse) != 0)
+    throw MeshingError(options.name, Stage::coarsen, "the surface is not a connected genus-0 surface");
+  if (const auto w = find_non_simple(coarse))
+    throw MeshingError(options.name, Stage::coarsen, "the surface is not simple: " + *w);
   if (const auto w = find_3connectivity_violation(coarse)) {
     throw MeshingError(options.name, Stage::coarsen, "the surface is not 3-connected: " + *w);
   }

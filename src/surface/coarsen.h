@@ -36,13 +36,13 @@
 namespace hexcycle::surface {
 
 struct CoarsenOptions {
-  std::string name = "surface";  // names the component in errors
-  double max_ratio = 0.8;        // chords with rungs shorter than this × target (geometric mean) are candidates
-  double min_corner_sine = 0.3;  // quads near a collapse, after smoothing, turn at least this much at each corner
-  double straight_deg = 5;       // two feature edges at a vertex bending by more make it a corner
-  int smooth_sweeps = 10;        // smoothing sweeps over the two rings of quads around each collapse
-  std::size_t max_trials = 4000; // collapses tried at most (each O(n) for n quads) ...
-  double max_work = 5e5;         // ... and at most max_work / n of them (a bound on the time)
+  std::string name = "surface";   // names the component in errors
+  double max_ratio = 0.8;         // chords with rungs shorter than this × target (geometric mean) are candidates
+  double min_corner_sine = 0.3;   // quads near a collapse, after smoothing, turn at least this much at each corner
+  double straight_deg = 5;        // two feature edges at a vertex bending by more make it a corner
+  int smooth_sweeps = 10;         // smoothing sweeps over the two rings of quads around each collapse
+  std::size_t max_trials = 4000;  // collapses tried at most (each O(n) for n quads) ...
+  double max_work = 5e5;          // ... and at most max_work / n of them (a bound on the time)
 };
 
 struct CoarsenStats {

@@ -103,7 +103,8 @@ class Collapser {
               // A refusal near the change is tried again.
               const std::set<std::uint32_t> touched(ring.begin(), ring.end());
               for (auto it = refused.begin(); it != refused.end();) {
-                const bool near = std::any_of(it->begin(), it->begin() + 4, [&](std::uint32_t v) { return touched.count(v) > 0; });
+                const bool near =
+                    std::any_of(it->begin(), it->begin() + 4, [&](std::uint32_t v) { return touched.count(v) > 0; });
                 it = near ? refused.erase(it) : std::next(it);
               }
             } else {
@@ -216,7 +217,8 @@ class Collapser {
     const std::vector<FaceId> ring_faces = detail::faces_at(c.mesh, ring);
     // Smoothing on the input (as project_refinement's), in the region of each quad.
     const auto region_of = [&](FaceId f) { return t.region[f.idx()]; };
-    detail::smooth_on_input(c.mesh, ring, [&](VertexId v) { return !is_feature(c, v); }, region_of, projector_, o_.smooth_sweeps);
+    detail::smooth_on_input(
+        c.mesh, ring, [&](VertexId v) { return !is_feature(c, v); }, region_of, projector_, o_.smooth_sweeps);
     const auto sine_of = [&](FaceId f) { return corner_sine(c.mesh, f, t.region[f.idx()]); };
     for (FaceId f : ring_faces) {
       if (sine_of(f) < o_.min_corner_sine) return false;
@@ -243,8 +245,10 @@ class Collapser {
 CollapseResult collapse_self_crossings(const SurfaceMesh& input, const CollapseOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   if (!input.is_quad_mesh()) throw MeshingError(options.name, Stage::collapse, "the surface is not all quads");
-  if (!is_connected(input) || genus(input) != 0) throw MeshingError(options.name, Stage::collapse, "the surface is not a connected genus-0 surface");
-  if (const auto w = find_non_simple(input)) throw MeshingError(options.name, Stage::collapse, "the surface is not simple: " + *w);
+  if (!is_connected(input) || genus(input) != 0)
+    throw MeshingError(options.name, Stage::collapse, "the surface is not a connected genus-0 surface");
+  if (const auto w = find_non_simple(input))
+    throw MeshingError(options.name, Stage::collapse, "the surface is not simple: " + *w);
   if (const auto w = find_3connectivity_violation(input)) {
     throw MeshingError(options.name, Stage::collapse, "the surface is not 3-connected: " + *w);
   }

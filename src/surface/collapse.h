@@ -35,19 +35,19 @@
 namespace hexcycle::surface {
 
 struct CollapseOptions {
-  std::string name = "surface";  // names the component in errors
+  std::string name = "surface";             // names the component in errors
   double sharp_angle_deg = kSharpAngleDeg;  // input edges bending more (or between face groups) are feature lines
-  double min_corner_sine = 0.1;  // corners near a collapse, after smoothing, turn at least this much
-  int smooth_sweeps = 10;        // smoothing sweeps over the two rings of quads around each collapse
+  double min_corner_sine = 0.1;             // corners near a collapse, after smoothing, turn at least this much
+  int smooth_sweeps = 10;                   // smoothing sweeps over the two rings of quads around each collapse
 };
 
 struct CollapseStats {
   std::size_t quads_before = 0, quads_after = 0;
-  std::size_t self_crossings_before = 0, self_crossings_after = 0;  // quads passed twice by a chord, over all chords
+  std::size_t self_crossings_before = 0, self_crossings_after = 0;        // quads passed twice by a chord, over all chords
   std::size_t self_intersecting_before = 0, self_intersecting_after = 0;  // chords
-  std::size_t collapses = 0;   // collapses taken
-  std::size_t splitting = 0;   // of them, along the diagonal that splits the chord
-  std::size_t refused = 0;     // candidate collapses tried and refused
+  std::size_t collapses = 0;                                              // collapses taken
+  std::size_t splitting = 0;                                              // of them, along the diagonal that splits the chord
+  std::size_t refused = 0;                                                // candidate collapses tried and refused
   std::size_t moved = 0;       // input vertices the smoothing moved (on the input), merged ones included
   double min_corner_sine = 1;  // over all output quads (about the input's normal)
   double seconds = 0;

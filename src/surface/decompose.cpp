@@ -13,7 +13,7 @@ enum class Turn : std::uint8_t { none, left, right };
 
 struct Walker {
   const SurfaceMesh& m;
-  std::vector<std::int64_t>& x;   // remaining matching value per coarse edge
+  std::vector<std::int64_t>& x;    // remaining matching value per coarse edge
   std::vector<std::int64_t> bsum;  // remaining Σ x over the sides of each quad
   Decomposition& out;
 
@@ -97,7 +97,8 @@ struct Walker {
   void close_path() {
     std::size_t k = nodes.size() - 1;
     while (k > 0 && rem(exit[k - 1]) >= 2) --k;
-    if (k == nodes.size() - 1) throw std::logic_error("decomposition invariant 'the last edge of a stuck path carries x >= 2' broken");
+    if (k == nodes.size() - 1)
+      throw std::logic_error("decomposition invariant 'the last edge of a stuck path carries x >= 2' broken");
     Curve c;
     c.kind = Curve::Kind::path;
     std::int64_t r = INT64_MAX;

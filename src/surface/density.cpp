@@ -76,7 +76,8 @@ double SizeSamples::at(const Vec3& p) const {
           if (z < 0 || z >= n_[2]) continue;
           if (std::max({std::abs(x - c[0]), std::abs(y - c[1]), std::abs(z - c[2])}) != r) continue;
           const std::size_t b = (static_cast<std::size_t>(z) * static_cast<std::size_t>(n_[1]) + static_cast<std::size_t>(y)) *
-                                    static_cast<std::size_t>(n_[0]) + static_cast<std::size_t>(x);
+                                    static_cast<std::size_t>(n_[0]) +
+                                static_cast<std::size_t>(x);
           for (std::uint32_t k = start_[b]; k < start_[b + 1]; ++k) {
             const std::uint32_t i = items_[k];
             const double dist = norm(points_[i] - p);

@@ -40,10 +40,10 @@ class SizeSamples {
 };
 
 struct DensityField {
-  bool keep = true;                   // true: no refinement at all (the input density is kept)
-  double size = 1;                    // background target edge length (unless `samples`)
+  bool keep = true;                            // true: no refinement at all (the input density is kept)
+  double size = 1;                             // background target edge length (unless `samples`)
   std::shared_ptr<const SizeSamples> samples;  // a sampled background instead of `size`
-  std::map<int, double> group_size;   // per face group, overriding `size`
+  std::map<int, double> group_size;            // per face group, overriding `size`
   std::vector<Attractor> attractors;
 
   // Target edge length at p on a face of `group`. Precondition: !keep. O(#attractors).

@@ -43,8 +43,8 @@
 #include <numeric>
 #include <stdexcept>
 
-#include "core/union_find.h"
 #include "core/errors.h"
+#include "core/union_find.h"
 #include "surface/refine_detail.h"
 
 namespace hexcycle::surface::detail {
@@ -62,7 +62,7 @@ struct Slot {
 
 struct Segment {
   std::uint32_t lane;
-  double s0, s1;            // perimeter coordinates of the two ports (side index + position along it)
+  double s0, s1;  // perimeter coordinates of the two ports (side index + position along it)
   std::uint32_t side0, side1;
   std::int64_t pos0, pos1;  // port positions along the canonical halfedge of the coarse edge
   double t0, t1;            // the ports' levels along the quad's halfedges (lateral coordinates in level space)
@@ -116,7 +116,8 @@ std::vector<char> run_sides(const SurfaceMesh& m, const Curve& cv, const ChordSe
     const bool in_out = s_in == outer[k], out_out = s_out == outer[k];
     if (!in_out && !out_out) return kCut;
     if (in_out && out_out) return 0;
-    return in_out ? (copy_on[r_out][static_cast<std::size_t>(s_out)] ? 0 : kFlat) : (copy_on[r_in][static_cast<std::size_t>(s_in)] ? 0 : kFlat);
+    return in_out ? (copy_on[r_out][static_cast<std::size_t>(s_out)] ? 0 : kFlat)
+                  : (copy_on[r_in][static_cast<std::size_t>(s_in)] ? 0 : kFlat);
   };
   auto run_cost = [&](std::size_t r, int s) -> long {  // prefer the outer side of the turn ending the run
     const std::size_t k = r < t ? r : t - 1;
@@ -166,7 +167,6 @@ int side_of(const SurfaceMesh& m, FaceId q, HalfedgeId h) {
   throw std::logic_error("layout invariant 'a pass halfedge belongs to its quad' broken");
 }
 
-
 }  // namespace
 
 Layout layout(const SurfaceMesh& m, const ChordSet& chords, const std::vector<std::int64_t>& x, const Decomposition& d) {
@@ -179,7 +179,7 @@ Layout layout(const SurfaceMesh& m, const ChordSet& chords, const std::vector<st
   }
   // Lanes: coarse chords first (lane c = chord c), then inserted lanes.
   std::vector<std::vector<std::int64_t>> lane_port;  // per lane, the port position of each of its crossings
-  std::vector<std::vector<double>> lane_level;        // per lane, the signed level of each crossing along 2e
+  std::vector<std::vector<double>> lane_level;       // per lane, the signed level of each crossing along 2e
   auto add_lane = [&](std::size_t crossings) {
     lane_port.emplace_back(crossings, -1);
     lane_level.emplace_back(crossings, 0.0);
@@ -187,7 +187,8 @@ Layout layout(const SurfaceMesh& m, const ChordSet& chords, const std::vector<st
   for (std::size_t c = 0; c < chords.chords.size(); ++c) add_lane(chords.chords[c].crossed.size());
   double phase2_lanes = 0;
   for (const Curve& cv : d.curves) {
-    if (cv.kind != Curve::Kind::canonical) phase2_lanes += static_cast<double>(cv.copies * (cv.kind == Curve::Kind::path ? 2 : 1));
+    if (cv.kind != Curve::Kind::canonical)
+      phase2_lanes += static_cast<double>(cv.copies * (cv.kind == Curve::Kind::path ? 2 : 1));
   }
   double next_mag = phase2_lanes;
   std::vector<std::vector<Slot>> ports(ne);  // per edge, its crossings with their level in A's frame (negative: A's left)
@@ -210,7 +211,8 @@ Layout layout(const SurfaceMesh& m, const ChordSet& chords, const std::vector<st
         placed.push_back({&cv, lane, kNone});
         const bool left = copies_on_chord[cv.chord] % 2 == 0;
         const double level = (phase2_lanes + 1 + static_cast<double>(copies_on_chord[cv.chord]++ / 2)) * (left ? -1 : 1);
-        for (std::size_t j = 0; j < n; ++j) ports[SurfaceMesh::edge(cv.passes[j].out).idx()].push_back({lane, static_cast<std::uint32_t>(j), level});
+        for (std::size_t j = 0; j < n; ++j)
+          ports[SurfaceMesh::edge(cv.passes[j].out).idx()].push_back({lane, static_cast<std::uint32_t>(j), level});
         continue;
       }
       // Lanes: `lane` on the path's right, lane + 1 on its left; the one nearer A is inner (newer).
@@ -241,14 +243,16 @@ Layout layout(const SurfaceMesh& m, const ChordSet& chords, const std::vector<st
   // Port positions along halfedge 2e, by level.
   for (const Chord& c : chords.chords) {
     for (std::size_t i = 0; i < c.crossed.size(); ++i) {
-      ports[SurfaceMesh::edge(c.crossed[i]).idx()].push_back({static_cast<std::uint32_t>(&c - chords.chords.data()), static_cast<std::uint32_t>(i), 0});
+      ports[SurfaceMesh::edge(c.crossed[i]).idx()].push_back(
+          {static_cast<std::uint32_t>(&c - chords.chords.data()), static_cast<std::uint32_t>(i), 0});
     }
   }
   for (std::size_t e = 0; e < ne; ++e) {
     std::vector<Slot>& seq = ports[e];
     std::sort(seq.begin(), seq.end(), [](const Slot& a, const Slot& b) { return a.level < b.level; });
     if (static_cast<std::int64_t>(seq.size()) != x[e] + 1) {
-      out.reason = "layout: edge " + std::to_string(e) + " has " + std::to_string(seq.size()) + " ports, not x_e + 1 = " + std::to_string(x[e] + 1);
+      out.reason = "layout: edge " + std::to_string(e) + " has " + std::to_string(seq.size()) +
+                   " ports, not x_e + 1 = " + std::to_string(x[e] + 1);
       return out;
     }
     const bool forward = ref[e].idx() % 2 == 0;
@@ -262,8 +266,8 @@ Layout layout(const SurfaceMesh& m, const ChordSet& chords, const std::vector<st
   }
   // Segments per coarse quad.
   std::vector<std::vector<Segment>> segs(m.num_faces());
-  auto add_seg = [&](std::uint32_t lane, FaceId q, HalfedgeId h0, std::uint32_t l0, std::size_t k0, HalfedgeId h1, std::uint32_t l1,
-                     std::size_t k1) {
+  auto add_seg = [&](std::uint32_t lane, FaceId q, HalfedgeId h0, std::uint32_t l0, std::size_t k0, HalfedgeId h1,
+                     std::uint32_t l1, std::size_t k1) {
     Segment sg{lane, 0, 0, 0, 0, lane_port[l0][k0], lane_port[l1][k1], 0, 0};
     const int side0 = side_of(m, q, h0), side1 = side_of(m, q, h1);
     auto perim = [&](HalfedgeId h, int k, std::int64_t p) {
@@ -320,7 +324,8 @@ Layout layout(const SurfaceMesh& m, const ChordSet& chords, const std::vector<st
     sub_base[e] = static_cast<std::uint32_t>(poly.points.size());
     const HalfedgeId h = SurfaceMesh::halfedge(EdgeId(e));
     const Vec3 a = m.position(m.from(h)), b = m.position(m.to(h));
-    for (std::int64_t i = 1; i <= x[e]; ++i) poly.points.push_back(a + (b - a) * (static_cast<double>(i) / static_cast<double>(x[e] + 1)));
+    for (std::int64_t i = 1; i <= x[e]; ++i)
+      poly.points.push_back(a + (b - a) * (static_cast<double>(i) / static_cast<double>(x[e] + 1)));
   }
   auto boundary_vertex = [&](std::size_t e, std::int64_t p) -> std::uint32_t {  // the point before port p along 2e
     const HalfedgeId h = SurfaceMesh::halfedge(EdgeId(e));
@@ -367,7 +372,8 @@ Layout layout(const SurfaceMesh& m, const ChordSet& chords, const std::vector<st
         const std::int64_t pa = a % 2 ? sa.pos1 : sa.pos0, pb = b % 2 ? sb.pos1 : sb.pos0;
         const std::size_t e = SurfaceMesh::edge(hs[ka]).idx();
         gap_vertex[i] = boundary_vertex(e, std::max(pa, pb));
-        const double t0 = static_cast<double>(std::max(pa, pb)) / static_cast<double>(x[e] + 1), t = hs[ka].idx() % 2 ? 1 - t0 : t0;
+        const double t0 = static_cast<double>(std::max(pa, pb)) / static_cast<double>(x[e] + 1),
+                     t = hs[ka].idx() % 2 ? 1 - t0 : t0;
         constexpr double kx[4] = {0, 1, 1, 0}, ky[4] = {0, 0, 1, 1}, dx[4] = {1, 0, -1, 0}, dy[4] = {0, 1, 0, -1};
         gap_uv[i] = {kx[ka] + t * dx[ka], ky[ka] + t * dy[ka]};
       } else {
@@ -494,7 +500,7 @@ Layout layout(const SurfaceMesh& m, const ChordSet& chords, const std::vector<st
     for (std::uint32_t i = 0; i < ns; ++i) {
       const double lo = std::min(S[i].s0, S[i].s1), hi = std::max(S[i].s0, S[i].s1);
       for (std::uint32_t j = i + 1; j < ns; ++j) {
-        const bool in0 = S[j].s0 > lo && S[j].s0 < hi, in1 = S[j].s1 > lo && S[j].s1 < hi;
+        const bool in0 = S[j].s0 > lo && S[j].s0<hi, in1 = S[j].s1> lo && S[j].s1 < hi;
         const auto& P = poly_of[i];
         const auto& Q = poly_of[j];
         std::size_t found = 0;
@@ -514,7 +520,8 @@ Layout layout(const SurfaceMesh& m, const ChordSet& chords, const std::vector<st
           return out;
         }
         if (found % 2 != static_cast<std::size_t>(in0 != in1)) {
-          out.reason = "layout: the picture of coarse quad " + std::to_string(q.idx()) + " has a crossing count of the wrong parity";
+          out.reason =
+              "layout: the picture of coarse quad " + std::to_string(q.idx()) + " has a crossing count of the wrong parity";
           return out;
         }
         if (found && S[i].lane == S[j].lane) {
@@ -604,7 +611,8 @@ Layout layout(const SurfaceMesh& m, const ChordSet& chords, const std::vector<st
     for (std::uint32_t c = 0; c < X.size(); ++c) {
       // Quadrants in ccw order: (+,+), (-,+), (-,-), (+,-) if sgn > 0, reversed otherwise.
       std::array<std::uint32_t, 4>& f = quads[c];
-      f = {vid[uf.find(corner(c, 1, 1))], vid[uf.find(corner(c, -1, 1))], vid[uf.find(corner(c, -1, -1))], vid[uf.find(corner(c, 1, -1))]};
+      f = {vid[uf.find(corner(c, 1, 1))], vid[uf.find(corner(c, -1, 1))], vid[uf.find(corner(c, -1, -1))],
+           vid[uf.find(corner(c, 1, -1))]};
       if (X[c].sgn < 0) std::swap(f[1], f[3]);
       for (std::size_t i = 0; i < 4; ++i) {
         for (std::size_t j = i + 1; j < 4; ++j) {

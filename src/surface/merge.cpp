@@ -1,9 +1,9 @@
 #include "surface/merge.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
-#include <array>
 #include <map>
 #include <optional>
 #include <queue>
@@ -40,7 +40,8 @@ std::size_t split_self_crossings(const SurfaceMesh& polygons) {
   std::uint32_t next_orbit = 0;
   for (HalfedgeId h : polygons.halfedges()) {
     if (orbit[h.idx()] != kNone) continue;
-    for (HalfedgeId g = h; orbit[g.idx()] == kNone; g = polygons.next(SurfaceMesh::twin(polygons.next(g)))) orbit[g.idx()] = next_orbit;
+    for (HalfedgeId g = h; orbit[g.idx()] == kNone; g = polygons.next(SurfaceMesh::twin(polygons.next(g))))
+      orbit[g.idx()] = next_orbit;
     ++next_orbit;
   }
   std::size_t crossings = 0;
@@ -294,7 +295,8 @@ MergeResult merge_coplanar(const SurfaceMesh& m, const std::vector<char>& featur
   if (res.mesh.num_vertices() != m.num_vertices() || res.mesh.euler_characteristic() != m.euler_characteristic()) {
     throw std::logic_error("merge_coplanar: the merged mesh lost a vertex or changed its Euler characteristic");
   }
-  if (split_self_crossings(res.mesh) != 0) throw std::logic_error("merge_coplanar: a chord of the merged mesh's split crosses itself");
+  if (split_self_crossings(res.mesh) != 0)
+    throw std::logic_error("merge_coplanar: a chord of the merged mesh's split crosses itself");
   if (!feature_edge.empty()) {
     std::map<std::pair<std::uint32_t, std::uint32_t>, char> flag;
     for (EdgeId e : m.edges()) {

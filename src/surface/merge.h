@@ -34,19 +34,19 @@
 namespace hexcycle::surface {
 
 struct MergeOptions {
-  double plane_angle_deg = kPlaneAngleDeg; // faces whose normals differ by at most this lie in one plane
-  double max_corner_deg = 170;    // every corner of a merged polygon stays below this
-  double min_split_sine = 0.5;    // a merge may lower its split's smallest corner sine down to this
-  std::size_t max_sides = 16;     // largest polygon made
-  std::size_t gentle_work = 50'000'000;  // halfedges visited in rounds of splitting back one polygon per chord;
-                                         // then each round splits back every polygon where a chord crosses itself
-  std::size_t max_work = 200'000'000;   // past this, every merged polygon is split back (the input returned)
+  double plane_angle_deg = kPlaneAngleDeg;  // faces whose normals differ by at most this lie in one plane
+  double max_corner_deg = 170;              // every corner of a merged polygon stays below this
+  double min_split_sine = 0.5;              // a merge may lower its split's smallest corner sine down to this
+  std::size_t max_sides = 16;               // largest polygon made
+  std::size_t gentle_work = 50'000'000;     // halfedges visited in rounds of splitting back one polygon per chord;
+                                            // then each round splits back every polygon where a chord crosses itself
+  std::size_t max_work = 200'000'000;       // past this, every merged polygon is split back (the input returned)
 };
 
 struct MergeStats {
   std::size_t faces_before = 0, polygons = 0, merges = 0;  // merges: kept
-  std::size_t merges_first = 0;    // taken before splitting back
-  std::size_t split_back = 0;  // merged polygons split back into their faces because a chord crossed itself
+  std::size_t merges_first = 0;                            // taken before splitting back
+  std::size_t split_back = 0;    // merged polygons split back into their faces because a chord crossed itself
   std::size_t split_rounds = 0;  // rounds of splitting back
   bool gave_up = false;          // max_work reached: every merge undone
   std::size_t max_sides = 0;

@@ -5,8 +5,8 @@
 #include <chrono>
 #include <cmath>
 #include <map>
-#include <optional>
 #include <numbers>
+#include <optional>
 #include <stdexcept>
 
 #include "core/topology.h"
@@ -132,7 +132,8 @@ Pairing solve_pairing(const Triangles& t, const std::map<Key, char>& feature_key
         if (removed[SurfaceMesh::edge(h).idx()]) at.push_back(cand_of_edge[SurfaceMesh::edge(h).idx()]);
       }
       if (at.size() < 2) continue;
-      const std::size_t worse = cand[at[0]].cost > cand[at[1]].cost || (cand[at[0]].cost == cand[at[1]].cost && at[0] > at[1]) ? at[0] : at[1];
+      const std::size_t worse =
+          cand[at[0]].cost > cand[at[1]].cost || (cand[at[0]].cost == cand[at[1]].cost && at[0] > at[1]) ? at[0] : at[1];
       forbidden[worse] = 1;
       again = true;
     }
@@ -166,8 +167,8 @@ std::optional<Triangles> flip(const Triangles& t, const SurfaceMesh& m, EdgeId e
   const double pi = std::numbers::pi, lo = options.flip_min_angle_deg * pi / 180;
   if (angle(pa, pb, pc) + angle(pa, pb, pd) >= pi - lo || angle(pb, pa, pc) + angle(pb, pa, pd) >= pi - lo) return std::nullopt;
   // New triangles (a, d, c) and (d, b, c).
-  const double worst = std::min({angle(pa, pd, pc), angle(pd, pc, pa), angle(pc, pa, pd), angle(pd, pb, pc), angle(pb, pc, pd),
-                                 angle(pc, pd, pb)});
+  const double worst = std::min(
+      {angle(pa, pd, pc), angle(pd, pc, pa), angle(pc, pa, pd), angle(pd, pb, pc), angle(pb, pc, pd), angle(pc, pd, pb)});
   if (worst < lo) return std::nullopt;
   Triangles out = t;
   out.corners[f.idx()] = {a.idx(), d.idx(), c.idx()};
@@ -248,7 +249,8 @@ PairOutcome pair_triangles(const SurfaceMesh& tri, const std::vector<char>& feat
   for (std::size_t i = order.size(); i-- > 0;) {
     const std::uint32_t r = order[i];
     if (!odd[r]) continue;
-    if (parent[r] == UINT32_MAX) return fail("region " + std::to_string(r) + " has an odd number of triangles and no odd partner");
+    if (parent[r] == UINT32_MAX)
+      return fail("region " + std::to_string(r) + " has an odd number of triangles and no odd partner");
     halve.push_back(parent_edge[r]);
     odd[r] = 0;
     odd[parent[r]] ^= 1;
@@ -256,7 +258,8 @@ PairOutcome pair_triangles(const SurfaceMesh& tri, const std::vector<char>& feat
   std::sort(halve.begin(), halve.end());
   std::map<Key, char> feature_key;  // feature edges of the triangles after halving, by their ends
   for (EdgeId e : tri.edges()) {
-    if (sharp[e.idx()]) feature_key[key(tri.from(SurfaceMesh::halfedge(e, 0)).idx(), tri.to(SurfaceMesh::halfedge(e, 0)).idx())] = 1;
+    if (sharp[e.idx()])
+      feature_key[key(tri.from(SurfaceMesh::halfedge(e, 0)).idx(), tri.to(SurfaceMesh::halfedge(e, 0)).idx())] = 1;
   }
   // The triangles now covering each input triangle (a triangle with two halved sides is split twice).
   std::vector<std::vector<std::size_t>> pieces(tri.num_faces());

@@ -38,33 +38,33 @@ namespace hexcycle::surface {
 
 struct PairOptions {
   double sharp_angle_deg = kSharpAngleDeg;  // edges bending more than this (or between groups) are feature edges
-  double max_corner_deg = 170;   // a pair's corners at the common side's ends stay below this
-  double max_bend_deg = 180;     // a pair's triangles' normals differ at most this (small: planar quads only)
-  int max_rounds = 50;           // matchings solved for the degree-4 rule, per pairing
-  std::size_t max_flip_trials = 2000;  // flips tried to leave fewer triangles alone (each solves a pairing),
-  std::size_t max_flip_work = 4000000; // and at most this many triangles over all those pairings
-  double flip_angle_deg = 1;     // a flip only between triangles whose normals differ at most this
-  double flip_min_angle_deg = 10;  // and only when no new triangle angle is smaller
+  double max_corner_deg = 170;              // a pair's corners at the common side's ends stay below this
+  double max_bend_deg = 180;                // a pair's triangles' normals differ at most this (small: planar quads only)
+  int max_rounds = 50;                      // matchings solved for the degree-4 rule, per pairing
+  std::size_t max_flip_trials = 2000;       // flips tried to leave fewer triangles alone (each solves a pairing),
+  std::size_t max_flip_work = 4000000;      // and at most this many triangles over all those pairings
+  double flip_angle_deg = 1;                // a flip only between triangles whose normals differ at most this
+  double flip_min_angle_deg = 10;           // and only when no new triangle angle is smaller
 };
 
 struct PairStats {
-  std::size_t triangles = 0;       // input
+  std::size_t triangles = 0;  // input
   std::size_t regions = 0, odd_regions = 0;
-  std::size_t midpoints = 0;       // feature edges split for parity
-  std::size_t alone = 0;           // triangles left unpaired (the matching is maximum, not perfect)
-  std::size_t lane_edges = 0;      // edges halved by the lanes between lone triangles
-  std::size_t quads = 0;           // output
-  std::size_t rounds = 0;          // matchings solved
+  std::size_t midpoints = 0;               // feature edges split for parity
+  std::size_t alone = 0;                   // triangles left unpaired (the matching is maximum, not perfect)
+  std::size_t lane_edges = 0;              // edges halved by the lanes between lone triangles
+  std::size_t quads = 0;                   // output
+  std::size_t rounds = 0;                  // matchings solved
   std::size_t flips = 0, flip_trials = 0;  // flips kept, flips tried
-  double min_corner_sine = 1;      // over the output quads' corners
+  double min_corner_sine = 1;              // over the output quads' corners
   double seconds = 0;
 };
 
 struct PairResult {
-  SurfaceMesh mesh;                      // quads; vertices: the input's, then the midpoints
-  std::vector<std::uint32_t> face_region;  // region of each quad
+  SurfaceMesh mesh;                            // quads; vertices: the input's, then the midpoints
+  std::vector<std::uint32_t> face_region;      // region of each quad
   std::vector<std::uint32_t> triangle_region;  // region of each input triangle (same numbering)
-  std::vector<char> feature_edge;        // per edge of mesh: on a feature line (between regions or a feature edge)
+  std::vector<char> feature_edge;              // per edge of mesh: on a feature line (between regions or a feature edge)
   PairStats stats;
 };
 

@@ -79,7 +79,8 @@ void Projector::build(Grid& g, const std::vector<std::array<Vec3, 3>>& prims, in
       a = std::min(a, c);
       b = std::max(b, c);
     }
-    return std::pair{std::clamp(static_cast<int>(a / g.cell), 0, g.n[d] - 1), std::clamp(static_cast<int>(b / g.cell), 0, g.n[d] - 1)};
+    return std::pair{std::clamp(static_cast<int>(a / g.cell), 0, g.n[d] - 1),
+                     std::clamp(static_cast<int>(b / g.cell), 0, g.n[d] - 1)};
   };
   std::vector<std::uint32_t> count(buckets + 1, 0);
   for (int pass = 0; pass < 2; ++pass) {
@@ -214,7 +215,8 @@ ProjectStats project_refinement(SurfaceMesh& refined, const std::vector<FaceId>&
     throw std::logic_error("project_refinement: the meshes are not a coarse mesh and its refinement");
   }
   const Projector projector(sparse.input_triangles, sparse.input_patch, sparse.input_features);
-  if (sparse.input_features.empty() && std::find(where.feature_edge.begin(), where.feature_edge.end(), 1) != where.feature_edge.end()) {
+  if (sparse.input_features.empty() &&
+      std::find(where.feature_edge.begin(), where.feature_edge.end(), 1) != where.feature_edge.end()) {
     throw std::logic_error("project_refinement: a coarse edge lies on a feature line, but the input has none");
   }
   std::vector<std::uint32_t> face_region(refined.num_faces());

@@ -26,7 +26,8 @@ class Projector {
   // The faces of `surface` (an n-gon as a fan from its first corner), each in region
   // face_region[f] (all 0 when empty), and the segments (feature lines). O(n) buckets for n
   // primitives.
-  Projector(const PolyMesh& surface, const std::vector<std::uint32_t>& face_region, const std::vector<std::array<Vec3, 2>>& segments);
+  Projector(const PolyMesh& surface, const std::vector<std::uint32_t>& face_region,
+            const std::vector<std::array<Vec3, 2>>& segments);
 
   // The nearest point to p of the triangles (`on_segments` false; of region `region` unless it
   // is kAnyRegion) or of the segments (true), and the normal of the triangle it lies on (the zero
@@ -52,14 +53,14 @@ class Projector {
 };
 
 struct ProjectStats {
-  std::size_t moved = 0;           // points put back on the input
-  std::size_t on_features = 0;     // of them, onto a feature line
-  double max_move = 0;             // largest distance a point moved
-  std::size_t folded_before = 0;   // quads with a corner not convex against the surface normal, before
-  std::size_t folded_quads = 0;    // and afterwards
-  std::size_t smoothing_moves = 0; // accepted moves of the smoothing
-  double min_corner_before = 0;    // smallest corner sine (turn about the surface normal) before the smoothing
-  double min_corner_after = 0;     // and after it
+  std::size_t moved = 0;            // points put back on the input
+  std::size_t on_features = 0;      // of them, onto a feature line
+  double max_move = 0;              // largest distance a point moved
+  std::size_t folded_before = 0;    // quads with a corner not convex against the surface normal, before
+  std::size_t folded_quads = 0;     // and afterwards
+  std::size_t smoothing_moves = 0;  // accepted moves of the smoothing
+  double min_corner_before = 0;     // smallest corner sine (turn about the surface normal) before the smoothing
+  double min_corner_after = 0;      // and after it
 };
 
 // Where a coarse mesh over sparse.mesh lies on the input: the input region (sparse.input_patch

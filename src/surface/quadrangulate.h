@@ -9,9 +9,9 @@
 namespace hexcycle::surface {
 
 struct QuadrangulateOptions {
-  std::string name = "surface";  // names the component in errors
-  bool split_quads = false;      // true: split even an all-quad input (each quad into four)
-  bool shaped_triangles = false; // true: a triangle's inner point is triangle_centre(), not its centroid
+  std::string name = "surface";   // names the component in errors
+  bool split_quads = false;       // true: split even an all-quad input (each quad into four)
+  bool shaped_triangles = false;  // true: a triangle's inner point is triangle_centre(), not its centroid
 };
 
 struct QuadrangulateStats {
@@ -39,8 +39,8 @@ Vec3 triangle_centre(const Vec3& a, const Vec3& b, const Vec3& c);
 
 // An all-quad input is returned unchanged (unless split_quads). Otherwise every face with n
 // sides becomes n quads (corner, side midpoint, face centroid, previous side midpoint): input
-// vertices first, then one midpoint per input edge (by edge id), then one centroid per face (for a triangle with shaped_triangles, triangle_centre());
-// quads in face order, each face's quads from its first corner; groups are inherited.
+// vertices first, then one midpoint per input edge (by edge id), then one centroid per face (for a triangle with
+// shaped_triangles, triangle_centre()); quads in face order, each face's quads from its first corner; groups are inherited.
 // Throws MeshingError (stage "quadrangulate") if the surface is not connected, not of genus 0,
 // or the quad mesh is not simple and 3-connected. O(n) for bounded degree.
 QuadrangulateResult quadrangulate(const SurfaceMesh& input, const QuadrangulateOptions& options = {});

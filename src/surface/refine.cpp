@@ -64,7 +64,8 @@ std::string layout_failure(const SurfaceMesh& coarse, const detail::Layout& lay,
 
 }  // namespace
 
-std::string check_refinement(const SurfaceMesh& coarse, const SurfaceMesh& refined, const std::vector<std::int64_t>& subdivisions) {
+std::string check_refinement(const SurfaceMesh& coarse, const SurfaceMesh& refined,
+                             const std::vector<std::int64_t>& subdivisions) {
   if (!refined.is_quad_mesh()) return "the refinement is all quads";
   if (!is_connected(refined) || genus(refined) != 0) return "the refinement is a connected genus-0 surface";
   if (find_non_simple(refined)) return "the refinement is simple (Lemma 3)";
@@ -84,7 +85,8 @@ std::string check_refinement(const SurfaceMesh& coarse, const SurfaceMesh& refin
     const HalfedgeId h = SurfaceMesh::halfedge(e);
     std::uint32_t prev = coarse.from(h).idx();
     for (std::int64_t i = 0; i < subdivisions[e.idx()]; ++i) {
-      if (next_id >= refined.num_vertices() || !adjacent(prev, next_id)) return "every coarse edge is split into x_e + 1 refined edges";
+      if (next_id >= refined.num_vertices() || !adjacent(prev, next_id))
+        return "every coarse edge is split into x_e + 1 refined edges";
       prev = next_id++;
     }
     if (!adjacent(prev, coarse.to(h).idx())) return "every coarse edge is split into x_e + 1 refined edges";
@@ -152,13 +154,14 @@ struct Candidate {
 // better. Sets the uniform_* and general_fit stats. It has no turns, so none of the general
 // layout's crossings around them; a general layout of first-rule cycles only is a grid already.
 std::optional<Candidate> uniform_candidate(const SurfaceMesh& coarse, const ChordSet& chords, const detail::Model& model,
-                                           const DensityField& field, const RefineOptions& options, const detail::Decomposition& gd,
-                                           const detail::Layout& general, RefineStats& stats) {
+                                           const DensityField& field, const RefineOptions& options,
+                                           const detail::Decomposition& gd, const detail::Layout& general, RefineStats& stats) {
   if (!field.is_uniform()) {
     stats.uniform_unused = "the density field is graded";
     return std::nullopt;
   }
-  if (std::all_of(gd.curves.begin(), gd.curves.end(), [](const detail::Curve& c) { return c.kind == detail::Curve::Kind::canonical; })) {
+  if (std::all_of(gd.curves.begin(), gd.curves.end(),
+                  [](const detail::Curve& c) { return c.kind == detail::Curve::Kind::canonical; })) {
     stats.uniform_unused = "the general layout is a grid already";
     return std::nullopt;
   }
@@ -203,7 +206,8 @@ RefineResult refine(const SurfaceMesh& coarse, const DensityField& field, const 
   if (!coarse.is_quad_mesh()) throw MeshingError(options.name, Stage::refine, "the coarse surface is not all quads");
   const ChordSet chords = compute_chords(coarse);
   if (chords.self_intersecting() != 0) {
-    throw MeshingError(options.name, Stage::refine, std::to_string(chords.self_intersecting()) + " chords self-intersect (run cancel first)");
+    throw MeshingError(options.name, Stage::refine,
+                       std::to_string(chords.self_intersecting()) + " chords self-intersect (run cancel first)");
   }
   if (field.keep) {
     r.mesh = coarse;
@@ -240,7 +244,9 @@ RefineResult refine(const SurfaceMesh& coarse, const DensityField& field, const 
       std::int64_t sum = 0;
       HalfedgeId h = coarse.halfedge(f);
       for (int k = 0; k < 4; ++k, h = coarse.next(h)) sum += x[SurfaceMesh::edge(h).idx()];
-      if (sum % 2) throw std::logic_error("refine guarantee 'even subdivision per quad (Lemma 2)' broken at quad " + std::to_string(f.idx()));
+      if (sum % 2)
+        throw std::logic_error("refine guarantee 'even subdivision per quad (Lemma 2)' broken at quad " +
+                               std::to_string(f.idx()));
     }
     for (int attempt = 0; attempt < 2; ++attempt) {
       t = Clock::now();
@@ -266,7 +272,8 @@ RefineResult refine(const SurfaceMesh& coarse, const DensityField& field, const 
       }
       if (broken.empty()) {
         std::optional<Candidate> u;
-        if (attempt == 0 && options.uniform_candidate) u = uniform_candidate(coarse, chords, model, field, options, d, lay, r.stats);
+        if (attempt == 0 && options.uniform_candidate)
+          u = uniform_candidate(coarse, chords, model, field, options, d, lay, r.stats);
         const detail::Decomposition& dd = u ? u->d : d;
         detail::Layout& ll = u ? u->lay : lay;
         r.stats.canonical_cycles = r.stats.turning_cycles = r.stats.paths = r.stats.turns = 0;

@@ -14,16 +14,16 @@
 namespace hexcycle::surface {
 
 struct RefineOptions {
-  std::string name = "surface";  // names the component in errors
-  std::int64_t cost_weight = 1000;  // cost of one segment of deviation on an edge with target 1 segment
-  bool freeze = true;            // a chord that deviates less from the field unrefined is not refined (refine_model.cpp)
-  double upper_factor = 3;       // upper bound: max(lower + 2, ceil(upper_factor * target segments))
+  std::string name = "surface";           // names the component in errors
+  std::int64_t cost_weight = 1000;        // cost of one segment of deviation on an edge with target 1 segment
+  bool freeze = true;                     // a chord that deviates less from the field unrefined is not refined (refine_model.cpp)
+  double upper_factor = 3;                // upper bound: max(lower + 2, ceil(upper_factor * target segments))
   std::size_t max_straight_retries = 64;  // solves with more chords copied twice, against straight corners (refine.cpp)
-  bool fallback = true;          // if the general layout fails a check, lay out a chord-uniform refinement
+  bool fallback = true;                   // if the general layout fails a check, lay out a chord-uniform refinement
   // On a uniform field, also lay out the chord-uniform refinement and keep it when it fits the
   // field better (see refine below).
   bool uniform_candidate = true;
-  bool check = true;             // run the Lemma 3–4 checks on the output (throws std::logic_error if broken)
+  bool check = true;  // run the Lemma 3–4 checks on the output (throws std::logic_error if broken)
 };
 
 // Lemma 5: an elimination order of the refined mesh's chords, each named by one of its edges as
@@ -38,25 +38,25 @@ struct EliminationOrder {
 struct RefineStats {
   double seconds_model = 0, seconds_matching = 0, seconds_decomposition = 0, seconds_layout = 0, seconds_checks = 0;
   std::size_t coarse_quads = 0, quads = 0;
-  std::size_t chords_frozen = 0;       // coarse chords with every edge fixed to 0
+  std::size_t chords_frozen = 0;  // coarse chords with every edge fixed to 0
   std::int64_t matching_cost = 0;
-  std::size_t canonical_cycles = 0;    // first-rule cycles (copies of coarse chords), with multiplicity
-  std::size_t turning_cycles = 0;      // other cycles, with multiplicity
-  std::size_t paths = 0;               // paths of multiplicity two (each one closed curve), with multiplicity
-  std::size_t turns = 0;               // turns in the inserted cycles (paths are split at theirs)
-  std::size_t path_splits = 0;         // cuts of turning paths at their turns (§3.2.3)
-  std::size_t straight_retries = 0;    // chords given two copies against a straight corner, each a new solve
-  bool fallback_used = false;          // the chord-uniform layout replaced the general one
-  std::string fallback_reason;         // the check the general layout failed
+  std::size_t canonical_cycles = 0;  // first-rule cycles (copies of coarse chords), with multiplicity
+  std::size_t turning_cycles = 0;    // other cycles, with multiplicity
+  std::size_t paths = 0;             // paths of multiplicity two (each one closed curve), with multiplicity
+  std::size_t turns = 0;             // turns in the inserted cycles (paths are split at theirs)
+  std::size_t path_splits = 0;       // cuts of turning paths at their turns (§3.2.3)
+  std::size_t straight_retries = 0;  // chords given two copies against a straight corner, each a new solve
+  bool fallback_used = false;        // the chord-uniform layout replaced the general one
+  std::string fallback_reason;       // the check the general layout failed
   // The chord-uniform candidate (RefineOptions::uniform_candidate): whether it was kept, and both
   // fits (mean |log(length / target)| over the refined edges; 0 when not laid out).
   bool uniform_used = false;
   double general_fit = 0, uniform_fit = 0;
-  std::string uniform_unused;          // why the candidate was not kept or not tried ("" when kept)
+  std::string uniform_unused;  // why the candidate was not kept or not tried ("" when kept)
 };
 
 struct RefineResult {
-  SurfaceMesh mesh;  // vertices 0..V-1 are the coarse vertices; then x_e points per coarse edge e
+  SurfaceMesh mesh;                        // vertices 0..V-1 are the coarse vertices; then x_e points per coarse edge e
   std::vector<std::int64_t> subdivisions;  // x_e: points added on each coarse edge
   std::vector<FaceId> coarse_face;         // coarse quad of each refined quad
   EliminationOrder order;
@@ -78,7 +78,8 @@ RefineResult refine(const SurfaceMesh& coarse, const DensityField& field, const 
 // The checks of Lemmas 3–4 on a refinement: refined simple, 3-connected, every chord simple,
 // coarse vertices kept and every coarse edge e split into subdivisions[e] + 1 refined edges.
 // Returns the first broken check, or "" . O(n) for bounded degree.
-std::string check_refinement(const SurfaceMesh& coarse, const SurfaceMesh& refined, const std::vector<std::int64_t>& subdivisions);
+std::string check_refinement(const SurfaceMesh& coarse, const SurfaceMesh& refined,
+                             const std::vector<std::int64_t>& subdivisions);
 
 // The first refined quad corner at an added point (not a coarse vertex) whose two sides run on in a
 // straight line, as "quad Q at vertex V", or "". No hexahedron with the surface's points fixed can

@@ -40,8 +40,8 @@ struct Curve {
   std::size_t turns = 0;
 };
 struct Decomposition {
-  std::vector<Curve> curves;           // insertion order
-  std::size_t path_splits = 0;         // cuts of turning paths at their turns (§3.2.3), each counted once
+  std::vector<Curve> curves;    // insertion order
+  std::size_t path_splits = 0;  // cuts of turning paths at their turns (§3.2.3), each counted once
 };
 
 // §3.2.2. Phase 1: every coarse chord whose edges all carry x_e >= 1 as a first-rule cycle with

@@ -34,7 +34,8 @@ Model build_model(const SurfaceMesh& mesh, const ChordSet& chords, const Density
   model.targets.resize(ne);
   for (EdgeId e : mesh.edges()) {
     const double s = segments_wanted(mesh, e, field);
-    if (!std::isfinite(s)) throw MeshingError(options.name, Stage::refine, "the density field is not finite on edge " + std::to_string(e.idx()));
+    if (!std::isfinite(s))
+      throw MeshingError(options.name, Stage::refine, "the density field is not finite on edge " + std::to_string(e.idx()));
     model.targets[e.idx()] = s - 1;
   }
   // A chord is frozen (x = 0 on all its edges, so the zero rule of §3.2.1 holds trivially) when
@@ -74,10 +75,12 @@ Model build_model(const SurfaceMesh& mesh, const ChordSet& chords, const Density
       me.lower = me.upper = 0;
     } else {
       me.lower = chord_lower[chords.edge_chord[e.idx()]];
-      me.upper = std::max<std::int64_t>(me.lower + 2, static_cast<std::int64_t>(std::ceil(options.upper_factor * (std::max(t, 0.0) + 1))));
+      me.upper = std::max<std::int64_t>(me.lower + 2,
+                                        static_cast<std::int64_t>(std::ceil(options.upper_factor * (std::max(t, 0.0) + 1))));
       // V-shaped convex cost around t: slope ±w outside [floor t, ceil t], in between the
       // interpolation of the rounded values (|slope| <= w keeps it convex).
-      const std::int64_t w = std::max<std::int64_t>(1, std::llround(static_cast<double>(options.cost_weight) / (std::max(t, 0.0) + 1)));
+      const std::int64_t w =
+          std::max<std::int64_t>(1, std::llround(static_cast<double>(options.cost_weight) / (std::max(t, 0.0) + 1)));
       const double tc = std::clamp(t, static_cast<double>(me.lower), static_cast<double>(me.upper));
       const auto fl = static_cast<std::int64_t>(std::floor(tc)), ce = static_cast<std::int64_t>(std::ceil(tc));
       const std::int64_t cfl = std::llround(static_cast<double>(w) * (tc - static_cast<double>(fl)));

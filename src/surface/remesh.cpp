@@ -8,8 +8,8 @@
 #include <limits>
 #include <numbers>
 #include <optional>
-#include <tuple>
 #include <stdexcept>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -248,7 +248,7 @@ class Remesher {
     std::set_intersection(na.begin(), na.end(), nb.begin(), nb.end(), std::back_inserter(common));
     if (common.size() != 2 || !(std::minmax(c, d) == std::minmax(common[0], common[1]))) return false;
     if (s_.at[c].size() <= 3 || s_.at[d].size() <= 3) return false;  // degree = triangles around
-    std::uint32_t e = UINT32_MAX;  // b's other feature neighbour
+    std::uint32_t e = UINT32_MAX;                                    // b's other feature neighbour
     if (kind_[b] == Kind::line) {
       e = fn_[b][0] == a ? fn_[b][1] : fn_[b][0];
       if (std::binary_search(na.begin(), na.end(), e)) return false;
@@ -271,7 +271,8 @@ class Remesher {
         for (int k = 0; k < 3; ++k) {
           if (s_.tris[t][k] == a || s_.tris[t][k] == b) q[k] = to;
         }
-        if (!acceptable(q, normal(corners_of(s_.tris[t])), s_.min_angle(s_.tris[t])) || !near_input(q, s_.patch[t], s_.group[t])) {
+        if (!acceptable(q, normal(corners_of(s_.tris[t])), s_.min_angle(s_.tris[t])) ||
+            !near_input(q, s_.patch[t], s_.group[t])) {
           return false;
         }
       }

@@ -41,24 +41,24 @@
 namespace hexcycle::surface {
 
 struct RemeshOptions {
-  std::string name = "surface";   // names the component in errors
-  double length = 2;               // × target size: the edge length aimed at
+  std::string name = "surface";  // names the component in errors
+  double length = 2;             // × target size: the edge length aimed at
   int rounds = 8;
-  double tolerance = 0.25;         // × target size: farthest a collapse, flip or move may take the surface from the input
-  double min_angle_deg = 15;       // no operation makes a triangle angle below this (unless one was there)
-  double corner_angle_deg = 60;    // a vertex on two feature edges turning by more is a corner
-  double repair_angle_deg = 20;    // at the end, the vertices of triangles with a smaller angle are moved
-                                   // when that raises the smallest angle around them (0: not)
+  double tolerance = 0.25;       // × target size: farthest a collapse, flip or move may take the surface from the input
+  double min_angle_deg = 15;     // no operation makes a triangle angle below this (unless one was there)
+  double corner_angle_deg = 60;  // a vertex on two feature edges turning by more is a corner
+  double repair_angle_deg = 20;  // at the end, the vertices of triangles with a smaller angle are moved
+                                 // when that raises the smallest angle around them (0: not)
 };
 
 struct RemeshStats {
   std::size_t vertices_before = 0, triangles_before = 0;
   std::size_t vertices = 0, triangles = 0;
-  std::size_t corners = 0;          // vertices that never move
+  std::size_t corners = 0;  // vertices that never move
   std::size_t splits = 0, collapses = 0, flips = 0, moves = 0;
-  std::size_t repairs = 0;          // moves that raised a small angle (repair_angle_deg)
-  double min_angle_deg = 0;         // smallest triangle angle of the output
-  double max_off_input = 0;         // largest distance of an output vertex from the input
+  std::size_t repairs = 0;   // moves that raised a small angle (repair_angle_deg)
+  double min_angle_deg = 0;  // smallest triangle angle of the output
+  double max_off_input = 0;  // largest distance of an output vertex from the input
   double seconds = 0;
 };
 

@@ -661,7 +661,7 @@ class Sparsifier {
   double cos_plane_, cos_sharp_, cos_bend_;
   double min_angle_;
   std::vector<std::vector<std::uint32_t>> feat_;  // approximation: sorted feature neighbours of each vertex
-  bool exact_only_ = false;                        // only removals that keep the surface
+  bool exact_only_ = false;                       // only removals that keep the surface
   std::size_t approximated_ = 0;
 };
 
@@ -694,9 +694,10 @@ SparsifyResult sparsify(const SurfaceMesh& input, const SparsifyOptions& options
   sp.rounds(&r.stats);
   sp.detour(&r.stats);
 
-  detail::CheckedMesh out = detail::checked_mesh(s, "sparsify", sp.approximating() ? [&sp](std::uint32_t u, std::uint32_t w) {
-    return sp.tracked_feature(u, w);
-  } : std::function<bool(std::uint32_t, std::uint32_t)>());
+  detail::CheckedMesh out =
+      detail::checked_mesh(s, "sparsify",
+                           sp.approximating() ? [&sp](std::uint32_t u, std::uint32_t w) { return sp.tracked_feature(u, w); }
+                                              : std::function<bool(std::uint32_t, std::uint32_t)>());
   r.mesh = std::move(out.mesh);
   if (sp.approximating()) {
     // Output edges on feature lines (tracked from the input's feature edges, before any removal).

@@ -51,30 +51,30 @@
 namespace hexcycle::surface {
 
 struct SparsifyOptions {
-  std::string name = "surface";  // names the component in errors
-  double plane_angle_deg = kPlaneAngleDeg; // faces whose normals differ by at most this lie in one plane
-  double min_angle_deg = 20;      // removals make no triangle angle below this (unless one was there)
-  int max_rounds = 100;           // rounds of removals and flips
+  std::string name = "surface";             // names the component in errors
+  double plane_angle_deg = kPlaneAngleDeg;  // faces whose normals differ by at most this lie in one plane
+  double min_angle_deg = 20;                // removals make no triangle angle below this (unless one was there)
+  int max_rounds = 100;                     // rounds of removals and flips
   // Approximation (see above); off while target_size is empty.
   std::function<double(const Vec3& p, int group)> target_size;
-  double tolerance = 0.5;          // × target size: farthest a removed input vertex may lie from the output
-  double max_edge = 3;             // × target size at its midpoint: longest edge an approximating removal makes
-  double sharp_angle_deg = kSharpAngleDeg;    // input edges with a larger dihedral angle (or between groups) are feature lines
-  double max_bend_deg = 60;        // largest angle between the normals across a new non-feature edge
+  double tolerance = 0.5;                   // × target size: farthest a removed input vertex may lie from the output
+  double max_edge = 3;                      // × target size at its midpoint: longest edge an approximating removal makes
+  double sharp_angle_deg = kSharpAngleDeg;  // input edges with a larger dihedral angle (or between groups) are feature lines
+  double max_bend_deg = 60;                 // largest angle between the normals across a new non-feature edge
 };
 
 struct SparsifyStats {
   std::size_t input_vertices = 0, input_faces = 0;
-  std::size_t triangles_before = 0;  // after triangulating the input faces
-  std::size_t vertices = 0, triangles = 0;  // output
+  std::size_t triangles_before = 0;                // after triangulating the input faces
+  std::size_t vertices = 0, triangles = 0;         // output
   std::size_t removed = 0, flips = 0, rounds = 0;  // vertices removed
-  std::size_t detour_removed = 0;    // vertices fewer than where the greedy rounds stalled (0: no detour kept)
-  std::size_t put_back = 0;          // vertices the kept detour removed and put back
-  double min_angle_deg = 0;          // smallest triangle angle of the output
-  double area_change = 0;            // |area(out) - area(in)| / area(in)
-  double volume_change = 0;          // |volume(out) - volume(in)| / |volume(in)|
-  std::size_t approximated = 0;      // removals that moved the surface (approximation only)
-  double max_deviation = 0;          // largest distance of a removed input vertex from the output, as tracked
+  std::size_t detour_removed = 0;                  // vertices fewer than where the greedy rounds stalled (0: no detour kept)
+  std::size_t put_back = 0;                        // vertices the kept detour removed and put back
+  double min_angle_deg = 0;                        // smallest triangle angle of the output
+  double area_change = 0;                          // |area(out) - area(in)| / area(in)
+  double volume_change = 0;                        // |volume(out) - volume(in)| / |volume(in)|
+  std::size_t approximated = 0;                    // removals that moved the surface (approximation only)
+  double max_deviation = 0;                        // largest distance of a removed input vertex from the output, as tracked
   double seconds = 0;
 };
 

@@ -61,7 +61,8 @@ double area(const TriSurface& s) {
   return a;
 }
 
-CheckedMesh checked_mesh(const TriSurface& s, const std::string& who, const std::function<bool(std::uint32_t, std::uint32_t)>& feature) {
+CheckedMesh checked_mesh(const TriSurface& s, const std::string& who,
+                         const std::function<bool(std::uint32_t, std::uint32_t)>& feature) {
   CheckedMesh r;
   r.poly = to_poly(s);
   try {

@@ -35,7 +35,7 @@ class TriSurface {
   std::vector<std::vector<std::uint32_t>> at;  // alive triangles at each vertex
   std::vector<char> vertex_alive;
   std::size_t vertices_alive = 0;
-  bool track = false;                              // approximation (set by the Sparsifier): keep `under` and `patch`
+  bool track = false;                             // approximation (set by the Sparsifier): keep `under` and `patch`
   std::vector<std::vector<std::uint32_t>> under;  // per triangle: the removed vertices it stands for
   std::vector<std::uint32_t> patch;               // per triangle: its region between feature lines
 
@@ -102,9 +102,9 @@ class TriSurface {
 // check). With `feature`: each face's patch (s.track) and, per edge, whether feature(u, w) holds
 // for its ends' ids in s. O(n).
 struct CheckedMesh {
-  PolyMesh poly;                     // to_poly(s)
+  PolyMesh poly;  // to_poly(s)
   SurfaceMesh mesh;
-  double min_angle = 0;              // smallest triangle angle, radians
+  double min_angle = 0;  // smallest triangle angle, radians
   std::vector<std::uint32_t> face_patch;
   std::vector<char> feature_edge;
 };
