@@ -121,6 +121,26 @@ TEST_CASE("bad inputs name the JSON path") {
         "/edges/0/cost/0/1");
 }
 
+TEST_CASE("instances that used to crash or print whole: deep nesting, number overflow, huge literals") {
+  // 200,000 nested arrays overflowed the stack while the message was built.
+  const std::string deep = "{\"nodes\": " + std::string(200000, '[') + std::string(200000, ']') + ", \"b\": [], \"edges\": []}";
+  Run r = run_binary(deep);
+  CHECK(r.code == 2);
+  CHECK(r.err.find("nested deeper than 64") != std::string::npos);
+  r = run_binary(R"({"nodes": 1e309, "b": [], "edges": []})");
+  CHECK(r.code == 2);
+  CHECK(r.err.find("number overflow") != std::string::npos);
+  // A 100,000-digit literal: refused, and not printed whole.
+  r = run_binary("{\"nodes\": 1" + std::string(100000, '0') + ", \"b\": [], \"edges\": []}");
+  CHECK(r.code == 2);
+  CHECK(r.err.size() < 1000);
+  r = run_binary("{\"nodes\": 2, \"b\": [1, 1], \"edges\": [{\"u\": 0, \"v\": 1, \"lower\": 0, \"upper\": \"" +
+                 std::string(100000, 'x') + "\"}]}");
+  CHECK(r.code == 2);
+  CHECK(r.err.find("/edges/0/upper") != std::string::npos);
+  CHECK(r.err.size() < 1000);
+}
+
 TEST_CASE("the binary: optimal, infeasible, and bad inputs exit 2 naming the path") {
   Run ok = run_binary(kExample);
   CHECK(ok.code == 0);

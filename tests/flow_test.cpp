@@ -110,6 +110,20 @@ TEST_CASE("DIMACS reader: good file and bad lines with their line numbers") {
   CHECK(line_of("p max 3 1\nn 1 s\nx 3 t\n") == 3);
   CHECK(line_of("p max 3 1\nn 1 s\nn 3 t\n") == 0);  // declared 1 arc, none given
   CHECK(line_of("p max 3 0\nn 1 s\n") == 0);         // no sink
+  // Counts that would allocate without bound are refused on the problem line, naming the limit.
+  auto message_of = [&](const std::string& text) -> std::string {
+    try {
+      io::read_dimacs_max(write("big.max", text));
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "<no error>";
+  };
+  const std::string arcs = "n 1 s\nn 2 t\na 1 2 3\n";
+  CHECK(message_of("p max 4 1000000000000000000\n" + arcs).find(":1: the problem line declares 1000000000000000000 arcs") !=
+        std::string::npos);
+  CHECK(message_of("p max 4 2147484648\n" + arcs).find("a file of this size holds at most") != std::string::npos);
+  CHECK(message_of("p max 4294967280 1\n" + arcs).find(":1: node count 4294967280 is above the limit") != std::string::npos);
 
   // The executable prints the fixed JSON of DESIGN.md.
   const std::string outf = (dir / "out.json").string();

@@ -1,5 +1,6 @@
 #include <doctest/doctest.h>
 
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -850,4 +851,41 @@ TEST_CASE("truncated or corrupted files give InputError, never a crash or anothe
   }
   CHECK(rejected > 1000);
   CHECK(accepted > 0);  // some corruptions are harmless (a digit in a coordinate)
+}
+
+TEST_CASE("readers refuse what is not a regular file: directories, FIFOs, devices, symbolic links to them") {
+  TempDir tmp;
+  const std::string fifo = tmp.path("fifo.obj");
+  REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
+  const std::string device = tmp.path("zero.off");
+  fs::create_symlink("/dev/zero", device);
+  for (const std::string ext : {".obj", ".off", ".msh", ".vtk"}) {
+    const std::string dir = tmp.path("d" + ext);
+    fs::create_directories(dir);
+    expect_surface_error(dir, 0, "it is a directory");
+  }
+  for (const std::string ext : {".vtk", ".vtu", ".msh", ".mesh"}) {
+    const std::string dir = tmp.path("h" + ext);
+    fs::create_directories(dir);
+    expect_hex_error(dir, 0, "it is a directory");
+  }
+  expect_surface_error(fifo, 0, "not a regular file");    // would block in open()
+  expect_surface_error(device, 0, "not a regular file");  // would be read without end
+  expect_hex_error(tmp.path("gone.vtk"), 0, "does not exist");
+}
+
+TEST_CASE("VTK readers: CELL_TYPES twice, or before CELLS, is refused (it read past the cell arrays)") {
+  TempDir tmp;
+  const std::string ug = "# vtk DataFile Version 3.0\nt\nASCII\nDATASET UNSTRUCTURED_GRID\n";
+  const std::string tet = "POINTS 4 double\n0 0 0\n1 0 0\n0 1 0\n0 0 1\nCELLS 4 16\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+  const std::string types = "CELL_TYPES 4\n5\n5\n5\n5\n";
+  expect_surface_error(tmp.write("twice.vtk", ug + tet + types + types), 20, "a second CELL_TYPES section");
+  expect_surface_error(tmp.write("before.vtk", ug + "POINTS 4 double\n0 0 0\n1 0 0\n0 1 0\n0 0 1\nCELL_TYPES 0\n" +
+                                                   "CELLS 4 16\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n"),
+                       15, "CELL_TYPES gives 0 types for the 4 cells of CELLS");
+  const std::string cube =
+      "POINTS 8 double\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n1 0 1\n1 1 1\n0 1 1\n"
+      "CELLS 1 9\n8 0 1 2 3 4 5 6 7\n";
+  expect_hex_error(tmp.write("hex_twice.vtk", ug + cube + "CELL_TYPES 1\n12\nCELL_TYPES 1\n12\n"), 18,
+                   "a second CELL_TYPES section");
 }

@@ -1,5 +1,7 @@
 #include <doctest/doctest.h>
 
+#include <sys/stat.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -565,4 +567,26 @@ TEST_CASE("a cancelled surface kept at its density that fails to mesh gets a hin
   const io::RunResult b =
       io::run_job(io::parse_job("{\"components\": [{\"file\": \"box.obj\"}], " + common, (dir / "job.json").string()));
   CHECK_FALSE(b.report["components"][0].contains("failure"));
+}
+
+TEST_CASE("job values that used to be truncated or crash: integers past int's range, deep nesting, number overflow") {
+  // cells 4294967297 became 1 (get<int> wraps); now the path names it.
+  CHECK(job_error_path(R"({"components": [{"shape": {"type": "box", "cells": [4294967297, 1, 1]}}]})") ==
+        "/components/0/shape/cells/0");
+  CHECK(job_error_path(R"({"components": [{"file": "a.obj"}], "stages": {"hex": {"sweeps": -4294967297}}})") ==
+        "/stages/hex/sweeps");
+  io::Job j;
+  CHECK_THROWS_WITH_AS(io::apply_stage_settings(j, {"hex.sweeps=4294967297"}), doctest::Contains("is out of range"), JobError);
+  CHECK(job_error_path(R"({"components": [{"file": "a.obj"}], "name": )" + std::string(100000, '[') + std::string(100000, ']') +
+                       "}") == "/");
+  CHECK_THROWS_WITH_AS(io::parse_job(R"({"components": [{"file": "a.obj"}], "density": {"type": "uniform", "size": 1e309}})", ""),
+                       doctest::Contains("number overflow"), JobError);
+  // A job "file" that is a directory or a FIFO is refused before it is opened.
+  const fs::path dir = fresh_dir("special_job");
+  fs::create_directories(dir / "d.json");
+  CHECK_THROWS_WITH_AS(io::load_job((dir / "d.json").string()), doctest::Contains("it is a directory"), InputError);
+  REQUIRE(::mkfifo((dir / "f.json").c_str(), 0600) == 0);
+  const Cmd r = run_binary("run " + (dir / "f.json").string());
+  CHECK(r.exit_code == 2);
+  CHECK(r.err.find("not a regular file") != std::string::npos);
 }

@@ -1,5 +1,7 @@
 add_library(hexcycle_io
   atomic_file.cpp
+  input_file.cpp
+  json_text.cpp
   line_reader.cpp
   obj.cpp
   off.cpp

@@ -6,6 +6,8 @@
 #include <sstream>
 
 #include "core/errors.h"
+#include "io/input_file.h"
+#include "io/json_text.h"
 
 namespace hexcycle::io {
 namespace {
@@ -29,11 +31,11 @@ std::int64_t integer(const json& j, const std::string& path, const char* what, s
     v = j.get<std::int64_t>();
   } else if (j.is_number_float()) {
     const double d = j.get<double>();
-    if (!std::isfinite(d) || d != std::floor(d)) fail(path, std::string(what) + " must be an integer, found " + j.dump());
+    if (!std::isfinite(d) || d != std::floor(d)) fail(path, std::string(what) + " must be an integer, found " + quoted(j));
     if (d < -9.0e15 || d > 9.0e15) fail(path, std::string(what) + " out of range");
     v = static_cast<std::int64_t>(d);
   } else {
-    fail(path, std::string(what) + " must be an integer, found " + j.dump());
+    fail(path, std::string(what) + " must be an integer, found " + quoted(j));
   }
   if (v < lo) fail(path, std::string(what) + " must be >= " + std::to_string(lo) + ", found " + std::to_string(v));
   if (v > hi) fail(path, std::string(what) + " must be <= " + std::to_string(hi) + ", found " + std::to_string(v));
@@ -94,7 +96,7 @@ BmatchInstance parse_bmatch(const json& j) {
       const std::string pp = cp + "/" + std::to_string(i);
       if (!c[i].is_array() || c[i].size() != 2) fail(pp, "a cost point must be [x, cost]");
       const std::int64_t x = integer(c[i][0], pp + "/0", "x", -kMaxValue, kMaxValue);
-      if (!c[i][1].is_number()) fail(pp + "/1", "cost must be a number, found " + c[i][1].dump());
+      if (!c[i][1].is_number()) fail(pp + "/1", "cost must be a number, found " + quoted(c[i][1]));
       const double cv = c[i][1].get<double>();
       if (!std::isfinite(cv) || std::abs(cv) > kMaxCost) fail(pp + "/1", "cost must be finite and at most 4e12 in size");
       if (cv != std::floor(cv)) all_integer = false;
@@ -133,15 +135,16 @@ BmatchInstance read_bmatch(const std::string& file) {
   if (file == "-") {
     ss << std::cin.rdbuf();
   } else {
+    check_input_file(file, "b-matching instance");
     std::ifstream in(file, std::ios::binary);
     if (!in) throw InputError(file, 0, "cannot open b-matching instance");
     ss << in.rdbuf();
   }
   json j;
   try {
-    j = json::parse(ss.str());
-  } catch (const json::parse_error& e) {
-    throw InputError(file, 0, std::string("not valid JSON: ") + e.what());
+    j = parse_json(ss.str());
+  } catch (const FormatError& e) {
+    throw InputError(file, 0, e.what());
   }
   try {
     return parse_bmatch(j);

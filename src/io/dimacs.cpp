@@ -1,11 +1,15 @@
 #include "io/dimacs.h"
 
+#include "io/input_file.h"
 #include "io/line_reader.h"
 
 namespace hexcycle::io {
 
 flow::FlowProblem read_dimacs_max(const std::string& path) {
   LineReader in(path);
+  // An arc line takes at least 8 bytes ("a 1 2 0\n"): a declared count beyond that is refused
+  // before anything is allocated for it.
+  const long long room = static_cast<long long>(check_input_file(path) / 8);
   flow::FlowProblem p;
   bool have_problem = false, have_s = false, have_t = false;
   long long declared_arcs = 0;
@@ -24,8 +28,14 @@ flow::FlowProblem read_dimacs_max(const std::string& path) {
       if (have_problem) in.fail("second problem line");
       if (tok.size() != 4 || tok[1] != "max") in.fail("expected 'p max NODES ARCS'");
       long long n = 0;
-      if (!parse_int(tok[2], n) || n < 2 || n > 0xFFFFFFF0LL) in.fail("node count must be an integer ≥ 2");
+      if (!parse_int(tok[2], n) || n < 2) in.fail("node count must be an integer ≥ 2");
+      if (n > kMaxFlowNodes)
+        in.fail("node count " + std::to_string(n) + " is above the limit of " + std::to_string(kMaxFlowNodes));
       if (!parse_int(tok[3], declared_arcs) || declared_arcs < 0) in.fail("arc count must be a non-negative integer");
+      if (declared_arcs > room) {
+        in.fail("the problem line declares " + std::to_string(declared_arcs) + " arcs; a file of this size holds at most " +
+                std::to_string(room));
+      }
       p.num_nodes = static_cast<std::uint32_t>(n);
       p.arcs.reserve(static_cast<std::size_t>(declared_arcs));
       have_problem = true;

@@ -6,9 +6,14 @@
 
 namespace hexcycle::io {
 
+// The most nodes a DIMACS file may declare: the solver's arrays take tens of bytes a node, so
+// this is a few GiB (a file's arcs are bounded by its size).
+inline constexpr long long kMaxFlowNodes = 1LL << 27;
+
 // Reads a DIMACS max-flow problem into 0-based ids. Throws InputError (file, line, problem):
 // missing or repeated problem line, unknown line type, ids out of range, negative or
-// non-integer capacity, arc count differing from M, missing source or sink. O(file size).
+// non-integer capacity, arc count differing from M, more nodes than kMaxFlowNodes, more arcs
+// than the file has room for, missing source or sink. O(file size).
 flow::FlowProblem read_dimacs_max(const std::string& path);
 
 }  // namespace hexcycle::io

@@ -1,6 +1,7 @@
 #include "io/job.h"
 
 #include <array>
+#include <climits>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -9,6 +10,8 @@
 #include <nlohmann/json.hpp>
 
 #include "core/errors.h"
+#include "io/input_file.h"
+#include "io/json_text.h"
 
 namespace hexcycle::io {
 
@@ -58,6 +61,11 @@ struct Node {
   }
   int integer() const {
     if (!value.is_number_integer()) fail("expected an integer, found " + std::string(value.type_name()));
+    // nlohmann keeps integers as 64-bit; get<int> would wrap one outside int's range.
+    if (value.is_number_unsigned() ? value.get<std::uint64_t>() > static_cast<std::uint64_t>(INT_MAX)
+                                   : value.get<std::int64_t>() < INT_MIN || value.get<std::int64_t>() > INT_MAX) {
+      fail("the integer " + quoted(value) + " is out of range (at most " + std::to_string(INT_MAX) + ")");
+    }
     return value.get<int>();
   }
   std::size_t size() const {
@@ -262,9 +270,9 @@ void parse_stages(const Node& s, Job& job) {
 Job parse_job(const std::string& text, const std::string& path) {
   json doc;
   try {
-    doc = json::parse(text);
-  } catch (const json::parse_error& e) {
-    throw JobError("/", std::string("not valid JSON: ") + e.what());
+    doc = parse_json(text);
+  } catch (const FormatError& e) {
+    throw JobError("/", e.what());
   }
   Job job;
   job.path = path;
@@ -409,8 +417,12 @@ void apply_stage_settings(Job& job, const std::vector<std::string>& settings) {
       throw JobError("--set " + setting, "expected STAGE.KEY=VALUE, for example surface.sparsify=always");
     }
     const std::string text = setting.substr(eq + 1);
-    json value = json::parse(text, nullptr, false);  // a number, true/false or a quoted string; else the text itself
-    if (value.is_discarded()) value = text;
+    json value;  // a number, true/false or a quoted string; else the text itself
+    try {
+      value = parse_json(text);
+    } catch (const FormatError&) {
+      value = text;
+    }
     json* at = &stages;
     for (std::size_t from = 0;;) {
       const std::size_t dot = key.find('.', from);
@@ -428,6 +440,7 @@ void apply_stage_settings(Job& job, const std::vector<std::string>& settings) {
 }
 
 Job load_job(const std::string& path) {
+  check_input_file(path, "job file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, 0, "cannot open job file");
   std::stringstream ss;

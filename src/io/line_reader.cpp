@@ -2,9 +2,13 @@
 
 #include <cstdlib>
 
+#include "io/input_file.h"
+
 namespace hexcycle::io {
 
-LineReader::LineReader(std::string path) : path_(std::move(path)), in_(path_, std::ios::binary) {
+LineReader::LineReader(std::string path) : path_(std::move(path)) {
+  check_input_file(path_);
+  in_.open(path_, std::ios::binary);
   if (!in_) throw InputError(path_, 0, "cannot open file for reading");
 }
 

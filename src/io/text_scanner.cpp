@@ -5,9 +5,12 @@
 #include <fstream>
 #include <iterator>
 
+#include "io/input_file.h"
+
 namespace hexcycle::io {
 
 TextScanner::TextScanner(std::string path) : path_(std::move(path)) {
+  check_input_file(path_);
   std::ifstream in(path_, std::ios::binary);
   if (!in) throw InputError(path_, 0, "cannot open file for reading");
   in.seekg(0, std::ios::end);

@@ -228,6 +228,7 @@ VtkData parse_vtk_legacy(const std::string& path) {
       read_cells(in, kw, category[0], d.points.size(), have_points);
       skip_optional_metadata(in);
     } else if (!poly && kw == "CELL_TYPES") {
+      if (have_types) in.fail("a second CELL_TYPES section");
       const long long n = count(in, "the cell count");
       const std::size_t kw_line = in.line();
       in.end_line("the line is 'CELL_TYPES count'");
@@ -323,6 +324,10 @@ VtkData parse_vtk_legacy(const std::string& path) {
     }
   } else {
     if (category[0].size() > 0 && !have_types) in.fail("CELLS without CELL_TYPES");
+    if (d.cell_type.size() != category[0].size()) {
+      in.fail("CELL_TYPES gives " + std::to_string(d.cell_type.size()) + " types for the " + std::to_string(category[0].size()) +
+              " cells of CELLS (CELL_TYPES must follow CELLS)");
+    }
     d.cell_start = std::move(category[0].start);
     d.cell_verts = std::move(category[0].verts);
     d.cell_line = std::move(category[0].line);
