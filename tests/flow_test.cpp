@@ -124,6 +124,8 @@ TEST_CASE("DIMACS reader: good file and bad lines with their line numbers") {
         std::string::npos);
   CHECK(message_of("p max 4 2147484648\n" + arcs).find("a file of this size holds at most") != std::string::npos);
   CHECK(message_of("p max 4294967280 1\n" + arcs).find(":1: node count 4294967280 is above the limit") != std::string::npos);
+  CHECK(message_of("p max 4 2\nn 1 s\nn 2 t\na 1 2 9223372036854775807\na 2 3 1\n").find(":5: capacities sum past") !=
+        std::string::npos);
 
   // The executable prints the fixed JSON of DESIGN.md.
   const std::string outf = (dir / "out.json").string();

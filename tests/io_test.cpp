@@ -889,3 +889,19 @@ TEST_CASE("VTK readers: CELL_TYPES twice, or before CELLS, is refused (it read p
   expect_hex_error(tmp.write("hex_twice.vtk", ug + cube + "CELL_TYPES 1\n12\nCELL_TYPES 1\n12\n"), 18,
                    "a second CELL_TYPES section");
 }
+
+TEST_CASE("unused and duplicated vertices are named with their lines, in every format") {
+  TempDir tmp;
+  const std::string tet_faces_obj = "f 1 3 2\nf 1 2 4\nf 2 3 4\nf 3 1 4\n";
+  expect_surface_error(tmp.write("unused.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nv 5 5 5\n" + tet_faces_obj), 5,
+                       "vertex 4 is not used by any face");
+  expect_surface_error(tmp.write("dup.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nv 1 0 0\n" + tet_faces_obj + "f 1 5 4\n"), 5,
+                       "vertices 1 and 4 have the same position (duplicated vertex); the first is on line 2");
+  expect_surface_error(
+      tmp.write("unused.off", "OFF\n5 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n5 5 5\n3 0 2 1\n3 0 1 3\n3 1 2 3\n3 2 0 3\n"), 7,
+      "vertex 4 is not used by any face");
+  expect_surface_error(tmp.write("unused.vtk",
+                                 "# vtk DataFile Version 3.0\nt\nASCII\nDATASET POLYDATA\nPOINTS 5 double\n"
+                                 "0 0 0\n1 0 0\n0 1 0\n0 0 1\n5 5 5\nPOLYGONS 4 16\n3 0 2 1\n3 0 1 3\n3 1 2 3\n3 2 0 3\n"),
+                       10, "vertex 4 is not used by any face");
+}

@@ -17,6 +17,12 @@ void PolyMesh::add_face(std::span<const std::uint32_t> verts, int group, std::ui
 
 void PolyMesh::append(const PolyMesh& other, int group) {
   const auto base = static_cast<std::uint32_t>(points.size());
+  // Point lines only while both meshes have theirs (lines of two files do not mix anyway).
+  if (point_line.size() == points.size() && other.point_line.size() == other.points.size()) {
+    point_line.insert(point_line.end(), other.point_line.begin(), other.point_line.end());
+  } else {
+    point_line.clear();
+  }
   points.insert(points.end(), other.points.begin(), other.points.end());
   std::vector<std::uint32_t> buf;
   for (std::size_t f = 0; f < other.num_faces(); ++f) {
@@ -37,6 +43,7 @@ std::string PolyMesh::face_label(std::size_t f) const {
 }
 
 static std::size_t face_line_of(const PolyMesh& m, std::size_t f) { return f < m.face_line.size() ? m.face_line[f] : 0; }
+static std::size_t point_line_of(const PolyMesh& m, std::size_t v) { return v < m.point_line.size() ? m.point_line[v] : 0; }
 
 void check_poly_mesh(const PolyMesh& mesh) {
   const std::size_t n = mesh.points.size();
@@ -68,7 +75,8 @@ void check_poly_mesh(const PolyMesh& mesh) {
     }
   }
   for (std::size_t i = 0; i < n; ++i) {
-    if (!used[i]) throw FormatError("vertex " + std::to_string(i) + " is not used by any face (unused vertex)");
+    if (!used[i])
+      throw FormatError("vertex " + std::to_string(i) + " is not used by any face (unused vertex)", point_line_of(mesh, i));
   }
   std::vector<std::uint32_t> order(n);
   std::iota(order.begin(), order.end(), 0u);
@@ -83,8 +91,12 @@ void check_poly_mesh(const PolyMesh& mesh) {
   std::sort(order.begin(), order.end(), key);
   for (std::size_t i = 1; i < n; ++i) {
     if (mesh.points[order[i]] == mesh.points[order[i - 1]]) {
-      throw FormatError("vertices " + std::to_string(order[i - 1]) + " and " + std::to_string(order[i]) +
-                        " have the same position (duplicated vertex)");
+      // Equal positions sort by index: order[i - 1] is the first of the two (named by its line).
+      const std::uint32_t a = order[i - 1], b = order[i];
+      throw FormatError("vertices " + std::to_string(a) + " and " + std::to_string(b) +
+                            " have the same position (duplicated vertex)" +
+                            (point_line_of(mesh, a) ? "; the first is on line " + std::to_string(point_line_of(mesh, a)) : ""),
+                        point_line_of(mesh, b));
     }
   }
 }
@@ -207,6 +219,7 @@ PolyMesh extract_faces(const PolyMesh& mesh, const std::vector<std::uint32_t>& c
       if (remap[v] == UINT32_MAX) {
         remap[v] = static_cast<std::uint32_t>(out.points.size());
         out.points.push_back(mesh.points[v]);
+        if (v < mesh.point_line.size()) out.point_line.push_back(mesh.point_line[v]);
       }
       buf.push_back(remap[v]);
     }

@@ -17,6 +17,7 @@ struct PolyMesh {
   std::vector<std::uint32_t> face_verts;
   std::vector<int> face_group;                           // one per face; 0 when the format has no groups
   std::vector<std::uint32_t> face_line;                  // source line of each face, 0 when unknown
+  std::vector<std::uint32_t> point_line;                 // source line of each point (empty: unknown)
   std::vector<std::pair<int, std::string>> group_names;  // optional names of groups, by tag
 
   std::size_t num_faces() const { return face_start.size() - 1; }
@@ -39,7 +40,8 @@ struct PolyMesh {
 
 // Checks what can be checked face by face: finite coordinates, vertex indices in range, at
 // least 3 vertices per face, no vertex repeated in a face, no unused point, no two points at
-// the same position. Throws FormatError naming the first problem (with the face's line). O(n log n).
+// the same position. Throws FormatError naming the first problem (with the face's or the point's
+// line). O(n log n).
 void check_poly_mesh(const PolyMesh& mesh);
 
 // Edge-connected components of the faces: component index per face, numbered by smallest face.

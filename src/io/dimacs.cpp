@@ -1,5 +1,7 @@
 #include "io/dimacs.h"
 
+#include <limits>
+
 #include "io/input_file.h"
 #include "io/line_reader.h"
 
@@ -12,7 +14,7 @@ flow::FlowProblem read_dimacs_max(const std::string& path) {
   const long long room = static_cast<long long>(check_input_file(path) / 8);
   flow::FlowProblem p;
   bool have_problem = false, have_s = false, have_t = false;
-  long long declared_arcs = 0;
+  long long declared_arcs = 0, total_capacity = 0;
   auto read_id = [&](std::string_view tok) {
     long long id = 0;
     if (!parse_int(tok, id)) in.fail("node id '" + std::string(tok) + "' is not an integer");
@@ -60,6 +62,9 @@ flow::FlowProblem read_dimacs_max(const std::string& path) {
       a.to = read_id(tok[2]);
       long long cap = 0;
       if (!parse_int(tok[3], cap) || cap < 0) in.fail("capacity '" + std::string(tok[3]) + "' is not a non-negative integer");
+      // The solver needs the total to fit: say so at the arc that passes it.
+      if (cap > std::numeric_limits<long long>::max() - total_capacity) in.fail("capacities sum past the 64-bit range");
+      total_capacity += cap;
       a.capacity = cap;
       p.arcs.push_back(a);
       if (static_cast<long long>(p.arcs.size()) > declared_arcs) {

@@ -490,6 +490,7 @@ PolyMesh read_msh_surface(const std::string& path) {
   }
   PolyMesh m;
   m.points = std::move(d.nodes);
+  m.point_line = d.node_line;
   std::vector<char> used(m.points.size(), 0);
   for (std::size_t e = 0; e < ne; ++e) {
     if (drop[e]) continue;

@@ -29,6 +29,7 @@ PolyMesh read_obj(const std::string& path) {
       p = {c[0], c[1], c[2]};
       if (!is_finite(p)) in.fail("vertex coordinate is NaN or infinite");
       m.points.push_back(p);
+      m.point_line.push_back(static_cast<std::uint32_t>(in.number()));
     } else if (tok[0] == "f") {
       if (tok.size() < 4) in.fail("face needs at least 3 vertices, found " + std::to_string(tok.size() - 1));
       face.clear();

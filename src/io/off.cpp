@@ -51,6 +51,7 @@ PolyMesh read_off(const std::string& path) {
       in.fail("file ends after " + std::to_string(i) + " of the " + std::to_string(nv) + " vertices the header announced");
     Vec3 p;
     p.x = in.real("vertex x coordinate");
+    m.point_line.push_back(static_cast<std::uint32_t>(in.line()));
     p.y = in.real_in_line("vertex y coordinate");
     p.z = in.real_in_line("vertex z coordinate");
     if (!is_finite(p)) in.fail("vertex " + std::to_string(i) + " has a coordinate that is NaN or infinite");

@@ -211,6 +211,7 @@ VtkData parse_vtk_legacy(const std::string& path) {
           in.fail("file ends after " + std::to_string(i) + " of the " + std::to_string(n) + " points POINTS announced");
         Vec3 p;
         p.x = in.real("a point coordinate");
+        d.point_line.push_back(static_cast<std::uint32_t>(in.line()));
         p.y = in.real("a point coordinate");
         p.z = in.real("a point coordinate");
         if (!is_finite(p)) in.fail("point " + std::to_string(i) + " has a coordinate that is NaN or infinite");
@@ -361,6 +362,7 @@ PolyMesh read_vtk_surface(const std::string& path) {
   VtkData d = parse_vtk_legacy(path);
   PolyMesh m;
   m.points = std::move(d.points);
+  m.point_line = std::move(d.point_line);
   const std::size_t nc = d.cell_type.size();
   std::uint32_t buf[4];
   for (std::size_t c = 0; c < nc; ++c) {

@@ -37,6 +37,7 @@ bool vtk_cell_is_volume(int type);
 struct VtkData {
   std::string dataset;  // "POLYDATA" or "UNSTRUCTURED_GRID"
   std::vector<Vec3> points;
+  std::vector<std::uint32_t> point_line;     // line of each point in the file
   std::vector<std::uint32_t> cell_start{0};  // cell c has points cell_verts[cell_start[c] .. cell_start[c+1])
   std::vector<std::uint32_t> cell_verts;
   std::vector<std::uint8_t> cell_type;   // POLYDATA: poly-vertex, poly-line, polygon, triangle strip
