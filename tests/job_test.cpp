@@ -1,6 +1,7 @@
 #include <doctest/doctest.h>
 
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -589,4 +590,52 @@ TEST_CASE("job values that used to be truncated or crash: integers past int's ra
   const Cmd r = run_binary("run " + (dir / "f.json").string());
   CHECK(r.exit_code == 2);
   CHECK(r.err.find("not a regular file") != std::string::npos);
+}
+
+TEST_CASE("component names: unique after a file's components are numbered, safe as file names") {
+  const fs::path dir = fresh_dir("names");
+  // Two closed tetrahedra in one file: components two#0 and two#1.
+  std::ofstream(dir / "two.obj") << "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nv 5 0 0\nv 6 0 0\nv 5 1 0\nv 5 0 1\n"
+                                    "f 1 3 2\nf 1 2 4\nf 2 3 4\nf 3 1 4\nf 5 7 6\nf 5 6 8\nf 6 7 8\nf 7 5 8\n";
+  std::ofstream(dir / "one.obj") << "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 2 3 4\nf 3 1 4\n";
+  const std::string job = R"({"components": [{"name": "two", "file": "two.obj"}, {"name": "two#1", "file": "one.obj"}],
+                              "stages": {"hex": {"enabled": false}}, "output": {"directory": ")" +
+                          (dir / "out").string() + "\"}}";
+  CHECK_THROWS_WITH_AS(io::run_job(io::parse_job(job, (dir / "job.json").string())),
+                       doctest::Contains("/components/1/name: the component name 'two#1' is also the name of a component of "
+                                         "/components/0"),
+                       JobError);
+  CHECK_FALSE(fs::exists(dir / "out"));  // refused before anything is written
+  CHECK(job_error_path(R"({"components": [{"name": "a\u0000b", "file": "a.obj"}]})") == "/components/0/name");
+  CHECK(job_error_path(R"({"components": [{"name": "a\nb", "file": "a.obj"}]})") == "/components/0/name");
+  CHECK(job_error_path(R"({"components": [{"name": "..", "file": "a.obj"}]})") == "/components/0/name");
+}
+
+TEST_CASE("a run into a folder of an earlier run leaves no file the new report does not list") {
+  const fs::path dir = fresh_dir("stale");
+  const fs::path out = dir / "out";
+  const auto job = [&](const std::string& file, const std::string& hex_formats) {
+    return io::parse_job(R"({"components": [{"name": "c", "file": ")" + file + R"("}], "output": {"directory": ")" +
+                             out.string() + R"(", "hex": )" + hex_formats + "}}",
+                         (dir / "job.json").string());
+  };
+  const std::string source = std::string(HEXCYCLE_SOURCE_DIR);
+  io::RunResult r = io::run_job(job(source + "/models/block.obj", R"(["vtk", "msh"])"));
+  REQUIRE(r.failed == 0);
+  CHECK(fs::exists(out / "c.hex.vtk"));
+  CHECK(fs::exists(out / "c.hex.msh"));
+  // A temporary of a writer that was killed, and one of a live process (this one).
+  std::ofstream(out / "c.hex.vtk.tmp.999999999") << "half";
+  std::ofstream(out / ("other.vtk.tmp." + std::to_string(::getpid()))) << "busy";
+  r = io::run_job(job(source + "/models/block.obj", R"(["vtk"])"));
+  CHECK(fs::exists(out / "c.hex.vtk"));
+  CHECK_FALSE(fs::exists(out / "c.hex.msh"));  // no longer asked for
+  CHECK_FALSE(fs::exists(out / "c.hex.vtk.tmp.999999999"));
+  CHECK(fs::exists(out / ("other.vtk.tmp." + std::to_string(::getpid()))));
+  // The same component now fails to mesh: its old hex mesh goes, the report says why.
+  r = io::run_job(job(source + "/tests/data/scheme/no_scheme.obj", R"(["vtk"])"));
+  CHECK(r.failed == 1);
+  CHECK(r.report["components"][0]["status"] == "failed");
+  CHECK_FALSE(fs::exists(out / "c.hex.vtk"));
+  CHECK(fs::exists(out / "c.surface.obj"));
 }

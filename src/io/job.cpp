@@ -1,5 +1,6 @@
 #include "io/job.h"
 
+#include <algorithm>
 #include <array>
 #include <climits>
 #include <filesystem>
@@ -289,8 +290,12 @@ Job parse_job(const std::string& text, const std::string& path) {
     c.expect_object({"name", "file", "shape", "groups"});
     ComponentSpec spec;
     spec.name = c.has("name") ? c.at("name").str() : "component" + std::to_string(i);
-    if (spec.name.empty() || spec.name.find_first_of("/\\") != std::string::npos) {
-      c.at("name").fail("a component name must be non-empty and contain no path separator");
+    // The name prefixes the component's files: nothing a file name cannot hold or that would cut it.
+    const bool control =
+        std::any_of(spec.name.begin(), spec.name.end(), [](char ch) { return static_cast<unsigned char>(ch) < 0x20; });
+    if (spec.name.empty() || spec.name.find_first_of("/\\") != std::string::npos || control || spec.name == "." ||
+        spec.name == "..") {
+      c.at("name").fail("a component name must be non-empty and hold no path separator or control character (NUL, line break)");
     }
     if (!names.insert(spec.name).second) c.at("name").fail("duplicate component name '" + spec.name + "'");
     if (c.has("file") == c.has("shape")) c.fail("give exactly one of 'file' and 'shape'");

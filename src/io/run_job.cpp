@@ -1,8 +1,11 @@
 #include "io/run_job.h"
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
+#include <csignal>
 #include <filesystem>
+#include <map>
 
 #include <spdlog/spdlog.h>
 
@@ -22,6 +25,38 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+// Removes `dir`'s "*.tmp.PID" files (AtomicFile's) whose process is gone: a kill during a write
+// leaves one behind. O(entries).
+void remove_stale_temporaries(const std::filesystem::path& dir) {
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    const std::size_t at = name.rfind(".tmp.");
+    if (at == std::string::npos || at + 5 == name.size()) continue;
+    const std::string pid = name.substr(at + 5);
+    if (pid.find_first_not_of("0123456789") != std::string::npos || pid.size() > 9) continue;
+    if (::kill(static_cast<pid_t>(std::stol(pid)), 0) == 0 || errno != ESRCH) continue;  // its writer may still run
+    std::filesystem::remove(entry.path(), ec);
+  }
+}
+
+// Removes the files run_job names after component `name` (NAME.surface.EXT, NAME.hex.EXT,
+// NAME.surface.png) that this run will not write. O(formats).
+void remove_old_outputs(const std::filesystem::path& dir, const std::string& name, const OutputSpec& out, bool meshed,
+                        bool surface) {
+  const auto asked = [](const std::vector<std::string>& formats, const std::string& f) {
+    return std::find(formats.begin(), formats.end(), f) != formats.end();
+  };
+  std::error_code ec;
+  for (const std::string f : {"obj", "vtk"}) {
+    if (!asked(out.surface_formats, f)) std::filesystem::remove(dir / (name + ".surface." + f), ec);
+  }
+  for (const std::string f : {"vtk", "vtu", "msh", "mesh"}) {
+    if (!meshed || !asked(out.hex_formats, f)) std::filesystem::remove(dir / (name + ".hex." + f), ec);
+  }
+  if (!out.pictures || !surface) std::filesystem::remove(dir / (name + ".surface.png"), ec);
+}
 
 struct Processed {
   std::string name;
@@ -58,6 +93,20 @@ RunResult run_job(const Job& job) {
     }
   }
   result.load_seconds = seconds_since(t_load);
+  // Component names prefix their files: two equal names (a component `a#0` beside a file `a` of
+  // several closed components, which become a#0, a#1, …) would write over each other.
+  std::map<std::string, std::size_t> name_of;  // component name -> index of its job entry
+  for (std::size_t k = 0; k < models.size(); ++k) {
+    for (const SurfaceComponent& c : models[k].components) {
+      const auto [it, fresh] = name_of.emplace(c.name, k);
+      if (!fresh) {
+        throw JobError((job.path.empty() ? "" : job.path + ":") + "/components/" + std::to_string(k) + "/name",
+                       "the component name '" + c.name + "' is also the name of a component of /components/" +
+                           std::to_string(it->second) + " (a file with several closed components gives NAME#0, NAME#1, …); " +
+                           "names must be unique");
+      }
+    }
+  }
 
   // Every stage on every component; bad input throws before anything is written.
   std::vector<Processed> done;
@@ -88,13 +137,19 @@ RunResult run_job(const Job& job) {
   const OutputSpec& out = job.output;
   const std::filesystem::path dir(out.directory);
   const bool per_component = !out.surface_formats.empty() || !out.hex_formats.empty() || out.pictures || out.report;
-  if (per_component) std::filesystem::create_directories(dir);
+  if (per_component) {
+    std::filesystem::create_directories(dir);
+    remove_stale_temporaries(dir);
+  }
   for (Processed& p : done) {
     nlohmann::json files = nlohmann::json::array();
     auto wrote = [&](const std::string& path) {
       result.written.push_back(path);
       files.push_back(path);
     };
+    // What an earlier run wrote for this component and this one does not (a hex mesh of a
+    // component that now fails, a format no longer asked for) would sit beside the new report.
+    if (per_component) remove_old_outputs(dir, p.name, out, p.outcome.hex.has_value(), p.outcome.surface.num_faces() > 0);
     for (const std::string& fmt : out.surface_formats) {
       const std::string path = (dir / (p.name + ".surface." + fmt)).string();
       write_surface(path, p.outcome.surface.to_poly());
