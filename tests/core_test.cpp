@@ -295,3 +295,25 @@ TEST_CASE("random radial spheres: chords agree with union-find, many self-inters
   }
   CHECK(with_self >= 10);
 }
+
+TEST_CASE("shape_quads counts make_shape's quads without making them") {
+  for (const std::string name : {"box", "sphere", "cylinder"}) {
+    for (int a = 1; a <= 4; ++a) {
+      for (int b = 1; b <= 3; ++b) {
+        for (int c = 1; c <= 3; ++c) {
+          ShapeParams p;
+          p.name = name;
+          p.nx = a;
+          p.ny = b;
+          p.nz = c;
+          CAPTURE(name);
+          CAPTURE(a);
+          CHECK(shape_quads(p) == static_cast<double>(make_shape(p).num_faces()));
+        }
+      }
+    }
+  }
+  ShapeParams huge;
+  huge.nx = huge.ny = huge.nz = 100000;
+  CHECK(shape_quads(huge) == 6e10);  // no int overflow
+}

@@ -639,3 +639,40 @@ TEST_CASE("a run into a folder of an earlier run leaves no file the new report d
   CHECK_FALSE(fs::exists(out / "c.hex.vtk"));
   CHECK(fs::exists(out / "c.surface.obj"));
 }
+
+TEST_CASE("sizes that would grow without bound are refused before meshing, naming the limit's key and flag") {
+  const std::string block = std::string(HEXCYCLE_SOURCE_DIR) + "/models/block.obj";
+  for (const std::string size : {"1e-9", "1e-6", "1e-3", "1e-300"}) {
+    const Cmd r = run_binary("mesh " + block + " --size " + size);
+    CHECK(r.exit_code == 2);
+    CHECK(r.err.find("more than the limit of 1e+07 quads (job key limits.max_quads, flag --max-quads)") != std::string::npos);
+  }
+  CHECK(run_binary("mesh " + block + " --size 0.5 --max-hexes 10").exit_code == 2);
+  // A vertex far out: the area, not the count of faces, sets the estimate.
+  const fs::path dir = fresh_dir("far");
+  std::ofstream(dir / "far.obj") << "v 0 0 0\nv 1e9 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 2 3 4\nf 3 1 4\n";
+  Cmd r = run_binary("mesh " + (dir / "far.obj").string() + " --size 0.3");
+  CHECK(r.exit_code == 2);
+  CHECK(r.err.find("the density asks for about") != std::string::npos);
+  const std::string head =
+      R"({"components": [{"file": ")" + block + R"("}], "output": {"directory": ")" + (dir / "out").string() + "\"}, ";
+  CHECK_THROWS_WITH_AS(io::run_job(io::parse_job(head + R"("density": {"type": "input", "scale": 1e-9}})", "")),
+                       doctest::Contains("limits.max_quads"), InputError);
+  CHECK_FALSE(fs::exists(dir / "out"));
+  CHECK(io::parse_job(head + R"("limits": {"max_quads": 1e9}})", "").options.limits.max_quads == 1e9);
+  CHECK(job_error_path(head + R"("limits": {"max_quads": 0}})") == "/limits/max_quads");
+  CHECK(job_error_path(head + R"("limits": {"quads": 5}})") == "/limits/quads");
+  // Built-in shapes are counted before they are made.
+  CHECK(job_error_path(R"({"components": [{"shape": {"type": "box", "cells": [100000, 100000, 100000]}}]})") ==
+        "/components/0/shape/cells");
+  CHECK(job_error_path(R"({"components": [{"shape": {"type": "sphere", "cells": [1000000]}}]})") == "/components/0/shape/cells");
+  CHECK(job_error_path(R"({"components": [{"shape": {"type": "box", "size": [1e308, 1, 1]}}]})") == "/components/0/shape/size/0");
+  r = run_binary("shape box -n 100000 100000 100000 -o " + (dir / "b.obj").string());
+  CHECK(r.exit_code == 2);
+  CHECK(r.err.find("--max-quads") != std::string::npos);
+  CHECK_FALSE(fs::exists(dir / "b.obj"));
+  // Counts of the hex stage have upper bounds.
+  io::Job j;
+  CHECK_THROWS_WITH_AS(io::apply_stage_settings(j, {"hex.sweeps=2147483647"}), doctest::Contains("must be in [0, 10000]"),
+                       JobError);
+}

@@ -27,6 +27,7 @@ void add_mesh_command(CLI::App& root, std::vector<Command>& out) {
     std::string surface_out;
     bool json = false;
     std::vector<std::string> settings;
+    LimitFlags limits;
   };
   auto args = std::make_shared<Args>();
   CLI::App* app = root.add_subcommand("mesh", "Hexahedral mesh of every closed component of one surface file");
@@ -39,6 +40,7 @@ void add_mesh_command(CLI::App& root, std::vector<Command>& out) {
   app->add_option("-o,--output", args->output, "Hex mesh file (.vtk .vtu .msh .mesh)");
   app->add_option("--surface-out", args->surface_out, "Final quad surface (.obj .vtk)");
   app->add_flag("--json", args->json, "JSON summary on stdout");
+  args->limits.add(app);
   app->add_option("--set", args->settings,
                   "A stage option as in a job file, STAGE.KEY=VALUE (e.g. surface.sparsify=always); repeatable")
       ->allow_extra_args(false);  // one setting per --set, so a file after it stays the positional
@@ -75,6 +77,7 @@ void add_mesh_command(CLI::App& root, std::vector<Command>& out) {
                    job.output.hex_file = args->output;
                    job.output.surface_file = args->surface_out;
                    io::apply_stage_settings(job, args->settings);
+                   args->limits.apply(job.options.limits);
                    const io::RunResult r = io::run_job(job);
                    if (args->json) std::cout << io::mesh_summary(r, args->path).dump() << '\n';
                    if (r.failed > 0) {

@@ -40,11 +40,13 @@ void add_run_command(CLI::App& root, std::vector<Command>& out) {
     std::string job;
     std::string output;
     std::vector<std::string> settings;
+    LimitFlags limits;
   };
   auto args = std::make_shared<Args>();
   CLI::App* app = root.add_subcommand("run", "Run a JSON job (default: the bundled configs/default.json)");
   app->add_option("JOB", args->job, "Job file (.json)");
   app->add_option("-o,--output-dir", args->output, "Override the job's output directory");
+  args->limits.add(app);
   app->add_option("--set", args->settings, "Override a stage option, STAGE.KEY=VALUE (e.g. hex.pillow=always); repeatable")
       ->allow_extra_args(false);  // one setting per --set, so a job file after it stays the positional
   out.push_back({app, [args]() {
@@ -53,6 +55,7 @@ void add_run_command(CLI::App& root, std::vector<Command>& out) {
                    io::Job job = io::load_job(path);
                    if (!args->output.empty()) job.output.directory = args->output;
                    io::apply_stage_settings(job, args->settings);
+                   args->limits.apply(job.options.limits);
                    const io::RunResult r = io::run_job(job);
                    for (const std::string& f : r.written) spdlog::info("wrote {}", f);
                    spdlog::info("{} components, {} failed", r.components, r.failed);

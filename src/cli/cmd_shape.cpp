@@ -13,6 +13,7 @@ void add_shape_command(CLI::App& root, std::vector<Command>& out) {
     std::vector<int> n;
     std::vector<double> size;
     std::string output;
+    double max_quads = pipeline::Limits{}.max_quads;
   };
   auto args = std::make_shared<Args>();
   CLI::App* app = root.add_subcommand("shape", "Write a built-in quad surface: box, sphere (cubed sphere), cylinder (O-grid)");
@@ -20,6 +21,7 @@ void add_shape_command(CLI::App& root, std::vector<Command>& out) {
   app->add_option("-n,--cells", args->n, "Resolution: box NX NY NZ; sphere N; cylinder N RINGS LAYERS")->expected(1, 3);
   app->add_option("-s,--size", args->size, "Sizes: box SX SY SZ; sphere RADIUS; cylinder RADIUS HEIGHT")->expected(1, 3);
   app->add_option("-o,--output", args->output, "Output surface (.obj .vtk)")->required();
+  app->add_option("--max-quads", args->max_quads, "Largest surface made, in quads (default 1e7)")->check(CLI::Range(1.0, 1e15));
   out.push_back({app, [args]() {
                    ShapeParams& p = args->params;
                    const auto& n = args->n;
@@ -41,6 +43,11 @@ void add_shape_command(CLI::App& root, std::vector<Command>& out) {
                        p.sy = s[1];
                        p.sz = s[2];
                      }
+                   }
+                   if (!(shape_quads(p) <= args->max_quads)) {
+                     throw std::invalid_argument(
+                         fmt::format("the shape has {:.3g} quads: more than the limit of {:.3g} (--max-quads)", shape_quads(p),
+                                     args->max_quads));
                    }
                    const PolyMesh mesh = make_shape(p);
                    io::write_surface(args->output, mesh);

@@ -1,6 +1,7 @@
 #include "core/poly_mesh.h"
 
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 
 #include "core/edge_pairs.h"
@@ -48,8 +49,12 @@ static std::size_t point_line_of(const PolyMesh& m, std::size_t v) { return v < 
 void check_poly_mesh(const PolyMesh& mesh) {
   const std::size_t n = mesh.points.size();
   for (std::size_t i = 0; i < n; ++i) {
-    if (!is_finite(mesh.points[i])) {
-      throw FormatError("vertex " + std::to_string(i) + " has a coordinate that is NaN or infinite");
+    const Vec3& p = mesh.points[i];
+    if (!is_finite(p)) {
+      throw FormatError("vertex " + std::to_string(i) + " has a coordinate that is NaN or infinite", point_line_of(mesh, i));
+    }
+    if (std::max({std::abs(p.x), std::abs(p.y), std::abs(p.z)}) > kMaxCoordinate) {
+      throw FormatError("vertex " + std::to_string(i) + " has a coordinate above 1e100 in magnitude", point_line_of(mesh, i));
     }
   }
   std::vector<char> used(n, 0);

@@ -38,7 +38,11 @@ struct PolyMesh {
   std::string face_label(std::size_t f) const;
 };
 
-// Checks what can be checked face by face: finite coordinates, vertex indices in range, at
+// The largest coordinate magnitude a surface may have: products of three stay finite (a box of
+// size 1e308 overflowed in the smoothing).
+inline constexpr double kMaxCoordinate = 1e100;
+
+// Checks what can be checked face by face: finite coordinates of magnitude at most kMaxCoordinate, vertex indices in range, at
 // least 3 vertices per face, no vertex repeated in a face, no unused point, no two points at
 // the same position. Throws FormatError naming the first problem (with the face's or the point's
 // line). O(n log n).

@@ -164,6 +164,14 @@ PolyMesh o_grid_cylinder(int n, int rings, int layers, double radius, double hei
 
 std::vector<std::string> shape_names() { return {"box", "sphere", "cylinder"}; }
 
+double shape_quads(const ShapeParams& p) {
+  const double x = p.nx, y = p.ny, z = p.nz;
+  if (p.name == "box") return 2 * (x * y + y * z + z * x);
+  if (p.name == "sphere") return 6 * x * x;
+  if (p.name == "cylinder") return 2 * (x * x + 4 * x * y) + 4 * x * z;
+  throw std::invalid_argument("unknown shape '" + p.name + "' (known: box, sphere, cylinder)");
+}
+
 PolyMesh make_shape(const ShapeParams& p) {
   if (p.name == "box") return box_surface(p.nx, p.ny, p.nz, p.sx, p.sy, p.sz);
   if (p.name == "sphere") return cubed_sphere(p.nx, p.sx);

@@ -34,4 +34,7 @@ struct ShapeParams {
 };
 PolyMesh make_shape(const ShapeParams& p);
 
+// The quads make_shape(p) makes, computed without making them (as a double: no overflow). O(1).
+double shape_quads(const ShapeParams& p);
+
 }  // namespace hexcycle

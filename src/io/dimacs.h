@@ -3,12 +3,9 @@
 #include <string>
 
 #include "flow/maxflow.h"
+#include "io/limits.h"
 
 namespace hexcycle::io {
-
-// The most nodes a DIMACS file may declare: the solver's arrays take tens of bytes a node, so
-// this is a few GiB (a file's arcs are bounded by its size).
-inline constexpr long long kMaxFlowNodes = 1LL << 27;
 
 // Reads a DIMACS max-flow problem into 0-based ids. Throws InputError (file, line, problem):
 // missing or repeated problem line, unknown line type, ids out of range, negative or

@@ -4,11 +4,9 @@
 #include <cstdint>
 #include <string>
 
-namespace hexcycle::io {
+#include "io/limits.h"
 
-// The largest file a reader takes (4 GiB): every format we read holds far fewer elements than the
-// 32-bit ids allow in that size.
-inline constexpr std::uintmax_t kMaxInputBytes = std::uintmax_t{4} << 30;
+namespace hexcycle::io {
 
 // Throws InputError(path, 0, …) when `path` does not exist, is not a regular file (symbolic
 // links followed) or is larger than kMaxInputBytes; returns its size. `what` names the file's

@@ -96,7 +96,7 @@ ShapeParams parse_shape(const Node& n) {
     const Node s = n.at("size");
     for (std::size_t i = 0; i < s.size(); ++i) {
       size.push_back(s.at(i).number());
-      if (!(size.back() > 0)) s.at(i).fail("sizes must be positive");
+      if (!(size.back() > 0 && size.back() <= kMaxCoordinate)) s.at(i).fail("sizes must be positive and at most 1e100");
     }
   }
   const std::size_t want_cells = p.name == "sphere" ? 1 : 3;
@@ -232,25 +232,26 @@ void parse_stages(const Node& s, Job& job) {
         h.at("sharp_angle").fail("the sharp angle must be in (0, 180) degrees");
       m.split_options.sharp_angle_deg = m.scheme.sharp_angle_deg;  // §4.1's edge costs: the same sharp edges
     }
-    auto count = [&](const char* key) -> std::optional<int> {
+    // A count in [0, most]: each bounds work that grows with it (docs/jobs.md gives the bounds).
+    auto count = [&](const char* key, int most) -> std::optional<int> {
       if (!h.has(key)) return std::nullopt;
       const int v = h.at(key).integer();
-      if (v < 0) h.at(key).fail("must be at least 0");
+      if (v < 0 || v > most) h.at(key).fail("must be in [0, " + std::to_string(most) + "]");
       return v;
     };
-    if (const auto v = count("max_backtracks")) m.scheme.max_backtracks = *v;
-    if (const auto v = count("max_depth")) m.scheme.max_depth = *v;
-    if (const auto v = count("sweeps")) m.scheme.sweeps = *v;
-    if (const auto v = count("search_checks")) {
+    if (const auto v = count("max_backtracks", 1000000)) m.scheme.max_backtracks = *v;
+    if (const auto v = count("max_depth", 10000)) m.scheme.max_depth = *v;
+    if (const auto v = count("sweeps", 10000)) m.scheme.sweeps = *v;
+    if (const auto v = count("search_checks", 1000000000)) {
       m.scheme.search.max_checks = static_cast<std::size_t>(*v);
       m.scheme.combinatorial = *v > 0;
     }
-    if (const auto v = count("lookahead_checks")) {
+    if (const auto v = count("lookahead_checks", 1000000000)) {
       // 0 turns the lookahead retry off; any other budget keeps its default surface size.
       m.scheme.lookahead_max_checks = static_cast<std::size_t>(*v);
       m.scheme.lookahead_max_faces = *v == 0 ? 0 : hex::SchemeOptions{}.lookahead_max_faces;
     }
-    if (const auto v = count("untangle_rounds")) m.embed.smoothing.max_untangle_rounds = *v;
+    if (const auto v = count("untangle_rounds", 10000)) m.embed.smoothing.max_untangle_rounds = *v;
     if (h.has("smooth")) m.embed.smooth = h.at("smooth").boolean();
     if (h.has("pillow")) m.pillow = choice<hex::PillowMode>(h.at("pillow"), std::array{"auto", "always", "never"});
     if (h.has("split")) m.split = choice<hex::SplitMode>(h.at("split"), std::array{"auto", "never"});
@@ -278,7 +279,7 @@ Job parse_job(const std::string& text, const std::string& path) {
   Job job;
   job.path = path;
   const Node root{doc, ""};
-  root.expect_object({"name", "components", "density", "stages", "output"});
+  root.expect_object({"name", "components", "density", "stages", "output", "limits"});
   if (root.has("name")) job.name = root.at("name").str();
   if (!root.has("components")) root.fail("missing key 'components' (the surfaces to mesh)");
   const Node comps = root.at("components");
@@ -398,6 +399,25 @@ Job parse_job(const std::string& text, const std::string& path) {
     }
   }
   if (root.has("stages")) parse_stages(root.at("stages"), job);
+  if (root.has("limits")) {
+    const Node l = root.at("limits");
+    l.expect_object({"max_quads", "max_hexes"});
+    for (const auto& [key, value] :
+         {std::pair{"max_quads", &job.options.limits.max_quads}, std::pair{"max_hexes", &job.options.limits.max_hexes}}) {
+      if (!l.has(key)) continue;
+      *value = l.at(key).number();
+      if (!(*value >= 1 && *value <= 1e15)) l.at(key).fail("must be in [1, 1e15]");
+    }
+  }
+  // A built-in shape is made before the stages: its quads against the limit now, before it is made.
+  for (std::size_t i = 0; i < job.components.size(); ++i) {
+    const ComponentSpec& c = job.components[i];
+    if (c.shape && !(shape_quads(*c.shape) <= job.options.limits.max_quads)) {
+      throw JobError("/components/" + std::to_string(i) + "/shape/cells",
+                     "the shape has " + number_text(shape_quads(*c.shape)) + " quads: more than the limit of " +
+                         number_text(job.options.limits.max_quads) + " (job key limits.max_quads)");
+    }
+  }
   if (root.has("output")) {
     const Node o = root.at("output");
     o.expect_object({"directory", "surface", "report", "timings", "pictures", "hex"});

@@ -5,10 +5,9 @@
 
 #include <nlohmann/json.hpp>
 
-namespace hexcycle::io {
+#include "io/limits.h"
 
-// Arrays and objects nest at most this deep in a job or an instance (theirs nest 4 deep).
-inline constexpr int kMaxJsonDepth = 64;
+namespace hexcycle::io {
 
 // Parses `text`. Throws FormatError ("not valid JSON: …", at most about 300 characters) for a
 // syntax error, a number out of range (1e309) or nesting deeper than kMaxJsonDepth. O(size).

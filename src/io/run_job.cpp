@@ -108,6 +108,15 @@ RunResult run_job(const Job& job) {
     }
   }
 
+  // What no stage can mesh, or the limits refuse, is refused before the first stage runs.
+  {
+    int group = 0;
+    for (const LoadedModel& model : models) {
+      for (const SurfaceComponent& c : model.components) {
+        pipeline::check_component(c.mesh, {c.name, model.source, c.face_line, ++group}, job.options);
+      }
+    }
+  }
   // Every stage on every component; bad input throws before anything is written.
   std::vector<Processed> done;
   const auto t_stages = Clock::now();

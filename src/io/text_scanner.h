@@ -8,12 +8,9 @@
 #include <string_view>
 
 #include "core/errors.h"
+#include "io/limits.h"
 
 namespace hexcycle::io {
-
-// The largest element or node count a reader accepts: ids are 32-bit, with the top value kept
-// for "no id" (core/ids.h).
-inline constexpr long long kMaxCount = static_cast<long long>(UINT32_MAX) - 1;
 
 class TextScanner {
  public:

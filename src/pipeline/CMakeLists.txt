@@ -1,6 +1,7 @@
 # The stages wired for one component: typed options, the attempt ladders; nothing of files or JSON.
 add_library(hexcycle_pipeline
   options.cpp
+  limits.cpp
   surface_report.cpp
   coarse_candidates.cpp
   surface_stage.cpp

@@ -60,6 +60,29 @@ void check_input(const SurfaceMesh& mesh, const TopologyReport& topo, const Comp
   if (quads && topo.not_3connected) throw InputError(info.source, 0, who + ": " + *topo.not_3connected);
 }
 
+// The estimated output (limits.h) against options.limits. Throws InputError naming the
+// estimate and the job key and flag that raise the limit.
+void check_limits(const SurfaceMesh& mesh, const ComponentInfo& info, const Options& options,
+                  const surface::DensityField& field) {
+  const bool crossing = mesh.is_quad_mesh() && field.keep && compute_chords(mesh).self_intersecting() > 0;
+  const SizeEstimate e = estimate_size(mesh, field, crossing);
+  const std::string what =
+      field.keep ? fmt::format("kept at its density, the surface becomes about {:.3g} quads", e.quads)
+                 : fmt::format("the density asks for about {:.3g} quads (target sizes down to {:.3g})", e.quads, e.smallest_size);
+  if (!(e.quads <= options.limits.max_quads)) {
+    throw InputError(info.source, 0,
+                     fmt::format("component '{}': {}: more than the limit of {:.3g} quads (job key limits.max_quads, "
+                                 "flag --max-quads)",
+                                 info.name, what, options.limits.max_quads));
+  }
+  if (options.hex.enabled && !(e.hexes <= options.limits.max_hexes)) {
+    throw InputError(info.source, 0,
+                     fmt::format("component '{}': {}, about {:.3g} hexes: more than the limit of {:.3g} hexes (job key "
+                                 "limits.max_hexes, flag --max-hexes)",
+                                 info.name, what, e.hexes, options.limits.max_hexes));
+  }
+}
+
 // One attempt of the cancel ladder: the surface stage with `surface`'s options, then the hex stage.
 ComponentResult run_attempt(const SurfaceMesh& mesh, const ComponentInfo& info, const Options& options,
                             const SurfaceOptions& surface, const surface::DensityField& field) {
@@ -121,6 +144,11 @@ const char* to_string(ComponentStatus s) {
   return "?";
 }
 
+void check_component(const SurfaceMesh& mesh, const ComponentInfo& info, const Options& options) {
+  check_input(mesh, check_topology(mesh), info, options);
+  check_limits(mesh, info, options, density_field(options.density, mesh));
+}
+
 ComponentResult run_component(const SurfaceMesh& mesh, const ComponentInfo& info, const Options& options) {
   const TopologyReport topo = check_topology(mesh);
   InputFacts facts{mesh.num_vertices(), mesh.num_edges(), mesh.num_faces(), topo.euler, topo.genus};
@@ -128,6 +156,7 @@ ComponentResult run_component(const SurfaceMesh& mesh, const ComponentInfo& info
   std::optional<ChordCounts> chords_before;
   if (mesh.is_quad_mesh()) chords_before = chord_counts(mesh);
   const surface::DensityField field = density_field(options.density, mesh);
+  check_limits(mesh, info, options, field);
   std::vector<CancelAttempt> failed;
   SurfaceOptions surface = options.surface;
   for (;;) {

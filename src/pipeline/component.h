@@ -54,11 +54,16 @@ struct ComponentResult {
   std::vector<CancelAttempt> cancel_attempts;  // failed attempts before the last, in order
 };
 
+// The checks run_component makes before any stage (below), without running one: a job checks
+// every component so before it meshes the first. O(n · attractors).
+void check_component(const SurfaceMesh& mesh, const ComponentInfo& info, const Options& options);
+
 // Runs the checks and stages on `mesh` (closed, manifold, oriented outward). Throws InputError
 // naming info.source for what the stages cannot (or, with SurfaceOptions::modify false, may not)
 // repair: genus > 0, a non-simple surface, faces that are not quads, an odd quad count, a
-// surface not 3-connected, self-intersecting chords; JobError for a density other than keep with
-// modify false. A stage's failure is returned (status failed).
+// surface not 3-connected, self-intersecting chords, an estimated output above options.limits
+// (limits.h); JobError for a density other than keep with modify false. A stage's failure is
+// returned (status failed).
 ComponentResult run_component(const SurfaceMesh& mesh, const ComponentInfo& info, const Options& options);
 
 }  // namespace hexcycle::pipeline

@@ -9,6 +9,7 @@
 #include "core/angles.h"
 #include "core/surface_mesh.h"
 #include "hex/mesh_component.h"
+#include "pipeline/limits.h"
 #include "surface/density.h"
 #include "surface/sparsify.h"
 
@@ -83,6 +84,7 @@ struct Options {
   DensitySpec density;
   SurfaceOptions surface;
   HexStageOptions hex;
+  Limits limits;
 };
 
 const char* to_string(DensityType t);
