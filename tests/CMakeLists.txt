@@ -63,3 +63,11 @@ if(HEXCYCLE_SYSTEM_PYTHON)
   add_test(NAME same_outputs COMMAND ${HEXCYCLE_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/tools/same_outputs.py check
            --bin $<TARGET_FILE:hexcycle> --golden ${CMAKE_CURRENT_SOURCE_DIR}/data/golden)
 endif()
+# The fuzz harness (tests/fuzz/fuzz.cpp): mutated inputs of every reader, jobs, bmatch and DIMACS;
+# its short run is part of the suite (and of the sanitizer run), a long one is run by hand:
+# build-asan/tests/hexcycle_fuzz --cases 100000 --corpus tests/fuzz/corpus
+add_executable(hexcycle_fuzz fuzz/fuzz.cpp)
+target_link_libraries(hexcycle_fuzz PRIVATE hexcycle_io spdlog::spdlog)
+target_compile_definitions(hexcycle_fuzz PRIVATE HEXCYCLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+hexcycle_strict(hexcycle_fuzz)
+add_test(NAME fuzz_short COMMAND hexcycle_fuzz --cases 300 --seed 1 --corpus ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus)
