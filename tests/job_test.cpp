@@ -188,6 +188,20 @@ TEST_CASE("the executable maps errors to exit codes and messages") {
 
   r = run_binary("frobnicate");
   CHECK(r.exit_code == 2);
+  CHECK(r.err.find("unknown command 'frobnicate'; the commands are run, mesh") != std::string::npos);
+  r = run_binary("mseh x.obj");
+  CHECK(r.exit_code == 2);
+  CHECK(r.err.find("(did you mean 'mesh'?)") != std::string::npos);
+  CHECK(run_binary("help").exit_code == 0);
+  // Values that used to be taken silently: two cell counts for a box (it made 3×3×3), a .jpg picture (a PNG).
+  r = run_binary("shape box -n 3 2 -o " + (dir / "b.obj").string());
+  CHECK(r.exit_code == 2);
+  CHECK(r.err.find("box takes 1 or 3 values of -n, not 2") != std::string::npos);
+  CHECK_FALSE(fs::exists(dir / "b.obj"));
+  r = run_binary("render " + std::string(HEXCYCLE_SOURCE_DIR) + "/models/block.obj -o " + (dir / "b.jpg").string());
+  CHECK(r.exit_code == 2);
+  CHECK(r.err.find("unknown picture format '.jpg' (known: .png)") != std::string::npos);
+  CHECK_FALSE(fs::exists(dir / "b.jpg"));
 }
 
 TEST_CASE(

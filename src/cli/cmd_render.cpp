@@ -2,8 +2,10 @@
 #include <spdlog/spdlog.h>
 
 #include "cli/commands.h"
+#include "core/errors.h"
 #include "io/model.h"
 #include "io/pictures.h"
+#include "io/surface_io.h"
 
 namespace hexcycle::cli {
 
@@ -24,6 +26,10 @@ void add_render_command(CLI::App& root, std::vector<Command>& out) {
   app->add_option("--size", args->size, "Width and height in pixels")->expected(2);
   app->add_flag("!--no-edges", args->options.render.edges, "Do not draw the mesh edges");
   out.push_back({app, [args]() {
+                   if (io::extension(args->output) != ".png") {
+                     throw InputError(args->output, 0,
+                                      "unknown picture format '" + io::extension(args->output) + "' (known: .png)");
+                   }
                    if (args->view.size() == 2) {
                      args->options.render.azimuth_deg = args->view[0];
                      args->options.render.elevation_deg = args->view[1];

@@ -26,6 +26,26 @@ void add_shape_command(CLI::App& root, std::vector<Command>& out) {
                    ShapeParams& p = args->params;
                    const auto& n = args->n;
                    const auto& s = args->size;
+                   // How many values each shape takes (one value stands for all three of a box).
+                   const auto takes = [&](const char* flag, std::size_t given, std::initializer_list<std::size_t> counts) {
+                     if (given == 0) return;
+                     for (std::size_t k : counts) {
+                       if (given == k) return;
+                     }
+                     std::string list;
+                     for (std::size_t k : counts) list += (list.empty() ? "" : " or ") + std::to_string(k);
+                     throw std::invalid_argument(p.name + " takes " + list + (list == "1" ? " value" : " values") + " of " +
+                                                 flag + ", not " + std::to_string(given));
+                   };
+                   const bool box = p.name == "box", sphere = p.name == "sphere";
+                   takes("-n", n.size(),
+                         box      ? std::initializer_list<std::size_t>{1, 3}
+                         : sphere ? std::initializer_list<std::size_t>{1}
+                                  : std::initializer_list<std::size_t>{1, 2, 3});
+                   takes("-s", s.size(),
+                         box      ? std::initializer_list<std::size_t>{1, 3}
+                         : sphere ? std::initializer_list<std::size_t>{1}
+                                  : std::initializer_list<std::size_t>{1, 2});
                    if (p.name == "cylinder") {
                      if (!n.empty()) p.nx = n[0];
                      p.ny = n.size() > 1 ? n[1] : 1;

@@ -1,8 +1,10 @@
 #pragma once
 // Subcommands of the hexcycle executable. Each add_*_command registers its CLI11 subcommand
 // and the action main() runs when that subcommand was given; the action returns the exit code.
+#include <algorithm>
 #include <functional>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include <CLI/CLI.hpp>
@@ -15,6 +17,22 @@ struct Command {
   CLI::App* app;
   std::function<int()> run;
 };
+
+// Levenshtein distance of two words, for "did you mean". O(|a| · |b|).
+inline std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diagonal = up;
+    }
+  }
+  return row[b.size()];
+}
 
 // --max-quads / --max-hexes of `run` and `mesh`: the job's limits (pipeline/limits.h) raised or lowered.
 struct LimitFlags {

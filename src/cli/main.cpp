@@ -33,6 +33,30 @@ int main(int argc, char** argv) {
   cli::add_render_command(app, commands);
   cli::add_bmatch_command(app, commands);
 
+  // The command word (the first argument that is no flag of the root): `help` prints the help, an
+  // unknown word is named with the closest command (CLI11 would only say a subcommand is required).
+  for (int i = 1; i < argc; ++i) {
+    const std::string word = argv[i];
+    if (!word.empty() && word[0] == '-') continue;
+    if (word == "help") {
+      std::cout << app.help();
+      return 0;
+    }
+    std::string known, closest;
+    std::size_t best = SIZE_MAX;
+    for (const cli::Command& c : commands) {
+      known += (known.empty() ? "" : ", ") + c.app->get_name();
+      const std::size_t d = cli::edit_distance(word, c.app->get_name());
+      if (d < best) best = d, closest = c.app->get_name();
+    }
+    if (best > 0) {
+      std::cerr << "[error] unknown command '" << word << "'"
+                << (best <= 2 ? " (did you mean '" + closest + "'?)" : std::string()) << "; the commands are " << known
+                << " (hexcycle --help)\n";
+      return 2;
+    }
+    break;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
