@@ -905,3 +905,29 @@ TEST_CASE("unused and duplicated vertices are named with their lines, in every f
                                  "0 0 0\n1 0 0\n0 1 0\n0 0 1\n5 5 5\nPOLYGONS 4 16\n3 0 2 1\n3 0 1 3\n3 1 2 3\n3 2 0 3\n"),
                        10, "vertex 4 is not used by any face");
 }
+
+TEST_CASE("hex and surface VTK readers take a cell array named region, and still the older names") {
+  TempDir tmp;
+  const hex::HexMesh m = hex_grid(2, 1, 2, true);
+  for (const std::string ext : {".vtk", ".vtu"}) {
+    CAPTURE(ext);
+    const std::string p = tmp.path("h" + ext);
+    io::write_hex_mesh(p, m);
+    std::string text = read_file(p);
+    for (const std::string name : {"group", "CellEntityIds", "gmsh:physical", "medit:ref", "other"}) {
+      CAPTURE(name);
+      std::string renamed = text;
+      for (std::size_t at; (at = renamed.find("region")) != std::string::npos;) renamed.replace(at, 6, name);
+      const hex::HexMesh back = io::read_hex_mesh(tmp.write("r" + ext, renamed));
+      CHECK(back.hex_group == (name == "other" ? std::vector<int>{} : m.hex_group));
+    }
+  }
+  // A surface: "region" as SCALARS and as a FIELD array.
+  const std::string head =
+      "# vtk DataFile Version 3.0\nt\nASCII\nDATASET POLYDATA\nPOINTS 4 double\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n"
+      "POLYGONS 4 16\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\nCELL_DATA 4\n";
+  CHECK(io::read_surface(tmp.write("s.vtk", head + "SCALARS region int 1\nLOOKUP_TABLE default\n1 1 2 2\n")).face_group ==
+        std::vector<int>{1, 1, 2, 2});
+  CHECK(io::read_surface(tmp.write("f.vtk", head + "FIELD FieldData 1\nregion 1 4 int\n3 4 4 3\n")).face_group ==
+        std::vector<int>{3, 4, 4, 3});
+}

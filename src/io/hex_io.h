@@ -7,10 +7,11 @@
 // HexaLab's loader all map MEDIT hexahedra to VTK/Gmsh ones without permutation, so every
 // format is written and read in the same order, with no reordering.
 //
-// Groups: hex_group is written when it is not empty (VTK/VTU: integer cell array "group";
-// MSH: one volume entity per group with physical tag = group when group > 0; MEDIT: the
-// reference of each hexahedron). Readers leave hex_group empty when the file has no group
-// data or all groups are 0.
+// Groups: hex_group is written when some group is not 0 (VTK/VTU: integer cell array
+// "region"; MSH: one volume entity per group with physical tag = group when group > 0; MEDIT:
+// the reference of each hexahedron, always written). Readers leave hex_group empty when the
+// file has no group data or all groups are 0; VTK/VTU readers take the first integer cell
+// array named "region", "group", "CellEntityIds", "gmsh:physical" or "medit:ref".
 //
 // Readers skip cells of lower dimension (points, lines, triangles, quads: boundary markers)
 // and refuse any other volume cell. They throw InputError (file, line, problem) on syntax

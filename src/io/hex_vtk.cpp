@@ -28,7 +28,7 @@ void write_hex_vtk(const std::string& path, const hex::HexMesh& mesh) {
     out << "CELL_TYPES " << m << '\n';
     for (std::size_t i = 0; i < m; ++i) out << "12\n";
     if (groups) {
-      out << "CELL_DATA " << m << "\nSCALARS group int 1\nLOOKUP_TABLE default\n";
+      out << "CELL_DATA " << m << "\nSCALARS region int 1\nLOOKUP_TABLE default\n";
       for (int g : mesh.hex_group) out << g << '\n';
     }
   }

@@ -35,7 +35,7 @@ void write_hex_vtu(const std::string& path, const hex::HexMesh& mesh) {
     for (std::size_t i = 0; i < m; ++i) out << "12\n";
     out << "        </DataArray>\n      </Cells>\n";
     if (groups) {
-      out << "      <CellData Scalars=\"group\">\n        <DataArray type=\"Int32\" Name=\"group\" format=\"ascii\">\n";
+      out << "      <CellData Scalars=\"region\">\n        <DataArray type=\"Int32\" Name=\"region\" format=\"ascii\">\n";
       for (int g : mesh.hex_group) out << g << '\n';
       out << "        </DataArray>\n      </CellData>\n";
     }
@@ -226,8 +226,7 @@ hex::HexMesh read_hex_vtu(const std::string& path) {
       const std::string_view name = tag.attr("Name");
       const bool want = parent == "Points" ||
                         (parent == "Cells" && (name == "connectivity" || name == "offsets" || name == "types")) ||
-                        (parent == "CellData" && group.empty() &&
-                         (name == "group" || name == "CellEntityIds" || name == "gmsh:physical" || name == "medit:ref"));
+                        (parent == "CellData" && group.empty() && vtk_is_group_array(name));
       if (want && !tag.self_closing) {
         const std::string_view format = tag.attr("format");
         if (format != "ascii") {

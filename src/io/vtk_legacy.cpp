@@ -43,6 +43,10 @@ std::string vtk_cell_type_name(int type) {
   return name ? std::string(name) + " (" + std::to_string(type) + ")" : "cell type " + std::to_string(type);
 }
 
+bool vtk_is_group_array(std::string_view name) {
+  return name == "region" || name == "group" || name == "CellEntityIds" || name == "gmsh:physical" || name == "medit:ref";
+}
+
 bool vtk_cell_is_volume(int type) {
   return (type >= 10 && type <= 16) || (type >= 24 && type <= 27) || type == 29 || (type >= 31 && type <= 33) || type == 42 ||
          (type >= 71 && type <= 74) || (type >= 78 && type <= 81);
@@ -134,10 +138,6 @@ void read_cells(TextScanner& in, std::string_view kw, Cells& out, std::size_t np
     in.fail(std::string(kw) + " announced a list size of " + std::to_string(size) + " but its cells hold " +
             std::to_string(used) + " numbers");
   }
-}
-
-bool is_group_name(std::string_view name) {
-  return name == "group" || name == "CellEntityIds" || name == "gmsh:physical" || name == "medit:ref";
 }
 
 // n values; kept as integer groups when `keep` is given.
@@ -268,7 +268,7 @@ VtkData parse_vtk_legacy(const std::string& path) {
         const std::string_view type = in.token_in_line("the array data type");
         in.end_line("the line is 'name components tuples type'");
         if (type == "string") in.fail("string arrays in FIELD data are not supported");
-        const bool keep = attributes == 2 && comps == 1 && d.group_field.empty() && is_group_name(name) &&
+        const bool keep = attributes == 2 && comps == 1 && d.group_field.empty() && vtk_is_group_array(name) &&
                           static_cast<std::size_t>(tuples) == total_cells;
         if (keep) d.group_field = std::string(name);
         read_values(in, comps * tuples, keep ? &d.cell_group : nullptr);
@@ -303,7 +303,7 @@ VtkData parse_vtk_legacy(const std::string& path) {
         per = kw == "VECTORS" || kw == "NORMALS" ? 3 : kw == "TENSORS" ? 9 : kw == "TENSORS6" ? 6 : 1;
         in.rest_of_line();
       }
-      const bool keep = kw == "SCALARS" && attributes == 2 && per == 1 && d.group_field.empty() && is_group_name(name);
+      const bool keep = kw == "SCALARS" && attributes == 2 && per == 1 && d.group_field.empty() && vtk_is_group_array(name);
       if (keep) d.group_field = std::string(name);
       read_values(in, per * attr_n, keep ? &d.cell_group : nullptr);
       skip_optional_metadata(in);

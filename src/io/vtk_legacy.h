@@ -2,10 +2,11 @@
 // Legacy VTK files (ASCII): POLYDATA and UNSTRUCTURED_GRID, in both the classic cell layout
 // ("POLYGONS n size" + "k i0 .. ik-1" per cell, versions up to 4.2) and the 5.1 layout
 // (OFFSETS + CONNECTIVITY). Point and cell attributes are skipped, except one integer cell
-// field taken as groups: the first SCALARS or FIELD array named "group", "CellEntityIds",
-// "gmsh:physical" or "medit:ref". Binary files and other datasets are refused.
+// field taken as groups: the first SCALARS or FIELD array with a name vtk_is_group_array()
+// accepts. Binary files and other datasets are refused.
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "core/poly_mesh.h"
@@ -33,6 +34,10 @@ enum VtkCellType : std::uint8_t {
 std::string vtk_cell_type_name(int type);
 // True for the 3D cell types of VTK (linear, quadratic, Lagrange, polyhedron).
 bool vtk_cell_is_volume(int type);
+// True for the names of cell arrays read as groups (legacy VTK and VTU): "region" (ours for
+// hex meshes), "group" (ours for surfaces and older files), "CellEntityIds" (VTK's and
+// ParaView's), "gmsh:physical" and "medit:ref" (meshio's). O(1).
+bool vtk_is_group_array(std::string_view name);
 
 struct VtkData {
   std::string dataset;  // "POLYDATA" or "UNSTRUCTURED_GRID"
