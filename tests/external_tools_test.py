@@ -5,8 +5,11 @@ VTK's own readers when the vtk Python module is there), counting cells of each k
 Usage: external_tools_test.py HEXCYCLE_BINARY SOURCE_DIR WORK_DIR
 
 Surfaces are written fresh by `hexcycle shape`; hex meshes are the golden files of
-tests/data/io (io_test checks that our writers reproduce them byte for byte). A tool that is
-not installed is skipped with a message; exit code 77 (ctest SKIP_RETURN_CODE) when none is.
+tests/data/io (io_test checks that our writers reproduce them byte for byte). hex_regions.* has
+two named regions ("lower", "upper", two hexahedra each) and named boundary quads ("bottom");
+each tool must also see its regions: Gmsh one named physical volume per region, meshio the
+VTK/VTU cell data `region` and the MEDIT references. A tool that is not installed is skipped
+with a message; exit code 77 (ctest SKIP_RETURN_CODE) when none is.
 Run with /usr/bin/python3: Debian's python3-gmsh and python3-meshio live there.
 """
 
@@ -36,6 +39,10 @@ def main():
     hexes = [(os.path.join(data, f"hex_2x1x1.{ext}"), {"hexahedron": 2}) for ext in ["vtk", "vtu", "msh", "mesh"]]
     # The .msh and .mesh hex files also hold the 10 boundary quads.
     hexes = [(f, dict(c, quad=10) if f.endswith((".msh", ".mesh")) else c) for f, c in hexes]
+    regions = {ext: os.path.join(data, f"hex_regions.{ext}") for ext in ["vtk", "vtu", "msh", "mesh"]}
+    # Its 16 boundary quads: 2 at the bottom (group 1, "bottom"), 14 elsewhere (group 2, no name).
+    hexes += [(f, dict({"hexahedron": 4}, **({"quad": 16} if f.endswith((".msh", ".mesh")) else {}))) for f in regions.values()]
+    region_of_hex = [1, 1, 2, 2]
     files = surfaces + hexes
 
     failures = []
@@ -54,7 +61,7 @@ def main():
         print("SKIP meshio: the meshio module is not installed (Debian package python3-meshio)")
     if meshio:
         ran += 1
-        # Every hex format must give meshio the same connectivity: meshio converts each to VTK order.
+        # Every hex format of one mesh must give meshio the same connectivity: meshio converts each to VTK order.
         hex_conn = {}
         for path, want in files:
             if path.endswith(".off"):
@@ -72,10 +79,36 @@ def main():
             check("meshio", path, got, want)
             if "hexahedron" in got:
                 conn = [list(map(int, h)) for b in m.cells if b.type == "hexahedron" for h in b.data]
-                hex_conn.setdefault("first", (path, conn))
-                if conn != hex_conn["first"][1]:
+                stem = os.path.splitext(os.path.basename(path))[0]
+                first = hex_conn.setdefault(stem, (path, conn))
+                if conn != first[1]:
                     failures.append(f"meshio: {os.path.basename(path)}: hexahedra {conn} differ from "
-                                    f"{os.path.basename(hex_conn['first'][0])}: {hex_conn['first'][1]} (node order)")
+                                    f"{os.path.basename(first[0])}: {first[1]} (node order)")
+        # The regions: VTK/VTU cell data "region", MEDIT references ("medit:ref"), MSH physical tags.
+        for ext, key in [("vtk", "region"), ("vtu", "region"), ("mesh", "medit:ref"), ("msh", "gmsh:physical")]:
+            path = regions[ext]
+            try:
+                m = meshio.read(path)
+                data_of = m.cell_data.get(key)
+                got = None
+                if data_of is not None:
+                    got = [int(v) for b, d in zip(m.cells, data_of) if b.type == "hexahedron" for v in d]
+            except BaseException as e:  # meshio exits on some errors
+                failures.append(f"meshio: {os.path.basename(path)}: {type(e).__name__}: {e}")
+                continue
+            if got != region_of_hex:
+                failures.append(f"meshio: {os.path.basename(path)}: cell data {key!r} of the hexahedra is {got}, "
+                                f"expected {region_of_hex} (cell data: {sorted(m.cell_data)})")
+            else:
+                print(f"ok   meshio  {os.path.basename(path)}: {key} {got}")
+            if ext == "msh":
+                # meshio gives $PhysicalNames as field data: name -> [tag, dim].
+                names = {k: [int(x) for x in v] for k, v in m.field_data.items()}
+                want = {"bottom": [1, 2], "lower": [1, 3], "upper": [2, 3]}
+                if names != want:
+                    failures.append(f"meshio: {os.path.basename(path)}: physical names {names}, expected {want}")
+                else:
+                    print(f"ok   meshio  {os.path.basename(path)}: physical names {names}")
 
     try:
         import gmsh
@@ -111,6 +144,22 @@ def main():
                         failures.append(f"gmsh: {os.path.basename(path)}: hexahedra with Jacobian {min(dets, default=0)} <= 0")
                     else:
                         print(f"ok   gmsh    {os.path.basename(path)}: all hexahedra positively oriented")
+            # One physical volume per region, with its name and its hexahedra; the named boundary group.
+            path = regions["msh"]
+            gmsh.open(path)
+            got = {}
+            for dim, tag in gmsh.model.getPhysicalGroups():
+                count = 0
+                for entity in gmsh.model.getEntitiesForPhysicalGroup(dim, tag):
+                    _, tags, _ = gmsh.model.mesh.getElements(dim, entity)
+                    count += sum(len(t) for t in tags)
+                got[(dim, tag)] = (gmsh.model.getPhysicalName(dim, tag), count)
+            want = {(3, 1): ("lower", 2), (3, 2): ("upper", 2), (2, 1): ("bottom", 2), (2, 2): ("", 14)}
+            if got != want:
+                failures.append(f"gmsh: {os.path.basename(path)}: physical groups (dim, tag): (name, elements) {got}, "
+                                f"expected {want}")
+            else:
+                print(f"ok   gmsh    {os.path.basename(path)}: physical groups {got}")
         finally:
             gmsh.finalize()
 

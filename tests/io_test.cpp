@@ -636,6 +636,25 @@ TEST_CASE("hex golden files: our writers' output is stable and reads back positi
   }
 }
 
+TEST_CASE("hex golden files with named regions (tests/external_tools_test.py loads them in Gmsh and meshio)") {
+  TempDir tmp;
+  hex::HexMesh m = hex_grid(2, 1, 2, true);  // regions 1 and 2, two hexes each
+  m.group_names = {{1, "lower"}, {2, "upper"}};
+  io::HexBoundary b = grid_boundary(m);
+  b.group_names = {{1, "bottom"}};
+  for (const std::string ext : {".vtk", ".vtu", ".msh", ".mesh"}) {
+    CAPTURE(ext);
+    const std::string golden = kData + "hex_regions" + ext;
+    const std::string p = tmp.path("h" + ext);
+    io::write_hex_mesh(p, m, &b);
+    check_golden(p, golden);
+    io::HexBoundary got;
+    const hex::HexMesh back = io::read_hex_mesh(golden, &got);
+    check_same_hex(m, back);
+    CHECK(back.group_names == (ext == ".msh" ? m.group_names : std::vector<std::pair<int, std::string>>{}));
+  }
+}
+
 TEST_CASE("hex readers: Gmsh-made hexahedra (transfinite box) are positively oriented in VTK order") {
   // Made by Gmsh 4.8 (tools/gmsh_quad_surface.py --hex-box): a 2×2×2 transfinite, recombined box.
   for (const std::string name : {"gmsh_hex_box41.msh", "gmsh_hex_box22.msh"}) {
@@ -904,6 +923,47 @@ TEST_CASE("unused and duplicated vertices are named with their lines, in every f
                                  "# vtk DataFile Version 3.0\nt\nASCII\nDATASET POLYDATA\nPOINTS 5 double\n"
                                  "0 0 0\n1 0 0\n0 1 0\n0 0 1\n5 5 5\nPOLYGONS 4 16\n3 0 2 1\n3 0 1 3\n3 1 2 3\n3 2 0 3\n"),
                        10, "vertex 4 is not used by any face");
+}
+
+TEST_CASE("hex writers: two named groups and a boundary with named groups; names kept by MSH, groups by every format") {
+  TempDir tmp;
+  hex::HexMesh m = hex_grid(2, 1, 3, true);  // groups 1, 2, 3 by layer
+  m.group_names = {{2, "upper"}, {1, "lower"}, {1, "second name for 1"}, {7, "no such group"}, {0, "zero"}};
+  io::HexBoundary b = grid_boundary(m);  // groups 1 (bottom) and 2 (the rest)
+  b.group_names = {{1, "bottom"}, {2, ""}};
+  for (const std::string ext : {".msh", ".vtk", ".vtu", ".mesh"}) {
+    CAPTURE(ext);
+    const std::string p = tmp.path("named" + ext);
+    io::write_hex_mesh(p, m, &b);
+    io::HexBoundary got;
+    const hex::HexMesh back = io::read_hex_mesh(p, &got);
+    check_same_hex(m, back);
+    if (ext == ".msh") {
+      // Group 3 has no name, group 7 no hex, group 0 no physical volume; the first name of 1 wins.
+      CHECK(back.group_names == std::vector<std::pair<int, std::string>>{{1, "lower"}, {2, "upper"}});
+      CHECK(got.group_names == std::vector<std::pair<int, std::string>>{{1, "bottom"}});
+      const std::string text = read_file(p);
+      CHECK(text.find("$PhysicalNames\n3\n2 1 \"bottom\"\n3 1 \"lower\"\n3 2 \"upper\"\n$EndPhysicalNames\n") !=
+            std::string::npos);
+    } else {
+      CHECK(back.group_names.empty());
+      CHECK(got.group_names.empty());
+    }
+    if (ext == ".msh" || ext == ".mesh") {
+      CHECK(got.quads == b.quads);
+      CHECK(got.quad_group == b.quad_group);
+    }
+    if (ext == ".vtk" || ext == ".vtu") {
+      const std::string text = read_file(p);
+      CHECK(text.find(ext == ".vtk" ? "SCALARS region int 1" : "Name=\"region\"") != std::string::npos);
+      CHECK(text.find("group") == std::string::npos);
+    }
+  }
+  // Without names the MSH file has no $PhysicalNames (as before names existed).
+  m.group_names.clear();
+  b.group_names.clear();
+  io::write_hex_mesh(tmp.path("plain.msh"), m, &b);
+  CHECK(read_file(tmp.path("plain.msh")).find("$PhysicalNames") == std::string::npos);
 }
 
 TEST_CASE("hex and surface VTK readers take a cell array named region, and still the older names") {

@@ -13,12 +13,20 @@
 // file has no group data or all groups are 0; VTK/VTU readers take the first integer cell
 // array named "region", "group", "CellEntityIds", "gmsh:physical" or "medit:ref".
 //
+// Group names: only MSH has room for them. The writer puts a $PhysicalNames entry for each
+// hex group (dimension 3) and each boundary quad group (dimension 2) that is > 0, is used and
+// has a non-empty name in group_names (the first name given for a tag); the reader fills
+// group_names from the $PhysicalNames entries of the groups it read. VTK and VTU have no
+// standard place for names (the cell array holds the tags only), and MEDIT's references are
+// bare integers, so those writers drop the names and their readers give none.
+//
 // Readers skip cells of lower dimension (points, lines, triangles, quads: boundary markers)
 // and refuse any other volume cell. They throw InputError (file, line, problem) on syntax
 // errors, wrong counts, indices out of range, NaN or infinite coordinates and binary files.
 #include <array>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "hex/hex_mesh.h"
@@ -29,7 +37,8 @@ namespace hexcycle::io {
 // elements), each with a group (reference / physical tag).
 struct HexBoundary {
   std::vector<std::array<std::uint32_t, 4>> quads;
-  std::vector<int> quad_group;  // same size as quads, or empty (all 0)
+  std::vector<int> quad_group;                           // same size as quads, or empty (all 0)
+  std::vector<std::pair<int, std::string>> group_names;  // optional names of quad_group tags, by tag
 };
 
 // Reads a hex mesh by extension; `boundary` (when given) receives the quads the file stores

@@ -1,4 +1,5 @@
-// Hex meshes as Gmsh MSH 4.1 ASCII (element type 5, node order = VTK's); MSH 2.2 is read too.
+// Hex meshes as Gmsh MSH 4.1 ASCII (element type 5, node order = VTK's) with the names of the
+// groups in $PhysicalNames; MSH 2.2 is read too.
 #include <algorithm>
 
 #include "core/errors.h"
@@ -26,17 +27,47 @@ void add_blocks(std::vector<MshWriteBlock>& blocks, int dim, int type, const std
   }
 }
 
+// $PhysicalNames entries of dimension `dim`: each group > 0 of `groups`, in increasing order,
+// with the first non-empty name that `names` gives it (a group without one gets no entry).
+void add_names(std::vector<MshPhysicalName>& out, int dim, const std::vector<int>& groups,
+               const std::vector<std::pair<int, std::string>>& names) {
+  std::vector<int> distinct(groups);
+  std::sort(distinct.begin(), distinct.end());
+  distinct.erase(std::unique(distinct.begin(), distinct.end()), distinct.end());
+  for (int g : distinct) {
+    if (g <= 0) continue;
+    const auto it = std::find_if(names.begin(), names.end(), [g](const auto& n) { return n.first == g && !n.second.empty(); });
+    if (it != names.end()) out.push_back({dim, g, it->second});
+  }
+}
+
+// The $PhysicalNames entries of dimension `dim` whose tag is among `groups`, in file order.
+std::vector<std::pair<int, std::string>> names_read(const MshData& d, int dim, const std::vector<int>& groups) {
+  std::vector<int> tags(groups);
+  std::sort(tags.begin(), tags.end());
+  std::vector<std::pair<int, std::string>> out;
+  for (const MshPhysicalName& p : d.physical_names) {
+    if (p.dim == dim && std::binary_search(tags.begin(), tags.end(), p.tag)) out.emplace_back(p.tag, p.name);
+  }
+  return out;
+}
+
 }  // namespace
 
 void write_hex_msh(const std::string& path, const hex::HexMesh& mesh, const HexBoundary* boundary) {
   std::vector<MshWriteBlock> blocks;
+  std::vector<MshPhysicalName> names;
   if (boundary && !boundary->quads.empty()) {
     add_blocks(blocks, 2, 3, boundary->quad_group, boundary->quads.size(), boundary->quads.front().data(), 4);
+    add_names(names, 2, boundary->quad_group, boundary->group_names);
   }
   std::vector<int> groups = mesh.hex_group;
   if (std::all_of(groups.begin(), groups.end(), [](int g) { return g == 0; })) groups.clear();
-  if (!mesh.hexes.empty()) add_blocks(blocks, 3, 5, groups, mesh.hexes.size(), mesh.hexes.front().data(), 8);
-  write_msh41(path, mesh.points, blocks, {});
+  if (!mesh.hexes.empty()) {
+    add_blocks(blocks, 3, 5, groups, mesh.hexes.size(), mesh.hexes.front().data(), 8);
+    add_names(names, 3, groups, mesh.group_names);
+  }
+  write_msh41(path, mesh.points, blocks, names);
 }
 
 hex::HexMesh read_hex_msh(const std::string& path, HexBoundary* boundary) {
@@ -64,7 +95,11 @@ hex::HexMesh read_hex_msh(const std::string& path, HexBoundary* boundary) {
   }
   if (m.hexes.empty()) throw InputError(path, 0, "no hexahedra in the file");
   m.points = std::move(d.nodes);
-  if (any_physical) m.hex_group = std::move(groups);
+  if (any_physical) {
+    m.group_names = names_read(d, 3, groups);
+    m.hex_group = std::move(groups);
+  }
+  if (boundary) boundary->group_names = names_read(d, 2, boundary->quad_group);
   return m;
 }
 
