@@ -52,6 +52,26 @@ std::string check_output(const SurfaceMesh& m, const ChordSet& chords, bool conn
 
 }  // namespace
 
+void append_block(PolyMesh& p, const std::array<std::uint32_t, 8>& o, const std::array<Vec3, 4>& corners, bool templated,
+                  int group, std::uint32_t line) {
+  const Corners c{corners};
+  if (!templated) {
+    const auto centre = static_cast<std::uint32_t>(p.points.size());
+    p.points.push_back(c.at(0.5, 0.5));
+    for (std::size_t k = 0; k < 4; ++k) p.add_face({o[2 * k], o[2 * k + 1], centre, o[(2 * k + 7) % 8]}, group, line);
+    return;
+  }
+  std::array<std::uint32_t, 8> in{};
+  for (std::size_t k = 0; k < 8; ++k) {
+    in[k] = static_cast<std::uint32_t>(p.points.size());
+    p.points.push_back(c.at(kInnerUv[k][0], kInnerUv[k][1]));
+  }
+  const auto centre = static_cast<std::uint32_t>(p.points.size());
+  p.points.push_back(c.at(0.5, 0.5));
+  for (std::size_t k = 0; k < 8; ++k) p.add_face({o[k], o[(k + 1) % 8], in[(k + 2) % 8], in[(k + 1) % 8]}, group, line);
+  for (std::size_t j = 0; j < 4; ++j) p.add_face({in[2 * j], in[2 * j + 1], centre, in[(2 * j + 7) % 8]}, group, line);
+}
+
 SurfaceMesh split_quads(const SurfaceMesh& mesh) {
   PolyMesh p;
   const std::size_t nv = mesh.num_vertices(), ne = mesh.num_edges();
@@ -140,31 +160,10 @@ CancelResult cancel_self_intersections(const SurfaceMesh& mesh, const CancelOpti
       if (halves) r.origin.push_back({f, 17});
       continue;
     }
-    if (!block[f.idx()]) {
-      const auto centre = static_cast<std::uint32_t>(p.points.size());
-      p.points.push_back(c.at(0.5, 0.5));
-      for (std::size_t k = 0; k < 4; ++k) {
-        p.add_face({o[2 * k], o[2 * k + 1], centre, o[(2 * k + 7) % 8]}, mesh.group(f));
-        r.origin.push_back({f, static_cast<std::uint8_t>(k)});
-      }
-      continue;
-    }
-    ++r.stats.crossings_cancelled;
-    std::array<std::uint32_t, 8> in{};
-    for (std::size_t k = 0; k < 8; ++k) {
-      in[k] = static_cast<std::uint32_t>(p.points.size());
-      p.points.push_back(c.at(kInnerUv[k][0], kInnerUv[k][1]));
-    }
-    const auto centre = static_cast<std::uint32_t>(p.points.size());
-    p.points.push_back(c.at(0.5, 0.5));
-    for (std::size_t k = 0; k < 8; ++k) {
-      p.add_face({o[k], o[(k + 1) % 8], in[(k + 2) % 8], in[(k + 1) % 8]}, mesh.group(f));
-      r.origin.push_back({f, static_cast<std::uint8_t>(4 + k)});
-    }
-    for (std::size_t j = 0; j < 4; ++j) {
-      p.add_face({in[2 * j], in[2 * j + 1], centre, in[(2 * j + 7) % 8]}, mesh.group(f));
-      r.origin.push_back({f, static_cast<std::uint8_t>(12 + j)});
-    }
+    const bool templated = block[f.idx()] != 0;
+    append_block(p, o, c.p, templated, mesh.group(f));
+    for (std::uint8_t k = templated ? 4 : 0; k < (templated ? 16 : 4); ++k) r.origin.push_back({f, k});
+    r.stats.crossings_cancelled += templated ? 1 : 0;
   }
   if (options.only_self_intersecting) {  // midpoints of edges no doubled chord crosses are not used
     std::vector<std::uint32_t> id(p.points.size(), UINT32_MAX);

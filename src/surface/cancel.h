@@ -15,6 +15,7 @@
 // no lane crosses a lane it is joined to, and the ring is a new simple chord. Counting
 // vertices (8 + 9), edges (8 + 20) and faces (12) gives Euler characteristic 1 for the block, so
 // the rest of the mesh is unchanged.
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -57,6 +58,25 @@ struct CancelResult {
   std::vector<FaceOrigin> origin;  // per output face
   CancelStats stats;
 };
+
+// The lanes through a block, for code that follows chords through blocks without building them
+// (assembly_cancel.h): ports 0..7 are the block sides o_k o_{k+1}; a lane entering through port k
+// leaves through kSplitLane[k] in the four split children, through kTemplateLane[k] in the
+// template (σ(k+1)−1 above). Two lanes cross in split child k: those through ports 2k and 2k+7
+// (mod 8); in template inner piece 12+j: those through ports 2j+7 and 2j+6; each ring piece is
+// a crossing of the block's ring chord (a chord of its own) with one lane.
+inline constexpr std::array<std::uint8_t, 8> kSplitLane = {5, 4, 7, 6, 1, 0, 3, 2};
+inline constexpr std::array<std::uint8_t, 8> kTemplateLane = {3, 6, 5, 0, 7, 2, 1, 4};
+inline constexpr std::array<std::array<std::uint8_t, 2>, 4> kSplitCrossing = {{{0, 7}, {2, 1}, {4, 3}, {6, 5}}};
+inline constexpr std::array<std::array<std::uint8_t, 2>, 4> kTemplateCrossing = {{{7, 6}, {1, 0}, {3, 2}, {5, 4}}};
+
+// Appends one quad's block to `p`: `o` its boundary o_0..o_7 (points of `p`: corner k of the quad
+// at o_{2k}, the midpoint of its side k at o_{2k+1}), `corners` the quad's corner positions. Adds
+// the centre and the four split children (pieces 0..3, child k at corner k), or with `templated`
+// the points i_0..i_7 and the centre and the template's twelve quads (pieces 4..15), in piece
+// order, each with `group` and `line`, oriented as o. O(1).
+void append_block(PolyMesh& p, const std::array<std::uint32_t, 8>& o, const std::array<Vec3, 4>& corners, bool templated,
+                  int group, std::uint32_t line = 0);
 
 // Splits every quad into four (Catmull–Clark connectivity, bilinear positions): input vertices
 // keep their ids, then one midpoint per edge (by edge id), then one centre per face; face f's
