@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -216,7 +217,8 @@ TEST_CASE("OFF reader: bad input names the file, the line and the problem") {
 TEST_CASE("MSH 2.2 reader: physical tags, names, elements repeated per physical group, sparse node tags") {
   TempDir tmp;
   // A tetrahedron surface: 4 triangles, physical 10 ("bottom") on one, 20 on the others; the
-  // bottom triangle also in physical 30 (so Gmsh writes it twice); line and point elements.
+  // bottom triangle also in physical 30 (so Gmsh writes it twice, here reversed as Gmsh writes
+  // the copy of a group with a negative tag); line and point elements.
   const std::string msh = tmp.write("t.msh",
                                     "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n"
                                     "$PhysicalNames\n2\n2 10 \"bottom face\"\n2 20 \"sides\"\n$EndPhysicalNames\n"
@@ -226,45 +228,61 @@ TEST_CASE("MSH 2.2 reader: physical tags, names, elements repeated per physical 
                                     "1 15 2 0 1 7\n"
                                     "2 1 2 0 1 7 3\n"
                                     "3 2 2 10 1 7 100 3\n"
-                                    "4 2 2 30 1 7 100 3\n"
+                                    "4 2 2 30 1 7 3 100\n"
                                     "5 2 2 20 2 7 3 5\n"
                                     "6 2 2 20 2 7 5 100\n"
                                     "7 2 2 20 2 3 100 5\n"
                                     "$EndElements\n");
   const PolyMesh m = io::read_surface(msh);
   CHECK(m.points.size() == 4);
-  REQUIRE(m.num_faces() == 4);
-  CHECK(m.face_group == std::vector<int>{10, 20, 20, 20});
-  CHECK(m.face_line == std::vector<std::uint32_t>{23, 25, 26, 27});
+  // The repeated element is a face in each of its groups, as written (an assembly's shared face).
+  REQUIRE(m.num_faces() == 5);
+  CHECK(m.face_group == std::vector<int>{10, 30, 20, 20, 20});
+  CHECK(m.face_line == std::vector<std::uint32_t>{23, 24, 25, 26, 27});
   CHECK(std::vector<std::uint32_t>(m.face(0).begin(), m.face(0).end()) == std::vector<std::uint32_t>{0, 2, 1});
+  CHECK(std::vector<std::uint32_t>(m.face(1).begin(), m.face(1).end()) == std::vector<std::uint32_t>{0, 1, 2});
   REQUIRE(m.group_names.size() == 2);
   CHECK(m.group_names[0] == std::pair<int, std::string>{10, "bottom face"});
-  CHECK(io::load_model_file("t", msh, {}).components.size() == 1);
+  CHECK(m.group_names[1] == std::pair<int, std::string>{20, "sides"});
   // Without physical groups the elementary entity is the group.
   const std::string e =
       tmp.write("e.msh",
                 "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n4\n1 0 0 0\n2 1 0 0\n3 0 1 0\n4 0 0 1\n$EndNodes\n"
                 "$Elements\n4\n1 2 2 0 4 1 3 2\n2 2 2 0 5 1 2 4\n3 2 2 0 5 1 4 3\n4 2 2 0 5 2 3 4\n$EndElements\n");
   CHECK(io::read_surface(e).face_group == std::vector<int>{4, 5, 5, 5});
+  CHECK(io::load_model_file("t", e, {}).components.size() == 1);
 }
 
-TEST_CASE("MSH 4.1 reader: entities map to physical tags; entity tags when there are none") {
+TEST_CASE("MSH 4.1 reader: entities map to physical tags, one face per tag; entity tags when there are none") {
   TempDir tmp;
   const std::string head = "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n";
   const std::string nodes = "$Nodes\n2 4 1 40\n2 1 0 2\n10\n20\n0 0 0\n1 0 0\n2 2 1 2\n30\n40\n0 1 0 0 0\n0 0 1 0 0\n$EndNodes\n";
   const std::string elements =
       "$Elements\n3 5 1 5\n1 1 1 1\n1 10 20\n2 1 2 1\n2 10 30 20\n2 2 2 3\n3 10 20 40\n4 10 40 30\n5 20 30 40\n$EndElements\n";
   const std::string ent = "$Entities\n0 1 2 0\n1 0 0 0 1 0 0 1 5 0\n1 0 0 0 1 1 0 1 7 0\n2 0 0 0 1 1 1 2 8 9 0\n$EndEntities\n";
-  const std::string with =
-      tmp.write("w.msh", head + "$PhysicalNames\n1\n2 8 \"eight\"\n$EndPhysicalNames\n" + ent + nodes + elements);
+  const std::string names = "$PhysicalNames\n1\n2 8 \"eight\"\n$EndPhysicalNames\n";
+  const std::string with = tmp.write("w.msh", head + names + ent + nodes + elements);
   const PolyMesh m = io::read_surface(with);
   CHECK(m.points.size() == 4);
-  CHECK(m.face_group == std::vector<int>{7, 8, 8, 8});
-  CHECK(m.face_line == std::vector<std::uint32_t>{32, 34, 35, 36});
+  // Surface 2 is in physicals 8 and 9: each of its elements is a face of each, on the same line.
+  CHECK(m.face_group == std::vector<int>{7, 8, 9, 8, 9, 8, 9});
+  CHECK(m.face_line == std::vector<std::uint32_t>{32, 34, 34, 35, 35, 36, 36});
+  for (std::size_t f = 1; f < 7; f += 2) CHECK(std::ranges::equal(m.face(f), m.face(f + 1)));
   CHECK(m.group_names == std::vector<std::pair<int, std::string>>{{8, "eight"}});
-  CHECK(io::load_model_file("t", with, {}).components.size() == 1);
+  // A negative physical tag: the group of the reversed surface (its first vertex kept).
+  std::string flipped_ent = ent;
+  flipped_ent.replace(flipped_ent.find(" 2 8 9 0"), 8, " 2 8 -9 0");
+  const PolyMesh r = io::read_surface(tmp.write("r.msh", head + names + flipped_ent + nodes + elements));
+  CHECK(r.face_group == m.face_group);
+  CHECK(r.face_line == m.face_line);
+  for (std::size_t f = 1; f < 7; f += 2) {
+    CHECK(std::ranges::equal(r.face(f), m.face(f)));
+    CHECK(std::vector<std::uint32_t>(r.face(f + 1).begin(), r.face(f + 1).end()) ==
+          std::vector<std::uint32_t>{m.face(f)[0], m.face(f)[2], m.face(f)[1]});
+  }
   const std::string without = tmp.write("wo.msh", head + nodes + elements);
   CHECK(io::read_surface(without).face_group == std::vector<int>{1, 2, 2, 2});
+  CHECK(io::load_model_file("t", without, {}).components.size() == 1);
 }
 
 TEST_CASE("MSH reader: bad input names the file, the line and the problem") {
@@ -923,6 +941,53 @@ TEST_CASE("unused and duplicated vertices are named with their lines, in every f
                                  "# vtk DataFile Version 3.0\nt\nASCII\nDATASET POLYDATA\nPOINTS 5 double\n"
                                  "0 0 0\n1 0 0\n0 1 0\n0 0 1\n5 5 5\nPOLYGONS 4 16\n3 0 2 1\n3 0 1 3\n3 1 2 3\n3 2 0 3\n"),
                        10, "vertex 4 is not used by any face");
+}
+
+TEST_CASE("readers keep a face repeated in another group, as a face of each (OBJ, VTK, MSH 4.1 as we write it, MSH 2.2)") {
+  TempDir tmp;
+  // Two unit boxes side by side as two groups; their common square (x = 1) is in both, in
+  // opposite orientations in OBJ and VTK (each group's outward side), as written in MSH.
+  PolyMesh two;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 2; ++j)
+      for (int k = 0; k < 2; ++k) two.points.push_back({static_cast<double>(i), static_cast<double>(j), static_cast<double>(k)});
+  auto id = [](std::uint32_t i, std::uint32_t j, std::uint32_t k) { return (i * 2 + j) * 2 + k; };
+  for (std::uint32_t b = 0; b < 2; ++b) {
+    const int g = static_cast<int>(b) + 1;
+    two.add_face({id(b, 0, 0), id(b, 0, 1), id(b, 1, 1), id(b, 1, 0)}, g);  // x = b
+    two.add_face({id(b + 1, 0, 0), id(b + 1, 1, 0), id(b + 1, 1, 1), id(b + 1, 0, 1)}, g);
+    two.add_face({id(b, 0, 0), id(b + 1, 0, 0), id(b + 1, 0, 1), id(b, 0, 1)}, g);  // y = 0
+    two.add_face({id(b, 1, 0), id(b, 1, 1), id(b + 1, 1, 1), id(b + 1, 1, 0)}, g);
+    two.add_face({id(b, 0, 0), id(b, 1, 0), id(b + 1, 1, 0), id(b + 1, 0, 0)}, g);  // z = 0
+    two.add_face({id(b, 0, 1), id(b + 1, 0, 1), id(b + 1, 1, 1), id(b, 1, 1)}, g);
+  }
+  two.group_names = {{1, "left"}, {2, "right"}};
+  REQUIRE(std::ranges::is_permutation(two.face(1), two.face(6)));
+  for (const std::string ext : {".obj", ".vtk", ".msh"}) {
+    CAPTURE(ext);
+    const std::string p = tmp.path("two" + ext);
+    io::write_surface(p, two);
+    const PolyMesh back = io::read_surface(p);
+    check_same(two, back, true);
+    if (ext != ".vtk") CHECK(back.group_names == two.group_names);  // VTK cell data holds no names
+  }
+  // MSH 2.2 as Gmsh writes it: the shared element once per group, on one elementary entity.
+  std::string elements;
+  int tag = 0;
+  for (std::size_t f = 0; f < two.num_faces(); ++f) {
+    elements += std::to_string(++tag) + " 3 2 " + std::to_string(two.face_group[f]) + " " + std::to_string(f == 6 ? 2 : f + 1);
+    for (std::uint32_t v : two.face(f)) elements += " " + std::to_string(v + 1);
+    elements += "\n";
+  }
+  std::string nodes;
+  for (std::size_t i = 0; i < two.points.size(); ++i) {
+    const Vec3& p = two.points[i];
+    nodes += std::to_string(i + 1) + " " + std::to_string(p.x) + " " + std::to_string(p.y) + " " + std::to_string(p.z) + "\n";
+  }
+  const std::string m22 = tmp.write("two22.msh", "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n12\n" + nodes +
+                                                     "$EndNodes\n$Elements\n12\n" + elements + "$EndElements\n");
+  const PolyMesh back22 = io::read_surface(m22);
+  check_same(two, back22, true);
 }
 
 TEST_CASE("hex writers: two named groups and a boundary with named groups; names kept by MSH, groups by every format") {

@@ -172,9 +172,7 @@ void parse_physical_names(TextScanner& in, MshData& d) {
   expect_end(in, "$EndPhysicalNames", "wrong count of physical names?");
 }
 
-using EntityPhysicals = std::array<std::map<int, int>, 4>;  // per dim: entity tag -> first physical tag
-
-void parse_entities(TextScanner& in, EntityPhysicals& phys, std::array<bool, 4>& any_physical) {
+void parse_entities(TextScanner& in, MshData& d, std::array<bool, 4>& any_physical) {
   long long count[4];
   const char* what[4] = {"number of point entities", "number of curve entities", "number of surface entities",
                          "number of volume entities"};
@@ -188,13 +186,12 @@ void parse_entities(TextScanner& in, EntityPhysicals& phys, std::array<bool, 4>&
       const int coords = dim == 0 ? 3 : 6;
       for (int c = 0; c < coords; ++c) (void)in.real_in_line("entity coordinate");
       const long long np = in.integer_in("number of physical tags", 0, kMaxCount, true);
+      std::vector<int> tags;
       for (long long k = 0; k < np; ++k) {
-        const int p = static_cast<int>(in.integer_in("physical tag", INT32_MIN, INT32_MAX, true));
-        if (k == 0) {
-          phys[dim][tag] = p;
-          any_physical[dim] = true;
-        }
+        tags.push_back(static_cast<int>(in.integer_in("physical tag", INT32_MIN, INT32_MAX, true)));
+        any_physical[dim] = true;
       }
+      d.entity_physicals[dim][tag] = std::move(tags);
       if (dim > 0) {
         const long long nb = in.integer_in("number of bounding entities", 0, kMaxCount, true);
         for (long long k = 0; k < nb; ++k) (void)in.integer_in_line("bounding entity tag");
@@ -304,7 +301,7 @@ MshElementType checked_type(TextScanner& in, long long type) {
   return t;
 }
 
-void parse_elements(TextScanner& in, MshData& d, unsigned dims, const NodeMap& map, const EntityPhysicals& phys) {
+void parse_elements(TextScanner& in, MshData& d, unsigned dims, const NodeMap& map) {
   auto wanted = [dims](int dim) { return ((dims >> dim) & 1u) != 0; };
   auto keep = [&](int type, int dim, int entity, int physical, std::size_t line) {
     d.elem_type.push_back(type);
@@ -369,8 +366,8 @@ void parse_elements(TextScanner& in, MshData& d, unsigned dims, const NodeMap& m
     if (seen > total)
       in.fail_at(block_line,
                  "the element blocks hold more than the " + std::to_string(total) + " elements the $Elements header announced");
-    const auto it = phys[static_cast<std::size_t>(edim)].find(etag);
-    const int physical = it == phys[static_cast<std::size_t>(edim)].end() ? 0 : it->second;
+    const auto it = d.entity_physicals[edim].find(etag);
+    const int physical = it == d.entity_physicals[edim].end() || it->second.empty() ? 0 : it->second.front();
     for (long long i = 0; i < ne; ++i) {
       if (in.at_end()) in.fail("file ends inside an element block");
       const std::string_view t = in.token("element tag");
@@ -397,7 +394,6 @@ void parse_elements(TextScanner& in, MshData& d, unsigned dims, const NodeMap& m
 MshData parse_msh(const std::string& path, unsigned dims) {
   TextScanner in(path);
   MshData d;
-  EntityPhysicals phys;
   std::array<bool, 4> any_physical{false, false, false, false};
   NodeMap map;
   bool have_nodes = false, have_elements = false;
@@ -420,7 +416,7 @@ MshData parse_msh(const std::string& path, unsigned dims) {
     } else if (head == "$PhysicalNames") {
       parse_physical_names(in, d);
     } else if (head == "$Entities" && d.major_version == 4) {
-      parse_entities(in, phys, any_physical);
+      parse_entities(in, d, any_physical);
     } else if (head == "$PartitionedEntities") {
       in.fail_at(line, "partitioned MSH files are not supported; save the mesh unpartitioned");
     } else if (head == "$Nodes") {
@@ -431,7 +427,7 @@ MshData parse_msh(const std::string& path, unsigned dims) {
     } else if (head == "$Elements") {
       if (!have_nodes) in.fail_at(line, "$Elements comes before $Nodes");
       if (have_elements) in.fail_at(line, "a second $Elements section");
-      parse_elements(in, d, dims, map, phys);
+      parse_elements(in, d, dims, map);
       have_elements = true;
     } else {
       skip_section(in, head, line);
@@ -468,35 +464,31 @@ PolyMesh read_msh_surface(const std::string& path) {
                            "Mesh.ElementOrder = 1)");
     }
   }
-  std::vector<int> group(ne);
-  for (std::size_t e = 0; e < ne; ++e) group[e] = msh_group(d, e);
-  // MSH 2.2 repeats an element once per physical group it belongs to: keep the first copy.
-  std::vector<char> drop(ne, 0);
-  if (d.major_version == 2) {
-    using Key = std::array<std::uint32_t, 5>;
-    std::vector<std::pair<Key, std::uint32_t>> keys(ne);
-    for (std::size_t e = 0; e < ne; ++e) {
-      Key k{UINT32_MAX, UINT32_MAX, UINT32_MAX, UINT32_MAX, static_cast<std::uint32_t>(d.elem_entity[e])};
-      std::copy(d.elem_nodes.begin() + d.elem_start[e], d.elem_nodes.begin() + d.elem_start[e + 1], k.begin());
-      std::sort(k.begin(), k.begin() + 4);
-      keys[e] = {k, static_cast<std::uint32_t>(e)};
-    }
-    std::sort(keys.begin(), keys.end());
-    for (std::size_t i = 1; i < ne; ++i) {
-      const auto& [k, e] = keys[i];
-      const auto& [k0, e0] = keys[i - 1];
-      if (k == k0 && d.elem_physical[e] != d.elem_physical[e0]) drop[e] = 1;
-    }
-  }
   PolyMesh m;
   m.points = std::move(d.nodes);
   m.point_line = d.node_line;
   std::vector<char> used(m.points.size(), 0);
+  // An element of an entity in several physical groups is one face per group: MSH 2.2 repeats
+  // the element once per group, MSH 4.1 lists the groups on the entity. A negative physical
+  // tag (Gmsh's group of the reversed entity) is the group of the positive tag with the face
+  // reversed, as Gmsh itself writes it in MSH 2.2.
   for (std::size_t e = 0; e < ne; ++e) {
-    if (drop[e]) continue;
     const std::span<const std::uint32_t> fv(d.elem_nodes.data() + d.elem_start[e], d.elem_start[e + 1] - d.elem_start[e]);
     for (std::uint32_t v : fv) used[v] = 1;
-    m.add_face(fv, group[e], d.elem_line[e]);
+    const std::vector<int>* physicals = nullptr;
+    if (d.major_version == 4 && d.physical_from_entities[2]) {
+      const auto it = d.entity_physicals[2].find(d.elem_entity[e]);
+      if (it != d.entity_physicals[2].end() && !it->second.empty()) physicals = &it->second;
+    }
+    if (!physicals) {
+      m.add_face(fv, msh_group(d, e), d.elem_line[e]);
+      continue;
+    }
+    for (int p : *physicals) {
+      const bool reversed = p < 0 && p != INT32_MIN;
+      m.add_face(fv, reversed ? -p : p, d.elem_line[e]);
+      if (reversed) m.flip_face(m.num_faces() - 1);
+    }
   }
   for (std::size_t i = 0; i < used.size(); ++i) {
     if (!used[i]) {
@@ -506,7 +498,7 @@ PolyMesh read_msh_surface(const std::string& path) {
                            "saves only their elements: put every boundary surface in one, or set Mesh.SaveAll = 1");
     }
   }
-  std::vector<int> tags(group);
+  std::vector<int> tags(m.face_group);
   std::sort(tags.begin(), tags.end());
   for (const MshPhysicalName& p : d.physical_names) {
     if (p.dim == 2 && std::binary_search(tags.begin(), tags.end(), p.tag)) m.group_names.emplace_back(p.tag, p.name);

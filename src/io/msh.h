@@ -4,10 +4,14 @@
 // Reading: $MeshFormat, $PhysicalNames, $Entities (4.1), $Nodes, $Elements; every other
 // section is skipped. Node tags may be any positive numbers (sparse or unordered); they are
 // mapped to 0-based indices in file order. Binary files, MSH 4.0 and 1.0 are refused.
-// Groups of elements: in 4.1 the first physical tag of the element's entity (from $Entities),
+// Groups of elements: in 4.1 the physical tags of the element's entity (from $Entities),
 // or, when no entity of that dimension has a physical tag, the entity tag; in 2.2 the first
 // tag of the element (its physical group) or, when it is 0, the second (its elementary entity).
+// An element in several physical groups: MSH 2.2 writes it once per group, MSH 4.1 once with
+// all the groups on its entity. The surface reader makes one face per group from either (an
+// assembly's shared faces); a hex mesh's elements take the first group.
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -36,6 +40,7 @@ struct MshData {
   std::vector<std::uint32_t> elem_start{0};  // element e has nodes elem_nodes[elem_start[e] .. elem_start[e+1])
   std::vector<std::uint32_t> elem_nodes;     // 0-based node indices
   bool physical_from_entities[4] = {false, false, false, false};  // 4.1: some entity of that dimension has a physical tag
+  std::map<int, std::vector<int>> entity_physicals[4];            // 4.1, per dimension: entity tag -> its physical tags
   std::vector<MshPhysicalName> physical_names;
   std::size_t skipped[4] = {0, 0, 0, 0};  // elements not kept, by dimension
   std::size_t first_skipped_line[4] = {0, 0, 0, 0};
@@ -57,8 +62,12 @@ MshData parse_msh(const std::string& path, unsigned dims);
 int msh_group(const MshData& d, std::size_t e);
 
 // Reads a surface: triangles and quads (first-order), line and point elements skipped,
-// volume elements refused. Elements repeated because they belong to several physical groups
-// (MSH 2.2) are kept once, in the first group. Throws InputError. O(file size).
+// volume elements refused. An element in k physical groups gives k faces, one per group, in
+// the order of the file, so that 2.2 and 4.1 files of the same mesh give the same PolyMesh:
+// in 2.2 the element's copies (each on its own line), in 4.1 one face per physical tag of its
+// entity (all on the element's line); a negative tag -g in 4.1 gives group g with the face
+// reversed (keeping its first vertex), which is how Gmsh writes that group's copy in 2.2.
+// Throws InputError. O(file size).
 PolyMesh read_msh_surface(const std::string& path);
 
 // Writes MSH 4.1 ASCII: one surface entity per face group (tags 1..k in increasing group
