@@ -27,3 +27,7 @@ add_executable(surface_bench surface_bench.cpp)
 target_link_libraries(surface_bench PRIVATE hexcycle_io hexcycle_surface hexcycle_core)
 target_compile_definitions(surface_bench PRIVATE HEXCYCLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 hexcycle_strict(surface_bench)
+
+add_executable(assembly_bench assembly_bench.cpp)
+target_link_libraries(assembly_bench PRIVATE hexcycle_pipeline spdlog::spdlog)
+hexcycle_strict(assembly_bench)

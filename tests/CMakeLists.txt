@@ -47,6 +47,7 @@ add_test(NAME pipeline_hex_long COMMAND pipeline_hex_test --no-skip --test-case=
 set_tests_properties(pipeline_hex_long PROPERTIES LABELS long)
 add_dependencies(hex_test hexcycle)
 hexcycle_test(pipeline hexcycle_pipeline)
+hexcycle_test(assembly hexcycle_io)
 hexcycle_test(matching hexcycle_matching)
 hexcycle_test(bmatch_json hexcycle_io)
 add_dependencies(bmatch_json_test hexcycle)

@@ -31,6 +31,28 @@ LoadedModel build_model(const std::string& name, const std::string& source, Poly
   }
   model.stats.vertices = poly.points.size();
   model.stats.faces = poly.num_faces();
+  try {
+    if (std::optional<Assembly> a = assembly_from_groups(poly, name)) {
+      orient_assembly(*a, options.fix_orientation);
+      model.stats.components = a->regions.size();
+      for (std::size_t r = 0; r < a->regions.size(); ++r) {
+        RegionSurface s = region_surface(*a, r);
+        SurfaceComponent sc;
+        sc.name = a->regions[r].name;
+        sc.mesh = std::move(s.mesh);
+        sc.mesh.validate();
+        sc.source_first_face = a->regions[r].source.front();
+        sc.face_line = std::move(s.face_line);
+        model.components.push_back(std::move(sc));
+      }
+      spdlog::info("{}: an assembly of {} regions, {} interface faces, {} branching edges", source, a->regions.size(),
+                   a->interface_faces(), branching_edges(*a).size());
+      model.assembly = std::move(a);
+      return model;
+    }
+  } catch (const FormatError& e) {
+    throw InputError(source, e.line(), e.what());
+  }
   std::uint32_t ncomp = 0;
   const std::vector<std::uint32_t> comp = face_components(poly, &ncomp);
   model.stats.components = ncomp;

@@ -4,6 +4,9 @@
 #include <string>
 #include <vector>
 
+#include <optional>
+
+#include "core/assembly.h"
 #include "core/poly_mesh.h"
 #include "core/surface_mesh.h"
 
@@ -24,8 +27,9 @@ struct LoadStats {
 
 struct LoadedModel {
   std::string name;
-  std::string source;  // file path or "shape:<name>"
-  std::vector<SurfaceComponent> components;
+  std::string source;                        // file path or "shape:<name>"
+  std::vector<SurfaceComponent> components;  // an assembly's: its regions, in order
+  std::optional<Assembly> assembly;          // when the faces' groups are regions sharing faces (core/assembly.h)
   LoadStats stats;
 };
 
@@ -34,7 +38,8 @@ struct LoadOptions {
   std::vector<int> groups;      // keep only faces of these groups (empty: all)
 };
 
-// Splits a checked soup into edge-connected components, orients each outward and builds its
+// An assembly (assembly_from_groups) becomes `assembly`, oriented, with one component per
+// region. Otherwise splits a checked soup into edge-connected components, orients each outward and builds its
 // half-edge mesh. `source` names the file in errors. Throws InputError (file, line, problem)
 // for open boundaries, non-manifold edges or vertices, non-orientable or (strict) inconsistently
 // oriented components. O(n) for bounded degree.

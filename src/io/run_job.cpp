@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <map>
 
+#include <spdlog/fmt/ranges.h>
 #include <spdlog/spdlog.h>
 
 #include "core/errors.h"
@@ -17,6 +18,7 @@
 #include "io/report_html.h"
 #include "io/report_json.h"
 #include "io/surface_io.h"
+#include "pipeline/assembly.h"
 #include "pipeline/component.h"
 
 namespace hexcycle::io {
@@ -61,7 +63,128 @@ void remove_old_outputs(const std::filesystem::path& dir, const std::string& nam
 struct Processed {
   std::string name;
   ComponentOutcome outcome;
+  int assembly = -1;  // the index in `assemblies` of the assembly it is a region of
 };
+
+// An assembly after the pipeline: its glued mesh, its final surface with a group per region
+// and per interface, and its report entry.
+struct AssemblyDone {
+  std::string name;
+  std::optional<hex::HexMesh> mesh;
+  PolyMesh surface;
+  HexBoundary boundary;
+  nlohmann::json json;
+};
+
+// The final quads of `a` once each: an outer face in its region's group (the region's tag), an
+// interface face in a group of its own per pair of regions (tags after the largest region tag,
+// named "A|B"). O(n log n).
+PolyMesh assembly_surface(const Assembly& a) {
+  PolyMesh out = a.mesh;
+  out.group_names.clear();
+  int top = 0;
+  for (std::size_t r = 0; r < a.regions.size(); ++r) {
+    top = std::max(top, a.regions[r].tag);
+    out.group_names.emplace_back(a.regions[r].tag, a.group_name(r));
+  }
+  std::map<std::pair<std::int32_t, std::int32_t>, int> pair_tag;
+  for (std::size_t f = 0; f < a.mesh.num_faces(); ++f) {
+    const auto [r0, r1] = a.face_side[f];
+    if (r1 >= 0) pair_tag.emplace(std::make_pair(std::min(r0, r1), std::max(r0, r1)), 0);
+  }
+  for (auto& [p, tag] : pair_tag) {
+    tag = ++top;
+    out.group_names.emplace_back(
+        tag, a.group_name(static_cast<std::size_t>(p.first)) + "|" + a.group_name(static_cast<std::size_t>(p.second)));
+  }
+  for (std::size_t f = 0; f < a.mesh.num_faces(); ++f) {
+    const auto [r0, r1] = a.face_side[f];
+    out.face_group[f] =
+        r1 < 0 ? a.regions[static_cast<std::size_t>(r0)].tag : pair_tag.at(std::make_pair(std::min(r0, r1), std::max(r0, r1)));
+  }
+  return out;
+}
+
+// Components of the job (of files that are no assembly themselves) that share faces become the
+// regions of one assembly each (core/assembly.h: points within a tolerance of 1e-7 × the
+// diagonal of all components' box are one), named after the job; the rest stay as they are.
+// Returns how many assemblies it appended to `models`. Throws InputError naming the files. O(n log n).
+std::size_t join_touching(std::vector<LoadedModel>& models, const Job& job) {
+  std::vector<std::pair<std::size_t, std::size_t>> where;  // (model, component) of each part
+  std::vector<PolyMesh> polys;
+  Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+  for (std::size_t m = 0; m < models.size(); ++m) {
+    if (models[m].assembly) continue;
+    for (std::size_t c = 0; c < models[m].components.size(); ++c) {
+      where.emplace_back(m, c);
+      polys.push_back(models[m].components[c].mesh.to_poly());
+      for (const Vec3& p : polys.back().points) {
+        lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
+        hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
+      }
+    }
+  }
+  if (polys.size() < 2) return 0;
+  const double tol = 1e-7 * norm(hi - lo);
+  std::vector<const PolyMesh*> parts;
+  for (const PolyMesh& p : polys) parts.push_back(&p);
+  const std::vector<std::vector<std::uint32_t>> clusters = touching_parts(parts, tol);
+  std::vector<std::vector<char>> taken(models.size());
+  for (std::size_t m = 0; m < models.size(); ++m) taken[m].assign(models[m].components.size(), 0);
+  std::vector<LoadedModel> joined;
+  for (std::size_t k = 0; k < clusters.size(); ++k) {
+    std::vector<const PolyMesh*> sub;
+    std::vector<std::string> names;
+    std::string source;
+    for (std::uint32_t i : clusters[k]) {
+      const auto [m, c] = where[i];
+      sub.push_back(parts[i]);
+      names.push_back(models[m].components[c].name);
+      if (source.find(models[m].source) == std::string::npos) source += (source.empty() ? "" : " + ") + models[m].source;
+      taken[m][c] = 1;
+    }
+    LoadedModel model;
+    model.name = clusters.size() == 1 ? job.name : job.name + "#" + std::to_string(k);
+    model.source = source;
+    try {
+      std::optional<Assembly> a = assembly_from_groups(merge_parts(sub, names, tol), model.name);
+      if (!a) throw FormatError("the components share faces but form no assembly");
+      for (std::size_t r = 0; r < a->regions.size(); ++r)
+        a->regions[r].name = names[static_cast<std::size_t>(a->regions[r].tag - 1)];
+      orient_assembly(*a, job.load.fix_orientation);
+      for (std::size_t r = 0; r < a->regions.size(); ++r) {
+        RegionSurface rs = region_surface(*a, r);
+        SurfaceComponent sc;
+        sc.name = a->regions[r].name;
+        sc.mesh = std::move(rs.mesh);
+        sc.mesh.validate();
+        sc.face_line = std::move(rs.face_line);
+        model.components.push_back(std::move(sc));
+      }
+      spdlog::info("{}: the components {} share faces: an assembly of {} regions, {} interface faces", model.name,
+                   fmt::join(names, ", "), a->regions.size(), a->interface_faces());
+      model.assembly = std::move(a);
+    } catch (const FormatError& e) {
+      throw InputError(source, e.line(), e.what());
+    }
+    joined.push_back(std::move(model));
+  }
+  if (joined.empty()) return 0;
+  const std::size_t count = joined.size();
+  std::vector<LoadedModel> kept;
+  for (std::size_t m = 0; m < models.size(); ++m) {
+    std::vector<SurfaceComponent> rest;
+    for (std::size_t c = 0; c < models[m].components.size(); ++c) {
+      if (!taken[m][c]) rest.push_back(std::move(models[m].components[c]));
+    }
+    if (rest.empty() && !models[m].components.empty()) continue;
+    models[m].components = std::move(rest);
+    kept.push_back(std::move(models[m]));
+  }
+  for (LoadedModel& j : joined) kept.push_back(std::move(j));
+  models = std::move(kept);
+  return count;
+}
 
 }  // namespace
 
@@ -97,14 +220,27 @@ RunResult run_job(const Job& job) {
   // several closed components, which become a#0, a#1, …) would write over each other.
   std::map<std::string, std::size_t> name_of;  // component name -> index of its job entry
   for (std::size_t k = 0; k < models.size(); ++k) {
-    for (const SurfaceComponent& c : models[k].components) {
-      const auto [it, fresh] = name_of.emplace(c.name, k);
+    std::vector<std::string> names;
+    for (const SurfaceComponent& c : models[k].components) names.push_back(c.name);
+    if (models[k].assembly) names.push_back(models[k].name);  // its glued mesh's files
+    for (const std::string& name : names) {
+      const auto [it, fresh] = name_of.emplace(name, k);
       if (!fresh) {
         throw JobError((job.path.empty() ? "" : job.path + ":") + "/components/" + std::to_string(k) + "/name",
-                       "the component name '" + c.name + "' is also the name of a component of /components/" +
+                       "the component name '" + name + "' is also the name of a component of /components/" +
                            std::to_string(it->second) + " (a file with several closed components gives NAME#0, NAME#1, …); " +
                            "names must be unique");
       }
+    }
+  }
+
+  // Components of different entries that share faces: one assembly, whose files take the job's name.
+  const std::size_t joined = join_touching(models, job);
+  for (std::size_t k = models.size() - joined; k < models.size(); ++k) {
+    if (name_of.count(models[k].name)) {
+      throw JobError((job.path.empty() ? "" : job.path + ":") + "/name",
+                     "the job name '" + models[k].name +
+                         "' names the assembly of its components that share faces, and is also the name of a component");
     }
   }
 
@@ -112,6 +248,7 @@ RunResult run_job(const Job& job) {
   {
     int group = 0;
     for (const LoadedModel& model : models) {
+      if (model.assembly) continue;  // mesh_assembly checks its regions after its own steps
       for (const SurfaceComponent& c : model.components) {
         pipeline::check_component(c.mesh, {c.name, model.source, c.face_line, ++group}, job.options);
       }
@@ -119,8 +256,62 @@ RunResult run_job(const Job& job) {
   }
   // Every stage on every component; bad input throws before anything is written.
   std::vector<Processed> done;
+  std::vector<AssemblyDone> assemblies;
   const auto t_stages = Clock::now();
   for (const LoadedModel& model : models) {
+    if (model.assembly) {
+      // The regions together (pipeline/assembly.h); each is reported as a component.
+      pipeline::AssemblyResult ar = pipeline::mesh_assembly(*model.assembly, model.source, job.options);
+      AssemblyDone ad;
+      ad.name = model.name;
+      ad.surface = assembly_surface(ar.final);
+      for (std::size_t f = 0; f < ad.surface.num_faces(); ++f) {
+        const auto q = ad.surface.face(f);
+        ad.boundary.quads.push_back({q[0], q[1], q[2], q[3]});
+        ad.boundary.quad_group.push_back(ad.surface.face_group[f]);
+      }
+      ad.boundary.group_names = ad.surface.group_names;
+      nlohmann::json regions = nlohmann::json::array();
+      for (std::size_t r = 0; r < ar.regions.size(); ++r) {
+        pipeline::ComponentResult& cr = ar.regions[r];
+        Processed p{model.components[r].name, {}, static_cast<int>(assemblies.size())};
+        p.outcome.json = component_json(cr, p.name, model.source, job.output.timings);
+        p.outcome.json["assembly"] = model.name;
+        p.outcome.failed = cr.status == pipeline::ComponentStatus::failed;
+        p.outcome.surface = std::move(cr.surface.mesh);
+        if (cr.hex && cr.hex->mesh) p.outcome.hex = std::move(cr.hex->mesh);
+        regions.push_back(p.name);
+        result.failed += p.outcome.failed ? 1 : 0;
+        if (p.outcome.hex) {
+          const hex::HexStats& hs = p.outcome.hex->stats;
+          result.hexes += p.outcome.hex->mesh.hexes.size();
+          result.search_seconds += hs.search_seconds;
+          result.build_seconds += hs.build_seconds;
+          result.check_seconds += hs.check_seconds;
+          result.smooth_seconds += hs.smooth_seconds;
+        }
+        done.push_back(std::move(p));
+      }
+      const pipeline::AssemblyStepsReport& st = ar.steps;
+      ad.json = {
+          {"name", model.name},
+          {"source", model.source},
+          {"regions", regions},
+          {"input",
+           {{"faces", st.faces_in}, {"interface_faces", st.interface_faces_in}, {"branching_edges", st.branching_edges_in}}},
+          {"polygons_split", st.polygons_split},
+          {"refine_factor", st.refine_factor},
+          {"quads", st.quads},
+          {"interface_quads", st.interface_quads},
+          {"branching_edges", st.branching_edges},
+          {"failed", ar.failed}};
+      if (ar.mesh) ad.json["hexes"] = ar.mesh->hexes.size();
+      if (ar.quality) ad.json["quality"] = quality_json(*ar.quality);
+      result.quads += st.quads;
+      ad.mesh = std::move(ar.mesh);
+      assemblies.push_back(std::move(ad));
+      continue;
+    }
     for (const SurfaceComponent& c : model.components) {
       Processed p{c.name, process_component(c, model.source, job.options, static_cast<int>(done.size()) + 1, job.output.timings)};
       if (model.stats.faces_flipped_for_consistency || model.stats.components_flipped_outward) {
@@ -184,12 +375,56 @@ RunResult run_job(const Job& job) {
     }
     if (per_component) p.outcome.json["outputs"] = files;
   }
+  // An assembly's glued mesh and its surface (every quad once) beside its regions' files.
+  for (AssemblyDone& ad : assemblies) {
+    nlohmann::json files = nlohmann::json::array();
+    if (per_component) remove_old_outputs(dir, ad.name, out, ad.mesh.has_value(), true);
+    for (const std::string& fmt : out.surface_formats) {
+      const std::string path = (dir / (ad.name + ".surface." + fmt)).string();
+      write_surface(path, ad.surface);
+      result.written.push_back(path);
+      files.push_back(path);
+    }
+    if (ad.mesh) {
+      for (const std::string& fmt : out.hex_formats) {
+        const std::string path = (dir / (ad.name + ".hex." + fmt)).string();
+        write_hex_mesh(path, *ad.mesh, &ad.boundary);
+        result.written.push_back(path);
+        files.push_back(path);
+      }
+    }
+    if (per_component) ad.json["outputs"] = files;
+  }
   // Every component in one file: the hexes with their points renumbered, the surfaces with one
-  // face group per component.
+  // face group per component; an assembly once, glued, with its own groups.
   hex::HexMesh all;
   PolyMesh surfaces;
+  HexBoundary all_boundary;
+  for (const AssemblyDone& ad : assemblies) {
+    const auto offset = static_cast<std::uint32_t>(all.points.size());
+    if (ad.mesh) {
+      all.points.insert(all.points.end(), ad.mesh->points.begin(), ad.mesh->points.end());
+      for (auto hx : ad.mesh->hexes) {
+        for (std::uint32_t& v : hx) v += offset;
+        all.hexes.push_back(hx);
+      }
+      all.hex_group.insert(all.hex_group.end(), ad.mesh->hex_group.begin(), ad.mesh->hex_group.end());
+      all.group_names.insert(all.group_names.end(), ad.mesh->group_names.begin(), ad.mesh->group_names.end());
+      for (std::size_t q = 0; q < ad.boundary.quads.size(); ++q) {
+        auto quad = ad.boundary.quads[q];
+        for (std::uint32_t& v : quad) v += offset;
+        all_boundary.quads.push_back(quad);
+        all_boundary.quad_group.push_back(ad.boundary.quad_group[q]);
+      }
+      all_boundary.group_names.insert(all_boundary.group_names.end(), ad.boundary.group_names.begin(),
+                                      ad.boundary.group_names.end());
+    }
+    if (!out.surface_file.empty()) surfaces.append(ad.surface);
+    surfaces.group_names.insert(surfaces.group_names.end(), ad.surface.group_names.begin(), ad.surface.group_names.end());
+  }
   for (std::size_t k = 0; k < done.size(); ++k) {
     const ComponentOutcome& o = done[k].outcome;
+    if (done[k].assembly >= 0) continue;
     if (o.hex) {
       const auto offset = static_cast<std::uint32_t>(all.points.size());
       all.points.insert(all.points.end(), o.hex->mesh.points.begin(), o.hex->mesh.points.end());
@@ -204,7 +439,7 @@ RunResult run_job(const Job& job) {
   if (result.failed == 0) {
     if (!all.hexes.empty()) result.quality = hex::mesh_quality(all);
     if (!out.hex_file.empty()) {
-      write_hex_mesh(out.hex_file, all);
+      write_hex_mesh(out.hex_file, all, all_boundary.quads.empty() ? nullptr : &all_boundary);
       result.written.push_back(out.hex_file);
     }
     if (!out.surface_file.empty()) {
@@ -221,6 +456,11 @@ RunResult run_job(const Job& job) {
   nlohmann::json comps = nlohmann::json::array();
   for (Processed& p : done) comps.push_back(std::move(p.outcome.json));
   report["components"] = std::move(comps);
+  if (!assemblies.empty()) {
+    nlohmann::json list = nlohmann::json::array();
+    for (AssemblyDone& ad : assemblies) list.push_back(std::move(ad.json));
+    report["assemblies"] = std::move(list);
+  }
   report["failed"] = result.failed;
   if (out.timings) {
     report["seconds"] = {{"load", result.load_seconds}, {"stages", result.stages_seconds}, {"write", result.write_seconds}};

@@ -7,6 +7,7 @@ add_library(hexcycle_pipeline
   surface_stage.cpp
   hex_stage.cpp
   component.cpp
+  assembly.cpp
 )
 target_link_libraries(hexcycle_pipeline PUBLIC hexcycle_core hexcycle_surface hexcycle_hex PRIVATE spdlog::spdlog)
 hexcycle_strict(hexcycle_pipeline)

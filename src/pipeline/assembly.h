@@ -1,0 +1,59 @@
+#pragma once
+// The driver of an assembly (several regions sharing faces, §3.3): the surface steps run once
+// on the whole assembly, so both sides of every interface stay the same faces, then every
+// region goes through the component driver with its surface kept, and the regions' hex meshes
+// are glued into one conforming mesh. The steps, in order:
+//   1. polygons: when a face is no quad or a region has an odd number of quads, every face is
+//      split into quads at its edge midpoints (surface/assembly_refine.h);
+//   2. cancel: when a region has a self-intersecting chord, §3.1 across regions
+//      (surface/assembly_cancel.h);
+//   3. refine: a density other than keep subdivides every quad into k × k, k the rounded median
+//      of edge length / target size (uniform: the §3.3 b-matching is not built yet);
+//   4. per region: run_component with stages.surface.modify false and the density kept;
+//   5. glue: the regions' points on their surfaces are the assembly's points; the glued mesh is
+//      checked (check_glued) before it is returned.
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/assembly.h"
+#include "hex/hex_mesh.h"
+#include "hex/quality.h"
+#include "pipeline/component.h"
+#include "pipeline/options.h"
+
+namespace hexcycle::pipeline {
+
+struct AssemblyStepsReport {
+  std::size_t faces_in = 0, interface_faces_in = 0, branching_edges_in = 0;
+  bool polygons_split = false;                                      // step 1 ran
+  std::size_t self_intersecting = 0;                                // chords over all regions before step 2
+  std::size_t cancel_templates = 0;                                 // step 2's templates
+  int refine_factor = 1;                                            // step 3's k
+  std::size_t quads = 0, interface_quads = 0, branching_edges = 0;  // of the final assembly
+};
+
+struct AssemblyResult {
+  Assembly final;  // the final quads (each region's surface, interfaces once)
+  AssemblyStepsReport steps;
+  std::vector<ComponentResult> regions;        // per region, in Assembly::regions order
+  std::optional<hex::HexMesh> mesh;            // the glued mesh, when every region meshed
+  std::optional<hex::QualitySummary> quality;  // of the glued mesh
+  std::size_t failed = 0;                      // regions that failed
+};
+
+// Runs the steps above on `a` (oriented: orient_assembly) read from `source`. Throws
+// InputError naming `source` and the region for what no step can repair (a region not a ball,
+// not 3-connected, an output above the limits) and std::logic_error when the glued mesh fails a
+// check. A region that fails to mesh is reported (failed) and the others go on.
+// O(steps + Σ regions' component costs).
+AssemblyResult mesh_assembly(const Assembly& a, const std::string& source, const Options& options);
+
+// The checks of a glued mesh: every hex face in one or two hexes; the faces in one hex are
+// exactly the assembly's outer faces (as point sets); each interface face is a face of one hex
+// of each of its two regions; no point unused. Throws std::logic_error naming the failed check.
+// O(n log n).
+void check_glued(const Assembly& a, const hex::HexMesh& mesh, const std::vector<std::int32_t>& hex_region);
+
+}  // namespace hexcycle::pipeline
