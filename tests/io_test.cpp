@@ -12,6 +12,7 @@
 #include <functional>
 #include <limits>
 #include <map>
+#include <set>
 #include <sstream>
 
 #include "core/chords.h"
@@ -1055,4 +1056,90 @@ TEST_CASE("hex and surface VTK readers take a cell array named region, and still
         std::vector<int>{1, 1, 2, 2});
   CHECK(io::read_surface(tmp.write("f.vtk", head + "FIELD FieldData 1\nregion 1 4 int\n3 4 4 3\n")).face_group ==
         std::vector<int>{3, 4, 4, 3});
+}
+
+// ---------------------------------------------------------------------------------------------
+// Assemblies made by Gmsh (tools/make_assemblies.py).
+
+namespace {
+
+std::vector<std::uint32_t> sorted_face(const PolyMesh& m, std::size_t f) {
+  std::vector<std::uint32_t> v(m.face(f).begin(), m.face(f).end());
+  std::sort(v.begin(), v.end());
+  return v;
+}
+
+}  // namespace
+
+TEST_CASE("Gmsh assemblies: every group closes, MSH 2.2 and 4.1 agree, the shared faces are in exactly two groups") {
+  const std::string dir = std::string(HEXCYCLE_SOURCE_DIR) + "/tests/data/assembly/";
+  constexpr double eps = 1e-9;
+  struct Case {
+    std::string name;
+    std::vector<std::string> groups;                // names of groups 1, 2, ...
+    std::function<bool(const Vec3&)> on_interface;  // the points where the volumes touch
+    std::size_t max_faces_at_edge;                  // 3 along an interface's rim, 4 where three volumes meet
+  };
+  const std::vector<Case> cases = {
+      {"two_boxes", {"box1", "box2"}, [&](const Vec3& p) { return std::abs(p.x - 1) < eps; }, 3},
+      {"three_boxes",
+       {"box1", "box2", "box3"},
+       [&](const Vec3& p) { return (std::abs(p.x - 1) < eps && p.y < 1 + eps) || (std::abs(p.y - 1) < eps && p.x < 1 + eps); },
+       4},
+      {"cylinder_box",
+       {"box", "cylinder"},
+       [&](const Vec3& p) {
+         const double r = std::hypot(p.x - 1, p.y - 1);
+         return (std::abs(r - 0.5) < 1e-6 && p.z > 0.5 - eps && p.z < 1 + eps) || (std::abs(p.z - 0.5) < eps && r < 0.5 + 1e-6);
+       },
+       3},
+      {"step_boxes", {"box1", "box2"}, [&](const Vec3& p) { return std::abs(p.x - 1) < eps && p.z < 0.5 + eps; }, 3},
+  };
+  for (const Case& c : cases) {
+    CAPTURE(c.name);
+    const PolyMesh m41 = io::read_surface(dir + c.name + ".msh");
+    const PolyMesh m22 = io::read_surface(dir + c.name + ".msh22.msh");
+    // The same PolyMesh from both versions (only the lines differ).
+    check_same(m41, m22, true);
+    CHECK(m41.group_names == m22.group_names);
+    std::vector<std::pair<int, std::string>> names;
+    for (std::size_t g = 0; g < c.groups.size(); ++g) names.emplace_back(static_cast<int>(g) + 1, c.groups[g]);
+    CHECK(m41.group_names == names);
+    std::map<std::vector<std::uint32_t>, std::vector<int>> groups_of;  // vertex set -> groups holding it
+    std::map<std::pair<std::uint32_t, std::uint32_t>, std::set<std::vector<std::uint32_t>>> faces_at;  // edge -> vertex sets
+    std::map<std::pair<int, std::pair<std::uint32_t, std::uint32_t>>, int> in_group;                   // (group, edge) -> faces
+    for (std::size_t f = 0; f < m41.num_faces(); ++f) {
+      const int g = m41.face_group[f];
+      REQUIRE(g >= 1);
+      REQUIRE(g <= static_cast<int>(c.groups.size()));
+      CHECK(m41.face(f).size() == 4);
+      groups_of[sorted_face(m41, f)].push_back(g);
+      const auto fv = m41.face(f);
+      for (std::size_t i = 0; i < fv.size(); ++i) {
+        const auto e = std::minmax(fv[i], fv[(i + 1) % fv.size()]);
+        ++in_group[{g, e}];
+        faces_at[e].insert(sorted_face(m41, f));
+      }
+    }
+    // Each group is a closed surface: every edge in exactly two of its faces.
+    std::size_t bad_edges = 0;
+    for (const auto& [key, n] : in_group) bad_edges += n != 2;
+    CHECK(bad_edges == 0);
+    // A face is in two groups exactly when it lies where the volumes touch; never in three, nor twice in one.
+    std::size_t shared = 0, wrong = 0;
+    for (const auto& [verts, gs] : groups_of) {
+      const bool interface =
+          std::all_of(verts.begin(), verts.end(), [&](std::uint32_t v) { return c.on_interface(m41.points[v]); });
+      const bool two_groups = gs.size() == 2 && gs[0] != gs[1];
+      shared += two_groups;
+      wrong += gs.size() > 2 || (gs.size() == 2 && gs[0] == gs[1]) || interface != two_groups;
+    }
+    CHECK(shared > 0);
+    CHECK(wrong == 0);
+    std::size_t max_at_edge = 0;
+    for (const auto& [e, fs] : faces_at) max_at_edge = std::max(max_at_edge, fs.size());
+    CHECK(max_at_edge == c.max_faces_at_edge);
+    // Every group's faces are also a face of the whole: distinct faces + shared ones = all faces.
+    CHECK(groups_of.size() + shared == m41.num_faces());
+  }
 }
