@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <map>
+#include <random>
 #include <set>
 
 #include "assembly_meshes.h"
@@ -162,6 +163,59 @@ TEST_CASE("refinements keep both sides of every interface and simple chords") {
   }
 }
 
+TEST_CASE("random counts per chord class: every region even, chords simple, interfaces shared") {
+  const Assembly a = oriented(test::cube_assembly({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 1, 1}}, 2));
+  const surface::ChordClasses classes = surface::chord_classes(a);
+  // Chords joined across the interfaces: far fewer classes than the regions' chords together.
+  std::size_t region_chords = 0;
+  for (std::size_t r = 0; r < a.regions.size(); ++r) region_chords += compute_chords(region_surface(a, r).mesh).chords.size();
+  CHECK(classes.count < region_chords);
+  std::mt19937 rng(7);
+  for (int trial = 0; trial < 50; ++trial) {
+    std::vector<int> counts(classes.count);
+    for (int& k : counts) k = 1 + static_cast<int>(rng() % 4);
+    const surface::AssemblyRefinement r = surface::subdivide_classes(a, classes, counts);
+    std::size_t expected = 0;
+    for (std::size_t f = 0; f < a.mesh.num_faces(); ++f) {
+      const auto fv = a.mesh.face(f);
+      expected += static_cast<std::size_t>(counts[classes.of(fv[0], fv[1])] * counts[classes.of(fv[1], fv[2])]);
+    }
+    CHECK(r.assembly.mesh.num_faces() == expected);
+    for (std::size_t reg = 0; reg < a.regions.size(); ++reg) {
+      const RegionSurface s = region_surface(r.assembly, reg);
+      CHECK(s.mesh.num_faces() % 2 == 0);
+      CHECK(check_topology(s.mesh).euler == 2);
+      CHECK(compute_chords(s.mesh).self_intersecting() == 0);
+    }
+    // Both sides of an interface are the same faces: each interface face is in two regions' lists.
+    std::vector<int> uses(r.assembly.mesh.num_faces(), 0);
+    for (const AssemblyRegion& reg : r.assembly.regions) {
+      for (std::uint32_t f : reg.faces) ++uses[f];
+    }
+    for (std::size_t f = 0; f < uses.size(); ++f) CHECK(uses[f] == (r.assembly.face_side[f][1] >= 0 ? 2 : 1));
+  }
+}
+
+TEST_CASE("a size gives each chord class its own count") {
+  PolyMesh poly = test::cube_assembly({{0, 0, 0}, {1, 0, 0}}, 2);
+  for (Vec3& p : poly.points) p.x *= 3;  // edges along x three times as long
+  pipeline::Options options;
+  options.density.type = pipeline::DensityType::uniform;
+  options.density.size = 0.25;
+  const pipeline::AssemblyResult r = pipeline::mesh_assembly(oriented(poly), "t", options);
+  CHECK(r.steps.min_count == 2);
+  CHECK(r.steps.max_count == 6);
+  REQUIRE(r.mesh.has_value());
+  CHECK(r.quality->inverted == 0);
+  check_conforming(r.final, *r.mesh);
+  // Every final edge is 0.25 long.
+  for (std::size_t f = 0; f < r.final.mesh.num_faces(); ++f) {
+    const auto fv = r.final.mesh.face(f);
+    for (std::size_t i = 0; i < 4; ++i)
+      CHECK(norm(r.final.mesh.points[fv[i]] - r.final.mesh.points[fv[(i + 1) % 4]]) == doctest::Approx(0.25));
+  }
+}
+
 TEST_CASE("an assembly of cubes meshes into one conforming hex mesh") {
   pipeline::Options options;
   SUBCASE("two cubes, at the input density") {
@@ -169,7 +223,7 @@ TEST_CASE("an assembly of cubes meshes into one conforming hex mesh") {
         pipeline::mesh_assembly(oriented(test::cube_assembly({{0, 0, 0}, {1, 0, 0}}, 2)), "t", options);
     REQUIRE(r.mesh.has_value());
     CHECK(r.failed == 0);
-    CHECK(r.steps.refine_factor == 1);
+    CHECK(r.steps.max_count == 1);
     CHECK(r.mesh->hexes.size() == 16);
     CHECK(r.quality->inverted == 0);
     check_conforming(r.final, *r.mesh);
@@ -180,7 +234,8 @@ TEST_CASE("an assembly of cubes meshes into one conforming hex mesh") {
     const pipeline::AssemblyResult r =
         pipeline::mesh_assembly(oriented(test::cube_assembly({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, 2)), "t", options);
     REQUIRE(r.mesh.has_value());
-    CHECK(r.steps.refine_factor == 2);
+    CHECK(r.steps.min_count == 2);
+    CHECK(r.steps.max_count == 2);
     CHECK(r.steps.branching_edges == 2 * 16 - 4);
     CHECK(r.quality->inverted == 0);
     check_conforming(r.final, *r.mesh);

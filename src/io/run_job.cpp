@@ -300,7 +300,7 @@ RunResult run_job(const Job& job) {
           {"input",
            {{"faces", st.faces_in}, {"interface_faces", st.interface_faces_in}, {"branching_edges", st.branching_edges_in}}},
           {"polygons_split", st.polygons_split},
-          {"refine_factor", st.refine_factor},
+          {"refine", {{"chord_classes", st.chord_classes}, {"min_count", st.min_count}, {"max_count", st.max_count}}},
           {"quads", st.quads},
           {"interface_quads", st.interface_quads},
           {"branching_edges", st.branching_edges},

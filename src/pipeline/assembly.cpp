@@ -35,31 +35,60 @@ bool needs_polygon_split(const Assembly& a) {
   return false;
 }
 
-// Step 3's k: the median of edge length / target size over the assembly's edges, rounded, at
-// least 1. Throws InputError when k² × quads exceeds the quad limit (before any allocation).
-int refine_factor(const Assembly& a, const std::string& source, const Options& options) {
-  if (options.density.type == DensityType::keep || options.density.type == DensityType::input) return 1;
+// Step 3's segment count per chord class (surface/assembly_refine.h): of the floor and the
+// ceiling of the median of length / target over the class's edges (at least 1), the one with
+// the smaller Σ |log(s_e / n)| (that sum is convex in log n, its minimum at the median). Throws
+// InputError when the refined quads would exceed the quad limit (before any allocation).
+std::vector<int> refine_counts(const Assembly& a, const surface::ChordClasses& classes, const std::string& source,
+                               const Options& options) {
+  std::vector<int> counts(classes.count, 1);
+  if (options.density.type == DensityType::keep || options.density.type == DensityType::input) return counts;
   const RegionSurface first = region_surface(a, 0);
   const surface::DensityField field = density_field(options.density, first.mesh);
-  if (field.keep) return 1;
-  std::vector<double> ratio;
+  if (field.keep) return counts;
+  std::vector<std::vector<double>> wants(classes.count);
+  std::map<std::pair<std::uint32_t, std::uint32_t>, int> group_of;  // each edge once, in the group of its first face
   for (std::size_t f = 0; f < a.mesh.num_faces(); ++f) {
     const auto fv = a.mesh.face(f);
     for (std::size_t i = 0; i < fv.size(); ++i) {
-      const Vec3 p = a.mesh.points[fv[i]], q = a.mesh.points[fv[(i + 1) % fv.size()]];
-      ratio.push_back(norm(q - p) / field.size_at(0.5 * (p + q), a.mesh.face_group[f]));
+      const std::uint32_t u = fv[i], v = fv[(i + 1) % fv.size()];
+      group_of.emplace(std::make_pair(std::min(u, v), std::max(u, v)), a.mesh.face_group[f]);
     }
   }
-  std::nth_element(ratio.begin(), ratio.begin() + static_cast<std::ptrdiff_t>(ratio.size() / 2), ratio.end());
-  const double median = ratio[ratio.size() / 2];
-  const double quads = median * median * static_cast<double>(a.mesh.num_faces());
+  for (const auto& [e, group] : group_of) {
+    const Vec3 p = a.mesh.points[e.first], q = a.mesh.points[e.second];
+    wants[classes.of(e.first, e.second)].push_back(norm(q - p) / field.size_at(0.5 * (p + q), group));
+  }
+  double quads = 0;
+  for (std::uint32_t c = 0; c < classes.count; ++c) {
+    std::vector<double>& w = wants[c];
+    if (w.empty()) continue;
+    std::sort(w.begin(), w.end());
+    const double median = w[w.size() / 2];
+    if (!(median < 1e9)) {
+      counts[c] = -1;  // refused below
+      continue;
+    }
+    const auto cost = [&](double n) {
+      double sum = 0;
+      for (double x : w) sum += std::abs(std::log(x / n));
+      return sum;
+    };
+    const double lo = std::max(1.0, std::floor(median)), hi = std::max(1.0, std::ceil(median));
+    counts[c] = static_cast<int>(cost(hi) < cost(lo) ? hi : lo);
+  }
+  for (std::size_t f = 0; f < a.mesh.num_faces(); ++f) {
+    const auto fv = a.mesh.face(f);
+    const int ks = counts[classes.of(fv[0], fv[1])], kt = counts[classes.of(fv[1], fv[2])];
+    quads += ks < 0 || kt < 0 ? 1e300 : static_cast<double>(ks) * kt;
+  }
   if (!(quads <= options.limits.max_quads)) {
     throw InputError(source, 0,
-                     fmt::format("the density asks for about {:.3g} quads (each quad into {:.3g} × {:.3g}): more than the "
-                                 "limit of {:.3g} quads (job key limits.max_quads, flag --max-quads)",
-                                 quads, median, median, options.limits.max_quads));
+                     fmt::format("the density asks for about {:.3g} quads: more than the limit of {:.3g} quads (job key "
+                                 "limits.max_quads, flag --max-quads)",
+                                 quads, options.limits.max_quads));
   }
-  return std::max(1, static_cast<int>(std::lround(median)));
+  return counts;
 }
 
 }  // namespace
@@ -144,9 +173,15 @@ AssemblyResult mesh_assembly(const Assembly& input, const std::string& source, c
                            "Fig. 4) is not built yet");
     }
   }
-  // 3. The density, uniformly.
-  steps.refine_factor = refine_factor(a, source, options);
-  if (steps.refine_factor > 1) a = surface::subdivide_quads(a, steps.refine_factor).assembly;
+  // 3. The density, one count per chord class.
+  {
+    const surface::ChordClasses classes = surface::chord_classes(a);
+    const std::vector<int> counts = refine_counts(a, classes, source, options);
+    steps.chord_classes = classes.count;
+    steps.min_count = counts.empty() ? 1 : *std::min_element(counts.begin(), counts.end());
+    steps.max_count = counts.empty() ? 1 : *std::max_element(counts.begin(), counts.end());
+    if (steps.max_count > 1) a = surface::subdivide_classes(a, classes, counts).assembly;
+  }
   steps.quads = a.mesh.num_faces();
   steps.interface_quads = a.interface_faces();
   steps.branching_edges = branching_edges(a).size();

@@ -7,8 +7,9 @@
 //      split into quads at its edge midpoints (surface/assembly_refine.h);
 //   2. cancel: when a region has a self-intersecting chord, §3.1 across regions
 //      (surface/assembly_cancel.h);
-//   3. refine: a density other than keep subdivides every quad into k × k, k the rounded median
-//      of edge length / target size (uniform: the §3.3 b-matching is not built yet);
+//   3. refine: a density other than keep gives each chord class (chords joined across the
+//      regions) a segment count near the median of its edges' length / target, and every quad
+//      becomes the grid of its two classes' counts (not yet §3.3's b-matching);
 //   4. per region: run_component with stages.surface.modify false and the density kept;
 //   5. glue: the regions' points on their surfaces are the assembly's points; the glued mesh is
 //      checked (check_glued) before it is returned.
@@ -30,7 +31,8 @@ struct AssemblyStepsReport {
   bool polygons_split = false;                                      // step 1 ran
   std::size_t self_intersecting = 0;                                // chords over all regions before step 2
   std::size_t cancel_templates = 0;                                 // step 2's templates
-  int refine_factor = 1;                                            // step 3's k
+  std::size_t chord_classes = 0;                                    // step 3's classes (chords joined across the regions)
+  int min_count = 1, max_count = 1;                                 // step 3's segment counts per class
   std::size_t quads = 0, interface_quads = 0, branching_edges = 0;  // of the final assembly
 };
 
