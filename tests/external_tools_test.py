@@ -9,7 +9,10 @@ tests/data/io (io_test checks that our writers reproduce them byte for byte). he
 two named regions ("lower", "upper", two hexahedra each) and named boundary quads ("bottom");
 each tool must also see its regions: Gmsh one named physical volume per region, meshio the
 VTK/VTU cell data `region` and the MEDIT references. A tool that is not installed is skipped
-with a message; exit code 77 (ctest SKIP_RETURN_CODE) when none is.
+with a message; exit code 77 (ctest SKIP_RETURN_CODE) when none is. An assembly
+(tests/data/assembly/three_boxes.msh, three Gmsh boxes along a branching edge) is meshed by
+`hexcycle mesh` into .msh, .vtu and .mesh: Gmsh must see one named physical volume per region
+(box1, box2, box3) and positive Jacobians, meshio three region values in each file.
 Run with /usr/bin/python3: Debian's python3-gmsh and python3-meshio live there.
 """
 
@@ -44,6 +47,12 @@ def main():
     hexes += [(f, dict({"hexahedron": 4}, **({"quad": 16} if f.endswith((".msh", ".mesh")) else {}))) for f in regions.values()]
     region_of_hex = [1, 1, 2, 2]
     files = surfaces + hexes
+    # An assembly: one glued mesh with a region per Gmsh volume.
+    assembly = {}
+    for ext in ["msh", "vtu", "mesh"]:
+        assembly[ext] = os.path.join(work, f"three_boxes.hex.{ext}")
+        subprocess.run([binary, "-q", "mesh", os.path.join(source, "tests", "data", "assembly", "three_boxes.msh"), "-o",
+                        assembly[ext]], check=True)
 
     failures = []
     ran = 0
@@ -110,6 +119,20 @@ def main():
                 else:
                     print(f"ok   meshio  {os.path.basename(path)}: physical names {names}")
 
+        for ext, key in [("vtu", "region"), ("mesh", "medit:ref"), ("msh", "gmsh:physical")]:
+            path = assembly[ext]
+            try:
+                m = meshio.read(path)
+                data_of = m.cell_data.get(key)
+                got = sorted({int(v) for b, d in zip(m.cells, data_of or []) if b.type == "hexahedron" for v in d})
+            except BaseException as e:  # meshio exits on some errors
+                failures.append(f"meshio: {os.path.basename(path)}: {type(e).__name__}: {e}")
+                continue
+            if got != [1, 2, 3]:
+                failures.append(f"meshio: {os.path.basename(path)}: the hexahedra's {key!r} values are {got}, expected [1, 2, 3]")
+            else:
+                print(f"ok   meshio  {os.path.basename(path)}: {key} values {got}")
+
     try:
         import gmsh
     except ImportError:
@@ -160,6 +183,25 @@ def main():
                                 f"expected {want}")
             else:
                 print(f"ok   gmsh    {os.path.basename(path)}: physical groups {got}")
+            # The assembly: a named physical volume per region, all hexahedra in one of them, positive Jacobians.
+            path = assembly["msh"]
+            gmsh.open(path)
+            volumes = {}
+            for dim, tag in gmsh.model.getPhysicalGroups(3):
+                count = 0
+                for entity in gmsh.model.getEntitiesForPhysicalGroup(dim, tag):
+                    _, tags, _ = gmsh.model.mesh.getElements(dim, entity)
+                    count += sum(len(t) for t in tags)
+                volumes[gmsh.model.getPhysicalName(dim, tag)] = count
+            _, hex_tags, _ = gmsh.model.mesh.getElements(3)
+            total = sum(len(t) for t in hex_tags)
+            _, dets, _ = gmsh.model.mesh.getJacobians(5, [0.0, 0.0, 0.0])
+            if sorted(volumes) != ["box1", "box2", "box3"] or sum(volumes.values()) != total or min(dets, default=0) <= 0:
+                failures.append(f"gmsh: {os.path.basename(path)}: physical volumes {volumes} ({total} hexahedra), "
+                                f"smallest Jacobian {min(dets, default=0)}; expected box1, box2, box3 holding every hexahedron, "
+                                f"all positive")
+            else:
+                print(f"ok   gmsh    {os.path.basename(path)}: physical volumes {volumes}, all hexahedra positively oriented")
         finally:
             gmsh.finalize()
 
