@@ -332,3 +332,16 @@ TEST_CASE("run: a bad assembly is refused naming the file, and nothing is writte
   CHECK_THROWS_WITH_AS(io::run_job(job), doctest::Contains("does not close"), InputError);
   CHECK_FALSE(std::filesystem::exists(dir / "out"));
 }
+
+TEST_CASE("a region name with a quote or a line break stays one MSH physical name") {
+  const std::filesystem::path dir = fresh_dir("names");
+  hex::HexMesh m;
+  m.points = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}};
+  m.hexes = {{0, 1, 2, 3, 4, 5, 6, 7}};
+  m.hex_group = {1};
+  m.group_names = {{1, "st\"eel\nplate"}};
+  io::write_hex_mesh((dir / "q.msh").string(), m);
+  const hex::HexMesh back = io::read_hex_mesh((dir / "q.msh").string());
+  REQUIRE(back.group_names.size() == 1);
+  CHECK(back.group_names[0].second == "st'eel plate");
+}

@@ -45,7 +45,15 @@ void write_msh41(const std::string& path, const std::vector<Vec3>& points, const
     out << "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n";
     if (!names.empty()) {
       out << "$PhysicalNames\n" << names.size() << '\n';
-      for (const MshPhysicalName& n : names) out << n.dim << ' ' << n.tag << " \"" << n.name << "\"\n";
+      for (const MshPhysicalName& n : names) {
+        // A name is one quoted line: a quote or a line break in it (an OBJ group may hold one) would end it.
+        std::string name = n.name;
+        for (char& c : name) {
+          if (c == '"') c = '\'';
+          if (c == '\n' || c == '\r') c = ' ';
+        }
+        out << n.dim << ' ' << n.tag << " \"" << name << "\"\n";
+      }
       out << "$EndPhysicalNames\n";
     }
     std::size_t count[4] = {0, 0, 0, 0};
