@@ -1,6 +1,6 @@
 add_library(hexcycle_surface
   quadrangulate.cpp
-  cancel.cpp collapse.cpp regions.cpp
+  cancel.cpp assembly_cancel.cpp collapse.cpp regions.cpp
   density.cpp
   refine_model.cpp
   decompose.cpp
