@@ -14,6 +14,7 @@ function(hexcycle_test name)
 endfunction()
 
 hexcycle_test(core hexcycle_core)
+hexcycle_test(handles hexcycle_core)
 hexcycle_test(quality hexcycle_hex nlohmann_json::nlohmann_json)
 add_dependencies(quality_test hexcycle)
 hexcycle_test(smooth hexcycle_hex)

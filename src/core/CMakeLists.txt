@@ -6,6 +6,7 @@ add_library(hexcycle_core
   chords.cpp
   shapes.cpp
   assembly.cpp
+  handles.cpp
 )
 # core/version.h: the version of project(), written once there.
 configure_file(version.h.in ${PROJECT_BINARY_DIR}/generated/core/version.h @ONLY)

@@ -1,0 +1,151 @@
+#pragma once
+// Closed quad surfaces of solids with handles, generated in code, for the cutting-cycle tests:
+// tori of revolution (round and square cross-section), a tube around a trefoil knot, and
+// boundaries of voxel blocks with through holes (box with a hole, double torus, plates).
+#include <cmath>
+#include <functional>
+#include <numbers>
+#include <utility>
+#include <vector>
+
+#include "core/poly_mesh.h"
+#include "core/vec3.h"
+
+namespace hexcycle::test {
+
+// The surface of revolution of the closed profile polygon (ρ, z) around the z axis, n steps.
+// Vertex i·|profile| + j is profile point j at azimuth 2πi/n. Not oriented (orient_outward does).
+inline PolyMesh revolved(int n, const std::vector<std::pair<double, double>>& profile) {
+  PolyMesh p;
+  const int m = static_cast<int>(profile.size());
+  for (int i = 0; i < n; ++i) {
+    const double u = 2 * std::numbers::pi * i / n;
+    for (const auto& [rho, z] : profile) p.points.push_back({rho * std::cos(u), rho * std::sin(u), z});
+  }
+  auto id = [&](int i, int j) { return static_cast<std::uint32_t>(((i + n) % n) * m + (j + m) % m); };
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < m; ++j) p.add_face({id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)});
+  return p;
+}
+
+// Round torus: tube radius r around the circle of radius R in z = 0; n × m quads.
+inline PolyMesh round_torus(int n, int m, double R = 3, double r = 1) {
+  std::vector<std::pair<double, double>> profile;
+  for (int j = 0; j < m; ++j) {
+    const double v = 2 * std::numbers::pi * j / m;
+    profile.push_back({R + r * std::cos(v), r * std::sin(v)});
+  }
+  return revolved(n, profile);
+}
+
+// Thick torus with a square cross-section of half-side a around ρ = R, k segments per side.
+inline PolyMesh square_torus(int n, int k, double R = 3, double a = 1) {
+  std::vector<std::pair<double, double>> profile;
+  const double c[4][2] = {{R - a, -a}, {R + a, -a}, {R + a, a}, {R - a, a}};
+  for (int s = 0; s < 4; ++s)
+    for (int t = 0; t < k; ++t) {
+      const double f = static_cast<double>(t) / k;
+      profile.push_back({c[s][0] + f * (c[(s + 1) % 4][0] - c[s][0]), c[s][1] + f * (c[(s + 1) % 4][1] - c[s][1])});
+    }
+  return revolved(n, profile);
+}
+
+// The trefoil knot (sin t + 2 sin 2t, cos t − 2 cos 2t, −sin 3t); its tangent is never vertical.
+inline Vec3 trefoil(double t) { return {std::sin(t) + 2 * std::sin(2 * t), std::cos(t) - 2 * std::cos(2 * t), -std::sin(3 * t)}; }
+inline Vec3 trefoil_tangent(double t) {
+  return normalized(Vec3{std::cos(t) + 4 * std::cos(2 * t), -std::sin(t) + 4 * std::sin(2 * t), -3 * std::cos(3 * t)});
+}
+// The normal frame (N, B) of the tube at t: N = T × z normalised, B = T × N.
+inline std::pair<Vec3, Vec3> trefoil_frame(double t) {
+  const Vec3 T = trefoil_tangent(t);
+  const Vec3 N = normalized(cross(T, Vec3{0, 0, 1}));
+  return {N, cross(T, N)};
+}
+// A tube of radius r around the trefoil: n steps along, m around. Vertex i·m + j is at
+// t = 2πi/n, angle 2πj/m around the core. Not oriented.
+inline PolyMesh trefoil_tube(int n, int m, double r = 0.4) {
+  PolyMesh p;
+  for (int i = 0; i < n; ++i) {
+    const double t = 2 * std::numbers::pi * i / n;
+    const auto [N, B] = trefoil_frame(t);
+    for (int j = 0; j < m; ++j) {
+      const double v = 2 * std::numbers::pi * j / m;
+      p.points.push_back(trefoil(t) + r * (std::cos(v) * N + std::sin(v) * B));
+    }
+  }
+  auto id = [&](int i, int j) { return static_cast<std::uint32_t>(((i + n) % n) * m + (j + m) % m); };
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < m; ++j) p.add_face({id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)});
+  return p;
+}
+
+// The boundary quads of the union of unit-size voxels (i, j, k) in [0,nx)×[0,ny)×[0,nz) with
+// solid(i, j, k), each block voxel split s×s×s (so edges have length 1/s). Outward oriented;
+// vertices numbered by first use. Precondition: the union's boundary is a manifold.
+inline PolyMesh voxel_surface(int nx, int ny, int nz, const std::function<bool(int, int, int)>& solid, int s = 1) {
+  const int NX = nx * s, NY = ny * s, NZ = nz * s;
+  auto in = [&](int i, int j, int k) {
+    return i >= 0 && j >= 0 && k >= 0 && i < NX && j < NY && k < NZ && solid(i / s, j / s, k / s);
+  };
+  std::vector<std::uint32_t> ids(static_cast<std::size_t>(NX + 1) * (NY + 1) * (NZ + 1), UINT32_MAX);
+  PolyMesh p;
+  auto vid = [&](int i, int j, int k) {
+    std::uint32_t& x = ids[(static_cast<std::size_t>(k) * (NY + 1) + j) * (NX + 1) + i];
+    if (x == UINT32_MAX) {
+      x = static_cast<std::uint32_t>(p.points.size());
+      p.points.push_back({static_cast<double>(i) / s, static_cast<double>(j) / s, static_cast<double>(k) / s});
+    }
+    return x;
+  };
+  for (int k = 0; k < NZ; ++k)
+    for (int j = 0; j < NY; ++j)
+      for (int i = 0; i < NX; ++i) {
+        if (!in(i, j, k)) continue;
+        if (!in(i - 1, j, k)) p.add_face({vid(i, j, k), vid(i, j, k + 1), vid(i, j + 1, k + 1), vid(i, j + 1, k)});
+        if (!in(i + 1, j, k))
+          p.add_face({vid(i + 1, j, k), vid(i + 1, j + 1, k), vid(i + 1, j + 1, k + 1), vid(i + 1, j, k + 1)});
+        if (!in(i, j - 1, k)) p.add_face({vid(i, j, k), vid(i + 1, j, k), vid(i + 1, j, k + 1), vid(i, j, k + 1)});
+        if (!in(i, j + 1, k))
+          p.add_face({vid(i, j + 1, k), vid(i, j + 1, k + 1), vid(i + 1, j + 1, k + 1), vid(i + 1, j + 1, k)});
+        if (!in(i, j, k - 1)) p.add_face({vid(i, j, k), vid(i, j + 1, k), vid(i + 1, j + 1, k), vid(i + 1, j, k)});
+        if (!in(i, j, k + 1))
+          p.add_face({vid(i, j, k + 1), vid(i + 1, j, k + 1), vid(i + 1, j + 1, k + 1), vid(i, j + 1, k + 1)});
+      }
+  return p;
+}
+
+// A block of nx × ny × nz unit voxels with vertical through holes at the given (i, j) columns.
+struct HoledBlock {
+  int nx, ny, nz;
+  std::vector<std::pair<int, int>> holes;
+  PolyMesh surface(int s = 1) const {
+    return voxel_surface(
+        nx, ny, nz,
+        [this](int i, int j, int) {
+          for (const auto& [hi, hj] : holes)
+            if (i == hi && j == hj) return false;
+          return true;
+        },
+        s);
+  }
+  // A closed polygon outside the solid threading hole h once: down the hole's axis, out past
+  // the side y = ny, back up (a basis of H1 of the outside, one per hole).
+  std::vector<Vec3> threading_loop(std::size_t h) const {
+    const double cx = holes[h].first + 0.5, cy = holes[h].second + 0.5;
+    return {{cx, cy, nz + 1.0}, {cx, cy, -1.0}, {cx, ny + 1.0, -1.0}, {cx, ny + 1.0, nz + 1.0}};
+  }
+  // A closed polygon inside the solid around hole h at mid height, a quarter voxel from the
+  // hole's walls (a basis of H1 of the solid, one per hole).
+  std::vector<Vec3> ring(std::size_t h) const {
+    const double x0 = holes[h].first - 0.25, x1 = holes[h].first + 1.25;
+    const double y0 = holes[h].second - 0.25, y1 = holes[h].second + 1.25, z = nz / 2.0 + 0.1;
+    return {{x0, y0, z}, {x1, y0, z}, {x1, y1, z}, {x0, y1, z}};
+  }
+};
+
+// A box with one through hole (genus 1), a double torus (genus 2), a plate with three holes (genus 3).
+inline HoledBlock box_with_hole() { return {3, 3, 2, {{1, 1}}}; }
+inline HoledBlock double_torus_block() { return {5, 3, 1, {{1, 1}, {3, 1}}}; }
+inline HoledBlock plate_with_three_holes() { return {7, 3, 1, {{1, 1}, {3, 1}, {5, 1}}}; }
+
+}  // namespace hexcycle::test
