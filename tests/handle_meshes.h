@@ -148,4 +148,27 @@ inline HoledBlock box_with_hole() { return {3, 3, 2, {{1, 1}}}; }
 inline HoledBlock double_torus_block() { return {5, 3, 1, {{1, 1}, {3, 1}}}; }
 inline HoledBlock plate_with_three_holes() { return {7, 3, 1, {{1, 1}, {3, 1}, {5, 1}}}; }
 
+// A hollow pipe tee (genus 2): square pipes of one-voxel channels and walls, a horizontal one
+// along x over [0, 9) and a branch up from x ∈ [3, 6) to z = 7; the channels meet at (4, 1, 1).
+inline PolyMesh pipe_tee(int s = 1) {
+  return voxel_surface(
+      9, 3, 7,
+      [](int i, int j, int k) {
+        const bool outer = k < 3 || (i >= 3 && i < 6);
+        const bool channel = (j == 1 && k == 1) || (i == 4 && j == 1 && k >= 1);
+        return outer && !channel;
+      },
+      s);
+}
+// Closed polygons outside the tee through its channels: left end to right end, left end to top.
+inline std::vector<std::vector<Vec3>> pipe_tee_threading() {
+  return {{{-1, 1.5, 1.5}, {10, 1.5, 1.5}, {10, 1.5, -2}, {-1, 1.5, -2}},
+          {{-1, 1.5, 1.5}, {4.5, 1.5, 1.5}, {4.5, 1.5, 8}, {-1, 1.5, 8}}};
+}
+// Closed polygons inside the tee's walls around its left and right arms (a basis of H1(tee)).
+inline std::vector<std::vector<Vec3>> pipe_tee_rings() {
+  auto around = [](double x) { return std::vector<Vec3>{{x, 0.5, 0.5}, {x, 2.5, 0.5}, {x, 2.5, 2.5}, {x, 0.5, 2.5}}; };
+  return {around(1.5), around(7.5)};
+}
+
 }  // namespace hexcycle::test

@@ -395,6 +395,23 @@ TEST_CASE("double torus: the second cycle avoids the first even where a cheaper 
   CHECK(cycles[1].cost > 0.4 + 1e-9);
 }
 
+TEST_CASE("pipe tee (hollow, genus 2): meridians unlinked with the channel loops, dual to the arm rings") {
+  for (const int s : {1, 2}) {
+    const SurfaceMesh m = build(test::pipe_tee(s));
+    REQUIRE(genus(m) == 2);
+    const auto cycles = cutting_cycles(m);
+    check_cut_system(m, cycles);
+    const auto threading = test::pipe_tee_threading();
+    const auto rings = test::pipe_tee_rings();
+    std::vector<std::vector<long>> dual(2, std::vector<long>(2));
+    for (std::size_t c = 0; c < 2; ++c) {
+      for (const auto& t : threading) CHECK(linking_number(push_off(m, cycles[c].vertices, -0.1), t) == 0);
+      for (std::size_t k = 0; k < 2; ++k) dual[c][k] = linking_number(push_off(m, cycles[c].vertices, 0.1), rings[k]);
+    }
+    CHECK(std::abs(det(dual)) == 1);
+  }
+}
+
 TEST_CASE("cutting cycles: edge costs steer the choice; bad costs and budgets are refused") {
   const int n = 24, mm = 8;
   const SurfaceMesh m = build(test::round_torus(n, mm));
@@ -422,6 +439,7 @@ TEST_CASE("cutting cycles: edge costs steer the choice; bad costs and budgets ar
 TEST_CASE("cutting cycles: genus 0 gives none; results are deterministic") {
   CHECK(cutting_cycles(build(box_surface(2, 3, 2))).empty());
   CHECK(cutting_cycles(build(cubed_sphere(3))).empty());
+  CHECK_THROWS_AS(cutting_cycles(build(cubed_sphere(3)), std::vector<double>(3, 1.0)), std::invalid_argument);
   const SurfaceMesh m = build(test::plate_with_three_holes().surface(2));
   const auto a = cutting_cycles(m);
   const auto b = cutting_cycles(build(test::plate_with_three_holes().surface(2)));
@@ -429,5 +447,52 @@ TEST_CASE("cutting cycles: genus 0 gives none; results are deterministic") {
   for (std::size_t i = 0; i < a.size(); ++i) {
     CHECK(a[i].halfedges == b[i].halfedges);
     CHECK(a[i].cost == b[i].cost);
+  }
+}
+
+TEST_CASE("cutting cycles: figures on larger shapes") {
+  struct Case {
+    std::string name;
+    PolyMesh p;
+    double shortest;  // the shortest meridian: a ring around the tube, a bar's cross-section
+  };
+  const std::vector<Case> cases{
+      {"round torus 128x64", test::round_torus(128, 64), 64 * 2 * std::sin(std::numbers::pi / 64)},
+      {"trefoil tube 384x24", test::trefoil_tube(384, 24, 0.4), 24 * 0.8 * std::sin(std::numbers::pi / 24)},
+      {"box with a hole s=12", test::box_with_hole().surface(12), 6},
+      {"double torus s=10", test::double_torus_block().surface(10), 4},
+      {"plate with three holes s=8", test::plate_with_three_holes().surface(8), 4}};
+  for (const Case& c : cases) {
+    const SurfaceMesh m = build(c.p);
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto cycles = cutting_cycles(m);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    check_cut_system(m, cycles);
+    std::string lengths;
+    for (const auto& cy : cycles) CHECK(cy.cost == doctest::Approx(c.shortest));
+    for (const auto& cy : cycles)
+      lengths += " " + std::to_string(cy.cost) + " (" + std::to_string(cy.halfedges.size()) + " edges)";
+    MESSAGE(c.name << ": " << m.num_vertices() << " vertices, genus " << genus(m) << ", " << seconds << " s, cycles" << lengths);
+  }
+}
+
+TEST_CASE("coarse, thin and fat tori: the meridian ring, robust pushes") {
+  struct Case {
+    PolyMesh p;
+    double meridian;  // the length of a ring around the tube
+  };
+  auto ring = [](int m, double r) { return m * 2 * r * std::sin(std::numbers::pi / m); };
+  const std::vector<Case> cases{{test::round_torus(3, 3), ring(3, 1)},
+                                {test::round_torus(4, 3), ring(3, 1)},
+                                {test::square_torus(4, 1), 8},
+                                {test::trefoil_tube(48, 4, 0.4), ring(4, 0.4)},
+                                {test::round_torus(64, 6, 3, 0.05), ring(6, 0.05)},
+                                {test::round_torus(6, 64, 1.02, 1), ring(64, 1)}};
+  for (const Case& c : cases) {
+    const SurfaceMesh m = build(c.p);
+    CAPTURE(m.num_vertices());
+    const auto cycles = cutting_cycles(m);
+    check_cut_system(m, cycles);
+    CHECK(cycles[0].cost == doctest::Approx(c.meridian));
   }
 }

@@ -365,8 +365,6 @@ struct Search {
 std::vector<CuttingCycle> cutting_cycles(const SurfaceMesh& m, std::span<const double> edge_cost, const CuttingOptions& options) {
   if (options.max_roots == 0) throw std::invalid_argument("cutting_cycles: max_roots must be at least 1");
   if (!is_connected(m)) throw std::invalid_argument("cutting_cycles: the surface is not connected");
-  const long g = genus(m);
-  if (g <= 0) return {};
   std::vector<double> cost;
   if (edge_cost.empty()) {
     for (const EdgeId e : m.edges()) {
@@ -383,6 +381,8 @@ std::vector<CuttingCycle> cutting_cycles(const SurfaceMesh& m, std::span<const d
                                     " (costs must be finite and >= 0)");
     cost.assign(edge_cost.begin(), edge_cost.end());
   }
+  const long g = genus(m);
+  if (g <= 0) return {};
   const SolidHomology sh = solid_homology(m, options.push);
   const std::size_t r = sh.basis.rank, ne = m.num_edges(), nv = m.num_vertices();
   std::vector<std::int64_t> psi(ne * r, 0);

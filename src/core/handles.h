@@ -67,7 +67,8 @@ HomologyBasis homology_basis(const SurfaceMesh& m);
 // Linking number of two disjoint closed polygons (each point once, the last joined to the
 // first): the Gauss integral summed exactly over segment pairs as signed solid angles
 // (Klenin–Langowski), rounded. Throws std::domain_error if the sum is farther than 0.1 from an
-// integer (the polygons touch or nearly touch). O(|a| · |b|).
+// integer, which means the polygons meet or nearly meet (polygons that meet may also happen
+// to sum to an integer: disjointness is the caller's precondition). O(|a| · |b|).
 long linking_number(std::span<const Vec3> a, std::span<const Vec3> b);
 
 // The points of a vertex cycle pushed along the area-weighted vertex normals by `side` times
