@@ -14,12 +14,15 @@
 // is not an embedded surface at the push distance).
 // Why that gives discs: g disjoint simple cycles whose classes are independent mod 2 cut S
 // into a connected surface (a disconnected piece would make a subset of them sum to zero),
-// which has χ = 2 − 2g and 2g boundary loops, hence is a sphere with 2g holes. For g = 1 a
-// simple cycle that is zero in H1(M) = π1(M) = Z bounds a disc (Dehn's lemma), also for a
-// knotted solid torus. For g ≥ 2 the homological test is necessary, not sufficient (π1(M) is
-// free, not abelian): a cycle homologous to a meridian but winding around two handles in a
-// commutator pattern passes it. Short cycles (the ones chosen below) are plain meridians in
-// practice; the disc step (issue 27, step 2) must confirm each disc geometrically.
+// which has χ = 2 − 2g and 2g boundary loops, hence is a sphere with 2g holes. If M is a solid
+// torus (knotted or not), a simple cycle that is zero in H1(M) = π1(M) = Z bounds a disc
+// (Dehn's lemma). For a handlebody of genus g ≥ 2 the test is necessary, not sufficient (π1(M)
+// is free, not abelian): a cycle homologous to a meridian but winding around two handles in a
+// commutator pattern passes it; short cycles (the ones chosen below) are plain meridians in
+// practice. If M is no handlebody (a block with a knotted tunnel: its boundary torus bounds the
+// knot's exterior, which has no cutting disc at all) the cycle returned is the knot's longitude,
+// which bounds a Seifert surface, not a disc. So the disc step (issue 27, step 2) must confirm
+// each disc geometrically and fail the component otherwise.
 //
 // Candidates (after Erickson–Whittlesey's greedy homology basis): round k = 1..g works on the
 // graph without the vertices of the cycles already chosen (so the result is vertex-disjoint).
