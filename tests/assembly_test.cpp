@@ -16,6 +16,7 @@
 #include "core/topology.h"
 #include "io/hex_io.h"
 #include "io/job.h"
+#include "io/model.h"
 #include "io/run_job.h"
 #include "io/surface_io.h"
 #include "pipeline/assembly.h"
@@ -344,4 +345,28 @@ TEST_CASE("a region name with a quote or a line break stays one MSH physical nam
   const hex::HexMesh back = io::read_hex_mesh((dir / "q.msh").string());
   REQUIRE(back.group_names.size() == 1);
   CHECK(back.group_names[0].second == "st'eel plate");
+}
+
+TEST_CASE("Gmsh assemblies with self-intersecting chords: §3.1 across the regions leaves every region simple") {
+  pipeline::Options options;
+  options.hex.enabled = false;  // the surface steps only (the hex stage of a cancelled surface is slow)
+  for (const std::string name : {"cylinder_box", "step_boxes"}) {
+    CAPTURE(name);
+    const std::string path = std::string(HEXCYCLE_SOURCE_DIR) + "/tests/data/assembly/" + name + ".msh";
+    const io::LoadedModel model = io::load_model_file(name, path, {});
+    REQUIRE(model.assembly.has_value());
+    const pipeline::AssemblyResult r = pipeline::mesh_assembly(*model.assembly, path, options);
+    CHECK(r.steps.self_intersecting > 0);
+    CHECK(r.steps.cancel_templates > 0);
+    CHECK(r.failed == 0);
+    REQUIRE(r.regions.size() == model.assembly->regions.size());
+    for (std::size_t k = 0; k < r.regions.size(); ++k) {
+      CHECK(r.regions[k].status == pipeline::ComponentStatus::surface_ok);
+      CHECK(compute_chords(region_surface(r.final, k).mesh).self_intersecting() == 0);
+    }
+    // Each interface face split in four, or in twelve where it got the template.
+    const std::size_t before = model.assembly->interface_faces(), after = r.final.interface_faces();
+    CHECK(after >= 4 * before);
+    CHECK((after - 4 * before) % 8 == 0);
+  }
 }

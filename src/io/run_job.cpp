@@ -305,6 +305,17 @@ RunResult run_job(const Job& job) {
           {"interface_quads", st.interface_quads},
           {"branching_edges", st.branching_edges},
           {"failed", ar.failed}};
+      if (st.self_intersecting > 0) {
+        ad.json["cancel"] = {{"self_intersecting", st.self_intersecting},
+                             {"templates", st.cancel_templates},
+                             {"closure_templates", st.cancel_templates - st.cancel_templates_initial},
+                             {"rounds", st.cancel_rounds}};
+      }
+      if (ar.failure) {
+        // A step of the whole assembly failed: no region was meshed.
+        ad.json["failure"] = {{"stage", to_string(ar.failure->stage)}, {"reason", ar.failure->why}};
+        result.failed += ar.regions.empty() ? model.components.size() : 0;
+      }
       if (ar.mesh) ad.json["hexes"] = ar.mesh->hexes.size();
       if (ar.quality) ad.json["quality"] = quality_json(*ar.quality);
       result.quads += st.quads;

@@ -9,6 +9,8 @@
 
 #include "core/chords.h"
 #include "core/errors.h"
+#include "core/topology.h"
+#include "surface/assembly_cancel.h"
 #include "surface/assembly_refine.h"
 
 namespace hexcycle::pipeline {
@@ -150,6 +152,15 @@ AssemblyResult mesh_assembly(const Assembly& input, const std::string& source, c
   steps.faces_in = input.mesh.num_faces();
   steps.interface_faces_in = input.interface_faces();
   steps.branching_edges_in = branching_edges(input).size();
+  // What no step repairs: a region that is no ball.
+  for (std::size_t r = 0; r < input.regions.size(); ++r) {
+    const TopologyReport topo = check_topology(region_surface(input, r).mesh);
+    if (topo.genus != 0) {
+      throw InputError(source, 0,
+                       "region '" + input.regions[r].name + "' has genus " + std::to_string(topo.genus) +
+                           "; only balls (genus 0) are supported");
+    }
+  }
   Assembly a = input;
   // 1. All quads, every region even.
   if (needs_polygon_split(a)) {
@@ -161,16 +172,34 @@ AssemblyResult mesh_assembly(const Assembly& input, const std::string& source, c
     a = surface::split_polygons(a).assembly;
     steps.polygons_split = true;
   }
-  // 2. Self-intersecting chords, over all regions.
+  // 2. Self-intersecting chords, over all regions: §3.1 across the regions.
   for (std::size_t r = 0; r < a.regions.size(); ++r) {
-    const RegionSurface s = region_surface(a, r);
-    const std::size_t n = compute_chords(s.mesh).self_intersecting();
-    steps.self_intersecting += n;
-    if (n > 0) {
+    steps.self_intersecting += compute_chords(region_surface(a, r).mesh).self_intersecting();
+  }
+  if (steps.self_intersecting > 0) {
+    if (!options.surface.modify) {
       throw InputError(source, 0,
-                       "region '" + a.regions[r].name + "' has " + std::to_string(n) +
-                           " self-intersecting chords; cancelling them across the regions of an assembly (§3.1 with "
-                           "Fig. 4) is not built yet");
+                       "the assembly's regions have " + std::to_string(steps.self_intersecting) +
+                           " self-intersecting chords; they can only be removed by changing the surface "
+                           "(stages.surface.modify is false)");
+    }
+    try {
+      surface::AssemblyCancelResult c = surface::cancel_assembly(a);
+      steps.cancel_templates = c.stats.templates;
+      steps.cancel_templates_initial = c.stats.templates_initial;
+      steps.cancel_rounds = c.stats.rounds;
+      a = std::move(c.assembly);
+      spdlog::info(
+          "{}: §3.1 across the regions: {} self-intersecting chords, {} templates ({} for the closure, {} "
+          "rounds), {} quads",
+          source, steps.self_intersecting, c.stats.templates, c.stats.templates - c.stats.templates_initial, c.stats.rounds,
+          a.mesh.num_faces());
+    } catch (const MeshingError& e) {
+      out.failure = Failure::of(e);
+      out.failed = a.regions.size();
+      spdlog::error("{}", e.what());
+      out.final = std::move(a);
+      return out;
     }
   }
   // 3. The density, one count per chord class.

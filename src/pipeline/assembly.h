@@ -5,8 +5,9 @@
 // are glued into one conforming mesh. The steps, in order:
 //   1. polygons: when a face is no quad or a region has an odd number of quads, every face is
 //      split into quads at its edge midpoints (surface/assembly_refine.h);
-//   2. cancel: when a region has a self-intersecting chord, §3.1 across regions
-//      (surface/assembly_cancel.h);
+//   2. cancel: when a region has a self-intersecting chord, §3.1 across the regions
+//      (surface/assembly_cancel.h: every face split in four, the template where a chord of some
+//      region crosses itself, closed over the regions it joins chords of);
 //   3. refine: a density other than keep gives each chord class (chords joined across the
 //      regions) a segment count near the median of its edges' length / target, and every quad
 //      becomes the grid of its two classes' counts (not yet §3.3's b-matching);
@@ -31,6 +32,8 @@ struct AssemblyStepsReport {
   bool polygons_split = false;                                      // step 1 ran
   std::size_t self_intersecting = 0;                                // chords over all regions before step 2
   std::size_t cancel_templates = 0;                                 // step 2's templates
+  std::size_t cancel_templates_initial = 0;                         // of those, at self-crossings of the input
+  std::size_t cancel_rounds = 0;                                    // the closure's rounds that added templates
   std::size_t chord_classes = 0;                                    // step 3's classes (chords joined across the regions)
   int min_count = 1, max_count = 1;                                 // step 3's segment counts per class
   std::size_t quads = 0, interface_quads = 0, branching_edges = 0;  // of the final assembly
@@ -42,7 +45,8 @@ struct AssemblyResult {
   std::vector<ComponentResult> regions;        // per region, in Assembly::regions order
   std::optional<hex::HexMesh> mesh;            // the glued mesh, when every region meshed
   std::optional<hex::QualitySummary> quality;  // of the glued mesh
-  std::size_t failed = 0;                      // regions that failed
+  std::size_t failed = 0;                      // regions that failed (all of them when a step failed)
+  std::optional<Failure> failure;              // a step of the whole assembly that failed (§3.1's closure)
 };
 
 // Runs the steps above on `a` (oriented: orient_assembly) read from `source`. Throws
