@@ -1,6 +1,9 @@
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <random>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -9,6 +12,7 @@
 #include "core/topology.h"
 #include "surface/collapse.h"
 #include "surface/project.h"
+#include "surface/quad_soup.h"
 #include "test_meshes.h"
 
 using namespace hexcycle;
@@ -82,7 +86,8 @@ double min_corner_sine(const SurfaceMesh& m) {
 }
 
 // Everything the collapse promises, checked independently of its own checks.
-void check_collapse(const SurfaceMesh& in, const surface::CollapseResult& r, const std::string& name) {
+void check_collapse(const SurfaceMesh& in, const surface::CollapseResult& r, const std::string& name,
+                    double corner_slack = 0.05) {
   INFO(name);
   const SurfaceMesh& out = r.mesh;
   REQUIRE(out.is_quad_mesh());
@@ -133,8 +138,136 @@ void check_collapse(const SurfaceMesh& in, const surface::CollapseResult& r, con
   }
   CHECK(kept == features);
   // Corners: none worse than the input's worst or the bound (about each quad's own normal here,
-  // so a little below the bound is allowed on curved parts).
-  CHECK(min_corner_sine(out) >= std::min(min_corner_sine(in), 0.1) - 0.05);
+  // so a little below the bound is allowed on curved parts); the collapse's own measure, about
+  // the input's normal, keeps the bound exactly.
+  CHECK(min_corner_sine(out) >= std::min(min_corner_sine(in), 0.1) - corner_slack);
+  if (r.stats.collapses > 0) CHECK(r.stats.min_corner_sine >= std::min(min_corner_sine(in), 0.1) - 0.05);
+}
+
+// input_vertex and input_face against the mesh: one output vertex per kept input vertex (one
+// fewer per collapse), the moved count is the count of positions that differ from their input
+// vertex's, and every output face is its input face with merged-away corners replaced.
+void check_maps(const SurfaceMesh& in, const surface::CollapseResult& r, const std::string& name) {
+  INFO(name);
+  const SurfaceMesh& out = r.mesh;
+  REQUIRE(r.input_vertex.size() == out.num_vertices());
+  REQUIRE(r.input_face.size() == out.num_faces());
+  CHECK(out.num_vertices() == in.num_vertices() - r.stats.collapses);
+  std::vector<char> kept(in.num_vertices(), 0);
+  std::size_t moved = 0;
+  for (VertexId v : out.vertices()) {
+    const VertexId iv = r.input_vertex[v.idx()];
+    REQUIRE(iv.idx() < in.num_vertices());
+    CHECK(!kept[iv.idx()]);
+    kept[iv.idx()] = 1;
+    moved += out.position(v) != in.position(iv) ? 1 : 0;
+  }
+  CHECK(moved == r.stats.moved);
+  for (FaceId f : out.faces()) {
+    const FaceId g = r.input_face[f.idx()];
+    REQUIRE(g.idx() < in.num_faces());
+    if (f.idx() > 0) CHECK(r.input_face[f.idx() - 1].idx() < g.idx());
+    CHECK(out.group(f) == in.group(g));
+    const std::vector<VertexId> o = out.face_vertices(f), i = in.face_vertices(g);
+    bool fits = false;  // some rotation where each corner is the input's, or replaces a merged-away one
+    for (std::size_t rot = 0; rot < 4 && !fits; ++rot) {
+      fits = true;
+      for (std::size_t k = 0; k < 4; ++k) {
+        const VertexId a = r.input_vertex[o[(k + rot) % 4].idx()], b = i[k];
+        fits = fits && (a == b || !kept[b.idx()]);
+      }
+    }
+    CHECK(fits);
+  }
+}
+
+// Breaches of the frozen promise: a frozen vertex missing or moved, a collapsed input face with a
+// frozen corner, a face of frozen vertices whose cycle changed.
+std::size_t frozen_breaches(const SurfaceMesh& in, const std::vector<char>& frozen, const surface::CollapseResult& r) {
+  std::size_t n = 0;
+  std::vector<std::uint32_t> out_of(in.num_vertices(), UINT32_MAX);
+  for (VertexId v : r.mesh.vertices()) out_of[r.input_vertex[v.idx()].idx()] = v.idx();
+  for (VertexId v : in.vertices()) {
+    if (!frozen[v.idx()]) continue;
+    const std::uint32_t o = out_of[v.idx()];
+    n += o == UINT32_MAX || !(r.mesh.position(VertexId(o)) == in.position(v)) ? 1 : 0;
+  }
+  std::vector<std::uint32_t> out_face(in.num_faces(), UINT32_MAX);
+  for (FaceId f : r.mesh.faces()) out_face[r.input_face[f.idx()].idx()] = f.idx();
+  for (FaceId g : in.faces()) {
+    const std::vector<VertexId> i = in.face_vertices(g);
+    const auto nf = std::count_if(i.begin(), i.end(), [&](VertexId v) { return frozen[v.idx()] != 0; });
+    if (out_face[g.idx()] == UINT32_MAX) {
+      n += nf > 0 ? 1 : 0;
+    } else if (nf == 4) {
+      std::vector<VertexId> o;
+      for (VertexId v : r.mesh.face_vertices(FaceId(out_face[g.idx()]))) o.push_back(r.input_vertex[v.idx()]);
+      bool same = false;
+      for (std::size_t rot = 0; rot < 4; ++rot) {
+        same = same || o == i;
+        std::rotate(o.begin(), o.begin() + 1, o.end());
+      }
+      n += same ? 0 : 1;
+    }
+  }
+  return n;
+}
+
+// Self-crossing quads of m with a frozen corner (frozen per input vertex, map per vertex of m).
+std::size_t frozen_crossings(const SurfaceMesh& m, const std::vector<VertexId>& map, const std::vector<char>& frozen) {
+  std::size_t n = 0;
+  for (const Chord& c : compute_chords(m).chords) {
+    for (FaceId q : c.self_crossing_quads) {
+      const std::vector<VertexId> vs = m.face_vertices(q);
+      n += std::any_of(vs.begin(), vs.end(), [&](VertexId v) { return frozen[map[v.idx()].idx()] != 0; }) ? 1 : 0;
+    }
+  }
+  return n;
+}
+
+// All corners of the faces whose centre lies beyond `t` of the way along x (an interface patch).
+std::vector<char> freeze_slab(const SurfaceMesh& m, double t) {
+  double lo = 1e300, hi = -1e300;
+  for (VertexId v : m.vertices()) lo = std::min(lo, m.position(v).x), hi = std::max(hi, m.position(v).x);
+  std::vector<char> frozen(m.num_vertices(), 0);
+  for (FaceId f : m.faces()) {
+    const std::vector<VertexId> vs = m.face_vertices(f);
+    Vec3 c;
+    for (VertexId v : vs) c += m.position(v);
+    if (c.x / 4 < lo + t * (hi - lo)) continue;
+    for (VertexId v : vs) frozen[v.idx()] = 1;
+  }
+  return frozen;
+}
+
+std::vector<char> freeze_random(const SurfaceMesh& m, unsigned seed, unsigned percent) {
+  std::mt19937 rng(seed);
+  std::vector<char> frozen(m.num_vertices(), 0);
+  for (char& f : frozen) f = rng() % 100 < percent ? 1 : 0;
+  return frozen;
+}
+
+// One frozen run, checked: the collapse's promises (corners about their own normal within
+// `corner_slack` of the input's or the bound), the maps, the frozen promise, the remaining
+// self-crossings at frozen corners counted, determinism. Adds the frozen-corner self-crossings
+// left to *skipped; returns the breaches of a run without the frozen set (to show it mattered).
+std::size_t check_frozen_run(const SurfaceMesh& in, const std::vector<char>& frozen, const std::string& name, double corner_slack,
+                             std::size_t* skipped) {
+  INFO(name);
+  surface::CollapseOptions o;
+  o.frozen = frozen;
+  const surface::CollapseResult r = surface::collapse_self_crossings(in, o);
+  check_collapse(in, r, name, corner_slack);
+  check_maps(in, r, name);
+  CHECK(frozen_breaches(in, frozen, r) == 0);
+  CHECK(r.stats.frozen_skipped == frozen_crossings(r.mesh, r.input_vertex, frozen));
+  CHECK(r.stats.frozen_skipped <= r.stats.self_crossings_after);
+  *skipped += r.stats.frozen_skipped;
+  const surface::CollapseResult again = surface::collapse_self_crossings(in, o);
+  CHECK(again.mesh.to_poly().points == r.mesh.to_poly().points);
+  CHECK(again.mesh.to_poly().face_verts == r.mesh.to_poly().face_verts);
+  const surface::CollapseResult free = surface::collapse_self_crossings(in);
+  return frozen_breaches(in, frozen, free);
 }
 
 }  // namespace
@@ -183,4 +316,93 @@ TEST_CASE("diagonal collapses: a surface with simple chords is returned as it is
   tri.add_face({1, 2, 3});
   tri.add_face({2, 0, 3});
   CHECK_THROWS_AS(surface::collapse_self_crossings(SurfaceMesh::from_poly(tri)), MeshingError);
+}
+
+TEST_CASE("diagonal collapses with frozen vertices: none moves or goes, no quad at one collapsed, faces of them kept") {
+  std::size_t breaches_unfrozen = 0, skipped = 0, runs = 0;
+  for (const char* part : {"ball", "boss", "notch", "lblock", "chamfer"}) {
+    const SurfaceMesh in =
+        test::build(test::read_test_obj(std::string(HEXCYCLE_SOURCE_DIR) + "/tests/data/surface/" + part + "_quad.obj"));
+    for (double t : {0.5, 0.8}) {
+      const std::vector<char> frozen = freeze_slab(in, t);
+      breaches_unfrozen += check_frozen_run(in, frozen, std::string(part) + " slab " + std::to_string(t), 0.05, &skipped);
+      ++runs;
+    }
+    for (unsigned seed = 1; seed <= 2; ++seed) {
+      const std::vector<char> frozen = freeze_random(in, seed, 10);
+      breaches_unfrozen += check_frozen_run(in, frozen, std::string(part) + " random " + std::to_string(seed), 0.05, &skipped);
+      ++runs;
+    }
+  }
+  for (unsigned seed = 1; seed <= 12; ++seed) {
+    const SurfaceMesh in = test::build(test::random_radial_sphere(1 + static_cast<int>(seed % 3), seed));
+    if (find_3connectivity_violation(in) || find_non_simple(in)) continue;
+    // Coarse spheres: quads far from planar, so about their own normal only no corner folds.
+    breaches_unfrozen += check_frozen_run(in, freeze_random(in, seed, 15), "radial seed " + std::to_string(seed), 0.1, &skipped);
+    breaches_unfrozen += check_frozen_run(in, freeze_slab(in, 0.6), "radial slab seed " + std::to_string(seed), 0.1, &skipped);
+    runs += 2;
+  }
+  // The frozen sets matter: without them the collapses merge or move frozen vertices.
+  CHECK(runs > 20);
+  CHECK(breaches_unfrozen > 0);
+  CHECK(skipped > 0);
+  MESSAGE("frozen runs: " << runs << ", self-crossings left at frozen corners: " << skipped
+                          << ", breaches without the frozen sets: " << breaches_unfrozen);
+}
+
+TEST_CASE("diagonal collapses with frozen vertices: the ball keeps only self-crossings at or near frozen vertices") {
+  // Without a frozen set every self-crossing of the ball goes; with one, those left are at frozen
+  // corners (frozen_skipped) or refused because frozen vertices lie within the three quad rings
+  // the collapse's smoothing and corner check reach (two rings of vertices around the merged one,
+  // and their quads).
+  const SurfaceMesh in = test::build(test::read_test_obj(std::string(HEXCYCLE_SOURCE_DIR) + "/tests/data/surface/ball_quad.obj"));
+  REQUIRE(surface::collapse_self_crossings(in).stats.self_crossings_after == 0);
+  std::size_t skipped = 0;
+  for (double t : {0.3, 0.5, 0.7, 0.9}) {
+    surface::CollapseOptions o;
+    o.frozen = freeze_slab(in, t);
+    const surface::CollapseResult r = surface::collapse_self_crossings(in, o);
+    INFO("slab " << t);
+    CHECK(frozen_crossings(r.mesh, r.input_vertex, o.frozen) == r.stats.frozen_skipped);
+    for (const Chord& c : compute_chords(r.mesh).chords) {
+      for (FaceId q : c.self_crossing_quads) {
+        bool near = false;
+        for (VertexId v : surface::detail::quad_rings(r.mesh, r.mesh.face_vertices(q), 3)) {
+          near = near || o.frozen[r.input_vertex[v.idx()].idx()] != 0;
+        }
+        CHECK(near);
+      }
+    }
+    skipped += r.stats.frozen_skipped;
+  }
+  CHECK(skipped > 0);
+}
+
+TEST_CASE("diagonal collapses: no frozen vertex is the same as an empty frozen set; input_vertex and input_face") {
+  for (const char* part : {"ball", "notch", "lblock"}) {
+    const SurfaceMesh in =
+        test::build(test::read_test_obj(std::string(HEXCYCLE_SOURCE_DIR) + "/tests/data/surface/" + part + "_quad.obj"));
+    const surface::CollapseResult r = surface::collapse_self_crossings(in);
+    check_maps(in, r, part);
+    CHECK(r.stats.frozen_skipped == 0);
+    surface::CollapseOptions o;
+    o.frozen.assign(in.num_vertices(), 0);
+    const surface::CollapseResult z = surface::collapse_self_crossings(in, o);
+    CHECK(z.mesh.to_poly().points == r.mesh.to_poly().points);
+    CHECK(z.mesh.to_poly().face_verts == r.mesh.to_poly().face_verts);
+    CHECK(z.input_vertex == r.input_vertex);
+    CHECK(z.input_face == r.input_face);
+    CHECK(z.stats.collapses == r.stats.collapses);
+    CHECK(z.stats.refused == r.stats.refused);
+    CHECK(z.stats.moved == r.stats.moved);
+  }
+  // No collapse: the maps are the identity up to the numbering by first use.
+  const SurfaceMesh box = test::build(box_surface(2, 2, 2));
+  const surface::CollapseResult b = surface::collapse_self_crossings(box);
+  check_maps(box, b, "box");
+  CHECK(b.input_face.size() == box.num_faces());
+  // A frozen set of the wrong size is refused.
+  surface::CollapseOptions bad;
+  bad.frozen.assign(box.num_vertices() + 1, 0);
+  CHECK_THROWS_AS(surface::collapse_self_crossings(box, bad), std::invalid_argument);
 }

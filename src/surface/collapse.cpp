@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <set>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "core/chords.h"
@@ -39,6 +40,9 @@ class Collapser {
       s_.region.push_back(region_of_face_[f.idx()]);
     }
     original_ = s_.pos;
+    for (std::uint32_t f = 0; f < s_.quads.size(); ++f) input_face_.push_back(f);
+    frozen_ = o.frozen;
+    frozen_.resize(s_.pos.size(), 0);
     // Feature points: the ends of sharp edges. A point on two regions is one (the faces around
     // it would be one region if no edge there were sharp), and so is a point on a crease that
     // ends inside one region. Collapses keep it so: a free point never gains a face of another
@@ -49,10 +53,11 @@ class Collapser {
       const HalfedgeId h = SurfaceMesh::halfedge(e);
       feature_[input.from(h).idx()] = feature_[input.to(h).idx()] = 1;
     }
+    input_quads_ = s_.quads;
     for (FaceId f : input.faces()) input_min_sine_ = std::min(input_min_sine_, corner_sine(input, f, s_.region[f.idx()]));
   }
 
-  CollapseStats run(SurfaceMesh* out) {
+  CollapseStats run(CollapseResult* out) {
     CollapseStats st;
     st.quads_before = s_.quads.size();
     BuiltSoup b = detail::build_soup(s_);
@@ -71,6 +76,7 @@ class Collapser {
       bool taken = false;
       for (const Chord& c : chords.chords) {
         for (FaceId q : c.self_crossing_quads) {
+          if (has_frozen_corner(b, q)) continue;  // counted on the output
           // The two passes through q: entering through x1 (leaving x2), and through y1 (leaving y2).
           std::size_t i = c.quads.size(), j = c.quads.size();
           for (std::size_t k = 0; k < c.quads.size(); ++k) {
@@ -130,6 +136,10 @@ class Collapser {
     if (st.self_crossings_after > st.self_crossings_before) {
       throw std::logic_error("collapse guarantee 'no new self-crossing' broken on component '" + o_.name + "'");
     }
+    check_frozen(b);
+    for (const Chord& c : compute_chords(b.mesh).chords) {
+      for (FaceId q : c.self_crossing_quads) st.frozen_skipped += has_frozen_corner(b, q) ? 1 : 0;
+    }
     st.quads_after = b.mesh.num_faces();
     for (VertexId v : b.mesh.vertices()) st.moved += b.mesh.position(v) != original_[b.stable[v.idx()]] ? 1 : 0;
     st.min_corner_sine = 1;
@@ -140,7 +150,9 @@ class Collapser {
       throw std::logic_error("collapse guarantee 'corners no worse than the input's or the bound' broken on component '" +
                              o_.name + "'");
     }
-    *out = std::move(b.mesh);
+    for (std::uint32_t v : b.stable) out->input_vertex.push_back(VertexId(v));
+    for (std::uint32_t f : input_face_) out->input_face.push_back(FaceId(f));
+    out->mesh = std::move(b.mesh);
     return st;
   }
 
@@ -153,6 +165,31 @@ class Collapser {
 
   // Mesh faces are in soup order (build_soup() adds them so), so face f's region is s_.region[f].
   bool is_feature(const BuiltSoup& b, VertexId v) const { return feature_[b.stable[v.idx()]] != 0; }
+  bool is_frozen(const BuiltSoup& b, VertexId v) const { return frozen_[b.stable[v.idx()]] != 0; }
+  bool has_frozen_corner(const BuiltSoup& b, FaceId q) const {
+    const std::vector<VertexId> vs = b.mesh.face_vertices(q);
+    return std::any_of(vs.begin(), vs.end(), [&](VertexId v) { return is_frozen(b, v); });
+  }
+
+  // Every frozen vertex at its input position, every input face of frozen vertices as it was.
+  void check_frozen(const BuiltSoup& b) const {
+    for (std::uint32_t v = 0; v < frozen_.size(); ++v) {
+      if (!frozen_[v]) continue;
+      if (b.local[v] == UINT32_MAX || b.mesh.position(VertexId(b.local[v])) != original_[v]) {
+        throw std::logic_error("collapse guarantee 'frozen vertices kept' broken on component '" + o_.name + "'");
+      }
+    }
+    // s_ holds the kept input faces, in input order, each with its input face in input_face_.
+    std::size_t k = 0;
+    for (std::uint32_t f = 0; f < input_quads_.size(); ++f) {
+      const Quad& in = input_quads_[f];
+      if (!std::all_of(in.begin(), in.end(), [&](std::uint32_t v) { return frozen_[v] != 0; })) continue;
+      while (k < input_face_.size() && input_face_[k] < f) ++k;
+      if (k == input_face_.size() || input_face_[k] != f || s_.quads[k] != in) {
+        throw std::logic_error("collapse guarantee 'faces of frozen vertices kept' broken on component '" + o_.name + "'");
+      }
+    }
+  }
 
   // Smallest corner sine of quad f about the input's normal at its centre (in its region).
   double corner_sine(const SurfaceMesh& m, FaceId f, std::uint32_t region) const {
@@ -197,6 +234,8 @@ class Collapser {
     t.quads.erase(t.quads.begin() + q.idx());
     t.group.erase(t.group.begin() + q.idx());
     t.region.erase(t.region.begin() + q.idx());
+    std::vector<std::uint32_t> t_input_face = input_face_;
+    t_input_face.erase(t_input_face.begin() + q.idx());
     for (Quad& f : t.quads) {
       for (std::uint32_t& v : f) v = v == sw ? su : v;
     }
@@ -218,13 +257,14 @@ class Collapser {
     // Smoothing on the input (as project_refinement's), in the region of each quad.
     const auto region_of = [&](FaceId f) { return t.region[f.idx()]; };
     detail::smooth_on_input(
-        c.mesh, ring, [&](VertexId v) { return !is_feature(c, v); }, region_of, projector_, o_.smooth_sweeps);
+        c.mesh, ring, [&](VertexId v) { return !is_feature(c, v) && !is_frozen(c, v); }, region_of, projector_, o_.smooth_sweeps);
     const auto sine_of = [&](FaceId f) { return corner_sine(c.mesh, f, t.region[f.idx()]); };
     for (FaceId f : ring_faces) {
       if (sine_of(f) < o_.min_corner_sine) return false;
     }
     for (VertexId v : ring) t.pos[c.stable[v.idx()]] = c.mesh.position(v);
     s_ = std::move(t);
+    input_face_ = std::move(t_input_face);
     ring_out->clear();
     for (VertexId v : ring) ring_out->push_back(c.stable[v.idx()]);
     return true;
@@ -237,7 +277,10 @@ class Collapser {
   QuadSoup s_;
   std::vector<Vec3> original_;
   std::vector<char> feature_;  // per stable id: on a feature line of the input
-  double input_min_sine_ = 1;  // smallest corner sine of the input
+  std::vector<char> frozen_;   // per stable id: options.frozen (never merged, never moved)
+  std::vector<Quad> input_quads_;
+  std::vector<std::uint32_t> input_face_;  // per quad of s_: its input face
+  double input_min_sine_ = 1;              // smallest corner sine of the input
 };
 
 }  // namespace
@@ -252,9 +295,13 @@ CollapseResult collapse_self_crossings(const SurfaceMesh& input, const CollapseO
   if (const auto w = find_3connectivity_violation(input)) {
     throw MeshingError(options.name, Stage::collapse, "the surface is not 3-connected: " + *w);
   }
+  if (!options.frozen.empty() && options.frozen.size() != input.num_vertices()) {
+    throw std::invalid_argument("collapse: options.frozen has " + std::to_string(options.frozen.size()) + " entries for " +
+                                std::to_string(input.num_vertices()) + " vertices");
+  }
   CollapseResult r;
   Collapser c(input, options);
-  r.stats = c.run(&r.mesh);
+  r.stats = c.run(&r);
   r.stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;
 }

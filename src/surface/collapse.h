@@ -26,8 +26,14 @@
 // input's faces of their region, so the surface stays the input's. A self-crossing whose
 // collapses are all refused stays (§3.1 then splits what is left); a refused candidate is tried
 // again after a later collapse touches its quad.
+//
+// Frozen vertices (an interface shared with another region of an assembly): a quad with a frozen
+// corner is never collapsed (so merged corners are never frozen) and the smoothing never moves a
+// frozen vertex, so every frozen vertex keeps its input position bit for bit and every face made
+// only of frozen vertices stays as it was. Its self-crossings stay.
 #include <cstddef>
 #include <string>
+#include <vector>
 
 #include "core/angles.h"
 #include "core/surface_mesh.h"
@@ -39,6 +45,7 @@ struct CollapseOptions {
   double sharp_angle_deg = kSharpAngleDeg;  // input edges bending more (or between face groups) are feature lines
   double min_corner_sine = 0.1;             // corners near a collapse, after smoothing, turn at least this much
   int smooth_sweeps = 10;                   // smoothing sweeps over the two rings of quads around each collapse
+  std::vector<char> frozen;                 // per vertex (empty: none): never merged nor moved, its quads never collapsed
 };
 
 struct CollapseStats {
@@ -48,21 +55,26 @@ struct CollapseStats {
   std::size_t collapses = 0;                                              // collapses taken
   std::size_t splitting = 0;                                              // of them, along the diagonal that splits the chord
   std::size_t refused = 0;                                                // candidate collapses tried and refused
-  std::size_t moved = 0;       // input vertices the smoothing moved (on the input), merged ones included
-  double min_corner_sine = 1;  // over all output quads (about the input's normal)
+  std::size_t frozen_skipped = 0;  // self-crossing quads of the output with a frozen corner (never tried, not in refused)
+  std::size_t moved = 0;           // input vertices the smoothing moved (on the input), merged ones included
+  double min_corner_sine = 1;      // over all output quads (about the input's normal)
   double seconds = 0;
 };
 
 struct CollapseResult {
-  SurfaceMesh mesh;  // the input's vertices that remain, in input order, at their or smoothed positions
+  SurfaceMesh mesh;  // the input's vertices that remain (numbered by first use in the faces), at their or smoothed positions
+  std::vector<VertexId> input_vertex;  // per output vertex: the input vertex it is (a merged vertex: the one kept)
+  std::vector<FaceId> input_face;      // per output face: the input face it is (ascending; the collapsed ones are missing)
   CollapseStats stats;
 };
 
 // Collapses self-crossing quads of a closed, all-quad, simple, 3-connected genus-0 surface while
 // a valid collapse exists (see above). Face groups are kept. Throws MeshingError (stage
-// "collapse") on an input that is none of these; std::logic_error naming the check if the
-// output is not simple, 3-connected, genus 0, has more self-crossings than the input or a
-// corner sine below both the input's smallest and min_corner_sine.
+// "collapse") on an input that is none of these; std::invalid_argument if options.frozen is
+// neither empty nor one entry per vertex; std::logic_error naming the check if the output is not
+// simple, 3-connected, genus 0, has more self-crossings than the input, a corner sine below both
+// the input's smallest and min_corner_sine, a frozen vertex missing or moved, or a face of
+// frozen vertices changed.
 // O((collapses + refusals) · n) for n quads.
 CollapseResult collapse_self_crossings(const SurfaceMesh& input, const CollapseOptions& options = {});
 
