@@ -347,7 +347,7 @@ TEST_CASE("a region name with a quote or a line break stays one MSH physical nam
   CHECK(back.group_names[0].second == "st'eel plate");
 }
 
-TEST_CASE("Gmsh assemblies with self-intersecting chords: §3.1 across the regions leaves every region simple") {
+TEST_CASE("Gmsh assemblies with self-intersecting chords: collapses, then §3.1 across the regions, leave every region simple") {
   pipeline::Options options;
   options.hex.enabled = false;  // the surface steps only (the hex stage of a cancelled surface is slow)
   for (const std::string name : {"cylinder_box", "step_boxes"}) {
@@ -357,6 +357,9 @@ TEST_CASE("Gmsh assemblies with self-intersecting chords: §3.1 across the regio
     REQUIRE(model.assembly.has_value());
     const pipeline::AssemblyResult r = pipeline::mesh_assembly(*model.assembly, path, options);
     CHECK(r.steps.self_intersecting > 0);
+    // Collapses away from the interfaces first, §3.1 across the regions for the rest.
+    CHECK(r.steps.collapses > 0);
+    CHECK(r.steps.self_intersecting_after_collapses < r.steps.self_intersecting);
     CHECK(r.steps.cancel_templates > 0);
     CHECK(r.failed == 0);
     REQUIRE(r.regions.size() == model.assembly->regions.size());
@@ -364,7 +367,8 @@ TEST_CASE("Gmsh assemblies with self-intersecting chords: §3.1 across the regio
       CHECK(r.regions[k].status == pipeline::ComponentStatus::surface_ok);
       CHECK(compute_chords(region_surface(r.final, k).mesh).self_intersecting() == 0);
     }
-    // Each interface face split in four, or in twelve where it got the template.
+    // The interfaces were frozen for the collapses: each interface face split in four, or in
+    // twelve where it got the template.
     const std::size_t before = model.assembly->interface_faces(), after = r.final.interface_faces();
     CHECK(after >= 4 * before);
     CHECK((after - 4 * before) % 8 == 0);

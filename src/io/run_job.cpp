@@ -307,6 +307,8 @@ RunResult run_job(const Job& job) {
           {"failed", ar.failed}};
       if (st.self_intersecting > 0) {
         ad.json["cancel"] = {{"self_intersecting", st.self_intersecting},
+                             {"collapses", st.collapses},
+                             {"self_intersecting_after_collapses", st.self_intersecting_after_collapses},
                              {"templates", st.cancel_templates},
                              {"closure_templates", st.cancel_templates - st.cancel_templates_initial},
                              {"rounds", st.cancel_rounds}};

@@ -12,6 +12,7 @@
 #include "core/topology.h"
 #include "surface/assembly_cancel.h"
 #include "surface/assembly_refine.h"
+#include "surface/collapse.h"
 
 namespace hexcycle::pipeline {
 
@@ -91,6 +92,88 @@ std::vector<int> refine_counts(const Assembly& a, const surface::ChordClasses& c
                                  quads, options.limits.max_quads));
   }
   return counts;
+}
+
+// Step 2's first part: in every region with self-crossings, the diagonal collapses of the
+// component path (surface/collapse.h) on what no other region uses: a point of another region
+// is frozen, so interfaces and branching edges stay exactly. Returns the assembly rebuilt from
+// the regions' new surfaces (points compacted, interfaces found again by their points), or
+// nullopt when no collapse was taken. O(regions · collapse).
+std::optional<Assembly> collapse_own_faces(const Assembly& a, const Options& options, std::size_t& collapses) {
+  std::vector<int> users(a.mesh.points.size(), 0), last(a.mesh.points.size(), -1);
+  for (std::size_t r = 0; r < a.regions.size(); ++r) {
+    for (std::uint32_t f : a.regions[r].faces) {
+      for (std::uint32_t v : a.mesh.face(f)) {
+        if (last[v] != static_cast<int>(r)) ++users[v], last[v] = static_cast<int>(r);
+      }
+    }
+  }
+  PolyMesh soup;
+  soup.points = a.mesh.points;
+  soup.group_names = a.mesh.group_names;
+  collapses = 0;
+  std::vector<std::uint32_t> verts;
+  for (std::size_t r = 0; r < a.regions.size(); ++r) {
+    const RegionSurface s = region_surface(a, r);
+    const int tag = a.regions[r].tag;
+    std::optional<surface::CollapseResult> col;
+    if (compute_chords(s.mesh).self_intersecting() > 0) {
+      surface::CollapseOptions lo;
+      lo.name = a.regions[r].name;
+      lo.sharp_angle_deg = options.surface.sharp_angle;
+      lo.frozen.resize(s.mesh.num_vertices());
+      for (std::size_t k = 0; k < s.point.size(); ++k) lo.frozen[k] = users[s.point[k]] > 1;
+      try {
+        col = surface::collapse_self_crossings(s.mesh, lo);
+      } catch (const MeshingError& e) {
+        spdlog::debug("{}: no diagonal collapses ({})", a.regions[r].name, e.why());
+      }
+      if (col && col->stats.collapses == 0) col.reset();
+    }
+    if (!col) {
+      for (FaceId f : s.mesh.faces()) {
+        verts.clear();
+        for (VertexId v : s.mesh.face_vertices(f)) verts.push_back(s.point[v.idx()]);
+        soup.add_face(verts, tag, s.face_line[f.idx()]);
+      }
+      continue;
+    }
+    collapses += col->stats.collapses;
+    spdlog::info("{}: {} diagonal collapses away from the interfaces removed {} of {} self-crossings", a.regions[r].name,
+                 col->stats.collapses, col->stats.self_crossings_before - col->stats.self_crossings_after,
+                 col->stats.self_crossings_before);
+    for (VertexId v : col->mesh.vertices()) {
+      soup.points[s.point[col->input_vertex[v.idx()].idx()]] = col->mesh.position(v);  // frozen ones are unmoved
+    }
+    for (FaceId f : col->mesh.faces()) {
+      verts.clear();
+      for (VertexId v : col->mesh.face_vertices(f)) verts.push_back(s.point[col->input_vertex[v.idx()].idx()]);
+      soup.add_face(verts, tag, s.face_line[col->input_face[f.idx()].idx()]);
+    }
+  }
+  if (collapses == 0) return std::nullopt;
+  // The merged corners' second points are gone: compact.
+  std::vector<std::uint32_t> id(soup.points.size(), UINT32_MAX);
+  PolyMesh compact;
+  compact.group_names = soup.group_names;
+  for (std::size_t f = 0; f < soup.num_faces(); ++f) {
+    verts.clear();
+    for (std::uint32_t v : soup.face(f)) {
+      if (id[v] == UINT32_MAX) {
+        id[v] = static_cast<std::uint32_t>(compact.points.size());
+        compact.points.push_back(soup.points[v]);
+      }
+      verts.push_back(id[v]);
+    }
+    compact.add_face(verts, soup.face_group[f], soup.face_line[f]);
+  }
+  std::optional<Assembly> b = assembly_from_groups(compact, "");
+  if (!b || b->regions.size() != a.regions.size()) {
+    throw std::logic_error("assembly invariant 'the collapsed regions are the same assembly' broken");
+  }
+  for (std::size_t r = 0; r < a.regions.size(); ++r) b->regions[r].name = a.regions[r].name;
+  orient_assembly(*b, true);
+  return b;
 }
 
 }  // namespace
@@ -183,6 +266,17 @@ AssemblyResult mesh_assembly(const Assembly& input, const std::string& source, c
                            " self-intersecting chords; they can only be removed by changing the surface "
                            "(stages.surface.modify is false)");
     }
+    if (std::optional<Assembly> collapsed = collapse_own_faces(a, options, steps.collapses)) {
+      a = std::move(*collapsed);
+      steps.self_intersecting_after_collapses = 0;
+      for (std::size_t r = 0; r < a.regions.size(); ++r) {
+        steps.self_intersecting_after_collapses += compute_chords(region_surface(a, r).mesh).self_intersecting();
+      }
+    } else {
+      steps.self_intersecting_after_collapses = steps.self_intersecting;
+    }
+  }
+  if (steps.self_intersecting_after_collapses > 0) {
     try {
       surface::AssemblyCancelResult c = surface::cancel_assembly(a);
       steps.cancel_templates = c.stats.templates;

@@ -5,9 +5,11 @@
 // are glued into one conforming mesh. The steps, in order:
 //   1. polygons: when a face is no quad or a region has an odd number of quads, every face is
 //      split into quads at its edge midpoints (surface/assembly_refine.h);
-//   2. cancel: when a region has a self-intersecting chord, §3.1 across the regions
-//      (surface/assembly_cancel.h: every face split in four, the template where a chord of some
-//      region crosses itself, closed over the regions it joins chords of);
+//   2. cancel: when a region has a self-intersecting chord, first the component path's diagonal
+//      collapses on the faces no other region touches (interfaces frozen), then §3.1 across the
+//      regions for what is left (surface/assembly_cancel.h: every face split in four, the
+//      template where a chord of some region crosses itself, closed over the regions it joins
+//      chords of);
 //   3. refine: a density other than keep gives each chord class (chords joined across the
 //      regions) a segment count near the median of its edges' length / target, and every quad
 //      becomes the grid of its two classes' counts (not yet §3.3's b-matching);
@@ -31,6 +33,8 @@ struct AssemblyStepsReport {
   std::size_t faces_in = 0, interface_faces_in = 0, branching_edges_in = 0;
   bool polygons_split = false;                                      // step 1 ran
   std::size_t self_intersecting = 0;                                // chords over all regions before step 2
+  std::size_t collapses = 0;                                        // step 2's diagonal collapses away from the interfaces
+  std::size_t self_intersecting_after_collapses = 0;                // chords over all regions after them
   std::size_t cancel_templates = 0;                                 // step 2's templates
   std::size_t cancel_templates_initial = 0;                         // of those, at self-crossings of the input
   std::size_t cancel_rounds = 0;                                    // the closure's rounds that added templates
