@@ -35,16 +35,7 @@ LoadedModel build_model(const std::string& name, const std::string& source, Poly
     if (std::optional<Assembly> a = assembly_from_groups(poly, name)) {
       orient_assembly(*a, options.fix_orientation);
       model.stats.components = a->regions.size();
-      for (std::size_t r = 0; r < a->regions.size(); ++r) {
-        RegionSurface s = region_surface(*a, r);
-        SurfaceComponent sc;
-        sc.name = a->regions[r].name;
-        sc.mesh = std::move(s.mesh);
-        sc.mesh.validate();
-        sc.source_first_face = a->regions[r].source.front();
-        sc.face_line = std::move(s.face_line);
-        model.components.push_back(std::move(sc));
-      }
+      model.components = region_components(*a);
       spdlog::info("{}: an assembly of {} regions, {} interface faces, {} branching edges", source, a->regions.size(),
                    a->interface_faces(), branching_edges(*a).size());
       model.assembly = std::move(a);
@@ -85,6 +76,21 @@ LoadedModel build_model(const std::string& name, const std::string& source, Poly
     }
   }
   return model;
+}
+
+std::vector<SurfaceComponent> region_components(const Assembly& a) {
+  std::vector<SurfaceComponent> out;
+  for (std::size_t r = 0; r < a.regions.size(); ++r) {
+    RegionSurface s = region_surface(a, r);
+    SurfaceComponent sc;
+    sc.name = a.regions[r].name;
+    sc.mesh = std::move(s.mesh);
+    sc.mesh.validate();
+    sc.source_first_face = a.regions[r].source.front();
+    sc.face_line = std::move(s.face_line);
+    out.push_back(std::move(sc));
+  }
+  return out;
 }
 
 LoadedModel load_model_file(const std::string& name, const std::string& path, const LoadOptions& options) {

@@ -45,6 +45,10 @@ struct LoadOptions {
 // oriented components. O(n) for bounded degree.
 LoadedModel build_model(const std::string& name, const std::string& source, PolyMesh poly, const LoadOptions& options);
 
+// The regions of an assembly as components (name, half-edge surface, face lines), in order.
+// Throws FormatError for a region that is no closed manifold. O(n).
+std::vector<SurfaceComponent> region_components(const Assembly& a);
+
 // read_surface + build_model. Throws InputError. O(file size).
 LoadedModel load_model_file(const std::string& name, const std::string& path, const LoadOptions& options);
 

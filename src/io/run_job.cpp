@@ -152,15 +152,7 @@ std::size_t join_touching(std::vector<LoadedModel>& models, const Job& job) {
       for (std::size_t r = 0; r < a->regions.size(); ++r)
         a->regions[r].name = names[static_cast<std::size_t>(a->regions[r].tag - 1)];
       orient_assembly(*a, job.load.fix_orientation);
-      for (std::size_t r = 0; r < a->regions.size(); ++r) {
-        RegionSurface rs = region_surface(*a, r);
-        SurfaceComponent sc;
-        sc.name = a->regions[r].name;
-        sc.mesh = std::move(rs.mesh);
-        sc.mesh.validate();
-        sc.face_line = std::move(rs.face_line);
-        model.components.push_back(std::move(sc));
-      }
+      model.components = region_components(*a);
       spdlog::info("{}: the components {} share faces: an assembly of {} regions, {} interface faces", model.name,
                    fmt::join(names, ", "), a->regions.size(), a->interface_faces());
       model.assembly = std::move(a);
@@ -257,6 +249,16 @@ RunResult run_job(const Job& job) {
   // Every stage on every component; bad input throws before anything is written.
   std::vector<Processed> done;
   std::vector<AssemblyDone> assemblies;
+  // A meshed component's hexes and hex-stage seconds into the run's totals.
+  const auto add_hex_figures = [&result](const ComponentOutcome& o) {
+    if (!o.hex) return;
+    const hex::HexStats& st = o.hex->stats;
+    result.hexes += o.hex->mesh.hexes.size();
+    result.search_seconds += st.search_seconds;
+    result.build_seconds += st.build_seconds;
+    result.check_seconds += st.check_seconds;
+    result.smooth_seconds += st.smooth_seconds;
+  };
   const auto t_stages = Clock::now();
   for (const LoadedModel& model : models) {
     if (model.assembly) {
@@ -282,14 +284,7 @@ RunResult run_job(const Job& job) {
         if (cr.hex && cr.hex->mesh) p.outcome.hex = std::move(cr.hex->mesh);
         regions.push_back(p.name);
         result.failed += p.outcome.failed ? 1 : 0;
-        if (p.outcome.hex) {
-          const hex::HexStats& hs = p.outcome.hex->stats;
-          result.hexes += p.outcome.hex->mesh.hexes.size();
-          result.search_seconds += hs.search_seconds;
-          result.build_seconds += hs.build_seconds;
-          result.check_seconds += hs.check_seconds;
-          result.smooth_seconds += hs.smooth_seconds;
-        }
+        add_hex_figures(p.outcome);
         done.push_back(std::move(p));
       }
       const pipeline::AssemblyStepsReport& st = ar.steps;
@@ -333,14 +328,7 @@ RunResult run_job(const Job& job) {
       }
       result.failed += p.outcome.failed ? 1 : 0;
       result.quads += p.outcome.surface.num_faces();
-      if (p.outcome.hex) {
-        const hex::HexStats& st = p.outcome.hex->stats;
-        result.hexes += p.outcome.hex->mesh.hexes.size();
-        result.search_seconds += st.search_seconds;
-        result.build_seconds += st.build_seconds;
-        result.check_seconds += st.check_seconds;
-        result.smooth_seconds += st.smooth_seconds;
-      }
+      add_hex_figures(p.outcome);
       done.push_back(std::move(p));
     }
   }
