@@ -374,3 +374,29 @@ TEST_CASE("Gmsh assemblies with self-intersecting chords: collapses, then §3.1 
     CHECK((after - 4 * before) % 8 == 0);
   }
 }
+
+TEST_CASE("the surface of an assembly reads back as the same assembly (interface groups A|B), strictly oriented") {
+  const std::filesystem::path dir = fresh_dir("roundtrip");
+  PolyMesh poly = test::cube_assembly({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, 2);
+  poly.group_names = {{1, "a"}, {2, "b"}, {3, "c"}};
+  // Flip some outer faces: the written surface must still face outward.
+  for (std::size_t f = 0; f < poly.num_faces(); f += 7) poly.flip_face(f);
+  io::write_surface((dir / "in.obj").string(), poly);
+  io::Job job = io::parse_job(R"({"components": [{"name": "m", "file": "in.obj"}], "stages": {"hex": {"enabled": false}},
+      "output": {"hex": [], "surface": [], "pictures": false, "report": false}})",
+                              (dir / "job.json").string());
+  job.output.directory = (dir / "out").string();
+  job.output.surface_file = (dir / "all.obj").string();
+  const io::RunResult r = io::run_job(job);
+  REQUIRE(r.failed == 0);
+  const PolyMesh back = io::read_surface((dir / "all.obj").string());
+  CHECK(back.num_faces() == 64);
+  std::optional<Assembly> a = assembly_from_groups(back, "m");
+  REQUIRE(a.has_value());
+  CHECK(a->regions.size() == 3);
+  CHECK(a->interface_faces() == 8);
+  CHECK_NOTHROW(orient_assembly(*a, false));  // every face as written is outward of its region (of A for A|B)
+  const std::optional<Assembly> first = assembly_from_groups(poly, "m");
+  REQUIRE(first.has_value());
+  CHECK(branching_edges(*a).size() == branching_edges(*first).size());
+}

@@ -186,7 +186,9 @@ RegionSurface region_surface(const Assembly& a, std::size_t r) {
   return out;
 }
 
-std::optional<Assembly> assembly_from_groups(const PolyMesh& poly, const std::string& model) {
+namespace {
+
+std::optional<Assembly> assembly_from_region_groups(const PolyMesh& poly, const std::string& model) {
   std::vector<int> tags(poly.face_group.begin(), poly.face_group.end());
   std::sort(tags.begin(), tags.end());
   tags.erase(std::unique(tags.begin(), tags.end()), tags.end());
@@ -308,6 +310,62 @@ std::optional<Assembly> assembly_from_groups(const PolyMesh& poly, const std::st
       reg.source.push_back(o.input);
     }
     a.face_side.push_back(side);
+  }
+  return a;
+}
+
+// An interface group of our own surfaces ("A|B", A and B the names of two other groups): its
+// faces as A's (as stored) and B's (reversed). Returns the expanded soup, or nullopt when there is
+// no such group; input_of[f]: the face of `poly` that face f of the soup is.
+std::optional<PolyMesh> expand_interface_groups(const PolyMesh& poly, std::vector<std::uint32_t>& input_of) {
+  std::map<std::string, int> tag_of;
+  for (const auto& [tag, name] : poly.group_names) {
+    if (!name.empty()) tag_of.emplace(name, tag);
+  }
+  std::map<int, std::pair<int, int>> sides;  // interface tag -> (A, B)
+  for (const auto& [tag, name] : poly.group_names) {
+    const std::size_t bar = name.find('|');
+    if (bar == std::string::npos || name.find('|', bar + 1) != std::string::npos) continue;
+    const auto a = tag_of.find(name.substr(0, bar)), b = tag_of.find(name.substr(bar + 1));
+    if (a != tag_of.end() && b != tag_of.end() && a->second != b->second && a->second != tag && b->second != tag) {
+      sides.emplace(tag, std::make_pair(a->second, b->second));
+    }
+  }
+  if (sides.empty()) return std::nullopt;
+  PolyMesh out;
+  out.points = poly.points;
+  out.point_line = poly.point_line;
+  out.group_names = poly.group_names;
+  input_of.clear();
+  std::vector<std::uint32_t> verts;
+  for (std::size_t f = 0; f < poly.num_faces(); ++f) {
+    const auto it = sides.find(poly.face_group[f]);
+    const auto line = static_cast<std::uint32_t>(line_of(poly, f));
+    if (it == sides.end()) {
+      out.add_face(poly.face(f), poly.face_group[f], line);
+      input_of.push_back(static_cast<std::uint32_t>(f));
+      continue;
+    }
+    out.add_face(poly.face(f), it->second.first, line);
+    verts.assign(poly.face(f).begin(), poly.face(f).end());
+    std::reverse(verts.begin() + 1, verts.end());
+    out.add_face(verts, it->second.second, line);
+    input_of.insert(input_of.end(), 2, static_cast<std::uint32_t>(f));
+  }
+  return out;
+}
+
+}  // namespace
+
+std::optional<Assembly> assembly_from_groups(const PolyMesh& poly, const std::string& model) {
+  std::vector<std::uint32_t> input_of;
+  const std::optional<PolyMesh> expanded = expand_interface_groups(poly, input_of);
+  if (!expanded) return assembly_from_region_groups(poly, model);
+  std::optional<Assembly> a = assembly_from_region_groups(*expanded, model);
+  if (a) {
+    for (AssemblyRegion& r : a->regions) {
+      for (std::uint32_t& f : r.source) f = input_of[f];
+    }
   }
   return a;
 }

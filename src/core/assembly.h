@@ -47,7 +47,9 @@ RegionSurface region_surface(const Assembly& a, std::size_t r);
 // The assembly of a soup whose face groups are regions (MSH physical groups, OBJ groups): at
 // least two groups, each closing by itself (every edge in exactly two of its faces) and some
 // two of them sharing a point. A face in two groups (same vertex set, either order) is one
-// interface face. `model` names regions without a group name. Returns nullopt when the soup
+// interface face. A group named "A|B" (A and B the names of two other groups; our own
+// assemblies' surfaces write interfaces so) holds interface faces of A (as stored) and B
+// (reversed). `model` names regions without a group name. Returns nullopt when the soup
 // is no such assembly (it is then read as components). Throws FormatError (naming the face
 // and its line) for a face in three groups, a face twice in one group, or, once some face
 // is shared, a group that does not close. O(n log n).

@@ -78,7 +78,7 @@ struct AssemblyDone {
 
 // The final quads of `a` once each: an outer face in its region's group (the region's tag), an
 // interface face in a group of its own per pair of regions (tags after the largest region tag,
-// named "A|B"). O(n log n).
+// named "A|B"), oriented outward of the region (of A). O(n log n).
 PolyMesh assembly_surface(const Assembly& a) {
   PolyMesh out = a.mesh;
   out.group_names.clear();
@@ -97,10 +97,20 @@ PolyMesh assembly_surface(const Assembly& a) {
     out.group_names.emplace_back(
         tag, a.group_name(static_cast<std::size_t>(p.first)) + "|" + a.group_name(static_cast<std::size_t>(p.second)));
   }
+  // Each face outward of its region, an interface face of the first region of its pair, so that
+  // assembly_from_groups reads the file back as this assembly.
+  std::vector<std::array<char, 2>> reversed(a.mesh.num_faces(), {0, 0});
+  for (std::size_t r = 0; r < a.regions.size(); ++r) {
+    const AssemblyRegion& reg = a.regions[r];
+    for (std::size_t k = 0; k < reg.faces.size(); ++k) {
+      reversed[reg.faces[k]][a.face_side[reg.faces[k]][0] == static_cast<std::int32_t>(r) ? 0 : 1] = reg.reversed[k];
+    }
+  }
   for (std::size_t f = 0; f < a.mesh.num_faces(); ++f) {
     const auto [r0, r1] = a.face_side[f];
     out.face_group[f] =
         r1 < 0 ? a.regions[static_cast<std::size_t>(r0)].tag : pair_tag.at(std::make_pair(std::min(r0, r1), std::max(r0, r1)));
+    if (reversed[f][r1 < 0 || r0 < r1 ? 0 : 1]) out.flip_face(f);
   }
   return out;
 }
