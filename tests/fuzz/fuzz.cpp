@@ -212,15 +212,24 @@ std::vector<Target> targets() {
   };
   const std::string d = "tests/data/io/";
   std::vector<Target> t;
+  // Assemblies: two unit cubes sharing a side, as regions (the side in both groups) and as our
+  // own surface output writes them (the side once, in the interface group a|b).
+  std::vector<std::string> obj_seeds = seeds_in({d + "box_1x1x1.obj", "models/block.obj"});
+  const std::string cube_points =
+      "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\nv 2 0 0\nv 2 1 0\nv 2 0 1\nv 2 1 1\n";
+  const std::string cube_a = "f 1 4 3 2\nf 5 6 7 8\nf 1 2 6 5\nf 4 8 7 3\nf 1 5 8 4\n";
+  const std::string cube_b = "f 2 3 10 9\nf 6 11 12 7\nf 2 9 11 6\nf 3 7 12 10\nf 9 10 12 11\n";
+  obj_seeds.push_back(cube_points + "g a\n" + cube_a + "f 2 3 7 6\ng b\n" + cube_b + "f 2 6 7 3\n");
+  obj_seeds.push_back(cube_points + "g a\n" + cube_a + "g b\n" + cube_b + "g a|b\nf 2 3 7 6\n");
   t.push_back({"obj",
                ".obj",
-               seeds_in({d + "box_1x1x1.obj", "models/block.obj"}),
-               {"v 1 2 3", "f 1 2 3 4", "f 1 2", "g x", "o y", "usemtl z", "vt 0 0", "f 1/1/1 2/2/2 3/3/3"},
+               obj_seeds,
+               {"v 1 2 3", "f 1 2 3 4", "f 1 2", "g x", "o y", "usemtl z", "vt 0 0", "f 1/1/1 2/2/2 3/3/3", "g a|b", "g a"},
                surface});
   t.push_back({"off", ".off", seeds_in({d + "box_1x1x1.off"}), {"OFF", "COFF", "4 4 0", "3 0 1 2", "8 6 12"}, surface});
   t.push_back({"msh",
                ".msh",
-               seeds_in({d + "box_1x1x1.msh", d + "gmsh_boss22.msh"}),
+               seeds_in({d + "box_1x1x1.msh", d + "gmsh_boss22.msh", "tests/data/assembly/two_boxes.msh"}),
                {"$Nodes", "$EndNodes", "$Elements", "$EndElements", "$MeshFormat", "4.1 0 8", "2.2 0 8", "$PhysicalNames",
                 "$Entities", "1 3 4 1 2 3 4", "2 2 0 5 0"},
                surface});
