@@ -199,20 +199,6 @@ SurfaceMesh region_mesh(const Assembly& a, std::size_t r) {
   return SurfaceMesh::from_poly(p);
 }
 
-// A cyclic sequence in canonical form: its smallest rotation in either direction.
-std::vector<std::uint32_t> canonical_cycle(std::vector<std::uint32_t> seq) {
-  std::vector<std::uint32_t> best;
-  for (int dir = 0; dir < 2; ++dir) {
-    for (std::size_t s = 0; s < seq.size(); ++s) {
-      std::vector<std::uint32_t> rot(seq.begin() + static_cast<long>(s), seq.end());
-      rot.insert(rot.end(), seq.begin(), seq.begin() + static_cast<long>(s));
-      if (best.empty() || rot < best) best = rot;
-    }
-    std::reverse(seq.begin(), seq.end());
-  }
-  return best;
-}
-
 struct CheckFigures {
   std::size_t untouched_chords = 0;   // chords of the split input that pass no template, found in the output
   std::size_t untouched_regions = 0;  // regions without a template: output == their split, chord for chord
@@ -302,7 +288,7 @@ CheckFigures check_cancelled(const Assembly& in, const AssemblyCancelResult& r) 
     for (const Chord& c : got.chords) {
       std::vector<std::uint32_t> seq;
       for (FaceId q : c.quads) seq.push_back(out.regions[k].faces[q.idx()]);
-      got_sequences.insert(canonical_cycle(seq));
+      got_sequences.insert(test::canonical_cycle(seq));
     }
     bool any_template = false;
     for (std::uint32_t f : reg.faces) any_template = any_template || templated[f];
@@ -320,7 +306,7 @@ CheckFigures check_cancelled(const Assembly& in, const AssemblyCancelResult& r) 
       }
       if (touches) continue;
       ++untouched;
-      CHECK(got_sequences.count(canonical_cycle(seq)) == 1);
+      CHECK(got_sequences.count(test::canonical_cycle(seq)) == 1);
     }
     figures.untouched_chords += untouched;
     if (!any_template) {

@@ -23,20 +23,6 @@ namespace {
 
 using test::build;
 
-// A cyclic sequence in canonical form: its smallest rotation in either direction.
-std::vector<std::uint32_t> canonical_cycle(std::vector<std::uint32_t> seq) {
-  std::vector<std::uint32_t> best;
-  for (int dir = 0; dir < 2; ++dir) {
-    for (std::size_t s = 0; s < seq.size(); ++s) {
-      std::vector<std::uint32_t> rot(seq.begin() + static_cast<long>(s), seq.end());
-      rot.insert(rot.end(), seq.begin(), seq.begin() + static_cast<long>(s));
-      if (best.empty() || rot < best) best = rot;
-    }
-    std::reverse(seq.begin(), seq.end());
-  }
-  return best;
-}
-
 // Simple, 3-connected, genus 0, every chord simple.
 void check_lemma1(const SurfaceMesh& m) {
   m.validate();
@@ -163,7 +149,7 @@ std::size_t check_untouched_chords(const SurfaceMesh& input, const CancelResult&
   for (const Chord& c : oc.chords) {
     std::vector<std::uint32_t> seq;
     for (FaceId q : c.quads) seq.push_back(q.idx());
-    out_sequences.insert(canonical_cycle(seq));
+    out_sequences.insert(test::canonical_cycle(seq));
   }
   std::size_t untouched = 0;
   for (const Chord& c : sc.chords) {
@@ -176,7 +162,7 @@ std::size_t check_untouched_chords(const SurfaceMesh& input, const CancelResult&
     }
     if (touches) continue;
     ++untouched;
-    CHECK(out_sequences.count(canonical_cycle(seq)) == 1);
+    CHECK(out_sequences.count(test::canonical_cycle(seq)) == 1);
   }
   return untouched;
 }

@@ -15,6 +15,20 @@
 
 namespace hexcycle::test {
 
+// A cyclic sequence in canonical form: its smallest rotation in either direction.
+inline std::vector<std::uint32_t> canonical_cycle(std::vector<std::uint32_t> seq) {
+  std::vector<std::uint32_t> best;
+  for (int dir = 0; dir < 2; ++dir) {
+    for (std::size_t s = 0; s < seq.size(); ++s) {
+      std::vector<std::uint32_t> rot(seq.begin() + static_cast<long>(s), seq.end());
+      rot.insert(rot.end(), seq.begin(), seq.begin() + static_cast<long>(s));
+      if (best.empty() || rot < best) best = rot;
+    }
+    std::reverse(seq.begin(), seq.end());
+  }
+  return best;
+}
+
 // The test data are plain OBJ files ("v x y z", "f a b c [d]"), read without the io library so
 // that tests of the lower modules need not link it. Throws std::runtime_error if the file is missing.
 inline PolyMesh read_test_obj(const std::string& path) {

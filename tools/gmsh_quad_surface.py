@@ -45,10 +45,8 @@ def build_part(name):
     occ.synchronize()
 
 
-def mesh_surface(size):
-    for dim, tag in gmsh.model.getEntities(2):
-        p = gmsh.model.addPhysicalGroup(2, [tag], tag)
-        gmsh.model.setPhysicalName(2, p, f"face{tag}")
+def mesh_quads(size):
+    """Meshes the model's surfaces with all quads of about `size` (recombined, then subdivided)."""
     gmsh.option.setNumber("Mesh.Algorithm", 6)
     gmsh.option.setNumber("Mesh.RecombineAll", 1)
     gmsh.option.setNumber("Mesh.RecombinationAlgorithm", 1)
@@ -57,6 +55,13 @@ def mesh_surface(size):
     gmsh.option.setNumber("Mesh.MeshSizeMax", 2 * size)
     gmsh.option.setNumber("Mesh.MeshSizeMin", size)
     gmsh.model.mesh.generate(2)
+
+
+def mesh_surface(size):
+    for dim, tag in gmsh.model.getEntities(2):
+        p = gmsh.model.addPhysicalGroup(2, [tag], tag)
+        gmsh.model.setPhysicalName(2, p, f"face{tag}")
+    mesh_quads(size)
 
 
 def mesh_hexbox():

@@ -41,6 +41,7 @@ import os
 import sys
 
 import gmsh
+from gmsh_quad_surface import mesh_quads  # the same quad options as the single parts
 
 ASSEMBLIES = ["two_boxes", "three_boxes", "cylinder_box", "step_boxes"]
 
@@ -83,14 +84,7 @@ def mesh(volumes, size):
         surfaces = [t for d, t in gmsh.model.getBoundary([(3, volume)], oriented=False) if d == 2]
         gmsh.model.addPhysicalGroup(2, sorted(surfaces), group)
         gmsh.model.setPhysicalName(2, group, volume_name)
-    gmsh.option.setNumber("Mesh.Algorithm", 6)
-    gmsh.option.setNumber("Mesh.RecombineAll", 1)
-    gmsh.option.setNumber("Mesh.RecombinationAlgorithm", 1)
-    gmsh.option.setNumber("Mesh.SubdivisionAlgorithm", 1)
-    # The subdivision halves every edge.
-    gmsh.option.setNumber("Mesh.MeshSizeMax", 2 * size)
-    gmsh.option.setNumber("Mesh.MeshSizeMin", size)
-    gmsh.model.mesh.generate(2)
+    mesh_quads(size)
 
 
 def main():
