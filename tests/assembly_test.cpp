@@ -147,20 +147,21 @@ TEST_CASE("refinements keep both sides of every interface and simple chords") {
   const Assembly a = oriented(test::cube_assembly({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, 1));
   CHECK(branching_edges(a).size() == 7);  // two shared sides' boundaries (4 edges each) meet at one edge in four faces
   for (int k : {1, 2, 3}) {
-    const surface::AssemblyRefinement r = surface::subdivide_quads(a, k);
-    CHECK(r.assembly.mesh.num_faces() == a.mesh.num_faces() * static_cast<std::size_t>(k * k));
-    CHECK(r.assembly.interface_faces() == a.interface_faces() * static_cast<std::size_t>(k * k));
+    const surface::ChordClasses classes = surface::chord_classes(a);
+    const Assembly r = surface::subdivide_classes(a, classes, std::vector<int>(classes.count, k));
+    CHECK(r.mesh.num_faces() == a.mesh.num_faces() * static_cast<std::size_t>(k * k));
+    CHECK(r.interface_faces() == a.interface_faces() * static_cast<std::size_t>(k * k));
     for (std::size_t reg = 0; reg < a.regions.size(); ++reg) {
-      const RegionSurface s = region_surface(r.assembly, reg);
+      const RegionSurface s = region_surface(r, reg);
       CHECK(check_topology(s.mesh).euler == 2);
       CHECK(compute_chords(s.mesh).self_intersecting() == 0);
       CHECK(compute_chords(s.mesh).chords.size() == 3 * static_cast<std::size_t>(k));
     }
   }
-  const surface::AssemblyRefinement p = surface::split_polygons(a);
-  CHECK(p.assembly.mesh.num_faces() == 4 * a.mesh.num_faces());
+  const Assembly p = surface::split_polygons(a);
+  CHECK(p.mesh.num_faces() == 4 * a.mesh.num_faces());
   for (std::size_t reg = 0; reg < a.regions.size(); ++reg) {
-    CHECK(compute_chords(region_surface(p.assembly, reg).mesh).self_intersecting() == 0);
+    CHECK(compute_chords(region_surface(p, reg).mesh).self_intersecting() == 0);
   }
 }
 
@@ -175,25 +176,25 @@ TEST_CASE("random counts per chord class: every region even, chords simple, inte
   for (int trial = 0; trial < 50; ++trial) {
     std::vector<int> counts(classes.count);
     for (int& k : counts) k = 1 + static_cast<int>(rng() % 4);
-    const surface::AssemblyRefinement r = surface::subdivide_classes(a, classes, counts);
+    const Assembly r = surface::subdivide_classes(a, classes, counts);
     std::size_t expected = 0;
     for (std::size_t f = 0; f < a.mesh.num_faces(); ++f) {
       const auto fv = a.mesh.face(f);
       expected += static_cast<std::size_t>(counts[classes.of(fv[0], fv[1])] * counts[classes.of(fv[1], fv[2])]);
     }
-    CHECK(r.assembly.mesh.num_faces() == expected);
+    CHECK(r.mesh.num_faces() == expected);
     for (std::size_t reg = 0; reg < a.regions.size(); ++reg) {
-      const RegionSurface s = region_surface(r.assembly, reg);
+      const RegionSurface s = region_surface(r, reg);
       CHECK(s.mesh.num_faces() % 2 == 0);
       CHECK(check_topology(s.mesh).euler == 2);
       CHECK(compute_chords(s.mesh).self_intersecting() == 0);
     }
     // Both sides of an interface are the same faces: each interface face is in two regions' lists.
-    std::vector<int> uses(r.assembly.mesh.num_faces(), 0);
-    for (const AssemblyRegion& reg : r.assembly.regions) {
+    std::vector<int> uses(r.mesh.num_faces(), 0);
+    for (const AssemblyRegion& reg : r.regions) {
       for (std::uint32_t f : reg.faces) ++uses[f];
     }
-    for (std::size_t f = 0; f < uses.size(); ++f) CHECK(uses[f] == (r.assembly.face_side[f][1] >= 0 ? 2 : 1));
+    for (std::size_t f = 0; f < uses.size(); ++f) CHECK(uses[f] == (r.face_side[f][1] >= 0 ? 2 : 1));
   }
 }
 

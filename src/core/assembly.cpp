@@ -177,6 +177,17 @@ std::string Assembly::group_name(std::size_t r) const {
   return regions[r].name;
 }
 
+std::vector<std::array<char, 2>> Assembly::side_reversed() const {
+  std::vector<std::array<char, 2>> rev(mesh.num_faces(), {0, 0});
+  for (std::size_t r = 0; r < regions.size(); ++r) {
+    const AssemblyRegion& reg = regions[r];
+    for (std::size_t k = 0; k < reg.faces.size(); ++k) {
+      rev[reg.faces[k]][face_side[reg.faces[k]][0] == static_cast<std::int32_t>(r) ? 0 : 1] = reg.reversed[k];
+    }
+  }
+  return rev;
+}
+
 RegionSurface region_surface(const Assembly& a, std::size_t r) {
   RegionSurface out;
   const PolyMesh sub = region_soup(a, a.regions[r], out.point);
@@ -399,13 +410,7 @@ void orient_assembly(Assembly& a, bool fix_orientation) {
     }
   }
   // An interface face is outward for one region and inward for the other.
-  std::vector<std::array<char, 2>> rev(a.mesh.num_faces(), {0, 0});
-  for (std::size_t r = 0; r < a.regions.size(); ++r) {
-    const AssemblyRegion& reg = a.regions[r];
-    for (std::size_t k = 0; k < reg.faces.size(); ++k) {
-      rev[reg.faces[k]][a.face_side[reg.faces[k]][0] == static_cast<std::int32_t>(r) ? 0 : 1] = reg.reversed[k];
-    }
-  }
+  const std::vector<std::array<char, 2>> rev = a.side_reversed();
   for (std::size_t f = 0; f < a.mesh.num_faces(); ++f) {
     const auto [r0, r1] = a.face_side[f];
     if (r1 < 0 || rev[f][0] != rev[f][1]) continue;

@@ -30,6 +30,8 @@ struct Assembly {
   std::size_t interface_faces() const;
   // The name a region's group gets in files: its input group's name, else the region's name.
   std::string group_name(std::size_t r) const;
+  // Per face, for its regions face_side[f][0] and [1]: 1 where that region uses it reversed. O(n).
+  std::vector<std::array<char, 2>> side_reversed() const;
 };
 
 // One region as a closed half-edge surface: its vertex k is assembly point point[k], its face

@@ -99,13 +99,7 @@ PolyMesh assembly_surface(const Assembly& a) {
   }
   // Each face outward of its region, an interface face of the first region of its pair, so that
   // assembly_from_groups reads the file back as this assembly.
-  std::vector<std::array<char, 2>> reversed(a.mesh.num_faces(), {0, 0});
-  for (std::size_t r = 0; r < a.regions.size(); ++r) {
-    const AssemblyRegion& reg = a.regions[r];
-    for (std::size_t k = 0; k < reg.faces.size(); ++k) {
-      reversed[reg.faces[k]][a.face_side[reg.faces[k]][0] == static_cast<std::int32_t>(r) ? 0 : 1] = reg.reversed[k];
-    }
-  }
+  const std::vector<std::array<char, 2>> reversed = a.side_reversed();
   for (std::size_t f = 0; f < a.mesh.num_faces(); ++f) {
     const auto [r0, r1] = a.face_side[f];
     out.face_group[f] =

@@ -10,6 +10,7 @@
 #include "core/chords.h"
 #include "core/errors.h"
 #include "core/topology.h"
+#include "hex/complex.h"
 #include "surface/assembly_cancel.h"
 #include "surface/assembly_refine.h"
 #include "surface/collapse.h"
@@ -24,9 +25,6 @@ QuadKey key_of(std::array<std::uint32_t, 4> q) {
   std::sort(q.begin(), q.end());
   return q;
 }
-
-// VTK_HEXAHEDRON's six faces.
-constexpr int kHexFaces[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4}, {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
 
 bool needs_polygon_split(const Assembly& a) {
   for (std::size_t f = 0; f < a.mesh.num_faces(); ++f) {
@@ -62,28 +60,24 @@ std::vector<int> refine_counts(const Assembly& a, const surface::ChordClasses& c
     const Vec3 p = a.mesh.points[e.first], q = a.mesh.points[e.second];
     wants[classes.of(e.first, e.second)].push_back(norm(q - p) / field.size_at(0.5 * (p + q), group));
   }
-  double quads = 0;
+  std::vector<double> n(classes.count, 1);  // as doubles until the limit is checked (a size of 1e-300 asks for 1e300)
   for (std::uint32_t c = 0; c < classes.count; ++c) {
     std::vector<double>& w = wants[c];
     if (w.empty()) continue;
     std::sort(w.begin(), w.end());
     const double median = w[w.size() / 2];
-    if (!(median < 1e9)) {
-      counts[c] = -1;  // refused below
-      continue;
-    }
-    const auto cost = [&](double n) {
+    const auto cost = [&](double k) {
       double sum = 0;
-      for (double x : w) sum += std::abs(std::log(x / n));
+      for (double x : w) sum += std::abs(std::log(x / k));
       return sum;
     };
     const double lo = std::max(1.0, std::floor(median)), hi = std::max(1.0, std::ceil(median));
-    counts[c] = static_cast<int>(cost(hi) < cost(lo) ? hi : lo);
+    n[c] = cost(hi) < cost(lo) ? hi : lo;
   }
+  double quads = 0;
   for (std::size_t f = 0; f < a.mesh.num_faces(); ++f) {
     const auto fv = a.mesh.face(f);
-    const int ks = counts[classes.of(fv[0], fv[1])], kt = counts[classes.of(fv[1], fv[2])];
-    quads += ks < 0 || kt < 0 ? 1e300 : static_cast<double>(ks) * kt;
+    quads += n[classes.of(fv[0], fv[1])] * n[classes.of(fv[1], fv[2])];
   }
   if (!(quads <= options.limits.max_quads)) {
     throw InputError(source, 0,
@@ -91,6 +85,7 @@ std::vector<int> refine_counts(const Assembly& a, const surface::ChordClasses& c
                                  "limits.max_quads, flag --max-quads)",
                                  quads, options.limits.max_quads));
   }
+  for (std::uint32_t c = 0; c < classes.count; ++c) counts[c] = static_cast<int>(n[c]);
   return counts;
 }
 
@@ -187,8 +182,10 @@ void check_glued(const Assembly& a, const hex::HexMesh& mesh, const std::vector<
   faces.reserve(mesh.hexes.size() * 6);
   std::vector<char> used(mesh.points.size(), 0);
   for (std::size_t h = 0; h < mesh.hexes.size(); ++h) {
-    for (const auto& f : kHexFaces) {
-      faces.push_back({key_of({mesh.hexes[h][f[0]], mesh.hexes[h][f[1]], mesh.hexes[h][f[2]], mesh.hexes[h][f[3]]}),
+    for (const auto& f : hex::kHexFaces) {
+      const auto& c = mesh.hexes[h];
+      faces.push_back({key_of({c[static_cast<std::size_t>(f[0])], c[static_cast<std::size_t>(f[1])],
+                               c[static_cast<std::size_t>(f[2])], c[static_cast<std::size_t>(f[3])]}),
                        static_cast<std::uint32_t>(h)});
     }
     for (std::uint32_t v : mesh.hexes[h]) used[v] = 1;
@@ -252,7 +249,7 @@ AssemblyResult mesh_assembly(const Assembly& input, const std::string& source, c
                        "the assembly has faces that are not quads or a region with an odd number of quads; splitting them "
                        "changes the surface (stages.surface.modify is false)");
     }
-    a = surface::split_polygons(a).assembly;
+    a = surface::split_polygons(a);
     steps.polygons_split = true;
   }
   // 2. Self-intersecting chords, over all regions: §3.1 across the regions.
@@ -303,7 +300,7 @@ AssemblyResult mesh_assembly(const Assembly& input, const std::string& source, c
     steps.chord_classes = classes.count;
     steps.min_count = counts.empty() ? 1 : *std::min_element(counts.begin(), counts.end());
     steps.max_count = counts.empty() ? 1 : *std::max_element(counts.begin(), counts.end());
-    if (steps.max_count > 1) a = surface::subdivide_classes(a, classes, counts).assembly;
+    if (steps.max_count > 1) a = surface::subdivide_classes(a, classes, counts);
   }
   steps.quads = a.mesh.num_faces();
   steps.interface_quads = a.interface_faces();

@@ -30,9 +30,8 @@ std::uint32_t line_of(const PolyMesh& m, std::size_t f) { return f < m.face_line
 
 }  // namespace
 
-AssemblyRefinement split_polygons(const Assembly& a) {
-  AssemblyRefinement r;
-  Assembly& out = r.assembly;
+Assembly split_polygons(const Assembly& a) {
+  Assembly out;
   out.mesh.points = a.mesh.points;
   out.mesh.group_names = a.mesh.group_names;
   std::map<std::pair<std::uint32_t, std::uint32_t>, std::uint32_t> midpoint;
@@ -59,12 +58,11 @@ AssemblyRefinement split_polygons(const Assembly& a) {
       const std::uint32_t quad[4] = {fv[i], mid(fv[i], fv[(i + 1) % n]), centre, mid(fv[(i + n - 1) % n], fv[i])};
       out.mesh.add_face(std::span<const std::uint32_t>(quad, 4), a.mesh.face_group[f], line_of(a.mesh, f));
       out.face_side.push_back(a.face_side[f]);
-      r.origin.push_back(static_cast<std::uint32_t>(f));
     }
     first_child[f + 1] = first_child[f] + static_cast<std::uint32_t>(n);
   }
   copy_regions(a, first_child, out);
-  return r;
+  return out;
 }
 
 ChordClasses chord_classes(const Assembly& a) {
@@ -99,12 +97,11 @@ ChordClasses chord_classes(const Assembly& a) {
   return c;
 }
 
-AssemblyRefinement subdivide_classes(const Assembly& a, const ChordClasses& classes, const std::vector<int>& counts) {
+Assembly subdivide_classes(const Assembly& a, const ChordClasses& classes, const std::vector<int>& counts) {
   for (int k : counts) {
     if (k < 1) throw std::invalid_argument("subdivide_classes: counts must be at least 1");
   }
-  AssemblyRefinement r;
-  Assembly& out = r.assembly;
+  Assembly out;
   out.mesh.points = a.mesh.points;
   out.mesh.group_names = a.mesh.group_names;
   // The k - 1 inner points of each edge, from its smaller end to its larger one.
@@ -151,19 +148,12 @@ AssemblyRefinement subdivide_classes(const Assembly& a, const ChordClasses& clas
       for (std::uint32_t i = 0; i < ks; ++i) {
         out.mesh.add_face({at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)}, a.mesh.face_group[f], line_of(a.mesh, f));
         out.face_side.push_back(a.face_side[f]);
-        r.origin.push_back(static_cast<std::uint32_t>(f));
       }
     }
     first_child[f + 1] = first_child[f] + ks * kt;
   }
   copy_regions(a, first_child, out);
-  return r;
-}
-
-AssemblyRefinement subdivide_quads(const Assembly& a, int k) {
-  if (k < 1) throw std::invalid_argument("subdivide_quads: k must be at least 1");
-  const ChordClasses classes = chord_classes(a);
-  return subdivide_classes(a, classes, std::vector<int>(classes.count, k));
+  return out;
 }
 
 }  // namespace hexcycle::surface

@@ -11,16 +11,11 @@
 
 namespace hexcycle::surface {
 
-struct AssemblyRefinement {
-  Assembly assembly;
-  std::vector<std::uint32_t> origin;  // per output face: the input face it lies in
-};
-
 // Every n-gon into n quads (corner, the midpoints of its two sides, the centre): the
 // quadrangulation of §3.4 step 1 in its simplest form. Each region then has an even number of
 // quads (the sum of its faces' sizes is twice its edges). Points: the input's, then one
 // midpoint per edge (in order of first use), then one centre per face. O(n).
-AssemblyRefinement split_polygons(const Assembly& a);
+Assembly split_polygons(const Assembly& a);
 
 // The chord classes of an assembly of quads: its edges joined across the opposite sides of
 // every quad, over all regions at once, so a class is a union of chords of the regions (one
@@ -38,9 +33,6 @@ ChordClasses chord_classes(const Assembly& a);
 // simple, and a region's quad count stays even: it is the sum over pairs of distinct chords of
 // count × count × their crossings, and two closed curves on a sphere cross an even number of
 // times. Precondition: all quads. O(output).
-AssemblyRefinement subdivide_classes(const Assembly& a, const ChordClasses& classes, const std::vector<int>& counts);
-
-// Every quad into k × k quads (subdivide_classes with every count k); k >= 1. O(k² n).
-AssemblyRefinement subdivide_quads(const Assembly& a, int k);
+Assembly subdivide_classes(const Assembly& a, const ChordClasses& classes, const std::vector<int>& counts);
 
 }  // namespace hexcycle::surface
