@@ -19,6 +19,7 @@ option(HEXCYCLE_BUILD_BENCH "Build the benchmarks in bench/" ON)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(ZLIB REQUIRED)  # zlib-compressed VTU arrays (Debian zlib1g-dev)
 
 if(HEXCYCLE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -24,6 +25,8 @@
 #include "io/msh.h"
 #include "io/obj.h"
 #include "io/off.h"
+#include "io/ply.h"
+#include "io/stl.h"
 #include "io/surface_io.h"
 #include "io/vtk_legacy.h"
 
@@ -295,10 +298,13 @@ TEST_CASE("MSH reader: bad input names the file, the line and the problem") {
     return "$Elements\n1 " + std::to_string(n) + " 1 " + std::to_string(n) + "\n2 1 2 " + std::to_string(n) + "\n" + body +
            "$EndElements\n";
   };
-  // Binary, real Gmsh layout: the format line then a binary int.
+  // Binary, real Gmsh layout: the format line then a binary int; errors in binary data name the byte.
   std::string bin = "$MeshFormat\n4.1 1 8\n";
-  bin += std::string("\x01\x00\x00\x00", 4) + "\n$EndMeshFormat\n";
-  expect_surface_error(tmp.write("bin.msh", bin), 2, "binary MSH files are not supported");
+  bin += std::string("\x01\x00\x00\x00", 4) + "\n$EndMeshFormat\n$Nodes\n" + std::string("\x01\x00", 2);
+  expect_surface_error(tmp.write("bin.msh", bin), 0, "at byte 47: file ends inside the number of node blocks");
+  expect_surface_error(
+      tmp.write("bin1.msh", "$MeshFormat\n4.1 1 8\n" + std::string("\x02\x00\x00\x00", 4) + "\n$EndMeshFormat\n"), 0,
+      "at byte 20: expected the integer 1 (the byte order)");
   expect_surface_error(tmp.write("v40.msh", "$MeshFormat\n4 0 8\n$EndMeshFormat\n"), 2, "MSH version 4 is not supported");
   expect_surface_error(tmp.write("v1.msh", "$NOD\n1\n1 0 0 0\n$ENDNOD\n"), 1, "MSH version 1");
   expect_surface_error(tmp.write("no.msh", "hello\n"), 1, "not a Gmsh MSH file");
@@ -388,8 +394,9 @@ TEST_CASE("VTK reader: bad input names the file, the line and the problem") {
   const std::string head = "# vtk DataFile Version 3.0\nt\nASCII\nDATASET POLYDATA\n";
   const std::string pts = "POINTS 4 double\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n";
   const std::string polys = "POLYGONS 4 16\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
-  expect_surface_error(tmp.write("bin.vtk", "# vtk DataFile Version 3.0\nt\nBINARY\nDATASET POLYDATA\n"), 3,
-                       "binary VTK files are not supported");
+  expect_surface_error(
+      tmp.write("bin.vtk", "# vtk DataFile Version 3.0\nt\nBINARY\nDATASET POLYDATA\nPOINTS 2 float\n" + std::string(9, '\0')), 0,
+      "at byte 76: file ends inside a point coordinate");
   expect_surface_error(tmp.write("not.vtk", "hello\n"), 1, "not a legacy VTK file");
   expect_surface_error(tmp.write("sg.vtk", "# vtk DataFile Version 3.0\nt\nASCII\nDATASET STRUCTURED_GRID\n"), 4,
                        "STRUCTURED_GRID is not supported");
@@ -498,7 +505,7 @@ TEST_CASE("the hexcycle binary exits with 2 and names the file and line on bad s
   const std::string nan_off =
       tmp.write("nan.off", "OFF\n4 4 0\n0 0 0\n1 nan 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n");
   const std::string bin_msh =
-      tmp.write("bin.msh", "$MeshFormat\n4.1 1 8\n" + std::string("\x01\x00\x00\x00", 4) + "\n$EndMeshFormat\n");
+      tmp.write("bin.msh", "$MeshFormat\n4.1 1 8\n" + std::string("\x01\x00\x00\x00", 4) + "\n$EndMeshFormat\n$Nodes\n");
   PolyMesh tri;
   tri.points = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
   tri.add_face({0, 2, 1}, 1);
@@ -515,7 +522,7 @@ TEST_CASE("the hexcycle binary exits with 2 and names the file and line on bad s
   io::write_surface(open_msh, o);
   const std::vector<Run> runs = {
       {nan_off, nan_off + ":4: vertex 1 has a coordinate that is NaN or infinite"},
-      {bin_msh, bin_msh + ":2: binary MSH files are not supported"},
+      {bin_msh, bin_msh + ": at byte 47: file ends inside the number of node blocks"},
       {tri_vtk, tri_vtk + ":"},  // the non-quad message comes from the chords command
       {open_msh, open_msh + ":"},
   };
@@ -741,7 +748,8 @@ TEST_CASE("hex readers: bad input names the file, the line and the problem") {
   expect_hex_error(tmp.write("trunc.vtk", vh + pts + "CELLS 2 18\n8 0 1 2 3 4 5 6 7\n"), 15, "file ends after 1 of the 2 cells");
   expect_hex_error(tmp.write("poly.vtk", "# vtk DataFile Version 3.0\nx\nASCII\nDATASET POLYDATA\n" + pts), 4,
                    "holds no hexahedra");
-  expect_hex_error(tmp.write("bin.vtk", "# vtk DataFile Version 3.0\nx\nBINARY\nDATASET UNSTRUCTURED_GRID\n"), 3, "binary VTK");
+  expect_hex_error(tmp.write("bin.vtk", "# vtk DataFile Version 3.0\nx\nBINARY\nDATASET UNSTRUCTURED_GRID\nPOINTS 1 double\n"), 0,
+                   "at byte 78: file ends inside a point coordinate");
   expect_hex_error(tmp.write("none.vtk", vh + pts + "CELLS 1 5\n4 0 1 2 3\nCELL_TYPES 1\n9\n"), 0, "no hexahedra in the file");
   // VTU.
   auto vtu = [](const std::string& points, const std::string& conn, const std::string& offsets, const std::string& types,
@@ -768,10 +776,15 @@ TEST_CASE("hex readers: bad input names the file, the line and the problem") {
                    "file ends inside DataArray connectivity");
   std::string bin = vtu(p8, "0 1 2 3 4 5 6 7", "8", "12");
   bin.replace(bin.find("format=\"ascii\""), 14, "format=\"binary\"");
-  expect_hex_error(tmp.write("bin.vtu", bin), 6, "only ASCII VTU data arrays are supported");
-  expect_hex_error(
-      tmp.write("app.vtu", vtu(p8, "0 1 2 3 4 5 6 7", "8", "12", "<AppendedData encoding=\"raw\">_\x01\x02</AppendedData>\n")),
-      21, "appended (binary) VTU data is not supported");
+  expect_hex_error(tmp.write("bin.vtu", bin), 0, "DataArray Points: the base64 data ends early");
+  std::string b64 = bin;
+  b64.replace(b64.find("0 0 0 1"), 7, "AA*A");
+  expect_hex_error(tmp.write("b64.vtu", b64), 0, "DataArray Points: '*' is not base64");
+  std::string app = vtu(p8, "", "8", "12", "<AppendedData encoding=\"raw\">_\x01\x02</AppendedData>\n");
+  const std::string conn_ascii = "<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n\n</DataArray>";
+  app.replace(app.find(conn_ascii), conn_ascii.size(),
+              "<DataArray type=\"Int64\" Name=\"connectivity\" format=\"appended\" offset=\"0\"/>");
+  expect_hex_error(tmp.write("app.vtu", app), 0, "DataArray connectivity: the data ends after");
   expect_hex_error(tmp.write("mis.vtu", vtu(p8, "0 1 2 3 4 5 6 7", "8", "12", "</Cells>\n")), 21,
                    "closing tag </Cells> does not match");
   // MSH.
@@ -784,7 +797,7 @@ TEST_CASE("hex readers: bad input names the file, the line and the problem") {
                    "refers to node 9");
   expect_hex_error(tmp.write("cnt.msh", mh + nodes + "$Elements\n1 2 1 2\n3 1 5 2\n1 1 2 3 4 5 6 7 8\n$EndElements\n"), 28,
                    "expected an element tag, found '$EndElements'");
-  expect_hex_error(tmp.write("bin.msh", "$MeshFormat\n4.1 1 8\n"), 2, "binary MSH files are not supported");
+  expect_hex_error(tmp.write("bin.msh", "$MeshFormat\n4.1 1 8\n"), 0, "at byte 20: file ends inside the integer 1");
   expect_hex_error(tmp.write("quad.msh", mh + nodes + "$Elements\n1 1 1 1\n2 1 3 1\n1 1 2 3 4\n$EndElements\n"), 0,
                    "no hexahedra in the file");
   // MEDIT.
@@ -1142,4 +1155,83 @@ TEST_CASE("Gmsh assemblies: every group closes, MSH 2.2 and 4.1 agree, the share
     // Every group's faces are also a face of the whole: distinct faces + shared ones = all faces.
     CHECK(groups_of.size() + shared == m41.num_faces());
   }
+}
+
+namespace {
+
+// The faces of a surface as lists of corner coordinates: equal for two readings of one surface
+// whatever the vertex numbering.
+std::vector<std::vector<std::array<double, 3>>> face_corners(const PolyMesh& m) {
+  std::vector<std::vector<std::array<double, 3>>> out;
+  for (std::size_t f = 0; f < m.num_faces(); ++f) {
+    std::vector<std::array<double, 3>> c;
+    for (std::uint32_t v : m.face(f)) c.push_back({m.points[v].x, m.points[v].y, m.points[v].z});
+    out.push_back(std::move(c));
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("binary and other formats as meshio and Gmsh write them read to the same surface as the OBJ") {
+  // tests/data/io/interop: models/block.obj written by tools/make_interop_samples.py.
+  const PolyMesh block = io::read_surface(std::string(HEXCYCLE_SOURCE_DIR) + "/models/block.obj");
+  const std::string dir = kData + "interop/";
+  for (const char* name :
+       {"meshio_zlib.vtu", "meshio_base64.vtu", "raw_appended.vtu", "meshio_binary.vtk", "gmsh_binary.vtk", "meshio_binary.ply",
+        "big_endian.ply", "meshio_binary22.msh", "meshio_binary41.msh", "gmsh_binary22.msh", "gmsh_binary41.msh"}) {
+    INFO(name);
+    const PolyMesh m = io::read_surface(dir + name);
+    CHECK(m.points == block.points);
+    CHECK(m.face_start == block.face_start);
+    CHECK(m.face_verts == block.face_verts);
+  }
+  // STL: each triangle's corners apart, welded back by coordinates; ASCII and binary agree.
+  const PolyMesh a = io::read_surface(dir + "gmsh_ascii.stl");
+  const PolyMesh b = io::read_surface(dir + "gmsh_binary.stl");
+  CHECK(a.points.size() == block.points.size());
+  CHECK(a.num_faces() == 2 * block.num_faces());
+  CHECK(a.points == b.points);
+  CHECK(a.face_verts == b.face_verts);
+  PolyMesh tri;
+  tri.points = block.points;
+  for (std::size_t f = 0; f < block.num_faces(); ++f) {
+    const auto q = block.face(f);
+    tri.add_face({q[0], q[1], q[2]});
+    tri.add_face({q[0], q[2], q[3]});
+  }
+  CHECK(face_corners(a) == face_corners(tri));
+}
+
+TEST_CASE("STL and PLY readers: solids as groups, skipped properties, and bad input with the line or byte") {
+  TempDir tmp;
+  const std::string facet = "facet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\n";
+  const std::string facet2 = "facet normal 0 0 1\nouter loop\nvertex 1 0 0\nvertex 1 1 0\nvertex 0 1 0\nendloop\nendfacet\n";
+  const PolyMesh two =
+      io::read_stl(tmp.write("two.stl", "solid a\n" + facet + "endsolid a\nsolid b\n" + facet2 + "endsolid b\n"));
+  CHECK(two.points.size() == 4);
+  CHECK(two.face_group == std::vector<int>{1, 2});
+  CHECK(two.group_names == std::vector<std::pair<int, std::string>>{{1, "a"}, {2, "b"}});
+  expect_input_error([&] { (void)io::read_stl(tmp.write("nan.stl", "solid x\n" + facet.substr(0, 43) + "vertex 0 nan 0\n")); },
+                     tmp.path("nan.stl"), 5, "NaN or infinite");
+  expect_input_error([&] { (void)io::read_stl(tmp.write("kw.stl", "solid x\nfacet normal 0 0 1\nouter ring\n")); },
+                     tmp.path("kw.stl"), 3, "expected 'loop' after 'outer'");
+  std::string bin(84, '\0');
+  bin[80] = 2;  // two triangles announced, none there
+  expect_input_error([&] { (void)io::read_stl(tmp.write("short.stl", bin)); }, tmp.path("short.stl"), 0,
+                     "at byte 80: binary STL announces 2 triangles, which take 184 bytes, but the file has 84");
+  const std::string ply_head =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+      "property uchar red\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n";
+  const PolyMesh p = io::read_ply(tmp.write("ok.ply", ply_head + "0 0 0 1\n1 0 0 2\n0 1 0 3\n3 0 1 2\n"));
+  CHECK(p.points.size() == 3);
+  CHECK(p.num_faces() == 1);
+  expect_input_error([&] { (void)io::read_ply(tmp.write("idx.ply", ply_head + "0 0 0 1\n1 0 0 2\n0 1 0 3\n3 0 1 7\n")); },
+                     tmp.path("idx.ply"), 14, "face 0 refers to vertex 7");
+  expect_input_error([&] { (void)io::read_ply(tmp.write("fmt.ply", "ply\nformat binary 1.0\nend_header\n")); },
+                     tmp.path("fmt.ply"), 2, "unknown PLY format 'binary'");
+  std::string le = ply_head;
+  le.replace(le.find("ascii"), 5, "binary_little_endian");
+  expect_input_error([&] { (void)io::read_ply(tmp.write("le.ply", le + std::string(20, '\0'))); }, tmp.path("le.ply"), 0,
+                     "file ends inside a vertex property");
 }

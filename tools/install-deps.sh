@@ -2,7 +2,7 @@
 # Installs what hexcycle needs on Debian 12 (as root; does nothing when all is there):
 # the build, the libraries, and the tools the tests and benchmarks compare against.
 set -euo pipefail
-need=(cmake ninja-build g++ nlohmann-json3-dev libspdlog-dev libcli11-dev doctest-dev
+need=(cmake ninja-build g++ nlohmann-json3-dev libspdlog-dev libcli11-dev doctest-dev zlib1g-dev
       gmsh python3-gmsh python3-meshio liblemon-dev)
 missing=()
 for p in "${need[@]}"; do

@@ -1,6 +1,6 @@
 #pragma once
 // Hexahedral mesh files, chosen by extension: .vtk (legacy UNSTRUCTURED_GRID, cell type 12),
-// .vtu (VTK XML, ASCII), .msh (Gmsh 4.1 ASCII; 2.2 is read too), .mesh (MEDIT).
+// .vtu (VTK XML; read also binary, appended and zlib-compressed), .msh (Gmsh 4.1 ASCII; 2.2 is read too), .mesh (MEDIT).
 //
 // Node order: HexMesh uses VTK_HEXAHEDRON order. Gmsh's 8-node hexahedron (type 5) has the
 // same order, and so has MEDIT's Hexahedra: Gmsh's MEDIT reader, meshio's medit module and
@@ -22,7 +22,8 @@
 //
 // Readers skip cells of lower dimension (points, lines, triangles, quads: boundary markers)
 // and refuse any other volume cell. They throw InputError (file, line, problem) on syntax
-// errors, wrong counts, indices out of range, NaN or infinite coordinates and binary files.
+// errors, wrong counts, indices out of range, NaN or infinite coordinates (binary VTK, VTU and MSH
+// are read; binary MEDIT .meshb is refused).
 #include <array>
 #include <cstdint>
 #include <string>
@@ -30,6 +31,7 @@
 #include <vector>
 
 #include "hex/hex_mesh.h"
+#include "io/vtk_legacy.h"
 
 namespace hexcycle::io {
 
@@ -52,6 +54,8 @@ void write_hex_mesh(const std::string& path, const hex::HexMesh& mesh, const Hex
 hex::HexMesh read_hex_vtk(const std::string& path);
 void write_hex_vtk(const std::string& path, const hex::HexMesh& mesh);
 hex::HexMesh read_hex_vtu(const std::string& path);
+// The hexahedra (and voxels) of parsed VTK cells; lower-dimensional cells skipped. Throws InputError. O(n).
+hex::HexMesh hex_mesh_from_vtk(VtkData d, const std::string& path);
 void write_hex_vtu(const std::string& path, const hex::HexMesh& mesh);
 hex::HexMesh read_hex_msh(const std::string& path, HexBoundary* boundary);
 void write_hex_msh(const std::string& path, const hex::HexMesh& mesh, const HexBoundary* boundary);

@@ -35,8 +35,9 @@ void write_hex_vtk(const std::string& path, const hex::HexMesh& mesh) {
   file.commit();
 }
 
-hex::HexMesh read_hex_vtk(const std::string& path) {
-  VtkData d = parse_vtk_legacy(path);
+hex::HexMesh read_hex_vtk(const std::string& path) { return hex_mesh_from_vtk(parse_vtk_legacy(path), path); }
+
+hex::HexMesh hex_mesh_from_vtk(VtkData d, const std::string& path) {
   if (d.dataset != "UNSTRUCTURED_GRID")
     throw InputError(path, 4, "a " + d.dataset + " dataset holds no hexahedra (expected UNSTRUCTURED_GRID)");
   hex::HexMesh m;

@@ -4,6 +4,7 @@
 #include <array>
 #include <map>
 
+#include "io/byte_reader.h"
 #include "io/text_scanner.h"
 
 namespace hexcycle::io {
@@ -140,11 +141,8 @@ void parse_format(TextScanner& in, MshData& d) {
   double v = 0;
   if (!parse_real(ver, v)) in.fail("expected the MSH version number, found '" + quote_token(ver) + "'");
   const long long file_type = in.integer_in_line("the file type (0 ASCII, 1 binary)");
-  (void)in.integer_in_line("the data size");
-  if (file_type == 1) {
-    in.fail("binary MSH files are not supported; save the mesh as ASCII (Gmsh option Mesh.Binary = 0)");
-  }
-  if (file_type != 0) in.fail("unknown MSH file type " + std::to_string(file_type) + " (0 is ASCII, 1 binary)");
+  const long long data_size = in.integer_in_line("the data size");
+  if (file_type != 0 && file_type != 1) in.fail("unknown MSH file type " + std::to_string(file_type) + " (0 is ASCII, 1 binary)");
   if (v >= 2.0 && v < 3.0) {
     d.major_version = 2;
   } else if (v >= 4.1 && v < 4.2) {
@@ -153,6 +151,17 @@ void parse_format(TextScanner& in, MshData& d) {
     in.fail("MSH version " + std::string(ver) + " is not supported; save as MSH 4.1 or 2.2 (Gmsh option Mesh.MshFileVersion)");
   }
   in.end_line("the format line is 'version file-type data-size'");
+  if (file_type == 1) {
+    if (data_size != 4 && data_size != 8) in.fail("binary MSH with a data size of " + std::to_string(data_size) + " (4 or 8)");
+    d.binary_size = static_cast<int>(data_size);
+    ByteReader b(in.path(), in.text(), false);
+    b.seek(in.offset());
+    const std::uint32_t one = b.get<std::uint32_t>("the integer 1 that gives the byte order");
+    if (one != 1 && one != 0x01000000u) b.fail_at(in.offset(), "expected the integer 1 (the byte order) after the format line");
+    d.big_endian = one != 1;
+    in.advance_to(b.offset());
+    in.skip_line();
+  }
   expect_end(in, "$EndMeshFormat", "");
 }
 
@@ -389,6 +398,218 @@ void parse_elements(TextScanner& in, MshData& d, unsigned dims, const NodeMap& m
   expect_end(in, "$EndElements", "wrong element count?");
 }
 
+// Binary sections (Gmsh's layout: ints of 4 bytes, size_t of the data size, doubles). Each
+// starts at the scanner's offset and, once read, moves the scanner past it and its line end.
+class MshBinary {
+ public:
+  MshBinary(TextScanner& in, const MshData& d) : in_(in), r_(in.path(), in.text(), d.big_endian), size_t_(d.binary_size) {
+    r_.seek(in.offset());
+  }
+  ~MshBinary() = default;
+  int integer(std::string_view what) { return r_.get<std::int32_t>(what); }
+  long long size(std::string_view what, long long most = kMaxCount) {
+    const long long v = size_t_ == 8 ? r_.integer(BinType::u64, what) : r_.integer(BinType::u32, what);
+    if (v > most)
+      r_.fail(std::string(what) + " " + std::to_string(v) + " is out of range (at most " + std::to_string(most) + ")");
+    return v;
+  }
+  double real(std::string_view what) { return r_.get<double>(what); }
+  void skip(std::size_t bytes, std::string_view what) {
+    r_.need(bytes, what);
+    r_.seek(r_.offset() + bytes);
+  }
+  [[noreturn]] void fail(const std::string& what) const { r_.fail(what); }
+  // Moves the scanner past the binary data and the line break after it.
+  void done() {
+    in_.advance_to(r_.offset());
+    if (in_.offset() < in_.text().size() && in_.text()[in_.offset()] == '\n') in_.advance_to(in_.offset() + 1);
+  }
+  std::size_t size_t_bytes() const { return static_cast<std::size_t>(size_t_); }
+  std::size_t remaining() const { return r_.remaining(); }
+
+ private:
+  TextScanner& in_;
+  ByteReader r_;
+  int size_t_;
+};
+
+void parse_entities_binary(TextScanner& in, MshData& d, std::array<bool, 4>& any_physical) {
+  MshBinary b(in, d);
+  long long count[4];
+  for (long long& c : count) c = b.size("an entity count");
+  for (int dim = 0; dim < 4; ++dim) {
+    for (long long i = 0; i < count[dim]; ++i) {
+      const int tag = b.integer("an entity tag");
+      b.skip(8 * (dim == 0 ? 3 : 6), "the entity's coordinates");
+      const long long np = b.size("the number of physical tags", static_cast<long long>(b.remaining() / 4));
+      std::vector<int> tags;
+      for (long long k = 0; k < np; ++k) {
+        tags.push_back(b.integer("a physical tag"));
+        any_physical[dim] = true;
+      }
+      d.entity_physicals[dim][tag] = std::move(tags);
+      if (dim > 0)
+        b.skip(4 * static_cast<std::size_t>(b.size("the number of bounding entities", static_cast<long long>(b.remaining() / 4))),
+               "the bounding entities");
+    }
+  }
+  b.done();
+  expect_end(in, "$EndEntities", "wrong entity counts?");
+}
+
+void add_binary_node(MshBinary& b, MshData& d, long long tag) {
+  Vec3 p;
+  p.x = b.real("a node coordinate");
+  p.y = b.real("a node coordinate");
+  p.z = b.real("a node coordinate");
+  if (!is_finite(p)) b.fail("node " + std::to_string(tag) + " has a coordinate that is NaN or infinite");
+  d.nodes.push_back(p);
+  d.node_tag.push_back(tag);
+  d.node_line.push_back(0);
+}
+
+void parse_nodes_binary(TextScanner& in, MshData& d) {
+  if (d.major_version == 2) {
+    const long long n = in.integer_in("number of nodes", 0, kMaxCount);
+    in.end_line("the node count line");
+    MshBinary b(in, d);
+    if (static_cast<std::size_t>(n) > b.remaining() / 28)
+      b.fail("the " + std::to_string(n) + " nodes announced do not fit in the file");
+    d.nodes.reserve(static_cast<std::size_t>(n));
+    for (long long i = 0; i < n; ++i) add_binary_node(b, d, b.integer("a node tag"));
+    b.done();
+    expect_end(in, "$EndNodes", "wrong node count?");
+    return;
+  }
+  MshBinary b(in, d);
+  const long long blocks = b.size("the number of node blocks");
+  const long long total = b.size("the number of nodes");
+  (void)b.size("the minimum node tag");
+  (void)b.size("the maximum node tag");
+  if (static_cast<std::size_t>(total) > b.remaining() / 24)
+    b.fail("the " + std::to_string(total) + " nodes announced do not fit in the file");
+  d.nodes.reserve(static_cast<std::size_t>(total));
+  std::vector<long long> tags;
+  for (long long k = 0; k < blocks; ++k) {
+    const int dim = b.integer("the entity dimension");
+    (void)b.integer("the entity tag");
+    const int parametric = b.integer("the parametric flag");
+    if (dim < 0 || dim > 3 || parametric < 0 || parametric > 1)
+      b.fail("a node block header with dimension " + std::to_string(dim) + " and parametric flag " + std::to_string(parametric));
+    const long long nn = b.size("the number of nodes in the block");
+    if (static_cast<long long>(d.nodes.size()) + nn > total)
+      b.fail("the node blocks hold more than the " + std::to_string(total) + " nodes the $Nodes header announced");
+    tags.clear();
+    for (long long i = 0; i < nn; ++i) tags.push_back(b.size("a node tag", INT64_MAX));
+    for (long long i = 0; i < nn; ++i) {
+      add_binary_node(b, d, tags[static_cast<std::size_t>(i)]);
+      if (parametric) b.skip(8 * static_cast<std::size_t>(dim), "the parametric coordinates");
+    }
+  }
+  if (static_cast<long long>(d.nodes.size()) != total) {
+    b.fail("the node blocks hold " + std::to_string(d.nodes.size()) + " nodes but the $Nodes header announced " +
+           std::to_string(total));
+  }
+  b.done();
+  expect_end(in, "$EndNodes", "wrong node count?");
+}
+
+void parse_elements_binary(TextScanner& in, MshData& d, unsigned dims, const NodeMap& map) {
+  auto wanted = [dims](int dim) { return ((dims >> dim) & 1u) != 0; };
+  auto node = [&](MshBinary& b, long long tag) {
+    const std::uint32_t idx = map.find(tag);
+    if (idx == UINT32_MAX) b.fail("element refers to node " + std::to_string(tag) + ", which is not in $Nodes");
+    d.elem_nodes.push_back(idx);
+  };
+  auto type_of = [](MshBinary& b, long long code) {
+    const MshElementType t = msh_element_type(static_cast<int>(code));
+    if (code < 0 || code > 1000 || t.dim < 0) b.fail("unknown or unsupported Gmsh element type " + std::to_string(code));
+    return t;
+  };
+  auto keep = [&](int type, int dim, int entity, int physical) {
+    d.elem_type.push_back(type);
+    d.elem_dim.push_back(dim);
+    d.elem_entity.push_back(entity);
+    d.elem_physical.push_back(physical);
+    d.elem_line.push_back(0);
+  };
+  if (d.major_version == 2) {
+    const long long n = in.integer_in("number of elements", 0, kMaxCount);
+    in.end_line("the element count line");
+    MshBinary b(in, d);
+    long long seen = 0;
+    while (seen < n) {
+      const int code = b.integer("an element type");
+      const MshElementType type = type_of(b, code);
+      const long long follow = b.integer("the number of elements that follow");
+      const long long ntags = b.integer("the number of tags");
+      if (follow < 1 || follow > n - seen || ntags < 0 || ntags > 1000)
+        b.fail("an element block header with " + std::to_string(follow) + " elements and " + std::to_string(ntags) + " tags");
+      for (long long i = 0; i < follow; ++i) {
+        (void)b.integer("an element tag");
+        int physical = 0, entity = 0;
+        for (long long k = 0; k < ntags; ++k) {
+          const int v = b.integer("an element tag value");
+          if (k == 0) physical = v;
+          if (k == 1) entity = v;
+        }
+        if (!wanted(type.dim)) {
+          skip_element(d, type.dim, 0);
+          b.skip(4 * static_cast<std::size_t>(type.nodes), "the element's nodes");
+          continue;
+        }
+        keep(code, type.dim, entity, physical);
+        for (int k = 0; k < type.nodes; ++k) node(b, b.integer("an element node tag"));
+        d.elem_start.push_back(static_cast<std::uint32_t>(d.elem_nodes.size()));
+      }
+      seen += follow;
+    }
+    b.done();
+    expect_end(in, "$EndElements", "wrong element count?");
+    return;
+  }
+  MshBinary b(in, d);
+  const long long blocks = b.size("the number of element blocks");
+  const long long total = b.size("the number of elements");
+  (void)b.size("the minimum element tag");
+  (void)b.size("the maximum element tag");
+  long long seen = 0;
+  for (long long k = 0; k < blocks; ++k) {
+    const int edim = b.integer("the entity dimension");
+    const int etag = b.integer("the entity tag");
+    const int code = b.integer("the element type");
+    const MshElementType type = type_of(b, code);
+    const long long ne = b.size("the number of elements in the block");
+    if (type.dim != edim) {
+      b.fail("element type " + std::to_string(code) + " (" + type.name + ") in an entity of dimension " + std::to_string(edim));
+    }
+    seen += ne;
+    if (seen > total)
+      b.fail("the element blocks hold more than the " + std::to_string(total) + " elements the $Elements header announced");
+    if (static_cast<std::size_t>(ne) > b.remaining() / (b.size_t_bytes() * (1 + static_cast<std::size_t>(type.nodes))))
+      b.fail("the " + std::to_string(ne) + " elements of the block do not fit in the file");
+    const auto it = d.entity_physicals[edim].find(etag);
+    const int physical = it == d.entity_physicals[edim].end() || it->second.empty() ? 0 : it->second.front();
+    for (long long i = 0; i < ne; ++i) {
+      (void)b.size("an element tag", INT64_MAX);
+      if (!wanted(edim)) {
+        skip_element(d, edim, 0);
+        b.skip(b.size_t_bytes() * static_cast<std::size_t>(type.nodes), "the element's nodes");
+        continue;
+      }
+      keep(code, edim, etag, physical);
+      for (int n = 0; n < type.nodes; ++n) node(b, b.size("an element node tag", INT64_MAX));
+      d.elem_start.push_back(static_cast<std::uint32_t>(d.elem_nodes.size()));
+    }
+  }
+  if (seen != total) {
+    b.fail("the element blocks hold " + std::to_string(seen) + " elements but the $Elements header announced " +
+           std::to_string(total));
+  }
+  b.done();
+  expect_end(in, "$EndElements", "wrong element count?");
+}
+
 }  // namespace
 
 MshData parse_msh(const std::string& path, unsigned dims) {
@@ -416,18 +637,18 @@ MshData parse_msh(const std::string& path, unsigned dims) {
     } else if (head == "$PhysicalNames") {
       parse_physical_names(in, d);
     } else if (head == "$Entities" && d.major_version == 4) {
-      parse_entities(in, d, any_physical);
+      d.binary_size ? parse_entities_binary(in, d, any_physical) : parse_entities(in, d, any_physical);
     } else if (head == "$PartitionedEntities") {
       in.fail_at(line, "partitioned MSH files are not supported; save the mesh unpartitioned");
     } else if (head == "$Nodes") {
       if (have_nodes) in.fail_at(line, "a second $Nodes section");
-      parse_nodes(in, d);
+      d.binary_size ? parse_nodes_binary(in, d) : parse_nodes(in, d);
       map.build(d, in);
       have_nodes = true;
     } else if (head == "$Elements") {
       if (!have_nodes) in.fail_at(line, "$Elements comes before $Nodes");
       if (have_elements) in.fail_at(line, "a second $Elements section");
-      parse_elements(in, d, dims, map);
+      d.binary_size ? parse_elements_binary(in, d, dims, map) : parse_elements(in, d, dims, map);
       have_elements = true;
     } else {
       skip_section(in, head, line);

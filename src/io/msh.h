@@ -3,7 +3,8 @@
 //
 // Reading: $MeshFormat, $PhysicalNames, $Entities (4.1), $Nodes, $Elements; every other
 // section is skipped. Node tags may be any positive numbers (sparse or unordered); they are
-// mapped to 0-based indices in file order. Binary files, MSH 4.0 and 1.0 are refused.
+// mapped to 0-based indices in file order. Binary files (either byte order) are read the same way, their
+// elements with line 0 and their errors naming the byte offset. MSH 4.0 and 1.0 are refused.
 // Groups of elements: in 4.1 the physical tags of the element's entity (from $Entities),
 // or, when no entity of that dimension has a physical tag, the entity tag; in 2.2 the first
 // tag of the element (its physical group) or, when it is 0, the second (its elementary entity).
@@ -28,6 +29,8 @@ struct MshPhysicalName {
 // The elements of one dimension of an MSH file, with everything needed for messages.
 struct MshData {
   int major_version = 0;                 // 2 or 4
+  int binary_size = 0;                   // 0: ASCII; else a binary file's data size (bytes of a size_t: 4 or 8)
+  bool big_endian = false;               // a binary file's byte order (from the integer 1 after the format line)
   std::vector<Vec3> nodes;               // in file order
   std::vector<long long> node_tag;       // the file's tag of each node
   std::vector<std::uint32_t> node_line;  // line of each node's coordinates

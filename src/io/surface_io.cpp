@@ -7,6 +7,8 @@
 #include "io/msh.h"
 #include "io/obj.h"
 #include "io/off.h"
+#include "io/ply.h"
+#include "io/stl.h"
 #include "io/vtk_legacy.h"
 
 namespace hexcycle::io {
@@ -29,8 +31,14 @@ PolyMesh read_surface(const std::string& path) {
     mesh = read_msh_surface(path);
   } else if (ext == ".vtk") {
     mesh = read_vtk_surface(path);
+  } else if (ext == ".stl") {
+    mesh = read_stl(path);
+  } else if (ext == ".ply") {
+    mesh = read_ply(path);
+  } else if (ext == ".vtu") {
+    mesh = read_vtu_surface(path);
   } else {
-    throw InputError(path, 0, "unknown surface format '" + ext + "' (known: .obj .off .msh .vtk)");
+    throw InputError(path, 0, "unknown surface format '" + ext + "' (known: .obj .off .stl .ply .msh .vtk .vtu)");
   }
   try {
     check_poly_mesh(mesh);

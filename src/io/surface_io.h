@@ -6,9 +6,9 @@
 
 namespace hexcycle::io {
 
-// Reads a surface: .obj, .off, .msh (Gmsh 2.2 / 4.1 ASCII), .vtk (legacy POLYDATA or
-// UNSTRUCTURED_GRID). Runs check_poly_mesh. Throws InputError naming the file, the line
-// and the problem. O(file size).
+// Reads a surface: .obj, .off, .stl (ASCII, binary), .ply (ASCII, binary), .msh (Gmsh 2.2 / 4.1,
+// ASCII or binary), .vtk (legacy POLYDATA or UNSTRUCTURED_GRID, ASCII or binary), .vtu (VTK XML). Runs check_poly_mesh. Throws
+// InputError naming the file, the line and the problem. O(file size).
 PolyMesh read_surface(const std::string& path);
 
 // Writes a surface: .obj, .vtk (legacy UNSTRUCTURED_GRID), .off or .msh (4.1), through a temporary file renamed into place.

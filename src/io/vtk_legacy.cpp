@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "io/atomic_file.h"
+#include "io/byte_reader.h"
 #include "io/text_format.h"
 #include "io/text_scanner.h"
 
@@ -63,16 +65,75 @@ struct Cells {
 
 long long count(TextScanner& in, std::string_view what) { return in.integer_in(what, 0, kMaxCount, true); }
 
-std::uint32_t point_index(TextScanner& in, std::size_t npoints) {
-  const long long v = in.integer("a point index");
+std::optional<BinType> vtk_bin_type(std::string_view s) {
+  if (s == "char") return BinType::i8;
+  if (s == "unsigned_char") return BinType::u8;
+  if (s == "short") return BinType::i16;
+  if (s == "unsigned_short") return BinType::u16;
+  if (s == "int") return BinType::i32;
+  if (s == "unsigned_int") return BinType::u32;
+  if (s == "long" || s == "vtktypeint64") return BinType::i64;
+  if (s == "unsigned_long" || s == "vtktypeuint64") return BinType::u64;
+  if (s == "float") return BinType::f32;
+  if (s == "double") return BinType::f64;
+  return std::nullopt;
+}
+
+// The values of a section: tokens of an ASCII file, or big-endian numbers of a binary one (each
+// block starting right after its keyword line, of the type the line names). Errors in binary
+// data name the byte offset; their lines are 0.
+class Numbers {
+ public:
+  Numbers(TextScanner& in, bool binary) : in_(in), bin_(in.path(), in.text(), true), binary_(binary) {}
+  bool binary() const { return binary_; }
+  // Starts a block of values of the VTK type `type` (binary files).
+  void begin(std::string_view type) {
+    if (!binary_) return;
+    const auto t = vtk_bin_type(type);
+    if (!t) in_.fail("binary data of type '" + quote_token(type) + "' is not supported");
+    type_ = *t;
+    bin_.seek(in_.offset());
+  }
+  // Ends the block: the text scanner goes on after it.
+  void end() {
+    if (binary_) in_.advance_to(bin_.offset());
+  }
+  double real(std::string_view what) { return binary_ ? bin_.real(type_, what) : in_.real(what); }
+  long long integer(std::string_view what) { return binary_ ? bin_.integer(type_, what) : in_.integer(what); }
+  void skip(long long n, std::string_view what) {
+    if (!binary_) {
+      for (long long i = 0; i < n; ++i) (void)in_.token(what);
+      return;
+    }
+    const std::size_t bytes = static_cast<std::size_t>(n) * bin_size(type_);
+    bin_.need(bytes, what);
+    bin_.seek(bin_.offset() + bytes);
+  }
+  // True when an ASCII file has no more tokens (a binary block's end is checked byte by byte).
+  bool ascii_at_end() { return !binary_ && in_.at_end(); }
+  std::uint32_t line() const { return binary_ ? 0 : static_cast<std::uint32_t>(in_.line()); }
+  [[noreturn]] void fail(const std::string& what) const {
+    if (binary_) bin_.fail(what);
+    in_.fail(what);
+  }
+
+ private:
+  TextScanner& in_;
+  ByteReader bin_;
+  bool binary_;
+  BinType type_ = BinType::i32;
+};
+
+std::uint32_t point_index(Numbers& num, std::size_t npoints) {
+  const long long v = num.integer("a point index");
   if (v < 0 || static_cast<unsigned long long>(v) >= npoints) {
-    in.fail("point index " + std::to_string(v) + " is out of range: there are " + std::to_string(npoints) + " points");
+    num.fail("point index " + std::to_string(v) + " is out of range: there are " + std::to_string(npoints) + " points");
   }
   return static_cast<std::uint32_t>(v);
 }
 
 // Cells after a "POLYGONS n size" / "CELLS n size" line, in either layout.
-void read_cells(TextScanner& in, std::string_view kw, Cells& out, std::size_t npoints, bool have_points) {
+void read_cells(TextScanner& in, Numbers& num, std::string_view kw, Cells& out, std::size_t npoints, bool have_points) {
   const std::size_t header_line = in.line();
   const long long n = count(in, "the cell count");
   const long long size = count(in, "the cell list size");
@@ -81,59 +142,68 @@ void read_cells(TextScanner& in, std::string_view kw, Cells& out, std::size_t np
   if (in.peek() == "OFFSETS") {
     // Version 5.1: n is the number of offsets (cells + 1), size the connectivity length.
     in.token("OFFSETS");
-    in.rest_of_line();
+    const std::string_view otype = in.rest_of_line();
+    num.begin(otype);
     if (n == 0) in.fail_at(header_line, std::string(kw) + " with 0 offsets (there must be cells + 1)");
     std::vector<std::uint32_t> offsets(static_cast<std::size_t>(n));
     for (long long i = 0; i < n; ++i) {
-      const long long o = in.integer("an offset");
+      const long long o = num.integer("an offset");
       if (o < 0 || o > size || (i == 0 && o != 0) || (i > 0 && o < offsets[static_cast<std::size_t>(i - 1)])) {
-        in.fail("offset " + std::to_string(o) +
-                " is invalid (offsets start at 0, never decrease and end at the "
-                "connectivity size " +
-                std::to_string(size) + ")");
+        num.fail("offset " + std::to_string(o) +
+                 " is invalid (offsets start at 0, never decrease and end at the "
+                 "connectivity size " +
+                 std::to_string(size) + ")");
       }
       offsets[static_cast<std::size_t>(i)] = static_cast<std::uint32_t>(o);
     }
+    num.end();
     if (offsets.back() != size) {
       in.fail("the last offset is " + std::to_string(offsets.back()) + " but the connectivity size is " + std::to_string(size));
     }
     const std::string_view conn = in.token("CONNECTIVITY");
     if (conn != "CONNECTIVITY")
       in.fail("expected CONNECTIVITY after the offsets, found '" + quote_token(conn) + "' (wrong count?)");
-    in.rest_of_line();
+    num.begin(in.rest_of_line());
     const std::size_t base = out.verts.size();
     std::size_t c = 0;
     for (long long i = 0; i < size; ++i) {
       if (c + 1 < offsets.size() && offsets[c] == i) {
-        in.peek();  // moves to the cell's first index, so that line() is its line
+        if (!num.binary()) in.peek();  // moves to the cell's first index, so that line() is its line
         while (c + 1 < offsets.size() && offsets[c] == i) {
-          out.line.push_back(static_cast<std::uint32_t>(in.line()));
+          out.line.push_back(num.line());
           ++c;
         }
       }
-      out.verts.push_back(point_index(in, npoints));
+      out.verts.push_back(point_index(num, npoints));
     }
-    for (; c + 1 < offsets.size(); ++c) out.line.push_back(static_cast<std::uint32_t>(in.line()));  // empty trailing cells
+    num.end();
+    for (; c + 1 < offsets.size(); ++c) out.line.push_back(num.line());  // empty trailing cells
     for (std::size_t i = 1; i < offsets.size(); ++i) out.start.push_back(static_cast<std::uint32_t>(base + offsets[i]));
     return;
   }
   long long used = 0;
+  num.begin("int");
   for (long long i = 0; i < n; ++i) {
-    if (in.at_end())
+    if (num.ascii_at_end())
       in.fail("file ends after " + std::to_string(i) + " of the " + std::to_string(n) + " cells " + std::string(kw) +
               " announced");
-    const std::string_view t = in.token("a cell point count");
     long long k = 0;
-    if (!parse_integer(t, k)) in.fail("expected a cell point count, found '" + quote_token(t) + "' (wrong cell count?)");
-    if (k < 0 || used + k + 1 > size) {
-      in.fail("cell " + std::to_string(i) + " with " + std::to_string(k) + " points overflows the list size " +
-              std::to_string(size) + " of " + std::string(kw) + " (wrong counts?)");
+    if (num.binary()) {
+      k = num.integer("a cell point count");
+    } else {
+      const std::string_view t = in.token("a cell point count");
+      if (!parse_integer(t, k)) in.fail("expected a cell point count, found '" + quote_token(t) + "' (wrong cell count?)");
     }
-    out.line.push_back(static_cast<std::uint32_t>(in.line()));
-    for (long long j = 0; j < k; ++j) out.verts.push_back(point_index(in, npoints));
+    if (k < 0 || used + k + 1 > size) {
+      num.fail("cell " + std::to_string(i) + " with " + std::to_string(k) + " points overflows the list size " +
+               std::to_string(size) + " of " + std::string(kw) + " (wrong counts?)");
+    }
+    out.line.push_back(num.line());
+    for (long long j = 0; j < k; ++j) out.verts.push_back(point_index(num, npoints));
     out.start.push_back(static_cast<std::uint32_t>(out.verts.size()));
     used += k + 1;
   }
+  num.end();
   if (used != size) {
     in.fail(std::string(kw) + " announced a list size of " + std::to_string(size) + " but its cells hold " +
             std::to_string(used) + " numbers");
@@ -141,17 +211,20 @@ void read_cells(TextScanner& in, std::string_view kw, Cells& out, std::size_t np
 }
 
 // n values; kept as integer groups when `keep` is given.
-void read_values(TextScanner& in, long long n, std::vector<int>* keep) {
+void read_values(Numbers& num, std::string_view type, long long n, std::vector<int>* keep) {
+  num.begin(type);
   if (!keep) {
-    for (long long i = 0; i < n; ++i) (void)in.token("a data value");
+    num.skip(n, "a data value");
+    num.end();
     return;
   }
   keep->reserve(static_cast<std::size_t>(std::min<long long>(n, 1 << 24)));
   for (long long i = 0; i < n; ++i) {
-    const double v = in.real("a group value");
-    if (!(std::abs(v) < 2e9) || v != std::floor(v)) in.fail("group value " + std::to_string(v) + " is not an integer");
+    const double v = num.real("a group value");
+    if (!(std::abs(v) < 2e9) || v != std::floor(v)) num.fail("group value " + std::to_string(v) + " is not an integer");
     keep->push_back(static_cast<int>(v));
   }
+  num.end();
 }
 
 void skip_metadata(TextScanner& in) {
@@ -181,8 +254,8 @@ VtkData parse_vtk_legacy(const std::string& path) {
   if (in.at_end()) in.fail("file ends before the ASCII/BINARY line");
   const std::size_t fmt_line = in.line();
   const std::string_view fmt = in.rest_of_line();
-  if (fmt == "BINARY") in.fail_at(fmt_line, "binary VTK files are not supported; save the file as ASCII");
-  if (fmt != "ASCII") in.fail_at(fmt_line, "expected ASCII or BINARY, found '" + quote_token(fmt) + "'");
+  if (fmt != "ASCII" && fmt != "BINARY") in.fail_at(fmt_line, "expected ASCII or BINARY, found '" + quote_token(fmt) + "'");
+  Numbers num(in, fmt == "BINARY");
   const std::string_view ds = in.token("DATASET");
   if (ds != "DATASET") in.fail("expected DATASET, found '" + quote_token(ds) + "'");
   d.dataset = std::string(in.token_in_line("the dataset type"));
@@ -203,30 +276,32 @@ VtkData parse_vtk_legacy(const std::string& path) {
     if (kw == "POINTS") {
       if (have_points) in.fail("a second POINTS section");
       const long long n = count(in, "the point count");
-      in.token_in_line("the point data type");
+      const std::string_view ptype = in.token_in_line("the point data type");
       in.end_line("the line is 'POINTS count type'");
+      num.begin(ptype);
       d.points.reserve(static_cast<std::size_t>(std::min<long long>(n, static_cast<long long>(in.text().size() / 6 + 1))));
       for (long long i = 0; i < n; ++i) {
-        if (in.at_end())
+        if (num.ascii_at_end())
           in.fail("file ends after " + std::to_string(i) + " of the " + std::to_string(n) + " points POINTS announced");
         Vec3 p;
-        p.x = in.real("a point coordinate");
-        d.point_line.push_back(static_cast<std::uint32_t>(in.line()));
-        p.y = in.real("a point coordinate");
-        p.z = in.real("a point coordinate");
-        if (!is_finite(p)) in.fail("point " + std::to_string(i) + " has a coordinate that is NaN or infinite");
+        p.x = num.real("a point coordinate");
+        d.point_line.push_back(num.line());
+        p.y = num.real("a point coordinate");
+        p.z = num.real("a point coordinate");
+        if (!is_finite(p)) num.fail("point " + std::to_string(i) + " has a coordinate that is NaN or infinite");
         d.points.push_back(p);
       }
+      num.end();
       have_points = true;
       skip_optional_metadata(in);
     } else if (poly && (kw == "VERTICES" || kw == "LINES" || kw == "POLYGONS" || kw == "TRIANGLE_STRIPS")) {
       const int c = kw == "VERTICES" ? 0 : kw == "LINES" ? 1 : kw == "POLYGONS" ? 2 : 3;
       if (category[c].size() > 0) in.fail("a second " + std::string(kw) + " section");
-      read_cells(in, kw, category[c], d.points.size(), have_points);
+      read_cells(in, num, kw, category[c], d.points.size(), have_points);
       skip_optional_metadata(in);
     } else if (!poly && kw == "CELLS") {
       if (category[0].size() > 0) in.fail("a second CELLS section");
-      read_cells(in, kw, category[0], d.points.size(), have_points);
+      read_cells(in, num, kw, category[0], d.points.size(), have_points);
       skip_optional_metadata(in);
     } else if (!poly && kw == "CELL_TYPES") {
       if (have_types) in.fail("a second CELL_TYPES section");
@@ -238,9 +313,13 @@ VtkData parse_vtk_legacy(const std::string& path) {
                    "CELL_TYPES announces " + std::to_string(n) + " cells but CELLS has " + std::to_string(category[0].size()));
       }
       d.cell_type.reserve(static_cast<std::size_t>(n));
+      num.begin("int");
       for (long long i = 0; i < n; ++i) {
-        d.cell_type.push_back(static_cast<std::uint8_t>(in.integer_in("a cell type", 1, 255)));
+        const long long t = num.integer("a cell type");
+        if (t < 1 || t > 255) num.fail("a cell type " + std::to_string(t) + " is out of range [1, 255]");
+        d.cell_type.push_back(static_cast<std::uint8_t>(t));
       }
+      num.end();
       have_types = true;
       skip_optional_metadata(in);
     } else if (kw == "CELL_DATA" || kw == "POINT_DATA") {
@@ -271,7 +350,7 @@ VtkData parse_vtk_legacy(const std::string& path) {
         const bool keep = attributes == 2 && comps == 1 && d.group_field.empty() && vtk_is_group_array(name) &&
                           static_cast<std::size_t>(tuples) == total_cells;
         if (keep) d.group_field = std::string(name);
-        read_values(in, comps * tuples, keep ? &d.cell_group : nullptr);
+        read_values(num, type, comps * tuples, keep ? &d.cell_group : nullptr);
         skip_optional_metadata(in);
       }
     } else if (kw == "SCALARS" || kw == "COLOR_SCALARS" || kw == "LOOKUP_TABLE" || kw == "VECTORS" || kw == "NORMALS" ||
@@ -280,13 +359,14 @@ VtkData parse_vtk_legacy(const std::string& path) {
       if (kw == "LOOKUP_TABLE") {
         const long long size = count(in, "the table size");
         in.end_line("the line is 'LOOKUP_TABLE name size'");
-        read_values(in, 4 * size, nullptr);
+        read_values(num, num.binary() ? "unsigned_char" : "float", 4 * size, nullptr);
         continue;
       }
       if (attributes == 0) in.fail(std::string(kw) + " outside POINT_DATA or CELL_DATA");
       long long per = 1;
+      std::string_view type = "unsigned_char";  // COLOR_SCALARS in binary files
       if (kw == "SCALARS") {
-        in.token_in_line("the data type");
+        type = in.token_in_line("the data type");
         if (!in.line_done()) per = in.integer_in("the component count", 1, 4, true);
         in.end_line("the line is 'SCALARS name type [components]'");
         if (in.peek() == "LOOKUP_TABLE") {
@@ -298,14 +378,14 @@ VtkData parse_vtk_legacy(const std::string& path) {
         in.end_line("the line is 'COLOR_SCALARS name values'");
       } else if (kw == "TEXTURE_COORDINATES") {
         per = in.integer_in("the dimension", 1, 3, true);
-        in.rest_of_line();
+        type = in.rest_of_line();
       } else {
         per = kw == "VECTORS" || kw == "NORMALS" ? 3 : kw == "TENSORS" ? 9 : kw == "TENSORS6" ? 6 : 1;
-        in.rest_of_line();
+        type = in.rest_of_line();
       }
       const bool keep = kw == "SCALARS" && attributes == 2 && per == 1 && d.group_field.empty() && vtk_is_group_array(name);
       if (keep) d.group_field = std::string(name);
-      read_values(in, per * attr_n, keep ? &d.cell_group : nullptr);
+      read_values(num, type, per * attr_n, keep ? &d.cell_group : nullptr);
       skip_optional_metadata(in);
     } else if (kw == "METADATA") {
       skip_metadata(in);
@@ -333,7 +413,11 @@ VtkData parse_vtk_legacy(const std::string& path) {
     d.cell_verts = std::move(category[0].verts);
     d.cell_line = std::move(category[0].line);
   }
-  // Fixed-size cell types must have their number of points.
+  vtk_check_cell_sizes(d, path);
+  return d;
+}
+
+void vtk_check_cell_sizes(const VtkData& d, const std::string& path) {
   for (std::size_t c = 0; c + 1 < d.cell_start.size(); ++c) {
     const std::uint32_t k = d.cell_start[c + 1] - d.cell_start[c];
     int need = 0;
@@ -351,15 +435,16 @@ VtkData parse_vtk_legacy(const std::string& path) {
       default: break;
     }
     if (need != 0 && k != static_cast<std::uint32_t>(need)) {
-      in.fail_at(d.cell_line[c], "cell " + std::to_string(c) + " has " + std::to_string(k) + " points but a " +
-                                     vtk_cell_type_name(d.cell_type[c]) + " has " + std::to_string(need));
+      throw InputError(path, d.cell_line[c],
+                       "cell " + std::to_string(c) + " has " + std::to_string(k) + " points but a " +
+                           vtk_cell_type_name(d.cell_type[c]) + " has " + std::to_string(need));
     }
   }
-  return d;
 }
 
-PolyMesh read_vtk_surface(const std::string& path) {
-  VtkData d = parse_vtk_legacy(path);
+PolyMesh read_vtk_surface(const std::string& path) { return vtk_surface(parse_vtk_legacy(path), path); }
+
+PolyMesh vtk_surface(VtkData d, const std::string& path) {
   PolyMesh m;
   m.points = std::move(d.points);
   m.point_line = std::move(d.point_line);

@@ -1,9 +1,10 @@
 #pragma once
-// Legacy VTK files (ASCII): POLYDATA and UNSTRUCTURED_GRID, in both the classic cell layout
+// Legacy VTK files, ASCII and BINARY (big-endian numbers of the type each section names, as VTK,
+// meshio and Gmsh write them; errors inside binary data name the byte offset): POLYDATA and UNSTRUCTURED_GRID, in both the classic cell layout
 // ("POLYGONS n size" + "k i0 .. ik-1" per cell, versions up to 4.2) and the 5.1 layout
 // (OFFSETS + CONNECTIVITY). Point and cell attributes are skipped, except one integer cell
 // field taken as groups: the first SCALARS or FIELD array with a name vtk_is_group_array()
-// accepts. Binary files and other datasets are refused.
+// accepts. Other datasets are refused.
 #include <cstdint>
 #include <string>
 #include <string_view>
@@ -55,6 +56,12 @@ struct VtkData {
 // Throws InputError (file, line, problem) on syntax errors, wrong counts, indices out of range,
 // NaN or infinite coordinates, wrong point counts of fixed-size cells. O(file size).
 VtkData parse_vtk_legacy(const std::string& path);
+
+// Throws InputError (at the cell's line) for a fixed-size cell type with another number of points. O(n).
+void vtk_check_cell_sizes(const VtkData& d, const std::string& path);
+
+// The surface of parsed cells (as read_vtk_surface takes them); `path` names the file in errors.
+PolyMesh vtk_surface(VtkData d, const std::string& path);
 
 // Reads a surface: triangles, quads, polygons, pixels and triangle strips (split into
 // triangles); vertex and line cells skipped; volume cells refused. Throws InputError. O(file size).

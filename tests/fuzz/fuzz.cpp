@@ -1,5 +1,5 @@
-// hexcycle_fuzz: structure-aware mutations of every input hexcycle reads — the surface formats,
-// the hex mesh formats, jobs, b-matching instances and DIMACS max-flow files — fed to the same
+// hexcycle_fuzz: structure-aware mutations of every input hexcycle reads — the surface formats
+// (ASCII and binary), the hex mesh formats, jobs, b-matching instances and DIMACS max-flow files — fed to the same
 // functions the commands call. An input may be accepted or refused with InputError, JobError or
 // FormatError; any other exception is a finding, and a crash or a sanitizer report stops the run
 // (the case in progress is then in DIR/current.EXT and `--target T --case K` reproduces it).
@@ -246,6 +246,37 @@ std::vector<Target> targets() {
        {"CELL_TYPES 2", "CELLS 1 5", "POINTS 3 float", "POLYGONS 1 5", "CELL_DATA 6", "POINT_DATA 8", "SCALARS group int 1",
         "LOOKUP_TABLE default", "FIELD f 1", "OFFSETS vtktypeint64", "CONNECTIVITY vtktypeint64", "METADATA"},
        surface});
+  const std::string x = d + "interop/";
+  t.push_back({"stl",
+               ".stl",
+               seeds_in({x + "gmsh_ascii.stl", x + "gmsh_binary.stl"}),
+               {"solid a", "endsolid a", "facet normal 0 0 1", "outer loop", "vertex 0 0 0", "endloop", "endfacet"},
+               surface});
+  t.push_back({"ply",
+               ".ply",
+               seeds_in({x + "meshio_binary.ply", x + "big_endian.ply"}),
+               {"ply", "format ascii 1.0", "format binary_big_endian 1.0", "element vertex 3", "element face 1",
+                "property list uchar int vertex_indices", "property float x", "end_header", "3 0 1 2"},
+               surface});
+  t.push_back({"vtu",
+               ".vtu",
+               seeds_in({x + "meshio_zlib.vtu", x + "meshio_base64.vtu", x + "raw_appended.vtu"}),
+               {"<AppendedData encoding=\"raw\">", "<DataArray type=\"Int32\" Name=\"offsets\" format=\"binary\">",
+                "AAAAAAAAAAA=", "</DataArray>", "<Piece NumberOfPoints=\"3\" NumberOfCells=\"1\">",
+                "<VTKFile type=\"UnstructuredGrid\" header_type=\"UInt64\" compressor=\"vtkZLibDataCompressor\">"},
+               surface});
+  t.push_back({"vtk-bin",
+               ".vtk",
+               seeds_in({x + "meshio_binary.vtk", x + "gmsh_binary.vtk"}),
+               {"BINARY", "POINTS 3 double", "CELLS 1 5", "CELL_TYPES 1", "OFFSETS vtktypeint64", "CONNECTIVITY vtktypeint64",
+                "CELL_DATA 1", "SCALARS group int 1"},
+               surface});
+  t.push_back({"msh-bin",
+               ".msh",
+               seeds_in({x + "gmsh_binary22.msh", x + "gmsh_binary41.msh", x + "meshio_binary41.msh"}),
+               {"$Nodes", "$EndNodes", "$Elements", "$EndElements", "4.1 1 8", "2.2 1 8", "4.1 1 4", "$Entities",
+                "$PhysicalNames", "1\n2 1 \"a\""},
+               surface});
   t.push_back({"hex-vtk",
                ".vtk",
                seeds_in({d + "hex_2x1x1.vtk"}),
