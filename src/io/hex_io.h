@@ -13,6 +13,10 @@
 // file has no group data or all groups are 0; VTK/VTU readers take the first integer cell
 // array named "region", "group", "CellEntityIds", "gmsh:physical" or "medit:ref".
 //
+// Quality: VTK and VTU carry per-hex cell arrays scaled_jacobian and condition (hex_qualities:
+// min over the corners, max over the corners with 1e30 for an inverted or degenerate one), to
+// colour by in ParaView; readers ignore them.
+//
 // Group names: only MSH has room for them. The writer puts a $PhysicalNames entry for each
 // hex group (dimension 3) and each boundary quad group (dimension 2) that is > 0, is used and
 // has a non-empty name in group_names (the first name given for a tag); the reader fills

@@ -2,6 +2,7 @@
 #include <algorithm>
 
 #include "core/errors.h"
+#include "hex/quality.h"
 #include "io/atomic_file.h"
 #include "io/hex_io.h"
 #include "io/text_format.h"
@@ -27,10 +28,17 @@ void write_hex_vtk(const std::string& path, const hex::HexMesh& mesh) {
     }
     out << "CELL_TYPES " << m << '\n';
     for (std::size_t i = 0; i < m; ++i) out << "12\n";
+    // Per-hex quality to colour by (hex/quality.h: the paper's scaled Jacobian and condition number).
+    const std::vector<hex::HexQuality> q = hex::hex_qualities(mesh);
+    out << "CELL_DATA " << m << '\n';
     if (groups) {
-      out << "CELL_DATA " << m << "\nSCALARS region int 1\nLOOKUP_TABLE default\n";
+      out << "SCALARS region int 1\nLOOKUP_TABLE default\n";
       for (int g : mesh.hex_group) out << g << '\n';
     }
+    out << "SCALARS scaled_jacobian double 1\nLOOKUP_TABLE default\n";
+    for (const hex::HexQuality& h : q) out << h.scaled_jacobian << '\n';
+    out << "SCALARS condition double 1\nLOOKUP_TABLE default\n";
+    for (const hex::HexQuality& h : q) out << h.condition << '\n';
   }
   file.commit();
 }

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "core/errors.h"
+#include "hex/quality.h"
 #include "io/atomic_file.h"
 #include "io/hex_io.h"
 #include "io/text_format.h"
@@ -32,11 +33,19 @@ void write_hex_vtu(const std::string& path, const hex::HexMesh& mesh) {
     out << "        </DataArray>\n        <DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n";
     for (std::size_t i = 0; i < m; ++i) out << "12\n";
     out << "        </DataArray>\n      </Cells>\n";
+    // Per-hex quality to colour by (hex/quality.h: the paper's scaled Jacobian and condition number).
+    const std::vector<hex::HexQuality> q = hex::hex_qualities(mesh);
+    out << "      <CellData Scalars=\"" << (groups ? "region" : "scaled_jacobian") << "\">\n";
     if (groups) {
-      out << "      <CellData Scalars=\"region\">\n        <DataArray type=\"Int32\" Name=\"region\" format=\"ascii\">\n";
+      out << "        <DataArray type=\"Int32\" Name=\"region\" format=\"ascii\">\n";
       for (int g : mesh.hex_group) out << g << '\n';
-      out << "        </DataArray>\n      </CellData>\n";
+      out << "        </DataArray>\n";
     }
+    out << "        <DataArray type=\"Float64\" Name=\"scaled_jacobian\" format=\"ascii\">\n";
+    for (const hex::HexQuality& h : q) out << h.scaled_jacobian << '\n';
+    out << "        </DataArray>\n        <DataArray type=\"Float64\" Name=\"condition\" format=\"ascii\">\n";
+    for (const hex::HexQuality& h : q) out << h.condition << '\n';
+    out << "        </DataArray>\n      </CellData>\n";
     out << "    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n";
   }
   file.commit();
