@@ -13,8 +13,15 @@ with a message; exit code 77 (ctest SKIP_RETURN_CODE) when none is. An assembly
 (tests/data/assembly/three_boxes.msh, three Gmsh boxes along a branching edge) is meshed by
 `hexcycle mesh` into .msh, .vtu and .mesh: Gmsh must see one named physical volume per region
 (box1, box2, box3) and positive Jacobians, meshio three region values in each file.
+The per-hex cell arrays scaled_jacobian and condition of our VTK/VTU hex meshes must read in
+meshio (and VTK) with the figures `hexcycle quality` prints. Readers: models/block.obj as
+meshio and Gmsh write it in each format, ASCII and binary (tools/make_interop_samples.py: STL,
+PLY, VTU ASCII/base64/zlib/appended raw, legacy VTK, MSH 2.2 and 4.1), must each mesh
+(`hexcycle mesh --size 0.7`) to the same bytes as its ASCII twin.
 Run with /usr/bin/python3: Debian's python3-gmsh and python3-meshio live there.
 """
+
+import json
 
 import os
 import subprocess
@@ -118,6 +125,30 @@ def main():
                     failures.append(f"meshio: {os.path.basename(path)}: physical names {names}, expected {want}")
                 else:
                     print(f"ok   meshio  {os.path.basename(path)}: physical names {names}")
+
+        # Per-hex quality arrays: as `hexcycle quality` computes them (min/avg scaled Jacobian, max condition).
+        block_hex = {}
+        for ext in ["vtk", "vtu"]:
+            block_hex[ext] = os.path.join(work, f"ball.hex.{ext}")
+            subprocess.run([binary, "-q", "mesh", os.path.join(source, "models", "ball.obj"), "-o", block_hex[ext]], check=True)
+        for path in list(block_hex.values()) + [regions["vtk"], regions["vtu"]]:
+            q = json.loads(subprocess.run([binary, "-q", "quality", path], check=True, capture_output=True, text=True).stdout)
+            try:
+                m = meshio.read(path)
+                sj = [float(v) for b, d in zip(m.cells, m.cell_data["scaled_jacobian"]) if b.type == "hexahedron" for v in d]
+                cond = [float(v) for b, d in zip(m.cells, m.cell_data["condition"]) if b.type == "hexahedron" for v in d]
+            except BaseException as e:  # meshio exits on some errors
+                failures.append(f"meshio: {os.path.basename(path)}: {type(e).__name__}: {e}")
+                continue
+            ok = (len(sj) == q["hexes"] and len(cond) == q["hexes"] and abs(min(sj) - q["min_scaled_jacobian"]) < 1e-12
+                  and abs(sum(sj) / len(sj) - q["avg_scaled_jacobian"]) < 1e-9 and abs(max(cond) - q["max_condition"]) < 1e-9)
+            if not ok:
+                failures.append(f"meshio: {os.path.basename(path)}: scaled_jacobian/condition arrays ({len(sj)} values, "
+                                f"min {min(sj, default=None)}, max condition {max(cond, default=None)}) disagree with "
+                                f"hexcycle quality {q['hexes']} hexes, min {q['min_scaled_jacobian']}, max {q['max_condition']}")
+            else:
+                print(f"ok   meshio  {os.path.basename(path)}: scaled_jacobian (min {min(sj):.4f}) and condition "
+                      f"(max {max(cond):.4f}) per hex, as hexcycle quality")
 
         for ext, key in [("vtu", "region"), ("mesh", "medit:ref"), ("msh", "gmsh:physical")]:
             path = assembly[ext]
@@ -230,6 +261,39 @@ def main():
                 kind = kinds.get(grid.GetCellType(c), str(grid.GetCellType(c)))
                 got[kind] = got.get(kind, 0) + 1
             check("vtk", path, got, want)
+        for path in [regions["vtk"], regions["vtu"]]:
+            reader = vtk.vtkUnstructuredGridReader() if path.endswith(".vtk") else vtk.vtkXMLUnstructuredGridReader()
+            reader.SetFileName(path)
+            reader.Update()
+            cd = reader.GetOutput().GetCellData()
+            if cd.GetArray("scaled_jacobian") is None or cd.GetArray("condition") is None:
+                failures.append(f"vtk: {os.path.basename(path)}: no scaled_jacobian or condition cell array")
+            else:
+                print(f"ok   vtk     {os.path.basename(path)}: cell arrays scaled_jacobian and condition")
+
+    # Our readers: each meshio/Gmsh twin of models/block.obj meshes to the same bytes as the ASCII one.
+    if meshio and gmsh:
+        samples = os.path.join(work, "interop")
+        subprocess.run([sys.executable, os.path.join(source, "tools", "make_interop_samples.py"), samples], check=True,
+                       capture_output=True)
+        meshed = {}
+
+        def mesh_of(name):
+            if name not in meshed:
+                out = os.path.join(work, "interop_" + name.replace(".", "_") + ".hex.vtk")
+                r = subprocess.run([binary, "-q", "mesh", os.path.join(samples, name), "--size", "0.7", "-o", out],
+                                   capture_output=True, text=True)
+                meshed[name] = open(out, "rb").read() if r.returncode == 0 else "exit %d: %s" % (r.returncode, r.stderr)
+            return meshed[name]
+
+        for name in sorted(os.listdir(samples)):
+            # The triangulated surface's twin is the ASCII STL; every quad surface meshes like the ASCII VTK.
+            twin = "meshio_ascii.stl" if name.endswith(".stl") else "meshio_ascii.vtk"
+            got, want = mesh_of(name), mesh_of(twin)
+            if got != want or isinstance(got, str):
+                failures.append(f"readers: {name} meshes differently from {twin}: {got if isinstance(got, str) else 'other bytes'}")
+            else:
+                print(f"ok   readers {name}: meshes like {twin}")
 
     if failures:
         print("\n".join("FAIL " + f for f in failures))
