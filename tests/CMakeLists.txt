@@ -74,3 +74,10 @@ target_link_libraries(hexcycle_fuzz PRIVATE hexcycle_io spdlog::spdlog)
 target_compile_definitions(hexcycle_fuzz PRIVATE HEXCYCLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 hexcycle_strict(hexcycle_fuzz)
 add_test(NAME fuzz_short COMMAND hexcycle_fuzz --cases 300 --seed 1 --corpus ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus)
+# `cmake --install` into a fresh prefix: the installed executable prints its version and runs the
+# default job from the installed configs (share/hexcycle), found from its own path.
+add_test(NAME install COMMAND sh -c "rm -rf install_test && ${CMAKE_COMMAND} --install ${PROJECT_BINARY_DIR} --prefix install_test > /dev/null && \
+install_test/bin/hexcycle --version | grep -qx 'hexcycle ${PROJECT_VERSION}' && test -f install_test/share/man/man1/hexcycle.1 && \
+test -f install_test/share/hexcycle/configs/job.schema.json && mkdir -p install_test/run && cd install_test/run && \
+../bin/hexcycle run -o out > log 2>&1 && grep -q 'job .*/install_test/share/hexcycle/configs/default.json' log && test -f out/report.json"
+         WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})

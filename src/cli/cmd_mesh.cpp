@@ -42,7 +42,7 @@ void add_mesh_command(CLI::App& root, std::vector<Command>& out) {
   app->add_flag("--json", args->json, "JSON summary on stdout");
   args->limits.add(app);
   app->add_option("--set", args->settings,
-                  "A stage option as in a job file, STAGE.KEY=VALUE (e.g. surface.sparsify=always); repeatable")
+                  "A job key, KEY=VALUE (e.g. surface.sparsify=always, output.timings=false); repeatable")
       ->allow_extra_args(false);  // one setting per --set, so a file after it stays the positional
   out.push_back({app, [args]() {
                    if (args->size && !(*args->size > 0)) throw std::invalid_argument("--size must be a positive length");
@@ -76,7 +76,7 @@ void add_mesh_command(CLI::App& root, std::vector<Command>& out) {
                    job.output.timings = true;
                    job.output.hex_file = args->output;
                    job.output.surface_file = args->surface_out;
-                   io::apply_stage_settings(job, args->settings);
+                   io::apply_settings(job, args->settings);
                    args->limits.apply(job.options.limits);
                    const io::RunResult r = io::run_job(job);
                    if (args->json) std::cout << io::mesh_summary(r, args->path).dump() << '\n';

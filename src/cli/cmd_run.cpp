@@ -15,25 +15,19 @@
 
 namespace hexcycle::cli {
 
-namespace {
-
-// The default job: ./configs/default.json, else next to the executable's build tree, else
-// in the source tree the executable was built from.
-std::string default_job(const char* argv0) {
+std::string default_job_path() {
   namespace fs = std::filesystem;
   std::vector<fs::path> candidates{fs::path("configs/default.json")};
   std::error_code ec;
   const fs::path exe = fs::canonical("/proc/self/exe", ec);
   if (!ec) candidates.push_back(exe.parent_path().parent_path() / "configs/default.json");
+  if (!ec) candidates.push_back(exe.parent_path().parent_path() / "share/hexcycle/configs/default.json");  // installed
   candidates.push_back(fs::path(HEXCYCLE_SOURCE_DIR) / "configs/default.json");
-  (void)argv0;
   for (const fs::path& p : candidates) {
     if (fs::exists(p)) return p.string();
   }
   throw InputError("configs/default.json", 0, "no job given and the default job was not found");
 }
-
-}  // namespace
 
 void add_run_command(CLI::App& root, std::vector<Command>& out) {
   struct Args {
@@ -47,14 +41,14 @@ void add_run_command(CLI::App& root, std::vector<Command>& out) {
   app->add_option("JOB", args->job, "Job file (.json)");
   app->add_option("-o,--output-dir", args->output, "Override the job's output directory");
   args->limits.add(app);
-  app->add_option("--set", args->settings, "Override a stage option, STAGE.KEY=VALUE (e.g. hex.pillow=always); repeatable")
+  app->add_option("--set", args->settings, "Override a job key, KEY=VALUE (e.g. density.size=0.2, hex.pillow=always); repeatable")
       ->allow_extra_args(false);  // one setting per --set, so a job file after it stays the positional
   out.push_back({app, [args]() {
-                   const std::string path = args->job.empty() ? default_job(nullptr) : args->job;
+                   const std::string path = args->job.empty() ? default_job_path() : args->job;
                    spdlog::info("job {}", path);
                    io::Job job = io::load_job(path);
                    if (!args->output.empty()) job.output.directory = args->output;
-                   io::apply_stage_settings(job, args->settings);
+                   io::apply_settings(job, args->settings);
                    args->limits.apply(job.options.limits);
                    const io::RunResult r = io::run_job(job);
                    for (const std::string& f : r.written) spdlog::info("wrote {}", f);

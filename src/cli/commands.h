@@ -58,5 +58,10 @@ void add_shape_command(CLI::App& root, std::vector<Command>& out);
 void add_quality_command(CLI::App& root, std::vector<Command>& out);
 void add_maxflow_command(CLI::App& root, std::vector<Command>& out);
 void add_render_command(CLI::App& root, std::vector<Command>& out);
+void add_defaults_command(CLI::App& root, std::vector<Command>& out);
+
+// The bundled default job: ./configs/default.json, else next to the build tree or the install
+// prefix of the executable, else in the source tree it was built from. Throws InputError. O(1).
+std::string default_job_path();
 
 }  // namespace hexcycle::cli

@@ -32,6 +32,10 @@ int main(int argc, char** argv) {
   cli::add_maxflow_command(app, commands);
   cli::add_render_command(app, commands);
   cli::add_bmatch_command(app, commands);
+  cli::add_defaults_command(app, commands);
+  app.footer(
+      "Exit codes: 0 ok; 1 a component failed to mesh (the others are still processed and reported); 2 bad input or "
+      "usage; 3 an internal check failed (a bug in hexcycle, please report it). Manual: man hexcycle.");
 
   // The command word (the first argument that is no flag of the root): `help` prints the help, an
   // unknown word is named with the closest command (CLI11 would only say a subcommand is required).

@@ -22,6 +22,7 @@ add_library(hexcycle_io
   model.cpp
   chords_json.cpp
   job.cpp
+  job_json.cpp
   dimacs.cpp
   bmatch_json.cpp
   png.cpp

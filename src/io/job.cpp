@@ -16,6 +16,28 @@
 
 namespace hexcycle::io {
 
+const std::vector<JobObject>& job_objects() {
+  static const std::vector<JobObject> objects = {
+      {"", {"name", "components", "density", "stages", "output", "limits"}},
+      {"/components/*", {"name", "file", "shape", "groups"}},
+      {"/components/*/shape", {"type", "cells", "size"}},
+      {"/density", {"type", "size", "scale", "groups", "attractors"}},
+      {"/density/attractors/*", {"type", "center", "radius", "min", "max", "size", "growth"}},
+      {"/stages", {"load", "surface", "hex"}},
+      {"/stages/load", {"fix_orientation"}},
+      {"/stages/surface",
+       {"modify", "sparsify", "plane_angle", "sparsify_min_angle", "sparsify_tolerance", "sparsify_tolerance_alt",
+        "sparsify_min_angle_alt", "sparsify_max_edge", "remesh", "remesh_alt", "remesh_sharp_angle", "sharp_angle",
+        "smooth_sweeps", "cancel", "coarse", "merge", "uniform", "coarsen"}},
+      {"/stages/hex",
+       {"enabled", "sharp_angle", "max_backtracks", "max_depth", "sweeps", "search_checks", "lookahead_checks", "smooth",
+        "untangle_rounds", "pillow", "pillow_retry_sj", "valence_weight", "valence_retry", "valence_retry_sj", "split"}},
+      {"/output", {"directory", "surface", "report", "timings", "pictures", "hex"}},
+      {"/limits", {"max_quads", "max_hexes"}},
+  };
+  return objects;
+}
+
 namespace {
 
 using nlohmann::json;
@@ -37,7 +59,14 @@ struct Node {
   Node at(std::size_t i) const { return {value.at(i), path + "/" + std::to_string(i)}; }
   bool has(const std::string& key) const { return value.contains(key); }
 
-  void expect_object(std::initializer_list<const char*> allowed) const {
+  // `pattern` names the object in job_objects(), whose keys are the ones allowed here.
+  void expect_object(const char* pattern) const {
+    const std::vector<const char*>* keys = nullptr;
+    for (const JobObject& o : job_objects()) {
+      if (std::string_view(o.path) == pattern) keys = &o.keys;
+    }
+    if (!keys) throw std::logic_error(std::string("job parser: no key table for ") + pattern);
+    const std::vector<const char*>& allowed = *keys;
     if (!value.is_object()) fail("expected an object, found " + std::string(value.type_name()));
     std::set<std::string> ok(allowed.begin(), allowed.end());
     for (auto it = value.begin(); it != value.end(); ++it) {
@@ -76,7 +105,7 @@ struct Node {
 };
 
 ShapeParams parse_shape(const Node& n) {
-  n.expect_object({"type", "cells", "size"});
+  n.expect_object("/components/*/shape");
   if (!n.has("type")) n.fail("missing key 'type' (box, sphere or cylinder)");
   ShapeParams p;
   p.name = n.at("type").str();
@@ -168,12 +197,10 @@ E choice(const Node& n, const std::array<const char*, N>& names) {
 
 // The "stages" object (job files and `hexcycle mesh --set`).
 void parse_stages(const Node& s, Job& job) {
-  s.expect_object({"load", "surface", "hex"});
+  s.expect_object("/stages");
   if (s.has("surface")) {
     const Node su = s.at("surface");
-    su.expect_object({"modify", "sparsify", "plane_angle", "sparsify_min_angle", "sparsify_tolerance", "sparsify_tolerance_alt",
-                      "sparsify_min_angle_alt", "sparsify_max_edge", "remesh", "remesh_alt", "remesh_sharp_angle", "sharp_angle",
-                      "smooth_sweeps", "cancel", "coarse", "merge", "uniform", "coarsen"});
+    su.expect_object("/stages/surface");
     pipeline::SurfaceOptions& o = job.options.surface;
     if (su.has("modify")) o.modify = su.at("modify").boolean();
     if (su.has("merge")) o.merge = su.at("merge").boolean();
@@ -215,14 +242,12 @@ void parse_stages(const Node& s, Job& job) {
   }
   if (s.has("load")) {
     const Node l = s.at("load");
-    l.expect_object({"fix_orientation"});
+    l.expect_object("/stages/load");
     if (l.has("fix_orientation")) job.load.fix_orientation = l.at("fix_orientation").boolean();
   }
   if (s.has("hex")) {
     const Node h = s.at("hex");
-    h.expect_object({"enabled", "sharp_angle", "max_backtracks", "max_depth", "sweeps", "search_checks", "lookahead_checks",
-                     "smooth", "untangle_rounds", "pillow", "pillow_retry_sj", "valence_weight", "valence_retry",
-                     "valence_retry_sj", "split"});
+    h.expect_object("/stages/hex");
     pipeline::HexStageOptions& x = job.options.hex;
     hex::HexOptions& m = x.mesh;
     if (h.has("enabled")) x.enabled = h.at("enabled").boolean();
@@ -279,7 +304,7 @@ Job parse_job(const std::string& text, const std::string& path) {
   Job job;
   job.path = path;
   const Node root{doc, ""};
-  root.expect_object({"name", "components", "density", "stages", "output", "limits"});
+  root.expect_object("");
   if (root.has("name")) job.name = root.at("name").str();
   if (!root.has("components")) root.fail("missing key 'components' (the surfaces to mesh)");
   const Node comps = root.at("components");
@@ -288,7 +313,7 @@ Job parse_job(const std::string& text, const std::string& path) {
   std::set<std::string> names;
   for (std::size_t i = 0; i < comps.size(); ++i) {
     const Node c = comps.at(i);
-    c.expect_object({"name", "file", "shape", "groups"});
+    c.expect_object("/components/*");
     ComponentSpec spec;
     spec.name = c.has("name") ? c.at("name").str() : "component" + std::to_string(i);
     // The name prefixes the component's files: nothing a file name cannot hold or that would cut it.
@@ -303,7 +328,7 @@ Job parse_job(const std::string& text, const std::string& path) {
     if (c.has("file")) {
       const std::string f = c.at("file").str();
       const std::filesystem::path fp(f);
-      spec.file = fp.is_absolute() || base.empty() ? f : (base / fp).string();
+      spec.file = fp.is_absolute() || base.empty() ? f : (base / fp).lexically_normal().string();
     } else {
       spec.shape = parse_shape(c.at("shape"));
     }
@@ -315,7 +340,7 @@ Job parse_job(const std::string& text, const std::string& path) {
   }
   if (root.has("density")) {
     const Node d = root.at("density");
-    d.expect_object({"type", "size", "scale", "groups", "attractors"});
+    d.expect_object("/density");
     pipeline::DensitySpec& density = job.options.density;
     std::string type = pipeline::to_string(density.type);
     if (d.has("type")) type = d.at("type").str();
@@ -355,7 +380,7 @@ Job parse_job(const std::string& text, const std::string& path) {
         const Node list = d.at("attractors");
         for (std::size_t i = 0; i < list.size(); ++i) {
           const Node a = list.at(i);
-          a.expect_object({"type", "center", "radius", "min", "max", "size", "growth"});
+          a.expect_object("/density/attractors/*");
           surface::Attractor spec;
           if (!a.has("type")) a.fail("missing key 'type' (point or box)");
           const std::string kind = a.at("type").str();
@@ -401,7 +426,7 @@ Job parse_job(const std::string& text, const std::string& path) {
   if (root.has("stages")) parse_stages(root.at("stages"), job);
   if (root.has("limits")) {
     const Node l = root.at("limits");
-    l.expect_object({"max_quads", "max_hexes"});
+    l.expect_object("/limits");
     for (const auto& [key, value] :
          {std::pair{"max_quads", &job.options.limits.max_quads}, std::pair{"max_hexes", &job.options.limits.max_hexes}}) {
       if (!l.has(key)) continue;
@@ -420,7 +445,7 @@ Job parse_job(const std::string& text, const std::string& path) {
   }
   if (root.has("output")) {
     const Node o = root.at("output");
-    o.expect_object({"directory", "surface", "report", "timings", "pictures", "hex"});
+    o.expect_object("/output");
     if (o.has("directory")) job.output.directory = o.at("directory").str();
     if (job.output.directory.empty()) o.at("directory").fail("the output directory must not be empty");
     if (o.has("surface")) job.output.surface_formats = parse_formats(o.at("surface"), {"obj", "vtk"});
@@ -432,36 +457,78 @@ Job parse_job(const std::string& text, const std::string& path) {
   return job;
 }
 
-void apply_stage_settings(Job& job, const std::vector<std::string>& settings) {
-  json stages = json::object();
+void apply_settings(Job& job, const std::vector<std::string>& settings) {
+  if (settings.empty()) return;
+  json doc = job_to_json(job);
   for (const std::string& setting : settings) {
     const std::size_t eq = setting.find('=');
     std::string key = setting.substr(0, eq);
-    if (key.rfind("stages.", 0) == 0) key = key.substr(7);
     if (eq == std::string::npos || key.empty() || key.front() == '.' || key.back() == '.') {
-      throw JobError("--set " + setting, "expected STAGE.KEY=VALUE, for example surface.sparsify=always");
+      throw JobError("--set " + setting, "expected KEY=VALUE, for example density.size=0.2 or hex.pillow=always");
     }
+    // A stage's key may leave out "stages.": surface.*, hex.*, load.*.
+    const std::string first = key.substr(0, key.find('.'));
+    if (!doc.contains(first)) key = "stages." + key;
     const std::string text = setting.substr(eq + 1);
-    json value;  // a number, true/false or a quoted string; else the text itself
+    json value;  // a number, true/false, an array or a quoted string; else the text itself
     try {
       value = parse_json(text);
     } catch (const FormatError&) {
       value = text;
     }
-    json* at = &stages;
+    json* at = &doc;
     for (std::size_t from = 0;;) {
       const std::size_t dot = key.find('.', from);
       const std::string part = key.substr(from, dot == std::string::npos ? std::string::npos : dot - from);
       if (part.empty()) throw JobError("--set " + setting, "empty key between dots");
-      if (at->is_null()) *at = json::object();
-      if (!at->is_object()) throw JobError("--set " + setting, "'" + part + "' is set inside a value");
-      at = &(*at)[part];
+      if (at->is_array()) {
+        std::size_t i = 0, used = 0;
+        try {
+          i = std::stoul(part, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (used != part.size() || i >= at->size()) {
+          throw JobError("--set " + setting, "'" + part + "' is no index of the array (0.." + std::to_string(at->size()) + ")");
+        }
+        at = &(*at)[i];
+      } else {
+        if (at->is_null()) *at = json::object();
+        if (!at->is_object()) throw JobError("--set " + setting, "'" + part + "' is set inside a value");
+        at = &(*at)[part];
+      }
       if (dot == std::string::npos) break;
       from = dot + 1;
     }
     *at = std::move(value);
   }
-  parse_stages(Node{stages, "--set stages"}, job);
+  // Checked as a job file is; file paths are already resolved, so none is resolved again. Unless a
+  // setting names them, the components stay the job's own (`mesh` names one after its path,
+  // which a job file may not), checked under stand-in names.
+  bool components_set = false;
+  for (const std::string& setting : settings) components_set = components_set || setting.rfind("components", 0) == 0;
+  if (!components_set) {
+    json stand_in = json::array();
+    for (std::size_t i = 0; i < doc["components"].size() || stand_in.empty(); ++i) {
+      json c = {{"name", "c" + std::to_string(i)}, {"file", "-"}};
+      if (i < job.components.size() && job.components[i].shape)
+        c = {{"name", c["name"]}, {"shape", doc["components"][i]["shape"]}};
+      stand_in.push_back(c);
+    }
+    doc["components"] = stand_in;
+  }
+  Job updated;
+  try {
+    updated = parse_job(doc.dump(), "");
+  } catch (const JobError& e) {
+    const std::string& at = e.path();
+    throw JobError("--set " + (at.size() > 1 && at[0] == '/' ? at.substr(1) : at), std::string(e.what()).substr(at.size() + 2));
+  }
+  if (!components_set) updated.components = job.components;
+  updated.path = job.path;
+  updated.output.hex_file = job.output.hex_file;
+  updated.output.surface_file = job.output.surface_file;
+  job = std::move(updated);
 }
 
 Job load_job(const std::string& path) {

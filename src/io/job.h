@@ -3,6 +3,7 @@
 // The schema is documented in docs/jobs.md; unknown keys and wrong types are errors naming their
 // JSON path.
 #include <map>
+#include <nlohmann/json_fwd.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -47,11 +48,27 @@ struct Job {
 // paths. Throws JobError(JSON path, problem). O(size).
 Job parse_job(const std::string& text, const std::string& path);
 
-// Applies `hexcycle mesh --set` settings "STAGE.KEY=VALUE" (an optional "stages." first) to
-// job's stage options, checked as the job file's "stages" object is; VALUE is read as JSON
-// (a number, true, false, "text"), and as a string when it is not JSON. Later settings of the
-// same key win. Throws JobError naming the setting. O(total length).
-void apply_stage_settings(Job& job, const std::vector<std::string>& settings);
+// Applies `--set KEY=VALUE` settings to the job: KEY is any job key as a dotted path
+// (density.size, output.hex, components.0.file, stages.hex.pillow; a stage's key may leave out
+// "stages."), VALUE is read as JSON (a number, true, false, [..], "text") and as a string when it
+// is not JSON. The job is then checked as a job file is (a density.size needs density.type
+// uniform); later settings of the same key win. Throws JobError naming the setting or the key.
+// O(job size + total length).
+void apply_settings(Job& job, const std::vector<std::string>& settings);
+// The former name of apply_settings (it took stage keys only).
+inline void apply_stage_settings(Job& job, const std::vector<std::string>& settings) { apply_settings(job, settings); }
+
+// The job as a complete document: every key parse_job reads, each at its value (the defaults
+// included), components' files as resolved; parse_job of it gives the same job. O(job size).
+nlohmann::json job_to_json(const Job& job);
+
+// The objects of a job document and the keys each may hold, as parse_job checks them: paths
+// like "/stages/hex", "*" for every element of an array ("/components/*"). O(1).
+struct JobObject {
+  const char* path;
+  std::vector<const char*> keys;
+};
+const std::vector<JobObject>& job_objects();
 
 // Reads the file and parses it. Throws InputError if unreadable, JobError if invalid.
 Job load_job(const std::string& path);

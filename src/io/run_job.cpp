@@ -457,6 +457,7 @@ RunResult run_job(const Job& job) {
   nlohmann::json report;
   report["job"] = job.name;
   report["hexcycle_version"] = kVersion;
+  report["options"] = job_to_json(job);  // the effective job: every key, defaults and --set included
   report["density"] = pipeline::to_string(job.options.density.type);
   nlohmann::json comps = nlohmann::json::array();
   for (Processed& p : done) comps.push_back(std::move(p.outcome.json));
