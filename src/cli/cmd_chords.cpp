@@ -15,7 +15,7 @@ void add_chords_command(CLI::App& root, std::vector<Command>& out) {
   };
   auto args = std::make_shared<Args>();
   CLI::App* app = root.add_subcommand("chords", "Dual cycles (chords) of a closed quad surface, as JSON");
-  app->add_option("SURFACE", args->path, "Surface file (.obj .off .msh .vtk)")->required();
+  app->add_option("SURFACE", args->path, "Surface file (.obj .off .stl .ply .msh .vtk .vtu)")->required();
   app->add_flag("--pairs", args->pairs, "Also list every crossing chord pair with its crossing count");
   out.push_back({app, [args]() {
                    const io::LoadedModel model = io::load_model_file(args->path, args->path, {});

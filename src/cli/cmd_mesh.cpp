@@ -31,7 +31,7 @@ void add_mesh_command(CLI::App& root, std::vector<Command>& out) {
   };
   auto args = std::make_shared<Args>();
   CLI::App* app = root.add_subcommand("mesh", "Hexahedral mesh of every closed component of one surface file");
-  app->add_option("SURFACE", args->path, "Surface file (.obj .off .msh .vtk)")->required();
+  app->add_option("SURFACE", args->path, "Surface file (.obj .off .stl .ply .msh .vtk .vtu)")->required();
   CLI::Option* size = app->add_option(
       "--size", args->size, "Uniform target edge length (omitted: keep the input density, only remove self-intersections)");
   app->add_flag("--input-density", args->input_density,

@@ -1,6 +1,7 @@
 #pragma once
 // Hexahedral mesh files, chosen by extension: .vtk (legacy UNSTRUCTURED_GRID, cell type 12),
-// .vtu (VTK XML; read also binary, appended and zlib-compressed), .msh (Gmsh 4.1 ASCII; 2.2 is read too), .mesh (MEDIT).
+// .vtu (VTK XML; binary, appended and zlib-compressed are read too), .msh (Gmsh 4.1 ASCII; 2.2
+// and binary are read too), .mesh (MEDIT).
 //
 // Node order: HexMesh uses VTK_HEXAHEDRON order. Gmsh's 8-node hexahedron (type 5) has the
 // same order, and so has MEDIT's Hexahedra: Gmsh's MEDIT reader, meshio's medit module and

@@ -1,6 +1,7 @@
 #pragma once
 // Legacy VTK files, ASCII and BINARY (big-endian numbers of the type each section names, as VTK,
-// meshio and Gmsh write them; errors inside binary data name the byte offset): POLYDATA and UNSTRUCTURED_GRID, in both the classic cell layout
+// meshio and Gmsh write them; errors inside binary data name the byte offset): POLYDATA and
+// UNSTRUCTURED_GRID, in both the classic cell layout
 // ("POLYGONS n size" + "k i0 .. ik-1" per cell, versions up to 4.2) and the 5.1 layout
 // (OFFSETS + CONNECTIVITY). Point and cell attributes are skipped, except one integer cell
 // field taken as groups: the first SCALARS or FIELD array with a name vtk_is_group_array()
