@@ -57,6 +57,16 @@ Cmd run_binary(const std::string& args) {
   return {WEXITSTATUS(status), slurp(errf)};
 }
 
+// The message of the JobError that `--set setting` gives on `job`, or "<no error>".
+std::string set_error(io::Job job, const std::string& setting) {
+  try {
+    io::apply_settings(job, {setting});
+  } catch (const JobError& e) {
+    return std::string(e.what());
+  }
+  return "<no error>";
+}
+
 }  // namespace
 
 TEST_CASE("job errors name their JSON path") {
@@ -251,13 +261,7 @@ TEST_CASE("--set STAGE.KEY=VALUE overrides stage options as the job file's stage
   io::apply_stage_settings(job, {});
   CHECK(job.options.hex.mesh.pillow == hex::PillowMode::always);
   const auto error_of = [](const std::string& setting) {
-    io::Job j = io::parse_job(R"({"components": [{"file": "a.obj"}]})", "j.json");
-    try {
-      io::apply_stage_settings(j, {setting});
-    } catch (const JobError& e) {
-      return std::string(e.what());
-    }
-    return std::string("<no error>");
+    return set_error(io::parse_job(R"({"components": [{"file": "a.obj"}]})", "j.json"), setting);
   };
   CHECK(error_of("hex.pillow=sometimes").find("--set stages/hex/pillow") == 0);
   CHECK(error_of("surface.cancel=both")
@@ -792,15 +796,7 @@ TEST_CASE("--set takes any job key: density, output, limits, components by index
   CHECK(job.name == "renamed");
   CHECK(job.path == "dir/job.json");
   CHECK(job.options.hex.mesh.pillow == hex::PillowMode::never);
-  const auto error_of = [&](const std::string& setting) {
-    io::Job j = job;
-    try {
-      io::apply_settings(j, {setting});
-    } catch (const JobError& e) {
-      return std::string(e.what());
-    }
-    return std::string("<no error>");
-  };
+  const auto error_of = [&](const std::string& setting) { return set_error(job, setting); };
   CHECK(error_of("density.size=-1").find("--set density/size: the target edge length must be positive") == 0);
   CHECK(error_of("output.hex=[\"stl\"]").find("--set output/hex/0: unknown format") == 0);
   CHECK(error_of("components.2.file=b.obj").find("is no index of the array") != std::string::npos);

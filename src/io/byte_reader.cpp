@@ -20,6 +20,13 @@ std::size_t bin_size(BinType t) {
   return 1;
 }
 
+std::optional<BinType> bin_type_named(std::string_view name, const std::array<std::string_view, 10>& names) {
+  for (std::size_t k = 0; k < names.size(); ++k) {
+    if (!names[k].empty() && names[k] == name) return static_cast<BinType>(k);
+  }
+  return std::nullopt;
+}
+
 double ByteReader::real(BinType t, std::string_view what) {
   switch (t) {
     case BinType::f32: return static_cast<double>(get<float>(what));

@@ -1,9 +1,11 @@
 #pragma once
 // Reading fixed-size binary numbers from a file held in memory, with the byte offset at hand for
 // messages, for the binary readers (STL, PLY, legacy VTK, VTU, MSH).
+#include <array>
 #include <bit>
 #include <cstdint>
 #include <cstring>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <type_traits>
@@ -16,6 +18,9 @@ namespace hexcycle::io {
 enum class BinType : std::uint8_t { i8, u8, i16, u16, i32, u32, i64, u64, f32, f64 };
 // Bytes of one value of type t. O(1).
 std::size_t bin_size(BinType t);
+// The type whose name in `names` (given in BinType order: i8 u8 i16 u16 i32 u32 i64 u64 f32 f64;
+// "" for none) is `name`, or nullopt. O(1).
+std::optional<BinType> bin_type_named(std::string_view name, const std::array<std::string_view, 10>& names);
 // True for f32 and f64.
 inline bool bin_is_real(BinType t) { return t == BinType::f32 || t == BinType::f64; }
 

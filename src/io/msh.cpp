@@ -433,6 +433,15 @@ class MshBinary {
   int size_t_;
 };
 
+// The header of a 4.1 $Nodes or $Elements section: blocks and total count (the tag range skipped).
+std::pair<long long, long long> block_header(MshBinary& b, const std::string& what) {
+  const long long blocks = b.size("the number of " + what + " blocks");
+  const long long total = b.size("the number of " + what + "s");
+  (void)b.size("the minimum " + what + " tag");
+  (void)b.size("the maximum " + what + " tag");
+  return {blocks, total};
+}
+
 void parse_entities_binary(TextScanner& in, MshData& d, std::array<bool, 4>& any_physical) {
   MshBinary b(in, d);
   long long count[4];
@@ -482,10 +491,7 @@ void parse_nodes_binary(TextScanner& in, MshData& d) {
     return;
   }
   MshBinary b(in, d);
-  const long long blocks = b.size("the number of node blocks");
-  const long long total = b.size("the number of nodes");
-  (void)b.size("the minimum node tag");
-  (void)b.size("the maximum node tag");
+  const auto [blocks, total] = block_header(b, "node");
   if (static_cast<std::size_t>(total) > b.remaining() / 24)
     b.fail("the " + std::to_string(total) + " nodes announced do not fit in the file");
   d.nodes.reserve(static_cast<std::size_t>(total));
@@ -569,10 +575,7 @@ void parse_elements_binary(TextScanner& in, MshData& d, unsigned dims, const Nod
     return;
   }
   MshBinary b(in, d);
-  const long long blocks = b.size("the number of element blocks");
-  const long long total = b.size("the number of elements");
-  (void)b.size("the minimum element tag");
-  (void)b.size("the maximum element tag");
+  const auto [blocks, total] = block_header(b, "element");
   long long seen = 0;
   for (long long k = 0; k < blocks; ++k) {
     const int edim = b.integer("the entity dimension");

@@ -10,15 +10,8 @@ namespace hexcycle::io {
 namespace {
 
 std::optional<BinType> ply_type(std::string_view s) {
-  if (s == "char" || s == "int8") return BinType::i8;
-  if (s == "uchar" || s == "uint8") return BinType::u8;
-  if (s == "short" || s == "int16") return BinType::i16;
-  if (s == "ushort" || s == "uint16") return BinType::u16;
-  if (s == "int" || s == "int32") return BinType::i32;
-  if (s == "uint" || s == "uint32") return BinType::u32;
-  if (s == "float" || s == "float32") return BinType::f32;
-  if (s == "double" || s == "float64") return BinType::f64;
-  return std::nullopt;
+  if (auto t = bin_type_named(s, {"char", "uchar", "short", "ushort", "int", "uint", "", "", "float", "double"})) return t;
+  return bin_type_named(s, {"int8", "uint8", "int16", "uint16", "int32", "uint32", "", "", "float32", "float64"});
 }
 
 struct PlyProperty {

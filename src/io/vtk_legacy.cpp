@@ -66,17 +66,10 @@ struct Cells {
 long long count(TextScanner& in, std::string_view what) { return in.integer_in(what, 0, kMaxCount, true); }
 
 std::optional<BinType> vtk_bin_type(std::string_view s) {
-  if (s == "char") return BinType::i8;
-  if (s == "unsigned_char") return BinType::u8;
-  if (s == "short") return BinType::i16;
-  if (s == "unsigned_short") return BinType::u16;
-  if (s == "int") return BinType::i32;
-  if (s == "unsigned_int") return BinType::u32;
-  if (s == "long" || s == "vtktypeint64") return BinType::i64;
-  if (s == "unsigned_long" || s == "vtktypeuint64") return BinType::u64;
-  if (s == "float") return BinType::f32;
-  if (s == "double") return BinType::f64;
-  return std::nullopt;
+  if (s == "long") return BinType::i64;  // VTK's long on 64-bit Linux
+  if (s == "unsigned_long") return BinType::u64;
+  return bin_type_named(s, {"char", "unsigned_char", "short", "unsigned_short", "int", "unsigned_int", "vtktypeint64",
+                            "vtktypeuint64", "float", "double"});
 }
 
 // The values of a section: tokens of an ASCII file, or big-endian numbers of a binary one (each

@@ -109,17 +109,7 @@ long long count_attr(TextScanner& in, const XmlTag& tag, std::string_view key) {
 }
 
 std::optional<BinType> vtu_type(std::string_view s) {
-  if (s == "Int8") return BinType::i8;
-  if (s == "UInt8") return BinType::u8;
-  if (s == "Int16") return BinType::i16;
-  if (s == "UInt16") return BinType::u16;
-  if (s == "Int32") return BinType::i32;
-  if (s == "UInt32") return BinType::u32;
-  if (s == "Int64") return BinType::i64;
-  if (s == "UInt64") return BinType::u64;
-  if (s == "Float32") return BinType::f32;
-  if (s == "Float64") return BinType::f64;
-  return std::nullopt;
+  return bin_type_named(s, {"Int8", "UInt8", "Int16", "UInt16", "Int32", "UInt32", "Int64", "UInt64", "Float32", "Float64"});
 }
 
 // Bytes of a binary data array: base64 text (padding may end a chunk and a new one start, as
