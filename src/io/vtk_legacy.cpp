@@ -138,7 +138,10 @@ void read_cells(TextScanner& in, Numbers& num, std::string_view kw, Cells& out, 
     const std::string_view otype = in.rest_of_line();
     num.begin(otype);
     if (n == 0) in.fail_at(header_line, std::string(kw) + " with 0 offsets (there must be cells + 1)");
-    std::vector<std::uint32_t> offsets(static_cast<std::size_t>(n));
+    // Grown as read, never sized by the count: a count far beyond the file's size must fail at its
+    // end, not allocate (a value takes at least a byte).
+    std::vector<std::uint32_t> offsets;
+    offsets.reserve(std::min<std::size_t>(static_cast<std::size_t>(n), in.text().size() + 1));
     for (long long i = 0; i < n; ++i) {
       const long long o = num.integer("an offset");
       if (o < 0 || o > size || (i == 0 && o != 0) || (i > 0 && o < offsets[static_cast<std::size_t>(i - 1)])) {
@@ -147,7 +150,7 @@ void read_cells(TextScanner& in, Numbers& num, std::string_view kw, Cells& out, 
                  "connectivity size " +
                  std::to_string(size) + ")");
       }
-      offsets[static_cast<std::size_t>(i)] = static_cast<std::uint32_t>(o);
+      offsets.push_back(static_cast<std::uint32_t>(o));
     }
     num.end();
     if (offsets.back() != size) {
