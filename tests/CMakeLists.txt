@@ -58,6 +58,9 @@ find_program(HEXCYCLE_SYSTEM_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
 if(HEXCYCLE_SYSTEM_PYTHON)
   add_test(NAME external_tools COMMAND ${HEXCYCLE_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/external_tools_test.py $<TARGET_FILE:hexcycle> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/external_tools)
   set_tests_properties(external_tools PROPERTIES LABELS external SKIP_RETURN_CODE 77)
+  # report.html in headless Chromium (Debian's chromium): loads cleanly, shows table, charts, cut view.
+  add_test(NAME report_page COMMAND ${HEXCYCLE_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/report_page_test.py $<TARGET_FILE:hexcycle> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/report_page)
+  set_tests_properties(report_page PROPERTIES LABELS external SKIP_RETURN_CODE 77)
 endif()
 # The outputs of a small set of cases against golden files (tools/same_outputs.py; numbers within
 # 1e-9 relative): a change that alters a mesh, a surface or a report fails here. After a change

@@ -98,7 +98,7 @@ TEST_CASE("run_job writes surfaces and a report, byte-identical on a second run"
   const io::RunResult a = io::run_job(job);
   CHECK(a.components == 2);
   CHECK(a.failed == 0);
-  REQUIRE(a.written.size() == 8);  // 2 surfaces, 2 hex meshes, 2 pictures, report.json, report.html
+  REQUIRE(a.written.size() == 12);  // 2 surfaces, 2 hex meshes, 2 surface and 4 hex pictures, report.json, report.html
   std::vector<std::string> first;
   for (const std::string& f : a.written) first.push_back(slurp(f));
   const io::RunResult b = io::run_job(job);

@@ -8,9 +8,14 @@
 #include <vector>
 
 #include "core/shapes.h"
+#include "hex/hex_mesh.h"
+#include "io/hex_pictures.h"
+#include "io/job.h"
 #include "io/pictures.h"
 #include "io/png.h"
 #include "io/render.h"
+#include "io/report_html.h"
+#include "io/run_job.h"
 
 using namespace hexcycle;
 namespace fs = std::filesystem;
@@ -138,4 +143,231 @@ TEST_CASE("rendering a cube covers the centre and leaves the corners as backgrou
   const auto lines = io::chord_polylines(cube, compute_chords(cube));
   REQUIRE(lines.size() == 3);
   for (const auto& l : lines) CHECK(l.points.size() == 8);
+}
+
+namespace {
+
+// n × n × n unit cubes, VTK corner order.
+hex::HexMesh cube_grid(std::uint32_t n) {
+  hex::HexMesh m;
+  const std::uint32_t s = n + 1;
+  for (std::uint32_t k = 0; k <= n; ++k)
+    for (std::uint32_t j = 0; j <= n; ++j)
+      for (std::uint32_t i = 0; i <= n; ++i) m.points.push_back({double(i), double(j), double(k)});
+  const auto id = [&](std::uint32_t i, std::uint32_t j, std::uint32_t k) { return (k * s + j) * s + i; };
+  for (std::uint32_t k = 0; k < n; ++k)
+    for (std::uint32_t j = 0; j < n; ++j)
+      for (std::uint32_t i = 0; i < n; ++i) {
+        m.hexes.push_back({id(i, j, k), id(i + 1, j, k), id(i + 1, j + 1, k), id(i, j + 1, k), id(i, j, k + 1),
+                           id(i + 1, j, k + 1), id(i + 1, j + 1, k + 1), id(i, j + 1, k + 1)});
+      }
+  return m;
+}
+
+std::array<int, 3> pixel_at(const io::Image& img, int x, int y) {
+  const std::size_t i = (static_cast<std::size_t>(y) * static_cast<std::size_t>(img.width) + static_cast<std::size_t>(x)) * 3;
+  return {img.rgb[i], img.rgb[i + 1], img.rgb[i + 2]};
+}
+
+}  // namespace
+
+TEST_CASE("hex pictures: outer faces point out, the cut keeps the far half") {
+  const hex::HexMesh m = cube_grid(2);
+  std::vector<std::uint32_t> all(m.hexes.size());
+  for (std::uint32_t h = 0; h < all.size(); ++h) all[h] = h;
+  const io::HexFaces f = io::outer_faces(m, all);
+  REQUIRE(f.faces.num_faces() == 24);  // 6 sides of 2 × 2 quads
+  for (std::size_t q = 0; q < f.faces.num_faces(); ++q) {
+    const auto v = f.faces.face(q);
+    Vec3 n{}, c{};
+    for (std::size_t i = 0; i < 4; ++i) {
+      n += cross(m.points[v[i]], m.points[v[(i + 1) % 4]]);
+      c += m.points[v[i]] * 0.25;
+    }
+    CHECK(dot(n, c - Vec3{1, 1, 1}) > 0);  // the grid's centre is (1, 1, 1)
+  }
+  io::RenderOptions o;  // the default view looks mostly along x, from x > 0
+  CHECK(io::cut_axis(o) == 0);
+  const std::vector<std::uint32_t> behind = io::hexes_behind_cut(m, 0, o);
+  CHECK(behind == std::vector<std::uint32_t>{0, 2, 4, 6});  // centroid x = 0.5
+  CHECK(io::outer_faces(m, behind).faces.num_faces() == 16);
+  o.azimuth_deg = 180 + 35;  // from x < 0: the other half
+  CHECK(io::hexes_behind_cut(m, 0, o) == std::vector<std::uint32_t>{1, 3, 5, 7});
+  o.azimuth_deg = 80;
+  CHECK(io::cut_axis(o) == 1);
+  o.elevation_deg = 70;
+  CHECK(io::cut_axis(o) == 2);
+}
+
+TEST_CASE("hex pictures: the cut view is coloured by scaled Jacobian and has its colour bar; the worst hex shows through") {
+  const hex::HexMesh m = cube_grid(3);
+  std::vector<double> sj(m.hexes.size(), 1.0);
+  sj[13] = 0.05;  // the centre hex
+  io::RenderOptions o;
+  o.width = 400;
+  o.height = 300;
+  const io::Image cut = io::hex_cut_image(m, sj, o);
+  REQUIRE(cut.width == 400);
+  // The view (left of the bar) shows cubes in the colour of 1, shaded: mostly blue over red.
+  int blue = 0;
+  for (int y = 0; y < 300; ++y)
+    for (int x = 0; x < 300; ++x) {
+      const auto p = pixel_at(cut, x, y);
+      blue += p[2] > p[0] + 40 ? 1 : 0;
+    }
+  CHECK(blue > 300 * 300 / 5);
+  // The bar: the colour of 1 at its top, of about 0 at its bottom, the inverted swatch below.
+  const int x0 = 400 - 100 + 12, y0 = 300 * 15 / 100, y1 = 300 * 80 / 100;
+  const io::Rgb top = io::quality_color(1.0), bottom = io::quality_color(0.01);
+  const auto t = pixel_at(cut, x0 + 9, y0 + 1);
+  CHECK(std::abs(t[0] - top[0]) <= 3);
+  CHECK(std::abs(t[2] - top[2]) <= 3);
+  const auto b = pixel_at(cut, x0 + 9, y1 - 1);
+  CHECK(std::abs(b[0] - bottom[0]) <= 3);
+  CHECK(std::abs(b[2] - bottom[2]) <= 3);
+  const io::Rgb inv = io::quality_color(-0.5);
+  CHECK(pixel_at(cut, x0 + 9, y1 + 20) == std::array<int, 3>{inv[0], inv[1], inv[2]});
+  // The centre hex is behind the cut (its centroid is on the plane): its red face is in view.
+  bool red = false;
+  for (int y = 0; y < 300 && !red; ++y)
+    for (int x = 0; x < 300 && !red; ++x) {
+      const auto p = pixel_at(cut, x, y);
+      red = p[0] > p[2] + 60 && p[0] > p[1] + 60;
+    }
+  CHECK(red);
+
+  CHECK(io::worst_hexes(sj, 3) == std::vector<std::uint32_t>{13, 0, 1});
+  const io::Image w = io::worst_hexes_image(m, sj, {13}, o);
+  // The centre hex, inside the block, shows through the faint boundary at the picture's centre;
+  // a corner of the block's silhouette is light grey.
+  const auto c = pixel_at(w, 200, 150);
+  CHECK(c[0] > c[2] + 40);
+  int light = 0;
+  for (int x = 0; x < 400; ++x) {
+    const auto p = pixel_at(w, x, 60);
+    light += (p[0] > 200 && p[0] < 255 && std::abs(p[0] - p[2]) < 30) ? 1 : 0;
+  }
+  CHECK(light > 20);
+  CHECK_THROWS_AS(io::hex_cut_image(m, {}, o), std::invalid_argument);
+}
+
+TEST_CASE("labels: each glyph's dots, unknown characters as a box") {
+  io::Image img(40, 10);
+  io::draw_label(img, 0, 0, "1", {0, 0, 0}, 1);
+  int dots = 0;
+  for (int y = 0; y < 10; ++y)
+    for (int x = 0; x < 40; ++x) dots += pixel_at(img, x, y)[0] == 0 ? 1 : 0;
+  CHECK(dots == 10);
+  io::Image box(40, 10);
+  io::draw_label(box, 0, 0, "x", {0, 0, 0}, 1);
+  dots = 0;
+  for (int y = 0; y < 10; ++y)
+    for (int x = 0; x < 40; ++x) dots += pixel_at(box, x, y)[0] == 0 ? 1 : 0;
+  CHECK(dots == 5 + 5 + 5 * 2);  // top and bottom rows, two sides of the five rows between
+}
+
+namespace {
+
+std::size_t occurrences(const std::string& text, const std::string& what) {
+  std::size_t n = 0;
+  for (std::size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+  return n;
+}
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+}  // namespace
+
+TEST_CASE("report.html: a summary row per component, a failure once in red, SVG histograms, relative paths") {
+  const fs::path dir = fs::absolute(fs::temp_directory_path() / "hexcycle_report_page");
+  fs::remove_all(dir);
+  fs::create_directories(dir / "out");
+  using nlohmann::json;
+  json sj_counts = json::array(), sj_edges = json::array(), k_counts = json::array();
+  for (int b = 0; b <= 20; ++b) sj_edges.push_back(-1.0 + 0.1 * b);
+  for (int b = 0; b < 20; ++b) sj_counts.push_back(b >= 14 ? b - 13 : 0);  // 6 non-empty bins
+  for (int b = 0; b < 10; ++b) k_counts.push_back(b < 3 ? 5 : 0);
+  const json k_edges = {3.0, 3.5, 4.0, 5.0, 6.0, 8.0, 10.0, 20.0, 50.0, 100.0, 1e30};
+  const std::string reason = "no perfect cycle elimination scheme within 7 backtracks";
+  json report = {{"job", "page <test>"},
+                 {"hexcycle_version", "9.9"},
+                 {"failed", 1},
+                 {"components",
+                  {{{"name", "good"},
+                    {"status", "meshed"},
+                    {"source", (dir / "models" / "good.obj").string()},
+                    {"quads", 96},
+                    {"hex",
+                     {{"hexes", 160},
+                      {"quality",
+                       {{"min_scaled_jacobian", 0.5},
+                        {"avg_scaled_jacobian", 0.875},
+                        {"avg_condition", 3.5},
+                        {"max_condition", 4.25},
+                        {"histogram",
+                         {{"scaled_jacobian", {{"edges", sj_edges}, {"counts", sj_counts}}},
+                          {"condition", {{"edges", k_edges}, {"counts", k_counts}}}}}}}}},
+                    {"pictures", {{{"file", "good.surface.png"}, {"caption", "the surface"}}}},
+                    {"outputs", {(dir / "out" / "good.hex.vtk").string()}}},
+                   {{"name", "bad"},
+                    {"status", "failed"},
+                    {"quads", 12},
+                    {"hex", {{"status", "failed"}, {"stage", "hex"}, {"reason", reason}}},
+                    {"failure", {{"stage", "hex"}, {"reason", reason}}}}}}};
+  io::write_report_html((dir / "out" / "report.html").string(), report);
+  const std::string page = read_text(dir / "out" / "report.html");
+  CHECK(page.find("<title>hexcycle report: page &lt;test&gt;</title>") != std::string::npos);
+  const std::size_t table = page.find("<table class=\"summary\">");
+  REQUIRE(table != std::string::npos);
+  const std::string summary = page.substr(table, page.find("</table>", table) - table);
+  CHECK(occurrences(summary, "<tr") == 3);  // the header and one row per component
+  CHECK(occurrences(summary, "<tr class=\"failed\">") == 1);
+  CHECK(summary.find("<td>0.875</td>") != std::string::npos);
+  CHECK(summary.find("<td>4.25</td>") != std::string::npos);
+  // The reason: once in the summary, once in the component's section (the report has it twice).
+  CHECK(occurrences(page, reason) == 2);
+  CHECK(occurrences(page, "<p class=\"failure\">hex: " + reason + "</p>") == 1);
+  // Two charts for the component with hexes; bars only for the non-empty bins.
+  CHECK(occurrences(page, "<svg class=\"hist\"") == 2);
+  const std::size_t svg = page.find("<svg class=\"hist\"");
+  const std::string chart = page.substr(svg, page.find("</svg>", svg) - svg);
+  CHECK(occurrences(chart, "<rect") == 6);
+  const std::size_t svg2 = page.find("<svg class=\"hist\"", svg + 1);
+  CHECK(occurrences(page.substr(svg2, page.find("</svg>", svg2) - svg2), "<rect") == 3);
+  // Paths relative to the page, none absolute.
+  CHECK(page.find("<img src=\"good.surface.png\"") != std::string::npos);
+  CHECK(page.find("href=\"good.hex.vtk\"") != std::string::npos);
+  CHECK(page.find("from ../models/good.obj") != std::string::npos);
+  CHECK(page.find(dir.string()) == std::string::npos);
+}
+
+TEST_CASE("run_job: the report lists the surface, cut and worst-hex pictures, and the page shows them") {
+  const fs::path dir = fs::absolute(fs::temp_directory_path() / "hexcycle_report_run");
+  fs::remove_all(dir);
+  const io::Job job = io::parse_job(
+      "{\"components\": [{\"name\": \"s\", \"shape\": {\"type\": \"sphere\", \"cells\": [3]}}],"
+      " \"output\": {\"directory\": \"" +
+          (dir / "out").string() + "\", \"surface\": [\"obj\"]}}",
+      (dir / "job.json").string());
+  const io::RunResult r = io::run_job(job);
+  REQUIRE(r.failed == 0);
+  const auto& pictures = r.report["components"][0]["pictures"];
+  REQUIRE(pictures.size() == 3);
+  const std::string page = read_text(dir / "out" / "report.html");
+  for (const auto& p : pictures) {
+    const std::string file = p["file"].get<std::string>();
+    CHECK(fs::exists(dir / "out" / file));
+    CHECK(page.find("<img src=\"" + file + "\"") != std::string::npos);
+  }
+  CHECK(pictures[1]["file"] == "s.hex-cut.png");
+  CHECK(pictures[2]["file"] == "s.hex-worst.png");
+  // A second run without pictures removes them.
+  io::Job plain = job;
+  plain.output.pictures = false;
+  (void)io::run_job(plain);
+  CHECK_FALSE(fs::exists(dir / "out" / "s.hex-cut.png"));
+  CHECK_FALSE(fs::exists(dir / "out" / "s.surface.png"));
 }

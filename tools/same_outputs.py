@@ -169,8 +169,15 @@ def normalised(path, root):
         doc = without_seconds(json.loads(text))
         return json.dumps(doc, indent=1, sort_keys=True).replace(root, "<out>").replace(ROOT, "<root>").encode()
     if base == "report.html":
-        return data.replace(root.encode(), b"<out>").replace(ROOT.encode(), b"<root>")
+        return html_paths(data.decode(), root).encode()
     return data
+
+
+def html_paths(text, folder):
+    """report.html with the case folder and the source tree named as in the golden files; the
+    page writes paths relative to its folder, so the source tree also appears as that relative path."""
+    up = os.path.relpath(ROOT, folder)
+    return text.replace(up + "/", "<root>/").replace(folder, "<out>").replace(ROOT, "<root>")
 
 
 NUMBER = re.compile(rb"[-+]?(?:\d+\.\d*|\.\d+|\d+)(?:[eE][-+]?\d+)?")
@@ -243,17 +250,27 @@ def main():
     if args.command == "record":
         golden = os.path.abspath(args.golden)
         shutil.rmtree(golden, ignore_errors=True)
-        run(os.path.abspath(args.bin), golden, "small", 2, [])
-        for folder, _, files in os.walk(golden):
-            for f in files:
-                path = os.path.join(folder, f)
-                if f.endswith(".png"):
-                    os.remove(path)
-                elif f in ("report.json", "report.html", "mesh.json"):
-                    # paths as the comparison writes them, so that the files hold wherever the tree is
-                    with open(path) as fh:
-                        text = fh.read().replace(folder, "<out>").replace(ROOT, "<root>")
-                    with open(path, "w") as fh:
+        # Run outside the tree, as the comparison does, then keep the files with their paths
+        # named as the comparison names them, so that they hold wherever the tree is.
+        with tempfile.TemporaryDirectory() as tmp:
+            run(os.path.abspath(args.bin), tmp, "small", 2, [])
+            for folder, _, files in os.walk(tmp):
+                target = os.path.join(golden, os.path.relpath(folder, tmp))
+                os.makedirs(target, exist_ok=True)
+                for f in files:
+                    if f.endswith(".png"):
+                        continue
+                    path = os.path.join(folder, f)
+                    if f == "report.html":
+                        with open(path) as fh:
+                            text = html_paths(fh.read(), folder)
+                    elif f in ("report.json", "mesh.json"):
+                        with open(path) as fh:
+                            text = fh.read().replace(folder, "<out>").replace(ROOT, "<root>")
+                    else:
+                        shutil.copyfile(path, os.path.join(target, f))
+                        continue
+                    with open(os.path.join(target, f), "w") as fh:
                         fh.write(text)
         return 0
     if args.command == "diff":

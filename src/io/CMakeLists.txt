@@ -23,6 +23,7 @@ add_library(hexcycle_io
   png.cpp
   render.cpp
   pictures.cpp
+  hex_pictures.cpp
   report_html.cpp
   report_json.cpp
   run_job.cpp

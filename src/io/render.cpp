@@ -166,7 +166,7 @@ Image render(const PolyMesh& faces, const std::vector<Rgb>& face_colors, const s
     for (std::size_t i = 0; i < fv.size(); ++i) {
       n += cross(faces.points[fv[i]], faces.points[fv[(i + 1) % fv.size()]]);
     }
-    const double shade = 0.35 + 0.65 * std::abs(dot(normalized(n), light));
+    const double shade = options.ambient + (1 - options.ambient) * std::abs(dot(normalized(n), light));
     const Rgb base = f < face_colors.size() ? face_colors[f] : Rgb{205, 210, 220};
     const Rgb c{static_cast<std::uint8_t>(base[0] * shade), static_cast<std::uint8_t>(base[1] * shade),
                 static_cast<std::uint8_t>(base[2] * shade)};

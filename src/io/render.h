@@ -22,6 +22,7 @@ struct RenderOptions {
   int width = 900, height = 700;
   double azimuth_deg = 35, elevation_deg = 25;  // view direction around the bounding box centre
   bool edges = true;
+  double ambient = 0.35;  // shade of a face seen edge-on to the light; 1 draws colours as given
   Rgb background{255, 255, 255};
   Rgb edge_color{40, 40, 40};
 };

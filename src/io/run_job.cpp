@@ -12,8 +12,10 @@
 
 #include "core/errors.h"
 #include "core/version.h"
+#include "hex/quality.h"
 #include "io/atomic_file.h"
 #include "io/hex_io.h"
+#include "io/hex_pictures.h"
 #include "io/pictures.h"
 #include "io/report_html.h"
 #include "io/report_json.h"
@@ -44,7 +46,7 @@ void remove_stale_temporaries(const std::filesystem::path& dir) {
 }
 
 // Removes the files run_job names after component `name` (NAME.surface.EXT, NAME.hex.EXT,
-// NAME.surface.png) that this run will not write. O(formats).
+// NAME.surface.png, NAME.hex-cut.png, NAME.hex-worst.png) that this run will not write. O(formats).
 void remove_old_outputs(const std::filesystem::path& dir, const std::string& name, const OutputSpec& out, bool meshed,
                         bool surface) {
   const auto asked = [](const std::vector<std::string>& formats, const std::string& f) {
@@ -58,6 +60,31 @@ void remove_old_outputs(const std::filesystem::path& dir, const std::string& nam
     if (!meshed || !asked(out.hex_formats, f)) std::filesystem::remove(dir / (name + ".hex." + f), ec);
   }
   if (!out.pictures || !surface) std::filesystem::remove(dir / (name + ".surface.png"), ec);
+  if (!out.pictures || !meshed) {
+    std::filesystem::remove(dir / (name + ".hex-cut.png"), ec);
+    std::filesystem::remove(dir / (name + ".hex-worst.png"), ec);
+  }
+}
+
+// The pictures of a hex mesh for the report: the cut view coloured by scaled Jacobian and the
+// ten worst hexes in place, appended to `pictures` (file names relative to `dir`).
+void write_hex_pictures(const std::filesystem::path& dir, const std::string& name, const hex::HexMesh& mesh,
+                        nlohmann::json& pictures, std::vector<std::string>& written) {
+  std::vector<double> sj;
+  sj.reserve(mesh.hexes.size());
+  for (const hex::HexQuality& q : hex::hex_qualities(mesh)) sj.push_back(q.scaled_jacobian);
+  RenderOptions ro;
+  ro.width = 800;
+  ro.height = 600;
+  ro.edges = mesh.hexes.size() <= 200000;  // beyond, the edges hide the colours
+  const std::string cut = name + ".hex-cut.png", worst = name + ".hex-worst.png";
+  write_png((dir / cut).string(), hex_cut_image(mesh, sj, ro));
+  written.push_back((dir / cut).string());
+  write_png((dir / worst).string(), worst_hexes_image(mesh, sj, worst_hexes(sj, 10), ro));
+  written.push_back((dir / worst).string());
+  if (!pictures.is_array()) pictures = nlohmann::json::array();
+  pictures.push_back({{"file", cut}, {"caption", "hexes behind a cut through the centre, coloured by scaled Jacobian"}});
+  pictures.push_back({{"file", worst}, {"caption", "the ten worst hexes (smallest scaled Jacobian) in place"}});
 }
 
 struct Processed {
@@ -378,6 +405,9 @@ RunResult run_job(const Job& job) {
       p.outcome.json["pictures"] =
           nlohmann::json::array({{{"file", png}, {"caption", "final surface with its chords (self-intersecting ones in red)"}}});
     }
+    if (out.pictures && p.outcome.hex) {
+      write_hex_pictures(dir, p.name, p.outcome.hex->mesh, p.outcome.json["pictures"], result.written);
+    }
     if (per_component) p.outcome.json["outputs"] = files;
   }
   // An assembly's glued mesh and its surface (every quad once) beside its regions' files.
@@ -397,6 +427,7 @@ RunResult run_job(const Job& job) {
         result.written.push_back(path);
         files.push_back(path);
       }
+      if (out.pictures) write_hex_pictures(dir, ad.name, *ad.mesh, ad.json["pictures"], result.written);
     }
     if (per_component) ad.json["outputs"] = files;
   }
