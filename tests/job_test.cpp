@@ -45,13 +45,14 @@ fs::path fresh_dir(const std::string& name) {
 
 struct Cmd {
   int exit_code;
-  std::string err;
+  std::string err, out;
 };
 Cmd run_binary(const std::string& args) {
   const fs::path errf = fs::temp_directory_path() / "hexcycle_job_test_stderr.txt";
-  const std::string cmd = std::string(HEXCYCLE_BINARY) + " " + args + " > /dev/null 2> " + errf.string();
+  const fs::path outf = fs::temp_directory_path() / "hexcycle_job_test_stdout.txt";
+  const std::string cmd = std::string(HEXCYCLE_BINARY) + " " + args + " > " + outf.string() + " 2> " + errf.string();
   const int status = std::system(cmd.c_str());
-  return {WEXITSTATUS(status), slurp(errf)};
+  return {WEXITSTATUS(status), slurp(errf), slurp(outf)};
 }
 
 }  // namespace
@@ -193,6 +194,12 @@ TEST_CASE("the executable maps errors to exit codes and messages") {
   CHECK(r.exit_code == 2);
   CHECK(r.err.find("(did you mean 'mesh'?)") != std::string::npos);
   CHECK(run_binary("help").exit_code == 0);
+  r = run_binary("help render");
+  CHECK(r.exit_code == 0);
+  CHECK(r.out.find("--worst") != std::string::npos);  // render's own options, not the command list
+  r = run_binary("help rendr");
+  CHECK(r.exit_code == 2);
+  CHECK(r.err.find("unknown command 'rendr' (did you mean 'render'?)") != std::string::npos);
   // Values that used to be taken silently: two cell counts for a box (it made 3×3×3), a .jpg picture (a PNG).
   r = run_binary("shape box -n 3 2 -o " + (dir / "b.obj").string());
   CHECK(r.exit_code == 2);

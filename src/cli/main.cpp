@@ -36,11 +36,24 @@ int main(int argc, char** argv) {
   // The command word (the first argument that is no flag of the root): `help` prints the help, an
   // unknown word is named with the closest command (CLI11 would only say a subcommand is required).
   for (int i = 1; i < argc; ++i) {
-    const std::string word = argv[i];
+    std::string word = argv[i];
     if (!word.empty() && word[0] == '-') continue;
-    if (word == "help") {
-      std::cout << app.help();
-      return 0;
+    if (word == "help") {  // `help CMD` prints the command's help
+      for (int j = i + 1; j < argc; ++j) {
+        if (argv[j][0] == '-') continue;
+        for (const cli::Command& c : commands) {
+          if (c.app->get_name() == argv[j]) {
+            std::cout << c.app->help();
+            return 0;
+          }
+        }
+        word = argv[j];  // not a command: named below with the closest one
+        break;
+      }
+      if (word == "help") {
+        std::cout << app.help();
+        return 0;
+      }
     }
     std::string known, closest;
     std::size_t best = SIZE_MAX;
