@@ -6,13 +6,16 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 #include "core/errors.h"
 #include "core/shapes.h"
+#include "io/hex_io.h"
 #include "io/job.h"
 #include "io/obj.h"
 #include "io/run_job.h"
+#include "io/surface_io.h"
 #include "test_meshes.h"
 
 using namespace hexcycle;
@@ -696,4 +699,55 @@ TEST_CASE("sizes that would grow without bound are refused before meshing, namin
   io::Job j;
   CHECK_THROWS_WITH_AS(io::apply_stage_settings(j, {"hex.sweeps=2147483647"}), doctest::Contains("must be in [0, 10000]"),
                        JobError);
+}
+
+TEST_CASE("face groups end to end: named in the surfaces, boundary quads and volumes of every hex file") {
+  const fs::path dir = fresh_dir("groups");
+  PolyMesh box = box_surface(2, 2, 2);  // groups xmin … zmax
+  io::write_obj((dir / "box.obj").string(), box);
+  const std::string text =
+      "{\"components\": [{\"name\": \"a\", \"file\": \"box.obj\"}, {\"name\": \"b\", \"shape\": {\"type\": "
+      "\"box\", \"cells\": [1, 1, 1]}}], \"output\": {\"directory\": \"" +
+      (dir / "out").string() + "\", \"surface\": [\"obj\"], \"hex\": [\"msh\", \"mesh\"], \"pictures\": false}}";
+  io::Job job = io::parse_job(text, (dir / "job.json").string());
+  job.output.hex_file = (dir / "all.msh").string();
+  job.output.surface_file = (dir / "all.obj").string();
+  const io::RunResult r = io::run_job(job);
+  REQUIRE(r.failed == 0);
+  const std::vector<std::pair<int, std::string>> sides = {{1, "xmin"}, {2, "xmax"}, {3, "ymin"},
+                                                          {4, "ymax"}, {5, "zmin"}, {6, "zmax"}};
+  // Per component: the input's groups on the surface and on the boundary quads (same tags), the
+  // hexes one volume named after the component.
+  const PolyMesh surface = io::read_surface((dir / "out" / "a.surface.obj").string());
+  CHECK(surface.group_names == sides);
+  for (const std::string ext : {"msh", "mesh"}) {
+    io::HexBoundary boundary;
+    const hex::HexMesh m = io::read_hex_mesh((dir / "out" / ("a.hex." + ext)).string(), &boundary);
+    CHECK(boundary.quads.size() == surface.num_faces());
+    for (int g = 1; g <= 6; ++g) {
+      CHECK(std::count(boundary.quad_group.begin(), boundary.quad_group.end(), g) ==
+            std::count(surface.face_group.begin(), surface.face_group.end(), g));
+    }
+    if (ext == "msh") {
+      CHECK(boundary.group_names == sides);
+      REQUIRE(m.group_names.size() == 1);
+      CHECK(m.group_names[0].second == "a");
+    }
+  }
+  // All components in one file: COMPONENT/GROUP names, one tag each, a volume per component.
+  io::HexBoundary boundary;
+  const hex::HexMesh all = io::read_hex_mesh((dir / "all.msh").string(), &boundary);
+  CHECK(boundary.group_names.size() == 12);
+  std::set<int> tags;
+  for (const auto& [tag, name] : boundary.group_names) tags.insert(tag);
+  CHECK(tags.size() == 12);
+  CHECK(std::find(boundary.group_names.begin(), boundary.group_names.end(), std::make_pair(1, std::string("a/xmin"))) !=
+        boundary.group_names.end());
+  bool b_zmax = false;
+  for (const auto& gn : boundary.group_names) b_zmax = b_zmax || gn.second == "b/zmax";
+  CHECK(b_zmax);
+  CHECK(all.group_names == std::vector<std::pair<int, std::string>>{{1, "a"}, {2, "b"}});
+  const std::string obj = slurp(dir / "all.obj");  // (the two boxes overlap: not read back as one surface)
+  CHECK(obj.find("\ng a/xmin\n") != std::string::npos);
+  CHECK(obj.find("\ng b/zmax\n") != std::string::npos);
 }

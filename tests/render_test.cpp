@@ -285,6 +285,8 @@ TEST_CASE("report.html: a summary row per component, a failure once in red, SVG 
   const fs::path dir = fs::absolute(fs::temp_directory_path() / "hexcycle_report_page");
   fs::remove_all(dir);
   fs::create_directories(dir / "out");
+  fs::create_directories(dir / "models");
+  std::ofstream(dir / "models" / "good.obj") << "# the source; only its path matters\n";
   using nlohmann::json;
   json sj_counts = json::array(), sj_edges = json::array(), k_counts = json::array();
   for (int b = 0; b <= 20; ++b) sj_edges.push_back(-1.0 + 0.1 * b);
@@ -314,6 +316,7 @@ TEST_CASE("report.html: a summary row per component, a failure once in red, SVG 
                     {"outputs", {(dir / "out" / "good.hex.vtk").string()}}},
                    {{"name", "bad"},
                     {"status", "failed"},
+                    {"source", "shape:ball"},
                     {"quads", 12},
                     {"hex", {{"status", "failed"}, {"stage", "hex"}, {"reason", reason}}},
                     {"failure", {{"stage", "hex"}, {"reason", reason}}}}}}};
@@ -341,6 +344,7 @@ TEST_CASE("report.html: a summary row per component, a failure once in red, SVG 
   CHECK(page.find("<img src=\"good.surface.png\"") != std::string::npos);
   CHECK(page.find("href=\"good.hex.vtk\"") != std::string::npos);
   CHECK(page.find("from ../models/good.obj") != std::string::npos);
+  CHECK(page.find("from shape:ball") != std::string::npos);  // not a file: as it is
   CHECK(page.find(dir.string()) == std::string::npos);
 }
 

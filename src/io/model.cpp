@@ -1,5 +1,7 @@
 #include "io/model.h"
 
+#include <algorithm>
+
 #include <spdlog/spdlog.h>
 
 #include "core/errors.h"
@@ -66,6 +68,11 @@ LoadedModel build_model(const std::string& name, const std::string& source, Poly
       sc.mesh.validate();
       sc.source_first_face = first;
       sc.face_line = part.face_line;
+      for (const auto& [tag, group] : poly.group_names) {
+        if (std::find(part.face_group.begin(), part.face_group.end(), tag) != part.face_group.end()) {
+          sc.group_names.emplace_back(tag, group);
+        }
+      }
       if (os.faces_flipped_for_consistency > 0 || os.components_flipped_outward > 0) {
         spdlog::warn("{}: component {}: flipped {} faces to a consistent orientation{}", source, sc.name,
                      os.faces_flipped_for_consistency, os.components_flipped_outward ? ", then all of it to face outward" : "");

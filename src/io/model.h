@@ -13,10 +13,11 @@
 namespace hexcycle::io {
 
 struct SurfaceComponent {
-  std::string name;                      // "<model>" or "<model>#k" when the source has several closed components
-  SurfaceMesh mesh;                      // oriented outward, validated
-  std::size_t source_first_face = 0;     // smallest face index of the component in the source
-  std::vector<std::uint32_t> face_line;  // source line of each face (0 when unknown), for messages
+  std::string name;                                      // "<model>" or "<model>#k" when the source has several closed components
+  SurfaceMesh mesh;                                      // oriented outward, validated
+  std::size_t source_first_face = 0;                     // smallest face index of the component in the source
+  std::vector<std::uint32_t> face_line;                  // source line of each face (0 when unknown), for messages
+  std::vector<std::pair<int, std::string>> group_names;  // names of the face groups it uses, by tag (from the source)
 };
 
 struct LoadStats {

@@ -189,8 +189,11 @@ void summary_table(std::ostream& out, const json& list, const std::string& prefi
 void detail_section(std::ostream& out, const json& c, const std::string& anchor, const std::filesystem::path& page_dir) {
   out << "<section id=\"" << html_escape(anchor) << "\">\n<h2>"
       << (c.contains("name") ? text_of(c["name"]) : std::string("component")) << "</h2>\n";
-  if (c.contains("source") && c["source"].is_string()) {
-    out << "<p class=\"source\">from " << html_escape(relative_to(c["source"].get<std::string>(), page_dir)) << "</p>\n";
+  if (c.contains("source") && c["source"].is_string()) {  // a file, or a name such as "shape:box"
+    const std::string source = c["source"].get<std::string>();
+    std::error_code ec;
+    const bool file = std::filesystem::exists(source, ec);
+    out << "<p class=\"source\">from " << html_escape(file ? relative_to(source, page_dir) : source) << "</p>\n";
   }
   const std::string failure = failure_text(c);
   if (!failure.empty()) out << "<p class=\"failure\">" << html_escape(failure) << "</p>\n";

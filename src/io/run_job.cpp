@@ -5,7 +5,9 @@
 #include <chrono>
 #include <csignal>
 #include <filesystem>
+#include <functional>
 #include <map>
+#include <set>
 
 #include <spdlog/fmt/ranges.h>
 #include <spdlog/spdlog.h>
@@ -86,6 +88,60 @@ void write_hex_pictures(const std::filesystem::path& dir, const std::string& nam
   pictures.push_back({{"file", cut}, {"caption", "hexes behind a cut through the centre, coloured by scaled Jacobian"}});
   pictures.push_back({{"file", worst}, {"caption", "the ten worst hexes (smallest scaled Jacobian) in place"}});
 }
+
+// The final surface of a component with its face groups named: the input's names; faces of
+// no group (tag 0) after the component; other unnamed tags "groupT". O(n).
+PolyMesh named_surface(const ComponentOutcome& o, const std::string& component) {
+  PolyMesh p = o.surface.to_poly();
+  std::vector<int> tags(p.face_group.begin(), p.face_group.end());
+  std::sort(tags.begin(), tags.end());
+  tags.erase(std::unique(tags.begin(), tags.end()), tags.end());
+  for (int tag : tags) {
+    std::string name = tag == 0 ? component : "group" + std::to_string(tag);
+    for (const auto& [t, n] : o.group_names) {
+      if (t == tag) name = n;
+    }
+    p.group_names.emplace_back(tag, name);
+  }
+  return p;
+}
+
+// The boundary quads of a hex mesh whose first points are `surface`'s, in its face groups.
+HexBoundary boundary_of(const PolyMesh& surface) {
+  HexBoundary b;
+  for (std::size_t f = 0; f < surface.num_faces(); ++f) {
+    const auto q = surface.face(f);
+    b.quads.push_back({q[0], q[1], q[2], q[3]});
+    b.quad_group.push_back(surface.face_group[f]);
+  }
+  b.group_names = surface.group_names;
+  return b;
+}
+
+// The name of tag `tag` in `names`, or "groupT".
+std::string group_label(const std::vector<std::pair<int, std::string>>& names, int tag) {
+  for (const auto& [t, n] : names) {
+    if (t == tag) return n;
+  }
+  return "group" + std::to_string(tag);
+}
+
+// Tags by name for a file that gathers the groups of several meshes: one tag per distinct name,
+// the group's own tag when no other name has it (so an input's physical tags stay), else the
+// next after the largest in use; in order of first use.
+struct GroupTable {
+  std::map<std::string, int> tag;
+  std::set<int> used;
+  std::vector<std::pair<int, std::string>> names;
+  int of(const std::string& name, int own) {
+    if (const auto it = tag.find(name); it != tag.end()) return it->second;
+    const int t = own > 0 && !used.count(own) ? own : (used.empty() ? 1 : *used.rbegin() + 1);
+    tag.emplace(name, t);
+    used.insert(t);
+    names.emplace_back(t, name);
+    return t;
+  }
+};
 
 struct Processed {
   std::string name;
@@ -219,6 +275,7 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
   out.failed = r.status == pipeline::ComponentStatus::failed;
   out.surface = std::move(r.surface.mesh);
   if (r.hex && r.hex->mesh) out.hex = std::move(r.hex->mesh);
+  out.group_names = c.group_names;
   return out;
 }
 
@@ -382,15 +439,22 @@ RunResult run_job(const Job& job) {
     // What an earlier run wrote for this component and this one does not (a hex mesh of a
     // component that now fails, a format no longer asked for) would sit beside the new report.
     if (per_component) remove_old_outputs(dir, p.name, out, p.outcome.hex.has_value(), p.outcome.surface.num_faces() > 0);
+    const PolyMesh surface = named_surface(p.outcome, p.name);
     for (const std::string& fmt : out.surface_formats) {
       const std::string path = (dir / (p.name + ".surface." + fmt)).string();
-      write_surface(path, p.outcome.surface.to_poly());
+      write_surface(path, surface);
       wrote(path);
     }
     if (p.outcome.hex) {
+      // The hexes as a volume named after the component, the boundary quads in the input's groups.
+      hex::HexMesh& mesh = p.outcome.hex->mesh;
+      if (mesh.group_names.empty()) {
+        for (int tag : std::set<int>(mesh.hex_group.begin(), mesh.hex_group.end())) mesh.group_names.emplace_back(tag, p.name);
+      }
+      const HexBoundary boundary = boundary_of(surface);
       for (const std::string& fmt : out.hex_formats) {
         const std::string path = (dir / (p.name + ".hex." + fmt)).string();
-        write_hex_mesh(path, p.outcome.hex->mesh);
+        write_hex_mesh(path, mesh, &boundary);
         wrote(path);
       }
     }
@@ -431,47 +495,65 @@ RunResult run_job(const Job& job) {
     }
     if (per_component) ad.json["outputs"] = files;
   }
-  // Every component in one file: the hexes with their points renumbered, the surfaces with one
-  // face group per component; an assembly once, glued, with its own groups.
+  // Every component in one file: the hexes with their points renumbered, a volume per component
+  // (an assembly: per region), the boundary quads and surface faces in their groups. Groups are
+  // matched by name across the meshes: a component's own names when the job has one component,
+  // "COMPONENT/GROUP" otherwise; an assembly's groups (its regions, "A|B") as they are.
   hex::HexMesh all;
   PolyMesh surfaces;
   HexBoundary all_boundary;
-  for (const AssemblyDone& ad : assemblies) {
+  GroupTable volume_tags, face_tags;
+  const auto add_hexes = [&](const hex::HexMesh& m, const std::function<std::string(int)>& volume_name) {
     const auto offset = static_cast<std::uint32_t>(all.points.size());
-    if (ad.mesh) {
-      all.points.insert(all.points.end(), ad.mesh->points.begin(), ad.mesh->points.end());
-      for (auto hx : ad.mesh->hexes) {
-        for (std::uint32_t& v : hx) v += offset;
-        all.hexes.push_back(hx);
-      }
-      all.hex_group.insert(all.hex_group.end(), ad.mesh->hex_group.begin(), ad.mesh->hex_group.end());
-      all.group_names.insert(all.group_names.end(), ad.mesh->group_names.begin(), ad.mesh->group_names.end());
-      for (std::size_t q = 0; q < ad.boundary.quads.size(); ++q) {
-        auto quad = ad.boundary.quads[q];
-        for (std::uint32_t& v : quad) v += offset;
-        all_boundary.quads.push_back(quad);
-        all_boundary.quad_group.push_back(ad.boundary.quad_group[q]);
-      }
-      all_boundary.group_names.insert(all_boundary.group_names.end(), ad.boundary.group_names.begin(),
-                                      ad.boundary.group_names.end());
+    all.points.insert(all.points.end(), m.points.begin(), m.points.end());
+    for (std::size_t h = 0; h < m.hexes.size(); ++h) {
+      auto hx = m.hexes[h];
+      for (std::uint32_t& v : hx) v += offset;
+      all.hexes.push_back(hx);
+      const int own = h < m.hex_group.size() ? m.hex_group[h] : 0;
+      all.hex_group.push_back(volume_tags.of(volume_name(own), own));
     }
-    if (!out.surface_file.empty()) surfaces.append(ad.surface);
-    surfaces.group_names.insert(surfaces.group_names.end(), ad.surface.group_names.begin(), ad.surface.group_names.end());
-  }
-  for (std::size_t k = 0; k < done.size(); ++k) {
-    const ComponentOutcome& o = done[k].outcome;
-    if (done[k].assembly >= 0) continue;
-    if (o.hex) {
-      const auto offset = static_cast<std::uint32_t>(all.points.size());
-      all.points.insert(all.points.end(), o.hex->mesh.points.begin(), o.hex->mesh.points.end());
-      for (auto hx : o.hex->mesh.hexes) {
-        for (std::uint32_t& v : hx) v += offset;
-        all.hexes.push_back(hx);
+    return offset;
+  };
+  const auto add_faces = [&](const PolyMesh& s, std::uint32_t offset, const std::function<std::string(int)>& face_name,
+                             bool hex_boundary) {
+    if (!out.surface_file.empty()) {
+      const std::size_t first = surfaces.num_faces();
+      surfaces.append(s);
+      for (std::size_t f = first; f < surfaces.num_faces(); ++f) {
+        surfaces.face_group[f] = face_tags.of(face_name(surfaces.face_group[f]), surfaces.face_group[f]);
       }
-      all.hex_group.insert(all.hex_group.end(), o.hex->mesh.hex_group.begin(), o.hex->mesh.hex_group.end());
     }
-    if (!out.surface_file.empty()) surfaces.append(o.surface.to_poly(), static_cast<int>(k) + 1);
+    if (!hex_boundary) return;
+    for (std::size_t f = 0; f < s.num_faces(); ++f) {
+      const auto q = s.face(f);
+      all_boundary.quads.push_back({q[0] + offset, q[1] + offset, q[2] + offset, q[3] + offset});
+      all_boundary.quad_group.push_back(face_tags.of(face_name(s.face_group[f]), s.face_group[f]));
+    }
+  };
+  for (const AssemblyDone& ad : assemblies) {
+    std::uint32_t offset = 0;
+    if (ad.mesh) offset = add_hexes(*ad.mesh, [&](int tag) { return group_label(ad.mesh->group_names, tag); });
+    add_faces(
+        ad.surface, offset, [&](int tag) { return group_label(ad.surface.group_names, tag); }, ad.mesh.has_value());
   }
+  std::size_t single = 0;
+  for (const Processed& p : done) single += p.assembly < 0 ? 1 : 0;
+  for (const Processed& p : done) {
+    if (p.assembly >= 0) continue;
+    const ComponentOutcome& o = p.outcome;
+    const PolyMesh surface = named_surface(o, p.name);
+    const auto face_name = [&](int tag) {
+      const std::string n = group_label(surface.group_names, tag);
+      return single == 1 && assemblies.empty() ? n : (n == p.name ? n : p.name + "/" + n);
+    };
+    std::uint32_t offset = 0;
+    if (o.hex) offset = add_hexes(o.hex->mesh, [&](int) { return p.name; });
+    add_faces(surface, offset, face_name, o.hex.has_value());
+  }
+  all.group_names = volume_tags.names;
+  all_boundary.group_names = face_tags.names;
+  surfaces.group_names = face_tags.names;
   if (result.failed == 0) {
     if (!all.hexes.empty()) result.quality = hex::mesh_quality(all);
     if (!out.hex_file.empty()) {

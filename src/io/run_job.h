@@ -15,10 +15,11 @@ namespace hexcycle::io {
 
 // One component after the pipeline (pipeline/component.h), with its report entry.
 struct ComponentOutcome {
-  SurfaceMesh surface;                          // the final quad surface (the hex mesh's boundary)
-  std::optional<hex::MeshComponentResult> hex;  // when the hex stage ran and succeeded
-  nlohmann::json json;                          // the component's report entry
-  bool failed = false;                          // a stage failed (the stage and reason are in json)
+  SurfaceMesh surface;                                   // the final quad surface (the hex mesh's boundary)
+  std::optional<hex::MeshComponentResult> hex;           // when the hex stage ran and succeeded
+  nlohmann::json json;                                   // the component's report entry
+  bool failed = false;                                   // a stage failed (the stage and reason are in json)
+  std::vector<std::pair<int, std::string>> group_names;  // the input's face group names, by tag
 };
 
 // pipeline::run_component on one loaded component and its report entry (seconds with
