@@ -401,3 +401,114 @@ TEST_CASE("the surface of an assembly reads back as the same assembly (interface
   REQUIRE(first.has_value());
   CHECK(branching_edges(*a).size() == branching_edges(*first).size());
 }
+
+namespace {
+
+// `poly` with the quads whose point set hashes under `percent` (with `seed`) cut into two
+// triangles along the diagonal through their smallest point, so that both copies of a shared
+// side are cut alike.
+PolyMesh with_triangles(const PolyMesh& poly, std::uint32_t seed, std::uint32_t percent) {
+  PolyMesh out;
+  out.points = poly.points;
+  out.group_names = poly.group_names;
+  for (std::size_t f = 0; f < poly.num_faces(); ++f) {
+    const auto fv = poly.face(f);
+    std::vector<std::uint32_t> sorted(fv.begin(), fv.end());
+    std::sort(sorted.begin(), sorted.end());
+    std::uint32_t h = seed * 2654435761u;
+    for (std::uint32_t v : sorted) h = (h ^ v) * 16777619u;
+    if (fv.size() != 4 || (h >> 8) % 100 >= percent) {
+      out.add_face(fv, poly.face_group[f]);
+      continue;
+    }
+    std::size_t k = 0;
+    while (fv[k] != sorted[0]) ++k;
+    out.add_face({fv[k], fv[(k + 1) % 4], fv[(k + 2) % 4]}, poly.face_group[f]);
+    out.add_face({fv[k], fv[(k + 2) % 4], fv[(k + 3) % 4]}, poly.face_group[f]);
+  }
+  return out;
+}
+
+// Whether some parity of the unknown edges (sides of quads only) makes every face even, by
+// trying them all.
+bool parity_exists(const Assembly& a, const surface::EdgeParity& p) {
+  std::vector<std::size_t> unknown;
+  std::vector<char> forced(p.edges.size(), 0);
+  const auto edge = [&](std::uint32_t u, std::uint32_t v) {
+    return static_cast<std::size_t>(
+        std::lower_bound(p.edges.begin(), p.edges.end(), std::make_pair(std::min(u, v), std::max(u, v))) - p.edges.begin());
+  };
+  for (std::size_t f = 0; f < a.mesh.num_faces(); ++f) {
+    const auto fv = a.mesh.face(f);
+    if (fv.size() == 4) continue;
+    for (std::size_t i = 0; i < fv.size(); ++i) forced[edge(fv[i], fv[(i + 1) % fv.size()])] = 1;
+  }
+  for (std::size_t e = 0; e < p.edges.size(); ++e) {
+    if (!forced[e]) unknown.push_back(e);
+  }
+  REQUIRE(unknown.size() <= 20);
+  std::vector<char> split = forced;
+  for (std::uint32_t mask = 0; mask < (1u << unknown.size()); ++mask) {
+    for (std::size_t k = 0; k < unknown.size(); ++k) split[unknown[k]] = (mask >> k) & 1;
+    bool even = true;
+    for (std::size_t f = 0; f < a.mesh.num_faces() && even; ++f) {
+      const auto fv = a.mesh.face(f);
+      std::size_t points = fv.size();
+      for (std::size_t i = 0; i < fv.size(); ++i) points += split[edge(fv[i], fv[(i + 1) % fv.size()])];
+      even = points % 2 == 0;
+    }
+    if (even) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+TEST_CASE("§3.3's GF(2) phase: every face even, one parity per edge; the split keeps interfaces shared and regions closed") {
+  std::size_t solved = 0, brute = 0, fewer = 0;
+  for (std::uint32_t trial = 0; trial < 60; ++trial) {
+    const std::vector<std::vector<std::array<int, 3>>> layouts = {
+        {{0, 0, 0}, {1, 0, 0}}, {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 1, 1}}};
+    const int n = trial < 20 ? 1 : 2;
+    const Assembly a = oriented(with_triangles(test::cube_assembly(layouts[trial % 3], n), trial, 10 + trial % 40));
+    const surface::EdgeParity p = surface::solve_edge_parity(a);
+    if (n == 1 && trial % 3 == 0) {  // two cubes of one quad a side: few enough unknowns to try all
+      CHECK(p.solved == parity_exists(a, p));
+      ++brute;
+    }
+    if (!p.solved) continue;
+    ++solved;
+    // Every face even: its corners and its split sides.
+    for (std::size_t f = 0; f < a.mesh.num_faces(); ++f) {
+      const auto fv = a.mesh.face(f);
+      std::size_t points = fv.size();
+      for (std::size_t i = 0; i < fv.size(); ++i) {
+        const auto key = std::make_pair(std::min(fv[i], fv[(i + 1) % fv.size()]), std::max(fv[i], fv[(i + 1) % fv.size()]));
+        points += p.split[static_cast<std::size_t>(std::lower_bound(p.edges.begin(), p.edges.end(), key) - p.edges.begin())];
+      }
+      CHECK(points % 2 == 0);
+    }
+    surface::ParitySplitStats st;
+    const Assembly q = surface::split_by_parity(a, p, &st);
+    for (std::size_t f = 0; f < q.mesh.num_faces(); ++f) CHECK(q.mesh.face(f).size() == 4);
+    for (std::size_t r = 0; r < q.regions.size(); ++r) {
+      const RegionSurface s = region_surface(q, r);
+      s.mesh.validate();
+      CHECK(check_topology(s.mesh).euler == 2);
+    }
+    std::vector<int> uses(q.mesh.num_faces(), 0);
+    for (const AssemblyRegion& reg : q.regions) {
+      for (std::uint32_t f : reg.faces) ++uses[f];
+    }
+    for (std::size_t f = 0; f < uses.size(); ++f) CHECK(uses[f] == (q.face_side[f][1] >= 0 ? 2 : 1));
+    CHECK(q.interface_faces() <= surface::split_polygons(a).interface_faces());
+    CHECK(q.mesh.num_faces() <= surface::split_polygons(a).mesh.num_faces());  // never more quads than splitting all
+    fewer += q.mesh.num_faces() < surface::split_polygons(a).mesh.num_faces() ? 1 : 0;
+    CHECK(st.quads_kept + st.quads_in_two + st.quads_in_three + st.quads_in_four + st.polygons == a.mesh.num_faces());
+  }
+  CHECK(brute >= 5);
+  CHECK(solved >= 40);
+  CHECK(fewer >= solved * 3 / 4);
+  MESSAGE("parity solved " << solved << " of 60, fewer quads than splitting all in " << fewer << "; brute-force checked "
+                           << brute);
+}

@@ -388,6 +388,18 @@ RunResult run_job(const Job& job) {
           {"interface_quads", st.interface_quads},
           {"branching_edges", st.branching_edges},
           {"failed", ar.failed}};
+      if (st.polygons_split) {
+        ad.json["polygon_split"] = {{"way", st.polygon_split},
+                                    {"parity_unused", st.parity_unused},
+                                    {"patches", st.parity_patches},
+                                    {"branching_unknowns", st.parity_branching_unknowns},
+                                    {"edges_split", st.parity.edges_split},
+                                    {"quads_kept", st.parity.quads_kept},
+                                    {"quads_in_two", st.parity.quads_in_two},
+                                    {"quads_in_three", st.parity.quads_in_three},
+                                    {"quads_in_four", st.parity.quads_in_four},
+                                    {"polygons", st.parity.polygons}};
+      }
       if (st.self_intersecting > 0) {
         ad.json["cancel"] = {{"self_intersecting", st.self_intersecting},
                              {"collapses", st.collapses},

@@ -249,7 +249,32 @@ AssemblyResult mesh_assembly(const Assembly& input, const std::string& source, c
                        "the assembly has faces that are not quads or a region with an odd number of quads; splitting them "
                        "changes the surface (stages.surface.modify is false)");
     }
-    a = surface::split_polygons(a);
+    // The ladder: the parity split (§3.3's first phase: only the faces it must split), else every
+    // face into its n quads, which makes every region even.
+    const surface::EdgeParity parity = surface::solve_edge_parity(a);
+    steps.parity_patches = parity.patches;
+    steps.parity_branching_unknowns = parity.branching_unknowns;
+    std::optional<Assembly> by_parity;
+    if (!parity.solved) {
+      steps.parity_unused = "the GF(2) system for the branching edges has no solution";
+    } else {
+      by_parity = surface::split_by_parity(a, parity, &steps.parity);
+      for (const AssemblyRegion& r : by_parity->regions) {
+        if (r.faces.size() % 2 != 0) {
+          steps.parity_unused = "region '" + r.name + "' has an odd number of quads after the parity split";
+          by_parity.reset();
+          break;
+        }
+      }
+    }
+    if (by_parity) {
+      a = std::move(*by_parity);
+      steps.polygon_split = "parity";
+    } else {
+      a = surface::split_polygons(a);
+      steps.polygon_split = "all";
+      spdlog::info("{}: every face split into quads: {}", source, steps.parity_unused);
+    }
     steps.polygons_split = true;
   }
   // 2. Self-intersecting chords, over all regions: §3.1 across the regions.

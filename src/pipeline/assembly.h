@@ -26,12 +26,18 @@
 #include "hex/quality.h"
 #include "pipeline/component.h"
 #include "pipeline/options.h"
+#include "surface/assembly_refine.h"
 
 namespace hexcycle::pipeline {
 
 struct AssemblyStepsReport {
   std::size_t faces_in = 0, interface_faces_in = 0, branching_edges_in = 0;
-  bool polygons_split = false;                                      // step 1 ran
+  bool polygons_split = false;  // step 1 ran
+  // Step 1's way: "parity" (§3.3's GF(2) phase, surface/assembly_refine.h) or "all" (every face
+  // into its n quads), and why the parity split was not used ("" when it was).
+  std::string polygon_split = "", parity_unused = "";
+  surface::ParitySplitStats parity;
+  std::size_t parity_patches = 0, parity_branching_unknowns = 0;
   std::size_t self_intersecting = 0;                                // chords over all regions before step 2
   std::size_t collapses = 0;                                        // step 2's diagonal collapses away from the interfaces
   std::size_t self_intersecting_after_collapses = 0;                // chords over all regions after them

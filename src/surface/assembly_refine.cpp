@@ -1,7 +1,10 @@
 #include "surface/assembly_refine.h"
 
+#include <algorithm>
 #include <map>
 #include <stdexcept>
+
+#include "core/union_find.h"
 
 namespace hexcycle::surface {
 
@@ -153,6 +156,256 @@ Assembly subdivide_classes(const Assembly& a, const ChordClasses& classes, const
     first_child[f + 1] = first_child[f] + ks * kt;
   }
   copy_regions(a, first_child, out);
+  return out;
+}
+
+}  // namespace hexcycle::surface
+
+namespace hexcycle::surface {
+
+namespace {
+
+// The edges of `a` once each (sorted point pairs, ascending) and, per face side, its edge.
+struct EdgeTable {
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> edges;
+  std::vector<std::uint32_t> side_edge;  // at a.mesh.face_start[f] + i: the edge of side i of face f
+};
+
+EdgeTable edge_table(const PolyMesh& m) {
+  EdgeTable t;
+  const auto key = [](std::uint32_t u, std::uint32_t v) { return std::make_pair(std::min(u, v), std::max(u, v)); };
+  for (std::size_t f = 0; f < m.num_faces(); ++f) {
+    const auto fv = m.face(f);
+    for (std::size_t i = 0; i < fv.size(); ++i) t.edges.push_back(key(fv[i], fv[(i + 1) % fv.size()]));
+  }
+  std::sort(t.edges.begin(), t.edges.end());
+  t.edges.erase(std::unique(t.edges.begin(), t.edges.end()), t.edges.end());
+  for (std::size_t f = 0; f < m.num_faces(); ++f) {
+    const auto fv = m.face(f);
+    for (std::size_t i = 0; i < fv.size(); ++i) {
+      const auto it = std::lower_bound(t.edges.begin(), t.edges.end(), key(fv[i], fv[(i + 1) % fv.size()]));
+      t.side_edge.push_back(static_cast<std::uint32_t>(it - t.edges.begin()));
+    }
+  }
+  return t;
+}
+
+// Solves rows · x = rhs over GF(2), each row a bitset over the unknowns; free unknowns 0.
+// Returns false when the system is inconsistent. O(rows · rows · cols / 64).
+bool solve_gf2(std::vector<std::vector<std::uint64_t>> rows, std::vector<char> rhs, std::size_t cols, std::vector<char>& x) {
+  x.assign(cols, 0);
+  std::vector<std::size_t> pivot_col;
+  std::size_t rank = 0;
+  for (std::size_t c = 0; c < cols && rank < rows.size(); ++c) {
+    const std::size_t word = c / 64;
+    const std::uint64_t bit = std::uint64_t{1} << (c % 64);
+    std::size_t r = rank;
+    while (r < rows.size() && !(rows[r][word] & bit)) ++r;
+    if (r == rows.size()) continue;
+    std::swap(rows[r], rows[rank]);
+    std::swap(rhs[r], rhs[rank]);
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+      if (k == rank || !(rows[k][word] & bit)) continue;
+      for (std::size_t w = word; w < rows[k].size(); ++w) rows[k][w] ^= rows[rank][w];
+      rhs[k] ^= rhs[rank];
+    }
+    pivot_col.push_back(c);
+    ++rank;
+  }
+  for (std::size_t r = rank; r < rows.size(); ++r) {
+    if (rhs[r]) return false;  // 0 = 1
+  }
+  for (std::size_t r = 0; r < rank; ++r) x[pivot_col[r]] = rhs[r];  // reduced rows: the free unknowns are 0
+  return true;
+}
+
+}  // namespace
+
+EdgeParity solve_edge_parity(const Assembly& a) {
+  const PolyMesh& m = a.mesh;
+  const std::size_t nf = m.num_faces();
+  const EdgeTable t = edge_table(m);
+  EdgeParity out;
+  out.edges = t.edges;
+  const std::size_t ne = t.edges.size();
+  std::vector<std::vector<std::uint32_t>> faces_of(ne);
+  for (std::size_t f = 0; f < nf; ++f) {
+    for (std::size_t k = m.face_start[f]; k < m.face_start[f + 1]; ++k)
+      faces_of[t.side_edge[k]].push_back(static_cast<std::uint32_t>(f));
+  }
+  // Every side of a face that is no quad is split; the quads' other edges are unknown.
+  out.split.assign(ne, 0);
+  std::vector<char> known(ne, 0);
+  for (std::size_t f = 0; f < nf; ++f) {
+    if (m.face(f).size() == 4) continue;
+    for (std::size_t k = m.face_start[f]; k < m.face_start[f + 1]; ++k) known[t.side_edge[k]] = out.split[t.side_edge[k]] = 1;
+  }
+  std::vector<char> odd(nf, 0);  // per quad: the parity of its split sides so far
+  const auto toggle = [&](std::uint32_t e) {
+    for (std::uint32_t f : faces_of[e]) odd[f] ^= 1;
+  };
+  for (std::size_t e = 0; e < ne; ++e) {
+    if (out.split[e]) toggle(static_cast<std::uint32_t>(e));
+  }
+  // Patches: the quads joined across their non-branching unknown edges.
+  UnionFind patch(nf);
+  std::vector<std::uint32_t> branching;  // unknown edges in three or more faces
+  for (std::size_t e = 0; e < ne; ++e) {
+    if (known[e]) continue;
+    if (faces_of[e].size() == 2) {
+      patch.unite(faces_of[e][0], faces_of[e][1]);
+    } else {
+      branching.push_back(static_cast<std::uint32_t>(e));
+    }
+  }
+  std::vector<std::uint32_t> patch_of(nf, UINT32_MAX), roots;
+  for (std::size_t f = 0; f < nf; ++f) {
+    if (m.face(f).size() != 4) continue;
+    const std::uint32_t r = patch.find(static_cast<std::uint32_t>(f));
+    if (patch_of[r] == UINT32_MAX) {
+      patch_of[r] = static_cast<std::uint32_t>(roots.size());
+      roots.push_back(r);
+    }
+    patch_of[f] = patch_of[r];
+  }
+  out.patches = roots.size();
+  out.branching_unknowns = branching.size();
+  // Phase 1: a patch is even inside exactly when its odd quads are even in number; the branching
+  // unknowns each change the parity of the patches holding an odd number of its faces.
+  const std::size_t words = (branching.size() + 63) / 64;
+  std::vector<std::vector<std::uint64_t>> rows(roots.size(), std::vector<std::uint64_t>(words, 0));
+  std::vector<char> rhs(roots.size(), 0);
+  for (std::size_t f = 0; f < nf; ++f) {
+    if (patch_of[f] != UINT32_MAX && odd[f]) rhs[patch_of[f]] ^= 1;
+  }
+  for (std::size_t b = 0; b < branching.size(); ++b) {
+    for (std::uint32_t f : faces_of[branching[b]]) {
+      if (patch_of[f] != UINT32_MAX) rows[patch_of[f]][b / 64] ^= std::uint64_t{1} << (b % 64);
+    }
+  }
+  std::vector<char> x;
+  if (!solve_gf2(std::move(rows), std::move(rhs), branching.size(), x)) return out;
+  for (std::size_t b = 0; b < branching.size(); ++b) {
+    known[branching[b]] = 1;
+    if (x[b]) {
+      out.split[branching[b]] = 1;
+      toggle(branching[b]);
+    }
+  }
+  // Phase 2: in each patch, a breadth-first spanning tree; from the leaves up, an odd quad splits
+  // the edge to its parent (the root ends even: its patch has an even number of odd quads).
+  std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> next(nf);  // (neighbour quad, edge)
+  for (std::size_t e = 0; e < ne; ++e) {
+    if (known[e]) continue;
+    const std::uint32_t f = faces_of[e][0], g = faces_of[e][1];
+    next[f].emplace_back(g, static_cast<std::uint32_t>(e));
+    next[g].emplace_back(f, static_cast<std::uint32_t>(e));
+  }
+  std::vector<std::uint32_t> order, parent_edge(nf, UINT32_MAX), parent(nf, UINT32_MAX);
+  std::vector<char> seen(nf, 0);
+  for (std::size_t f0 = 0; f0 < nf; ++f0) {
+    if (patch_of[f0] == UINT32_MAX || seen[f0]) continue;
+    seen[f0] = 1;
+    std::size_t head = order.size();
+    order.push_back(static_cast<std::uint32_t>(f0));
+    while (head < order.size()) {
+      const std::uint32_t f = order[head++];
+      for (const auto& [g, e] : next[f]) {
+        if (seen[g]) continue;
+        seen[g] = 1;
+        parent[g] = f;
+        parent_edge[g] = e;
+        order.push_back(g);
+      }
+    }
+  }
+  for (std::size_t k = order.size(); k-- > 0;) {
+    const std::uint32_t f = order[k];
+    if (!odd[f] || parent[f] == UINT32_MAX) continue;
+    out.split[parent_edge[f]] = 1;
+    odd[f] ^= 1;
+    odd[parent[f]] ^= 1;
+  }
+  for (std::size_t f = 0; f < nf; ++f) {
+    if (m.face(f).size() == 4 && odd[f]) throw std::logic_error("solve_edge_parity: quad " + std::to_string(f) + " left odd");
+  }
+  out.solved = true;
+  return out;
+}
+
+Assembly split_by_parity(const Assembly& a, const EdgeParity& parity, ParitySplitStats* stats) {
+  const PolyMesh& m = a.mesh;
+  const EdgeTable t = edge_table(m);
+  if (t.edges != parity.edges || !parity.solved)
+    throw std::invalid_argument("split_by_parity: not a solved parity of this assembly");
+  ParitySplitStats st;
+  Assembly out;
+  out.mesh.points = m.points;
+  out.mesh.group_names = m.group_names;
+  std::vector<std::uint32_t> mid(t.edges.size(), UINT32_MAX);
+  for (std::size_t e = 0; e < t.edges.size(); ++e) {
+    if (!parity.split[e]) continue;
+    mid[e] = static_cast<std::uint32_t>(out.mesh.points.size());
+    out.mesh.points.push_back(0.5 * (m.points[t.edges[e].first] + m.points[t.edges[e].second]));
+    ++st.edges_split;
+  }
+  std::vector<std::uint32_t> first_child(m.num_faces() + 1, 0);
+  for (std::size_t f = 0; f < m.num_faces(); ++f) {
+    const auto fv = m.face(f);
+    const std::size_t n = fv.size();
+    std::vector<std::uint32_t> s(n);  // midpoint of side i, or UINT32_MAX
+    std::size_t split = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      s[i] = mid[t.side_edge[m.face_start[f] + i]];
+      split += s[i] != UINT32_MAX ? 1 : 0;
+    }
+    const auto add = [&](std::initializer_list<std::uint32_t> q) {
+      out.mesh.add_face(q, m.face_group[f], line_of(m, f));
+      out.face_side.push_back(a.face_side[f]);
+    };
+    const auto centre = [&]() {
+      Vec3 c{0, 0, 0};
+      for (std::uint32_t v : fv) c = c + m.points[v];
+      out.mesh.points.push_back((1.0 / static_cast<double>(n)) * c);
+      return static_cast<std::uint32_t>(out.mesh.points.size() - 1);
+    };
+    const std::size_t before = out.mesh.num_faces();
+    if (n == 4 && split == 0) {
+      add({fv[0], fv[1], fv[2], fv[3]});
+      ++st.quads_kept;
+    } else if (n == 4 && split == 2) {
+      std::size_t i = 0;
+      while (s[i] == UINT32_MAX) ++i;
+      if (i == 0 && s[3] != UINT32_MAX) i = 3;  // the first of the two in cyclic order
+      const auto v = [&](std::size_t k) { return fv[(i + k) % 4]; };
+      const auto sm = [&](std::size_t k) { return s[(i + k) % 4]; };
+      if (sm(2) != UINT32_MAX) {  // opposite sides i and i + 2
+        add({v(0), sm(0), sm(2), v(3)});
+        add({sm(0), v(1), v(2), sm(2)});
+        ++st.quads_in_two;
+      } else {  // adjacent sides i and i + 1, meeting at v(1)
+        const std::uint32_t o = centre();
+        add({v(0), sm(0), o, v(3)});
+        add({sm(0), v(1), sm(1), o});
+        add({sm(1), v(2), v(3), o});
+        ++st.quads_in_three;
+      }
+    } else if (split == n) {
+      const std::uint32_t o = centre();
+      for (std::size_t i = 0; i < n; ++i) add({fv[i], s[i], o, s[(i + n - 1) % n]});
+      if (n == 4) {
+        ++st.quads_in_four;
+      } else {
+        ++st.polygons;
+      }
+    } else {
+      throw std::logic_error("split_by_parity: face " + std::to_string(f) + " has " + std::to_string(split) + " of " +
+                             std::to_string(n) + " sides split");
+    }
+    first_child[f + 1] = first_child[f] + static_cast<std::uint32_t>(out.mesh.num_faces() - before);
+  }
+  copy_regions(a, first_child, out);
+  if (stats) *stats = st;
   return out;
 }
 

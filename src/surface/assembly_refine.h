@@ -17,6 +17,32 @@ namespace hexcycle::surface {
 // midpoint per edge (in order of first use), then one centre per face. O(n).
 Assembly split_polygons(const Assembly& a);
 
+// §3.3's first phase: a subdivision parity per edge (a midpoint or none) such that every face
+// gets an even number of boundary points, the same on every side of an interface and around a
+// branching edge (one value per assembly edge). Every side of a face that is no quad is split
+// (its n quads then as split_polygons makes them); a quad has 0, 2 or 4 sides split. Unknowns:
+// the quads' other edges. First the branching ones, by Gaussian elimination over GF(2) with one
+// equation per patch (quads joined across their non-branching unknown edges: a patch can be made
+// even inside exactly when its count of odd quads is even); then in every patch a T-join along a
+// spanning tree pairs its odd quads. Free unknowns are 0, so the fewest faces are split that
+// the method allows. solved = false when the system has no solution. O(n + patches² · branching / 64).
+struct EdgeParity {
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> edges;  // every edge once, as sorted point pairs, ascending
+  std::vector<char> split;                                     // per edge
+  bool solved = false;
+  std::size_t patches = 0, branching_unknowns = 0;
+};
+EdgeParity solve_edge_parity(const Assembly& a);
+
+// The faces split by a parity that solve_edge_parity solved: a quad with two opposite sides split
+// into 2 quads, with two adjacent ones into 3 (a centre joined to the corner between them and
+// to the opposite corner), with four into 4; other faces into their n quads. Points: the input's,
+// then one midpoint per split edge (in edge order), then the centres. O(n).
+struct ParitySplitStats {
+  std::size_t edges_split = 0, quads_kept = 0, quads_in_two = 0, quads_in_three = 0, quads_in_four = 0, polygons = 0;
+};
+Assembly split_by_parity(const Assembly& a, const EdgeParity& parity, ParitySplitStats* stats = nullptr);
+
 // The chord classes of an assembly of quads: its edges joined across the opposite sides of
 // every quad, over all regions at once, so a class is a union of chords of the regions (one
 // sheet's trace on the glued mesh's surface); class[e] for the assembly's edges as sorted point
