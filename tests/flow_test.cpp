@@ -31,7 +31,7 @@ std::int64_t brute_min_cut(const flow::FlowProblem& p) {
 
 }  // namespace
 
-TEST_CASE("max flow equals the brute-force minimum cut on 600 random tiny graphs") {
+TEST_CASE("push-relabel and Dinic equal the brute-force minimum cut on 600 random tiny graphs") {
   std::mt19937 rng(12345);
   for (int trial = 0; trial < 600; ++trial) {
     flow::FlowProblem p;
@@ -46,10 +46,66 @@ TEST_CASE("max flow equals the brute-force minimum cut on 600 random tiny graphs
       a.to = rng() % p.num_nodes;  // loops and parallel arcs included
       a.capacity = static_cast<std::int64_t>(rng() % 6);
       p.arcs.push_back(a);
+      if (rng() % 3 == 0) p.arcs.push_back({a.to, a.from, static_cast<std::int64_t>(rng() % 6)});
     }
-    const flow::FlowResult r = flow::max_flow(p);
-    CHECK(flow::verify_flow(p, r) == "");
-    CHECK(r.value == brute_min_cut(p));
+    const std::int64_t best = brute_min_cut(p);
+    for (const flow::FlowResult& r : {flow::max_flow(p), flow::max_flow_dinic(p)}) {
+      CHECK(flow::verify_flow(p, r) == "");
+      CHECK(r.value == best);
+    }
+  }
+}
+
+TEST_CASE("push-relabel agrees with Dinic on random sparse graphs and grids, certificates checked") {
+  std::mt19937 rng(2026);
+  auto check = [](const flow::FlowProblem& p) {
+    const flow::FlowResult a = flow::max_flow(p), b = flow::max_flow_dinic(p);
+    CHECK(flow::verify_flow(p, a) == "");
+    CHECK(flow::verify_flow(p, b) == "");
+    CHECK(a.value == b.value);
+    CHECK(a.source_side == b.source_side);
+  };
+  for (int trial = 0; trial < 60; ++trial) {
+    flow::FlowProblem p;
+    p.num_nodes = 20 + rng() % 400;
+    p.source = rng() % p.num_nodes;
+    do p.sink = rng() % p.num_nodes;
+    while (p.sink == p.source);
+    const std::uint32_t m = p.num_nodes * (1 + rng() % 6);
+    const std::int64_t max_cap = trial % 3 == 0 ? 3 : 1000000;  // many equal labels, or few
+    for (std::uint32_t i = 0; i < m; ++i) {
+      const flow::Arc a{static_cast<std::uint32_t>(rng() % p.num_nodes), static_cast<std::uint32_t>(rng() % p.num_nodes),
+                        static_cast<std::int64_t>(rng() % max_cap)};
+      p.arcs.push_back(a);
+      // Half of them followed by their reverse (one residual pair in push-relabel).
+      if (rng() % 2) p.arcs.push_back({a.to, a.from, static_cast<std::int64_t>(rng() % max_cap)});
+    }
+    check(p);
+  }
+  // W x H grids, s feeding the left column and t fed by the right (the shape of bench/flow_bench).
+  for (std::uint32_t w : {2u, 7u, 31u}) {
+    const std::uint32_t h = 3 + w / 2;
+    flow::FlowProblem p;
+    p.num_nodes = w * h + 2;
+    p.source = w * h;
+    p.sink = w * h + 1;
+    auto id = [&](std::uint32_t x, std::uint32_t y) { return y * w + x; };
+    for (std::uint32_t y = 0; y < h; ++y)
+      for (std::uint32_t x = 0; x < w; ++x) {
+        if (x + 1 < w) {
+          p.arcs.push_back({id(x, y), id(x + 1, y), 1 + static_cast<std::int64_t>(rng() % 100)});
+          p.arcs.push_back({id(x + 1, y), id(x, y), 1 + static_cast<std::int64_t>(rng() % 100)});
+        }
+        if (y + 1 < h) {
+          p.arcs.push_back({id(x, y), id(x, y + 1), 1 + static_cast<std::int64_t>(rng() % 100)});
+          p.arcs.push_back({id(x, y + 1), id(x, y), 1 + static_cast<std::int64_t>(rng() % 100)});
+        }
+      }
+    for (std::uint32_t y = 0; y < h; ++y) {
+      p.arcs.push_back({p.source, id(0, y), 1000});
+      p.arcs.push_back({id(w - 1, y), p.sink, 1000});
+    }
+    check(p);
   }
 }
 
@@ -63,10 +119,22 @@ TEST_CASE("classic instance and certificate") {
   const flow::FlowResult r = flow::max_flow(p);
   CHECK(r.value == 23);
   CHECK(flow::verify_flow(p, r) == "");
+  CHECK(flow::max_flow_dinic(p).value == 23);
   // A broken certificate is caught.
   flow::FlowResult bad = r;
   bad.flow[0] += 1;
   CHECK(flow::verify_flow(p, bad) != "");
+  // So is a minimum cut that is not the residual reachable set of s: on s -> a -> t with unit
+  // capacities both {s} and {s, a} are minimum cuts; the certificate is {s}.
+  flow::FlowProblem path;
+  path.num_nodes = 3;
+  path.source = 0;
+  path.sink = 2;
+  path.arcs = {{0, 1, 1}, {1, 2, 1}};
+  flow::FlowResult wider = flow::max_flow(path);
+  CHECK(flow::verify_flow(path, wider) == "");
+  wider.source_side[1] = 1;
+  CHECK(flow::verify_flow(path, wider).find("reachable") != std::string::npos);
 }
 
 TEST_CASE("invalid problems are rejected") {

@@ -18,8 +18,8 @@ void add_maxflow_command(CLI::App& root, std::vector<Command>& out) {
                    const flow::FlowResult r = flow::max_flow(p);
                    const std::string bad = flow::verify_flow(p, r);
                    if (!bad.empty()) throw std::logic_error("max-flow certificate check failed: " + bad);
-                   spdlog::debug("{} phases, {} augmenting paths, {:.3f} s", r.stats.phases, r.stats.augmenting_paths,
-                                 r.stats.seconds);
+                   spdlog::debug("{} pushes, {} relabels, {} global relabels, {} gaps, {:.3f} s", r.stats.pushes,
+                                 r.stats.relabels, r.stats.global_relabels, r.stats.gaps, r.stats.seconds);
                    nlohmann::json j;
                    j["flow"] = r.value;
                    nlohmann::json side = nlohmann::json::array();

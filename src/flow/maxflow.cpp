@@ -60,7 +60,7 @@ Residual build(const FlowProblem& p) {
 
 }  // namespace
 
-FlowResult max_flow(const FlowProblem& p) {
+FlowResult max_flow_dinic(const FlowProblem& p) {
   validate_flow_problem(p);
   const auto t0 = std::chrono::steady_clock::now();
   Residual g = build(p);
@@ -171,6 +171,30 @@ std::string verify_flow(const FlowProblem& p, const FlowResult& r) {
     if (r.source_side[a.from] && !r.source_side[a.to]) cut += a.capacity;
   }
   if (cut != r.value) return "flow value " + std::to_string(r.value) + " differs from cut capacity " + std::to_string(cut);
+  // source_side is the residual reachable set of s (the same set for every maximum flow).
+  std::vector<std::uint32_t> start(p.num_nodes + 1, 0), adj;
+  for (std::size_t i = 0; i < p.arcs.size(); ++i) {
+    start[p.arcs[i].from + 1] += r.flow[i] < p.arcs[i].capacity;
+    start[p.arcs[i].to + 1] += r.flow[i] > 0;
+  }
+  for (std::uint32_t v = 0; v < p.num_nodes; ++v) start[v + 1] += start[v];
+  adj.resize(start[p.num_nodes]);
+  std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+  for (std::size_t i = 0; i < p.arcs.size(); ++i) {
+    const Arc& a = p.arcs[i];
+    if (r.flow[i] < a.capacity) adj[fill[a.from]++] = a.to;
+    if (r.flow[i] > 0) adj[fill[a.to]++] = a.from;
+  }
+  std::vector<char> reached(p.num_nodes, 0);
+  std::vector<std::uint32_t> queue{p.source};
+  reached[p.source] = 1;
+  for (std::size_t qh = 0; qh < queue.size(); ++qh)
+    for (std::uint32_t k = start[queue[qh]]; k < start[queue[qh] + 1]; ++k)
+      if (!reached[adj[k]]) reached[adj[k]] = 1, queue.push_back(adj[k]);
+  for (std::uint32_t v = 0; v < p.num_nodes; ++v)
+    if ((reached[v] != 0) != (r.source_side[v] != 0))
+      return "node " + std::to_string(v) + (reached[v] ? " is" : " is not") +
+             " reachable from the source in the residual graph, source_side says otherwise";
   return "";
 }
 

@@ -1,6 +1,7 @@
 #pragma once
-// Maximum s-t flow and a minimum cut on a directed graph with integer capacities
-// (Dinic's blocking-flow algorithm). Generic: knows nothing of meshes.
+// Maximum s-t flow and a minimum cut on a directed graph with integer capacities: push-relabel
+// (max_flow, the one to use) and Dinic's blocking flows (max_flow_dinic, the tests' cross-check).
+// Generic: knows nothing of meshes.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -19,8 +20,9 @@ struct FlowProblem {
 };
 
 struct FlowStats {
-  std::size_t phases = 0;  // breadth-first layerings
-  std::size_t augmenting_paths = 0;
+  std::size_t phases = 0;  // Dinic: breadth-first layerings
+  std::size_t augmenting_paths = 0;  // Dinic
+  std::size_t pushes = 0, relabels = 0, global_relabels = 0, gaps = 0;  // push-relabel
   double seconds = 0;
 };
 
@@ -35,14 +37,22 @@ struct FlowResult {
 // capacity, source == sink, capacity sum overflowing int64.
 void validate_flow_problem(const FlowProblem& p);
 
-// Maximum flow from source to sink; source_side is the minimum cut's source side (the
-// nodes reachable from s in the residual graph). Deterministic: arcs are scanned in input
-// order. O(V² E) worst case, much less in practice. Calls validate_flow_problem.
+// Maximum flow from source to sink by push-relabel: highest-label selection, global
+// relabelling (backward breadth-first search from t) every O(V + E) of work and the gap
+// heuristic, then the preflow's excess returned to s. source_side is the minimum cut's source
+// side (the nodes reachable from s in the residual graph: the same set for every maximum flow,
+// so it equals max_flow_dinic's). Deterministic. O(V² √E) worst case. Calls
+// validate_flow_problem.
 FlowResult max_flow(const FlowProblem& p);
+
+// The same result by Dinic's algorithm (arcs scanned in input order); flow may differ, value
+// and source_side do not. O(V² E) worst case. Calls validate_flow_problem.
+FlowResult max_flow_dinic(const FlowProblem& p);
 
 // Certificate check: capacity bounds, conservation at every node but s and t, value equal to
 // the net outflow of s and to the capacity of the cut (source_side, rest), s on the source
-// side and t not. Returns "" when all hold, else the first violation. O(V + E).
+// side and t not, source_side exactly the nodes reachable from s in the flow's residual graph.
+// Returns "" when all hold, else the first violation. O(V + E).
 std::string verify_flow(const FlowProblem& p, const FlowResult& r);
 
 }  // namespace hexcycle::flow
