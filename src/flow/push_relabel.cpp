@@ -1,6 +1,7 @@
 #include <algorithm>
 #include <chrono>
 #include <limits>
+#include <memory>
 #include <stdexcept>
 #include <string>
 
@@ -14,8 +15,8 @@ constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
 // A residual arc; arcs[k].rev is its reverse. The residual arcs out of v are
 // arcs[first[v] .. first[v + 1]), in input order.
 struct ResidualArc {
-  std::uint32_t head = 0, rev = 0;
-  std::int64_t cap = 0;
+  std::uint32_t head, rev;
+  std::int64_t cap;
 };
 
 // Goldberg–Tarjan push-relabel. Labels are lower bounds on the residual distance to the sink;
@@ -39,7 +40,7 @@ class PushRelabel {
       if (i + 1 < m && p.arcs[i + 1].from == a.to && p.arcs[i + 1].to == a.from) pair_[i] = 1, ++i;
     }
     for (std::uint32_t v = 0; v < n_; ++v) first_[v + 1] += first_[v];
-    arcs_.resize(first_[n_]);
+    arcs_.reset(new ResidualArc[first_[n_]]);  // every entry is written below
     std::vector<std::uint32_t> fill(first_.begin(), first_.end() - 1);
     for (std::size_t i = 0; i < m; ++i) {
       const Arc& a = p.arcs[i];
@@ -204,7 +205,7 @@ class PushRelabel {
   // Maximum preflow: afterwards excess_[t_] is the maximum flow's value.
   void first_phase() {
     // A global relabelling after about as much relabelling work as one costs (hi_pr's measure).
-    const std::size_t period = 6 * static_cast<std::size_t>(n_) + arcs_.size() / 2;
+    const std::size_t period = 6 * static_cast<std::size_t>(n_) + first_[n_] / 2;
     global_relabel();
     for (;;) {
       if (work_ > period) {
@@ -276,7 +277,7 @@ class PushRelabel {
   std::uint32_t n_, s_, t_;
   std::vector<std::uint32_t> first_, pos_;
   std::vector<char> pair_;
-  std::vector<ResidualArc> arcs_;
+  std::unique_ptr<ResidualArc[]> arcs_;
   std::vector<std::int64_t> excess_;
   std::vector<std::uint32_t> label_, current_, active_, next_active_, all_, next_, prev_, queue_;
   std::uint32_t max_active_ = 0, max_label_ = 0;
