@@ -1,5 +1,6 @@
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -7,7 +8,10 @@
 #include <sstream>
 
 #include "core/errors.h"
+#include "core/shapes.h"
+#include "core/surface_mesh.h"
 #include "flow/maxflow.h"
+#include "flow/planar_cut.h"
 #include "io/dimacs.h"
 
 using namespace hexcycle;
@@ -205,4 +209,135 @@ TEST_CASE("DIMACS reader: good file and bad lines with their line numbers") {
   CHECK(ss.str() == "{\"flow\":5,\"source_side\":[1]}\n");
   const std::string badcmd = std::string(HEXCYCLE_BINARY) + " maxflow " + (dir / "bad.max").string() + " 2>/dev/null";
   CHECK(WEXITSTATUS(std::system(badcmd.c_str())) == 2);
+}
+
+namespace {
+
+// The dart structure of a closed surface mesh (halfedge h is dart h: twins are h ^ 1).
+flow::PlanarGraph planar_graph(const SurfaceMesh& m, const std::vector<double>& length) {
+  flow::PlanarGraph g;
+  g.num_vertices = static_cast<std::uint32_t>(m.num_vertices());
+  g.num_faces = static_cast<std::uint32_t>(m.num_faces());
+  for (HalfedgeId h : m.halfedges()) {
+    g.tail.push_back(m.from(h).idx());
+    g.next.push_back(m.next(h).idx());
+    g.face.push_back(m.face(h).idx());
+  }
+  g.length = length;
+  return g;
+}
+
+// Faces within `radius` dual steps of face f.
+std::vector<std::uint32_t> face_ball(const flow::PlanarGraph& g, std::uint32_t f, int radius) {
+  std::vector<int> d(g.num_faces, -1);
+  std::vector<std::uint32_t> order{f};
+  d[f] = 0;
+  for (std::size_t i = 0; i < order.size(); ++i) {
+    const std::uint32_t x = order[i];
+    if (d[x] == radius) continue;
+    for (std::uint32_t k = 0; k < g.face.size(); ++k) {
+      if (g.face[k] != x || d[g.face[k ^ 1]] >= 0) continue;
+      d[g.face[k ^ 1]] = d[x] + 1;
+      order.push_back(g.face[k ^ 1]);
+    }
+  }
+  return order;
+}
+
+// The minimum cut between the contracted regions by max flow on the dual (integer lengths).
+std::int64_t dual_min_cut(const flow::PlanarGraph& g, const std::vector<std::uint8_t>& region) {
+  flow::FlowProblem p;
+  p.num_nodes = g.num_faces + 2;
+  p.source = g.num_faces;
+  p.sink = g.num_faces + 1;
+  auto node = [&](std::uint32_t f) { return region[f] == 1 ? p.source : region[f] == 2 ? p.sink : f; };
+  for (std::uint32_t e = 0; e < g.length.size(); ++e) {
+    const auto c = static_cast<std::int64_t>(g.length[e]);
+    p.arcs.push_back({node(g.face[2 * e]), node(g.face[2 * e + 1]), c});
+    p.arcs.push_back({node(g.face[2 * e + 1]), node(g.face[2 * e]), c});
+  }
+  const flow::FlowResult r = flow::max_flow(p);
+  REQUIRE(flow::verify_flow(p, r) == "");
+  return r.value;
+}
+
+// The cut's own consistency: S on side 0, T on side 1, edges exactly those between the sides.
+std::string check_planar_cut(const flow::PlanarGraph& g, const std::vector<std::uint8_t>& region, const flow::PlanarCut& c) {
+  if (c.face_side.size() != g.num_faces) return "face_side size";
+  for (std::uint32_t f = 0; f < g.num_faces; ++f)
+    if ((region[f] == 1 && c.face_side[f] != 0) || (region[f] == 2 && c.face_side[f] != 1)) return "region on the wrong side";
+  std::vector<std::uint32_t> edges;
+  double cost = 0;
+  for (std::uint32_t e = 0; e < g.length.size(); ++e)
+    if (c.face_side[g.face[2 * e]] != c.face_side[g.face[2 * e + 1]]) edges.push_back(e), cost += g.length[e];
+  if (edges != c.edges) return "edges are not those between the sides";
+  if (cost != c.cost) return "cost is not the sum of the edges' lengths";
+  return "";
+}
+
+}  // namespace
+
+TEST_CASE("planar separating cut: brute force on tiny spheres, max flow on random ones") {
+  std::mt19937 rng(7);
+  int compared = 0, refused = 0, brute = 0;
+  for (int trial = 0; trial < 80; ++trial) {
+    const int n = trial < 30 ? 1 + trial % 2 : 2 + trial % 5;
+    const SurfaceMesh m = SurfaceMesh::from_poly(cubed_sphere(n));
+    std::vector<double> length(m.num_edges());
+    for (double& l : length) l = static_cast<double>(trial % 4 == 0 ? 1 : 1 + rng() % 9);
+    const flow::PlanarGraph g = planar_graph(m, length);
+    std::vector<std::uint8_t> region(g.num_faces, 0);
+    const std::uint32_t a = rng() % g.num_faces;
+    std::uint32_t b = rng() % g.num_faces;
+    const int ra = n == 1 ? 0 : static_cast<int>(rng() % n), rb = n == 1 ? 0 : static_cast<int>(rng() % n);
+    for (std::uint32_t f : face_ball(g, a, ra)) region[f] = 1;
+    while (region[b]) b = (b + 1) % g.num_faces;
+    for (std::uint32_t f : face_ball(g, b, rb))
+      if (!region[f]) region[f] = 2;
+    try {
+      const flow::PlanarCut c = flow::planar_separating_cut(g, region);
+      CHECK(check_planar_cut(g, region, c) == "");
+      std::vector<std::uint32_t> free;
+      for (std::uint32_t f = 0; f < g.num_faces; ++f)
+        if (!region[f]) free.push_back(f);
+      if (free.size() <= 16) {
+        // Every assignment of the free faces.
+        double best = 1e300;
+        std::vector<std::uint8_t> side(g.num_faces);
+        for (std::uint32_t mask = 0; mask < (1u << free.size()); ++mask) {
+          for (std::uint32_t f = 0; f < g.num_faces; ++f) side[f] = region[f] == 2;
+          for (std::size_t i = 0; i < free.size(); ++i) side[free[i]] = mask >> i & 1u;
+          double cut = 0;
+          for (std::uint32_t e = 0; e < length.size(); ++e) cut += side[g.face[2 * e]] != side[g.face[2 * e + 1]] ? length[e] : 0;
+          best = std::min(best, cut);
+        }
+        CHECK(c.cost == best);
+        ++brute;
+      }
+      CHECK(c.cost == static_cast<double>(dual_min_cut(g, region)));
+      ++compared;
+    } catch (const std::invalid_argument&) {
+      ++refused;  // T's ball cut in two by S: refused, as documented
+    }
+  }
+  CHECK(refused < 10);
+  CHECK(compared > 50);
+  CHECK(brute > 10);
+}
+
+TEST_CASE("planar separating cut: bad input is refused") {
+  const SurfaceMesh m = SurfaceMesh::from_poly(cubed_sphere(2));
+  flow::PlanarGraph g = planar_graph(m, std::vector<double>(m.num_edges(), 1));
+  std::vector<std::uint8_t> region(g.num_faces, 0);
+  region[0] = 1;
+  CHECK_THROWS_AS(flow::planar_separating_cut(g, region), std::invalid_argument);  // no T
+  region[5] = 2;
+  CHECK(flow::planar_separating_cut(g, region).cost == 4);  // a quad's four sides
+  std::vector<std::uint8_t> short_region(3, 0);
+  CHECK_THROWS_AS(flow::planar_separating_cut(g, short_region), std::invalid_argument);
+  g.length[0] = -1;
+  CHECK_THROWS_AS(flow::planar_separating_cut(g, region), std::invalid_argument);
+  g.length[0] = 1;
+  std::swap(g.next[0], g.next[1]);
+  CHECK_THROWS_AS(flow::planar_separating_cut(g, region), std::invalid_argument);
 }
