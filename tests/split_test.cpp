@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <ctime>
 #include <fstream>
 #include <map>
@@ -404,8 +405,8 @@ TEST_CASE("split: bad separators are rejected with std::invalid_argument") {
   CHECK_THROWS_AS(split_along(m, chords, sep), std::invalid_argument);
 }
 
-TEST_CASE("split: timing on 10^4 and 10^5-quad cubed spheres" * doctest::skip()) {
-  for (int n : {41, 129}) {
+TEST_CASE("split: timing on 10^4, 10^5 and 10^6-quad cubed spheres" * doctest::skip()) {
+  for (int n : {41, 129, 409}) {
     const SurfaceMesh m = build(cubed_sphere(n));
     const ChordSet chords = compute_chords(m);
     SplitStats stats;
@@ -674,4 +675,51 @@ TEST_CASE("split: random cycles with neighbouring equal labels (one or several U
   MESSAGE("random cycles with U-turns split: " << total << ", with several: " << several);
   CHECK(total >= 40);
   CHECK(several >= 2);
+}
+
+TEST_CASE("split: exchange balancing gives valid separators; figures against growing") {
+  // Exchange separators are valid on the inputs of the tests above (split_and_check runs every
+  // Lemma 9 check). With HEXCYCLE_SPLIT_FIGURES set, one line per input compares grow, exchange
+  // and both: cost, balance, score (cost · (1 + |F0 - F1| / F), what find_separator
+  // minimises), |C| and the disc's quads and corner quads.
+  std::vector<std::pair<std::string, SurfaceMesh>> inputs;
+  for (int n = 2; n <= 6; ++n) inputs.emplace_back("cubed sphere " + std::to_string(n), build(cubed_sphere(n)));
+  for (auto d : {std::array<int, 3>{2, 2, 2}, {3, 3, 3}, {4, 2, 3}, {6, 2, 2}})
+    inputs.emplace_back("box " + std::to_string(d[0]) + "x" + std::to_string(d[1]) + "x" + std::to_string(d[2]),
+                        build(box_surface(d[0], d[1], d[2], d[0], d[1], d[2])));
+  for (auto [c, rings, layers] : {std::array<int, 3>{2, 1, 2}, {2, 2, 4}, {3, 1, 3}})
+    inputs.emplace_back("o-grid " + std::to_string(c) + "," + std::to_string(rings) + "," + std::to_string(layers),
+                        build(o_grid_cylinder(c, rings, layers)));
+  for (int mm : {2, 3, 4}) inputs.emplace_back("L-block " + std::to_string(mm), l_block(mm));
+  for (const char* name : {"ball", "boss", "lblock", "notch"})
+    for (const char* kind : {"_tri.obj", "_quad.obj"}) {
+      const std::string file = std::string(name) + kind;
+      inputs.emplace_back(file, gmsh_surface(file));
+    }
+  const bool print = std::getenv("HEXCYCLE_SPLIT_FIGURES") != nullptr;
+  if (print)
+    std::printf("%-16s %5s | %-36s | %-36s | %-36s\n%-22s |%s|%s|%s\n", "input", "quads", "grow", "exchange", "both", "",
+                " cost   |F0-F1|/F score |C|  disc cq ", " cost   |F0-F1|/F score |C|  disc cq ", " cost   |F0-F1|/F score |C|  disc cq ");
+  for (const auto& [name, m] : inputs) {
+    CAPTURE(name);
+    SplitOptions ex;
+    ex.balance = SplitBalance::exchange;
+    const Separator b = split_and_check(m, ex);
+    if (!print) continue;
+    SplitOptions both;
+    both.balance = SplitBalance::both;
+    const Separator a = split_and_check(m), c = split_and_check(m, both);
+    const ChordSet chords = compute_chords(m);
+    auto row = [&](const Separator& s) {
+      const SplitParts p = split_along(m, chords, s);
+      const double imbalance = std::abs(double(s.faces[0]) - double(s.faces[1])) / double(m.num_faces());
+      std::printf(" %8.3f %6.3f %8.3f %4zu %4zu %2zu |", s.cost, imbalance, s.cost * (1 + imbalance), s.cycle.size(), p.disc_quads,
+                  p.corner_quads);
+    };
+    std::printf("%-16s %5zu |", name.c_str(), m.num_faces());
+    row(a);
+    row(b);
+    row(c);
+    std::printf("\n");
+  }
 }

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <queue>
+#include <utility>
 #include <stdexcept>
 #include <string>
 
@@ -121,6 +123,86 @@ struct PairCut {
   std::vector<HalfedgeId> cycle;
 };
 
+// §4.1 (iv), local exchange steps: while the smaller side holds fewer than `target` faces, the
+// face of the larger side that is cheapest to move across C (its edges to its own side become
+// cut, those to the other side not: Δ = caps of the first − caps of the second; ties by id) moves
+// to the smaller side. Only moves that keep C one simple cycle are taken: the face's edges on the
+// other side form one run, and its vertices between two of its own side's edges are not on C
+// (so both sides stay discs). Faces with fixed[f] == 1 + side never move (D1 with its far side
+// stays on side 0, D2's on side 1: condition iii). false if the target cannot be reached. O(F log F).
+bool exchange_balance(const SurfaceMesh& m, const std::vector<std::int64_t>& caps, const std::vector<char>& fixed,
+                      std::size_t target, std::vector<std::uint8_t>& side, SplitStats& stats) {
+  const std::size_t nf = m.num_faces();
+  std::size_t count[2] = {0, 0};
+  for (std::uint8_t x : side) ++count[x];
+  const std::uint8_t to = count[0] < count[1] ? 0 : 1, from = 1 - to;
+  auto on_cycle = [&](VertexId v) {
+    const HalfedgeId h0 = m.halfedge(v);
+    HalfedgeId h = h0;
+    do {
+      if (side[m.face(h).idx()] != side[m.face(SurfaceMesh::twin(h)).idx()]) return true;
+      h = m.rotate(h);
+    } while (h != h0);
+    return false;
+  };
+  // Δ of moving f, or nullopt if f may not move.
+  auto move_cost = [&](std::uint32_t f) -> std::optional<std::int64_t> {
+    if (side[f] != from || fixed[f] == 1 + from) return std::nullopt;
+    std::vector<HalfedgeId> hs;
+    const HalfedgeId h0 = m.halfedge(FaceId(f));
+    HalfedgeId h = h0;
+    do hs.push_back(h), h = m.next(h);
+    while (h != h0);
+    const std::size_t k = hs.size();
+    std::vector<char> across(k);
+    std::int64_t delta = 0;
+    std::size_t runs = 0, n_across = 0;
+    for (std::size_t i = 0; i < k; ++i) {
+      across[i] = side[m.face(SurfaceMesh::twin(hs[i])).idx()] == to;
+      n_across += across[i];
+      delta += across[i] ? -caps[SurfaceMesh::edge(hs[i]).idx()] : caps[SurfaceMesh::edge(hs[i]).idx()];
+    }
+    if (n_across == 0 || n_across == k) return std::nullopt;
+    for (std::size_t i = 0; i < k; ++i) {
+      const std::size_t before = (i + k - 1) % k;
+      runs += across[i] && !across[before];
+      if (!across[i] && !across[before] && on_cycle(m.from(hs[i]))) return std::nullopt;
+    }
+    if (runs != 1) return std::nullopt;
+    return delta;
+  };
+  using Item = std::pair<std::int64_t, std::uint32_t>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<>> heap;
+  auto offer = [&](std::uint32_t f) {
+    if (const auto d = move_cost(f)) heap.push({*d, f});
+  };
+  for (std::uint32_t f = 0; f < nf; ++f) offer(f);
+  while (count[to] < target) {
+    if (heap.empty()) return false;
+    const auto [d, f] = heap.top();
+    heap.pop();
+    const auto now = move_cost(f);
+    if (!now) continue;
+    if (*now != d) {
+      heap.push({*now, f});
+      continue;
+    }
+    side[f] = to;
+    ++count[to];
+    ++stats.exchanges;
+    // Faces sharing a vertex with f may have become movable, or changed their Δ.
+    for (VertexId v : m.face_vertices(FaceId(f))) {
+      const HalfedgeId v0 = m.halfedge(v);
+      HalfedgeId h = v0;
+      do {
+        offer(m.face(h).idx());
+        h = m.rotate(h);
+      } while (h != v0);
+    }
+  }
+  return true;
+}
+
 // §4.1 for one chord pair: forced sets, min cut, bond, re-cuts against equal neighbours.
 std::optional<PairCut> cut_pair(const SurfaceMesh& m, const DualGraph& g, const ChordSet& chords, std::vector<std::int64_t> caps,
                                 std::uint32_t d1, std::uint32_t d2, double fraction, const SplitOptions& opt, SplitStats& stats) {
@@ -142,13 +224,17 @@ std::optional<PairCut> cut_pair(const SurfaceMesh& m, const DualGraph& g, const 
   }
   if (s0_list.size() + target > nf || t0_list.size() + target > nf) return std::nullopt;
   std::vector<char> forced(nf, 0);  // 1 source, 2 sink
-  {
+  std::vector<char> fixed(nf, 0);   // exchange balancing: 1 for S0, 2 for T0
+  for (std::uint32_t f = 0; f < nf; ++f) fixed[f] = s0[f] ? 1 : t0[f] ? 2 : 0;
+  if (opt.balance == SplitBalance::exchange) {
+    forced = fixed;
+  } else {
     std::vector<std::uint32_t> order = bfs(g, s0_list, t0);
     const std::size_t take = std::max(s0_list.size(), target);
     if (order.size() < take) return std::nullopt;
     for (std::size_t i = 0; i < take; ++i) forced[order[i]] = 1;
   }
-  {
+  if (opt.balance == SplitBalance::grow) {
     std::vector<char> block(nf, 0);
     for (std::uint32_t f = 0; f < nf; ++f) block[f] = forced[f] == 1;
     std::vector<std::uint32_t> order = bfs(g, t0_list, block);
@@ -156,12 +242,13 @@ std::optional<PairCut> cut_pair(const SurfaceMesh& m, const DualGraph& g, const 
     if (order.size() < take) return std::nullopt;
     for (std::size_t i = 0; i < take; ++i) forced[order[i]] = 2;
   }
-  // The flow graph holds only the free band: forced faces are contracted into the source (node
-  // 0) and the sink (node 1), free face f is node node_of[f] ≥ 2.
-  std::vector<std::uint32_t> node_of(nf);
-  std::uint32_t nodes = 2;
-  for (std::uint32_t f = 0; f < nf; ++f) node_of[f] = forced[f] == 1 ? 0 : forced[f] == 2 ? 1 : nodes++;
-  for (std::size_t round = 0; round <= opt.max_recuts; ++round) {
+  // The minimum cut with forced faces contracted into the source (flow node 0) and the sink
+  // (node 1), free face f being node node_of[f] ≥ 2; then the bond: the sink side's components
+  // other than the one holding the sink go to the source side. Side 1 is the sink's.
+  auto min_cut_side = [&](const std::vector<char>& forced_faces) {
+    std::vector<std::uint32_t> node_of(nf);
+    std::uint32_t nodes = 2;
+    for (std::uint32_t f = 0; f < nf; ++f) node_of[f] = forced_faces[f] == 1 ? 0 : forced_faces[f] == 2 ? 1 : nodes++;
     flow::FlowProblem p;
     p.num_nodes = nodes;
     p.source = 0;
@@ -176,17 +263,38 @@ std::optional<PairCut> cut_pair(const SurfaceMesh& m, const DualGraph& g, const 
     const flow::FlowResult r = flow::max_flow(p);
     ++stats.flows;
     stats.flow_seconds += r.stats.seconds;
-    // Bond: the sink side's components other than the one holding the sink go to the source side.
-    std::vector<std::uint8_t> side(nf);
     std::vector<char> is_s(nf);
     std::uint32_t a_sink = kNone;
     for (std::uint32_t f = 0; f < nf; ++f) {
       is_s[f] = r.source_side[node_of[f]] ? 1 : 0;
-      if (forced[f] == 2 && a_sink == kNone) a_sink = f;
+      if (forced_faces[f] == 2 && a_sink == kNone) a_sink = f;
     }
-    std::vector<char> t_keep(nf, 0);
-    for (std::uint32_t f : bfs(g, {a_sink}, is_s)) t_keep[f] = 1;
-    for (std::uint32_t f = 0; f < nf; ++f) side[f] = t_keep[f] ? 1 : 0;
+    std::vector<std::uint8_t> side(nf, 0);
+    for (std::uint32_t f : bfs(g, {a_sink}, is_s)) side[f] = 1;
+    return side;
+  };
+  for (std::size_t round = 0; round <= opt.max_recuts; ++round) {
+    std::vector<std::uint8_t> side = min_cut_side(forced);
+    if (opt.balance == SplitBalance::exchange) {
+      if (!exchange_balance(m, caps, fixed, target, side, stats)) return std::nullopt;
+      // The exchange steps leave a ragged cycle: the minimum cut of a band of
+      // exchange_band faces either side of it straightens it, then exchange steps restore
+      // the balance the straightening lost.
+      if (opt.exchange_band > 0) {
+        std::vector<std::uint32_t> near;
+        for (EdgeId e : m.edges()) {
+          const std::uint32_t a = m.face(SurfaceMesh::halfedge(e, 0)).idx(), b = m.face(SurfaceMesh::halfedge(e, 1)).idx();
+          if (side[a] != side[b]) near.push_back(a), near.push_back(b);
+        }
+        std::vector<std::uint32_t> dist;
+        bfs(g, near, std::vector<char>(nf, 0), &dist);
+        std::vector<char> band_forced(nf, 0);
+        for (std::uint32_t f = 0; f < nf; ++f)
+          band_forced[f] = fixed[f] ? fixed[f] : dist[f] >= opt.exchange_band ? static_cast<char>(1 + side[f]) : 0;
+        side = min_cut_side(band_forced);
+        if (!exchange_balance(m, caps, fixed, target, side, stats)) return std::nullopt;
+      }
+    }
     std::string why;
     std::vector<HalfedgeId> cycle = boundary_cycle(m, side, &why);
     if (cycle.empty()) return std::nullopt;
@@ -328,8 +436,15 @@ std::vector<Separator> find_separators(const SurfaceMesh& m, const ChordSet& cho
     std::vector<double> fractions{opt.min_side_fraction};
     if (opt.tight_side_fraction > opt.min_side_fraction) fractions.push_back(opt.tight_side_fraction);
     bool any = false;
+    std::vector<SplitOptions> ways{opt};
+    if (opt.balance == SplitBalance::both) {
+      ways = {opt, opt};
+      ways[0].balance = SplitBalance::grow;
+      ways[1].balance = SplitBalance::exchange;
+    }
+    for (const SplitOptions& way : ways)
     for (double fraction : fractions) {
-      std::optional<PairCut> cut = cut_pair(m, g, chords, caps, d1, d2, fraction, opt, stats);
+      std::optional<PairCut> cut = cut_pair(m, g, chords, caps, d1, d2, fraction, way, stats);
       if (!cut) continue;
       any = true;
       Separator s;

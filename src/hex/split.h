@@ -52,6 +52,14 @@
 
 namespace hexcycle::hex {
 
+// How find_separator balances the two sides (§4.1 iv). grow: both seeds grow by breadth-first
+// search to the side fraction before the minimum cut of the band between them. exchange: the
+// minimum cut between the seeds themselves, then local exchange steps (one face at a time across
+// C, cheapest first, C kept simple) until the smaller side holds the fraction, the minimum cut
+// of a band of exchange_band faces either side of C, and exchange steps again. both: the
+// candidates of both, the best score wins.
+enum class SplitBalance { grow, exchange, both };
+
 struct SplitOptions {
   double sharp_angle_deg = kSharpAngleDeg;  // an edge whose face normals differ by more is sharp
   double convex_weight = 20;                // cost multiplier of convex sharp edges (cutting them makes bad wedges)
@@ -61,6 +69,8 @@ struct SplitOptions {
   double tight_side_fraction = 0.45;        // a second cut per pair with this fraction (nearly halves); ≤ min: none
   double balance_weight = 1;                // score = cost · (1 + balance_weight · |F0 − F1| / F)
   std::size_t max_recuts = 6;               // re-cuts per pair to avoid neighbouring equal labels (then accepted)
+  SplitBalance balance = SplitBalance::grow;  // see SplitBalance
+  std::uint32_t exchange_band = 3;            // exchange: faces either side of C re-cut after balancing (0: none)
 };
 
 struct Separator {
@@ -72,7 +82,7 @@ struct Separator {
 };
 
 struct SplitStats {
-  std::size_t pairs_tried = 0, flows = 0, recuts = 0, rejected_pairs = 0;
+  std::size_t pairs_tried = 0, flows = 0, recuts = 0, rejected_pairs = 0, exchanges = 0;
   double seconds = 0, flow_seconds = 0;  // all of find_separator, the max flows in it
 };
 
