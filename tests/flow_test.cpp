@@ -33,16 +33,22 @@ std::int64_t brute_min_cut(const flow::FlowProblem& p) {
   return best;
 }
 
+// No arcs yet: n nodes, a random source and a different random sink.
+flow::FlowProblem random_terminals(std::mt19937& rng, std::uint32_t n) {
+  flow::FlowProblem p;
+  p.num_nodes = n;
+  p.source = rng() % n;
+  do p.sink = rng() % n;
+  while (p.sink == p.source);
+  return p;
+}
+
 }  // namespace
 
 TEST_CASE("push-relabel and Dinic equal the brute-force minimum cut on 600 random tiny graphs") {
   std::mt19937 rng(12345);
   for (int trial = 0; trial < 600; ++trial) {
-    flow::FlowProblem p;
-    p.num_nodes = 2 + rng() % 7;
-    p.source = rng() % p.num_nodes;
-    do p.sink = rng() % p.num_nodes;
-    while (p.sink == p.source);
+    flow::FlowProblem p = random_terminals(rng, 2 + rng() % 7);
     const int m = static_cast<int>(rng() % 20);
     for (int i = 0; i < m; ++i) {
       flow::Arc a;
@@ -70,11 +76,7 @@ TEST_CASE("push-relabel agrees with Dinic on random sparse graphs and grids, cer
     CHECK(a.source_side == b.source_side);
   };
   for (int trial = 0; trial < 60; ++trial) {
-    flow::FlowProblem p;
-    p.num_nodes = 20 + rng() % 400;
-    p.source = rng() % p.num_nodes;
-    do p.sink = rng() % p.num_nodes;
-    while (p.sink == p.source);
+    flow::FlowProblem p = random_terminals(rng, 20 + rng() % 400);
     const std::uint32_t m = p.num_nodes * (1 + rng() % 6);
     const std::int64_t max_cap = trial % 3 == 0 ? 3 : 1000000;  // many equal labels, or few
     for (std::uint32_t i = 0; i < m; ++i) {
