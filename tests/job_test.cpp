@@ -228,6 +228,10 @@ TEST_CASE(
   CHECK(job_error_path(head + R"({"pillow": "sometimes"}}})") == "/stages/hex/pillow");
   CHECK(job_error_path(head + R"({"split": true}}})") == "/stages/hex/split");
   CHECK(job_error_path(head + R"({"split": "always"}}})") == "/stages/hex/split");
+  CHECK(dflt.options.hex.mesh.split_options.balance == hex::SplitBalance::grow);
+  CHECK(io::parse_job(head + R"({"split_balance": "both"}}})", "j").options.hex.mesh.split_options.balance ==
+        hex::SplitBalance::both);
+  CHECK(job_error_path(head + R"({"split_balance": "bfs"}}})") == "/stages/hex/split_balance");
   CHECK(job_error_path(head + R"({"valence_weight": -1}}})") == "/stages/hex/valence_weight");
   CHECK(dflt.options.hex.mesh.pillow_retry_sj == 0.1);
   CHECK(io::parse_job(head + R"({"pillow_retry_sj": 0.25}}})", "j").options.hex.mesh.pillow_retry_sj == 0.25);

@@ -222,7 +222,7 @@ void parse_stages(const Node& s, Job& job) {
     const Node h = s.at("hex");
     h.expect_object({"enabled", "sharp_angle", "max_backtracks", "max_depth", "sweeps", "search_checks", "lookahead_checks",
                      "smooth", "untangle_rounds", "pillow", "pillow_retry_sj", "valence_weight", "valence_retry",
-                     "valence_retry_sj", "split"});
+                     "valence_retry_sj", "split", "split_balance"});
     pipeline::HexStageOptions& x = job.options.hex;
     hex::HexOptions& m = x.mesh;
     if (h.has("enabled")) x.enabled = h.at("enabled").boolean();
@@ -255,6 +255,8 @@ void parse_stages(const Node& s, Job& job) {
     if (h.has("smooth")) m.embed.smooth = h.at("smooth").boolean();
     if (h.has("pillow")) m.pillow = choice<hex::PillowMode>(h.at("pillow"), std::array{"auto", "always", "never"});
     if (h.has("split")) m.split = choice<hex::SplitMode>(h.at("split"), std::array{"auto", "never"});
+    if (h.has("split_balance"))
+      m.split_options.balance = choice<hex::SplitBalance>(h.at("split_balance"), std::array{"grow", "exchange", "both"});
     const auto number_in = [&](const char* key, double* value, double hi) {
       if (!h.has(key)) return;
       *value = h.at(key).number();
