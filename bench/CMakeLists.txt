@@ -43,3 +43,7 @@ if(lemon_FOUND OR LEMON_FOUND)
   target_include_directories(flow_bench SYSTEM PRIVATE ${LEMON_INCLUDE_DIRS})
   target_link_libraries(flow_bench PRIVATE ${LEMON_LIBRARIES})
 endif()
+
+add_executable(planar_cut_bench planar_cut_bench.cpp)
+target_link_libraries(planar_cut_bench PRIVATE hexcycle_flow hexcycle_core)
+hexcycle_strict(planar_cut_bench)

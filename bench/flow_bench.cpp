@@ -3,7 +3,7 @@
 // and optionally Dinic (flow::max_flow_dinic).
 //   flow_bench [--grid W H] [--random N] [--seed S] [--dinic-max N] [--no-lemon]
 // Without --grid/--random: grids of 10^4, 10^5 and 10^6 nodes and random sparse graphs of
-// 10^4 and 10^5 nodes. Grids: W x H nodes, arcs both ways between 4-neighbours with capacities
+// 10^4 and 10^5 nodes. (The planar separating cut on surfaces: planar_cut_bench.) Grids: W x H nodes, arcs both ways between 4-neighbours with capacities
 // uniform in 1..10^4, s feeding every node of the left column and t fed by every node of the
 // right one (capacity 10^6). Random sparse: N nodes, 4N arcs between uniform random ends,
 // capacities 1..10^4, s feeding and t fed by 100 random nodes each (capacity 10^6).
