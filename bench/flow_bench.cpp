@@ -1,6 +1,6 @@
 // flow_bench: CPU time of flow::max_flow (push-relabel, what `hexcycle maxflow` runs) against
 // LEMON's Preflow (both phases: the flow, not only the cut) on the same instances, in one run,
-// and optionally Dinic (flow::max_flow_dinic).
+// and Dinic (flow::max_flow_dinic) up to --dinic-max nodes (default 200000).
 //   flow_bench [--grid W H] [--random N] [--seed S] [--dinic-max N] [--no-lemon]
 // Without --grid/--random: grids of 10^4, 10^5 and 10^6 nodes and random sparse graphs of
 // 10^4 and 10^5 nodes. (The planar separating cut on surfaces: planar_cut_bench.) Grids: W x H nodes, arcs both ways between 4-neighbours with capacities
@@ -93,7 +93,7 @@ std::int64_t lemon_preflow(const flow::FlowProblem& p, double& cpu, double& tota
 #endif
 
 struct Options {
-  std::uint32_t dinic_max = 100000;
+  std::uint32_t dinic_max = 200000;  // Dinic takes about 430 s on the 10^6-node grid
   bool lemon = true;
 };
 
