@@ -1,3 +1,4 @@
+// flow::max_flow (declared in maxflow.h): push-relabel.
 #include <algorithm>
 #include <chrono>
 #include <limits>
