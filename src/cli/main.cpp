@@ -9,7 +9,9 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.h"
+#include "cli/progress_line.h"
 #include "core/errors.h"
+#include "core/progress.h"
 #include "core/version.h"
 
 int main(int argc, char** argv) {
@@ -70,6 +72,12 @@ int main(int argc, char** argv) {
                     : verbosity >= 2 ? spdlog::level::trace
                     : verbosity == 1 ? spdlog::level::debug
                                      : spdlog::level::info);
+  // Long stages (mesh, run) show where they are; a batch shows its models instead (cmd_batch.cpp).
+  cli::ProgressLine progress_line(spdlog::get_level() <= spdlog::level::info);
+  if (progress_line.on_terminal()) spdlog::set_pattern("\033[K[%l] %v");
+  progress::set_sink([&progress_line](std::string_view what) {
+    progress_line.update(std::string(what) + ", " + std::to_string(static_cast<long>(progress_line.seconds())) + " s");
+  });
   try {
     for (const cli::Command& c : commands) {
       if (c.app->parsed()) return c.run();

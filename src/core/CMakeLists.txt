@@ -7,6 +7,7 @@ add_library(hexcycle_core
   shapes.cpp
   assembly.cpp
   handles.cpp
+  progress.cpp
 )
 # core/version.h: the version of project(), written once there.
 configure_file(version.h.in ${PROJECT_BINARY_DIR}/generated/core/version.h @ONLY)

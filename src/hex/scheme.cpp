@@ -10,6 +10,7 @@
 
 #include "core/chords.h"
 #include "core/errors.h"
+#include "core/progress.h"
 #include "hex/complex.h"
 #include "hex/scheme_search.h"
 
@@ -431,6 +432,7 @@ Attempt run_search(const SurfaceMesh& surface, const ChordSet& original, const S
     }
     r.mesh.points.insert(r.mesh.points.end(), sh.fresh_points.begin(), sh.fresh_points.end());
     steps.push_back(step);
+    if (progress::active()) progress::step("hex: " + std::to_string(steps.size()) + " eliminations");
     r.stats.build_seconds += since(t);
     t = Clock::now();
     open_level(std::move(sh.next), hexes_before, points_before);

@@ -11,6 +11,7 @@
 #include <string>
 #include <utility>
 
+#include "core/progress.h"
 #include "hex/lbfgs.h"
 #include "hex/quality.h"
 
@@ -598,6 +599,7 @@ SmoothResult smooth_hex_mesh(HexMesh& mesh, const std::vector<char>& fixed, cons
   if (tangled) {
     const LbfgsOptions lo = lbfgs_options(options, options.untangle_iterations);
     for (int round = 0; round < options.max_untangle_rounds; ++round) {
+      if (progress::active()) progress::step("hex: untangling round " + std::to_string(round + 1));
       const double e_prev = pb.evaluate(y, g);
       const LbfgsResult lr = minimize_lbfgs(objective, y, lo);
       res.untangle_iterations += lr.iterations;

@@ -4,6 +4,7 @@
 
 #include "core/chords.h"
 #include "core/errors.h"
+#include "core/progress.h"
 #include "core/topology.h"
 
 namespace hexcycle::pipeline {
@@ -88,6 +89,7 @@ ComponentResult run_attempt(const SurfaceMesh& mesh, const ComponentInfo& info, 
                             const SurfaceOptions& surface, const surface::DensityField& field) {
   ComponentResult out;
   const SchemeNeeds needs{options.hex.enabled, options.hex.mesh.scheme.search};
+  progress::step(info.name + ": surface");
   out.surface = run_surface_stage(mesh, field, surface, needs, info.name);
   const SurfaceReport& report = out.surface.report;
   if (out.surface.failure) {
@@ -105,6 +107,7 @@ ComponentResult run_attempt(const SurfaceMesh& mesh, const ComponentInfo& info, 
   HexStageOptions hex = options.hex;
   hex.mesh.component = info.name;
   hex.mesh.group = info.group;
+  progress::step(info.name + ": hex");
   out.hex = run_hex_stage(final_surface, hex, out.surface.lemma5);
   if (out.hex->mesh) {
     out.status = ComponentStatus::meshed;

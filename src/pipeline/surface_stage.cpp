@@ -8,6 +8,7 @@
 
 #include "core/chords.h"
 #include "core/errors.h"
+#include "core/progress.h"
 #include "pipeline/coarse_candidates.h"
 #include "surface/cancel.h"
 #include "surface/collapse.h"
@@ -209,6 +210,7 @@ bool run_steps(Pass& p, const PassInput& in, bool approximate, std::string& refu
       sp.max_edge = so.sparsify_max_edge;
       sp.sharp_angle_deg = so.sharp_angle;
     }
+    progress::step(name + ": surface: sparsify");
     surface::SparsifyResult sr = surface::sparsify(mesh, sp);
     if (approximate && so.remesh > 0) {
       // The sparse triangles remeshed at a length made for the size (surface/remesh.h).
@@ -267,6 +269,7 @@ bool run_steps(Pass& p, const PassInput& in, bool approximate, std::string& refu
     surface::CollapseOptions lo;
     lo.name = name;
     lo.sharp_angle_deg = so.sharp_angle;
+    progress::step(name + ": surface: diagonal collapses");
     surface::CollapseResult col = surface::collapse_self_crossings(mesh, lo);
     const surface::CollapseStats& cs = col.stats;
     r.collapse = cs;
@@ -279,6 +282,7 @@ bool run_steps(Pass& p, const PassInput& in, bool approximate, std::string& refu
   co.name = name;
   // After collapses, §3.1 doubles only the chords still crossing themselves ("collapse"), or splits all ("collapse_split").
   co.only_self_intersecting = collapsed && so.cancel == CancelMode::collapse;
+  progress::step(name + ": surface: cancel");
   surface::CancelResult cr = cancelled ? std::move(*cancelled) : surface::cancel_self_intersections(mesh, co);
   r.cancel = CancelReport{cr.stats, co.only_self_intersecting};
   if (cr.stats.split) {
@@ -298,6 +302,7 @@ bool run_steps(Pass& p, const PassInput& in, bool approximate, std::string& refu
     }
     return true;
   }
+  progress::step(name + ": surface: refine");
   surface::RefineResult rr = surface::refine(mesh, field, refine_options(so, name));
   r.refine = RefineReport{rr.stats, so.uniform};
   if (sparse) {
@@ -460,6 +465,7 @@ SurfaceStageResult run_surface_stage(const SurfaceMesh& input, const surface::De
       const double first_fit = best.report.fit->mean_abs_log, first_sine = min_corner_sine(best.mesh);
       rep.first_fit = first_fit;
       rep.first_min_corner_sine = first_sine;
+      progress::step(name + ": surface: pass " + rep.key);
       Pass p = run_pass({input, quads, field, a, needs, name});
       bool use = false;
       if (p.failure) {
