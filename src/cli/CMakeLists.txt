@@ -8,6 +8,8 @@ add_executable(hexcycle
   cmd_render.cpp
   cmd_run.cpp
   cmd_mesh.cpp
+  cmd_batch.cpp
+  cmd_compare.cpp
 )
 target_link_libraries(hexcycle PRIVATE hexcycle_io hexcycle_pipeline hexcycle_hex hexcycle_core CLI11::CLI11 spdlog::spdlog)
 hexcycle_strict(hexcycle)

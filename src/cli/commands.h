@@ -58,5 +58,7 @@ void add_shape_command(CLI::App& root, std::vector<Command>& out);
 void add_quality_command(CLI::App& root, std::vector<Command>& out);
 void add_maxflow_command(CLI::App& root, std::vector<Command>& out);
 void add_render_command(CLI::App& root, std::vector<Command>& out);
+void add_batch_command(CLI::App& root, std::vector<Command>& out);
+void add_compare_command(CLI::App& root, std::vector<Command>& out);
 
 }  // namespace hexcycle::cli

@@ -34,6 +34,8 @@ int main(int argc, char** argv) {
   cli::add_maxflow_command(app, commands);
   cli::add_render_command(app, commands);
   cli::add_bmatch_command(app, commands);
+  cli::add_batch_command(app, commands);
+  cli::add_compare_command(app, commands);
 
   // The command word (the first argument that is no flag of the root): `help` prints the help, an
   // unknown word is named with the closest command (CLI11 would only say a subcommand is required).

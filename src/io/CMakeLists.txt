@@ -26,6 +26,8 @@ add_library(hexcycle_io
   report_html.cpp
   report_json.cpp
   run_job.cpp
+  batch.cpp
+  compare.cpp
 )
 target_link_libraries(hexcycle_io PUBLIC hexcycle_core hexcycle_hex hexcycle_pipeline hexcycle_matching hexcycle_flow nlohmann_json::nlohmann_json PRIVATE spdlog::spdlog)
 hexcycle_strict(hexcycle_io)
