@@ -74,3 +74,15 @@ target_link_libraries(hexcycle_fuzz PRIVATE hexcycle_io spdlog::spdlog)
 target_compile_definitions(hexcycle_fuzz PRIVATE HEXCYCLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 hexcycle_strict(hexcycle_fuzz)
 add_test(NAME fuzz_short COMMAND hexcycle_fuzz --cases 300 --seed 1 --corpus ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus)
+# hexcycle batch and compare through the executable (tests/batch_test.py, one case per test): shards
+# merged, -j 2 and SIGKILL-and-resume against an uninterrupted run, bad inputs, failures and time
+# limits, the SLURM script, compare's findings; `batch_golden` compares a small batch with
+# tests/golden by `hexcycle compare`. After a change meant to alter those outputs:
+# python3 tests/batch_test.py build/hexcycle . /tmp/golden record-golden
+hexcycle_test(batch hexcycle_io)
+if(HEXCYCLE_SYSTEM_PYTHON)
+  foreach(case shards kill errors failures slurm compare golden)
+    add_test(NAME batch_${case} COMMAND ${HEXCYCLE_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/batch_test.py $<TARGET_FILE:hexcycle>
+             ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/batch ${case})
+  endforeach()
+endif()
