@@ -14,6 +14,13 @@ void step(std::string_view what) {
   if (current) current(what);
 }
 
+Prefix::Prefix(std::string prefix) : outer_(current) {
+  if (!outer_) return;
+  current = [outer = outer_, p = std::move(prefix)](std::string_view what) { outer(p + ": " + std::string(what)); };
+}
+
+Prefix::~Prefix() { current = std::move(outer_); }
+
 bool active() { return static_cast<bool>(current); }
 
 }  // namespace hexcycle::progress

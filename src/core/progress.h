@@ -4,6 +4,7 @@
 // may install a sink that shows it. Only an observer: nothing a stage computes depends on it, and
 // without a sink a step costs one test. The sink is per thread.
 #include <functional>
+#include <string>
 #include <string_view>
 
 namespace hexcycle::progress {
@@ -15,6 +16,19 @@ Sink set_sink(Sink sink);
 
 // Tells this thread's sink (if any) what the work is doing now. O(1) plus the sink's cost.
 void step(std::string_view what);
+
+// While it lives, this thread's steps reach the sink as "PREFIX: step" (the component a
+// library stage works on, which does not know its name). Nests. O(1).
+class Prefix {
+ public:
+  explicit Prefix(std::string prefix);
+  ~Prefix();
+  Prefix(const Prefix&) = delete;
+  Prefix& operator=(const Prefix&) = delete;
+
+ private:
+  Sink outer_;
+};
 
 // Whether this thread has a sink, so a caller can skip formatting a step nobody sees. O(1).
 bool active();

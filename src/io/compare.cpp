@@ -263,8 +263,7 @@ std::vector<Difference> compare_paths(const std::string& a, const std::string& b
   if (da != db) throw InputError(da ? b : a, 0, std::string("is ") + (da ? "a file" : "a folder") + " but the other is not");
   std::vector<Difference> out;
   if (!da) {
-    if (kind_of(a) != kind_of(b) && !(kind_of(a) == Kind::json_doc && kind_of(b) == Kind::json_doc))
-      throw InputError(b, 0, "is not the same kind of file as " + a);
+    if (kind_of(a) != kind_of(b)) throw InputError(b, 0, "is not the same kind of file as " + a);
     if (kind_of(a) == Kind::skipped) throw InputError(a, 0, "pictures and HTML pages are not compared");
     compare_files(a, b, options, "", out);
     return out;

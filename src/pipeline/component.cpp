@@ -108,7 +108,10 @@ ComponentResult run_attempt(const SurfaceMesh& mesh, const ComponentInfo& info, 
   hex.mesh.component = info.name;
   hex.mesh.group = info.group;
   progress::step(info.name + ": hex");
-  out.hex = run_hex_stage(final_surface, hex, out.surface.lemma5);
+  {
+    const progress::Prefix in_component(info.name);
+    out.hex = run_hex_stage(final_surface, hex, out.surface.lemma5);
+  }
   if (out.hex->mesh) {
     out.status = ComponentStatus::meshed;
     spdlog::info("{}: {} hexes, min scaled Jacobian {:.3f}", info.name, out.hex->mesh->mesh.hexes.size(),
