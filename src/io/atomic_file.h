@@ -25,8 +25,4 @@ class AtomicFile {
   bool committed_ = false;
 };
 
-// Removes `dir`'s "*.tmp.PID" files (AtomicFile's) whose process is gone: a kill during a write
-// leaves one behind. O(entries).
-void remove_stale_temporaries(const std::string& dir);
-
 }  // namespace hexcycle::io

@@ -1,7 +1,9 @@
 #include "io/run_job.h"
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
+#include <csignal>
 #include <filesystem>
 #include <map>
 
@@ -25,6 +27,21 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+// Removes `dir`'s "*.tmp.PID" files (AtomicFile's) whose process is gone: a kill during a write
+// leaves one behind. O(entries).
+void remove_stale_temporaries(const std::filesystem::path& dir) {
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    const std::size_t at = name.rfind(".tmp.");
+    if (at == std::string::npos || at + 5 == name.size()) continue;
+    const std::string pid = name.substr(at + 5);
+    if (pid.find_first_not_of("0123456789") != std::string::npos || pid.size() > 9) continue;
+    if (::kill(static_cast<pid_t>(std::stol(pid)), 0) == 0 || errno != ESRCH) continue;  // its writer may still run
+    std::filesystem::remove(entry.path(), ec);
+  }
+}
 
 // Removes the files run_job names after component `name` (NAME.surface.EXT, NAME.hex.EXT,
 // NAME.surface.png) that this run will not write. O(formats).
@@ -327,7 +344,7 @@ RunResult run_job(const Job& job) {
   const bool per_component = !out.surface_formats.empty() || !out.hex_formats.empty() || out.pictures || out.report;
   if (per_component) {
     std::filesystem::create_directories(dir);
-    remove_stale_temporaries(dir.string());
+    remove_stale_temporaries(dir);
   }
   for (Processed& p : done) {
     nlohmann::json files = nlohmann::json::array();
