@@ -3,7 +3,7 @@
 
   batch_test.py BIN ROOT WORK CASE
       CASE: shards  (--shard 1/3, 2/3, 3/3 merged == unsharded == -j 2, byte for byte, on 20 models)
-            kill    (SIGKILL at random moments, --resume each time: the same outputs, no temporaries)
+            kill    (SIGKILL 3-5 times at random moments, --resume each time: the same outputs, no temporaries)
             errors  (no models, shard 4/3, an unreadable directory, bad flags: exit 2, nothing written)
             failures (a failing model, a bad file and --time-limit: recorded with reason and stage, exit 1)
             slurm   (tools/slurm/batch.sbatch with the SLURM variables set by hand, then its merge)
@@ -172,14 +172,18 @@ def case_kill():
     check(p.returncode == 0, "reference batch exit %d: %s" % (p.returncode, p.stderr[-1000:]))
     rng = random.Random(int(os.environ.get("HEXCYCLE_KILL_SEED", "29")))
     kills = 0
-    for attempt in range(6):
-        proc = subprocess.Popen([BIN] + batch_args(models, job, ["-j", "2", "--resume"]), cwd=killed,
+    for attempt in range(10):  # until killed 5 times, or a run ends before its kill
+        jobs = "2" if attempt % 2 else "1"
+        proc = subprocess.Popen([BIN] + batch_args(models, job, ["-j", jobs, "--resume"]), cwd=killed,
                                 stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        time.sleep(rng.uniform(0.05, max(0.1, 0.5 * full_time)))
-        if proc.poll() is None:
-            proc.send_signal(signal.SIGKILL)
-            kills += 1
+        time.sleep(rng.uniform(0.05, max(0.1, 0.2 * full_time)))  # 5 kills stop before the work is done
+        if proc.poll() is not None:
+            break
+        proc.send_signal(signal.SIGKILL)
         proc.wait()
+        kills += 1
+        if kills == 5:
+            break
     time.sleep(0.2)  # the children follow their parent (PR_SET_PDEATHSIG)
     p = run(batch_args(models, job, ["--resume"]), cwd=killed)
     print("killed %d times; the last run: %s" % (kills, p.stderr.strip().splitlines()[-1:]), flush=True)

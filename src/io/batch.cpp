@@ -191,6 +191,22 @@ void clear_model_outputs(const fs::path& dir) {
   }
 }
 
+// Removes the temporaries ("NAME.tmp.PID", AtomicFile's) of killed writers from `dir`, those of
+// `of` only when given. Run on a model's folder before it is run or kept (every model belongs to
+// one batch at a time, so none of its writers can still be at work, even with a process id that
+// is alive again or on another node of a cluster) and on OUT for the summary. O(entries).
+void remove_temporaries(const fs::path& dir, const std::string& of = "") {
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string n = e.path().filename().string();
+    const std::size_t at = n.rfind(".tmp.");
+    if (at == std::string::npos || (!of.empty() && n.compare(0, at, of) != 0)) continue;
+    if (n.find_first_not_of("0123456789", at + 5) != std::string::npos || at + 5 == n.size()) continue;
+    std::error_code e2;
+    if (e.is_regular_file(e2)) fs::remove(e.path(), e2);
+  }
+}
+
 void write_json(const fs::path& path, const nlohmann::json& j) {
   AtomicFile f(path.string());
   f.stream() << j.dump(2) << '\n';
@@ -303,6 +319,70 @@ Job model_job(const Job& base, const BatchModel& m, const fs::path& out) {
   return job;
 }
 
+// Forks the child of model k (its folder made, its old record removed). Throws InputError if the
+// folder cannot be made, std::runtime_error if the system refuses a process. O(1) plus the fork.
+Child start_child(const BatchOptions& o, std::size_t k, std::string input_hash, pid_t self) {
+  const BatchModel& m = o.models[k];
+  const fs::path dir = fs::path(o.out) / m.name;
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw InputError(dir.string(), 0, "cannot create the model's folder: " + ec.message());
+  fs::remove(dir / kRecordFile, ec);
+  remove_temporaries(dir);
+  const Job job = model_job(o.base, m, o.out);
+  void* mem = ::mmap(nullptr, sizeof(StageSlot), PROT_READ | PROT_WRITE, MAP_SHARED | MAP_ANONYMOUS, -1, 0);
+  if (mem == MAP_FAILED) throw std::runtime_error(std::string("mmap: ") + std::strerror(errno));
+  auto* slot = static_cast<StageSlot*>(mem);
+  std::snprintf(slot->text, sizeof slot->text, "load");
+  int fds[2];
+  if (::pipe2(fds, O_CLOEXEC) != 0) throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));
+  std::fflush(stderr);
+  const pid_t pid = ::fork();
+  if (pid < 0) throw std::runtime_error(std::string("fork: ") + std::strerror(errno));
+  if (pid == 0) {
+    ::close(fds[0]);
+    child_main(job, fds[1], slot, self);
+  }
+  ::close(fds[1]);
+  Child c;
+  c.pid = pid;
+  c.fd = fds[0];
+  c.index = k;
+  c.start = Clock::now();
+  c.slot = slot;
+  c.input_hash = std::move(input_hash);
+  return c;
+}
+
+// The record of a child that has ended: what it sent, or why it sent nothing (the time limit, a
+// signal, an exit code) with its last stage; the files of a model that did not finish are removed.
+nlohmann::json child_record(const BatchOptions& o, const Child& c, int wstatus, const rusage& usage, double seconds) {
+  const BatchModel& m = o.models[c.index];
+  nlohmann::json outcome = nlohmann::json::parse(c.data, nullptr, false);
+  const std::string stage = slot_text(c.slot);
+  const bool clean_exit = WIFEXITED(wstatus) && WEXITSTATUS(wstatus) == 0 && outcome.is_object();
+  if (c.timed_out) {
+    char limit[32];
+    std::snprintf(limit, sizeof limit, "%g", o.time_limit);
+    outcome = {{"status", "timed out"}, {"reason", std::string("ran past the time limit of ") + limit + " s"}, {"stage", stage}};
+  } else if (!clean_exit) {
+    outcome = {{"status", "crashed"},
+               {"reason", WIFSIGNALED(wstatus) ? "killed by signal " + signal_name(WTERMSIG(wstatus))
+                                               : "exited with code " + std::to_string(WEXITSTATUS(wstatus))},
+               {"stage", stage}};
+  }
+  const std::string status = outcome.value("status", "");
+  if (!ok_status(status) && status != "failed") clear_model_outputs(fs::path(o.out) / m.name);
+  nlohmann::json record = {{"model", m.name},
+                           {"input", m.file},
+                           {"input_hash", c.input_hash},
+                           {"options_hash", o.options_hash},
+                           {"hexcycle_version", kVersion}};
+  for (auto& [key, value] : outcome.items()) record[key] = value;
+  record[kMeasuredKey] = {{"seconds", std::round(seconds * 1000) / 1000}, {"peak_memory_kib", usage.ru_maxrss}};
+  return record;
+}
+
 nlohmann::json summary_json(const BatchOptions& o, const std::vector<nlohmann::json>& entries) {
   nlohmann::json s;
   s["hexcycle_version"] = kVersion;
@@ -394,8 +474,9 @@ Shard parse_shard(const std::string& text) {
 }
 
 std::optional<Shard> shard_from_environment() {
+  const char* task = std::getenv("SLURM_ARRAY_TASK_ID");
+  if (!task || !*task) return std::nullopt;
   const long id = parse_env_integer("SLURM_ARRAY_TASK_ID", -1);
-  if (!std::getenv("SLURM_ARRAY_TASK_ID") || !*std::getenv("SLURM_ARRAY_TASK_ID")) return std::nullopt;
   const long min = parse_env_integer("SLURM_ARRAY_TASK_MIN", 1);
   const long step = parse_env_integer("SLURM_ARRAY_TASK_STEP", 1);
   long count = parse_env_integer("SLURM_ARRAY_TASK_COUNT", -1);
@@ -442,12 +523,12 @@ BatchResult run_batch(const BatchOptions& o) {
   std::error_code ec;
   fs::create_directories(out, ec);
   if (ec) throw InputError(o.out, 0, "cannot create the output folder: " + ec.message());
-  remove_stale_temporaries(out.string());
   BatchResult result;
-  result.summary_path =
-      (out / (o.shard ? "batch-" + std::to_string(o.shard->index) + "-of-" + std::to_string(o.shard->count) + ".json"
-                      : std::string("batch.json")))
-          .string();
+  const std::string summary_name =
+      o.shard ? "batch-" + std::to_string(o.shard->index) + "-of-" + std::to_string(o.shard->count) + ".json"
+              : std::string("batch.json");
+  result.summary_path = (out / summary_name).string();
+  remove_temporaries(out, summary_name);  // only its own: other shards may be writing theirs
 
   const std::size_t n = o.models.size();
   std::vector<nlohmann::json> entries(n);
@@ -498,36 +579,12 @@ BatchResult run_batch(const BatchOptions& o) {
       }
       if (o.resume) {
         if (std::optional<nlohmann::json> r = matching_record(dir, input_hash, o.options_hash)) {
+          remove_temporaries(dir);
           finish(k, std::move(*r), true);
           continue;
         }
       }
-      fs::create_directories(dir, ec);
-      if (ec) throw InputError(dir.string(), 0, "cannot create the model's folder: " + ec.message());
-      fs::remove(dir / kRecordFile, ec);
-      const Job job = model_job(o.base, m, out);
-      void* mem = ::mmap(nullptr, sizeof(StageSlot), PROT_READ | PROT_WRITE, MAP_SHARED | MAP_ANONYMOUS, -1, 0);
-      if (mem == MAP_FAILED) throw std::runtime_error(std::string("mmap: ") + std::strerror(errno));
-      auto* slot = static_cast<StageSlot*>(mem);
-      std::snprintf(slot->text, sizeof slot->text, "load");
-      int fds[2];
-      if (::pipe2(fds, O_CLOEXEC) != 0) throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));
-      std::fflush(stderr);
-      const pid_t pid = ::fork();
-      if (pid < 0) throw std::runtime_error(std::string("fork: ") + std::strerror(errno));
-      if (pid == 0) {
-        ::close(fds[0]);
-        child_main(job, fds[1], slot, self);
-      }
-      ::close(fds[1]);
-      Child c;
-      c.pid = pid;
-      c.fd = fds[0];
-      c.index = k;
-      c.start = Clock::now();
-      c.slot = slot;
-      c.input_hash = input_hash;
-      running.push_back(std::move(c));
+      running.push_back(start_child(o, k, std::move(input_hash), self));
     }
     if (running.empty()) continue;
 
@@ -555,33 +612,9 @@ BatchResult run_batch(const BatchOptions& o) {
       while (::wait4(c.pid, &wstatus, 0, &usage) < 0 && errno == EINTR) {
       }
       ::close(c.fd);
-      const BatchModel& m = o.models[c.index];
-      const fs::path dir = out / m.name;
-      nlohmann::json outcome = nlohmann::json::parse(c.data, nullptr, false);
-      const std::string stage = slot_text(c.slot);
+      nlohmann::json record = child_record(o, c, wstatus, usage, secs);
       ::munmap(c.slot, sizeof(StageSlot));
-      const bool clean_exit = WIFEXITED(wstatus) && WEXITSTATUS(wstatus) == 0 && outcome.is_object();
-      if (c.timed_out) {
-        char limit[32];
-        std::snprintf(limit, sizeof limit, "%g", o.time_limit);
-        outcome = {
-            {"status", "timed out"}, {"reason", std::string("ran past the time limit of ") + limit + " s"}, {"stage", stage}};
-      } else if (!clean_exit) {
-        outcome = {{"status", "crashed"},
-                   {"reason", WIFSIGNALED(wstatus) ? "killed by signal " + signal_name(WTERMSIG(wstatus))
-                                                   : "exited with code " + std::to_string(WEXITSTATUS(wstatus))},
-                   {"stage", stage}};
-      }
-      const std::string status = outcome.value("status", "");
-      if (!ok_status(status) && status != "failed") clear_model_outputs(dir);
-      nlohmann::json record = {{"model", m.name},
-                               {"input", m.file},
-                               {"input_hash", c.input_hash},
-                               {"options_hash", o.options_hash},
-                               {"hexcycle_version", kVersion}};
-      for (auto& [key, value] : outcome.items()) record[key] = value;
-      record[kMeasuredKey] = {{"seconds", std::round(secs * 1000) / 1000}, {"peak_memory_kib", usage.ru_maxrss}};
-      write_json(dir / kRecordFile, record);
+      write_json(fs::path(o.out) / o.models[c.index].name / kRecordFile, record);
       const std::size_t k = c.index;
       running.erase(running.begin() + static_cast<std::ptrdiff_t>(i));
       finish(k, std::move(record), false);
