@@ -5,7 +5,7 @@
       CASE: shards  (--shard 1/3, 2/3, 3/3 merged == unsharded == -j 2, byte for byte, on 20 models)
             kill    (SIGKILL 3-5 times at random moments, --resume each time: the same outputs, no temporaries)
             errors  (no models, shard 4/3, an unreadable directory, bad flags: exit 2, nothing written)
-            failures (a failing model, a bad file and --time-limit: recorded with reason and stage, exit 1)
+            failures (a bad file, --time-limit and a crashed child: recorded with reason and stage, exit 1)
             slurm   (tools/slurm/batch.sbatch with the SLURM variables set by hand, then its merge)
             compare (a perturbed coordinate, hex and report key are found; a rerun compares equal)
             golden  (a batch of tests/golden's models compared with tests/golden by `hexcycle compare`)
@@ -262,6 +262,28 @@ def case_failures():
     left = sorted(os.listdir(os.path.join(work, "out2", "slow")))
     check(left == ["record.json"], "a timed-out model keeps only its record: %s" % left)
     print("timed out in stage:", rec.get("stage"))
+    # A model's process that crashes (here: SIGSEGV from outside) is recorded; the batch goes on.
+    crash = fresh(os.path.join(work, "crash"))
+    shutil.copy(os.path.join(ROOT, "tests", "data", "surface", "lblock_quad.obj"), os.path.join(crash, "a_slow.obj"))
+    shutil.copy(os.path.join(ROOT, "models", "block.obj"), os.path.join(crash, "b_block.obj"))
+    proc = subprocess.Popen([BIN, "-q", "batch", crash, "-o", "out3", "--job", job], cwd=work)
+    child = None
+    for _ in range(200):
+        time.sleep(0.05)
+        kids = subprocess.run(["pgrep", "-P", str(proc.pid)], capture_output=True, text=True).stdout.split()
+        if kids:
+            child = int(kids[0])
+            break
+    check(child is not None, "the batch forked a child")
+    if child is not None:
+        time.sleep(0.5)
+        os.kill(child, signal.SIGSEGV)
+    code = proc.wait()
+    s3 = {m["model"]: m for m in json.load(open(os.path.join(work, "out3", "batch.json")))["models"]}
+    check(code == 1 and s3["a_slow"]["status"] == "crashed" and s3["a_slow"].get("stage"),
+          "a crashed model is recorded with its stage: exit %d, %s" % (code, s3["a_slow"]))
+    check(s3["b_block"]["status"] == "meshed", "the next model is meshed after a crash")
+    print("crashed:", s3["a_slow"]["reason"], "in", s3["a_slow"]["stage"])
 
 
 def case_slurm():

@@ -62,6 +62,7 @@ void add_batch_command(CLI::App& root, std::vector<Command>& out) {
     bool resume = false;
     double time_limit = 0;
     std::string merge;
+    LimitFlags limits;
   };
   auto args = std::make_shared<Args>();
   CLI::App* app =
@@ -77,6 +78,7 @@ void add_batch_command(CLI::App& root, std::vector<Command>& out) {
   app->add_flag("--resume", args->resume, "Skip models whose record matches their input, the options and the version");
   app->add_option("--time-limit", args->time_limit, "Seconds a model may take; a longer one is failed (0: none)")
       ->check(CLI::Range(0.0, 1e9));
+  args->limits.add(app);
   app->add_option("--merge", args->merge, "Join OUT's shard summaries (batch-K-of-N.json) into OUT/batch.json");
   out.push_back({app, [args]() {
                    if (!args->merge.empty()) {
@@ -102,11 +104,14 @@ void add_batch_command(CLI::App& root, std::vector<Command>& out) {
                    }
                    if (args->input_density) o.base.options.density.type = pipeline::DensityType::input;
                    io::apply_stage_settings(o.base, args->settings);
+                   args->limits.apply(o.base.options.limits);
                    // What decides a model's outputs besides its input (the version is recorded beside it).
                    nlohmann::json described = {{"job", args->job.empty() ? std::string() : io::hash_file(args->job)},
                                                {"size", args->size ? *args->size : 0.0},
                                                {"input_density", args->input_density},
-                                               {"set", args->settings}};
+                                               {"set", args->settings},
+                                               {"max_quads", args->limits.max_quads.value_or(0.0)},
+                                               {"max_hexes", args->limits.max_hexes.value_or(0.0)}};
                    o.options_hash = io::hash_text(described.dump());
                    o.out = args->output;
                    o.jobs = args->jobs;
