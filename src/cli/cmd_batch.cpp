@@ -26,8 +26,11 @@ std::string seconds_text(double s) {
 std::string progress_text(const io::BatchProgress& p) {
   std::string s;
   for (const io::BatchProgress::Running& r : p.running) {
+    // A one-component model's steps begin with its component's name, the model's own last part.
+    const std::string stem = r.model.substr(r.model.rfind('/') + 1) + ": ";
+    const std::string stage = r.stage.rfind(stem, 0) == 0 ? r.stage.substr(stem.size()) : r.stage;
     s += (s.empty() ? "" : "; ") + std::string("model ") + std::to_string(r.number) + "/" + std::to_string(p.total) + " " +
-         r.model + ": " + r.stage + ", " + seconds_text(r.seconds);
+         r.model + ": " + stage + ", " + seconds_text(r.seconds);
   }
   s += " (" + std::to_string(p.finished) + " done";
   if (p.failed) s += ", " + std::to_string(p.failed) + " failed";
