@@ -78,12 +78,9 @@ def base_job(work):
     return path
 
 
-def without_measured(value):
-    if isinstance(value, dict):
-        return {k: without_measured(v) for k, v in value.items() if k != "measured"}
-    if isinstance(value, list):
-        return [without_measured(v) for v in value]
-    return value
+def without_measured(data):
+    """A record or summary without its "measured" objects (seconds, memory: the part runs differ in)."""
+    return json.loads(data, object_hook=lambda d: {k: v for k, v in d.items() if k != "measured"})
 
 
 def tree(root, skip_shard_summaries=True):
@@ -98,7 +95,7 @@ def tree(root, skip_shard_summaries=True):
             with open(path, "rb") as fh:
                 data = fh.read()
             if f in ("record.json", "batch.json") or (f.startswith("batch-") and f.endswith(".json")):
-                data = json.dumps(without_measured(json.loads(data)), indent=1).encode()
+                data = json.dumps(without_measured(data), indent=1).encode()
             out[rel] = data
     return out
 
