@@ -263,7 +263,9 @@ def case_failures():
     crash = fresh(os.path.join(work, "crash"))
     shutil.copy(os.path.join(ROOT, "tests", "data", "surface", "lblock_quad.obj"), os.path.join(crash, "a_slow.obj"))
     shutil.copy(os.path.join(ROOT, "models", "block.obj"), os.path.join(crash, "b_block.obj"))
-    proc = subprocess.Popen([BIN, "-q", "batch", crash, "-o", "out3", "--job", job], cwd=work)
+    # (its stderr dropped: under ASan the child reports the SIGSEGV as a crash at wherever it was)
+    proc = subprocess.Popen([BIN, "-q", "batch", crash, "-o", "out3", "--job", job], cwd=work,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     child = None
     for _ in range(200):
         time.sleep(0.05)
