@@ -465,7 +465,7 @@ bool parity_exists(const Assembly& a, const surface::EdgeParity& p) {
 }  // namespace
 
 TEST_CASE("§3.3's GF(2) phase: every face even, one parity per edge; the split keeps interfaces shared and regions closed") {
-  std::size_t solved = 0, brute = 0, fewer = 0;
+  std::size_t solved = 0, brute = 0, fewer = 0, evens = 0, as_four = 0;
   for (std::uint32_t trial = 0; trial < 60; ++trial) {
     const std::vector<std::vector<std::array<int, 3>>> layouts = {
         {{0, 0, 0}, {1, 0, 0}}, {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 1, 1}}};
@@ -504,11 +504,18 @@ TEST_CASE("§3.3's GF(2) phase: every face even, one parity per edge; the split 
     CHECK(q.interface_faces() <= surface::split_polygons(a).interface_faces());
     CHECK(q.mesh.num_faces() <= surface::split_polygons(a).mesh.num_faces());  // never more quads than splitting all
     fewer += q.mesh.num_faces() < surface::split_polygons(a).mesh.num_faces() ? 1 : 0;
-    CHECK(st.quads_kept + st.quads_in_two + st.quads_in_three + st.quads_in_four + st.polygons == a.mesh.num_faces());
+    CHECK(st.quads_kept + st.quads_in_two + st.quads_in_three + st.quads_in_three_as_four + st.quads_in_four + st.polygons ==
+          a.mesh.num_faces());
+    bool even = true;
+    for (const AssemblyRegion& reg : q.regions) even = even && reg.faces.size() % 2 == 0;
+    evens += even ? 1 : 0;
+    as_four += st.quads_in_three_as_four;
   }
   CHECK(brute >= 5);
   CHECK(solved >= 40);
   CHECK(fewer >= solved * 3 / 4);
+  CHECK(evens == solved);  // the corner quads made every region even
+  CHECK(as_four > 0);
   MESSAGE("parity solved " << solved << " of 60, fewer quads than splitting all in " << fewer << "; brute-force checked "
                            << brute);
 }

@@ -397,6 +397,7 @@ RunResult run_job(const Job& job) {
                                     {"quads_kept", st.parity.quads_kept},
                                     {"quads_in_two", st.parity.quads_in_two},
                                     {"quads_in_three", st.parity.quads_in_three},
+                                    {"quads_in_three_as_four", st.parity.quads_in_three_as_four},
                                     {"quads_in_four", st.parity.quads_in_four},
                                     {"polygons", st.parity.polygons}};
       }

@@ -349,6 +349,41 @@ Assembly split_by_parity(const Assembly& a, const EdgeParity& parity, ParitySpli
     out.mesh.points.push_back(0.5 * (m.points[t.edges[e].first] + m.points[t.edges[e].second]));
     ++st.edges_split;
   }
+  // A quad with two adjacent sides split becomes 3 quads, or 4 (a second inner point at its
+  // corner): the choice that makes every region's quad count even (GF(2), one equation per
+  // region), when there is one.
+  const auto split_sides = [&](std::size_t f) {
+    std::vector<char> sides;
+    for (std::size_t k = m.face_start[f]; k < m.face_start[f + 1]; ++k) sides.push_back(parity.split[t.side_edge[k]]);
+    return sides;
+  };
+  std::vector<char> four_way(m.num_faces(), 0);
+  {
+    std::vector<std::uint32_t> adjacent;
+    std::vector<char> odd(a.regions.size(), 0);
+    for (std::size_t f = 0; f < m.num_faces(); ++f) {
+      const std::vector<char> sd = split_sides(f);
+      const std::size_t k = static_cast<std::size_t>(std::count(sd.begin(), sd.end(), 1));
+      std::size_t children = sd.size() == 4 && k == 0 ? 1 : (sd.size() == 4 && k == 2 ? (sd[0] == sd[2] ? 2 : 3) : sd.size());
+      if (sd.size() == 4 && k == 2 && sd[0] != sd[2]) adjacent.push_back(static_cast<std::uint32_t>(f));
+      for (std::int32_t r : a.face_side[f]) {
+        if (r >= 0 && children % 2 == 1) odd[static_cast<std::size_t>(r)] ^= 1;
+      }
+    }
+    if (std::find(odd.begin(), odd.end(), 1) != odd.end()) {
+      const std::size_t words = (adjacent.size() + 63) / 64;
+      std::vector<std::vector<std::uint64_t>> rows(a.regions.size(), std::vector<std::uint64_t>(words, 0));
+      for (std::size_t j = 0; j < adjacent.size(); ++j) {
+        for (std::int32_t r : a.face_side[adjacent[j]]) {
+          if (r >= 0) rows[static_cast<std::size_t>(r)][j / 64] |= std::uint64_t{1} << (j % 64);
+        }
+      }
+      std::vector<char> x;
+      if (solve_gf2(std::move(rows), odd, adjacent.size(), x)) {
+        for (std::size_t j = 0; j < adjacent.size(); ++j) four_way[adjacent[j]] = x[j];
+      }
+    }
+  }
   std::vector<std::uint32_t> first_child(m.num_faces() + 1, 0);
   for (std::size_t f = 0; f < m.num_faces(); ++f) {
     const auto fv = m.face(f);
@@ -383,12 +418,21 @@ Assembly split_by_parity(const Assembly& a, const EdgeParity& parity, ParitySpli
         add({v(0), sm(0), sm(2), v(3)});
         add({sm(0), v(1), v(2), sm(2)});
         ++st.quads_in_two;
-      } else {  // adjacent sides i and i + 1, meeting at v(1)
+      } else if (!four_way[f]) {  // adjacent sides i and i + 1, meeting at v(1)
         const std::uint32_t o = centre();
         add({v(0), sm(0), o, v(3)});
         add({sm(0), v(1), sm(1), o});
         add({sm(1), v(2), v(3), o});
         ++st.quads_in_three;
+      } else {  // the same with a corner quad at v(1), its inner corner halfway to the centre
+        const std::uint32_t o = centre();
+        out.mesh.points.push_back(0.5 * (m.points[v(1)] + out.mesh.points[o]));
+        const auto o2 = static_cast<std::uint32_t>(out.mesh.points.size() - 1);
+        add({sm(0), v(1), sm(1), o2});
+        add({v(0), sm(0), o2, o});
+        add({o2, sm(1), v(2), o});
+        add({v(2), v(3), v(0), o});
+        ++st.quads_in_three_as_four;
       }
     } else if (split == n) {
       const std::uint32_t o = centre();

@@ -36,10 +36,12 @@ EdgeParity solve_edge_parity(const Assembly& a);
 
 // The faces split by a parity that solve_edge_parity solved: a quad with two opposite sides split
 // into 2 quads, with two adjacent ones into 3 (a centre joined to the corner between them and
-// to the opposite corner), with four into 4; other faces into their n quads. Points: the input's,
-// then one midpoint per split edge (in edge order), then the centres. O(n).
+// to the opposite corner; or into 4 with a corner quad, where that makes the regions' quad counts
+// even: GF(2) over the regions), with four into 4; other faces into their n quads. Points: the
+// input's, then one midpoint per split edge (in edge order), then the inner points. O(n + regions² · adjacent / 64).
 struct ParitySplitStats {
   std::size_t edges_split = 0, quads_kept = 0, quads_in_two = 0, quads_in_three = 0, quads_in_four = 0, polygons = 0;
+  std::size_t quads_in_three_as_four = 0;  // adjacent splits made 4 quads for an even region
 };
 Assembly split_by_parity(const Assembly& a, const EdgeParity& parity, ParitySplitStats* stats = nullptr);
 
