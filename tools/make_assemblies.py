@@ -3,7 +3,7 @@
 hexcycle's reader tests.
 
 Usage:
-  /usr/bin/python3 tools/make_assemblies.py [OUT_DIR] [--only NAME ...] [--size H]
+  /usr/bin/python3 tools/make_assemblies.py [OUT_DIR] [--only NAME ...] [--size H] [--mixed]
 
 Each assembly is built with the OpenCASCADE kernel as the BooleanFragments of its solids, so
 that a face two solids share is one surface entity bounding both volumes. Only the surfaces
@@ -79,12 +79,21 @@ def build(name):
     return volumes
 
 
-def mesh(volumes, size):
+def mesh(volumes, size, mixed):
     for group, (volume, volume_name) in enumerate(volumes, start=1):
         surfaces = [t for d, t in gmsh.model.getBoundary([(3, volume)], oriented=False) if d == 2]
         gmsh.model.addPhysicalGroup(2, sorted(surfaces), group)
         gmsh.model.setPhysicalName(2, group, volume_name)
-    mesh_quads(size)
+    if not mixed:
+        mesh_quads(size)
+        return
+    # Quads and the triangles the simple recombination leaves (no subdivision).
+    gmsh.option.setNumber("Mesh.Algorithm", 6)
+    gmsh.option.setNumber("Mesh.RecombineAll", 1)
+    gmsh.option.setNumber("Mesh.RecombinationAlgorithm", 0)
+    gmsh.option.setNumber("Mesh.MeshSizeMax", size)
+    gmsh.option.setNumber("Mesh.MeshSizeMin", size)
+    gmsh.model.mesh.generate(2)
 
 
 def main():
@@ -93,6 +102,8 @@ def main():
     ap.add_argument("out_dir", nargs="?", default=os.path.normpath(os.path.join(here, "..", "tests", "data", "assembly")))
     ap.add_argument("--only", nargs="+", choices=ASSEMBLIES, default=ASSEMBLIES)
     ap.add_argument("--size", type=float, default=1.0, help="target edge length of the final quads")
+    ap.add_argument("--mixed", action="store_true",
+                    help="quads and triangles (simple recombination, no subdivision), saved as NAME_mixed.msh (MSH 4.1) only")
     args = ap.parse_args()
     os.makedirs(args.out_dir, exist_ok=True)
     gmsh.initialize()
@@ -102,13 +113,13 @@ def main():
             gmsh.clear()
             gmsh.model.add(name)
             volumes = build(name)
-            mesh(volumes, args.size)
+            mesh(volumes, args.size, args.mixed)
             types, tags, _ = gmsh.model.mesh.getElements(2)
             counts = {gmsh.model.mesh.getElementProperties(t)[0]: len(x) for t, x in zip(types, tags)}
-            if set(counts) != {"Quadrilateral 4"}:
+            if not args.mixed and set(counts) != {"Quadrilateral 4"}:
                 raise SystemExit(f"{name}: not all quads: {counts}")
             gmsh.option.setNumber("Mesh.Binary", 0)
-            for version, suffix in [(2.2, ".msh22.msh"), (4.1, ".msh")]:
+            for version, suffix in [(4.1, "_mixed.msh")] if args.mixed else [(2.2, ".msh22.msh"), (4.1, ".msh")]:
                 out = os.path.join(args.out_dir, name + suffix)
                 gmsh.option.setNumber("Mesh.MshFileVersion", version)
                 gmsh.write(out)
