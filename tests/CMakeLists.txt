@@ -41,10 +41,15 @@ hexcycle_test(scheme_search hexcycle_io)
 hexcycle_test(mesh_component hexcycle_io)
 # Two halves of about equal time, so that ctest -j2 runs them side by side (the sanitizer run's
 # longest suite otherwise).
-set(pipeline_hex_b_cases "*radial*,*triangle?ball*,*auto?pillow?for?quality:?tried*,*valence?retry?for?quality*")
-set(pipeline_hex_args --test-case-exclude=${pipeline_hex_b_cases})
+set(pipeline_hex_b_cases "radial?sphere?seed*,*triangle?ball*,*auto?pillow?for?quality:?tried*,*valence?retry?for?quality*")
+# The two longest cases (about 70 s in Release, four times that under ASan) have label `heavy`:
+# in the default suite, left out of .ci/run's sanitizer pass to keep CI within its time.
+set(pipeline_hex_heavy_cases "random?radial?spheres*,Gmsh?quad?boss:?curved*")
+set(pipeline_hex_args --test-case-exclude=${pipeline_hex_b_cases},${pipeline_hex_heavy_cases})
 hexcycle_test(pipeline_hex hexcycle_io)
 add_test(NAME pipeline_hex_b COMMAND pipeline_hex_test --test-case=${pipeline_hex_b_cases})
+add_test(NAME pipeline_hex_heavy COMMAND pipeline_hex_test --test-case=${pipeline_hex_heavy_cases})
+set_tests_properties(pipeline_hex_heavy PROPERTIES LABELS heavy)
 add_test(NAME pipeline_hex_long COMMAND pipeline_hex_test --no-skip --test-case=*parts*,*sweep*,*seed?1?kept*,*off?keeps?the?plain*)
 set_tests_properties(pipeline_hex_long PROPERTIES LABELS long)
 add_dependencies(hex_test hexcycle)
