@@ -755,3 +755,35 @@ TEST_CASE("face groups end to end: named in the surfaces, boundary quads and vol
   CHECK(obj.find("\ng a/xmin\n") != std::string::npos);
   CHECK(obj.find("\ng b/zmax\n") != std::string::npos);
 }
+
+TEST_CASE("face groups end to end: a refined quad and a quadrangulated triangle keep the group of the face they lie on") {
+  const fs::path dir = fresh_dir("groups_refined");
+  // The box [0,1]³ with its sides as groups xmin … zmax, once as quads, once as triangles.
+  const PolyMesh quads = box_surface(2, 2, 2);
+  PolyMesh tris;
+  tris.points = quads.points;
+  tris.group_names = quads.group_names;
+  for (std::size_t f = 0; f < quads.num_faces(); ++f) {
+    const auto v = quads.face(f);
+    tris.add_face({v[0], v[1], v[2]}, quads.face_group[f]);
+    tris.add_face({v[0], v[2], v[3]}, quads.face_group[f]);
+  }
+  for (const auto& [name, input] : {std::make_pair("quads", quads), std::make_pair("tris", tris)}) {
+    io::write_obj((dir / (std::string(name) + ".obj")).string(), input);
+    const io::Job job = io::parse_job("{\"components\": [{\"name\": \"c\", \"file\": \"" + std::string(name) +
+                                          ".obj\"}], \"density\": {\"type\": \"uniform\", \"size\": 0.2},"
+                                          " \"stages\": {\"hex\": {\"enabled\": false}}, \"output\": {\"directory\": \"" +
+                                          (dir / name).string() + "\", \"surface\": [\"obj\"], \"pictures\": false}}",
+                                      (dir / "job.json").string());
+    REQUIRE(io::run_job(job).failed == 0);
+    const PolyMesh out = io::read_surface((dir / name / "c.surface.obj").string());
+    CHECK(out.num_faces() > 4 * quads.num_faces());
+    CHECK(out.group_names == quads.group_names);
+    for (std::size_t f = 0; f < out.num_faces(); ++f) {
+      const int g = out.face_group[f];  // 1 xmin, 2 xmax, 3 ymin, 4 ymax, 5 zmin, 6 zmax
+      REQUIRE(g >= 1);
+      REQUIRE(g <= 6);
+      for (std::uint32_t p : out.face(f)) CHECK(std::abs(out.points[p][(g - 1) / 2] - ((g - 1) % 2)) < 1e-9);
+    }
+  }
+}
