@@ -19,6 +19,9 @@ hexcycle_test(quality hexcycle_hex nlohmann_json::nlohmann_json)
 add_dependencies(quality_test hexcycle)
 hexcycle_test(smooth hexcycle_hex)
 hexcycle_test(job hexcycle_io)
+hexcycle_test(groups hexcycle_io)
+hexcycle_test(job_schema hexcycle_io)
+add_dependencies(job_schema_test hexcycle)
 add_dependencies(job_test hexcycle)
 hexcycle_test(flow hexcycle_io hexcycle_flow)
 add_dependencies(flow_test hexcycle)
@@ -41,10 +44,15 @@ hexcycle_test(scheme_search hexcycle_io)
 hexcycle_test(mesh_component hexcycle_io)
 # Two halves of about equal time, so that ctest -j2 runs them side by side (the sanitizer run's
 # longest suite otherwise).
-set(pipeline_hex_b_cases "*radial*,*triangle?ball*,*auto?pillow?for?quality:?tried*,*valence?retry?for?quality*")
-set(pipeline_hex_args --test-case-exclude=${pipeline_hex_b_cases})
+set(pipeline_hex_b_cases "radial?sphere?seed*,*triangle?ball*,*auto?pillow?for?quality:?tried*,*valence?retry?for?quality*")
+# The two longest cases (about 70 s in Release, four times that under ASan) have label `heavy`:
+# in the default suite, left out of .ci/run's sanitizer pass to keep CI within its time.
+set(pipeline_hex_heavy_cases "random?radial?spheres*,Gmsh?quad?boss:?curved*")
+set(pipeline_hex_args --test-case-exclude=${pipeline_hex_b_cases},${pipeline_hex_heavy_cases})
 hexcycle_test(pipeline_hex hexcycle_io)
 add_test(NAME pipeline_hex_b COMMAND pipeline_hex_test --test-case=${pipeline_hex_b_cases})
+add_test(NAME pipeline_hex_heavy COMMAND pipeline_hex_test --test-case=${pipeline_hex_heavy_cases})
+set_tests_properties(pipeline_hex_heavy PROPERTIES LABELS heavy)
 add_test(NAME pipeline_hex_long COMMAND pipeline_hex_test --no-skip --test-case=*parts*,*sweep*,*seed?1?kept*,*off?keeps?the?plain*)
 set_tests_properties(pipeline_hex_long PROPERTIES LABELS long)
 add_dependencies(hex_test hexcycle)
@@ -58,6 +66,9 @@ find_program(HEXCYCLE_SYSTEM_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
 if(HEXCYCLE_SYSTEM_PYTHON)
   add_test(NAME external_tools COMMAND ${HEXCYCLE_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/external_tools_test.py $<TARGET_FILE:hexcycle> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/external_tools)
   set_tests_properties(external_tools PROPERTIES LABELS external SKIP_RETURN_CODE 77)
+  # report.html in headless Chromium (Debian's chromium): loads cleanly, shows table, charts, cut view.
+  add_test(NAME report_page COMMAND ${HEXCYCLE_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/report_page_test.py $<TARGET_FILE:hexcycle> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/report_page)
+  set_tests_properties(report_page PROPERTIES LABELS external SKIP_RETURN_CODE 77)
 endif()
 # The outputs of a small set of cases against golden files (tools/same_outputs.py; numbers within
 # 1e-9 relative): a change that alters a mesh, a surface or a report fails here. After a change
@@ -81,3 +92,15 @@ install_test/bin/hexcycle --version | grep -qx 'hexcycle ${PROJECT_VERSION}' && 
 test -f install_test/share/hexcycle/configs/job.schema.json && mkdir -p install_test/run && cd install_test/run && \
 ../bin/hexcycle run -o out > log 2>&1 && grep -q 'job .*/install_test/share/hexcycle/configs/default.json' log && test -f out/report.json"
          WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+# hexcycle batch and compare through the executable (tests/batch_test.py, one case per test): shards
+# merged, -j 2 and SIGKILL-and-resume against an uninterrupted run, bad inputs, failures and time
+# limits, the SLURM script, compare's findings; `batch_golden` compares a small batch with
+# tests/golden by `hexcycle compare`. After a change meant to alter those outputs:
+# python3 tests/batch_test.py build/hexcycle . /tmp/golden record-golden
+hexcycle_test(batch hexcycle_io)
+if(HEXCYCLE_SYSTEM_PYTHON)
+  foreach(case shards kill errors failures slurm compare golden)
+    add_test(NAME batch_${case} COMMAND ${HEXCYCLE_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/batch_test.py $<TARGET_FILE:hexcycle>
+             ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/batch ${case})
+  endforeach()
+endif()

@@ -295,6 +295,39 @@ def main():
             else:
                 print(f"ok   readers {name}: meshes like {twin}")
 
+    # Face groups end to end: models/block.obj's six named sides come out as named physical surfaces
+    # (Gmsh, meshio) and MEDIT references beside a volume named after the component.
+    sides = {"xmin", "xmax", "ymin", "ymax", "zmin", "zmax"}
+    grouped = {}
+    for ext in ["msh", "mesh"]:
+        grouped[ext] = os.path.join(work, f"block_groups.hex.{ext}")
+        subprocess.run([binary, "-q", "mesh", os.path.join(source, "models", "block.obj"), "--size", "0.5", "-o", grouped[ext]],
+                       check=True)
+    if gmsh:
+        gmsh.initialize()
+        gmsh.option.setNumber("General.Terminal", 0)
+        gmsh.open(grouped["msh"])
+        names = {(d, gmsh.model.getPhysicalName(d, t)) for d, t in gmsh.model.getPhysicalGroups()}
+        empty = [(d, t) for d, t in gmsh.model.getPhysicalGroups() if len(gmsh.model.mesh.getNodesForPhysicalGroup(d, t)[0]) == 0]
+        gmsh.finalize()
+        want = {(2, n) for n in sides}
+        if {x for x in names if x[0] == 2} != want or len([x for x in names if x[0] == 3]) != 1 or empty:
+            failures.append(f"gmsh: block_groups.hex.msh: physical groups {sorted(names)}, empty {empty}")
+        else:
+            print(f"ok   gmsh    block_groups.hex.msh: physical surfaces {sorted(sides)} and one volume")
+    if meshio:
+        m = meshio.read(grouped["msh"])
+        if not sides <= set(m.field_data):
+            failures.append(f"meshio: block_groups.hex.msh: physical names {sorted(m.field_data)}")
+        else:
+            print("ok   meshio  block_groups.hex.msh: the six side names")
+        m = meshio.read(grouped["mesh"])
+        refs = {int(v) for b, d in zip(m.cells, m.cell_data["medit:ref"]) if b.type == "quad" for v in d}
+        if len(refs) != 6:
+            failures.append(f"meshio: block_groups.hex.mesh: quad references {sorted(refs)}, expected six")
+        else:
+            print(f"ok   meshio  block_groups.hex.mesh: quad references {sorted(refs)}")
+
     if failures:
         print("\n".join("FAIL " + f for f in failures))
         return 1

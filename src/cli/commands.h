@@ -63,5 +63,7 @@ void add_defaults_command(CLI::App& root, std::vector<Command>& out);
 // The bundled default job: ./configs/default.json, else next to the build tree or the install
 // prefix of the executable, else in the source tree it was built from. Throws InputError. O(1).
 std::string default_job_path();
+void add_batch_command(CLI::App& root, std::vector<Command>& out);
+void add_compare_command(CLI::App& root, std::vector<Command>& out);
 
 }  // namespace hexcycle::cli

@@ -9,7 +9,9 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.h"
+#include "cli/progress_line.h"
 #include "core/errors.h"
+#include "core/progress.h"
 #include "core/version.h"
 
 int main(int argc, char** argv) {
@@ -36,15 +38,30 @@ int main(int argc, char** argv) {
   app.footer(
       "Exit codes: 0 ok; 1 a component failed to mesh (the others are still processed and reported); 2 bad input or "
       "usage; 3 an internal check failed (a bug in hexcycle, please report it). Manual: man hexcycle.");
+  cli::add_batch_command(app, commands);
+  cli::add_compare_command(app, commands);
 
   // The command word (the first argument that is no flag of the root): `help` prints the help, an
   // unknown word is named with the closest command (CLI11 would only say a subcommand is required).
   for (int i = 1; i < argc; ++i) {
-    const std::string word = argv[i];
+    std::string word = argv[i];
     if (!word.empty() && word[0] == '-') continue;
-    if (word == "help") {
-      std::cout << app.help();
-      return 0;
+    if (word == "help") {  // `help CMD` prints the command's help
+      for (int j = i + 1; j < argc; ++j) {
+        if (argv[j][0] == '-') continue;
+        for (const cli::Command& c : commands) {
+          if (c.app->get_name() == argv[j]) {
+            std::cout << c.app->help();
+            return 0;
+          }
+        }
+        word = argv[j];  // not a command: named below with the closest one
+        break;
+      }
+      if (word == "help") {
+        std::cout << app.help();
+        return 0;
+      }
     }
     std::string known, closest;
     std::size_t best = SIZE_MAX;
@@ -74,6 +91,12 @@ int main(int argc, char** argv) {
                     : verbosity >= 2 ? spdlog::level::trace
                     : verbosity == 1 ? spdlog::level::debug
                                      : spdlog::level::info);
+  // Long stages (mesh, run) show where they are; a batch shows its models instead (cmd_batch.cpp).
+  cli::ProgressLine progress_line(spdlog::get_level() <= spdlog::level::info);
+  if (progress_line.on_terminal()) spdlog::set_pattern("\033[K[%l] %v");
+  progress::set_sink([&progress_line](std::string_view what) {
+    progress_line.update(std::string(what) + ", " + std::to_string(static_cast<long>(progress_line.seconds())) + " s");
+  });
   try {
     for (const cli::Command& c : commands) {
       if (c.app->parsed()) return c.run();

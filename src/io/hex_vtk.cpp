@@ -35,9 +35,10 @@ void write_hex_vtk(const std::string& path, const hex::HexMesh& mesh) {
       out << "SCALARS region int 1\nLOOKUP_TABLE default\n";
       for (int g : mesh.hex_group) out << g << '\n';
     }
-    out << "SCALARS scaled_jacobian double 1\nLOOKUP_TABLE default\n";
+    // As FIELD arrays: VTK's legacy reader keeps only the first SCALARS unless told otherwise.
+    out << "FIELD quality 2\nscaled_jacobian 1 " << m << " double\n";
     for (const hex::HexQuality& h : q) out << h.scaled_jacobian << '\n';
-    out << "SCALARS condition double 1\nLOOKUP_TABLE default\n";
+    out << "condition 1 " << m << " double\n";
     for (const hex::HexQuality& h : q) out << h.condition << '\n';
   }
   file.commit();

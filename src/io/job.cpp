@@ -31,7 +31,8 @@ const std::vector<JobObject>& job_objects() {
         "smooth_sweeps", "cancel", "coarse", "merge", "uniform", "coarsen"}},
       {"/stages/hex",
        {"enabled", "sharp_angle", "max_backtracks", "max_depth", "sweeps", "search_checks", "lookahead_checks", "smooth",
-        "untangle_rounds", "pillow", "pillow_retry_sj", "valence_weight", "valence_retry", "valence_retry_sj", "split"}},
+        "untangle_rounds", "pillow", "pillow_retry_sj", "valence_weight", "valence_retry", "valence_retry_sj", "split",
+        "split_balance"}},
       {"/output", {"directory", "surface", "report", "timings", "pictures", "hex"}},
       {"/limits", {"max_quads", "max_hexes"}},
   };
@@ -280,6 +281,8 @@ void parse_stages(const Node& s, Job& job) {
     if (h.has("smooth")) m.embed.smooth = h.at("smooth").boolean();
     if (h.has("pillow")) m.pillow = choice<hex::PillowMode>(h.at("pillow"), std::array{"auto", "always", "never"});
     if (h.has("split")) m.split = choice<hex::SplitMode>(h.at("split"), std::array{"auto", "never"});
+    if (h.has("split_balance"))
+      m.split_options.balance = choice<hex::SplitBalance>(h.at("split_balance"), std::array{"grow", "exchange", "both"});
     const auto number_in = [&](const char* key, double* value, double hi) {
       if (!h.has(key)) return;
       *value = h.at(key).number();

@@ -64,6 +64,7 @@ json stages_json(const Job& job) {
                   {"coarsen", s.coarsen}};
   static const char* const kPillow[] = {"auto", "always", "never"};
   static const char* const kSplit[] = {"auto", "never"};
+  static const char* const kBalance[] = {"grow", "exchange", "both"};
   json hexes = {{"enabled", x.enabled},
                 {"sharp_angle", m.scheme.sharp_angle_deg},
                 {"max_backtracks", m.scheme.max_backtracks},
@@ -78,7 +79,8 @@ json stages_json(const Job& job) {
                 {"valence_weight", m.scheme.valence_weight},
                 {"valence_retry", x.valence_retry},
                 {"valence_retry_sj", x.valence_retry_sj},
-                {"split", kSplit[static_cast<int>(m.split)]}};
+                {"split", kSplit[static_cast<int>(m.split)]},
+                {"split_balance", kBalance[static_cast<int>(m.split_options.balance)]}};
   return {{"load", {{"fix_orientation", job.load.fix_orientation}}}, {"surface", surface}, {"hex", hexes}};
 }
 

@@ -19,6 +19,10 @@ std::string extension(const std::string& path) {
   return ext;
 }
 
+bool reads_surface_extension(const std::string& ext) {
+  return !ext.empty() && std::string(" ").append(kSurfaceExtensions).append(" ").find(" " + ext + " ") != std::string::npos;
+}
+
 PolyMesh read_surface(const std::string& path) {
   const std::string ext = extension(path);
   if (!std::filesystem::exists(path)) throw InputError(path, 0, "file does not exist");
@@ -38,7 +42,7 @@ PolyMesh read_surface(const std::string& path) {
   } else if (ext == ".vtu") {
     mesh = read_vtu_surface(path);
   } else {
-    throw InputError(path, 0, "unknown surface format '" + ext + "' (known: .obj .off .stl .ply .msh .vtk .vtu)");
+    throw InputError(path, 0, "unknown surface format '" + ext + "' (known: " + kSurfaceExtensions + ")");
   }
   try {
     check_poly_mesh(mesh);
