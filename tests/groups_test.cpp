@@ -15,27 +15,10 @@
 #include "io/obj.h"
 #include "io/run_job.h"
 #include "io/surface_io.h"
+#include "job_helpers.h"
 
 using namespace hexcycle;
-namespace fs = std::filesystem;
-
-namespace {
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("hexcycle_groups_test_" + name);
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
-
-}  // namespace
+using namespace hexcycle::test;
 
 TEST_CASE("face groups end to end: named in the surfaces, boundary quads and volumes of every hex file") {
   const fs::path dir = fresh_dir("groups");

@@ -1,5 +1,5 @@
 #pragma once
-// Helpers of the job tests (job_test.cpp, job_schema_test.cpp): a job's error path, files,
+// Helpers of the job tests (job_test.cpp, job_schema_test.cpp, groups_test.cpp): a job's error path, files,
 // fresh folders, running the executable.
 #include <sys/wait.h>
 
