@@ -104,3 +104,9 @@ if(HEXCYCLE_SYSTEM_PYTHON)
              ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/batch ${case})
   endforeach()
 endif()
+# The longest suites first, so that ctest -j packs the others beside them even on a fresh build
+# tree (with no timings of an earlier run): relative costs, as measured under the sanitizers.
+set_tests_properties(pipeline_hex pipeline_hex_b PROPERTIES COST 400)
+set_tests_properties(mesh_component PROPERTIES COST 300)
+set_tests_properties(scheme_search PROPERTIES COST 200)
+set_tests_properties(pipeline_hex_heavy job collapse hex_parts assembly_cancel PROPERTIES COST 100)
