@@ -2,8 +2,6 @@
 // of a hex mesh (a cut view coloured by scaled Jacobian, or its worst hexes in place).
 #include <spdlog/spdlog.h>
 
-#include "hex/quality.h"
-
 #include "cli/commands.h"
 #include "core/errors.h"
 #include "io/hex_io.h"
@@ -59,8 +57,7 @@ void add_render_command(CLI::App& root, std::vector<Command>& out) {
            try {
              const hex::HexMesh mesh = io::read_hex_mesh(args->input);
              if (!mesh.hexes.empty()) {
-               std::vector<double> sj;
-               for (const hex::HexQuality& q : hex::hex_qualities(mesh)) sj.push_back(q.scaled_jacobian);
+               const std::vector<double> sj = io::scaled_jacobians(mesh);
                io::write_png(args->output, args->worst > 0 ? io::worst_hexes_image(mesh, sj, io::worst_hexes(sj, args->worst),
                                                                                    args->options.render)
                                                            : io::hex_cut_image(mesh, sj, args->options.render));

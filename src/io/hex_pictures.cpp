@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "hex/complex.h"
+#include "hex/quality.h"
 
 namespace hexcycle::io {
 
@@ -128,6 +129,13 @@ HexFaces outer_faces(const hex::HexMesh& mesh, const std::vector<std::uint32_t>&
     i = j;
   }
   return out;
+}
+
+std::vector<double> scaled_jacobians(const hex::HexMesh& mesh) {
+  std::vector<double> sj;
+  sj.reserve(mesh.hexes.size());
+  for (const hex::HexQuality& q : hex::hex_qualities(mesh)) sj.push_back(q.scaled_jacobian);
+  return sj;
 }
 
 std::vector<std::uint32_t> worst_hexes(const std::vector<double>& sj, std::size_t count) {

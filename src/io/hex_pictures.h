@@ -41,6 +41,10 @@ Image hex_cut_image(const hex::HexMesh& mesh, const std::vector<double>& scaled_
 Image worst_hexes_image(const hex::HexMesh& mesh, const std::vector<double>& scaled_jacobian,
                         const std::vector<std::uint32_t>& worst, const RenderOptions& options);
 
+// The scaled Jacobian of every hex (hex::hex_qualities), by hex id: what the pictures colour by.
+// Throws std::invalid_argument for a point index out of range. O(hexes).
+std::vector<double> scaled_jacobians(const hex::HexMesh& mesh);
+
 // The `count` hexes with the smallest scaled Jacobian, smallest first (ties by id). O(n log n).
 std::vector<std::uint32_t> worst_hexes(const std::vector<double>& scaled_jacobian, std::size_t count);
 

@@ -72,9 +72,7 @@ void remove_old_outputs(const std::filesystem::path& dir, const std::string& nam
 // ten worst hexes in place, appended to `pictures` (file names relative to `dir`).
 void write_hex_pictures(const std::filesystem::path& dir, const std::string& name, const hex::HexMesh& mesh,
                         nlohmann::json& pictures, std::vector<std::string>& written) {
-  std::vector<double> sj;
-  sj.reserve(mesh.hexes.size());
-  for (const hex::HexQuality& q : hex::hex_qualities(mesh)) sj.push_back(q.scaled_jacobian);
+  const std::vector<double> sj = scaled_jacobians(mesh);
   RenderOptions ro;
   ro.width = 800;
   ro.height = 600;
@@ -355,12 +353,7 @@ RunResult run_job(const Job& job) {
       AssemblyDone ad;
       ad.name = model.name;
       ad.surface = assembly_surface(ar.final);
-      for (std::size_t f = 0; f < ad.surface.num_faces(); ++f) {
-        const auto q = ad.surface.face(f);
-        ad.boundary.quads.push_back({q[0], q[1], q[2], q[3]});
-        ad.boundary.quad_group.push_back(ad.surface.face_group[f]);
-      }
-      ad.boundary.group_names = ad.surface.group_names;
+      ad.boundary = boundary_of(ad.surface);
       nlohmann::json regions = nlohmann::json::array();
       for (std::size_t r = 0; r < ar.regions.size(); ++r) {
         pipeline::ComponentResult& cr = ar.regions[r];
