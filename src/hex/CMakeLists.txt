@@ -9,6 +9,7 @@ add_library(hexcycle_hex
   lbfgs.cpp
   smooth.cpp
   split.cpp
+  handle_cut.cpp
 )
 target_link_libraries(hexcycle_hex PUBLIC hexcycle_core hexcycle_flow PRIVATE spdlog::spdlog)
 hexcycle_strict(hexcycle_hex)

@@ -76,7 +76,7 @@ std::optional<std::string> find_thin_interior_edge(const HexMesh& mesh, const Su
   return std::nullopt;
 }
 
-HexComplexStats validate_hex_complex(const HexMesh& mesh, const SurfaceMesh& boundary) {
+HexComplexStats validate_hex_complex(const HexMesh& mesh, const SurfaceMesh& boundary, long euler) {
   HexComplexStats st;
   const std::size_t np = mesh.points.size(), nc = mesh.hexes.size();
   st.cells = nc;
@@ -170,7 +170,10 @@ HexComplexStats validate_hex_complex(const HexMesh& mesh, const SurfaceMesh& bou
   for (std::size_t i = 0; i < eh.size(); ++i) st.edges += i == 0 || eh[i].u != eh[i - 1].u || eh[i].v != eh[i - 1].v;
   st.euler =
       static_cast<long>(st.vertices) - static_cast<long>(st.edges) + static_cast<long>(st.faces) - static_cast<long>(st.cells);
-  if (st.euler != 1) fail("Euler characteristic of a ball", "V - E + F - C = " + std::to_string(st.euler));
+  if (st.euler != euler) {
+    fail(euler == 1 ? "Euler characteristic of a ball" : "Euler characteristic of the solid",
+         "V - E + F - C = " + std::to_string(st.euler) + ", not " + std::to_string(euler));
+  }
   return st;
 }
 

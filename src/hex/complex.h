@@ -31,9 +31,9 @@ struct HexComplexStats {
 // traverse it in opposite directions (consistent orientation); no two hexes have the same 8
 // points; the boundary faces are the surface's quads one to one, each traversed as the surface
 // traverses it (so every hex is positively oriented relative to the outward surface); the
-// Euler characteristic V - E + F - C is 1. Surface vertex i is hex-mesh point i.
-// O(C log C).
-HexComplexStats validate_hex_complex(const HexMesh& mesh, const SurfaceMesh& boundary);
+// Euler characteristic V - E + F - C is `euler` (1 for a ball, 1 − g for a solid with g handles).
+// Surface vertex i is hex-mesh point i. O(C log C).
+HexComplexStats validate_hex_complex(const HexMesh& mesh, const SurfaceMesh& boundary, long euler = 1);
 
 // One (edge, hex) incidence: the edge's two points, smaller first.
 struct EdgeHex {

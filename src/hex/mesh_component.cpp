@@ -28,14 +28,16 @@ void take_peel(MeshComponentResult& out, PeelResult&& p) {
 // Checks the complex, smooths the interior and measures; returns the number of hexes still
 // inverted or degenerate (0: done). Throws MeshingError (stage "hex complex") without smoothing
 // when an interior edge lies in fewer than three hexes (find_thin_interior_edge).
-std::size_t check_and_smooth(MeshComponentResult& out, const SurfaceMesh& surface, const HexOptions& options) {
+std::size_t check_and_smooth(MeshComponentResult& out, const SurfaceMesh& ball, const HexOptions& options) {
+  if (options.glue) out.mesh = glue_ball_mesh(out.mesh, *options.glue);
+  const SurfaceMesh& surface = options.glue ? options.glue->solid : ball;
   out.mesh.hex_group.assign(out.mesh.hexes.size(), options.group);
   out.stats.hexes = out.mesh.hexes.size();
   out.stats.points = out.mesh.points.size();
   out.stats.interior_points = out.mesh.points.size() - surface.num_vertices();
   {
     const auto t0 = std::chrono::steady_clock::now();
-    if (options.validate) validate_hex_complex(out.mesh, surface);
+    if (options.validate) validate_hex_complex(out.mesh, surface, options.glue ? options.glue->euler : 1);
     const std::optional<std::string> thin = find_thin_interior_edge(out.mesh, surface);
     out.stats.check_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (thin) throw MeshingError(options.component, Stage::hex_complex, "no embedding exists: " + *thin);

@@ -9,6 +9,7 @@
 #include "core/errors.h"
 #include "core/surface_mesh.h"
 #include "hex/embed.h"
+#include "hex/handle_cut.h"
 #include "hex/hex_mesh.h"
 #include "hex/quality.h"
 #include "hex/scheme.h"
@@ -55,6 +56,11 @@ struct HexOptions {
   int split_candidates = 3;          // top-level separators tried, cheapest first, until one gives two parts
                                      // with schemes (one below the top)
   SplitOptions split_options;
+  // A solid with handles: the surface meshed is glue->ball, and every complex is glued into the
+  // solid (glue_ball_mesh) before it is checked against glue->solid (Euler characteristic 1 − g)
+  // and smoothed with only the solid's surface fixed, so the disc points move freely. The
+  // caller keeps *glue alive.
+  const HandleCut* glue = nullptr;
   bool lemma5_first = false;  // with a refinement's inserted curves (Scheme::inserted): the Lemma 5
                               // complex before any other attempt (the pipeline's retry when the first
                               // attempt fails, pipeline/hex_stage.h)
@@ -83,7 +89,7 @@ struct HexStats {
 };
 
 struct MeshComponentResult {
-  HexMesh mesh;  // points 0..n-1 are the surface's vertices, exactly
+  HexMesh mesh;  // points 0..n-1 are the surface's vertices, exactly (HexOptions::glue: the solid's)
   HexStats stats;
   QualitySummary quality;
   std::vector<SchemeStep> scheme;        // the eliminations, in order (per part after a split); chord

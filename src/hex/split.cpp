@@ -727,53 +727,76 @@ void check_parts(const SplitParts& s, const std::vector<std::uint32_t>& cycle_gl
 
 }  // namespace
 
+DiscMesh algorithm1_disc(const std::vector<std::uint32_t>& label, const std::vector<Vec3>& boundary) {
+  const std::size_t len = label.size();
+  if (boundary.size() != len || len < 2) throw std::invalid_argument("algorithm1_disc: sizes disagree or fewer than 2 edges");
+  {
+    std::vector<std::uint32_t> sorted = label;
+    std::sort(sorted.begin(), sorted.end());
+    for (std::size_t i = 0; i < len;) {
+      std::size_t j = i;
+      while (j < len && sorted[j] == sorted[i]) ++j;
+      if ((j - i) % 2 != 0)
+        throw std::invalid_argument("algorithm1_disc: label " + std::to_string(sorted[i]) + " occurs an odd number of times");
+      i = j;
+    }
+  }
+  const Disc disc = mesh_disc(label);
+  DiscMesh out;
+  out.interior = disc.regions;
+  out.corner_quads = disc.corner_quads;
+  auto local = [&](std::uint32_t code) { return code >= kRegion ? static_cast<std::uint32_t>(len + (code - kRegion)) : code; };
+  for (const auto& q : disc.quads) out.quads.push_back({local(q[0]), local(q[1]), local(q[2]), local(q[3])});
+  // Harmonic positions: unknowns are the interior vertices (0..R-1 here), the boundary fixed (R..R+len-1).
+  const std::size_t nr = disc.regions;
+  std::vector<std::vector<std::uint32_t>> nbr(nr + len);
+  auto unknown = [&](std::uint32_t v) { return v >= len ? v - static_cast<std::uint32_t>(len) : static_cast<std::uint32_t>(nr + v); };
+  for (const auto& q : out.quads)
+    for (int k = 0; k < 4; ++k) {
+      const std::uint32_t a = unknown(q[k]), b = unknown(q[(k + 1) % 4]);
+      nbr[a].push_back(b), nbr[b].push_back(a);
+    }
+  for (auto& l : nbr) {
+    std::sort(l.begin(), l.end());
+    l.erase(std::unique(l.begin(), l.end()), l.end());
+  }
+  // Every disc vertex needs three neighbours. Two arcs leaving a corner quad can cross at once
+  // (tests/data/hex/degenerate_disc.obj), which leaves the corner quad's inner vertex with two:
+  // a surface holding the disc would not be 3-connected.
+  for (std::size_t r = 0; r < nr; ++r) {
+    if (nbr[r].size() < 3) {
+      throw DegenerateDisc("disc vertex " + std::to_string(r) + " has " + std::to_string(nbr[r].size()) + " neighbours");
+    }
+  }
+  std::vector<Vec3> pos(nr + len);
+  Vec3 centre;
+  for (std::size_t i = 0; i < len; ++i) pos[nr + i] = boundary[i], centre += boundary[i];
+  for (std::size_t r = 0; r < nr; ++r) pos[r] = centre / static_cast<double>(len);
+  out.harmonic_iterations = harmonic(nbr, nr, pos);
+  out.interior_positions.assign(pos.begin(), pos.begin() + static_cast<std::ptrdiff_t>(nr));
+  return out;
+}
+
 SplitParts split_along(const SurfaceMesh& m, const ChordSet& chords, const Separator& sep) {
   if (std::string why = check_separator(m, chords, sep); !why.empty()) throw std::invalid_argument("split_along: " + why);
   const std::size_t n = m.num_vertices(), len = sep.cycle.size();
   std::vector<std::uint32_t> label(len), cycle_global(len);
+  std::vector<Vec3> boundary(len);
   for (std::size_t i = 0; i < len; ++i) {
     label[i] = chords.edge_chord[SurfaceMesh::edge(sep.cycle[i]).idx()];
     cycle_global[i] = m.from(sep.cycle[i]).idx();
+    boundary[i] = m.position(VertexId(cycle_global[i]));
   }
-  const Disc disc = mesh_disc(label);
+  const DiscMesh disc = algorithm1_disc(label, boundary);
   SplitParts s;
-  s.disc_points = disc.regions;
+  s.disc_points = disc.interior;
   s.disc_quads = disc.quads.size();
   s.corner_quads = disc.corner_quads;
-  auto global = [&](std::uint32_t code) {
-    return code >= kRegion ? static_cast<std::uint32_t>(n + (code - kRegion)) : cycle_global[code];
-  };
-  // Harmonic positions: unknowns are the regions (local 0..R-1), the C vertices fixed (R..R+len-1).
-  {
-    const std::size_t nr = disc.regions;
-    std::vector<std::vector<std::uint32_t>> nbr(nr + len);
-    auto local = [&](std::uint32_t code) { return code >= kRegion ? code - kRegion : static_cast<std::uint32_t>(nr + code); };
-    for (const auto& q : disc.quads)
-      for (int k = 0; k < 4; ++k) {
-        const std::uint32_t a = local(q[k]), b = local(q[(k + 1) % 4]);
-        nbr[a].push_back(b), nbr[b].push_back(a);
-      }
-    for (auto& l : nbr) {
-      std::sort(l.begin(), l.end());
-      l.erase(std::unique(l.begin(), l.end()), l.end());
-    }
-    // Every disc vertex needs three neighbours. Two arcs leaving a corner quad can cross at once
-    // (tests/data/hex/degenerate_disc.obj), which leaves the corner quad's inner vertex with two:
-    // the parts would not be 3-connected, so this separator is not used.
-    for (std::size_t r = 0; r < nr; ++r) {
-      if (nbr[r].size() < 3) {
-        throw DegenerateDisc("disc vertex " + std::to_string(r) + " has " + std::to_string(nbr[r].size()) + " neighbours");
-      }
-    }
-    std::vector<Vec3> pos(nr + len);
-    Vec3 centre;
-    for (std::size_t i = 0; i < len; ++i) pos[nr + i] = m.position(VertexId(cycle_global[i])), centre += pos[nr + i];
-    for (std::size_t r = 0; r < nr; ++r) pos[r] = centre / static_cast<double>(len);
-    s.harmonic_iterations = harmonic(nbr, nr, pos);
-    s.disc_positions.assign(pos.begin(), pos.begin() + static_cast<std::ptrdiff_t>(nr));
-  }
+  s.harmonic_iterations = disc.harmonic_iterations;
+  s.disc_positions = disc.interior_positions;
+  auto global = [&](std::uint32_t v) { return v >= len ? static_cast<std::uint32_t>(n + (v - len)) : cycle_global[v]; };
   for (int k = 0; k < 2; ++k) {
-    std::vector<std::uint32_t> to_local(n + disc.regions, kNone);
+    std::vector<std::uint32_t> to_local(n + disc.interior, kNone);
     std::vector<std::vector<std::uint32_t>> faces;
     for (FaceId f : m.faces()) {
       if (sep.face_side[f.idx()] != k) continue;
@@ -784,7 +807,7 @@ SplitParts split_along(const SurfaceMesh& m, const ChordSet& chords, const Separ
     }
     for (const auto& q : disc.quads) {
       std::vector<std::uint32_t> vs;
-      for (std::uint32_t code : q) vs.push_back(global(code));
+      for (std::uint32_t v : q) vs.push_back(global(v));
       if (k == 0) std::reverse(vs.begin(), vs.end());
       faces.push_back(std::move(vs));
       s.input_face[k].push_back(kNone);

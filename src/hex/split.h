@@ -40,6 +40,7 @@
 // on its output anyway. find_separator still prefers cycles without equal neighbours (they keep
 // the plain ring): it multiplies the capacity of the offending edges by 8 and re-cuts, at most
 // max_recuts times per pair, and then accepts the cycle.
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <stdexcept>
@@ -123,6 +124,24 @@ struct SplitParts {
 struct DegenerateDisc : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
+
+// Algorithm 1's quad mesh of a disc (file comment) whose boundary edge i, from boundary vertex
+// i to i + 1 (cyclically), carries label[i]; the disc lies on the left of the boundary walked
+// 0, 1, 2, … (each quad lists its corners counter-clockwise seen from there). Vertex ids below
+// label.size() are boundary vertices, the others interior vertex id − label.size(), placed at
+// the uniform-Laplacian harmonic interpolation of `boundary` (one position per boundary vertex).
+// Same-label paths never cross, so a chord through the disc that keeps one label is simple there.
+// Throws std::invalid_argument if a label occurs an odd number of times or the sizes disagree,
+// DegenerateDisc for an interior vertex with fewer than three neighbours. O(|label|² + quads ·
+// CG iterations).
+struct DiscMesh {
+  std::vector<std::array<std::uint32_t, 4>> quads;  // ring quads (and corner quads) first, then the crossings
+  std::size_t interior = 0;                         // interior vertices
+  std::size_t corner_quads = 0;                     // corner quads for neighbouring equal labels (0 or ≥ 2)
+  std::vector<Vec3> interior_positions;
+  std::size_t harmonic_iterations = 0;
+};
+DiscMesh algorithm1_disc(const std::vector<std::uint32_t>& label, const std::vector<Vec3>& boundary);
 
 // §4.2: meshes the disc bounded by sep.cycle by Algorithm 1 (file comment) and builds the two
 // parts (side-k faces first in input order, then the disc; disc faces get group 0). Throws
