@@ -15,7 +15,7 @@ endfunction()
 
 hexcycle_test(core hexcycle_core)
 hexcycle_test(handles hexcycle_core)
-hexcycle_test(handle_cut hexcycle_hex)
+hexcycle_test(handle_cut hexcycle_pipeline)
 hexcycle_test(quality hexcycle_hex nlohmann_json::nlohmann_json)
 add_dependencies(quality_test hexcycle)
 hexcycle_test(smooth hexcycle_hex)

@@ -1,13 +1,17 @@
 #include <doctest/doctest.h>
 
-#include <cstdio>
+#include <algorithm>
+#include <map>
+#include <set>
 
 #include "core/handles.h"
+#include "core/shapes.h"
 #include "core/topology.h"
 #include "handle_meshes.h"
 #include "hex/complex.h"
 #include "hex/handle_cut.h"
 #include "hex/mesh_component.h"
+#include "pipeline/component.h"
 #include "test_meshes.h"
 
 using namespace hexcycle;
@@ -16,31 +20,172 @@ namespace {
 
 using test::build;
 
-void run(const char* name, const SurfaceMesh& s) {
-  const ChordSet chords = compute_chords(s);
-  const auto cycles = cutting_cycles(s);
-  const hex::HandleCut cut = hex::cut_open(s, chords, cycles);
-  std::size_t dq = 0, cq = 0;
-  for (const auto& d : cut.discs) dq += d.quads, cq += d.corner_quads;
-  hex::HexOptions o;
-  o.glue = &cut;
-  const hex::MeshAttempt a = hex::mesh_attempt(cut.ball, o, std::nullopt);
-  if (a.result)
-    MESSAGE(name << ": " << s.num_faces() << " quads, g " << cycles.size() << ", disc quads " << dq << " corner " << cq << " grid " << cut.discs[0].grid_a << "x" << cut.discs[0].grid_b << ": "
-                 << a.result->mesh.hexes.size() << " hexes " << a.result->quality.min_scaled_jacobian << " / "
-                 << a.result->quality.mean_scaled_jacobian << " pillow " << a.result->stats.pillowed);
-  else
-    MESSAGE(name << ": " << s.num_faces() << " quads, g " << cycles.size() << ", disc quads " << dq << " corner " << cq << " grid " << cut.discs[0].grid_a << "x" << cut.discs[0].grid_b << ": "
-                 << std::string(a.failure->what()).substr(0, 160));
+struct Solid {
+  const char* name;
+  SurfaceMesh surface;
+};
+
+std::vector<Solid> solids() {
+  std::vector<Solid> s;
+  s.push_back({"square torus", build(test::square_torus(16, 2))});
+  s.push_back({"round torus", build(test::round_torus(16, 8))});
+  s.push_back({"torus shape", build(torus_surface(12, 4))});
+  s.push_back({"box with hole", build(test::box_with_hole().surface(1))});
+  s.push_back({"box with hole, split 2", build(test::box_with_hole().surface(2))});
+  s.push_back({"double torus", build(test::double_torus_block().surface(2))});
+  s.push_back({"plate with three holes", build(test::plate_with_three_holes().surface(2))});
+  s.push_back({"plate shape, two holes", build(holed_plate(2, 3))});
+  return s;
+}
+
+// The sorted corner list of a quad, for comparing faces whatever their start and direction.
+std::vector<std::uint32_t> corners(std::vector<std::uint32_t> q) {
+  std::sort(q.begin(), q.end());
+  return q;
 }
 
 }  // namespace
 
-TEST_CASE("handle cut: shapes") {
-  run("square torus", build(test::square_torus(16, 2)));
-  run("round torus", build(test::round_torus(16, 8)));
-  run("box with hole s1", build(test::box_with_hole().surface(1)));
-  run("box with hole s2", build(test::box_with_hole().surface(2)));
-  run("double torus s2", build(test::double_torus_block().surface(2)));
-  run("plate 3 holes s2", build(test::plate_with_three_holes().surface(2)));
+TEST_CASE("cut_open: the ball is a simple 3-connected sphere with simple chords whose disc copies glue one to one") {
+  for (const Solid& solid : solids()) {
+    CAPTURE(solid.name);
+    const SurfaceMesh& s = solid.surface;
+    const std::size_t g = static_cast<std::size_t>(genus(s));
+    const std::vector<CuttingCycle> cycles = cutting_cycles(s);
+    REQUIRE(cycles.size() == g);
+    const hex::HandleCut cut = hex::cut_open(s, compute_chords(s), cycles);
+    const SurfaceMesh& b = cut.ball;
+    // Independently of cut_open's own checks.
+    CHECK(is_connected(b));
+    CHECK(genus(b) == 0);
+    CHECK_FALSE(find_non_simple(b));
+    CHECK_FALSE(find_3connectivity_violation(b));
+    CHECK(compute_chords(b).self_intersecting() == 0);
+    CHECK(cut.euler == 1 - static_cast<long>(g));
+    // Faces: S's first, one to one after gluing; then two copies of every disc, each copy's
+    // quads glued onto the same solid quads as the other's, traversed the other way.
+    std::size_t disc_quads = 0;
+    for (const hex::HandleDisc& d : cut.discs) disc_quads += d.quads;
+    REQUIRE(b.num_faces() == s.num_faces() + 2 * disc_quads);
+    auto glued = [&](FaceId f) {
+      std::vector<std::uint32_t> q;
+      for (VertexId v : b.face_vertices(f)) q.push_back(cut.glue[v.idx()]);
+      return q;
+    };
+    for (FaceId f : s.faces()) {
+      std::vector<std::uint32_t> q;
+      for (VertexId v : s.face_vertices(f)) q.push_back(v.idx());
+      CHECK(glued(f) == q);
+    }
+    std::size_t at = s.num_faces();
+    for (const hex::HandleDisc& d : cut.discs) {
+      for (std::size_t j = 0; j < d.quads; ++j) {
+        std::vector<std::uint32_t> left = glued(FaceId(static_cast<std::uint32_t>(at + j)));
+        const std::vector<std::uint32_t> right = glued(FaceId(static_cast<std::uint32_t>(at + d.quads + j)));
+        CHECK(corners(left) == corners(right));
+        std::reverse(left.begin(), left.end());
+        bool same = false;
+        for (int r = 0; r < 4 && !same; ++r) {
+          same = left == right;
+          std::rotate(left.begin(), left.begin() + 1, left.end());
+        }
+        CHECK(same);
+        // A disc quad has a corner off the surface or is no quad of S (it spans the hole).
+      }
+      at += 2 * d.quads;
+    }
+    // The glue map: S's vertices are themselves, every other vertex a copy of one.
+    for (std::uint32_t v = 0; v < s.num_vertices(); ++v) CHECK(cut.glue[v] == v);
+    std::map<std::uint32_t, int> copies;
+    for (std::uint32_t v = static_cast<std::uint32_t>(s.num_vertices()); v < b.num_vertices(); ++v) {
+      CHECK(cut.glue[v] < s.num_vertices() + cut.disc_points);
+      ++copies[cut.glue[v]];
+    }
+    for (const auto& [v, k] : copies) CHECK(k == (v < s.num_vertices() ? 1 : 2));
+  }
+}
+
+TEST_CASE("solids with handles: the glued hex mesh is valid, bounded by S, with V - E + F - C = 1 - g and no inverted hex") {
+  for (const Solid& solid : solids()) {
+    CAPTURE(solid.name);
+    const SurfaceMesh& s = solid.surface;
+    const hex::HandleCut cut = hex::cut_open(s, compute_chords(s), cutting_cycles(s));
+    hex::HexOptions o;
+    o.glue = &cut;
+    const hex::MeshAttempt a = hex::mesh_attempt(cut.ball, o, std::nullopt);
+    if (!a.result) FAIL(std::string(a.failure->what()));
+    const hex::HexMesh& m = a.result->mesh;
+    // Points 0..n-1 are S's vertices, exactly.
+    for (VertexId v : s.vertices()) CHECK(m.points[v.idx()] == s.position(v));
+    const hex::HexComplexStats st = hex::validate_hex_complex(m, s, 1 - genus(s));
+    CHECK(st.euler == 1 - genus(s));
+    CHECK(st.boundary_faces == s.num_faces());
+    CHECK_FALSE(hex::find_thin_interior_edge(m, s));
+    CHECK(a.result->quality.inverted == 0);
+    CHECK(hex::mesh_quality(m).inverted == 0);
+    // A check that must fail on the glued mesh: it is no ball.
+    CHECK_THROWS_WITH_AS(hex::validate_hex_complex(m, s), doctest::Contains("Euler characteristic of a ball"), std::logic_error);
+    MESSAGE(solid.name << ": " << s.num_faces() << " quads, genus " << genus(s) << ", " << m.hexes.size() << " hexes, SJ "
+                       << a.result->quality.min_scaled_jacobian << " / " << a.result->quality.mean_scaled_jacobian);
+  }
+}
+
+TEST_CASE("cut_open refuses an odd cutting cycle: such a surface bounds no hex mesh") {
+  // A torus whose meridian has 5 edges: every cycle bounding a disc inside is odd.
+  const SurfaceMesh s = build(torus_surface(8, 5));
+  const std::vector<CuttingCycle> cycles = cutting_cycles(s);
+  REQUIRE(cycles.size() == 1);
+  CHECK(cycles[0].halfedges.size() % 2 == 1);
+  CHECK_THROWS_WITH_AS(hex::cut_open(s, compute_chords(s), cycles), doctest::Contains("odd length"), hex::HandleCutError);
+}
+
+TEST_CASE("cut_open rejects cycles that are no closed paths or share a vertex") {
+  const SurfaceMesh s = build(torus_surface(8, 4));
+  std::vector<CuttingCycle> cycles = cutting_cycles(s);
+  const ChordSet chords = compute_chords(s);
+  std::vector<CuttingCycle> twice{cycles[0], cycles[0]};
+  CHECK_THROWS_AS(hex::cut_open(s, chords, twice), std::invalid_argument);
+  CuttingCycle broken = cycles[0];
+  std::swap(broken.halfedges[0], broken.halfedges[1]);
+  CHECK_THROWS_AS(hex::cut_open(s, chords, {broken}), std::invalid_argument);
+}
+
+TEST_CASE("the pipeline meshes a solid with handles at its density and says why it refuses the others") {
+  pipeline::Options o;
+  const pipeline::ComponentInfo info{"plate", "plate.obj", {}, 1};
+  const SurfaceMesh plate = build(holed_plate(2, 2));
+  const pipeline::ComponentResult r = pipeline::run_component(plate, info, o);
+  REQUIRE(r.status == pipeline::ComponentStatus::meshed);
+  REQUIRE(r.handles);
+  CHECK(r.handles->genus == 2);
+  CHECK(r.handles->cycles.size() == 2);
+  for (const auto& c : r.handles->cycles) {
+    CHECK(c.length % 2 == 0);
+    CHECK(c.cost > 0);
+  }
+  const hex::HexMesh& m = r.hex->mesh->mesh;
+  CHECK(hex::validate_hex_complex(m, r.surface.mesh, -1).euler == -1);
+  // An odd meridian fails the component in stage "hex handles", naming the reason.
+  const pipeline::ComponentResult odd = pipeline::run_component(build(torus_surface(8, 5)), info, o);
+  CHECK(odd.status == pipeline::ComponentStatus::failed);
+  REQUIRE(odd.failure);
+  CHECK(odd.failure->stage == Stage::hex_handles);
+  CHECK(odd.failure->what.find("odd length") != std::string::npos);
+  // Refused before any stage: a density other than keep, and polygons.
+  pipeline::Options sized = o;
+  sized.density.type = pipeline::DensityType::uniform;
+  sized.density.size = 0.3;
+  CHECK_THROWS_WITH_AS(pipeline::check_component(plate, info, sized), doctest::Contains("density keep"), InputError);
+  PolyMesh tri = holed_plate(1, 1);
+  {
+    PolyMesh t;
+    t.points = tri.points;
+    for (std::size_t f = 0; f < tri.num_faces(); ++f) {
+      const auto q = tri.face(f);
+      t.add_face({q[0], q[1], q[2]});
+      t.add_face({q[0], q[2], q[3]});
+    }
+    tri = t;
+  }
+  CHECK_THROWS_WITH_AS(pipeline::check_component(build(tri), info, o), doctest::Contains("must be given as quads"), InputError);
 }

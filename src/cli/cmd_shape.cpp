@@ -1,4 +1,4 @@
-// `hexcycle shape NAME -o FILE`: writes a built-in closed quad surface (box, sphere, cylinder).
+// `hexcycle shape NAME -o FILE`: writes a built-in closed quad surface (box, sphere, cylinder, torus, plate).
 #include <spdlog/spdlog.h>
 
 #include "cli/commands.h"
@@ -16,10 +16,13 @@ void add_shape_command(CLI::App& root, std::vector<Command>& out) {
     double max_quads = pipeline::Limits{}.max_quads;
   };
   auto args = std::make_shared<Args>();
-  CLI::App* app = root.add_subcommand("shape", "Write a built-in quad surface: box, sphere (cubed sphere), cylinder (O-grid)");
-  app->add_option("NAME", args->params.name, "box | sphere | cylinder")->required();
-  app->add_option("-n,--cells", args->n, "Resolution: box NX NY NZ; sphere N; cylinder N RINGS LAYERS")->expected(1, 3);
-  app->add_option("-s,--size", args->size, "Sizes: box SX SY SZ; sphere RADIUS; cylinder RADIUS HEIGHT")->expected(1, 3);
+  CLI::App* app = root.add_subcommand("shape", "Write a built-in quad surface: box, sphere (cubed sphere), cylinder (O-grid), torus, plate (with holes)");
+  app->add_option("NAME", args->params.name, "box | sphere | cylinder | torus | plate")->required();
+  app->add_option("-n,--cells", args->n,
+                  "Resolution: box NX NY NZ; sphere N; cylinder N RINGS LAYERS; torus N M; plate HOLES SPLITS")
+      ->expected(1, 3);
+  app->add_option("-s,--size", args->size, "Sizes: box SX SY SZ; sphere RADIUS; cylinder RADIUS HEIGHT; torus RADIUS TUBE")
+      ->expected(1, 3);
   app->add_option("-o,--output", args->output, "Output surface (.obj .vtk)")->required();
   app->add_option("--max-quads", args->max_quads, "Largest surface made, in quads (default 1e7)")->check(CLI::Range(1.0, 1e15));
   out.push_back({app, [args]() {
@@ -38,15 +41,26 @@ void add_shape_command(CLI::App& root, std::vector<Command>& out) {
                                                  flag + ", not " + std::to_string(given));
                    };
                    const bool box = p.name == "box", sphere = p.name == "sphere";
+                   const bool torus = p.name == "torus", plate = p.name == "plate";
                    takes("-n", n.size(),
-                         box      ? std::initializer_list<std::size_t>{1, 3}
-                         : sphere ? std::initializer_list<std::size_t>{1}
-                                  : std::initializer_list<std::size_t>{1, 2, 3});
+                         box                ? std::initializer_list<std::size_t>{1, 3}
+                         : sphere           ? std::initializer_list<std::size_t>{1}
+                         : torus || plate   ? std::initializer_list<std::size_t>{1, 2}
+                                            : std::initializer_list<std::size_t>{1, 2, 3});
                    takes("-s", s.size(),
                          box      ? std::initializer_list<std::size_t>{1, 3}
                          : sphere ? std::initializer_list<std::size_t>{1}
+                         : plate  ? std::initializer_list<std::size_t>{}
                                   : std::initializer_list<std::size_t>{1, 2});
-                   if (p.name == "cylinder") {
+                   if (torus || plate) {
+                     p.nx = torus ? 16 : 1;
+                     p.ny = torus ? 8 : 1;
+                     p.sx = 2, p.sy = 0.75;
+                     if (!n.empty()) p.nx = n[0];
+                     if (n.size() > 1) p.ny = n[1];
+                     if (!s.empty()) p.sx = s[0];
+                     if (s.size() > 1) p.sy = s[1];
+                   } else if (p.name == "cylinder") {
                      if (!n.empty()) p.nx = n[0];
                      p.ny = n.size() > 1 ? n[1] : 1;
                      p.nz = n.size() > 2 ? n[2] : 2;

@@ -57,6 +57,7 @@ enum class Stage : std::uint8_t {
   cancel,
   refine,
   coarsen,
+  hex_handles,
   hex_scheme,
   hex_complex,
   hex_smoothing,
@@ -72,6 +73,7 @@ inline const char* to_string(Stage s) {
     case Stage::cancel: return "cancel";
     case Stage::refine: return "refine";
     case Stage::coarsen: return "coarsen";
+    case Stage::hex_handles: return "hex handles";
     case Stage::hex_scheme: return "hex scheme";
     case Stage::hex_complex: return "hex complex";
     case Stage::hex_smoothing: return "hex smoothing";

@@ -162,21 +162,75 @@ PolyMesh o_grid_cylinder(int n, int rings, int layers, double radius, double hei
   return m;
 }
 
-std::vector<std::string> shape_names() { return {"box", "sphere", "cylinder"}; }
+PolyMesh torus_surface(int n, int m, double big_radius, double tube_radius) {
+  if (n < 3 || m < 3 || !(tube_radius > 0) || !(tube_radius < big_radius))
+    throw std::invalid_argument("torus: needs at least 3 × 3 quads and 0 < tube radius < radius");
+  PolyMesh p;
+  for (int i = 0; i < n; ++i) {
+    const double u = 2 * std::numbers::pi * i / n;
+    for (int j = 0; j < m; ++j) {
+      const double v = 2 * std::numbers::pi * j / m, rho = big_radius + tube_radius * std::cos(v);
+      p.points.push_back({rho * std::cos(u), rho * std::sin(u), tube_radius * std::sin(v)});
+    }
+  }
+  auto id = [&](int i, int j) { return static_cast<std::uint32_t>((i % n) * m + j % m); };
+  // (u, v) → outward normal: ∂u × ∂v points out of the tube for this order.
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < m; ++j) p.add_face({id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)});
+  return p;
+}
+
+PolyMesh holed_plate(int holes, int s) {
+  if (holes < 0 || s < 1) throw std::invalid_argument("plate: needs holes ≥ 0 and s ≥ 1");
+  const int nx = (2 * holes + 1) * s, ny = 3 * s, nz = s;
+  auto in = [&](int i, int j, int k) {
+    if (i < 0 || j < 0 || k < 0 || i >= nx || j >= ny || k >= nz) return false;
+    const int ci = i / s, cj = j / s;
+    return !(cj == 1 && ci % 2 == 1);
+  };
+  std::vector<std::uint32_t> ids(static_cast<std::size_t>(nx + 1) * (ny + 1) * (nz + 1), UINT32_MAX);
+  PolyMesh p;
+  auto vid = [&](int i, int j, int k) {
+    std::uint32_t& x = ids[(static_cast<std::size_t>(k) * (ny + 1) + j) * (nx + 1) + i];
+    if (x == UINT32_MAX) {
+      x = static_cast<std::uint32_t>(p.points.size());
+      p.points.push_back({static_cast<double>(i) / s, static_cast<double>(j) / s, static_cast<double>(k) / s});
+    }
+    return x;
+  };
+  for (int k = 0; k < nz; ++k)
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i) {
+        if (!in(i, j, k)) continue;
+        if (!in(i - 1, j, k)) p.add_face({vid(i, j, k), vid(i, j, k + 1), vid(i, j + 1, k + 1), vid(i, j + 1, k)});
+        if (!in(i + 1, j, k)) p.add_face({vid(i + 1, j, k), vid(i + 1, j + 1, k), vid(i + 1, j + 1, k + 1), vid(i + 1, j, k + 1)});
+        if (!in(i, j - 1, k)) p.add_face({vid(i, j, k), vid(i + 1, j, k), vid(i + 1, j, k + 1), vid(i, j, k + 1)});
+        if (!in(i, j + 1, k)) p.add_face({vid(i, j + 1, k), vid(i, j + 1, k + 1), vid(i + 1, j + 1, k + 1), vid(i + 1, j + 1, k)});
+        if (!in(i, j, k - 1)) p.add_face({vid(i, j, k), vid(i, j + 1, k), vid(i + 1, j + 1, k), vid(i + 1, j, k)});
+        if (!in(i, j, k + 1)) p.add_face({vid(i, j, k + 1), vid(i + 1, j, k + 1), vid(i + 1, j + 1, k + 1), vid(i, j + 1, k + 1)});
+      }
+  return p;
+}
+
+std::vector<std::string> shape_names() { return {"box", "sphere", "cylinder", "torus", "plate"}; }
 
 double shape_quads(const ShapeParams& p) {
   const double x = p.nx, y = p.ny, z = p.nz;
   if (p.name == "box") return 2 * (x * y + y * z + z * x);
   if (p.name == "sphere") return 6 * x * x;
   if (p.name == "cylinder") return 2 * (x * x + 4 * x * y) + 4 * x * z;
-  throw std::invalid_argument("unknown shape '" + p.name + "' (known: box, sphere, cylinder)");
+  if (p.name == "torus") return x * y;
+  if (p.name == "plate") return (2 * (3 * (2 * x + 1) - x) + 2 * (2 * x + 1 + 3) + 4 * x) * y * y;
+  throw std::invalid_argument("unknown shape '" + p.name + "' (known: box, sphere, cylinder, torus, plate)");
 }
 
 PolyMesh make_shape(const ShapeParams& p) {
   if (p.name == "box") return box_surface(p.nx, p.ny, p.nz, p.sx, p.sy, p.sz);
   if (p.name == "sphere") return cubed_sphere(p.nx, p.sx);
   if (p.name == "cylinder") return o_grid_cylinder(p.nx, p.ny, p.nz, p.sx, p.sz);
-  throw std::invalid_argument("unknown shape '" + p.name + "' (known: box, sphere, cylinder)");
+  if (p.name == "torus") return torus_surface(p.nx, p.ny, p.sx, p.sy);
+  if (p.name == "plate") return holed_plate(p.nx, p.ny);
+  throw std::invalid_argument("unknown shape '" + p.name + "' (known: box, sphere, cylinder, torus, plate)");
 }
 
 }  // namespace hexcycle

@@ -22,6 +22,16 @@ PolyMesh cubed_sphere(int n, double radius = 1);
 // rings ≥ 1, layers ≥ 1. O(quads).
 PolyMesh o_grid_cylinder(int n, int rings, int layers, double radius = 1, double height = 2);
 
+// Round torus around the z axis: tube radius r around the circle of radius R in z = 0, n × m
+// quads (n around the axis, m around the tube): genus 1. Precondition: n, m ≥ 3, 0 < r < R.
+// O(quads).
+PolyMesh torus_surface(int n, int m, double big_radius = 2, double tube_radius = 0.75);
+
+// A plate of (2·holes + 1) × 3 × 1 unit cubes with `holes` square through holes of one unit in
+// a row (genus = holes), each unit cube's faces split s × s. Precondition: holes ≥ 0, s ≥ 1.
+// O(quads).
+PolyMesh holed_plate(int holes, int s = 1);
+
 // Names accepted by make_shape, for messages.
 std::vector<std::string> shape_names();
 
@@ -29,8 +39,9 @@ std::vector<std::string> shape_names();
 // sizes; throws std::invalid_argument on an unknown name or a bad parameter.
 struct ShapeParams {
   std::string name = "box";
-  int nx = 2, ny = 2, nz = 2;     // box cells; sphere uses nx; cylinder: nx = n, ny = rings, nz = layers
-  double sx = 1, sy = 1, sz = 1;  // box sizes; sphere radius sx; cylinder radius sx, height sz
+  int nx = 2, ny = 2, nz = 2;     // box cells; sphere uses nx; cylinder: nx = n, ny = rings, nz = layers;
+                                  // torus: nx × ny quads; plate: nx holes, ny splits per unit
+  double sx = 1, sy = 1, sz = 1;  // box sizes; sphere radius sx; cylinder radius sx, height sz; torus radii sx, sy
 };
 PolyMesh make_shape(const ShapeParams& p);
 

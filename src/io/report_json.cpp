@@ -374,7 +374,23 @@ json component_json(const ComponentResult& r, const std::string& name, const std
     } else if (r.hex) {
       j["hex"] = {{"status", "failed"}, {"stage", to_string(r.hex->failure->stage)}, {"reason", r.hex->failure->what}};
       j["failure"] = failure_json(*r.hex->failure, r.hint);
+    } else if (r.failure) {
+      j["failure"] = failure_json(*r.failure, r.hint);
     }
+  }
+  if (r.handles) {
+    json cycles = json::array();
+    for (const HandleReport::Cycle& c : r.handles->cycles) {
+      json disc = {{"quads", c.disc.quads}, {"interior_points", c.disc.interior}};
+      if (c.disc.grid_a > 0) {
+        disc["grid"] = {c.disc.grid_a, c.disc.grid_b};
+      } else {
+        disc["algorithm1"] = {{"corner_quads", c.disc.corner_quads}, {"labels", c.disc.groups}, {"paired_chords", c.disc.paired}};
+      }
+      cycles.push_back({{"length", c.length}, {"cost", c.cost}, {"disc", std::move(disc)}});
+    }
+    j["handles"] = {{"genus", r.handles->genus}, {"cutting_cycles", std::move(cycles)}, {"ball_quads", r.handles->ball_quads}};
+    if (timings) j["handles"]["seconds"] = r.handles->seconds;
   }
   if (!r.cancel_attempts.empty()) {
     json attempts = json::array();

@@ -2,8 +2,11 @@
 
 #include <spdlog/spdlog.h>
 
+#include <chrono>
+
 #include "core/chords.h"
 #include "core/errors.h"
+#include "core/handles.h"
 #include "core/progress.h"
 #include "core/topology.h"
 
@@ -28,7 +31,14 @@ CancelMode next_cancel_mode(CancelMode mode, bool cancelled) {
 void check_input(const SurfaceMesh& mesh, const TopologyReport& topo, const ComponentInfo& info, const Options& options) {
   const std::string who = "component '" + info.name + "'";
   if (topo.genus != 0) {
-    throw InputError(info.source, 0, who + " has genus " + std::to_string(topo.genus) + "; only balls (genus 0) are supported");
+    // Handles are cut into a ball in the hex stage; the surface stages before it work on balls.
+    const std::string g = who + " has genus " + std::to_string(topo.genus) + ": ";
+    if (!mesh.is_quad_mesh())
+      throw InputError(info.source, 0, g + "a solid with handles must be given as quads (polygons are quadrangulated only on balls)");
+    if (options.density.type != DensityType::keep)
+      throw InputError(info.source, 0, g + "a solid with handles is meshed at its own density only (density keep, no --size)");
+    if (compute_chords(mesh).self_intersecting() > 0)
+      throw InputError(info.source, 0, g + "a solid with handles needs simple chords (§3.1 cancels crossings only on balls)");
   }
   if (topo.non_simple) throw InputError(info.source, 0, who + ": " + *topo.non_simple);
   const bool quads = mesh.is_quad_mesh();
@@ -84,6 +94,20 @@ void check_limits(const SurfaceMesh& mesh, const ComponentInfo& info, const Opti
   }
 }
 
+// The ball of a solid with handles (hex/handle_cut.h): cutting cycles by the §4.1 edge costs,
+// the cut and the report. Throws what cutting_cycles and cut_open throw.
+hex::HandleCut cut_handles(const SurfaceMesh& surface, const hex::HexOptions& options, HandleReport& report) {
+  const auto t0 = std::chrono::steady_clock::now();
+  report.genus = genus(surface);
+  const std::vector<double> cost = hex::separator_edge_costs(surface, options.split_options);
+  const std::vector<CuttingCycle> cycles = cutting_cycles(surface, cost);
+  hex::HandleCut cut = hex::cut_open(surface, compute_chords(surface), cycles);
+  for (std::size_t k = 0; k < cycles.size(); ++k) report.cycles.push_back({cycles[k].halfedges.size(), cycles[k].cost, cut.discs[k]});
+  report.ball_quads = cut.ball.num_faces();
+  report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return cut;
+}
+
 // One attempt of the cancel ladder: the surface stage with `surface`'s options, then the hex stage.
 ComponentResult run_attempt(const SurfaceMesh& mesh, const ComponentInfo& info, const Options& options,
                             const SurfaceOptions& surface, const surface::DensityField& field) {
@@ -108,9 +132,22 @@ ComponentResult run_attempt(const SurfaceMesh& mesh, const ComponentInfo& info, 
   hex.mesh.component = info.name;
   hex.mesh.group = info.group;
   progress::step(info.name + ": hex");
+  std::optional<hex::HandleCut> cut;
+  if (genus(final_surface) > 0) {
+    try {
+      cut = cut_handles(final_surface, hex.mesh, out.handles.emplace());
+    } catch (const std::exception& e) {
+      out.status = ComponentStatus::failed;
+      out.failure = Failure::of(MeshingError(info.name, Stage::hex_handles, e.what()));
+      spdlog::error("{}", out.failure->what);
+      return out;
+    }
+    hex.mesh.glue = &*cut;
+    spdlog::info("{}: genus {} cut open into a ball of {} quads", info.name, out.handles->genus, cut->ball.num_faces());
+  }
   {
     const progress::Prefix in_component(info.name);
-    out.hex = run_hex_stage(final_surface, hex, out.surface.lemma5);
+    out.hex = cut ? run_hex_stage(cut->ball, hex, std::nullopt) : run_hex_stage(final_surface, hex, out.surface.lemma5);
   }
   if (out.hex->mesh) {
     out.status = ComponentStatus::meshed;

@@ -42,12 +42,27 @@ struct CancelAttempt {
 enum class ComponentStatus : std::uint8_t { surface_ok, meshed, failed };
 const char* to_string(ComponentStatus s);
 
+// A solid with handles (genus g > 0): the cutting cycles and discs it was meshed with
+// (hex/handle_cut.h); the hex stage ran on the ball.
+struct HandleReport {
+  long genus = 0;
+  struct Cycle {
+    std::size_t length = 0;  // edges
+    double cost = 0;         // Σ of the §4.1 edge costs along it
+    hex::HandleDisc disc;
+  };
+  std::vector<Cycle> cycles;
+  std::size_t ball_quads = 0;  // of the cut-open surface with both copies of every disc
+  double seconds = 0;          // finding the cycles and cutting
+};
+
 struct ComponentResult {
   InputFacts input;
   std::optional<ChordCounts> chords_before;  // of the input (quad input) or of its quadrangulation
   SurfaceStageResult surface;                // of the last attempt
   std::optional<ChordCounts> chords;         // of the final surface (when the surface stage succeeded)
   std::optional<HexStageResult> hex;         // when the hex stage ran (its mesh or its failure)
+  std::optional<HandleReport> handles;       // genus > 0: how the solid was cut into a ball
   ComponentStatus status = ComponentStatus::surface_ok;
   std::optional<Failure> failure;              // of the surface or hex stage, when status is failed
   std::string hint;                            // what the user may do about the failure
@@ -60,7 +75,8 @@ void check_component(const SurfaceMesh& mesh, const ComponentInfo& info, const O
 
 // Runs the checks and stages on `mesh` (closed, manifold, oriented outward). Throws InputError
 // naming info.source for what the stages cannot (or, with SurfaceOptions::modify false, may not)
-// repair: genus > 0, a non-simple surface, faces that are not quads, an odd quad count, a
+// repair: genus > 0 where the surface must change (polygons, or a density other than keep:
+// those stages need a ball), a non-simple surface, faces that are not quads, an odd quad count, a
 // surface not 3-connected, self-intersecting chords, an estimated output above options.limits
 // (limits.h); JobError for a density other than keep with modify false. A stage's failure is
 // returned (status failed).

@@ -97,8 +97,12 @@ SurfaceMesh split_quads(const SurfaceMesh& mesh) {
 CancelResult cancel_self_intersections(const SurfaceMesh& mesh, const CancelOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   if (!mesh.is_quad_mesh()) throw MeshingError(options.name, Stage::cancel, "the surface is not all quads");
-  if (!is_connected(mesh) || genus(mesh) != 0)
-    throw MeshingError(options.name, Stage::cancel, "the surface is not a connected genus-0 surface");
+  if (!is_connected(mesh)) throw MeshingError(options.name, Stage::cancel, "the surface is not connected");
+  // A surface with handles passes through when its chords are simple (nothing to cancel); the
+  // templates are proven on balls only.
+  const bool ball = genus(mesh) == 0;
+  if (!ball && (options.always_split || compute_chords(mesh).self_intersecting() > 0))
+    throw MeshingError(options.name, Stage::cancel, "the surface has genus " + std::to_string(genus(mesh)) + " and self-intersecting chords: §3.1 is implemented for balls only");
   if (options.require_3connected) {
     if (auto bad = find_non_simple(mesh)) throw MeshingError(options.name, Stage::cancel, *bad);
     if (auto bad = find_3connectivity_violation(mesh)) throw MeshingError(options.name, Stage::cancel, *bad);
