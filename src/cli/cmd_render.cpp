@@ -28,7 +28,7 @@ void add_render_command(CLI::App& root, std::vector<Command>& out) {
   app->add_option("FILE", args->input, "Surface file (.obj .off .stl .ply .msh .vtk .vtu) or hex mesh (.vtk .vtu .msh .mesh)")
       ->required();
   app->add_option("-o,--output", args->output, "Output picture (.png)")->required();
-  app->add_flag("--chords", args->options.chords, "Draw the chords");
+  app->add_flag("--chords", args->options.chords, "Draw the chords (and, for a solid with handles, its cutting cycles in blue)");
   app->add_option("--view", args->view, "Azimuth and elevation of the view, degrees")->expected(2);
   app->add_option("--size", args->size, "Width and height in pixels")->expected(2);
   app->add_flag("!--no-edges", args->options.render.edges, "Do not draw the mesh edges");
@@ -74,7 +74,13 @@ void add_render_command(CLI::App& root, std::vector<Command>& out) {
          const io::LoadedModel model = io::load_model_file(args->input, args->input, {});
          // All components in one picture.
          PolyMesh all;
-         for (const io::SurfaceComponent& c : model.components) all.append(c.mesh.to_poly());
+         for (const io::SurfaceComponent& c : model.components) {
+           all.append(c.mesh.to_poly());
+           if (!args->options.chords) continue;
+           // A solid with handles: the cycles it is cut along into a ball, in blue.
+           std::vector<io::Polyline> cycles = io::cutting_cycle_polylines(c.mesh);
+           args->options.extra_lines.insert(args->options.extra_lines.end(), cycles.begin(), cycles.end());
+         }
          io::write_surface_picture(args->output, SurfaceMesh::from_poly(all), args->options);
          spdlog::info("wrote {}", args->output);
          return 0;

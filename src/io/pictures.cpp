@@ -1,5 +1,11 @@
 #include "io/pictures.h"
 
+#include <spdlog/spdlog.h>
+
+#include "core/handles.h"
+#include "core/topology.h"
+#include "hex/split.h"
+
 namespace hexcycle::io {
 
 std::vector<Polyline> chord_polylines(const SurfaceMesh& mesh, const ChordSet& chords) {
@@ -43,9 +49,27 @@ std::vector<Polyline> chord_polylines(const SurfaceMesh& mesh, const ChordSet& c
   return out;
 }
 
+std::vector<Polyline> cutting_cycle_polylines(const SurfaceMesh& mesh) {
+  std::vector<Polyline> out;
+  if (!is_connected(mesh) || genus(mesh) <= 0) return out;
+  try {
+    for (const CuttingCycle& c : cutting_cycles(mesh, hex::separator_edge_costs(mesh, hex::SplitOptions{}))) {
+      Polyline l;
+      for (VertexId v : c.vertices) l.points.push_back(mesh.position(v));
+      l.color = {20, 60, 200};
+      l.width = 4;
+      out.push_back(std::move(l));
+    }
+  } catch (const std::exception& e) {
+    spdlog::debug("no cutting cycles drawn: {}", e.what());
+  }
+  return out;
+}
+
 void write_surface_picture(const std::string& path, const SurfaceMesh& mesh, const PictureOptions& options) {
   std::vector<Polyline> lines;
   if (options.chords) lines = chord_polylines(mesh, compute_chords(mesh));
+  lines.insert(lines.end(), options.extra_lines.begin(), options.extra_lines.end());
   write_png(path, render(mesh.to_poly(), {}, lines, options.render));
 }
 

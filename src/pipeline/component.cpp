@@ -9,6 +9,7 @@
 #include "core/handles.h"
 #include "core/progress.h"
 #include "core/topology.h"
+#include "surface/handle_parity.h"
 
 namespace hexcycle::pipeline {
 
@@ -31,14 +32,13 @@ CancelMode next_cancel_mode(CancelMode mode, bool cancelled) {
 void check_input(const SurfaceMesh& mesh, const TopologyReport& topo, const ComponentInfo& info, const Options& options) {
   const std::string who = "component '" + info.name + "'";
   if (topo.genus != 0) {
-    // Handles are cut into a ball in the hex stage; the surface stages before it work on balls.
-    const std::string g = who + " has genus " + std::to_string(topo.genus) + ": ";
-    if (!mesh.is_quad_mesh())
-      throw InputError(info.source, 0, g + "a solid with handles must be given as quads (polygons are quadrangulated only on balls)");
-    if (options.density.type != DensityType::keep)
-      throw InputError(info.source, 0, g + "a solid with handles is meshed at its own density only (density keep, no --size)");
-    if (compute_chords(mesh).self_intersecting() > 0)
-      throw InputError(info.source, 0, g + "a solid with handles needs simple chords (§3.1 cancels crossings only on balls)");
+    // Handles are cut into a ball in the hex stage; §3.1 and the sparsification before it work
+    // on balls only.
+    if (mesh.is_quad_mesh() && options.density.type == DensityType::keep && compute_chords(mesh).self_intersecting() > 0)
+      throw InputError(info.source, 0,
+                       who + " has genus " + std::to_string(topo.genus) +
+                           ": at its own density a solid with handles needs simple chords (§3.1 cancels crossings only "
+                           "on balls); a density (--size, --input-density) sparsifies and refines it instead");
   }
   if (topo.non_simple) throw InputError(info.source, 0, who + ": " + *topo.non_simple);
   const bool quads = mesh.is_quad_mesh();
@@ -99,20 +99,36 @@ void check_limits(const SurfaceMesh& mesh, const ComponentInfo& info, const Opti
 hex::HandleCut cut_handles(const SurfaceMesh& surface, const hex::HexOptions& options, HandleReport& report) {
   const auto t0 = std::chrono::steady_clock::now();
   report.genus = genus(surface);
+  report.cycles.clear();
   const std::vector<double> cost = hex::separator_edge_costs(surface, options.split_options);
   const std::vector<CuttingCycle> cycles = cutting_cycles(surface, cost);
   hex::HandleCut cut = hex::cut_open(surface, compute_chords(surface), cycles);
   for (std::size_t k = 0; k < cycles.size(); ++k) report.cycles.push_back({cycles[k].halfedges.size(), cycles[k].cost, cut.discs[k]});
   report.ball_quads = cut.ball.num_faces();
-  report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  report.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return cut;
+}
+
+// Makes the cutting cycles and the quad count of a surface with handles even by doubling chords
+// (surface/handle_parity.h), or leaves it. Throws what cutting_cycles throws.
+void even_handles(SurfaceMesh& surface, const hex::HexOptions& options, HandleReport& report) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::vector<CuttingCycle> cycles = cutting_cycles(surface, hex::separator_edge_costs(surface, options.split_options));
+  const std::vector<std::uint32_t> doubled = surface::parity_chords(surface, cycles);
+  if (!doubled.empty()) {
+    report.parity_doubled_chords = doubled.size();
+    report.parity_quads_before = surface.num_faces();
+    surface = surface::double_chords(surface, doubled);
+  }
+  report.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 // One attempt of the cancel ladder: the surface stage with `surface`'s options, then the hex stage.
 ComponentResult run_attempt(const SurfaceMesh& mesh, const ComponentInfo& info, const Options& options,
                             const SurfaceOptions& surface, const surface::DensityField& field) {
   ComponentResult out;
-  const SchemeNeeds needs{options.hex.enabled, options.hex.mesh.scheme.search};
+  // A surface with handles is meshed through its cut-open ball, which has no Lemma 5 order.
+  const SchemeNeeds needs{options.hex.enabled && genus(mesh) == 0, options.hex.mesh.scheme.search};
   progress::step(info.name + ": surface");
   out.surface = run_surface_stage(mesh, field, surface, needs, info.name);
   const SurfaceReport& report = out.surface.report;
@@ -121,6 +137,20 @@ ComponentResult run_attempt(const SurfaceMesh& mesh, const ComponentInfo& info, 
     out.failure = out.surface.failure;
     spdlog::error("{}", out.failure->what);
     return out;
+  }
+  if (options.hex.enabled && surface.modify && genus(out.surface.mesh) > 0) {
+    try {
+      even_handles(out.surface.mesh, options.hex.mesh, out.handles.emplace());
+    } catch (const std::exception& e) {
+      out.status = ComponentStatus::failed;
+      out.failure = Failure::of(MeshingError(info.name, Stage::hex_handles, e.what()));
+      spdlog::error("{}", out.failure->what);
+      return out;
+    }
+    if (out.handles->parity_doubled_chords > 0) {
+      spdlog::info("{}: {} chords doubled so that every cycle bounding a disc inside is even ({} -> {} quads)", info.name,
+                   out.handles->parity_doubled_chords, out.handles->parity_quads_before, out.surface.mesh.num_faces());
+    }
   }
   const SurfaceMesh& final_surface = out.surface.mesh;
   out.chords = chord_counts(final_surface);
@@ -135,7 +165,7 @@ ComponentResult run_attempt(const SurfaceMesh& mesh, const ComponentInfo& info, 
   std::optional<hex::HandleCut> cut;
   if (genus(final_surface) > 0) {
     try {
-      cut = cut_handles(final_surface, hex.mesh, out.handles.emplace());
+      cut = cut_handles(final_surface, hex.mesh, out.handles ? *out.handles : out.handles.emplace());
     } catch (const std::exception& e) {
       out.status = ComponentStatus::failed;
       out.failure = Failure::of(MeshingError(info.name, Stage::hex_handles, e.what()));

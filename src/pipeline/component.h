@@ -53,7 +53,9 @@ struct HandleReport {
   };
   std::vector<Cycle> cycles;
   std::size_t ball_quads = 0;  // of the cut-open surface with both copies of every disc
-  double seconds = 0;          // finding the cycles and cutting
+  std::size_t parity_doubled_chords = 0;  // chords doubled to make the cycles and the quad count even
+  std::size_t parity_quads_before = 0;    // the surface's quads before that
+  double seconds = 0;                     // finding the cycles, the parity fix and cutting
 };
 
 struct ComponentResult {

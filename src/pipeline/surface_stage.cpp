@@ -6,6 +6,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "core/topology.h"
 #include "core/chords.h"
 #include "core/errors.h"
 #include "core/progress.h"
@@ -231,6 +232,8 @@ bool run_steps(Pass& p, const PassInput& in, bool approximate, std::string& refu
     } else if (!in.quads) {
       for (FaceId f : mesh.faces()) other_quads += mesh.valence(f);  // quadrangulate: one quad per corner
       sparsify = sparse_quads < other_quads;
+    } else if (genus(mesh) > 0) {
+      sparsify = true;  // §3.1, the alternative, works on balls only
     } else {
       surface::CancelOptions co;
       co.name = name;

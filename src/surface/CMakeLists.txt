@@ -9,6 +9,7 @@ add_library(hexcycle_surface
   sparsify.cpp remesh.cpp pair.cpp merge.cpp
   tri_surface.cpp
   assembly_refine.cpp
+  handle_parity.cpp
   project.cpp quad_soup.cpp coarsen.cpp
 )
 target_link_libraries(hexcycle_surface PUBLIC hexcycle_core hexcycle_matching PRIVATE spdlog::spdlog)

@@ -14,10 +14,6 @@ namespace {
 
 void check_coarse(const SurfaceMesh& m, const std::string& name, const char* what) {
   if (!is_connected(m)) throw MeshingError(name, Stage::quadrangulate, std::string(what) + " is not connected");
-  if (genus(m) != 0) {
-    throw MeshingError(name, Stage::quadrangulate,
-                       std::string(what) + " has genus " + std::to_string(genus(m)) + "; only balls (genus 0) can be meshed");
-  }
   if (auto bad = find_non_simple(m)) throw MeshingError(name, Stage::quadrangulate, std::string(what) + ": " + *bad);
   if (auto bad = find_3connectivity_violation(m)) throw MeshingError(name, Stage::quadrangulate, std::string(what) + ": " + *bad);
 }
@@ -78,10 +74,6 @@ QuadrangulateResult quadrangulate(const SurfaceMesh& input, const QuadrangulateO
     else ++r.stats.input_polygons;
   }
   if (!is_connected(input)) throw MeshingError(options.name, Stage::quadrangulate, "the surface is not connected");
-  if (genus(input) != 0) {
-    throw MeshingError(options.name, Stage::quadrangulate,
-                       "the surface has genus " + std::to_string(genus(input)) + "; only balls (genus 0) can be meshed");
-  }
   const bool all_quads = r.stats.input_quads == r.stats.input_faces;
   if (all_quads && !options.split_quads) {
     r.mesh = input;

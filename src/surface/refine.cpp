@@ -67,7 +67,7 @@ std::string layout_failure(const SurfaceMesh& coarse, const detail::Layout& lay,
 std::string check_refinement(const SurfaceMesh& coarse, const SurfaceMesh& refined,
                              const std::vector<std::int64_t>& subdivisions) {
   if (!refined.is_quad_mesh()) return "the refinement is all quads";
-  if (!is_connected(refined) || genus(refined) != 0) return "the refinement is a connected genus-0 surface";
+  if (!is_connected(refined) || genus(refined) != genus(coarse)) return "the refinement is connected, of the coarse surface's genus";
   if (find_non_simple(refined)) return "the refinement is simple (Lemma 3)";
   if (find_3connectivity_violation(refined)) return "the refinement is 3-connected (Lemma 3)";
   if (compute_chords(refined).self_intersecting() != 0) return "every chord of the refinement is simple (Lemma 4)";

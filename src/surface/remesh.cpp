@@ -474,7 +474,8 @@ RemeshStats remesh_sparse(SparsifyResult& sparse, const std::function<double(con
   rm.run(&st);
 
   detail::CheckedMesh out =
-      detail::checked_mesh(rm.surface(), "remesh", [&rm](std::uint32_t u, std::uint32_t w) { return rm.feature(u, w); });
+      detail::checked_mesh(rm.surface(), "remesh", [&rm](std::uint32_t u, std::uint32_t w) { return rm.feature(u, w); },
+                           sparse.mesh.euler_characteristic());
   const SurfaceMesh& mesh = out.mesh;
   const std::vector<char>& feature = out.feature_edge;
   // Every vertex on the input, and both ends of a feature edge on its feature lines (to rounding

@@ -670,10 +670,6 @@ class Sparsifier {
 SparsifyResult sparsify(const SurfaceMesh& input, const SparsifyOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   if (!is_connected(input)) throw MeshingError(options.name, Stage::sparsify, "the surface is not connected");
-  if (genus(input) != 0) {
-    throw MeshingError(options.name, Stage::sparsify,
-                       "the surface has genus " + std::to_string(genus(input)) + "; only balls (genus 0) can be meshed");
-  }
   SparsifyResult r;
   r.stats.input_vertices = input.num_vertices();
   r.stats.input_faces = input.num_faces();
@@ -697,7 +693,8 @@ SparsifyResult sparsify(const SurfaceMesh& input, const SparsifyOptions& options
   detail::CheckedMesh out =
       detail::checked_mesh(s, "sparsify",
                            sp.approximating() ? [&sp](std::uint32_t u, std::uint32_t w) { return sp.tracked_feature(u, w); }
-                                              : std::function<bool(std::uint32_t, std::uint32_t)>());
+                                              : std::function<bool(std::uint32_t, std::uint32_t)>(),
+                           input.euler_characteristic());
   r.mesh = std::move(out.mesh);
   if (sp.approximating()) {
     // Output edges on feature lines (tracked from the input's feature edges, before any removal).

@@ -62,7 +62,7 @@ double area(const TriSurface& s) {
 }
 
 CheckedMesh checked_mesh(const TriSurface& s, const std::string& who,
-                         const std::function<bool(std::uint32_t, std::uint32_t)>& feature) {
+                         const std::function<bool(std::uint32_t, std::uint32_t)>& feature, long euler) {
   CheckedMesh r;
   r.poly = to_poly(s);
   try {
@@ -71,7 +71,7 @@ CheckedMesh checked_mesh(const TriSurface& s, const std::string& who,
     throw std::logic_error(who + ": the output is not a closed manifold surface: " + e.what());
   }
   r.mesh.validate();
-  if (r.mesh.euler_characteristic() != 2) throw std::logic_error(who + ": the output is not of genus 0");
+  if (r.mesh.euler_characteristic() != euler) throw std::logic_error(who + ": the output does not keep the input's genus");
   if (auto bad = find_non_simple(r.mesh)) throw std::logic_error(who + ": the output is not simple: " + *bad);
   r.min_angle = std::numbers::pi;
   for (std::size_t t = 0; t < s.tris.size(); ++t) {

@@ -108,8 +108,9 @@ struct CheckedMesh {
   std::vector<std::uint32_t> face_patch;
   std::vector<char> feature_edge;
 };
+// `euler`: the Euler characteristic the output must keep (its input's; 2 for a ball).
 CheckedMesh checked_mesh(const TriSurface& s, const std::string& who,
-                         const std::function<bool(std::uint32_t, std::uint32_t)>& feature = {});
+                         const std::function<bool(std::uint32_t, std::uint32_t)>& feature = {}, long euler = 2);
 
 // Every face of m as triangles (a quad along a diagonal whose two triangles face the quad's
 // way, the shorter one when both do; an n-gon as a fan around its centroid, a new point). O(n).
