@@ -11,7 +11,9 @@
 #include "hex/complex.h"
 #include "hex/handle_cut.h"
 #include "hex/mesh_component.h"
+#include "io/obj.h"
 #include "pipeline/component.h"
+#include "surface/handle_parity.h"
 #include "test_meshes.h"
 
 using namespace hexcycle;
@@ -165,17 +167,40 @@ TEST_CASE("the pipeline meshes a solid with handles at its density and says why 
   }
   const hex::HexMesh& m = r.hex->mesh->mesh;
   CHECK(hex::validate_hex_complex(m, r.surface.mesh, -1).euler == -1);
-  // An odd meridian fails the component in stage "hex handles", naming the reason.
-  const pipeline::ComponentResult odd = pipeline::run_component(build(torus_surface(8, 5)), info, o);
+  // An odd meridian: chords are doubled when the surface may change; else the component fails in
+  // stage "hex handles", naming the reason.
+  const SurfaceMesh odd_torus = build(torus_surface(8, 5));
+  const pipeline::ComponentResult fixed = pipeline::run_component(odd_torus, info, o);
+  REQUIRE(fixed.status == pipeline::ComponentStatus::meshed);
+  REQUIRE(fixed.handles);
+  CHECK(fixed.handles->parity_doubled_chords > 0);
+  CHECK(fixed.handles->parity_quads_before == odd_torus.num_faces());
+  CHECK(fixed.surface.mesh.num_faces() > odd_torus.num_faces());
+  CHECK(hex::validate_hex_complex(fixed.hex->mesh->mesh, fixed.surface.mesh, 0).euler == 0);
+  pipeline::Options kept = o;
+  kept.surface.modify = false;
+  const pipeline::ComponentResult odd = pipeline::run_component(odd_torus, info, kept);
   CHECK(odd.status == pipeline::ComponentStatus::failed);
   REQUIRE(odd.failure);
   CHECK(odd.failure->stage == Stage::hex_handles);
   CHECK(odd.failure->what.find("odd length") != std::string::npos);
-  // Refused before any stage: a density other than keep, and polygons.
+  // Refined to a size, and from triangles.
   pipeline::Options sized = o;
   sized.density.type = pipeline::DensityType::uniform;
   sized.density.size = 0.3;
-  CHECK_THROWS_WITH_AS(pipeline::check_component(plate, info, sized), doctest::Contains("density keep"), InputError);
+  const pipeline::ComponentResult refined = pipeline::run_component(plate, info, sized);
+  REQUIRE(refined.status == pipeline::ComponentStatus::meshed);
+  CHECK(refined.surface.mesh.num_faces() > plate.num_faces());
+  CHECK(hex::validate_hex_complex(refined.hex->mesh->mesh, refined.surface.mesh, -1).euler == -1);
+  // Refused before any stage: self-intersecting chords at the input's density.
+  const SurfaceMesh gmsh_washer = build(io::read_obj(std::string(HEXCYCLE_SOURCE_DIR) + "/tests/data/handles/washer_quad.obj"));
+  REQUIRE(genus(gmsh_washer) == 1);
+  CHECK_THROWS_WITH_AS(pipeline::check_component(gmsh_washer, info, o), doctest::Contains("needs simple chords"), InputError);
+}
+
+TEST_CASE("solids with handles from triangles: a valid mesh or a named failure") {
+  pipeline::Options o;
+  const pipeline::ComponentInfo info{"plate", "plate.obj", {}, 1};
   PolyMesh tri = holed_plate(1, 1);
   {
     PolyMesh t;
@@ -187,5 +212,51 @@ TEST_CASE("the pipeline meshes a solid with handles at its density and says why 
     }
     tri = t;
   }
-  CHECK_THROWS_WITH_AS(pipeline::check_component(build(tri), info, o), doctest::Contains("must be given as quads"), InputError);
+  // Triangles are quadrangulated (genus kept) and go to the hex stage; today their ball's mesh
+  // keeps inverted hexes at the disc (issue 27), so only "a valid mesh or a named failure" holds.
+  const pipeline::ComponentResult from_triangles = pipeline::run_component(build(tri), info, o);
+  CHECK(from_triangles.surface.mesh.is_quad_mesh());
+  CHECK(genus(from_triangles.surface.mesh) == 1);
+  if (from_triangles.status == pipeline::ComponentStatus::meshed) {
+    CHECK(hex::validate_hex_complex(from_triangles.hex->mesh->mesh, from_triangles.surface.mesh, 0).euler == 0);
+    CHECK(from_triangles.hex->mesh->quality.inverted == 0);
+  } else {
+    REQUIRE(from_triangles.failure);
+    CHECK(from_triangles.failure->stage == Stage::hex_smoothing);
+  }
+}
+
+TEST_CASE("parity_chords: the chords doubled make every cutting cycle and the quad count even (brute force on small tori)") {
+  for (int n = 3; n <= 8; ++n)
+    for (int m = 3; m <= 7; ++m) {
+      CAPTURE(n);
+      CAPTURE(m);
+      const SurfaceMesh s = build(torus_surface(n, m));
+      const std::vector<CuttingCycle> cycles = cutting_cycles(s);
+      const std::vector<std::uint32_t> doubled = surface::parity_chords(s, cycles);
+      const bool even = s.num_faces() % 2 == 0 && cycles[0].halfedges.size() % 2 == 0;
+      CHECK(doubled.empty() == even);
+      const SurfaceMesh t = surface::double_chords(s, doubled);
+      CHECK(genus(t) == 1);
+      CHECK(t.num_faces() % 2 == 0);
+      const ChordSet tc = compute_chords(t);
+      CHECK(tc.self_intersecting() == 0);
+      const std::vector<CuttingCycle> after = cutting_cycles(t);
+      REQUIRE(after.size() == 1);
+      CHECK(after[0].halfedges.size() % 2 == 0);
+      // Brute force: the smallest number of chords that fixes the parities is what was doubled.
+      const ChordSet sc = compute_chords(s);
+      std::size_t best = sc.chords.size() + 1;
+      for (std::uint32_t mask = 0; mask < (1u << sc.chords.size()); ++mask) {
+        std::size_t len_cross = 0, quads = s.num_faces();
+        for (std::uint32_t x = 0; x < sc.chords.size(); ++x) {
+          if (!(mask >> x & 1)) continue;
+          quads += sc.chords[x].length();
+          for (HalfedgeId h : cycles[0].halfedges) len_cross += sc.edge_chord[SurfaceMesh::edge(h).idx()] == x;
+        }
+        if (quads % 2 == 0 && (cycles[0].halfedges.size() + len_cross) % 2 == 0)
+          best = std::min<std::size_t>(best, static_cast<std::size_t>(__builtin_popcount(mask)));
+      }
+      CHECK(doubled.size() == best);
+    }
 }

@@ -84,10 +84,11 @@ def main():
     ap.add_argument("--quads", action="store_true")
     args = ap.parse_args()
     os.makedirs(args.out, exist_ok=True)
-    gmsh.initialize()
-    gmsh.option.setNumber("General.Terminal", 0)
     for name in args.part or PARTS:
         for quads in ([False, True] if args.quads else [False]):
+            # A fresh Gmsh per surface: recombining after an earlier model crashes Gmsh 4.11.
+            gmsh.initialize()
+            gmsh.option.setNumber("General.Terminal", 0)
             gmsh.model.add(name)
             build(name)
             gmsh.option.setNumber("Mesh.MeshSizeMin", args.size)
@@ -98,8 +99,7 @@ def main():
             path = os.path.join(args.out, f"{name}_{'quad' if quads else 'tri'}.obj")
             write_obj(path, name, args.size, quads)
             print("wrote", path, file=sys.stderr)
-            gmsh.clear()
-    gmsh.finalize()
+            gmsh.finalize()
 
 
 if __name__ == "__main__":
