@@ -135,7 +135,8 @@ struct ChordUnion {
   }
 };
 
-// The grid disc of cycle k whose corners turn most (ties: squarer, then smaller r) among those
+// The grid disc of cycle k whose corners turn most (less a penalty for long grids; ties:
+// squarer, then smaller r) among those
 // that keep every ball chord simple with the discs already chosen (`uf` their unions, `apart`
 // the chord pairs whose disc paths cross), or nullopt. Conservative: chords are united whole.
 std::optional<GridDisc> choose_grid_disc(const SurfaceMesh& s, const ChordSet& chords, const CuttingCycle& c, ChordUnion& uf,
@@ -153,11 +154,24 @@ std::optional<GridDisc> choose_grid_disc(const SurfaceMesh& s, const ChordSet& c
     std::size_t skew;
     GridDisc d;
   };
+  // A corner where the cycle turns inside one face (both its edges there on one side) would give
+  // the disc's corner quad three vertices of that face: the ball would not be 3-connected.
+  std::vector<char> inside_turn(len, 0);
+  for (std::size_t i = 0; i < len; ++i) {
+    const HalfedgeId in = c.halfedges[(i + len - 1) % len], out = c.halfedges[i];
+    inside_turn[i] = s.next(in) == out || s.next(SurfaceMesh::twin(out)) == SurfaceMesh::twin(in);
+  }
   std::vector<Candidate> cand;
   for (std::size_t a = 1; 2 * a < len; ++a) {
     const std::size_t b = len / 2 - a;
     for (std::size_t r = 0; r < len; ++r) {
-      const double score = turn[r] + turn[(r + a) % len] + turn[(r + a + b) % len] + turn[(r + 2 * a + b) % len];
+      if (inside_turn[r] || inside_turn[(r + a) % len] || inside_turn[(r + a + b) % len] || inside_turn[(r + 2 * a + b) % len])
+        continue;
+      // The corners' turning angles, less half a radian for a grid as long as it can be: on a
+      // round section (all turns alike) the squarest grid wins, on a bar its corners do.
+      const double skew = static_cast<double>(a > b ? a - b : b - a) / static_cast<double>(a + b);
+      const double score =
+          turn[r] + turn[(r + a) % len] + turn[(r + a + b) % len] + turn[(r + 2 * a + b) % len] - 0.5 * skew;
       cand.push_back({score, a > b ? a - b : b - a, {a, b, r}});
     }
   }
