@@ -1,6 +1,12 @@
 #include <doctest/doctest.h>
 
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <map>
 #include <set>
 
@@ -259,4 +265,40 @@ TEST_CASE("parity_chords: the chords doubled make every cutting cycle and the qu
       }
       CHECK(doubled.size() == best);
     }
+}
+
+TEST_CASE("winding_number: 1 inside a closed outward surface, 0 outside; a cavity is refused naming both surfaces") {
+  const SurfaceMesh box = build(box_surface(2, 3, 2, 1, 1, 1));
+  CHECK(winding_number(box, {0.5, 0.5, 0.5}) == 1);
+  CHECK(winding_number(box, {0.1, 0.9, 0.2}) == 1);
+  CHECK(winding_number(box, {1.5, 0.5, 0.5}) == 0);
+  CHECK(winding_number(box, {-3, 7, 0.5}) == 0);
+  const SurfaceMesh torus = build(torus_surface(24, 12));
+  CHECK(winding_number(torus, {2, 0, 0}) == 1);  // in the tube
+  CHECK(winding_number(torus, {0, 0, 0}) == 0);  // in the hole
+  // A hollow box: the outer surface and the inner one in one file.
+  const std::string dir = (std::filesystem::temp_directory_path() / ("hexcycle-cavity-" + std::to_string(getpid()))).string();
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  {
+    std::ofstream o(dir + "/hollow.obj");
+    const double b[2][2] = {{0, 3}, {1, 2}};
+    for (int k = 0; k < 2; ++k)
+      for (int z = 0; z < 2; ++z)
+        for (int y = 0; y < 2; ++y)
+          for (int x = 0; x < 2; ++x) o << "v " << b[k][x] << " " << b[k][y] << " " << b[k][z] << "\n";
+    const int q[6][4] = {{1, 3, 4, 2}, {5, 6, 8, 7}, {1, 2, 6, 5}, {2, 4, 8, 6}, {4, 3, 7, 8}, {3, 1, 5, 7}};
+    for (int k = 0; k < 2; ++k)
+      for (const auto& f : q)
+        o << "f " << f[0] + 8 * k << " " << f[1] + 8 * k << " " << f[2] + 8 * k << " " << f[3] + 8 * k << "\n";
+  }
+  const std::string cmd =
+      std::string(HEXCYCLE_BINARY) + " mesh " + dir + "/hollow.obj -o " + dir + "/out.vtu 2> " + dir + "/err.txt";
+  const int rc = std::system(cmd.c_str());
+  CHECK(WEXITSTATUS(rc) == 2);
+  std::ifstream e(dir + "/err.txt");
+  const std::string err((std::istreambuf_iterator<char>(e)), std::istreambuf_iterator<char>());
+  CHECK(err.find("lies inside component") != std::string::npos);
+  CHECK_FALSE(std::filesystem::exists(dir + "/out.vtu"));
+  std::filesystem::remove_all(dir);
 }

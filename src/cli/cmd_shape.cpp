@@ -16,7 +16,8 @@ void add_shape_command(CLI::App& root, std::vector<Command>& out) {
     double max_quads = pipeline::Limits{}.max_quads;
   };
   auto args = std::make_shared<Args>();
-  CLI::App* app = root.add_subcommand("shape", "Write a built-in quad surface: box, sphere (cubed sphere), cylinder (O-grid), torus, plate (with holes)");
+  CLI::App* app = root.add_subcommand(
+      "shape", "Write a built-in quad surface: box, sphere (cubed sphere), cylinder (O-grid), torus, plate (with holes)");
   app->add_option("NAME", args->params.name, "box | sphere | cylinder | torus | plate")->required();
   app->add_option("-n,--cells", args->n,
                   "Resolution: box NX NY NZ; sphere N; cylinder N RINGS LAYERS; torus N M; plate HOLES SPLITS")
@@ -43,10 +44,10 @@ void add_shape_command(CLI::App& root, std::vector<Command>& out) {
                    const bool box = p.name == "box", sphere = p.name == "sphere";
                    const bool torus = p.name == "torus", plate = p.name == "plate";
                    takes("-n", n.size(),
-                         box                ? std::initializer_list<std::size_t>{1, 3}
-                         : sphere           ? std::initializer_list<std::size_t>{1}
-                         : torus || plate   ? std::initializer_list<std::size_t>{1, 2}
-                                            : std::initializer_list<std::size_t>{1, 2, 3});
+                         box              ? std::initializer_list<std::size_t>{1, 3}
+                         : sphere         ? std::initializer_list<std::size_t>{1}
+                         : torus || plate ? std::initializer_list<std::size_t>{1, 2}
+                                          : std::initializer_list<std::size_t>{1, 2, 3});
                    takes("-s", s.size(),
                          box      ? std::initializer_list<std::size_t>{1, 3}
                          : sphere ? std::initializer_list<std::size_t>{1}

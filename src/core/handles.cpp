@@ -429,4 +429,20 @@ std::vector<CuttingCycle> cutting_cycles(const SurfaceMesh& m, std::span<const d
   return result;
 }
 
+long winding_number(const SurfaceMesh& m, const Vec3& p) {
+  double total = 0;
+  for (FaceId f : m.faces()) {
+    const std::vector<VertexId> v = m.face_vertices(f);
+    for (std::size_t k = 1; k + 1 < v.size(); ++k) {
+      // Van Oosterom–Strackee: the solid angle of triangle (a, b, c) seen from p.
+      const Vec3 a = m.position(v[0]) - p, b = m.position(v[k]) - p, c = m.position(v[k + 1]) - p;
+      const double la = norm(a), lb = norm(b), lc = norm(c);
+      const double num = dot(a, cross(b, c));
+      const double den = la * lb * lc + dot(a, b) * lc + dot(a, c) * lb + dot(b, c) * la;
+      total += 2 * std::atan2(num, den);
+    }
+  }
+  return std::lround(total / (4 * std::numbers::pi));
+}
+
 }  // namespace hexcycle

@@ -94,6 +94,11 @@ struct SolidHomology {
 // or features thinner than the push). O(n · g + g² ℓ²) for basis cycles of ℓ edges.
 SolidHomology solid_homology(const SurfaceMesh& m, double push = 0.1);
 
+// The winding number of the closed oriented surface m around p (each face a fan of triangles
+// about its first vertex; the signed solid angles summed, over 4π, rounded): 1 inside a solid
+// bounded outward by m, 0 outside. Precondition: p is not on m. O(faces).
+long winding_number(const SurfaceMesh& m, const Vec3& p);
+
 struct CuttingOptions {
   std::size_t max_roots = 64;  // shortest-path trees per round (and again for the re-rooting); ≥ 1
   double push = 0.1;           // push distance of the linking test, fraction of the local edge length

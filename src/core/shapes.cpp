@@ -203,11 +203,14 @@ PolyMesh holed_plate(int holes, int s) {
       for (int i = 0; i < nx; ++i) {
         if (!in(i, j, k)) continue;
         if (!in(i - 1, j, k)) p.add_face({vid(i, j, k), vid(i, j, k + 1), vid(i, j + 1, k + 1), vid(i, j + 1, k)});
-        if (!in(i + 1, j, k)) p.add_face({vid(i + 1, j, k), vid(i + 1, j + 1, k), vid(i + 1, j + 1, k + 1), vid(i + 1, j, k + 1)});
+        if (!in(i + 1, j, k))
+          p.add_face({vid(i + 1, j, k), vid(i + 1, j + 1, k), vid(i + 1, j + 1, k + 1), vid(i + 1, j, k + 1)});
         if (!in(i, j - 1, k)) p.add_face({vid(i, j, k), vid(i + 1, j, k), vid(i + 1, j, k + 1), vid(i, j, k + 1)});
-        if (!in(i, j + 1, k)) p.add_face({vid(i, j + 1, k), vid(i, j + 1, k + 1), vid(i + 1, j + 1, k + 1), vid(i + 1, j + 1, k)});
+        if (!in(i, j + 1, k))
+          p.add_face({vid(i, j + 1, k), vid(i, j + 1, k + 1), vid(i + 1, j + 1, k + 1), vid(i + 1, j + 1, k)});
         if (!in(i, j, k - 1)) p.add_face({vid(i, j, k), vid(i, j + 1, k), vid(i + 1, j + 1, k), vid(i + 1, j, k)});
-        if (!in(i, j, k + 1)) p.add_face({vid(i, j, k + 1), vid(i + 1, j, k + 1), vid(i + 1, j + 1, k + 1), vid(i, j + 1, k + 1)});
+        if (!in(i, j, k + 1))
+          p.add_face({vid(i, j, k + 1), vid(i + 1, j, k + 1), vid(i + 1, j + 1, k + 1), vid(i, j + 1, k + 1)});
       }
   return p;
 }

@@ -22,8 +22,9 @@ constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
 // Whether chords a and b pass a common quad (ChordSet::crossings is sorted by (a, b)).
 bool cross(const ChordSet& chords, std::uint32_t a, std::uint32_t b) {
   if (a > b) std::swap(a, b);
-  const auto it = std::lower_bound(chords.crossings.begin(), chords.crossings.end(), ChordCrossing{a, b, 0},
-                                   [](const ChordCrossing& x, const ChordCrossing& y) { return x.a != y.a ? x.a < y.a : x.b < y.b; });
+  const auto it =
+      std::lower_bound(chords.crossings.begin(), chords.crossings.end(), ChordCrossing{a, b, 0},
+                       [](const ChordCrossing& x, const ChordCrossing& y) { return x.a != y.a ? x.a < y.a : x.b < y.b; });
   return it != chords.crossings.end() && it->a == a && it->b == b;
 }
 
@@ -74,7 +75,6 @@ std::vector<std::uint32_t> group_chords(const ChordSet& chords, const std::vecto
   return label;
 }
 
-
 // A structured a × b grid disc on cycle k starting at boundary vertex r (HandleCut's file
 // comment): grid point (u, v), 0 ≤ u ≤ a, 0 ≤ v ≤ b; the boundary walks (0,0) → (a,0) → (a,b) →
 // (0,b) → (0,0), boundary vertex r + t for step t. Column u pairs boundary edge r + u with
@@ -113,8 +113,9 @@ DiscMesh grid_disc_mesh(const GridDisc& d, const std::vector<Vec3>& boundary) {
     for (std::size_t u = 1; u < a; ++u) {
       at(u, v) = static_cast<std::uint32_t>(len + out.interior++);
       const double s = static_cast<double>(u) / static_cast<double>(a), w = static_cast<double>(v) / static_cast<double>(b);
-      const Vec3 p = (1 - w) * pos_of(u, 0) + w * pos_of(u, b) + (1 - s) * pos_of(0, v) + s * pos_of(a, v) -
-                     ((1 - s) * (1 - w) * pos_of(0, 0) + s * (1 - w) * pos_of(a, 0) + s * w * pos_of(a, b) + (1 - s) * w * pos_of(0, b));
+      const Vec3 p =
+          (1 - w) * pos_of(u, 0) + w * pos_of(u, b) + (1 - s) * pos_of(0, v) + s * pos_of(a, v) -
+          ((1 - s) * (1 - w) * pos_of(0, 0) + s * (1 - w) * pos_of(a, 0) + s * w * pos_of(a, b) + (1 - s) * w * pos_of(0, b));
       out.interior_positions.push_back(p);
     }
   for (std::size_t v = 0; v < b; ++v)
@@ -144,7 +145,8 @@ std::optional<GridDisc> choose_grid_disc(const SurfaceMesh& s, const ChordSet& c
   const std::size_t len = c.halfedges.size();
   std::vector<double> turn(len);
   for (std::size_t i = 0; i < len; ++i) {
-    const Vec3 p = s.position(c.vertices[(i + len - 1) % len]), q = s.position(c.vertices[i]), r = s.position(c.vertices[(i + 1) % len]);
+    const Vec3 p = s.position(c.vertices[(i + len - 1) % len]), q = s.position(c.vertices[i]),
+               r = s.position(c.vertices[(i + 1) % len]);
     const Vec3 u = q - p, w = r - q;
     const double nu = norm(u), nw = norm(w);
     turn[i] = nu > 0 && nw > 0 ? std::acos(std::clamp(dot(u, w) / (nu * nw), -1.0, 1.0)) : 0;
@@ -170,8 +172,7 @@ std::optional<GridDisc> choose_grid_disc(const SurfaceMesh& s, const ChordSet& c
       // The corners' turning angles, less half a radian for a grid as long as it can be: on a
       // round section (all turns alike) the squarest grid wins, on a bar its corners do.
       const double skew = static_cast<double>(a > b ? a - b : b - a) / static_cast<double>(a + b);
-      const double score =
-          turn[r] + turn[(r + a) % len] + turn[(r + a + b) % len] + turn[(r + 2 * a + b) % len] - 0.5 * skew;
+      const double score = turn[r] + turn[(r + a) % len] + turn[(r + a + b) % len] + turn[(r + 2 * a + b) % len] - 0.5 * skew;
       cand.push_back({score, a > b ? a - b : b - a, {a, b, r}});
     }
   }
@@ -197,7 +198,8 @@ std::optional<GridDisc> choose_grid_disc(const SurfaceMesh& s, const ChordSet& c
     for (const auto& [x, y] : apart) ok = ok && t.find(x) != t.find(y);
     for (std::size_t i = 0; ok && i < col.size(); ++i)
       for (std::size_t j = 0; ok && j < row.size(); ++j) ok = t.find(col[i]) != t.find(row[j]);
-    for (std::size_t i = 0; ok && i < chords.crossings.size(); ++i) ok = t.find(chords.crossings[i].a) != t.find(chords.crossings[i].b);
+    for (std::size_t i = 0; ok && i < chords.crossings.size(); ++i)
+      ok = t.find(chords.crossings[i].a) != t.find(chords.crossings[i].b);
     if (!ok) continue;
     uf = std::move(t);
     for (std::uint32_t x : col)
@@ -220,14 +222,17 @@ HandleCut cut_open(const SurfaceMesh& s, const ChordSet& chords, const std::vect
   for (std::size_t k = 0; k < g; ++k) {
     const CuttingCycle& c = cycles[k];
     length[k] = c.halfedges.size();
-    if (length[k] < 3 || c.vertices.size() != length[k]) throw std::invalid_argument("cut_open: cycle " + std::to_string(k) + " is too short");
+    if (length[k] < 3 || c.vertices.size() != length[k])
+      throw std::invalid_argument("cut_open: cycle " + std::to_string(k) + " is too short");
     for (std::size_t i = 0; i < length[k]; ++i) {
       const HalfedgeId h = c.halfedges[i];
       if (s.from(h) != c.vertices[i] || s.to(h) != c.vertices[(i + 1) % length[k]]) {
-        throw std::invalid_argument("cut_open: cycle " + std::to_string(k) + " is not a closed path at edge " + std::to_string(i));
+        throw std::invalid_argument("cut_open: cycle " + std::to_string(k) + " is not a closed path at edge " +
+                                    std::to_string(i));
       }
       const std::uint32_t v = c.vertices[i].idx();
-      if (on_cycle[v] != kNone) throw std::invalid_argument("cut_open: vertex " + std::to_string(v) + " is on two cycles or twice on one");
+      if (on_cycle[v] != kNone)
+        throw std::invalid_argument("cut_open: vertex " + std::to_string(v) + " is on two cycles or twice on one");
       on_cycle[v] = static_cast<std::uint32_t>(k);
       right_copy[v] = next_id++;
     }

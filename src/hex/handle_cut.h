@@ -40,13 +40,13 @@ struct HandleCutError : std::runtime_error {
 };
 
 struct HandleDisc {
-  std::size_t boundary = 0;      // the cycle's length
-  std::size_t quads = 0;         // quads of one copy
-  std::size_t interior = 0;      // interior vertices of one copy
+  std::size_t boundary = 0;            // the cycle's length
+  std::size_t quads = 0;               // quads of one copy
+  std::size_t interior = 0;            // interior vertices of one copy
   std::size_t grid_a = 0, grid_b = 0;  // a structured a × b grid (0: Algorithm 1's disc)
-  std::size_t corner_quads = 0;  // Algorithm 1: corner quads for neighbouring equal labels
-  std::size_t groups = 0;        // Algorithm 1: distinct labels on the boundary
-  std::size_t paired = 0;        // Algorithm 1: chords of those labels that were paired with another
+  std::size_t corner_quads = 0;        // Algorithm 1: corner quads for neighbouring equal labels
+  std::size_t groups = 0;              // Algorithm 1: distinct labels on the boundary
+  std::size_t paired = 0;              // Algorithm 1: chords of those labels that were paired with another
 };
 
 struct HandleCut {

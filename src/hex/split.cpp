@@ -6,9 +6,9 @@
 #include <limits>
 #include <numeric>
 #include <queue>
-#include <utility>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "core/topology.h"
 #include "core/union_find.h"
@@ -443,23 +443,24 @@ std::vector<Separator> find_separators(const SurfaceMesh& m, const ChordSet& cho
       ways[1].balance = SplitBalance::exchange;
     }
     for (const SplitOptions& way : ways)
-    for (double fraction : fractions) {
-      std::optional<PairCut> cut = cut_pair(m, g, chords, caps, d1, d2, fraction, way, stats);
-      if (!cut) continue;
-      any = true;
-      Separator s;
-      s.face_side = std::move(cut->side);
-      s.cycle = std::move(cut->cycle);
-      for (HalfedgeId h : s.cycle) s.cost += cost[SurfaceMesh::edge(h).idx()];
-      for (std::uint8_t x : s.face_side) ++s.faces[x];
-      s.chord[0] = d1;
-      s.chord[1] = d2;
-      const double imbalance =
-          std::abs(static_cast<double>(s.faces[0]) - static_cast<double>(s.faces[1])) / static_cast<double>(nf);
-      const double score = s.cost * (1 + opt.balance_weight * imbalance);
-      const bool seen = std::any_of(found.begin(), found.end(), [&](const auto& f) { return f.second.face_side == s.face_side; });
-      if (!seen) found.emplace_back(score, std::move(s));
-    }
+      for (double fraction : fractions) {
+        std::optional<PairCut> cut = cut_pair(m, g, chords, caps, d1, d2, fraction, way, stats);
+        if (!cut) continue;
+        any = true;
+        Separator s;
+        s.face_side = std::move(cut->side);
+        s.cycle = std::move(cut->cycle);
+        for (HalfedgeId h : s.cycle) s.cost += cost[SurfaceMesh::edge(h).idx()];
+        for (std::uint8_t x : s.face_side) ++s.faces[x];
+        s.chord[0] = d1;
+        s.chord[1] = d2;
+        const double imbalance =
+            std::abs(static_cast<double>(s.faces[0]) - static_cast<double>(s.faces[1])) / static_cast<double>(nf);
+        const double score = s.cost * (1 + opt.balance_weight * imbalance);
+        const bool seen =
+            std::any_of(found.begin(), found.end(), [&](const auto& f) { return f.second.face_side == s.face_side; });
+        if (!seen) found.emplace_back(score, std::move(s));
+      }
     if (!any) ++stats.rejected_pairs;
   }
   // Cheapest first; equal scores keep the order met (pairs farthest first), so results repeat.
@@ -750,7 +751,9 @@ DiscMesh algorithm1_disc(const std::vector<std::uint32_t>& label, const std::vec
   // Harmonic positions: unknowns are the interior vertices (0..R-1 here), the boundary fixed (R..R+len-1).
   const std::size_t nr = disc.regions;
   std::vector<std::vector<std::uint32_t>> nbr(nr + len);
-  auto unknown = [&](std::uint32_t v) { return v >= len ? v - static_cast<std::uint32_t>(len) : static_cast<std::uint32_t>(nr + v); };
+  auto unknown = [&](std::uint32_t v) {
+    return v >= len ? v - static_cast<std::uint32_t>(len) : static_cast<std::uint32_t>(nr + v);
+  };
   for (const auto& q : out.quads)
     for (int k = 0; k < 4; ++k) {
       const std::uint32_t a = unknown(q[k]), b = unknown(q[(k + 1) % 4]);

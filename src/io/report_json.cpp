@@ -391,7 +391,8 @@ json component_json(const ComponentResult& r, const std::string& name, const std
     }
     j["handles"] = {{"genus", r.handles->genus}, {"cutting_cycles", std::move(cycles)}, {"ball_quads", r.handles->ball_quads}};
     if (r.handles->parity_doubled_chords > 0) {
-      j["handles"]["parity"] = {{"doubled_chords", r.handles->parity_doubled_chords}, {"quads_before", r.handles->parity_quads_before}};
+      j["handles"]["parity"] = {{"doubled_chords", r.handles->parity_doubled_chords},
+                                {"quads_before", r.handles->parity_quads_before}};
     }
     if (timings) j["handles"]["seconds"] = r.handles->seconds;
   }

@@ -13,6 +13,7 @@
 #include <spdlog/spdlog.h>
 
 #include "core/errors.h"
+#include "core/handles.h"
 #include "core/version.h"
 #include "hex/quality.h"
 #include "io/atomic_file.h"
@@ -277,6 +278,45 @@ ComponentOutcome process_component(const SurfaceComponent& c, const std::string&
   return out;
 }
 
+namespace {
+
+// A component inside another (a cavity: a hollow solid given as its outer and inner surface)
+// would be meshed as two solids filling both; such solids are refused, naming both. Components
+// whose boxes nest are tested by the winding number of the inner one's first vertex.
+void refuse_cavities(const std::vector<LoadedModel>& models) {
+  struct Entry {
+    const SurfaceComponent* c;
+    const std::string* source;
+    Vec3 lo, hi;
+  };
+  std::vector<Entry> all;
+  for (const LoadedModel& model : models) {
+    if (model.assembly) continue;
+    for (const SurfaceComponent& c : model.components) {
+      if (c.mesh.num_vertices() == 0) continue;
+      Entry e{&c, &model.source, c.mesh.position(VertexId(0)), c.mesh.position(VertexId(0))};
+      for (VertexId v : c.mesh.vertices()) {
+        const Vec3 p = c.mesh.position(v);
+        e.lo = {std::min(e.lo.x, p.x), std::min(e.lo.y, p.y), std::min(e.lo.z, p.z)};
+        e.hi = {std::max(e.hi.x, p.x), std::max(e.hi.y, p.y), std::max(e.hi.z, p.z)};
+      }
+      all.push_back(e);
+    }
+  }
+  for (const Entry& in : all)
+    for (const Entry& out : all) {
+      if (in.c == out.c) continue;
+      const bool nested = out.lo.x <= in.lo.x && out.lo.y <= in.lo.y && out.lo.z <= in.lo.z && in.hi.x <= out.hi.x &&
+                          in.hi.y <= out.hi.y && in.hi.z <= out.hi.z;
+      if (!nested || winding_number(out.c->mesh, in.c->mesh.position(VertexId(0))) == 0) continue;
+      throw InputError(*in.source, 0,
+                       "component '" + in.c->name + "' lies inside component '" + out.c->name +
+                           "': a solid with a cavity is not meshed (each closed surface is meshed as a solid of its own)");
+    }
+}
+
+}  // namespace
+
 RunResult run_job(const Job& job) {
   RunResult result;
   std::vector<LoadedModel> models;
@@ -323,6 +363,7 @@ RunResult run_job(const Job& job) {
   }
 
   // What no stage can mesh, or the limits refuse, is refused before the first stage runs.
+  refuse_cavities(models);
   {
     int group = 0;
     for (const LoadedModel& model : models) {

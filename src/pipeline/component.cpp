@@ -103,7 +103,8 @@ hex::HandleCut cut_handles(const SurfaceMesh& surface, const hex::HexOptions& op
   const std::vector<double> cost = hex::separator_edge_costs(surface, options.split_options);
   const std::vector<CuttingCycle> cycles = cutting_cycles(surface, cost);
   hex::HandleCut cut = hex::cut_open(surface, compute_chords(surface), cycles);
-  for (std::size_t k = 0; k < cycles.size(); ++k) report.cycles.push_back({cycles[k].halfedges.size(), cycles[k].cost, cut.discs[k]});
+  for (std::size_t k = 0; k < cycles.size(); ++k)
+    report.cycles.push_back({cycles[k].halfedges.size(), cycles[k].cost, cut.discs[k]});
   report.ball_quads = cut.ball.num_faces();
   report.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return cut;

@@ -102,7 +102,9 @@ CancelResult cancel_self_intersections(const SurfaceMesh& mesh, const CancelOpti
   // templates are proven on balls only.
   const bool ball = genus(mesh) == 0;
   if (!ball && (options.always_split || compute_chords(mesh).self_intersecting() > 0))
-    throw MeshingError(options.name, Stage::cancel, "the surface has genus " + std::to_string(genus(mesh)) + " and self-intersecting chords: §3.1 is implemented for balls only");
+    throw MeshingError(options.name, Stage::cancel,
+                       "the surface has genus " + std::to_string(genus(mesh)) +
+                           " and self-intersecting chords: §3.1 is implemented for balls only");
   if (options.require_3connected) {
     if (auto bad = find_non_simple(mesh)) throw MeshingError(options.name, Stage::cancel, *bad);
     if (auto bad = find_3connectivity_violation(mesh)) throw MeshingError(options.name, Stage::cancel, *bad);

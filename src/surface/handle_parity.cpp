@@ -29,7 +29,8 @@ std::vector<std::uint32_t> parity_chords(const SurfaceMesh& mesh, const std::vec
   // Basis over Z/2 from the shortest chords first; each basis vector remembers its chord set.
   std::vector<std::uint32_t> order(nc);
   std::iota(order.begin(), order.end(), 0u);
-  std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return chords.chords[a].length() < chords.chords[b].length(); });
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::uint32_t a, std::uint32_t b) { return chords.chords[a].length() < chords.chords[b].length(); });
   std::vector<std::uint64_t> basis(width, 0);
   std::vector<std::vector<std::uint32_t>> sets(width);
   for (std::uint32_t x : order) {
