@@ -96,7 +96,7 @@ TEST_CASE("quadrangulate: an all-quad input is kept, triangles and n-gons become
   CHECK(!find_3connectivity_violation(qm.mesh));
 }
 
-TEST_CASE("quadrangulate: rejects what cannot become a ball") {
+TEST_CASE("quadrangulate: keeps a torus a torus, rejects graphs that are not 3-connected") {
   // A torus: 4x4 quad grid with periodic identification.
   PolyMesh torus;
   const int n = 4;
@@ -108,8 +108,12 @@ TEST_CASE("quadrangulate: rejects what cannot become a ball") {
   auto id = [n](int i, int j) { return static_cast<std::uint32_t>(((j % n) * n) + (i % n)); };
   for (int j = 0; j < n; ++j)
     for (int i = 0; i < n; ++i) torus.add_face({id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)});
+  // A surface with handles is quadrangulated as any other (the hex stage cuts it into a ball):
+  // the genus is kept and the chords are simple.
   const SurfaceMesh t = build(torus);
-  CHECK_THROWS_AS(quadrangulate(t), MeshingError);
+  const QuadrangulateResult tq = quadrangulate(t);
+  CHECK(genus(tq.mesh) == 1);
+  CHECK(compute_chords(tq.mesh).self_intersecting() == 0);
   // A non-3-connected quad input (the radial graph of a polygon) is rejected too.
   CHECK_THROWS_AS(quadrangulate(build(test::radial_of_polygon(4))), MeshingError);
   CHECK_THROWS_AS(quadrangulate(build(degree_two_box())), MeshingError);
