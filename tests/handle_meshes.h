@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/poly_mesh.h"
+#include "core/shapes.h"
 #include "core/vec3.h"
 
 namespace hexcycle::test {
@@ -79,40 +80,7 @@ inline PolyMesh trefoil_tube(int n, int m, double r = 0.4) {
   return p;
 }
 
-// The boundary quads of the union of unit-size voxels (i, j, k) in [0,nx)×[0,ny)×[0,nz) with
-// solid(i, j, k), each block voxel split s×s×s (so edges have length 1/s). Outward oriented;
-// vertices numbered by first use. Precondition: the union's boundary is a manifold.
-inline PolyMesh voxel_surface(int nx, int ny, int nz, const std::function<bool(int, int, int)>& solid, int s = 1) {
-  const int NX = nx * s, NY = ny * s, NZ = nz * s;
-  auto in = [&](int i, int j, int k) {
-    return i >= 0 && j >= 0 && k >= 0 && i < NX && j < NY && k < NZ && solid(i / s, j / s, k / s);
-  };
-  std::vector<std::uint32_t> ids(static_cast<std::size_t>(NX + 1) * (NY + 1) * (NZ + 1), UINT32_MAX);
-  PolyMesh p;
-  auto vid = [&](int i, int j, int k) {
-    std::uint32_t& x = ids[(static_cast<std::size_t>(k) * (NY + 1) + j) * (NX + 1) + i];
-    if (x == UINT32_MAX) {
-      x = static_cast<std::uint32_t>(p.points.size());
-      p.points.push_back({static_cast<double>(i) / s, static_cast<double>(j) / s, static_cast<double>(k) / s});
-    }
-    return x;
-  };
-  for (int k = 0; k < NZ; ++k)
-    for (int j = 0; j < NY; ++j)
-      for (int i = 0; i < NX; ++i) {
-        if (!in(i, j, k)) continue;
-        if (!in(i - 1, j, k)) p.add_face({vid(i, j, k), vid(i, j, k + 1), vid(i, j + 1, k + 1), vid(i, j + 1, k)});
-        if (!in(i + 1, j, k))
-          p.add_face({vid(i + 1, j, k), vid(i + 1, j + 1, k), vid(i + 1, j + 1, k + 1), vid(i + 1, j, k + 1)});
-        if (!in(i, j - 1, k)) p.add_face({vid(i, j, k), vid(i + 1, j, k), vid(i + 1, j, k + 1), vid(i, j, k + 1)});
-        if (!in(i, j + 1, k))
-          p.add_face({vid(i, j + 1, k), vid(i, j + 1, k + 1), vid(i + 1, j + 1, k + 1), vid(i + 1, j + 1, k)});
-        if (!in(i, j, k - 1)) p.add_face({vid(i, j, k), vid(i, j + 1, k), vid(i + 1, j + 1, k), vid(i + 1, j, k)});
-        if (!in(i, j, k + 1))
-          p.add_face({vid(i, j, k + 1), vid(i + 1, j, k + 1), vid(i + 1, j + 1, k + 1), vid(i, j + 1, k + 1)});
-      }
-  return p;
-}
+// Voxel blocks: hexcycle::voxel_surface (core/shapes.h).
 
 // A block of nx × ny × nz unit voxels with vertical through holes at the given (i, j) columns.
 struct HoledBlock {

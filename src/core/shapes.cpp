@@ -1,6 +1,7 @@
 #include "core/shapes.h"
 
 #include <cmath>
+#include <functional>
 #include <numbers>
 #include <stdexcept>
 #include <unordered_map>
@@ -180,39 +181,38 @@ PolyMesh torus_surface(int n, int m, double big_radius, double tube_radius) {
   return p;
 }
 
-PolyMesh holed_plate(int holes, int s) {
-  if (holes < 0 || s < 1) throw std::invalid_argument("plate: needs holes ≥ 0 and s ≥ 1");
-  const int nx = (2 * holes + 1) * s, ny = 3 * s, nz = s;
+PolyMesh voxel_surface(int nx, int ny, int nz, const std::function<bool(int, int, int)>& solid, int s) {
+  const int NX = nx * s, NY = ny * s, NZ = nz * s;
   auto in = [&](int i, int j, int k) {
-    if (i < 0 || j < 0 || k < 0 || i >= nx || j >= ny || k >= nz) return false;
-    const int ci = i / s, cj = j / s;
-    return !(cj == 1 && ci % 2 == 1);
+    return i >= 0 && j >= 0 && k >= 0 && i < NX && j < NY && k < NZ && solid(i / s, j / s, k / s);
   };
-  std::vector<std::uint32_t> ids(static_cast<std::size_t>(nx + 1) * (ny + 1) * (nz + 1), UINT32_MAX);
+  std::vector<std::uint32_t> ids(static_cast<std::size_t>(NX + 1) * (NY + 1) * (NZ + 1), UINT32_MAX);
   PolyMesh p;
   auto vid = [&](int i, int j, int k) {
-    std::uint32_t& x = ids[(static_cast<std::size_t>(k) * (ny + 1) + j) * (nx + 1) + i];
+    std::uint32_t& x = ids[(static_cast<std::size_t>(k) * (NY + 1) + j) * (NX + 1) + i];
     if (x == UINT32_MAX) {
       x = static_cast<std::uint32_t>(p.points.size());
       p.points.push_back({static_cast<double>(i) / s, static_cast<double>(j) / s, static_cast<double>(k) / s});
     }
     return x;
   };
-  for (int k = 0; k < nz; ++k)
-    for (int j = 0; j < ny; ++j)
-      for (int i = 0; i < nx; ++i) {
+  for (int k = 0; k < NZ; ++k)
+    for (int j = 0; j < NY; ++j)
+      for (int i = 0; i < NX; ++i) {
         if (!in(i, j, k)) continue;
         if (!in(i - 1, j, k)) p.add_face({vid(i, j, k), vid(i, j, k + 1), vid(i, j + 1, k + 1), vid(i, j + 1, k)});
-        if (!in(i + 1, j, k))
-          p.add_face({vid(i + 1, j, k), vid(i + 1, j + 1, k), vid(i + 1, j + 1, k + 1), vid(i + 1, j, k + 1)});
+        if (!in(i + 1, j, k)) p.add_face({vid(i + 1, j, k), vid(i + 1, j + 1, k), vid(i + 1, j + 1, k + 1), vid(i + 1, j, k + 1)});
         if (!in(i, j - 1, k)) p.add_face({vid(i, j, k), vid(i + 1, j, k), vid(i + 1, j, k + 1), vid(i, j, k + 1)});
-        if (!in(i, j + 1, k))
-          p.add_face({vid(i, j + 1, k), vid(i, j + 1, k + 1), vid(i + 1, j + 1, k + 1), vid(i + 1, j + 1, k)});
+        if (!in(i, j + 1, k)) p.add_face({vid(i, j + 1, k), vid(i, j + 1, k + 1), vid(i + 1, j + 1, k + 1), vid(i + 1, j + 1, k)});
         if (!in(i, j, k - 1)) p.add_face({vid(i, j, k), vid(i, j + 1, k), vid(i + 1, j + 1, k), vid(i + 1, j, k)});
-        if (!in(i, j, k + 1))
-          p.add_face({vid(i, j, k + 1), vid(i + 1, j, k + 1), vid(i + 1, j + 1, k + 1), vid(i, j + 1, k + 1)});
+        if (!in(i, j, k + 1)) p.add_face({vid(i, j, k + 1), vid(i + 1, j, k + 1), vid(i + 1, j + 1, k + 1), vid(i, j + 1, k + 1)});
       }
   return p;
+}
+
+PolyMesh holed_plate(int holes, int s) {
+  if (holes < 0 || s < 1) throw std::invalid_argument("plate: needs holes ≥ 0 and s ≥ 1");
+  return voxel_surface(2 * holes + 1, 3, 1, [](int i, int j, int) { return !(j == 1 && i % 2 == 1); }, s);
 }
 
 std::vector<std::string> shape_names() { return {"box", "sphere", "cylinder", "torus", "plate"}; }

@@ -1,6 +1,7 @@
 #pragma once
 // Built-in closed quad surfaces: test inputs, benchmarks and the bundled models.
 // Every shape is returned oriented outward, without duplicated or unused vertices.
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -26,6 +27,11 @@ PolyMesh o_grid_cylinder(int n, int rings, int layers, double radius = 1, double
 // quads (n around the axis, m around the tube): genus 1. Precondition: n, m ≥ 3, 0 < r < R.
 // O(quads).
 PolyMesh torus_surface(int n, int m, double big_radius = 2, double tube_radius = 0.75);
+
+// The boundary quads of the union of unit cubes (i, j, k) in [0,nx)×[0,ny)×[0,nz) with
+// solid(i, j, k), each cube split s×s×s (edges of length 1/s); outward, vertices numbered by
+// first use. Precondition: the union's boundary is a manifold. O(nx·ny·nz·s³).
+PolyMesh voxel_surface(int nx, int ny, int nz, const std::function<bool(int, int, int)>& solid, int s = 1);
 
 // A plate of (2·holes + 1) × 3 × 1 unit cubes with `holes` square through holes of one unit in
 // a row (genus = holes), each unit cube's faces split s × s. Precondition: holes ≥ 0, s ≥ 1.
