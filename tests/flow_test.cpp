@@ -63,6 +63,10 @@ TEST_CASE("push-relabel and Dinic equal the brute-force minimum cut on 600 rando
       CHECK(flow::verify_flow(p, r) == "");
       CHECK(r.value == best);
     }
+    const flow::CutResult c = flow::min_cut(p, true);
+    CHECK(flow::verify_cut(p, c) == "");
+    CHECK(c.value == best);
+    CHECK(flow::min_cut(p).source_side == c.source_side);
   }
 }
 
@@ -70,15 +74,20 @@ TEST_CASE("push-relabel agrees with Dinic on random sparse graphs and grids, cer
   std::mt19937 rng(2026);
   auto check = [](const flow::FlowProblem& p) {
     const flow::FlowResult a = flow::max_flow(p), b = flow::max_flow_dinic(p);
+    const flow::CutResult c = flow::min_cut(p, true);
     CHECK(flow::verify_flow(p, a) == "");
     CHECK(flow::verify_flow(p, b) == "");
+    CHECK(flow::verify_cut(p, c) == "");
     CHECK(a.value == b.value);
+    CHECK(c.value == b.value);
     CHECK(a.source_side == b.source_side);
+    CHECK(c.source_side == b.source_side);
   };
   for (int trial = 0; trial < 60; ++trial) {
     flow::FlowProblem p = random_terminals(rng, 20 + rng() % 400);
     const std::uint32_t m = p.num_nodes * (1 + rng() % 6);
-    const std::int64_t max_cap = trial % 3 == 0 ? 3 : 1000000;  // many equal labels, or few
+    // Many equal labels, or few; every fifth with capacities past 32 bits (64-bit residual arcs).
+    const std::int64_t max_cap = trial % 3 == 0 ? 3 : trial % 5 == 1 ? std::int64_t{1} << 40 : 1000000;
     for (std::uint32_t i = 0; i < m; ++i) {
       const flow::Arc a{static_cast<std::uint32_t>(rng() % p.num_nodes), static_cast<std::uint32_t>(rng() % p.num_nodes),
                         static_cast<std::int64_t>(rng() % max_cap)};
@@ -141,6 +150,25 @@ TEST_CASE("classic instance and certificate") {
   CHECK(flow::verify_flow(path, wider) == "");
   wider.source_side[1] = 1;
   CHECK(flow::verify_flow(path, wider).find("reachable") != std::string::npos);
+  // min_cut's certificate: a preflow of the reversed problem, so node 3 of the CLRS instance
+  // may send out more than it receives but never less.
+  flow::CutResult c = flow::min_cut(p, true);
+  CHECK(c.value == 23);
+  CHECK(flow::verify_cut(p, c) == "");
+  CHECK(c.source_side == r.source_side);
+  flow::CutResult more = c;
+  more.value += 1;
+  CHECK(flow::verify_cut(p, more) != "");
+  for (std::size_t i = 0; i < p.arcs.size(); ++i) {
+    if (c.preflow[i] == 0 || p.arcs[i].from == p.source || p.arcs[i].to == p.sink) continue;
+    flow::CutResult gains = c;
+    gains.preflow[i] -= 1;  // its head now receives less than it sends: allowed only at s and t
+    const std::string why = flow::verify_cut(p, gains);
+    CHECK(why.find("receives more than it sends") != std::string::npos);
+    break;
+  }
+  CHECK(flow::verify_cut(path, flow::min_cut(path, true)) == "");
+  CHECK(flow::min_cut(path).source_side == std::vector<char>{1, 0, 0});
 }
 
 TEST_CASE("invalid problems are rejected") {

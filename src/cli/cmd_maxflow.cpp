@@ -15,8 +15,10 @@ void add_maxflow_command(CLI::App& root, std::vector<Command>& out) {
   app->add_option("FILE", *path, "DIMACS file (p max, n ID s, n ID t, a U V CAP)")->required();
   out.push_back({app, [path]() {
                    const flow::FlowProblem p = io::read_dimacs_max(*path);
-                   const flow::FlowResult r = flow::max_flow(p);
-                   const std::string bad = flow::verify_flow(p, r);
+                   // The value and the cut only: push-relabel's first phase (flow::min_cut), its
+                   // preflow kept for the certificate check.
+                   const flow::CutResult r = flow::min_cut(p, true);
+                   const std::string bad = flow::verify_cut(p, r);
                    if (!bad.empty()) throw std::logic_error("max-flow certificate check failed: " + bad);
                    spdlog::debug("{} pushes, {} relabels, {} global relabels, {} gaps, {:.3f} s", r.stats.pushes,
                                  r.stats.relabels, r.stats.global_relabels, r.stats.gaps, r.stats.seconds);

@@ -7,6 +7,10 @@
 namespace hexcycle::flow {
 
 void validate_flow_problem(const FlowProblem& p) {
+  // Push-relabel keeps a flag in the top bit of a node id and indexes 2 · arcs in 32 bits.
+  constexpr std::uint32_t kMax = (1u << 31) - 1;
+  if (p.num_nodes > kMax) throw std::invalid_argument("more than 2^31 - 1 nodes");
+  if (p.arcs.size() > kMax) throw std::invalid_argument("more than 2^31 - 1 arcs");
   if (p.source >= p.num_nodes) throw std::invalid_argument("source node " + std::to_string(p.source) + " out of range");
   if (p.sink >= p.num_nodes) throw std::invalid_argument("sink node " + std::to_string(p.sink) + " out of range");
   if (p.source == p.sink) throw std::invalid_argument("source and sink are the same node");
@@ -152,38 +156,44 @@ FlowResult max_flow_dinic(const FlowProblem& p) {
   return r;
 }
 
-std::string verify_flow(const FlowProblem& p, const FlowResult& r) {
-  if (r.flow.size() != p.arcs.size()) return "one flow value per arc";
-  if (r.source_side.size() != p.num_nodes) return "one cut side per node";
+namespace {
+
+// preflow: the reversed preflow of min_cut (outflow ≥ inflow at inner nodes) instead of a flow.
+std::string verify(const FlowProblem& p, std::int64_t value, const std::vector<std::int64_t>& flow,
+                   const std::vector<char>& source_side, bool preflow) {
+  if (flow.size() != p.arcs.size()) return "one flow value per arc";
+  if (source_side.size() != p.num_nodes) return "one cut side per node";
   std::vector<std::int64_t> excess(p.num_nodes, 0);
   for (std::size_t i = 0; i < p.arcs.size(); ++i) {
-    if (r.flow[i] < 0 || r.flow[i] > p.arcs[i].capacity) return "arc " + std::to_string(i) + " violates its capacity";
-    excess[p.arcs[i].to] += r.flow[i];
-    excess[p.arcs[i].from] -= r.flow[i];
+    if (flow[i] < 0 || flow[i] > p.arcs[i].capacity) return "arc " + std::to_string(i) + " violates its capacity";
+    excess[p.arcs[i].to] += flow[i];
+    excess[p.arcs[i].from] -= flow[i];
   }
   for (std::uint32_t v = 0; v < p.num_nodes; ++v) {
-    if (v != p.source && v != p.sink && excess[v] != 0) return "flow is not conserved at node " + std::to_string(v);
+    if (v == p.source || v == p.sink) continue;
+    if (!preflow && excess[v] != 0) return "flow is not conserved at node " + std::to_string(v);
+    if (preflow && excess[v] > 0) return "node " + std::to_string(v) + " receives more than it sends";
   }
-  if (-excess[p.source] != r.value) return "value differs from the source's net outflow";
-  if (!r.source_side[p.source] || r.source_side[p.sink]) return "cut does not separate source and sink";
+  if (-excess[p.source] != value) return "value differs from the source's net outflow";
+  if (!source_side[p.source] || source_side[p.sink]) return "cut does not separate source and sink";
   std::int64_t cut = 0;
   for (const Arc& a : p.arcs) {
-    if (r.source_side[a.from] && !r.source_side[a.to]) cut += a.capacity;
+    if (source_side[a.from] && !source_side[a.to]) cut += a.capacity;
   }
-  if (cut != r.value) return "flow value " + std::to_string(r.value) + " differs from cut capacity " + std::to_string(cut);
+  if (cut != value) return "flow value " + std::to_string(value) + " differs from cut capacity " + std::to_string(cut);
   // source_side is the residual reachable set of s (the same set for every maximum flow).
   std::vector<std::uint32_t> start(p.num_nodes + 1, 0), adj;
   for (std::size_t i = 0; i < p.arcs.size(); ++i) {
-    start[p.arcs[i].from + 1] += r.flow[i] < p.arcs[i].capacity;
-    start[p.arcs[i].to + 1] += r.flow[i] > 0;
+    start[p.arcs[i].from + 1] += flow[i] < p.arcs[i].capacity;
+    start[p.arcs[i].to + 1] += flow[i] > 0;
   }
   for (std::uint32_t v = 0; v < p.num_nodes; ++v) start[v + 1] += start[v];
   adj.resize(start[p.num_nodes]);
   std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
   for (std::size_t i = 0; i < p.arcs.size(); ++i) {
     const Arc& a = p.arcs[i];
-    if (r.flow[i] < a.capacity) adj[fill[a.from]++] = a.to;
-    if (r.flow[i] > 0) adj[fill[a.to]++] = a.from;
+    if (flow[i] < a.capacity) adj[fill[a.from]++] = a.to;
+    if (flow[i] > 0) adj[fill[a.to]++] = a.from;
   }
   std::vector<char> reached(p.num_nodes, 0);
   std::vector<std::uint32_t> queue{p.source};
@@ -192,10 +202,16 @@ std::string verify_flow(const FlowProblem& p, const FlowResult& r) {
     for (std::uint32_t k = start[queue[qh]]; k < start[queue[qh] + 1]; ++k)
       if (!reached[adj[k]]) reached[adj[k]] = 1, queue.push_back(adj[k]);
   for (std::uint32_t v = 0; v < p.num_nodes; ++v)
-    if ((reached[v] != 0) != (r.source_side[v] != 0))
+    if ((reached[v] != 0) != (source_side[v] != 0))
       return "node " + std::to_string(v) + (reached[v] ? " is" : " is not") +
              " reachable from the source in the residual graph, source_side says otherwise";
   return "";
 }
+
+}  // namespace
+
+std::string verify_flow(const FlowProblem& p, const FlowResult& r) { return verify(p, r.value, r.flow, r.source_side, false); }
+
+std::string verify_cut(const FlowProblem& p, const CutResult& r) { return verify(p, r.value, r.preflow, r.source_side, true); }
 
 }  // namespace hexcycle::flow

@@ -1,6 +1,7 @@
-// flow::max_flow (declared in maxflow.h): push-relabel.
+// flow::max_flow and flow::min_cut (declared in maxflow.h): push-relabel.
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <limits>
 #include <memory>
 #include <stdexcept>
@@ -14,199 +15,81 @@ namespace {
 constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
 
 // A residual arc; arcs[k].rev is its reverse. The residual arcs out of v are
-// arcs[first[v] .. first[v + 1]), in input order.
+// arcs[first[v] .. first[v + 1]), in input order. Cap is std::int32_t when every residual
+// capacity fits (12 bytes an arc instead of 16: less memory to fill and to scan).
+//
+// The top bit of `to` says whether the reverse arc has residual capacity: pushes keep it up to
+// date at no cost (they write both arcs anyway), and the backward breadth-first searches of the
+// global relabelling read it from the arc they scan instead of fetching the reverse from
+// elsewhere in memory. Node ids therefore stay below 2^31 (validate_flow_problem).
+constexpr std::uint32_t kOpen = 1u << 31;
+
+template <class Cap>
 struct ResidualArc {
-  std::uint32_t head, rev;
-  std::int64_t cap;
+  std::uint32_t to, rev;  // to: head | kOpen when arcs[rev].cap > 0
+  Cap cap;
+  std::uint32_t head() const { return to & ~kOpen; }
+  bool reverse_open() const { return (to & kOpen) != 0; }
 };
+
+// Input arc i and i + 1 share one residual pair when i + 1 is i's reverse (an undirected edge
+// written as two arcs); loops get no residual arcs.
+bool pairs_with_next(const FlowProblem& p, std::size_t i) {
+  const Arc& a = p.arcs[i];
+  return i + 1 < p.arcs.size() && p.arcs[i + 1].from == a.to && p.arcs[i + 1].to == a.from;
+}
 
 // Goldberg–Tarjan push-relabel. Labels are lower bounds on the residual distance to the sink;
 // label n means "cannot reach the sink" (the node waits for the second phase). Phase 1 keeps
 // the active nodes (excess > 0, label < n) in one list per label and discharges a highest one;
 // every node with label 1 … n-1 is also in a doubly linked list per label, so that an emptied
-// label (a gap) lifts every node above it to n at once.
+// label (a gap) lifts every node above it to n at once. The per-label lists grow with the
+// highest label met (labels stay far below n on most graphs).
+//
+// reversed: the residual graph of the reversed problem (every arc turned round, source and
+// sink swapped), whose maximum preflow is min_cut's phase 1.
+template <class Cap>
 class PushRelabel {
  public:
-  explicit PushRelabel(const FlowProblem& p)
-      : n_(p.num_nodes), s_(p.source), t_(p.sink), first_(n_ + 1, 0), pos_(p.arcs.size(), kNone), excess_(n_, 0) {
-    // An arc followed by its reverse (an undirected edge written as two arcs) shares one
-    // residual pair: pair_[i] marks arc i as the first of such a pair.
+  PushRelabel(const FlowProblem& p, bool reversed)
+      : n_(p.num_nodes), s_(reversed ? p.sink : p.source), t_(reversed ? p.source : p.sink), reversed_(reversed), node_(n_ + 1) {
     const std::size_t m = p.arcs.size();
-    pair_.assign(m, 0);
     for (std::size_t i = 0; i < m; ++i) {
       const Arc& a = p.arcs[i];
       if (a.from == a.to) continue;
-      ++first_[a.from + 1];
-      ++first_[a.to + 1];
-      if (i + 1 < m && p.arcs[i + 1].from == a.to && p.arcs[i + 1].to == a.from) pair_[i] = 1, ++i;
+      ++node_[a.from + 1].first;
+      ++node_[a.to + 1].first;
+      if (pairs_with_next(p, i)) ++i;
     }
-    for (std::uint32_t v = 0; v < n_; ++v) first_[v + 1] += first_[v];
-    arcs_.reset(new ResidualArc[first_[n_]]);  // every entry is written below
-    std::vector<std::uint32_t> fill(first_.begin(), first_.end() - 1);
+    for (std::uint32_t v = 0; v < n_; ++v) node_[v + 1].first += node_[v].first;
+    arcs_.reset(new ResidualArc<Cap>[node_[n_].first]);  // every entry is written below
+    for (Node& v : node_) v.current = v.first;           // the fill position per node, first
     for (std::size_t i = 0; i < m; ++i) {
       const Arc& a = p.arcs[i];
       if (a.from == a.to) continue;
-      const std::uint32_t k = fill[a.from]++, r = fill[a.to]++;
-      arcs_[k] = {a.to, r, a.capacity};
-      arcs_[r] = {a.from, k, pair_[i] ? p.arcs[i + 1].capacity : 0};
-      pos_[i] = k;
-      if (pair_[i]) pos_[++i] = r;
+      const std::uint32_t k = node_[a.from].current++, r = node_[a.to].current++;
+      const bool paired = pairs_with_next(p, i);
+      const auto forward = static_cast<Cap>(a.capacity), backward = static_cast<Cap>(paired ? p.arcs[i + 1].capacity : 0);
+      const Cap cap_k = reversed ? backward : forward, cap_r = reversed ? forward : backward;
+      arcs_[k] = {a.to | (cap_r > 0 ? kOpen : 0), r, cap_k};
+      arcs_[r] = {a.from | (cap_k > 0 ? kOpen : 0), k, cap_r};
+      if (paired) ++i;
     }
+    for (Node& v : node_) v.current = v.first;
     label_.assign(n_, n_);
-    current_.assign(first_.begin(), first_.end() - 1);
-    active_.assign(n_, kNone);
-    next_active_.assign(n_, kNone);
-    all_.assign(n_, kNone);
-    next_.assign(n_, kNone);
-    prev_.assign(n_, kNone);
   }
 
-  FlowResult run(const FlowProblem& p) {
-    FlowResult r;
-    for (std::uint32_t k = first_[s_]; k < first_[s_ + 1]; ++k) {
-      ResidualArc& a = arcs_[k];
-      if (a.cap == 0) continue;
-      excess_[a.head] += a.cap;
-      excess_[s_] -= a.cap;
-      arcs_[a.rev].cap += a.cap;
-      a.cap = 0;
-    }
-    first_phase();
-    r.value = excess_[t_];
-    second_phase();
-    r.flow.resize(p.arcs.size(), 0);
-    for (std::size_t i = 0; i < p.arcs.size(); ++i) {
-      if (pos_[i] == kNone) continue;
-      if (!pair_[i]) {
-        r.flow[i] = arcs_[arcs_[pos_[i]].rev].cap;
-        continue;
-      }
-      // Net flow along arc i; the pair's two residual capacities always sum to both capacities.
-      const std::int64_t net = p.arcs[i].capacity - arcs_[pos_[i]].cap;
-      r.flow[i] = std::max<std::int64_t>(net, 0);
-      r.flow[i + 1] = std::max<std::int64_t>(-net, 0);
-      ++i;
-    }
-    r.source_side.assign(n_, 0);
-    std::vector<std::uint32_t> queue{s_};
-    r.source_side[s_] = 1;
-    for (std::size_t qh = 0; qh < queue.size(); ++qh) {
-      const std::uint32_t v = queue[qh];
-      for (std::uint32_t k = first_[v]; k < first_[v + 1]; ++k) {
-        const ResidualArc& a = arcs_[k];
-        if (a.cap > 0 && !r.source_side[a.head]) r.source_side[a.head] = 1, queue.push_back(a.head);
-      }
-    }
-    r.stats = stats_;
-    return r;
-  }
-
- private:
-  void add_active(std::uint32_t v) {
-    const std::uint32_t d = label_[v];
-    next_active_[v] = active_[d];
-    active_[d] = v;
-    max_active_ = std::max(max_active_, d);
-  }
-  void add_label(std::uint32_t v) {
-    const std::uint32_t d = label_[v];
-    prev_[v] = kNone;
-    next_[v] = all_[d];
-    if (all_[d] != kNone) prev_[all_[d]] = v;
-    all_[d] = v;
-    max_label_ = std::max(max_label_, d);
-  }
-  void remove_label(std::uint32_t v) {
-    const std::uint32_t d = label_[v];
-    if (prev_[v] != kNone) next_[prev_[v]] = next_[v];
-    else all_[d] = next_[v];
-    if (next_[v] != kNone) prev_[next_[v]] = prev_[v];
-  }
-
-  // Exact labels: residual distance to t by backward breadth-first search; the rest get n.
-  void global_relabel() {
-    ++stats_.global_relabels;
-    std::fill(label_.begin(), label_.end(), n_);
-    std::fill(active_.begin(), active_.begin() + max_label_ + 1, kNone);
-    std::fill(all_.begin(), all_.begin() + max_label_ + 1, kNone);
-    max_label_ = max_active_ = 0;
-    queue_.clear();
-    queue_.push_back(t_);
-    label_[t_] = 0;
-    for (std::size_t qh = 0; qh < queue_.size(); ++qh) {
-      const std::uint32_t w = queue_[qh];
-      const std::uint32_t d = label_[w] + 1;
-      for (std::uint32_t k = first_[w]; k < first_[w + 1]; ++k) {
-        const ResidualArc& a = arcs_[k];
-        const std::uint32_t u = a.head;
-        if (label_[u] != n_ || u == s_ || arcs_[a.rev].cap == 0) continue;
-        label_[u] = d;
-        current_[u] = first_[u];
-        add_label(u);
-        if (excess_[u] > 0) add_active(u);
-        queue_.push_back(u);
-      }
-    }
-  }
-
-  // Every node with a label above `gap` can no longer reach t.
-  void lift_above(std::uint32_t gap) {
-    ++stats_.gaps;
-    for (std::uint32_t d = gap + 1; d <= max_label_; ++d) {
-      for (std::uint32_t v = all_[d]; v != kNone; v = next_[v]) label_[v] = n_;
-      all_[d] = kNone;
-      active_[d] = kNone;
-    }
-    max_label_ = gap == 0 ? 0 : gap - 1;
-  }
-
-  void discharge(std::uint32_t v) {
-    for (;;) {
-      const std::uint32_t d = label_[v];
-      const std::uint32_t end = first_[v + 1];
-      for (std::uint32_t k = current_[v]; k < end; ++k) {
-        ResidualArc& a = arcs_[k];
-        if (a.cap == 0 || label_[a.head] + 1 != d) continue;
-        const std::uint32_t w = a.head;
-        const std::int64_t delta = std::min(excess_[v], a.cap);
-        if (w != t_ && excess_[w] == 0) add_active(w);
-        a.cap -= delta;
-        arcs_[a.rev].cap += delta;
-        excess_[v] -= delta;
-        excess_[w] += delta;
-        ++stats_.pushes;
-        if (excess_[v] == 0) {
-          current_[v] = k;
-          return;
-        }
-      }
-      ++stats_.relabels;
-      std::uint32_t best = n_, best_arc = first_[v];
-      for (std::uint32_t k = first_[v]; k < end; ++k) {
-        const ResidualArc& a = arcs_[k];
-        if (a.cap > 0 && label_[a.head] < best) best = label_[a.head], best_arc = k;
-      }
-      work_ += 12 + (end - first_[v]);
-      remove_label(v);
-      if (all_[d] == kNone) {
-        lift_above(d);
-        label_[v] = n_;
-        return;
-      }
-      if (best + 1 >= n_) {
-        label_[v] = n_;
-        return;
-      }
-      label_[v] = best + 1;
-      current_[v] = best_arc;
-      add_label(v);
-    }
-  }
-
-  // Maximum preflow: afterwards excess_[t_] is the maximum flow's value.
+  // Maximum preflow: afterwards node_[t_].excess is the maximum flow's value.
   void first_phase() {
+    for (std::uint32_t k = node_[s_].first; k < node_[s_ + 1].first; ++k) {
+      ResidualArc<Cap>& a = arcs_[k];
+      if (a.cap == 0) continue;
+      node_[a.head()].excess += a.cap;
+      node_[s_].excess -= a.cap;
+      push(a, a.cap);
+    }
     // A global relabelling after about as much relabelling work as one costs (hi_pr's measure).
-    const std::size_t period = 6 * static_cast<std::size_t>(n_) + first_[n_] / 2;
+    const std::size_t period = 6 * static_cast<std::size_t>(n_) + node_[n_].first / 2;
     global_relabel();
     for (;;) {
       if (work_ > period) {
@@ -216,7 +99,7 @@ class PushRelabel {
       while (max_active_ > 0 && active_[max_active_] == kNone) --max_active_;
       const std::uint32_t v = active_[max_active_];
       if (v == kNone) return;
-      active_[max_active_] = next_active_[v];
+      active_[max_active_] = node_[v].next_active;
       discharge(v);
     }
   }
@@ -231,43 +114,42 @@ class PushRelabel {
     label_[s_] = 0;
     for (std::size_t qh = 0; qh < queue_.size(); ++qh) {
       const std::uint32_t w = queue_[qh];
-      for (std::uint32_t k = first_[w]; k < first_[w + 1]; ++k) {
-        const ResidualArc& a = arcs_[k];
-        if (label_[a.head] != kNone || arcs_[a.rev].cap == 0) continue;
-        label_[a.head] = label_[w] + 1;
-        queue_.push_back(a.head);
+      for (std::uint32_t k = node_[w].first; k < node_[w + 1].first; ++k) {
+        const ResidualArc<Cap>& a = arcs_[k];
+        if (!a.reverse_open() || label_[a.head()] != kNone) continue;
+        label_[a.head()] = label_[w] + 1;
+        queue_.push_back(a.head());
       }
     }
     queue_.clear();
     for (std::uint32_t v = 0; v < n_; ++v) {
-      current_[v] = first_[v];
-      if (v != s_ && v != t_ && excess_[v] > 0) queue_.push_back(v);
+      node_[v].current = node_[v].first;
+      if (v != s_ && v != t_ && node_[v].excess > 0) queue_.push_back(v);
     }
     for (std::size_t qh = 0; qh < queue_.size(); ++qh) {
       const std::uint32_t v = queue_[qh];
-      while (excess_[v] > 0) {
-        const std::uint32_t end = first_[v + 1];
-        std::uint32_t k = current_[v];
-        for (; k < end && excess_[v] > 0; ++k) {
-          ResidualArc& a = arcs_[k];
-          if (a.cap == 0 || label_[a.head] + 1 != label_[v]) continue;
-          const std::uint32_t w = a.head;
-          const std::int64_t delta = std::min(excess_[v], a.cap);
-          if (w != s_ && excess_[w] == 0) queue_.push_back(w);
-          a.cap -= delta;
-          arcs_[a.rev].cap += delta;
-          excess_[v] -= delta;
-          excess_[w] += delta;
+      while (node_[v].excess > 0) {
+        const std::uint32_t end = node_[v + 1].first;
+        std::uint32_t k = node_[v].current;
+        for (; k < end && node_[v].excess > 0; ++k) {
+          ResidualArc<Cap>& a = arcs_[k];
+          if (a.cap == 0 || label_[a.head()] + 1 != label_[v]) continue;
+          const std::uint32_t w = a.head();
+          const auto delta = static_cast<Cap>(std::min<std::int64_t>(node_[v].excess, a.cap));
+          if (w != s_ && node_[w].excess == 0) queue_.push_back(w);
+          push(a, delta);
+          node_[v].excess -= delta;
+          node_[w].excess += delta;
           ++stats_.pushes;
-          if (excess_[v] == 0) break;
+          if (node_[v].excess == 0) break;
         }
-        current_[v] = std::min(k, end - 1);
-        if (excess_[v] == 0) break;
+        node_[v].current = std::min(k, end - 1);
+        if (node_[v].excess == 0) break;
         ++stats_.relabels;
         std::uint32_t best = kNone;
-        for (k = first_[v]; k < end; ++k) {
-          const ResidualArc& a = arcs_[k];
-          if (a.cap > 0 && label_[a.head] < best) best = label_[a.head], current_[v] = k;
+        for (k = node_[v].first; k < end; ++k) {
+          const ResidualArc<Cap>& a = arcs_[k];
+          if (a.cap > 0 && label_[a.head()] < best) best = label_[a.head()], node_[v].current = k;
         }
         if (best == kNone) throw std::logic_error("push-relabel: excess at node " + std::to_string(v) + " cannot return to s");
         label_[v] = best + 1;
@@ -275,25 +157,261 @@ class PushRelabel {
     }
   }
 
+  std::int64_t sink_excess() const { return node_[t_].excess; }
+
+  // Per node: 1 if it can reach the sink in the residual graph (backward search from t).
+  std::vector<char> reaches_sink() {
+    std::vector<char> in(n_, 0);
+    queue_.assign(1, t_);
+    in[t_] = 1;
+    for (std::size_t qh = 0; qh < queue_.size(); ++qh) {
+      const std::uint32_t w = queue_[qh];
+      for (std::uint32_t k = node_[w].first; k < node_[w + 1].first; ++k) {
+        const ResidualArc<Cap>& a = arcs_[k];
+        if (a.reverse_open() && !in[a.head()]) in[a.head()] = 1, queue_.push_back(a.head());
+      }
+    }
+    return in;
+  }
+
+  // Per node: 1 if the source reaches it in the residual graph.
+  std::vector<char> reached_from_source() {
+    std::vector<char> in(n_, 0);
+    queue_.assign(1, s_);
+    in[s_] = 1;
+    for (std::size_t qh = 0; qh < queue_.size(); ++qh) {
+      const std::uint32_t v = queue_[qh];
+      for (std::uint32_t k = node_[v].first; k < node_[v + 1].first; ++k) {
+        const ResidualArc<Cap>& a = arcs_[k];
+        if (a.cap > 0 && !in[a.head()]) in[a.head()] = 1, queue_.push_back(a.head());
+      }
+    }
+    return in;
+  }
+
+  // The flow on every input arc (in the input's direction, also when reversed), read back from
+  // the residual capacities: input arcs are met in the order the constructor filled them.
+  std::vector<std::int64_t> arc_flows(const FlowProblem& p) {
+    const std::size_t m = p.arcs.size();
+    std::vector<std::int64_t> flow(m, 0);
+    for (Node& v : node_) v.current = v.first;
+    for (std::size_t i = 0; i < m; ++i) {
+      const Arc& a = p.arcs[i];
+      if (a.from == a.to) continue;
+      const std::uint32_t k = node_[a.from].current++, r = node_[a.to].current++;
+      if (!pairs_with_next(p, i)) {
+        flow[i] = arcs_[reversed_ ? k : r].cap;
+        continue;
+      }
+      // Net flow along arc i; the pair's two residual capacities always sum to both capacities.
+      const std::int64_t net = a.capacity - arcs_[reversed_ ? r : k].cap;
+      flow[i] = std::max<std::int64_t>(net, 0);
+      flow[i + 1] = std::max<std::int64_t>(-net, 0);
+      ++i;
+    }
+    return flow;
+  }
+
+  const FlowStats& stats() const { return stats_; }
+
+ private:
+  // delta > 0 units along a, and the reverse_open bits of a and its reverse.
+  void push(ResidualArc<Cap>& a, Cap delta) {
+    ResidualArc<Cap>& b = arcs_[a.rev];
+    a.cap -= delta;
+    a.to |= kOpen;
+    b.cap += delta;
+    if (a.cap == 0) b.to &= ~kOpen;
+  }
+  void grow_labels(std::uint32_t d) {
+    if (d < active_.size()) return;
+    const std::size_t size = std::min<std::size_t>(n_, std::max<std::size_t>(2 * active_.size(), d + 16));
+    active_.resize(size, kNone);
+    all_.resize(size, kNone);
+  }
+  void add_active(std::uint32_t v) {
+    const std::uint32_t d = label_[v];
+    node_[v].next_active = active_[d];
+    active_[d] = v;
+    max_active_ = std::max(max_active_, d);
+  }
+  void add_label(std::uint32_t v) {
+    const std::uint32_t d = label_[v];
+    grow_labels(d);
+    node_[v].prev = kNone;
+    node_[v].next = all_[d];
+    if (all_[d] != kNone) node_[all_[d]].prev = v;
+    all_[d] = v;
+    max_label_ = std::max(max_label_, d);
+  }
+  void remove_label(std::uint32_t v) {
+    const std::uint32_t d = label_[v];
+    if (node_[v].prev != kNone) node_[node_[v].prev].next = node_[v].next;
+    else all_[d] = node_[v].next;
+    if (node_[v].next != kNone) node_[node_[v].next].prev = node_[v].prev;
+  }
+
+  // Exact labels: residual distance to t by backward breadth-first search; the rest get n.
+  void global_relabel() {
+    ++stats_.global_relabels;
+    std::fill(label_.begin(), label_.end(), n_);
+    grow_labels(0);
+    std::fill(active_.begin(), active_.begin() + max_label_ + 1, kNone);
+    std::fill(all_.begin(), all_.begin() + max_label_ + 1, kNone);
+    max_label_ = max_active_ = 0;
+    queue_.clear();
+    queue_.push_back(t_);
+    label_[t_] = 0;
+    for (std::size_t qh = 0; qh < queue_.size(); ++qh) {
+      const std::uint32_t w = queue_[qh];
+      const std::uint32_t d = label_[w] + 1;
+      for (std::uint32_t k = node_[w].first; k < node_[w + 1].first; ++k) {
+        const ResidualArc<Cap>& a = arcs_[k];
+        const std::uint32_t u = a.head();
+        if (!a.reverse_open() || label_[u] != n_ || u == s_) continue;
+        label_[u] = d;
+        node_[u].current = node_[u].first;
+        add_label(u);
+        if (node_[u].excess > 0) add_active(u);
+        queue_.push_back(u);
+      }
+    }
+  }
+
+  // Every node with a label above `gap` can no longer reach t.
+  void lift_above(std::uint32_t gap) {
+    ++stats_.gaps;
+    for (std::uint32_t d = gap + 1; d <= max_label_; ++d) {
+      for (std::uint32_t v = all_[d]; v != kNone; v = node_[v].next) label_[v] = n_;
+      all_[d] = kNone;
+      active_[d] = kNone;
+    }
+    max_label_ = gap == 0 ? 0 : gap - 1;
+  }
+
+  void discharge(std::uint32_t v) {
+    for (;;) {
+      const std::uint32_t d = label_[v];
+      const std::uint32_t end = node_[v + 1].first;
+      for (std::uint32_t k = node_[v].current; k < end; ++k) {
+        ResidualArc<Cap>& a = arcs_[k];
+        if (a.cap == 0 || label_[a.head()] + 1 != d) continue;
+        const std::uint32_t w = a.head();
+        const auto delta = static_cast<Cap>(std::min<std::int64_t>(node_[v].excess, a.cap));
+        if (w != t_ && node_[w].excess == 0) add_active(w);
+        push(a, delta);
+        node_[v].excess -= delta;
+        node_[w].excess += delta;
+        ++stats_.pushes;
+        if (node_[v].excess == 0) {
+          node_[v].current = k;
+          return;
+        }
+      }
+      ++stats_.relabels;
+      std::uint32_t best = n_, best_arc = node_[v].first;
+      for (std::uint32_t k = node_[v].first; k < end; ++k) {
+        const ResidualArc<Cap>& a = arcs_[k];
+        if (a.cap > 0 && label_[a.head()] < best) best = label_[a.head()], best_arc = k;
+      }
+      work_ += 12 + (end - node_[v].first);
+      remove_label(v);
+      if (all_[d] == kNone) {
+        lift_above(d);
+        label_[v] = n_;
+        return;
+      }
+      if (best + 1 >= n_) {
+        label_[v] = n_;
+        return;
+      }
+      label_[v] = best + 1;
+      node_[v].current = best_arc;
+      add_label(v);
+    }
+  }
+
   std::uint32_t n_, s_, t_;
-  std::vector<std::uint32_t> first_, pos_;
-  std::vector<char> pair_;
-  std::unique_ptr<ResidualArc[]> arcs_;
-  std::vector<std::int64_t> excess_;
-  std::vector<std::uint32_t> label_, current_, active_, next_active_, all_, next_, prev_, queue_;
+  bool reversed_;
+  // Per node (one more: node_[n_].first ends the last node's arcs), in one record so that
+  // handling a node touches one cache line; labels apart, read for every arc scanned.
+  struct Node {
+    std::int64_t excess = 0;
+    std::uint32_t first = 0, current = 0, next_active = kNone, next = kNone, prev = kNone;
+  };
+  std::vector<Node> node_;
+  std::unique_ptr<ResidualArc<Cap>[]> arcs_;
+  std::vector<std::uint32_t> label_, active_, all_, queue_;
   std::uint32_t max_active_ = 0, max_label_ = 0;
   std::size_t work_ = 0;
   FlowStats stats_;
 };
+
+// 32-bit residual capacities suffice when no residual arc can exceed 2^31 - 1: one holds at
+// most its own capacity plus its pair's.
+bool fits_32_bits(const FlowProblem& p) {
+  std::int64_t top = 0;
+  for (const Arc& a : p.arcs) top = std::max(top, a.capacity);
+  return top <= std::numeric_limits<std::int32_t>::max() / 2;
+}
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+double cpu_seconds() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
+
+template <class Cap>
+FlowResult run_max_flow(const FlowProblem& p) {
+  const double c0 = cpu_seconds();
+  PushRelabel<Cap> solver(p, false);
+  const double build = cpu_seconds() - c0;
+  solver.first_phase();
+  FlowResult r;
+  r.value = solver.sink_excess();
+  solver.second_phase();
+  r.flow = solver.arc_flows(p);
+  r.source_side = solver.reached_from_source();
+  r.stats = solver.stats();
+  r.stats.build_seconds = build;
+  return r;
+}
+
+// Phase 1 on the reversed problem: a maximum preflow from t to s. A node reaches s in its
+// residual graph exactly when s reaches it in the residual graph of the original problem's
+// maximum flows (residual arcs turn round with the problem, and returning a preflow's excess
+// changes no residual arc into the nodes that reach the sink), so that search gives the
+// smallest minimum cut's source side without a second phase.
+template <class Cap>
+CutResult run_min_cut(const FlowProblem& p, bool with_preflow) {
+  const double c0 = cpu_seconds();
+  PushRelabel<Cap> solver(p, true);
+  const double build = cpu_seconds() - c0;
+  solver.first_phase();
+  CutResult r;
+  r.value = solver.sink_excess();
+  r.source_side = solver.reaches_sink();
+  if (with_preflow) r.preflow = solver.arc_flows(p);
+  r.stats = solver.stats();
+  r.stats.build_seconds = build;
+  return r;
+}
 
 }  // namespace
 
 FlowResult max_flow(const FlowProblem& p) {
   validate_flow_problem(p);
   const auto t0 = std::chrono::steady_clock::now();
-  PushRelabel solver(p);
-  FlowResult r = solver.run(p);
-  r.stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  FlowResult r = fits_32_bits(p) ? run_max_flow<std::int32_t>(p) : run_max_flow<std::int64_t>(p);
+  r.stats.seconds = seconds_since(t0);
+  return r;
+}
+
+CutResult min_cut(const FlowProblem& p, bool with_preflow) {
+  validate_flow_problem(p);
+  const auto t0 = std::chrono::steady_clock::now();
+  CutResult r = fits_32_bits(p) ? run_min_cut<std::int32_t>(p, with_preflow) : run_min_cut<std::int64_t>(p, with_preflow);
+  r.stats.seconds = seconds_since(t0);
   return r;
 }
 
