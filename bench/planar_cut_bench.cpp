@@ -1,5 +1,6 @@
-// planar_cut_bench: CPU time of flow::planar_separating_cut against flow::max_flow
-// (push-relabel) on the §4 separator's kind of instance, cubed spheres of 6 n² quads.
+// planar_cut_bench: CPU time of flow::PlanarSeparator::cut (without and with its certificate)
+// against flow::max_flow (push-relabel, both phases) on the same contracted dual, on the §4
+// separator's kind of instance, cubed spheres of 6 n² quads.
 //   planar_cut_bench [N ...]     (default: 41 129 409, about 10^4, 10^5 and 10^6 quads)
 #include <algorithm>
 #include <cmath>
@@ -24,8 +25,8 @@ double cpu_now() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
 
 // The §4 separator's cut on a cubed sphere of 6 n² quads: S and T are the 30% of the faces
 // nearest to face 0 and to the face farthest from it (dual breadth-first order), edge lengths
-// round(1000 · length / mean length). The planar separating cut against push-relabel on the
-// dual with S and T contracted; both exact, so the values must agree.
+// round(1000 · length / mean length). The separator is built once (outside the times); both
+// exact, so the values must agree.
 void run_sphere(int n) {
   bench::run_in_child("sphere n=" + std::to_string(n), 22, [&] {
     const SurfaceMesh m = SurfaceMesh::from_poly(cubed_sphere(n));
@@ -38,14 +39,15 @@ void run_sphere(int n) {
       g.next.push_back(m.next(h).idx());
       g.face.push_back(m.face(h).idx());
     }
+    std::vector<double> length;
     double mean = 0;
     for (EdgeId e : m.edges()) {
       const HalfedgeId h = SurfaceMesh::halfedge(e, 0);
-      g.length.push_back(norm(m.position(m.to(h)) - m.position(m.from(h))));
-      mean += g.length.back();
+      length.push_back(norm(m.position(m.to(h)) - m.position(m.from(h))));
+      mean += length.back();
     }
-    mean /= static_cast<double>(g.length.size());
-    for (double& l : g.length) l = std::max(1.0, std::round(1000 * l / mean));
+    mean /= static_cast<double>(length.size());
+    for (double l : length) g.length.push_back(std::max<std::int64_t>(1, std::llround(1000 * l / mean)));
     auto order_from = [&](std::uint32_t f0) {
       std::vector<std::uint32_t> order{f0};
       std::vector<char> seen(nf, 0);
@@ -68,9 +70,14 @@ void run_sphere(int n) {
     for (std::size_t i = 0; i < take; ++i) region[from0[i]] = 1;
     for (std::size_t i = 0, got = 0; got < take && i < nf; ++i)
       if (!region[from_far[i]]) region[from_far[i]] = 2, ++got;
+    const flow::PlanarSeparator separator(g);
     const double c0 = cpu_now();
-    const flow::PlanarCut cut = flow::planar_separating_cut(g, region);
+    const flow::PlanarCut cut = separator.cut(region);
     const double planar = cpu_now() - c0;
+    const double k0 = cpu_now();
+    const flow::PlanarCut certified = separator.cut(region, true);
+    const double planar_certified = cpu_now() - k0;
+    if (certified.face_side != cut.face_side) throw std::runtime_error("the certified cut differs");
     flow::FlowProblem p;
     p.num_nodes = nf + 2;
     p.source = nf;
@@ -79,18 +86,18 @@ void run_sphere(int n) {
     for (std::uint32_t e = 0; e < g.length.size(); ++e) {
       const std::uint32_t a = node(g.face[2 * e]), b = node(g.face[2 * e + 1]);
       if (a == b) continue;
-      const auto c = static_cast<std::int64_t>(g.length[e]);
+      const std::int64_t c = g.length[e];
       p.arcs.push_back({a, b, c});
       p.arcs.push_back({b, a, c});
     }
     const double f0 = cpu_now();
     const flow::FlowResult r = flow::max_flow(p);
     const double pr = cpu_now() - f0;
-    if (static_cast<double>(r.value) != cut.cost) throw std::runtime_error("planar cut and max flow differ");
-    std::printf("%-22s %9u quads, cut %.0f (%zu edges): planar cut %.3f s (%zu crossings, %zu searches, %zu settled), "
-                "push-relabel %.3f s, %.0f MiB\n",
-                ("sphere n=" + std::to_string(n)).c_str(), nf, cut.cost, cut.edges.size(), planar, cut.stats.crossings,
-                cut.stats.searches, cut.stats.settled, pr, bench::peak_rss_mib());
+    if (r.value != cut.cost) throw std::runtime_error("planar cut and max flow differ");
+    std::printf("%-22s %9u quads, cut %lld (%zu edges): planar cut %.3f s, certified %.3f s (%zu nodes, %zu relabels), "
+                "min_cut %.3f s of it (residual graph %.3f s, %zu restarts), max_flow %.3f s, %.0f MiB\n",
+                ("sphere n=" + std::to_string(n)).c_str(), nf, static_cast<long long>(cut.cost), cut.edges.size(), planar,
+                planar_certified, cut.stats.nodes, cut.stats.flow.relabels, cut.stats.flow.seconds, cut.stats.flow.build_seconds, cut.stats.flow.restarts, pr, bench::peak_rss_mib());
   });
 }
 

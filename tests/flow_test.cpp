@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <queue>
 #include <random>
 #include <sstream>
 
@@ -244,7 +245,7 @@ TEST_CASE("DIMACS reader: good file and bad lines with their line numbers") {
 namespace {
 
 // The dart structure of a closed surface mesh (halfedge h is dart h: twins are h ^ 1).
-flow::PlanarGraph planar_graph(const SurfaceMesh& m, const std::vector<double>& length) {
+flow::PlanarGraph planar_graph(const SurfaceMesh& m, const std::vector<std::int64_t>& length) {
   flow::PlanarGraph g;
   g.num_vertices = static_cast<std::uint32_t>(m.num_vertices());
   g.num_faces = static_cast<std::uint32_t>(m.num_faces());
@@ -274,7 +275,7 @@ std::vector<std::uint32_t> face_ball(const flow::PlanarGraph& g, std::uint32_t f
   return order;
 }
 
-// The minimum cut between the contracted regions by max flow on the dual (integer lengths).
+// The minimum cut between the contracted regions by Dinic on the dual.
 std::int64_t dual_min_cut(const flow::PlanarGraph& g, const std::vector<std::uint8_t>& region) {
   flow::FlowProblem p;
   p.num_nodes = g.num_faces + 2;
@@ -282,13 +283,90 @@ std::int64_t dual_min_cut(const flow::PlanarGraph& g, const std::vector<std::uin
   p.sink = g.num_faces + 1;
   auto node = [&](std::uint32_t f) { return region[f] == 1 ? p.source : region[f] == 2 ? p.sink : f; };
   for (std::uint32_t e = 0; e < g.length.size(); ++e) {
-    const auto c = static_cast<std::int64_t>(g.length[e]);
-    p.arcs.push_back({node(g.face[2 * e]), node(g.face[2 * e + 1]), c});
-    p.arcs.push_back({node(g.face[2 * e + 1]), node(g.face[2 * e]), c});
+    p.arcs.push_back({node(g.face[2 * e]), node(g.face[2 * e + 1]), g.length[e]});
+    p.arcs.push_back({node(g.face[2 * e + 1]), node(g.face[2 * e]), g.length[e]});
   }
-  const flow::FlowResult r = flow::max_flow(p);
+  const flow::FlowResult r = flow::max_flow_dinic(p);
   REQUIRE(flow::verify_flow(p, r) == "");
   return r.value;
+}
+
+// The primal view, independent of any flow: the shortest cycle separating S from T. A dual
+// breadth-first path from S to T crosses edges X; in the graph without the edges inside S or
+// inside T a closed walk separates them iff it uses an odd number of X edges, so the answer is
+// the least length(e) + shortest even-parity u-w path over e = (u, w) in X (Dijkstra on the
+// parity double cover). Needs S and T each connected through their own edges; -1 if T is not
+// reachable.
+std::int64_t shortest_separating_cycle(const flow::PlanarGraph& g, const std::vector<std::uint8_t>& region) {
+  const std::uint32_t nv = g.num_vertices, nf = g.num_faces;
+  const auto ne = static_cast<std::uint32_t>(g.length.size());
+  std::vector<std::vector<std::uint32_t>> face_darts(nf);
+  for (std::uint32_t d = 0; d < 2 * ne; ++d) face_darts[g.face[d]].push_back(d);
+  std::vector<std::uint32_t> parent(nf, UINT32_MAX), queue;
+  std::vector<char> seen(nf, 0);
+  for (std::uint32_t f = 0; f < nf; ++f)
+    if (region[f] == 1) seen[f] = 1, queue.push_back(f);
+  std::uint32_t target = UINT32_MAX;
+  for (std::size_t qh = 0; qh < queue.size() && target == UINT32_MAX; ++qh)
+    for (std::uint32_t d : face_darts[queue[qh]]) {
+      const std::uint32_t f2 = g.face[d ^ 1];
+      if (seen[f2]) continue;
+      seen[f2] = 1;
+      parent[f2] = d;
+      if (region[f2] == 2) {
+        target = f2;
+        break;
+      }
+      queue.push_back(f2);
+    }
+  if (target == UINT32_MAX) return -1;
+  std::vector<char> in_x(ne, 0);
+  std::vector<std::uint32_t> crossed;
+  for (std::uint32_t f = target; parent[f] != UINT32_MAX; f = g.face[parent[f]])
+    in_x[parent[f] >> 1] = 1, crossed.push_back(parent[f] >> 1);
+  std::vector<std::vector<std::uint32_t>> out(nv);
+  for (std::uint32_t d = 0; d < 2 * ne; ++d) {
+    const std::uint8_t a = region[g.face[d]], b = region[g.face[d ^ 1]];
+    if (!(a == b && a != 0)) out[g.tail[d]].push_back(d);
+  }
+  std::int64_t best = INT64_MAX;
+  for (std::uint32_t e : crossed) {
+    std::vector<std::int64_t> dist(2 * nv, INT64_MAX);
+    using Item = std::pair<std::int64_t, std::uint32_t>;
+    std::priority_queue<Item, std::vector<Item>, std::greater<>> heap;
+    const std::uint32_t src = 2 * g.tail[2 * e + 1], dst = 2 * g.tail[2 * e];
+    dist[src] = 0;
+    heap.push({0, src});
+    while (!heap.empty()) {
+      const auto [d, x] = heap.top();
+      heap.pop();
+      if (d > dist[x]) continue;
+      if (x == dst) {
+        best = std::min(best, d + g.length[e]);
+        break;
+      }
+      for (std::uint32_t dart : out[x >> 1]) {
+        const std::uint32_t y = 2 * g.tail[dart ^ 1] + ((x & 1u) ^ in_x[dart >> 1]);
+        if (d + g.length[dart >> 1] < dist[y]) dist[y] = d + g.length[dart >> 1], heap.push({dist[y], y});
+      }
+    }
+  }
+  return best;
+}
+
+// Whether every face with region r is reached from the first one through faces of region r.
+bool connected_region(const flow::PlanarGraph& g, const std::vector<std::uint8_t>& region, std::uint8_t r) {
+  std::vector<char> in(g.num_faces, 0);
+  std::vector<std::uint32_t> queue;
+  for (std::uint32_t f = 0; f < g.num_faces && queue.empty(); ++f)
+    if (region[f] == r) in[f] = 1, queue.push_back(f);
+  for (std::size_t qh = 0; qh < queue.size(); ++qh)
+    for (std::uint32_t d = 0; d < g.face.size(); ++d)
+      if (g.face[d] == queue[qh] && region[g.face[d ^ 1]] == r && !in[g.face[d ^ 1]])
+        in[g.face[d ^ 1]] = 1, queue.push_back(g.face[d ^ 1]);
+  for (std::uint32_t f = 0; f < g.num_faces; ++f)
+    if (region[f] == r && !in[f]) return false;
+  return true;
 }
 
 // The cut's own consistency: S on side 0, T on side 1, edges exactly those between the sides.
@@ -297,7 +375,7 @@ std::string check_planar_cut(const flow::PlanarGraph& g, const std::vector<std::
   for (std::uint32_t f = 0; f < g.num_faces; ++f)
     if ((region[f] == 1 && c.face_side[f] != 0) || (region[f] == 2 && c.face_side[f] != 1)) return "region on the wrong side";
   std::vector<std::uint32_t> edges;
-  double cost = 0;
+  std::int64_t cost = 0;
   for (std::uint32_t e = 0; e < g.length.size(); ++e)
     if (c.face_side[g.face[2 * e]] != c.face_side[g.face[2 * e + 1]]) edges.push_back(e), cost += g.length[e];
   if (edges != c.edges) return "edges are not those between the sides";
@@ -307,67 +385,96 @@ std::string check_planar_cut(const flow::PlanarGraph& g, const std::vector<std::
 
 }  // namespace
 
-TEST_CASE("planar separating cut: brute force on tiny spheres, max flow on random ones") {
+TEST_CASE("planar separating cut: brute force on tiny spheres, shortest cycles and Dinic on random ones") {
   std::mt19937 rng(7);
-  int compared = 0, refused = 0, brute = 0;
-  for (int trial = 0; trial < 80; ++trial) {
-    const int n = trial < 30 ? 1 + trial % 2 : 2 + trial % 5;
+  int brute = 0, cycles = 0, scattered = 0;
+  for (int trial = 0; trial < 160; ++trial) {
+    const int n = trial < 60 ? 1 + trial % 2 : 2 + trial % 6;
     const SurfaceMesh m = SurfaceMesh::from_poly(cubed_sphere(n));
-    std::vector<double> length(m.num_edges());
-    for (double& l : length) l = static_cast<double>(trial % 4 == 0 ? 1 : 1 + rng() % 9);
+    std::vector<std::int64_t> length(m.num_edges());
+    for (std::int64_t& l : length) l = trial % 4 == 0 ? 1 : trial % 7 == 3 ? static_cast<std::int64_t>(rng() % 3) : 1 + rng() % 9;
     const flow::PlanarGraph g = planar_graph(m, length);
     std::vector<std::uint8_t> region(g.num_faces, 0);
-    const std::uint32_t a = rng() % g.num_faces;
-    std::uint32_t b = rng() % g.num_faces;
-    const int ra = n == 1 ? 0 : static_cast<int>(rng() % n), rb = n == 1 ? 0 : static_cast<int>(rng() % n);
-    for (std::uint32_t f : face_ball(g, a, ra)) region[f] = 1;
-    while (region[b]) b = (b + 1) % g.num_faces;
-    for (std::uint32_t f : face_ball(g, b, rb))
-      if (!region[f]) region[f] = 2;
-    try {
-      const flow::PlanarCut c = flow::planar_separating_cut(g, region);
-      CHECK(check_planar_cut(g, region, c) == "");
-      std::vector<std::uint32_t> free;
-      for (std::uint32_t f = 0; f < g.num_faces; ++f)
-        if (!region[f]) free.push_back(f);
-      if (free.size() <= 16) {
-        // Every assignment of the free faces.
-        double best = 1e300;
-        std::vector<std::uint8_t> side(g.num_faces);
-        for (std::uint32_t mask = 0; mask < (1u << free.size()); ++mask) {
-          for (std::uint32_t f = 0; f < g.num_faces; ++f) side[f] = region[f] == 2;
-          for (std::size_t i = 0; i < free.size(); ++i) side[free[i]] = mask >> i & 1u;
-          double cut = 0;
-          for (std::uint32_t e = 0; e < length.size(); ++e) cut += side[g.face[2 * e]] != side[g.face[2 * e + 1]] ? length[e] : 0;
-          best = std::min(best, cut);
-        }
-        CHECK(c.cost == best);
-        ++brute;
+    if (trial % 5 == 4) {
+      // Scattered faces: S and T not connected, S enclosing free faces.
+      for (std::uint32_t f = 0; f < g.num_faces; ++f) region[f] = rng() % 4 == 0 ? 1 : rng() % 4 == 0 ? 2 : 0;
+      region[rng() % g.num_faces] = 1;
+      std::uint32_t b = rng() % g.num_faces;
+      while (region[b] == 1) b = (b + 1) % g.num_faces;
+      region[b] = 2;
+    } else {
+      const std::uint32_t a = rng() % g.num_faces;
+      std::uint32_t b = rng() % g.num_faces;
+      const int ra = n == 1 ? 0 : static_cast<int>(rng() % n), rb = n == 1 ? 0 : static_cast<int>(rng() % n);
+      for (std::uint32_t f : face_ball(g, a, ra)) region[f] = 1;
+      while (region[b]) b = (b + 1) % g.num_faces;
+      for (std::uint32_t f : face_ball(g, b, rb))
+        if (!region[f]) region[f] = 2;
+    }
+    CAPTURE(trial);
+    const flow::PlanarSeparator sep(g);
+    const flow::PlanarCut c = sep.cut(region, true);
+    CHECK(check_planar_cut(g, region, c) == "");
+    CHECK(c.cost == flow::planar_separating_cut(g, region).cost);
+    CHECK(c.face_side == sep.cut(region).face_side);  // the same cut with or without the certificate
+    std::vector<std::uint32_t> free;
+    for (std::uint32_t f = 0; f < g.num_faces; ++f)
+      if (!region[f]) free.push_back(f);
+    if (free.size() <= 16) {
+      // Every assignment of the free faces.
+      std::int64_t best = INT64_MAX;
+      std::vector<std::uint8_t> side(g.num_faces);
+      for (std::uint32_t mask = 0; mask < (1u << free.size()); ++mask) {
+        for (std::uint32_t f = 0; f < g.num_faces; ++f) side[f] = region[f] == 2;
+        for (std::size_t i = 0; i < free.size(); ++i) side[free[i]] = mask >> i & 1u;
+        std::int64_t cut = 0;
+        for (std::uint32_t e = 0; e < length.size(); ++e) cut += side[g.face[2 * e]] != side[g.face[2 * e + 1]] ? length[e] : 0;
+        best = std::min(best, cut);
       }
-      CHECK(c.cost == static_cast<double>(dual_min_cut(g, region)));
-      ++compared;
-    } catch (const std::invalid_argument&) {
-      ++refused;  // T's ball cut in two by S: refused, as documented
+      CHECK(c.cost == best);
+      ++brute;
+    }
+    CHECK(c.cost == dual_min_cut(g, region));
+    if (connected_region(g, region, 1) && connected_region(g, region, 2)) {
+      CHECK(c.cost == shortest_separating_cycle(g, region));
+      ++cycles;
+    } else {
+      ++scattered;
     }
   }
-  CHECK(refused < 10);
-  CHECK(compared > 50);
-  CHECK(brute > 10);
+  CHECK(brute > 40);
+  CHECK(cycles > 100);
+  CHECK(scattered > 20);
 }
 
-TEST_CASE("planar separating cut: bad input is refused") {
-  const SurfaceMesh m = SurfaceMesh::from_poly(cubed_sphere(2));
-  flow::PlanarGraph g = planar_graph(m, std::vector<double>(m.num_edges(), 1));
+TEST_CASE("planar separating cut: faces only S encloses stay with S; bad input is refused") {
+  const SurfaceMesh m = SurfaceMesh::from_poly(cubed_sphere(3));
+  flow::PlanarGraph g = planar_graph(m, std::vector<std::int64_t>(m.num_edges(), 1));
+  // S: the 8 faces around face 0's ball of radius 1, without face 0 itself; T far away.
   std::vector<std::uint8_t> region(g.num_faces, 0);
+  const std::vector<std::uint32_t> ring = face_ball(g, 0, 1);
+  for (std::uint32_t f : ring) region[f] = 1;
+  region[0] = 0;
+  const std::vector<std::uint32_t> far = face_ball(g, 0, 100);
+  region[far.back()] = 2;
+  const flow::PlanarCut c = flow::planar_separating_cut(g, region);
+  CHECK(c.face_side[0] == 0);
+  CHECK(check_planar_cut(g, region, c) == "");
+  CHECK(c.cost == 4);  // T's quad
+
+  std::fill(region.begin(), region.end(), 0);
   region[0] = 1;
   CHECK_THROWS_AS(flow::planar_separating_cut(g, region), std::invalid_argument);  // no T
   region[5] = 2;
   CHECK(flow::planar_separating_cut(g, region).cost == 4);  // a quad's four sides
+  region[6] = 3;
+  CHECK_THROWS_AS(flow::planar_separating_cut(g, region), std::invalid_argument);
+  region[6] = 0;
   std::vector<std::uint8_t> short_region(3, 0);
   CHECK_THROWS_AS(flow::planar_separating_cut(g, short_region), std::invalid_argument);
   g.length[0] = -1;
-  CHECK_THROWS_AS(flow::planar_separating_cut(g, region), std::invalid_argument);
+  CHECK_THROWS_AS(flow::PlanarSeparator{g}, std::invalid_argument);
   g.length[0] = 1;
   std::swap(g.next[0], g.next[1]);
-  CHECK_THROWS_AS(flow::planar_separating_cut(g, region), std::invalid_argument);
+  CHECK_THROWS_AS(flow::PlanarSeparator{g}, std::invalid_argument);
 }

@@ -25,6 +25,8 @@ struct FlowStats {
   std::size_t pushes = 0, relabels = 0, global_relabels = 0, gaps = 0;  // push-relabel
   double seconds = 0;
   double build_seconds = 0;  // push-relabel: CPU seconds building the residual graph from the arcs
+  std::size_t restarts = 0;  // min_cut: times the other direction took over (see min_cut)
+  bool reversed = false;     // min_cut: the reversed problem's preflow gave the result
 };
 
 struct FlowResult {
@@ -53,12 +55,14 @@ void validate_flow_problem(const FlowProblem& p);
 // validate_flow_problem.
 FlowResult max_flow(const FlowProblem& p);
 
-// The value and source_side of max_flow without a flow: phase 1 of push-relabel on the reversed
-// problem (a maximum preflow from sink to source; the nodes that reach the source in its
-// residual graph are max_flow's source_side), no second phase. With with_preflow, preflow holds
-// that preflow per input arc in the input's direction: every node but s and t sends out at least
-// what it receives, s's net outflow is the value (so value ≤ every cut's capacity), for
-// verify_cut. Deterministic. O(V² √E) worst case. Calls validate_flow_problem.
+// The value and source_side of max_flow without a flow per arc: push-relabel's phase 1 on the
+// reversed problem (a maximum preflow from sink to source; the nodes that reach the source in
+// its residual graph are max_flow's source_side) and both phases on the problem itself take
+// turns with a doubling work budget until one finishes (their speeds differ widely, either
+// way). With with_preflow, preflow holds the result's preflow per input arc in the input's
+// direction: every node but s and t sends out at least what it receives, s's net outflow is the
+// value (so value ≤ every cut's capacity), for verify_cut. Deterministic. O(V² √E) worst case.
+// Calls validate_flow_problem.
 CutResult min_cut(const FlowProblem& p, bool with_preflow = false);
 
 // The same result by Dinic's algorithm (arcs scanned in input order); flow may differ, value

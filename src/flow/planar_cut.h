@@ -1,9 +1,11 @@
 #pragma once
-// Minimum cut separating two regions of faces of a graph embedded on the sphere, computed in
-// the primal as a shortest separating cycle (the planar dual of a minimum s-t cut between the
-// two contracted regions). Generic: a rotation system, not a mesh.
+// Minimum cut separating two sets of faces of a graph embedded on the sphere: the planar dual
+// of a minimum s-t cut between the two sets contracted, whose edges form the shortest
+// separating cycles of the primal. Generic: a rotation system, not a mesh.
 #include <cstdint>
 #include <vector>
+
+#include "flow/maxflow.h"
 
 namespace hexcycle::flow {
 
@@ -13,34 +15,52 @@ namespace hexcycle::flow {
 struct PlanarGraph {
   std::uint32_t num_vertices = 0, num_faces = 0;
   std::vector<std::uint32_t> tail, next, face;  // per dart
-  std::vector<double> length;                   // per edge, ≥ 0 and finite
+  std::vector<std::int64_t> length;             // per edge, ≥ 0
 };
 
 struct PlanarCutStats {
-  std::size_t crossings = 0;  // edges crossed by the dual path from S to T (one search each)
-  std::size_t searches = 0;   // shortest-path searches run (the others were pruned at once)
-  std::size_t settled = 0;    // vertices settled over all searches
+  std::size_t nodes = 0, arcs = 0;  // of the contracted dual's flow problem
+  FlowStats flow;                   // min_cut's counters
   double seconds = 0;
 };
 
 struct PlanarCut {
-  double cost = 0;                      // Σ length over edges
+  std::int64_t cost = 0;                // Σ length over edges, = the certificate's flow value
   std::vector<std::uint32_t> edges;     // the cut: edges with their two faces on different sides, ascending
   std::vector<std::uint8_t> face_side;  // per face: 0 with region 1 (S), 1 with region 2 (T)
   PlanarCutStats stats;
 };
 
-// Minimum-length set of edges whose removal from the dual separates every face with
-// region[f] == 1 (S) from every face with region[f] == 2 (T); other faces (0) go to either side.
-// Method: a dual breadth-first path γ from S to T crosses edges X; in the graph without the
-// edges inside S or inside T a cycle separates S from T iff it uses an odd number of X edges, so
-// the cut is the shortest such cycle: for every e = (u, w) in X, length(e) plus the shortest
-// u-w path of even X-parity (Dijkstra on the parity double cover, pruned at the best cycle so
-// far). Exact; O(|X| · V log V) worst case, |X| the dual distance between S and T. The cut's
-// face_side is the side of the faces reached from S without crossing it, so its edges form one
-// or more cycles of total length cost. Throws std::invalid_argument: sizes, next not a
-// permutation or face not constant on its orbits, a negative or non-finite length, S or T empty
-// or not connected through edges inside it.
+// Minimum separating cuts of one graph for many pairs of face sets: the graph is checked and
+// its dual built once. Method: the dual with S contracted into the source and T into the sink,
+// one arc pair per edge of capacity length (edges inside S or inside T drop out), cut by
+// flow::min_cut (push-relabel's first phase). side 0 is the smallest minimum cut's source
+// side: S and the free faces the source reaches in the residual graph, so faces that only S
+// encloses stay with S and the cut's edges form the separating cycles of least total length.
+// The cut's cost equals the flow's value; with certify, the preflow is checked too
+// (flow::verify_cut: a flow of that value exists, so no cut is cheaper). Deterministic.
+class PlanarSeparator {
+ public:
+  // Throws std::invalid_argument: sizes, next not a permutation or face not constant on its
+  // orbits, a negative length, lengths summing past 2^62. O(V + E).
+  explicit PlanarSeparator(PlanarGraph g);
+
+  // The minimum cut separating the faces with region[f] == 1 (S) from those with
+  // region[f] == 2 (T); other faces (0) go to either side. Throws std::invalid_argument: size,
+  // a value above 2, S or T empty; std::logic_error if the certificate fails. O(min_cut on
+  // the free faces) (O(F² √E) worst case, near linear on meshes).
+  PlanarCut cut(const std::vector<std::uint8_t>& region, bool certify = false) const;
+
+  // The same with other edge lengths (checked as in the constructor, O(E)).
+  PlanarCut cut(const std::vector<std::uint8_t>& region, const std::vector<std::int64_t>& length, bool certify = false) const;
+
+  const PlanarGraph& graph() const { return g_; }
+
+ private:
+  PlanarGraph g_;
+};
+
+// PlanarSeparator(g).cut(region, true).
 PlanarCut planar_separating_cut(const PlanarGraph& g, const std::vector<std::uint8_t>& region);
 
 }  // namespace hexcycle::flow

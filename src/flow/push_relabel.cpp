@@ -51,8 +51,7 @@ bool pairs_with_next(const FlowProblem& p, std::size_t i) {
 template <class Cap>
 class PushRelabel {
  public:
-  PushRelabel(const FlowProblem& p, bool reversed)
-      : n_(p.num_nodes), s_(reversed ? p.sink : p.source), t_(reversed ? p.source : p.sink), reversed_(reversed), node_(n_ + 1) {
+  PushRelabel(const FlowProblem& p, bool reversed) : n_(p.num_nodes), node_(n_ + 1) {
     const std::size_t m = p.arcs.size();
     for (std::size_t i = 0; i < m; ++i) {
       const Arc& a = p.arcs[i];
@@ -62,8 +61,18 @@ class PushRelabel {
       if (pairs_with_next(p, i)) ++i;
     }
     for (std::uint32_t v = 0; v < n_; ++v) node_[v + 1].first += node_[v].first;
-    arcs_.reset(new ResidualArc<Cap>[node_[n_].first]);  // every entry is written below
-    for (Node& v : node_) v.current = v.first;           // the fill position per node, first
+    arcs_.reset(new ResidualArc<Cap>[node_[n_].first]);  // every entry is written by load
+    load(p, reversed);
+  }
+
+  // The residual graph of p (reversed: of the reversed problem) with no flow, every node at
+  // rest: a fresh start in the same memory.
+  void load(const FlowProblem& p, bool reversed) {
+    s_ = reversed ? p.sink : p.source;
+    t_ = reversed ? p.source : p.sink;
+    reversed_ = reversed;
+    for (Node& v : node_) v = {0, v.first, v.first, kNone, kNone, kNone};  // current: the fill position, first
+    const std::size_t m = p.arcs.size();
     for (std::size_t i = 0; i < m; ++i) {
       const Arc& a = p.arcs[i];
       if (a.from == a.to) continue;
@@ -77,10 +86,16 @@ class PushRelabel {
     }
     for (Node& v : node_) v.current = v.first;
     label_.assign(n_, n_);
+    active_.clear();
+    all_.clear();
+    max_active_ = max_label_ = 0;
+    work_ = 0;
   }
 
-  // Maximum preflow: afterwards node_[t_].excess is the maximum flow's value.
-  void first_phase() {
+  // Maximum preflow: afterwards node_[t_].excess is the maximum flow's value. With a budget,
+  // gives up (false) once its work (pushes, relabel scans, global relabellings) passes it.
+  bool first_phase(std::size_t budget = std::numeric_limits<std::size_t>::max()) {
+    const std::size_t pushes_before = stats_.pushes;
     for (std::uint32_t k = node_[s_].first; k < node_[s_ + 1].first; ++k) {
       ResidualArc<Cap>& a = arcs_[k];
       if (a.cap == 0) continue;
@@ -90,15 +105,20 @@ class PushRelabel {
     }
     // A global relabelling after about as much relabelling work as one costs (hi_pr's measure).
     const std::size_t period = 6 * static_cast<std::size_t>(n_) + node_[n_].first / 2;
+    const std::size_t relabelling = n_ + node_[n_].first;
+    std::size_t spent = relabelling;
     global_relabel();
     for (;;) {
       if (work_ > period) {
+        spent += work_ + relabelling;
         work_ = 0;
         global_relabel();
       }
+      spent_ = spent + work_ + stats_.pushes - pushes_before;
+      if (spent_ > budget) return false;
       while (max_active_ > 0 && active_[max_active_] == kNone) --max_active_;
       const std::uint32_t v = active_[max_active_];
-      if (v == kNone) return;
+      if (v == kNone) return true;
       active_[max_active_] = node_[v].next_active;
       discharge(v);
     }
@@ -106,8 +126,10 @@ class PushRelabel {
 
   // The excess left at nodes that cannot reach t goes back to s: push-relabel towards s in
   // first-in first-out order, labels starting as the residual distances to s. No push reaches
-  // t (a node with excess cannot reach t), so the value stays.
-  void second_phase() {
+  // t (a node with excess cannot reach t), so the value stays. With a budget, gives up (false)
+  // once its work (pushes and relabel scans) passes it.
+  bool second_phase(std::size_t budget = std::numeric_limits<std::size_t>::max()) {
+    std::size_t spent = 0;
     std::fill(label_.begin(), label_.end(), kNone);
     queue_.clear();
     queue_.push_back(s_);
@@ -141,6 +163,7 @@ class PushRelabel {
           node_[v].excess -= delta;
           node_[w].excess += delta;
           ++stats_.pushes;
+          ++spent;
           if (node_[v].excess == 0) break;
         }
         node_[v].current = std::min(k, end - 1);
@@ -153,8 +176,11 @@ class PushRelabel {
         }
         if (best == kNone) throw std::logic_error("push-relabel: excess at node " + std::to_string(v) + " cannot return to s");
         label_[v] = best + 1;
+        spent += end - node_[v].first;
+        if (spent > budget) return false;
       }
     }
+    return true;
   }
 
   std::int64_t sink_excess() const { return node_[t_].excess; }
@@ -213,6 +239,7 @@ class PushRelabel {
   }
 
   const FlowStats& stats() const { return stats_; }
+  std::size_t spent() const { return spent_; }  // the work of the last first_phase
 
  private:
   // delta > 0 units along a, and the reverse_open bits of a and its reverse.
@@ -331,8 +358,8 @@ class PushRelabel {
     }
   }
 
-  std::uint32_t n_, s_, t_;
-  bool reversed_;
+  std::uint32_t n_, s_ = 0, t_ = 0;
+  bool reversed_ = false;
   // Per node (one more: node_[n_].first ends the last node's arcs), in one record so that
   // handling a node touches one cache line; labels apart, read for every arc scanned.
   struct Node {
@@ -343,7 +370,7 @@ class PushRelabel {
   std::unique_ptr<ResidualArc<Cap>[]> arcs_;
   std::vector<std::uint32_t> label_, active_, all_, queue_;
   std::uint32_t max_active_ = 0, max_label_ = 0;
-  std::size_t work_ = 0;
+  std::size_t work_ = 0, spent_ = 0;
   FlowStats stats_;
 };
 
@@ -377,23 +404,37 @@ FlowResult run_max_flow(const FlowProblem& p) {
   return r;
 }
 
-// Phase 1 on the reversed problem: a maximum preflow from t to s. A node reaches s in its
+// Two ways to the same result, whose speeds differ by orders of magnitude on some graphs (either
+// one): phase 1 on the reversed problem (a maximum preflow from t to s; a node reaches s in its
 // residual graph exactly when s reaches it in the residual graph of the original problem's
-// maximum flows (residual arcs turn round with the problem, and returning a preflow's excess
-// changes no residual arc into the nodes that reach the sink), so that search gives the
-// smallest minimum cut's source side without a second phase.
+// maximum flows: residual arcs turn round with the problem, and returning a preflow's excess
+// changes no residual arc into the nodes that reach the sink), or both phases on the problem
+// itself. They take turns in the same memory with a doubling work budget, forward first, so
+// that the slower one costs at most about twice the faster. The outputs do not depend on which
+// finishes (the value and that node set are unique); the counters (restarts) do, deterministically.
 template <class Cap>
 CutResult run_min_cut(const FlowProblem& p, bool with_preflow) {
   const double c0 = cpu_seconds();
-  PushRelabel<Cap> solver(p, true);
+  PushRelabel<Cap> solver(p, false);
   const double build = cpu_seconds() - c0;
-  solver.first_phase();
+  std::size_t budget = 4 * (static_cast<std::size_t>(p.num_nodes) + 2 * p.arcs.size()), restarts = 0;
+  bool reversed = false;
+  for (;;) {
+    // Forward, phase 2 shares phase 1's budget.
+    if (solver.first_phase(budget) && (reversed || solver.second_phase(budget - solver.spent()))) break;
+    reversed = !reversed;
+    solver.load(p, reversed);
+    budget *= 2;
+    ++restarts;
+  }
   CutResult r;
   r.value = solver.sink_excess();
-  r.source_side = solver.reaches_sink();
+  r.source_side = reversed ? solver.reaches_sink() : solver.reached_from_source();
   if (with_preflow) r.preflow = solver.arc_flows(p);
   r.stats = solver.stats();
   r.stats.build_seconds = build;
+  r.stats.restarts = restarts;
+  r.stats.reversed = reversed;
   return r;
 }
 

@@ -12,7 +12,7 @@
 
 #include "core/topology.h"
 #include "core/union_find.h"
-#include "flow/maxflow.h"
+#include "flow/planar_cut.h"
 
 namespace hexcycle::hex {
 namespace {
@@ -204,8 +204,9 @@ bool exchange_balance(const SurfaceMesh& m, const std::vector<std::int64_t>& cap
 }
 
 // §4.1 for one chord pair: forced sets, min cut, bond, re-cuts against equal neighbours.
-std::optional<PairCut> cut_pair(const SurfaceMesh& m, const DualGraph& g, const ChordSet& chords, std::vector<std::int64_t> caps,
-                                std::uint32_t d1, std::uint32_t d2, double fraction, const SplitOptions& opt, SplitStats& stats) {
+std::optional<PairCut> cut_pair(const SurfaceMesh& m, const DualGraph& g, const flow::PlanarSeparator& separator,
+                                const ChordSet& chords, std::vector<std::int64_t> caps, std::uint32_t d1, std::uint32_t d2,
+                                double fraction, const SplitOptions& opt, SplitStats& stats) {
   const std::size_t nf = m.num_faces();
   std::vector<char> in1(nf, 0), in2(nf, 0);
   std::vector<std::uint32_t> q1, q2;
@@ -242,31 +243,17 @@ std::optional<PairCut> cut_pair(const SurfaceMesh& m, const DualGraph& g, const 
     if (order.size() < take) return std::nullopt;
     for (std::size_t i = 0; i < take; ++i) forced[order[i]] = 2;
   }
-  // The minimum cut with forced faces contracted into the source (flow node 0) and the sink
-  // (node 1), free face f being node node_of[f] ≥ 2; then the bond: the sink side's components
-  // other than the one holding the sink go to the source side. Side 1 is the sink's.
+  // The planar separating cut between the faces forced to the source side (1) and to the sink
+  // side (2); then the bond: the sink side's components other than the one holding the sink go
+  // to the source side. Side 1 is the sink's.
   auto min_cut_side = [&](const std::vector<char>& forced_faces) {
-    std::vector<std::uint32_t> node_of(nf);
-    std::uint32_t nodes = 2;
-    for (std::uint32_t f = 0; f < nf; ++f) node_of[f] = forced_faces[f] == 1 ? 0 : forced_faces[f] == 2 ? 1 : nodes++;
-    flow::FlowProblem p;
-    p.num_nodes = nodes;
-    p.source = 0;
-    p.sink = 1;
-    for (EdgeId e : m.edges()) {
-      const std::uint32_t a = node_of[m.face(SurfaceMesh::halfedge(e, 0)).idx()];
-      const std::uint32_t b = node_of[m.face(SurfaceMesh::halfedge(e, 1)).idx()];
-      if (a == b) continue;
-      p.arcs.push_back({a, b, caps[e.idx()]});
-      p.arcs.push_back({b, a, caps[e.idx()]});
-    }
-    const flow::FlowResult r = flow::max_flow(p);
+    const flow::PlanarCut c = separator.cut(std::vector<std::uint8_t>(forced_faces.begin(), forced_faces.end()), caps);
     ++stats.flows;
-    stats.flow_seconds += r.stats.seconds;
+    stats.flow_seconds += c.stats.seconds;
     std::vector<char> is_s(nf);
     std::uint32_t a_sink = kNone;
     for (std::uint32_t f = 0; f < nf; ++f) {
-      is_s[f] = r.source_side[node_of[f]] ? 1 : 0;
+      is_s[f] = c.face_side[f] == 0 ? 1 : 0;
       if (forced_faces[f] == 2 && a_sink == kNone) a_sink = f;
     }
     std::vector<std::uint8_t> side(nf, 0);
@@ -383,6 +370,16 @@ std::vector<Separator> find_separators(const SurfaceMesh& m, const ChordSet& cho
   std::vector<std::int64_t> caps(cost.size());
   for (std::size_t e = 0; e < cost.size(); ++e) caps[e] = std::max<std::int64_t>(1, std::llround(cost[e] * scale));
   const DualGraph g = dual_graph(m);
+  flow::PlanarGraph planar;
+  planar.num_vertices = static_cast<std::uint32_t>(m.num_vertices());
+  planar.num_faces = static_cast<std::uint32_t>(nf);
+  for (HalfedgeId h : m.halfedges()) {
+    planar.tail.push_back(m.from(h).idx());
+    planar.next.push_back(m.next(h).idx());
+    planar.face.push_back(m.face(h).idx());
+  }
+  planar.length = caps;
+  const flow::PlanarSeparator separator(std::move(planar));
   const std::vector<char> none(nf, 0);
   auto chord_dist = [&](const std::vector<std::uint32_t>& d, std::uint32_t c) {
     std::uint32_t r = kNone;
@@ -444,7 +441,7 @@ std::vector<Separator> find_separators(const SurfaceMesh& m, const ChordSet& cho
     }
     for (const SplitOptions& way : ways)
     for (double fraction : fractions) {
-      std::optional<PairCut> cut = cut_pair(m, g, chords, caps, d1, d2, fraction, way, stats);
+      std::optional<PairCut> cut = cut_pair(m, g, separator, chords, caps, d1, d2, fraction, way, stats);
       if (!cut) continue;
       any = true;
       Separator s;

@@ -11,7 +11,7 @@
 // with no common quad are tried farthest first. The source is D1 with its side away from D2 (so
 // side 0 holds D1 completely, condition iii), the sink likewise; both are grown by BFS to
 // min_side_fraction of the faces (balance, iv) and contracted, and the minimum cut of the band
-// between them is taken; a second cut with tight_side_fraction (a band of 10% of the faces)
+// between them is taken (flow::PlanarSeparator: the shortest separating cycles); a second cut with tight_side_fraction (a band of 10% of the faces)
 // gives the score a nearly balanced candidate too. Components of the sink side that do not hold
 // the sink are moved to the source side, which makes the cut a bond, so C is a simple cycle (i,
 // Fact 6). Both sides hold ≥ min_side_fraction of the faces. The cheapest candidate by
@@ -83,7 +83,7 @@ struct Separator {
 
 struct SplitStats {
   std::size_t pairs_tried = 0, flows = 0, recuts = 0, rejected_pairs = 0, exchanges = 0;
-  double seconds = 0, flow_seconds = 0;  // all of find_separator, the max flows in it
+  double seconds = 0, flow_seconds = 0;  // all of find_separator, the planar cuts (min cuts) in it
 };
 
 // Edge cost of §4.1 for every edge (length · weight, see the file comment). O(n).
@@ -92,7 +92,7 @@ std::vector<double> separator_edge_costs(const SurfaceMesh& surface, const Split
 // §4.1: the cheapest balanced simple separating cycle over up to max_pairs chord pairs, or
 // nullopt when no pair gives one (no two chords without a common quad, or balance impossible). Precondition: closed quad mesh
 // with `chords` its chords, all simple (std::invalid_argument if the sizes disagree or a chord self-intersects). O(max_pairs · (n
-// + max-flow on the band)).
+// + the planar separating cut of the band)).
 std::optional<Separator> find_separator(const SurfaceMesh& surface, const ChordSet& chords, const SplitOptions& options,
                                         SplitStats& stats);
 
