@@ -203,26 +203,47 @@ bool exchange_balance(const SurfaceMesh& m, const std::vector<std::int64_t>& cap
   return true;
 }
 
-// §4.1 for one chord pair: forced sets, min cut, bond, re-cuts against equal neighbours.
-std::optional<PairCut> cut_pair(const SurfaceMesh& m, const DualGraph& g, const flow::PlanarSeparator& separator,
-                                const ChordSet& chords, std::vector<std::int64_t> caps, std::uint32_t d1, std::uint32_t d2,
-                                double fraction, const SplitOptions& opt, SplitStats& stats) {
+// §4.1 (iii) for one chord pair: S0 is D1 and its side away from D2, T0 likewise; `order` is
+// the breadth-first order from S0 that does not enter T0 (how S0 grows). The same for every cut
+// of the pair. overlap: S0 and T0 share a face (the pair gives no separator).
+struct PairSeeds {
+  std::vector<char> s0, t0;
+  std::vector<std::uint32_t> s0_list, t0_list, order;
+  bool overlap = false;
+};
+
+PairSeeds pair_seeds(const SurfaceMesh& m, const DualGraph& g, const ChordSet& chords, std::uint32_t d1, std::uint32_t d2) {
   const std::size_t nf = m.num_faces();
+  PairSeeds p;
   std::vector<char> in1(nf, 0), in2(nf, 0);
   std::vector<std::uint32_t> q1, q2;
   for (FaceId f : chords.chords[d1].quads) in1[f.idx()] = 1, q1.push_back(f.idx());
   for (FaceId f : chords.chords[d2].quads) in2[f.idx()] = 1, q2.push_back(f.idx());
-  // S0: D1 and its side away from D2; T0 likewise.
-  std::vector<char> s0(nf, 1), t0(nf, 1);
-  for (std::uint32_t f : bfs(g, q2, in1)) s0[f] = 0;
-  for (std::uint32_t f : bfs(g, q1, in2)) t0[f] = 0;
-  const auto target = static_cast<std::size_t>(std::ceil(fraction * static_cast<double>(nf)));
-  std::vector<std::uint32_t> s0_list, t0_list;
+  p.s0.assign(nf, 1);
+  p.t0.assign(nf, 1);
+  for (std::uint32_t f : bfs(g, q2, in1)) p.s0[f] = 0;
+  for (std::uint32_t f : bfs(g, q1, in2)) p.t0[f] = 0;
   for (std::uint32_t f = 0; f < nf; ++f) {
-    if (s0[f] && t0[f]) return std::nullopt;
-    if (s0[f]) s0_list.push_back(f);
-    if (t0[f]) t0_list.push_back(f);
+    if (p.s0[f] && p.t0[f]) {
+      p.overlap = true;
+      return p;
+    }
+    if (p.s0[f]) p.s0_list.push_back(f);
+    if (p.t0[f]) p.t0_list.push_back(f);
   }
+  p.order = bfs(g, p.s0_list, p.t0);
+  return p;
+}
+
+// §4.1 for one chord pair: forced sets, min cut, bond, re-cuts against equal neighbours.
+std::optional<PairCut> cut_pair(const SurfaceMesh& m, const DualGraph& g, const flow::PlanarSeparator& separator,
+                                const ChordSet& chords, std::vector<std::int64_t> caps, const PairSeeds& seeds, double fraction,
+                                const SplitOptions& opt, SplitStats& stats) {
+  const std::size_t nf = m.num_faces();
+  if (seeds.overlap) return std::nullopt;
+  const std::vector<char>&s0 = seeds.s0, &t0 = seeds.t0;
+  const std::vector<std::uint32_t>&s0_list = seeds.s0_list, &t0_list = seeds.t0_list;
+  const auto target = static_cast<std::size_t>(std::ceil(fraction * static_cast<double>(nf)));
   if (s0_list.size() + target > nf || t0_list.size() + target > nf) return std::nullopt;
   std::vector<char> forced(nf, 0);  // 1 source, 2 sink
   std::vector<char> fixed(nf, 0);   // exchange balancing: 1 for S0, 2 for T0
@@ -230,7 +251,7 @@ std::optional<PairCut> cut_pair(const SurfaceMesh& m, const DualGraph& g, const 
   if (opt.balance == SplitBalance::exchange) {
     forced = fixed;
   } else {
-    std::vector<std::uint32_t> order = bfs(g, s0_list, t0);
+    const std::vector<std::uint32_t>& order = seeds.order;
     const std::size_t take = std::max(s0_list.size(), target);
     if (order.size() < take) return std::nullopt;
     for (std::size_t i = 0; i < take; ++i) forced[order[i]] = 1;
@@ -439,9 +460,10 @@ std::vector<Separator> find_separators(const SurfaceMesh& m, const ChordSet& cho
       ways[0].balance = SplitBalance::grow;
       ways[1].balance = SplitBalance::exchange;
     }
+    const PairSeeds seeds = pair_seeds(m, g, chords, d1, d2);
     for (const SplitOptions& way : ways)
     for (double fraction : fractions) {
-      std::optional<PairCut> cut = cut_pair(m, g, separator, chords, caps, d1, d2, fraction, way, stats);
+      std::optional<PairCut> cut = cut_pair(m, g, separator, chords, caps, seeds, fraction, way, stats);
       if (!cut) continue;
       any = true;
       Separator s;
