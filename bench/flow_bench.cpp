@@ -1,20 +1,22 @@
-// flow_bench: CPU time of flow::min_cut (push-relabel's first phase, what `hexcycle maxflow`
-// runs: the value and the cut) against LEMON's Preflow::runMinCut (its first phase), and of
-// flow::max_flow (both phases: a flow per arc too) against Preflow::run, on the same instances
-// in one run; Dinic (flow::max_flow_dinic) up to --dinic-max nodes (default 200000).
-//   flow_bench [--grid W H] [--random N] [--seed S] [--seeds K] [--dinic-max N] [--repeat R] [--no-lemon]
+// flow_bench: CPU time of flow::min_cut (what `hexcycle maxflow` runs: the value and the cut)
+// against LEMON's Preflow::runMinCut (its first phase), and of flow::max_flow (a flow per arc
+// too) against Preflow::run (both phases), on the same instances in one run; Dinic
+// (flow::max_flow_dinic) up to --dinic-max nodes (default 200000).
+//   flow_bench [--grid W H] [--random N] [--seed S] [--seeds K] [--dinic-max N] [--repeat R]
+//              [--no-lemon]
 // --seeds K: K random graphs per size (seeds S .. S+K-1) and a row of their sums; --repeat R:
-// every timing is the least of R runs, each in a fresh process (default 1).
-// Without --grid/--random: grids of 10^4, 10^5 and 10^6 nodes and random sparse graphs of
-// 10^4 and 10^5 nodes. (The planar separating cut on surfaces: planar_cut_bench.) Grids: W x H nodes, arcs both ways between
-// 4-neighbours with capacities uniform in 1..10^4, s feeding every node of the left column and t fed by every node of the right
-// one (capacity 10^6). Random sparse: N nodes, 4N arcs between uniform random ends, capacities 1..10^4, s feeding and t fed by
-// 100 random nodes each (capacity 10^6). CPU times of the solve: ours includes building its residual graph from the arc list and
-// returning the cut (and the flow per arc); LEMON's columns are Preflow's constructor and
-// runMinCut() or run() on a SmartDigraph built beforehand (building that graph and its capacity
-// map from the same arc list is the "build" column); ratio = LEMON / ours. Every result of
-// ours passes verify_cut or verify_flow (with the preflow asked for in a separate call), the
-// cuts of min_cut and max_flow are the same, and the values agree.
+// every timing is the least of R runs, each in a fresh process (default 1). Without
+// --grid/--random: grids of 10^4, 10^5 and 10^6 nodes and random sparse graphs of 10^4 and 10^5
+// nodes (the planar separating cut on surfaces: planar_cut_bench).
+// Grids: W x H nodes, arcs both ways between 4-neighbours with capacities uniform in 1..10^4, s
+// feeding every node of the left column and t fed by every node of the right one (capacity
+// 10^6). Random sparse: N nodes, 4N arcs between uniform random ends, capacities 1..10^4, s
+// feeding and t fed by 100 random nodes each (capacity 10^6).
+// Columns: ours from the arc list (building the residual graph included), solve without that
+// build; LEMON's Preflow (constructor and runMinCut() or run()) on a SmartDigraph built
+// beforehand, l_bld building that graph and its capacity map from the same arc list;
+// x = LEMON / solve, x_all = (LEMON + l_bld) / ours. Every result of ours passes verify_cut or
+// verify_flow, the cuts of min_cut and max_flow are the same, and the values agree.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -115,8 +117,8 @@ struct Timed {
   double seconds = std::nan(""), build = 0, rss_mib = 0;
 };
 
-// fn() in a fresh child process, so that no solver starts on memory an earlier one freed (on
-// this machine a first touch of a page costs about 10 µs, a third of a 10^5-node solve's time);
+// fn() in a fresh child process, so that no solver starts on memory an earlier one freed (a
+// first touch of a page is slow in a virtual machine, and solvers run later would be favoured);
 // the result comes back through a pipe (seconds NaN if it threw).
 template <class Fn>
 Timed in_fresh_process_once(Fn&& fn) {
