@@ -73,9 +73,12 @@ TEST_CASE("push-relabel and Dinic equal the brute-force minimum cut on 600 rando
 
 TEST_CASE("push-relabel agrees with Dinic on random sparse graphs and grids, certificates checked") {
   std::mt19937 rng(2026);
-  auto check = [](const flow::FlowProblem& p) {
+  int reversed = 0, forward_after_restart = 0;  // min_cut finishing reversed, and forward after two restarts: both met
+  auto check = [&](const flow::FlowProblem& p) {
     const flow::FlowResult a = flow::max_flow(p), b = flow::max_flow_dinic(p);
     const flow::CutResult c = flow::min_cut(p, true);
+    reversed += c.stats.reversed;
+    forward_after_restart += !c.stats.reversed && c.stats.restarts > 0;
     CHECK(flow::verify_flow(p, a) == "");
     CHECK(flow::verify_flow(p, b) == "");
     CHECK(flow::verify_cut(p, c) == "");
@@ -99,7 +102,7 @@ TEST_CASE("push-relabel agrees with Dinic on random sparse graphs and grids, cer
     check(p);
   }
   // W x H grids, s feeding the left column and t fed by the right (the shape of bench/flow_bench).
-  for (std::uint32_t w : {2u, 7u, 31u}) {
+  for (std::uint32_t w : {2u, 7u, 31u, 90u}) {
     const std::uint32_t h = 3 + w / 2;
     flow::FlowProblem p;
     p.num_nodes = w * h + 2;
@@ -123,6 +126,8 @@ TEST_CASE("push-relabel agrees with Dinic on random sparse graphs and grids, cer
     }
     check(p);
   }
+  CHECK(reversed > 0);
+  CHECK(forward_after_restart > 0);
 }
 
 TEST_CASE("classic instance and certificate") {
