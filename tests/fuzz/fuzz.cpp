@@ -17,6 +17,7 @@
 #include <functional>
 #include <random>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -328,7 +329,13 @@ std::vector<Target> targets() {
                ".max",
                {"c example\np max 4 5\nn 1 s\nn 4 t\na 1 2 3\na 1 3 2\na 2 3 1\na 2 4 2\na 3 4 3\n"},
                {"p max 4 1000000000000000000", "n 2 s", "n 3 t", "a 1 4 9223372036854775807", "a 4 1 0", "c x"},
-               [](const std::string& path) { (void)flow::max_flow(io::read_dimacs_max(path)); }});
+               [](const std::string& path) {
+                 // What `hexcycle maxflow` runs, its certificate checked, and the flow beside it.
+                 const flow::FlowProblem p = io::read_dimacs_max(path);
+                 const flow::CutResult c = flow::min_cut(p, true);
+                 if (const std::string why = flow::verify_cut(p, c); !why.empty()) throw std::logic_error(why);
+                 if (flow::max_flow(p).value != c.value) throw std::logic_error("min_cut and max_flow differ");
+               }});
   return t;
 }
 
