@@ -143,13 +143,22 @@ class PushRelabel {
         queue_.push_back(a.head());
       }
     }
-    queue_.clear();
+    // A node is queued when its excess becomes positive and leaves the queue with none, so a
+    // ring of n entries holds the queue.
+    queue_.assign(n_, 0);
+    std::size_t head = 0, tail = 0;
+    auto enqueue = [&](std::uint32_t v) {
+      queue_[tail] = v;
+      tail = tail + 1 == n_ ? 0 : tail + 1;
+    };
+    std::size_t queued = 0;
     for (std::uint32_t v = 0; v < n_; ++v) {
       node_[v].current = node_[v].first;
-      if (v != s_ && v != t_ && node_[v].excess > 0) queue_.push_back(v);
+      if (v != s_ && v != t_ && node_[v].excess > 0) enqueue(v), ++queued;
     }
-    for (std::size_t qh = 0; qh < queue_.size(); ++qh) {
-      const std::uint32_t v = queue_[qh];
+    for (; queued > 0; --queued) {
+      const std::uint32_t v = queue_[head];
+      head = head + 1 == n_ ? 0 : head + 1;
       while (node_[v].excess > 0) {
         const std::uint32_t end = node_[v + 1].first;
         std::uint32_t k = node_[v].current;
@@ -158,7 +167,7 @@ class PushRelabel {
           if (a.cap == 0 || label_[a.head()] + 1 != label_[v]) continue;
           const std::uint32_t w = a.head();
           const auto delta = static_cast<Cap>(std::min<std::int64_t>(node_[v].excess, a.cap));
-          if (w != s_ && node_[w].excess == 0) queue_.push_back(w);
+          if (w != s_ && node_[w].excess == 0) enqueue(w), ++queued;
           push(a, delta);
           node_[v].excess -= delta;
           node_[w].excess += delta;
