@@ -94,10 +94,12 @@ void run_sphere(int n) {
     const flow::FlowResult r = flow::max_flow(p);
     const double pr = cpu_now() - f0;
     if (r.value != cut.cost) throw std::runtime_error("planar cut and max flow differ");
-    std::printf("%-22s %9u quads, cut %lld (%zu edges): planar cut %.3f s, certified %.3f s (%zu nodes, %zu relabels), "
-                "min_cut %.3f s wall (residual graph %.3f s CPU, %zu restarts), max_flow %.3f s, %.0f MiB\n",
-                ("sphere n=" + std::to_string(n)).c_str(), nf, static_cast<long long>(cut.cost), cut.edges.size(), planar,
-                planar_certified, cut.stats.nodes, cut.stats.flow.relabels, cut.stats.flow.seconds, cut.stats.flow.build_seconds, cut.stats.flow.restarts, pr, bench::peak_rss_mib());
+    std::printf(
+        "%-22s %9u quads, cut %lld (%zu edges): planar cut %.3f s, certified %.3f s (%zu nodes, %zu relabels), "
+        "min_cut %.3f s wall (residual graph %.3f s CPU, %zu restarts), max_flow %.3f s, %.0f MiB\n",
+        ("sphere n=" + std::to_string(n)).c_str(), nf, static_cast<long long>(cut.cost), cut.edges.size(), planar,
+        planar_certified, cut.stats.nodes, cut.stats.flow.relabels, cut.stats.flow.seconds, cut.stats.flow.build_seconds,
+        cut.stats.flow.restarts, pr, bench::peak_rss_mib());
   });
 }
 
