@@ -25,6 +25,8 @@ import json
 import os
 import subprocess
 import sys
+import threading
+import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 PARTS = [f"{p}_{k}" for p in ("boss", "notch", "chamfer", "lblock", "ball") for k in ("quad", "tri")]
@@ -35,14 +37,40 @@ def failure(p):
     return (p.stderr.strip().splitlines() or ["exit %d" % p.returncode])[-1]
 
 
+def run_timed(cmd, timeout):
+    """subprocess.run(cmd) and the child's CPU seconds (user + system, from wait4): on a shared
+    machine the wall time says more about the other jobs than about this one."""
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    out = {}
+
+    def drain(name, pipe):
+        out[name] = pipe.read()
+
+    readers = [threading.Thread(target=drain, args=(n, f)) for n, f in (("out", proc.stdout), ("err", proc.stderr))]
+    for r in readers:
+        r.start()
+    timer = threading.Timer(timeout, proc.kill)
+    timer.start()
+    _, status, usage = os.wait4(proc.pid, 0)
+    timer.cancel()
+    for r in readers:
+        r.join()
+    proc.returncode = os.waitstatus_to_exitcode(status)
+    if proc.returncode == -9:
+        raise subprocess.TimeoutExpired(cmd, timeout)
+    return (subprocess.CompletedProcess(cmd, proc.returncode, out["out"].decode(), out["err"].decode()),
+            usage.ru_utime + usage.ru_stime)
+
+
 def run_one(args, path, size):
     cmd = [args.bin, "mesh", path, "--size", str(size), "--json"]
     if not args.hex:
         cmd += ["--set", "hex.enabled=false"]
     for s in args.set:
         cmd += ["--set", s]
+    t0 = time.monotonic()
     try:
-        p = subprocess.run(cmd, capture_output=True, text=True, timeout=args.timeout)
+        p, cpu = run_timed(cmd, args.timeout)
     except subprocess.TimeoutExpired:
         return None, "timeout"
     if p.returncode != 0:
@@ -52,6 +80,7 @@ def run_one(args, path, size):
     s = c.get("surface", {})
     e = s.get("edge_length_over_target", {})
     q = d.get("quality", {})
+    h = c.get("hex", {})
     return {
         "quads": c.get("quads"),
         "median": e.get("median"),
@@ -62,7 +91,13 @@ def run_one(args, path, size):
         "hexes": d.get("hexes"),
         "min_sj": q.get("min_scaled_jacobian"),
         "mean_sj": q.get("avg_scaled_jacobian"),
+        "mean_condition": q.get("avg_condition"),
         "seconds": sum(d.get("seconds", {}).values()),
+        "wall_seconds": time.monotonic() - t0,
+        "cpu_seconds": cpu,
+        "stage_seconds": d.get("seconds", {}),
+        "ladder": {k: h[k] for k in ("pillow", "splits", "valence_retry", "valence_quality_retry", "lemma5_retry",
+                                     "split_failure") if k in h},
     }, None
 
 
@@ -120,7 +155,7 @@ def main():
                 line += (f" | gmsh quads {peer['quads']:6d} median {peer['median']:.3f} in-band {peer['in_band']:.3f} "
                          f"mean|log| {peer['mean_abs_log']:.3f} (alg {peer['alg']}, {peer['factor']:g} x)")
             if args.hex:
-                line += f" hexes {r['hexes']:6d} SJ {r['min_sj']:.3f} / {r['mean_sj']:.2f} {r['seconds']:6.1f} s"
+                line += f" hexes {r['hexes']:6d} SJ {r['min_sj']:.3f} / {r['mean_sj']:.2f} {r['seconds']:6.1f} s cpu {r['cpu_seconds']:6.1f} s"
                 ph = (peer or {}).get("hex") or {}
                 if "hexes" in ph:
                     line += f" | gmsh hexes {ph['hexes']:6d} SJ {ph['min_sj']:.3f} / {ph['mean_sj']:.2f}"
@@ -131,7 +166,11 @@ def main():
                f"sum mean|log| {sum(r['mean_abs_log'] for r in ok):.2f} quads {sum(r['quads'] for r in ok)}")
     if args.hex and ok:
         summary += (f" hexes {sum(r['hexes'] for r in ok)} mean min SJ {sum(r['min_sj'] for r in ok) / len(ok):.4f} "
-                    f"min SJ<0.05 {sum(r['min_sj'] < 0.05 for r in ok)} seconds {sum(r['seconds'] for r in ok):.0f}")
+                    f"min SJ<0.05 {sum(r['min_sj'] < 0.05 for r in ok)} seconds {sum(r['seconds'] for r in ok):.0f} "
+                    f"mean SJ {sum(r['mean_sj'] for r in ok) / len(ok):.3f} "
+                    f"mean kappa {sum(r['mean_condition'] for r in ok) / len(ok):.2f} "
+                    f"wall {sum(r['wall_seconds'] for r in ok):.0f} max wall {max(r['wall_seconds'] for r in ok):.0f} "
+                    f"cpu {sum(r['cpu_seconds'] or 0 for r in ok):.0f} max cpu {max(r['cpu_seconds'] or 0 for r in ok):.0f}")
     compared = [r for r in ok if r.get("peer")]
     if compared:
         g = [r["peer"] for r in compared]

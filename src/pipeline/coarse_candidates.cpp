@@ -106,6 +106,9 @@ hex::Scheme lemma5_scheme(const SurfaceMesh& coarse, const surface::RefineResult
   } else {
     sr.failure = "the combinatorial search is off (stages.hex.search_checks = 0)";
   }
+  spdlog::debug("{}: coarse scheme search on {} quads ({} chords): {}, {} states, {} checks, {} descents, {:.3f} s", name,
+                coarse.num_faces(), chords.chords.size(), sr.scheme ? "found" : "not found", sr.stats.states,
+                sr.stats.feasibility_checks, sr.stats.restarts, sr.stats.seconds);
   CoarseSchemeReport r{sr.scheme.has_value(), sr.stats.states, ""};
   if (sr.scheme) {
     std::vector<char> seen(chords.chords.size(), 0);

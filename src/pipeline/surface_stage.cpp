@@ -24,13 +24,31 @@ namespace hexcycle::pipeline {
 
 namespace {
 
+// The split's coarse mesh and refinement (without its mesh), for its Lemma 5 scheme: the
+// combinatorial search on the coarse mesh is the dearest step of a pass, and only the pass that
+// is kept, when no candidate replaced its split, needs it (lemma5_of_split).
+struct SplitScheme {
+  SurfaceMesh coarse;
+  surface::RefineResult rr;
+};
+
 // One pass of the stage.
 struct Pass {
   SurfaceMesh mesh;
   std::optional<hex::Scheme> lemma5;
+  std::optional<SplitScheme> split_scheme;  // set when lemma5 is needed and still to be searched
   SurfaceReport report;
   std::optional<Failure> failure;
 };
+
+// The Lemma 5 scheme of a pass whose split was kept (searched now, see SplitScheme). O(search).
+void lemma5_of_split(Pass& p, const SchemeNeeds& needs, const std::string& name) {
+  if (!p.split_scheme) return;
+  CoarseSchemeReport cs;
+  p.lemma5 = lemma5_scheme(p.split_scheme->coarse, p.split_scheme->rr, needs.search, name, &cs);
+  p.report.coarse_scheme = cs;
+  p.split_scheme.reset();
+}
 
 // What a pass's steps share.
 struct PassInput {
@@ -62,6 +80,7 @@ struct Refined {
     p.mesh = std::move(cand.rr.mesh);
     if (in.needs.lemma5) {
       p.lemma5 = std::move(cand.lemma5);
+      p.split_scheme.reset();
       p.report.coarse_scheme = entry.coarse_scheme;
     }
     p.report.fit = cand.fit;
@@ -320,15 +339,12 @@ bool run_steps(Pass& p, const PassInput& in, bool approximate, std::string& refu
       return false;
     }
   }
-  if (in.needs.lemma5) {
-    CoarseSchemeReport cs;
-    p.lemma5 = lemma5_scheme(mesh, rr, in.needs.search, name, &cs);
-    r.coarse_scheme = cs;
-  }
   // The split of the sparse triangles, kept for coarsening it by chord collapses below.
   std::optional<SurfaceMesh> split_coarse;
+  if (in.needs.lemma5) p.split_scheme = SplitScheme{mesh, {}};
   if (sparse && so.coarsen) split_coarse = std::move(mesh);
   mesh = std::move(rr.mesh);
+  if (p.split_scheme) p.split_scheme->rr = std::move(rr);
   r.fit = length_fit(mesh, field);
   Refined refined{p,
                   in,
@@ -491,6 +507,7 @@ SurfaceStageResult run_surface_stage(const SurfaceMesh& input, const surface::De
       tried.push_back(std::move(rep));
     }
   }
+  if (!best.failure) lemma5_of_split(best, needs, name);
   SurfaceStageResult out;
   out.mesh = std::move(best.mesh);
   out.lemma5 = std::move(best.lemma5);
