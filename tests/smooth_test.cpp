@@ -612,3 +612,75 @@ TEST_CASE("phase 3 (scaled-Jacobian term) lifts the worst corner and keeps the m
   MESSAGE("O-grid cylinder min SJ " << ra.min_sj_after << " -> " << rb.min_sj_after << ", mean " << ra.mean_sj_after << " -> "
                                     << rb.mean_sj_after);
 }
+
+TEST_CASE("phase 4 (shifted barrier) lifts the smallest scaled Jacobian past phase 3's, the mesh valid, the boundary kept") {
+  Grid g = o_grid_cylinder(4, 3, 3, 1.0);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-0.2, 0.2);
+  for (std::size_t v = 0; v < g.mesh.points.size(); ++v) {
+    if (!g.boundary[v]) g.mesh.points[v] += Vec3{u(rng), u(rng), u(rng) * 0.3};
+  }
+  SmoothOptions without;
+  without.never_worsen = false;
+  SmoothOptions with = without;
+  with.floor_rounds = 5;
+  Grid a = g, b = g;
+  const SmoothResult ra = smooth_hex_mesh(a.mesh, a.boundary, without);
+  const SmoothResult rb = smooth_hex_mesh(b.mesh, b.boundary, with);
+  REQUIRE(ra.untangled);
+  CHECK(ra.floor_iterations == 0);
+  CHECK(rb.untangled);
+  CHECK(rb.floor_iterations > 0);
+  // A good O-grid (phase 3 converged on it, its sum dominated by the fair corners): the floor
+  // still lifts the worst corner past it.
+  CHECK(rb.min_sj_after > ra.min_sj_after + 0.005);
+  CHECK(boundary_bit_identical(g, b.mesh));
+  SmoothOptions bad;
+  bad.floor_fraction = 1.0;
+  CHECK_THROWS_AS(smooth_hex_mesh(b.mesh, b.boundary, bad), std::invalid_argument);
+  MESSAGE("O-grid cylinder min SJ " << ra.min_sj_after << " -> " << rb.min_sj_after << ", mean " << ra.mean_sj_after << " -> "
+                                    << rb.mean_sj_after);
+}
+
+TEST_CASE("raise_smallest: the smallest scaled Jacobian rises, the mean and the condition numbers within their bounds") {
+  Grid g = boundary_first(o_grid_cylinder(4, 3, 3, 1.0));
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-0.2, 0.2);
+  for (std::size_t v = 0; v < g.mesh.points.size(); ++v) {
+    if (!g.boundary[v]) g.mesh.points[v] += Vec3{u(rng), u(rng), u(rng) * 0.3};
+  }
+  const std::size_t nb = static_cast<std::size_t>(std::count(g.boundary.begin(), g.boundary.end(), 1));
+  EmbedOptions eo;
+  HexMesh smoothed = g.mesh;
+  REQUIRE(smooth_interior(smoothed, nb, eo).quality.inverted == 0);
+  const QualitySummary before = mesh_quality(smoothed);
+  Grid b = g;
+  b.mesh = smoothed;
+  const SmoothResult r = raise_smallest(b.mesh, nb, eo);
+  const QualitySummary after = mesh_quality(b.mesh);
+  CHECK(after.inverted == 0);
+  CHECK(r.min_sj_before == doctest::Approx(before.min_scaled_jacobian));
+  CHECK(r.min_sj_after == doctest::Approx(after.min_scaled_jacobian));
+  CHECK(after.min_scaled_jacobian >= before.min_scaled_jacobian);
+  CHECK(after.mean_scaled_jacobian >= before.mean_scaled_jacobian - eo.floor_mean_slack);
+  CHECK(after.mean_condition <= before.mean_condition * eo.floor_condition_growth);
+  CHECK(after.max_condition <= before.max_condition * eo.floor_max_condition_growth);
+  CHECK(r.floor_iterations > 0);
+  CHECK(after.min_scaled_jacobian > before.min_scaled_jacobian + 0.005);
+  for (std::size_t v = 0; v < nb; ++v) CHECK(std::memcmp(&b.mesh.points[v], &smoothed.points[v], sizeof(Vec3)) == 0);
+  // Bounds that no round can meet (the mean would have to rise by 1): nothing moves.
+  EmbedOptions strict = eo;
+  strict.floor_mean_slack = -1.0;
+  HexMesh c = smoothed;
+  const SmoothResult rc = raise_smallest(c, nb, strict);
+  CHECK(rc.floor_iterations == 0);
+  CHECK(c.points == smoothed.points);
+  EmbedOptions off = eo;
+  off.floor_rounds = 0;
+  HexMesh d = smoothed;
+  CHECK(raise_smallest(d, nb, off).floor_iterations == 0);
+  CHECK(d.points == smoothed.points);
+  MESSAGE("raise_smallest: min SJ " << before.min_scaled_jacobian << " -> " << after.min_scaled_jacobian << ", mean "
+                                    << before.mean_scaled_jacobian << " -> " << after.mean_scaled_jacobian << ", iterations "
+                                    << r.floor_iterations);
+}

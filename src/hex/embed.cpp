@@ -219,4 +219,43 @@ EmbedResult smooth_interior(HexMesh& mesh, std::size_t boundary_points, const Em
   return r;
 }
 
+SmoothResult raise_smallest(HexMesh& mesh, std::size_t boundary_points, const EmbedOptions& options) {
+  SmoothResult total;
+  if (!options.smooth || options.floor_rounds <= 0) return total;
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<char> fixed(mesh.points.size(), 0);
+  for (std::size_t i = 0; i < boundary_points && i < fixed.size(); ++i) fixed[i] = 1;
+  SmoothOptions so = options.smoothing;
+  so.quality_iterations = 0;
+  so.sj_iterations = 0;
+  so.floor_rounds = 1;
+  const QualitySummary start = mesh_quality(mesh, 0);
+  total.min_sj_before = total.min_sj_after = start.min_scaled_jacobian;
+  total.mean_sj_before = total.mean_sj_after = start.mean_scaled_jacobian;
+  total.inverted_before = total.inverted_after = start.inverted;
+  total.untangled = start.inverted == 0;
+  // A round is kept only while the mean scaled Jacobian does not fall and the condition numbers
+  // stay near the start's: lifting a corner's angles can stretch its hex (the barrier sees angles,
+  // not edge lengths), and a few worse corners are not worth a worse mesh.
+  for (int round = 0; round < options.floor_rounds && start.inverted == 0; ++round) {
+    const std::vector<Vec3> previous = mesh.points;
+    const SmoothResult r = smooth_hex_mesh(mesh, fixed, so);
+    const QualitySummary q = mesh_quality(mesh, 0);
+    const bool better = q.inverted == 0 && q.min_scaled_jacobian > total.min_sj_after &&
+                        q.mean_scaled_jacobian >= start.mean_scaled_jacobian - options.floor_mean_slack &&
+                        q.mean_condition <= start.mean_condition * options.floor_condition_growth &&
+                        q.max_condition <= start.max_condition * options.floor_max_condition_growth;
+    if (!better) {
+      mesh.points = previous;
+      break;
+    }
+    total.floor_iterations += r.floor_iterations;
+    total.evaluations += r.evaluations;
+    total.min_sj_after = q.min_scaled_jacobian;
+    total.mean_sj_after = q.mean_scaled_jacobian;
+  }
+  total.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return total;
+}
+
 }  // namespace hexcycle::hex

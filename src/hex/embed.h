@@ -46,6 +46,14 @@ struct EmbedOptions {
   // When the first start fails, the second is dropped after this many untangling rounds if it
   // then has more than twice as many inverted corners as the first had after as many (0: never).
   int second_start_probe = 8;
+  // raise_smallest: rounds of smooth_hex_mesh's phase 4 on the mesh a stage keeps (0: none); a
+  // round is kept while the mean scaled Jacobian stays within floor_mean_slack of the start's, the
+  // mean condition number within floor_condition_growth times the start's and the largest within
+  // floor_max_condition_growth times the start's.
+  int floor_rounds = 5;
+  double floor_mean_slack = 0;
+  double floor_condition_growth = 1.1;
+  double floor_max_condition_growth = 2.0;
 };
 
 struct EmbedResult {
@@ -68,5 +76,15 @@ struct EmbedResult {
 // result is kept (untangled first, then fewer inverted hexes). O(smoother) + O(hexes log k).
 // Throws std::invalid_argument as smooth_hex_mesh does.
 EmbedResult smooth_interior(HexMesh& mesh, std::size_t boundary_points, const EmbedOptions& options);
+
+// Phase 4 of smooth_hex_mesh alone (up to options.floor_rounds rounds, no untangling, phases 2
+// and 3 off) on the points with index >= boundary_points of a mesh without inverted hex, each
+// round kept only when it raises the smallest scaled Jacobian within the bounds of EmbedOptions
+// on the mean scaled Jacobian and the condition numbers (else the round is undone and the rounds
+// stop). Run once on the mesh the hex stage keeps rather than in every smoothing, so that the
+// attempts are compared as smoothed alike. Nothing moves when smoothing is off, floor_rounds is 0
+// or a hex is inverted. Returns the rounds' iterations and the figures before and after.
+// O(floor_rounds · floor_iterations · hexes). Throws as smooth_hex_mesh.
+SmoothResult raise_smallest(HexMesh& mesh, std::size_t boundary_points, const EmbedOptions& options);
 
 }  // namespace hexcycle::hex

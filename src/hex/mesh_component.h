@@ -80,6 +80,7 @@ struct HexStats {
   bool lemma5_coarse_failed = false;  // the coarse mesh (Scheme::coarse) found no complex: the Lemma 5 way
                                       // is not tried again in this attempt, nor in a retry
   SmoothResult smoothing;
+  SmoothResult floor;  // raise_smallest on the kept mesh (pipeline/hex_stage.h); default when not run
 };
 
 struct MeshComponentResult {

@@ -316,13 +316,17 @@ struct Problem {
     }
   }
 
-  // Σ over the active corners of 1/s, s the corner's scaled Jacobian (+inf once some s <= 0),
-  // and its gradient: ∂s/∂a_i = K_i / (l1 l2 l3) - s a_i / l_i², K_i = ∂det/∂a_i.
+  // Σ over the active corners of 1/(s - sj_floor), s the corner's scaled Jacobian (+inf once
+  // some s <= sj_floor), and its gradient: ∂s/∂a_i = K_i / (l1 l2 l3) - s a_i / l_i², K_i =
+  // ∂det/∂a_i. Sets min_sj to the smallest s met (before any early return).
+  double sj_floor = 0;
+  double min_sj = 1;
   double evaluate_sj(std::span<const double> y, std::span<double> gy) {
     ++evaluations;
     load(y);
     std::fill(grad.begin(), grad.end(), 0.0);
     double total = 0;
+    min_sj = 1;
     for (std::size_t k = 0; k < active.size(); ++k) {
       const auto& hex = mesh.hexes[active[k]];
       const unsigned mask = corner_mask[k];
@@ -346,8 +350,11 @@ struct Problem {
         const double lll = len[0] * len[1] * len[2];
         if (!(lll > 0) || !(det > 0)) return std::numeric_limits<double>::infinity();
         const double sj = det / lll;
-        total += 1 / sj;
-        const double dphi = -1 / (sj * sj);
+        min_sj = std::min(min_sj, sj);
+        if (!(sj > sj_floor)) return std::numeric_limits<double>::infinity();
+        const double gap = sj - sj_floor;
+        total += 1 / gap;
+        const double dphi = -1 / (gap * gap);
         for (std::size_t col = 0; col < 3; ++col) {
           double* gq = &grad[3 * static_cast<std::size_t>(hex[static_cast<std::size_t>(kHexCornerNeighbours[c][col])])];
           double* gc = &grad[3 * static_cast<std::size_t>(hex[c])];
@@ -396,6 +403,9 @@ void check_input(const HexMesh& mesh, const std::vector<char>& fixed, const Smoo
   }
   if (!(o.theta >= 0 && o.theta < 1) || !(o.quality_theta >= 0 && o.quality_theta < 1)) {
     throw std::invalid_argument("smooth_hex_mesh: theta and quality_theta must be in [0, 1)");
+  }
+  if (!(o.floor_fraction >= 0 && o.floor_fraction < 1)) {
+    throw std::invalid_argument("smooth_hex_mesh: floor_fraction must be in [0, 1)");
   }
   for (std::size_t h = 0; h < mesh.hexes.size(); ++h) {
     for (std::uint32_t v : mesh.hexes[h]) {
@@ -636,19 +646,37 @@ SmoothResult smooth_hex_mesh(HexMesh& mesh, const std::vector<char>& fixed, cons
     res.quality_iterations = lr.iterations;
     e = pb.evaluate(y, g);
   }
+  // Phases 3 and 4: phase 2's energy plus sj_weight times the corner barrier (evaluate_sj).
+  std::vector<double> g2(nvar);
+  const double mu = options.sj_weight;
+  const LbfgsObjective sj_objective = [&pb, &g2, mu](std::span<const double> x, std::span<double> grad) {
+    const double a = pb.evaluate(x, grad);
+    if (!std::isfinite(a)) return a;
+    const double b = pb.evaluate_sj(x, g2);
+    for (std::size_t i = 0; i < grad.size(); ++i) grad[i] += mu * g2[i];
+    return a + mu * b;
+  };
   if (std::isfinite(e) && options.sj_iterations > 0) {
     const LbfgsOptions lo = lbfgs_options(options, options.sj_iterations);
-    std::vector<double> g2(nvar);
-    const double mu = options.sj_weight;
-    const LbfgsObjective sj_objective = [&pb, &g2, mu](std::span<const double> x, std::span<double> grad) {
-      const double a = pb.evaluate(x, grad);
-      if (!std::isfinite(a)) return a;
-      const double b = pb.evaluate_sj(x, g2);
-      for (std::size_t i = 0; i < grad.size(); ++i) grad[i] += mu * g2[i];
-      return a + mu * b;
-    };
     const LbfgsResult lr = minimize_lbfgs(sj_objective, y, lo);
     res.sj_iterations = lr.iterations;
+    e = pb.evaluate(y, g);
+  }
+  // Phase 4: the barrier of phase 3 shifted up to a floor below the smallest corner scaled
+  // Jacobian, round after round. The sum of phase 3 is dominated by the many fair corners, so it
+  // leaves the worst few where they are; 1/(s - t) with t close to the smallest s puts the weight
+  // on those, and no corner can fall below t, so the smallest only rises (a max-min in the limit,
+  // as the ε rule of phase 1 is for untangling).
+  if (std::isfinite(e) && options.floor_rounds > 0) {
+    const LbfgsOptions lf = lbfgs_options(options, options.floor_iterations);
+    for (int round = 0; round < options.floor_rounds; ++round) {
+      pb.sj_floor = 0;
+      if (!std::isfinite(pb.evaluate_sj(y, g2)) || !(pb.min_sj > 0)) break;
+      pb.sj_floor = options.floor_fraction * pb.min_sj;
+      const LbfgsResult fr = minimize_lbfgs(sj_objective, y, lf);
+      res.floor_iterations += fr.iterations;
+    }
+    pb.sj_floor = 0;
     e = pb.evaluate(y, g);
   }
   if (!std::isfinite(e)) {  // still tangled: report the regularised energy at the last ε

@@ -13,7 +13,9 @@
 // inverts again; phase 3 adds sj_weight · Σ 1/s_c over the corners (s_c the corner's scaled
 // Jacobian, a barrier too) to phase 2's energy, which lifts the worst corners that the shape
 // energy alone leaves low, while the shape energy keeps edges from collapsing (1/s alone is
-// scale-free). An inverted corner whose 4 points are all fixed cannot be repaired: the
+// scale-free); phase 4 (floor_rounds rounds) shifts that barrier to 1/(s_c - t), t =
+// floor_fraction times the smallest s_c at the round's start, which lifts the worst corners
+// while none falls below t. An inverted corner whose 4 points are all fixed cannot be repaired: the
 // smoother then reports the hexes concerned and leaves the points as they are.
 // Deterministic: one thread, fixed summation order.
 #include <cstddef>
@@ -32,6 +34,9 @@ struct SmoothOptions {
   int quality_iterations = 300;   // L-BFGS iterations of phase 2 (0 = no quality phase)
   int sj_iterations = 300;        // L-BFGS iterations of phase 3 (0 = none)
   double sj_weight = 3.0;         // phase 3: weight of Σ 1/(corner scaled Jacobian) added to phase 2's energy
+  int floor_rounds = 0;           // phase 4 rounds (0 = none), each up to floor_iterations L-BFGS iterations
+  int floor_iterations = 100;
+  double floor_fraction = 0.9;  // phase 4: the floor t over the smallest corner scaled Jacobian, in [0, 1)
   int lbfgs_memory = 7;
   double gradient_tolerance = 1e-6;  // on max |∂E/∂x| in units of the mean edge length
   double relative_decrease = 1e-9;   // L-BFGS stop on relative energy decrease
@@ -65,9 +70,10 @@ struct SmoothResult {
   bool abandoned = false;       // phase 1 stopped at options.abandon_round
   int untangle_iterations = 0;  // L-BFGS iterations, all rounds
   int quality_iterations = 0;
-  int sj_iterations = 0;    // phase 3
-  int evaluations = 0;      // energy + gradient evaluations
-  bool kept_input = false;  // never_worsen restored the input positions
+  int sj_iterations = 0;     // phase 3
+  int floor_iterations = 0;  // phase 4, all rounds
+  int evaluations = 0;       // energy + gradient evaluations
+  bool kept_input = false;   // never_worsen restored the input positions
   double untangle_seconds = 0, quality_seconds = 0, seconds = 0;
   std::vector<std::uint32_t> worst_hexes;  // lowest scaled Jacobian first (up to 10)
 };
@@ -80,7 +86,7 @@ double corner_energy(const double (&j)[3][3], double eps, double theta, bool bar
 // exact bits. With an inverted corner whose 4 points are all fixed, nothing moves (no valid
 // mesh exists) and untangled is false. O(rounds · iterations · hexes) time, O(points · lbfgs_memory) memory.
 // Throws std::invalid_argument if fixed.size() != points.size(), a hex references a missing
-// point, a coordinate is not finite, or theta is outside [0, 1).
+// point, a coordinate is not finite, or theta, quality_theta or floor_fraction is outside [0, 1).
 SmoothResult smooth_hex_mesh(HexMesh& mesh, const std::vector<char>& fixed, const SmoothOptions& options = {});
 
 }  // namespace hexcycle::hex

@@ -340,6 +340,11 @@ json hex_result_json(const HexStageResult& h, bool timings) {
   j["smoothing"] = {{"untangled", r.stats.smoothing.untangled},
                     {"inverted_before", r.stats.smoothing.inverted_before},
                     {"min_scaled_jacobian_before", r.stats.smoothing.min_sj_before}};
+  if (r.stats.floor.floor_iterations > 0) {
+    j["smoothing"]["floor"] = {{"iterations", r.stats.floor.floor_iterations},
+                               {"min_scaled_jacobian_before", r.stats.floor.min_sj_before},
+                               {"mean_scaled_jacobian_before", r.stats.floor.mean_sj_before}};
+  }
   if (timings) {
     j["seconds"] = {{"search", r.stats.search_seconds},
                     {"build", r.stats.build_seconds},

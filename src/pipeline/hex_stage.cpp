@@ -92,10 +92,9 @@ Outcome run_ladder(const SurfaceMesh& surface, const hex::HexOptions& options, d
   return out;
 }
 
-}  // namespace
-
-HexStageResult run_hex_stage(const SurfaceMesh& surface, const HexStageOptions& options,
-                             const std::optional<hex::Scheme>& external) {
+// The attempts, and the retry for quality, without raise_smallest.
+HexStageResult choose_mesh(const SurfaceMesh& surface, const HexStageOptions& options,
+                           const std::optional<hex::Scheme>& external) {
   const hex::HexOptions& o = options.mesh;
   Outcome first = run_ladder(surface, o, options.valence_retry, external);
   HexStageResult out;
@@ -137,6 +136,23 @@ HexStageResult run_hex_stage(const SurfaceMesh& surface, const HexStageOptions& 
   kept.valence_quality_min_sj = sj;
   kept.valence_quality_kept = true;
   return kept;
+}
+
+}  // namespace
+
+HexStageResult run_hex_stage(const SurfaceMesh& surface, const HexStageOptions& options,
+                             const std::optional<hex::Scheme>& external) {
+  HexStageResult out = choose_mesh(surface, options, external);
+  if (out.mesh) {
+    // Every attempt was smoothed alike; the one kept has its smallest scaled Jacobian raised.
+    hex::MeshComponentResult& m = *out.mesh;
+    m.stats.floor = hex::raise_smallest(m.mesh, surface.num_vertices(), options.mesh.embed);
+    if (m.stats.floor.floor_iterations > 0) {
+      m.stats.smooth_seconds += m.stats.floor.seconds;
+      m.quality = hex::mesh_quality(m.mesh);
+    }
+  }
+  return out;
 }
 
 }  // namespace hexcycle::pipeline

@@ -10,7 +10,8 @@
 //   4. no_split      when 1 made §4 splits: the whole component without them.
 // Then, for quality: a mesh whose smallest scaled Jacobian is below valence_retry_sj (not itself
 // from rung 2) is made again by the ladder at valence_retry, and the larger smallest kept (the
-// first on a tie or when the retry fails).
+// first on a tie or when the retry fails). Last, hex::raise_smallest lifts the kept mesh's worst
+// corners (not an alternative: the mesh's positions only).
 #include <optional>
 #include <string>
 
