@@ -71,7 +71,10 @@ std::size_t check_and_smooth(MeshComponentResult& out, const SurfaceMesh& surfac
     trend = "; untangling: " + std::to_string(ic.front()) + " inverted corners after round 1, " + std::to_string(ic.back()) +
             " after round " + std::to_string(ic.size());
     constexpr std::size_t kWindow = 10;
-    if (ic.size() > kWindow) {
+    if (out.stats.smoothing.stalled) {
+      trend += " (stopped: no fewer inverted corners over the last " + std::to_string(options.embed.smoothing.stall_rounds) +
+               " rounds)";
+    } else if (ic.size() > kWindow) {
       trend += ic.back() < ic[ic.size() - 1 - kWindow] ? " (still falling: more rounds, stages.hex.untangle_rounds, may help)"
                                                        : " (not falling over the last " + std::to_string(kWindow) + " rounds)";
     }

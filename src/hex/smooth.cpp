@@ -11,6 +11,8 @@
 #include <string>
 #include <utility>
 
+#include <spdlog/spdlog.h>
+
 #include "core/progress.h"
 #include "hex/lbfgs.h"
 #include "hex/quality.h"
@@ -608,6 +610,8 @@ SmoothResult smooth_hex_mesh(HexMesh& mesh, const std::vector<char>& fixed, cons
   res.energy_before = e / ncorners;
   if (tangled) {
     const LbfgsOptions lo = lbfgs_options(options, options.untangle_iterations);
+    // Rounds since the fewest inverted corners so far (stall_rounds), and the longest such run.
+    std::size_t stall = 0, longest = 0, low = SIZE_MAX;
     for (int round = 0; round < options.max_untangle_rounds; ++round) {
       if (progress::active()) progress::step("hex: untangling round " + std::to_string(round + 1));
       const double e_prev = pb.evaluate(y, g);
@@ -627,7 +631,18 @@ SmoothResult smooth_hex_mesh(HexMesh& mesh, const std::vector<char>& fixed, cons
         res.abandoned = true;
         break;
       }
+      stall = pb.inverted < low ? 0 : stall + 1;
+      low = std::min(low, pb.inverted);
+      longest = std::max(longest, stall);
+      if (options.stall_rounds > 0 && stall >= static_cast<std::size_t>(options.stall_rounds)) {
+        res.stalled = true;
+        break;
+      }
     }
+    spdlog::debug("untangling: {} rounds, {} -> {} inverted corners, longest stall {} rounds, {}{}", res.inverted_corners.size(),
+                  res.inverted_corners.empty() ? 0 : res.inverted_corners.front(),
+                  res.inverted_corners.empty() ? 0 : res.inverted_corners.back(), longest,
+                  pb.detmin > 0 ? "untangled" : "still tangled", res.stalled ? " (stalled)" : "");
   }
   res.untangle_seconds = seconds_since(t1);
 

@@ -27,9 +27,14 @@
 namespace hexcycle::hex {
 
 struct SmoothOptions {
-  double theta = 0.5;             // weight of the volume term while untangling, in [0, 1)
-  double quality_theta = 0.2;     // weight of the volume term in the quality phase, in [0, 1)
-  int max_untangle_rounds = 60;   // outer ε rounds of phase 1
+  double theta = 0.5;            // weight of the volume term while untangling, in [0, 1)
+  double quality_theta = 0.2;    // weight of the volume term in the quality phase, in [0, 1)
+  int max_untangle_rounds = 60;  // outer ε rounds of phase 1
+  // Phase 1 gives up (SmoothResult::stalled) after this many rounds in a row without fewer
+  // inverted corners than the fewest so far (0: never): untanglings that succeed set new lows
+  // every few rounds, failing ones sit at a handful of inverted corners for most of their rounds
+  // (measured in docs/benchmarks.md).
+  int stall_rounds = 20;
   int untangle_iterations = 400;  // L-BFGS iterations per round
   int quality_iterations = 300;   // L-BFGS iterations of phase 2 (0 = no quality phase)
   int sj_iterations = 300;        // L-BFGS iterations of phase 3 (0 = none)
@@ -68,6 +73,7 @@ struct SmoothResult {
   std::vector<std::size_t> inverted_corners;  // after each phase-1 round: active corners with det J <= 0
   int untangle_rounds() const { return static_cast<int>(inverted_corners.size()); }
   bool abandoned = false;       // phase 1 stopped at options.abandon_round
+  bool stalled = false;         // phase 1 stopped after options.stall_rounds rounds without a new low
   int untangle_iterations = 0;  // L-BFGS iterations, all rounds
   int quality_iterations = 0;
   int sj_iterations = 0;     // phase 3
