@@ -133,7 +133,7 @@ TEST_CASE("solids with handles: the glued hex mesh is valid, bounded by S, with 
     CHECK(hex::mesh_quality(m).inverted == 0);
     // A check that must fail on the glued mesh: it is no ball.
     CHECK_THROWS_WITH_AS(hex::validate_hex_complex(m, s), doctest::Contains("Euler characteristic of a ball"), std::logic_error);
-    MESSAGE(solid.name << ": " << s.num_faces() << " quads, genus " << genus(s) << ", " << m.hexes.size() << " hexes, SJ "
+    MESSAGE(std::string(solid.name) << ": " << s.num_faces() << " quads, genus " << genus(s) << ", " << m.hexes.size() << " hexes, SJ "
                        << a.result->quality.min_scaled_jacobian << " / " << a.result->quality.mean_scaled_jacobian);
   }
 }
