@@ -586,13 +586,23 @@ TEST_CASE("bad input is rejected") {
   CHECK_THROWS_AS(smooth_hex_mesh(m.mesh, m.boundary), std::invalid_argument);
 }
 
-TEST_CASE("phase 3 (scaled-Jacobian term) lifts the worst corner and keeps the mesh valid") {
+namespace {
+
+// The O-grid cylinder with its interior points moved at random (seed 11), untangled but unfair.
+Grid jittered_o_grid() {
   Grid g = o_grid_cylinder(4, 3, 3, 1.0);
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> u(-0.2, 0.2);
   for (std::size_t v = 0; v < g.mesh.points.size(); ++v) {
     if (!g.boundary[v]) g.mesh.points[v] += Vec3{u(rng), u(rng), u(rng) * 0.3};
   }
+  return g;
+}
+
+}  // namespace
+
+TEST_CASE("phase 3 (scaled-Jacobian term) lifts the worst corner and keeps the mesh valid") {
+  Grid g = jittered_o_grid();
   SmoothOptions without;
   without.sj_iterations = 0;
   without.never_worsen = false;
@@ -614,12 +624,7 @@ TEST_CASE("phase 3 (scaled-Jacobian term) lifts the worst corner and keeps the m
 }
 
 TEST_CASE("phase 4 (shifted barrier) lifts the smallest scaled Jacobian past phase 3's, the mesh valid, the boundary kept") {
-  Grid g = o_grid_cylinder(4, 3, 3, 1.0);
-  std::mt19937 rng(11);
-  std::uniform_real_distribution<double> u(-0.2, 0.2);
-  for (std::size_t v = 0; v < g.mesh.points.size(); ++v) {
-    if (!g.boundary[v]) g.mesh.points[v] += Vec3{u(rng), u(rng), u(rng) * 0.3};
-  }
+  Grid g = jittered_o_grid();
   SmoothOptions without;
   without.never_worsen = false;
   SmoothOptions with = without;
