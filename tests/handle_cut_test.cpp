@@ -98,7 +98,6 @@ TEST_CASE("cut_open: the ball is a simple 3-connected sphere with simple chords 
           std::rotate(left.begin(), left.begin() + 1, left.end());
         }
         CHECK(same);
-        // A disc quad has a corner off the surface or is no quad of S (it spans the hole).
       }
       at += 2 * d.quads;
     }
@@ -133,8 +132,9 @@ TEST_CASE("solids with handles: the glued hex mesh is valid, bounded by S, with 
     CHECK(hex::mesh_quality(m).inverted == 0);
     // A check that must fail on the glued mesh: it is no ball.
     CHECK_THROWS_WITH_AS(hex::validate_hex_complex(m, s), doctest::Contains("Euler characteristic of a ball"), std::logic_error);
-    MESSAGE(std::string(solid.name) << ": " << s.num_faces() << " quads, genus " << genus(s) << ", " << m.hexes.size() << " hexes, SJ "
-                       << a.result->quality.min_scaled_jacobian << " / " << a.result->quality.mean_scaled_jacobian);
+    MESSAGE(std::string(solid.name) << ": " << s.num_faces() << " quads, genus " << genus(s) << ", " << m.hexes.size()
+                                    << " hexes, SJ " << a.result->quality.min_scaled_jacobian << " / "
+                                    << a.result->quality.mean_scaled_jacobian);
   }
 }
 
@@ -168,7 +168,7 @@ TEST_CASE("the pipeline meshes a solid with handles at its density and says why 
   CHECK(r.handles->genus == 2);
   CHECK(r.handles->cycles.size() == 2);
   for (const auto& c : r.handles->cycles) {
-    CHECK(c.length % 2 == 0);
+    CHECK(c.disc.boundary % 2 == 0);
     CHECK(c.cost > 0);
   }
   const hex::HexMesh& m = r.hex->mesh->mesh;

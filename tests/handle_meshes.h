@@ -29,15 +29,9 @@ inline PolyMesh revolved(int n, const std::vector<std::pair<double, double>>& pr
   return p;
 }
 
-// Round torus: tube radius r around the circle of radius R in z = 0; n × m quads.
-inline PolyMesh round_torus(int n, int m, double R = 3, double r = 1) {
-  std::vector<std::pair<double, double>> profile;
-  for (int j = 0; j < m; ++j) {
-    const double v = 2 * std::numbers::pi * j / m;
-    profile.push_back({R + r * std::cos(v), r * std::sin(v)});
-  }
-  return revolved(n, profile);
-}
+// Round torus: tube radius r around the circle of radius R in z = 0; n × m quads
+// (hexcycle::torus_surface with these tests' radii).
+inline PolyMesh round_torus(int n, int m, double R = 3, double r = 1) { return torus_surface(n, m, R, r); }
 
 // Thick torus with a square cross-section of half-side a around ρ = R, k segments per side.
 inline PolyMesh square_torus(int n, int k, double R = 3, double a = 1) {

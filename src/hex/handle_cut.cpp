@@ -7,6 +7,7 @@
 
 #include "core/poly_mesh.h"
 #include "core/topology.h"
+#include "core/union_find.h"
 #include "hex/split.h"
 
 namespace hexcycle::hex {
@@ -123,24 +124,11 @@ DiscMesh grid_disc_mesh(const GridDisc& d, const std::vector<Vec3>& boundary) {
   return out;
 }
 
-// Union-find over chord ids with a copy per candidate (small: one entry per chord).
-struct ChordUnion {
-  std::vector<std::uint32_t> parent;
-  std::uint32_t find(std::uint32_t x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  }
-  void unite(std::uint32_t x, std::uint32_t y) {
-    x = find(x), y = find(y);
-    if (x != y) parent[std::max(x, y)] = std::min(x, y);
-  }
-};
-
 // The grid disc of cycle k whose corners turn most (less a penalty for long grids; ties:
 // squarer, then smaller r) among those
 // that keep every ball chord simple with the discs already chosen (`uf` their unions, `apart`
 // the chord pairs whose disc paths cross), or nullopt. Conservative: chords are united whole.
-std::optional<GridDisc> choose_grid_disc(const SurfaceMesh& s, const ChordSet& chords, const CuttingCycle& c, ChordUnion& uf,
+std::optional<GridDisc> choose_grid_disc(const SurfaceMesh& s, const ChordSet& chords, const CuttingCycle& c, UnionFind& uf,
                                          std::vector<std::array<std::uint32_t, 2>>& apart) {
   const std::size_t len = c.halfedges.size();
   std::vector<double> turn(len);
@@ -184,7 +172,7 @@ std::optional<GridDisc> choose_grid_disc(const SurfaceMesh& s, const ChordSet& c
   constexpr std::size_t kMaxTried = 64;
   for (std::size_t k = 0; k < cand.size() && k < kMaxTried; ++k) {
     const GridDisc& d = cand[k].d;
-    ChordUnion t = uf;
+    UnionFind t = uf;
     std::vector<std::uint32_t> col, row;
     for (std::size_t u = 0; u < d.a; ++u) {
       col.push_back(chord_of(grid_edge(d, len, true, u, 0)));
@@ -215,8 +203,8 @@ HandleCut cut_open(const SurfaceMesh& s, const ChordSet& chords, const std::vect
   if (!s.is_quad_mesh()) throw std::invalid_argument("cut_open: the surface is not a closed quad mesh");
   const std::size_t n = s.num_vertices(), g = cycles.size();
   if (chords.edge_chord.size() != s.num_edges()) throw std::invalid_argument("cut_open: chords of another mesh");
-  // Where each cycle vertex is: (cycle, position), and the right-hand copy's id.
-  std::vector<std::uint32_t> on_cycle(n, kNone), right_copy(n, kNone);
+  // The right-hand copy of each cycle vertex (kNone: on no cycle).
+  std::vector<std::uint32_t> right_copy(n, kNone);
   std::vector<std::size_t> length(g);
   std::uint32_t next_id = static_cast<std::uint32_t>(n);
   for (std::size_t k = 0; k < g; ++k) {
@@ -231,9 +219,8 @@ HandleCut cut_open(const SurfaceMesh& s, const ChordSet& chords, const std::vect
                                     std::to_string(i));
       }
       const std::uint32_t v = c.vertices[i].idx();
-      if (on_cycle[v] != kNone)
+      if (right_copy[v] != kNone)
         throw std::invalid_argument("cut_open: vertex " + std::to_string(v) + " is on two cycles or twice on one");
-      on_cycle[v] = static_cast<std::uint32_t>(k);
       right_copy[v] = next_id++;
     }
     if (length[k] % 2 != 0) {
@@ -261,9 +248,9 @@ HandleCut cut_open(const SurfaceMesh& s, const ChordSet& chords, const std::vect
   // else Algorithm 1's discs on the chord groups.
   std::vector<DiscMesh> disc(g);
   std::vector<HandleDisc> info(g);
+  bool gridded = false;
   {
-    ChordUnion uf{std::vector<std::uint32_t>(chords.chords.size())};
-    for (std::uint32_t x = 0; x < uf.parent.size(); ++x) uf.parent[x] = x;
+    UnionFind uf(chords.chords.size());
     std::vector<std::array<std::uint32_t, 2>> apart;
     std::vector<GridDisc> grid;
     for (std::size_t k = 0; k < g; ++k) {
@@ -271,7 +258,8 @@ HandleCut cut_open(const SurfaceMesh& s, const ChordSet& chords, const std::vect
       if (!d) break;
       grid.push_back(*d);
     }
-    for (std::size_t k = 0; k < g && grid.size() == g; ++k) {
+    gridded = grid.size() == g;
+    for (std::size_t k = 0; k < g && gridded; ++k) {
       std::vector<Vec3> boundary;
       for (VertexId v : cycles[k].vertices) boundary.push_back(s.position(v));
       disc[k] = grid_disc_mesh(grid[k], boundary);
@@ -279,7 +267,7 @@ HandleCut cut_open(const SurfaceMesh& s, const ChordSet& chords, const std::vect
       info[k].grid_b = grid[k].b;
     }
   }
-  if (info.empty() || info[0].grid_a == 0) {
+  if (!gridded) {
     // Crossing parities and first crossings per chord.
     const std::size_t nc = chords.chords.size();
     std::vector<std::vector<std::uint8_t>> parity(nc, std::vector<std::uint8_t>(g, 0));
@@ -314,7 +302,6 @@ HandleCut cut_open(const SurfaceMesh& s, const ChordSet& chords, const std::vect
   HandleCut out;
   out.solid = s;
   out.euler = 1 - static_cast<long>(g);
-  out.surface_vertices = n;
   PolyMesh poly;
   for (VertexId v : s.vertices()) poly.points.push_back(s.position(v));
   for (std::size_t k = 0; k < g; ++k)
@@ -343,7 +330,6 @@ HandleCut cut_open(const SurfaceMesh& s, const ChordSet& chords, const std::vect
     info[k].interior = d.interior;
     out.discs.push_back(info[k]);
     const auto disc_base = static_cast<std::uint32_t>(n + out.disc_points);
-    out.disc_positions.insert(out.disc_positions.end(), d.interior_positions.begin(), d.interior_positions.end());
     out.disc_points += d.interior;
     // Left copy: the disc reversed, on the cycle vertices themselves; right copy: as it is, on
     // the right-hand copies.
@@ -385,7 +371,7 @@ HandleCut cut_open(const SurfaceMesh& s, const ChordSet& chords, const std::vect
 HexMesh glue_ball_mesh(const HexMesh& ball_mesh, const HandleCut& cut) {
   const std::size_t nb = cut.glue.size();
   if (ball_mesh.points.size() < nb) throw std::invalid_argument("glue_ball_mesh: fewer points than the ball has vertices");
-  const std::size_t first_interior = cut.surface_vertices + cut.disc_points;
+  const std::size_t first_interior = cut.solid.num_vertices() + cut.disc_points;
   std::vector<std::uint32_t> id(ball_mesh.points.size());
   HexMesh out;
   out.points.resize(first_interior);

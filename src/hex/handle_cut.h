@@ -50,14 +50,12 @@ struct HandleDisc {
 };
 
 struct HandleCut {
-  SurfaceMesh solid;                 // S
-  long euler = 1;                    // the solid's Euler characteristic, 1 − g
-  SurfaceMesh ball;                  // closed, genus 0, simple, 3-connected, all chords simple; outward
-  std::size_t surface_vertices = 0;  // n = S's vertex count
-  std::size_t disc_points = 0;       // interior disc vertices, one copy of each disc
-  std::vector<std::uint32_t> glue;   // per ball vertex: its vertex in the solid (< n: S's, n + j: disc point j)
-  std::vector<Vec3> disc_positions;  // of disc point j (harmonic in its cycle)
-  std::vector<HandleDisc> discs;     // per cycle
+  SurfaceMesh solid;                // S
+  long euler = 1;                   // the solid's Euler characteristic, 1 − g
+  SurfaceMesh ball;                 // closed, genus 0, simple, 3-connected, all chords simple; outward
+  std::size_t disc_points = 0;      // interior disc vertices, one copy of each disc
+  std::vector<std::uint32_t> glue;  // per ball vertex: its vertex in the solid (< n: S's, n + j: disc point j)
+  std::vector<HandleDisc> discs;    // per cycle
 };
 
 // The ball of S cut along `cycles` (simple, pairwise vertex-disjoint, zero in the solid's

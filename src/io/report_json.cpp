@@ -392,7 +392,7 @@ json component_json(const ComponentResult& r, const std::string& name, const std
       } else {
         disc["algorithm1"] = {{"corner_quads", c.disc.corner_quads}, {"labels", c.disc.groups}, {"paired_chords", c.disc.paired}};
       }
-      cycles.push_back({{"length", c.length}, {"cost", c.cost}, {"disc", std::move(disc)}});
+      cycles.push_back({{"length", c.disc.boundary}, {"cost", c.cost}, {"disc", std::move(disc)}});
     }
     j["handles"] = {{"genus", r.handles->genus}, {"cutting_cycles", std::move(cycles)}, {"ball_quads", r.handles->ball_quads}};
     if (r.handles->parity_doubled_chords > 0) {

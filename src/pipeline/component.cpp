@@ -94,34 +94,35 @@ void check_limits(const SurfaceMesh& mesh, const ComponentInfo& info, const Opti
   }
 }
 
-// The ball of a solid with handles (hex/handle_cut.h): cutting cycles by the §4.1 edge costs,
-// the cut and the report. Throws what cutting_cycles and cut_open throw.
-hex::HandleCut cut_handles(const SurfaceMesh& surface, const hex::HexOptions& options, HandleReport& report) {
+// The ball of a solid with handles (hex/handle_cut.h): the cutting cycles by the §4.1 edge costs;
+// when the surface may change (`modify`) and a cycle or the quad count is odd, chords doubled to
+// make them even (surface/handle_parity.h) and the cycles found again; the cut and the report.
+// Throws what cutting_cycles and cut_open throw.
+hex::HandleCut cut_handles(SurfaceMesh& surface, const hex::HexOptions& options, bool modify, const std::string& name,
+                           HandleReport& report) {
   const auto t0 = std::chrono::steady_clock::now();
-  report.genus = genus(surface);
-  report.cycles.clear();
-  const std::vector<double> cost = hex::separator_edge_costs(surface, options.split_options);
-  const std::vector<CuttingCycle> cycles = cutting_cycles(surface, cost);
-  hex::HandleCut cut = hex::cut_open(surface, compute_chords(surface), cycles);
-  for (std::size_t k = 0; k < cycles.size(); ++k)
-    report.cycles.push_back({cycles[k].halfedges.size(), cycles[k].cost, cut.discs[k]});
-  report.ball_quads = cut.ball.num_faces();
-  report.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return cut;
-}
-
-// Makes the cutting cycles and the quad count of a surface with handles even by doubling chords
-// (surface/handle_parity.h), or leaves it. Throws what cutting_cycles throws.
-void even_handles(SurfaceMesh& surface, const hex::HexOptions& options, HandleReport& report) {
-  const auto t0 = std::chrono::steady_clock::now();
-  const std::vector<CuttingCycle> cycles = cutting_cycles(surface, hex::separator_edge_costs(surface, options.split_options));
-  const std::vector<std::uint32_t> doubled = surface::parity_chords(surface, cycles);
-  if (!doubled.empty()) {
-    report.parity_doubled_chords = doubled.size();
-    report.parity_quads_before = surface.num_faces();
-    surface = surface::double_chords(surface, doubled);
+  const auto cycles_of = [&options](const SurfaceMesh& m) {
+    return cutting_cycles(m, hex::separator_edge_costs(m, options.split_options));
+  };
+  std::vector<CuttingCycle> cycles = cycles_of(surface);
+  if (modify) {
+    const std::vector<std::uint32_t> doubled = surface::parity_chords(surface, cycles);
+    if (!doubled.empty()) {
+      report.parity_doubled_chords = doubled.size();
+      report.parity_quads_before = surface.num_faces();
+      surface = surface::double_chords(surface, doubled);
+      cycles = cycles_of(surface);
+      spdlog::info("{}: {} chords doubled so that every cycle bounding a disc inside is even ({} -> {} quads)", name,
+                   doubled.size(), report.parity_quads_before, surface.num_faces());
+    }
   }
-  report.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  report.genus = genus(surface);
+  hex::HandleCut cut = hex::cut_open(surface, compute_chords(surface), cycles);
+  for (std::size_t k = 0; k < cycles.size(); ++k) report.cycles.push_back({cycles[k].cost, cut.discs[k]});
+  report.ball_quads = cut.ball.num_faces();
+  report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  spdlog::info("{}: genus {} cut open into a ball of {} quads", name, report.genus, cut.ball.num_faces());
+  return cut;
 }
 
 // One attempt of the cancel ladder: the surface stage with `surface`'s options, then the hex stage.
@@ -139,18 +140,16 @@ ComponentResult run_attempt(const SurfaceMesh& mesh, const ComponentInfo& info, 
     spdlog::error("{}", out.failure->what);
     return out;
   }
-  if (options.hex.enabled && surface.modify && genus(out.surface.mesh) > 0) {
+  // A solid with handles: cut into a ball now, since its parity fix may change the surface.
+  std::optional<hex::HandleCut> cut;
+  if (options.hex.enabled && genus(out.surface.mesh) > 0) {
     try {
-      even_handles(out.surface.mesh, options.hex.mesh, out.handles.emplace());
+      cut = cut_handles(out.surface.mesh, options.hex.mesh, surface.modify, info.name, out.handles.emplace());
     } catch (const std::exception& e) {
       out.status = ComponentStatus::failed;
       out.failure = Failure::of(MeshingError(info.name, Stage::hex_handles, e.what()));
       spdlog::error("{}", out.failure->what);
       return out;
-    }
-    if (out.handles->parity_doubled_chords > 0) {
-      spdlog::info("{}: {} chords doubled so that every cycle bounding a disc inside is even ({} -> {} quads)", info.name,
-                   out.handles->parity_doubled_chords, out.handles->parity_quads_before, out.surface.mesh.num_faces());
     }
   }
   const SurfaceMesh& final_surface = out.surface.mesh;
@@ -163,19 +162,7 @@ ComponentResult run_attempt(const SurfaceMesh& mesh, const ComponentInfo& info, 
   hex.mesh.component = info.name;
   hex.mesh.group = info.group;
   progress::step(info.name + ": hex");
-  std::optional<hex::HandleCut> cut;
-  if (genus(final_surface) > 0) {
-    try {
-      cut = cut_handles(final_surface, hex.mesh, out.handles ? *out.handles : out.handles.emplace());
-    } catch (const std::exception& e) {
-      out.status = ComponentStatus::failed;
-      out.failure = Failure::of(MeshingError(info.name, Stage::hex_handles, e.what()));
-      spdlog::error("{}", out.failure->what);
-      return out;
-    }
-    hex.mesh.glue = &*cut;
-    spdlog::info("{}: genus {} cut open into a ball of {} quads", info.name, out.handles->genus, cut->ball.num_faces());
-  }
+  if (cut) hex.mesh.glue = &*cut;
   {
     const progress::Prefix in_component(info.name);
     out.hex = cut ? run_hex_stage(cut->ball, hex, std::nullopt) : run_hex_stage(final_surface, hex, out.surface.lemma5);

@@ -47,12 +47,11 @@ const char* to_string(ComponentStatus s);
 struct HandleReport {
   long genus = 0;
   struct Cycle {
-    std::size_t length = 0;  // edges
-    double cost = 0;         // Σ of the §4.1 edge costs along it
-    hex::HandleDisc disc;
+    double cost = 0;       // Σ of the §4.1 edge costs along it
+    hex::HandleDisc disc;  // its length is disc.boundary
   };
   std::vector<Cycle> cycles;
-  std::size_t ball_quads = 0;  // of the cut-open surface with both copies of every disc
+  std::size_t ball_quads = 0;             // of the cut-open surface with both copies of every disc
   std::size_t parity_doubled_chords = 0;  // chords doubled to make the cycles and the quad count even
   std::size_t parity_quads_before = 0;    // the surface's quads before that
   double seconds = 0;                     // finding the cycles, the parity fix and cutting

@@ -6,10 +6,10 @@
 
 #include <spdlog/spdlog.h>
 
-#include "core/topology.h"
 #include "core/chords.h"
 #include "core/errors.h"
 #include "core/progress.h"
+#include "core/topology.h"
 #include "pipeline/coarse_candidates.h"
 #include "surface/cancel.h"
 #include "surface/collapse.h"

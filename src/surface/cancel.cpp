@@ -98,18 +98,17 @@ CancelResult cancel_self_intersections(const SurfaceMesh& mesh, const CancelOpti
   const auto t0 = std::chrono::steady_clock::now();
   if (!mesh.is_quad_mesh()) throw MeshingError(options.name, Stage::cancel, "the surface is not all quads");
   if (!is_connected(mesh)) throw MeshingError(options.name, Stage::cancel, "the surface is not connected");
-  // A surface with handles passes through when its chords are simple (nothing to cancel); the
-  // templates are proven on balls only.
-  const bool ball = genus(mesh) == 0;
-  if (!ball && (options.always_split || compute_chords(mesh).self_intersecting() > 0))
-    throw MeshingError(options.name, Stage::cancel,
-                       "the surface has genus " + std::to_string(genus(mesh)) +
-                           " and self-intersecting chords: §3.1 is implemented for balls only");
   if (options.require_3connected) {
     if (auto bad = find_non_simple(mesh)) throw MeshingError(options.name, Stage::cancel, *bad);
     if (auto bad = find_3connectivity_violation(mesh)) throw MeshingError(options.name, Stage::cancel, *bad);
   }
   const ChordSet before = compute_chords(mesh);
+  // A surface with handles passes through when its chords are simple (nothing to cancel); the
+  // templates are proven on balls only.
+  if (genus(mesh) != 0 && (options.always_split || before.self_intersecting() > 0))
+    throw MeshingError(options.name, Stage::cancel,
+                       "the surface has genus " + std::to_string(genus(mesh)) +
+                           " and self-intersecting chords: §3.1 is implemented for balls only");
   CancelResult r;
   r.stats.quads_before = mesh.num_faces();
   r.stats.chords_before = before.chords.size();
