@@ -145,8 +145,10 @@ HexStageResult run_hex_stage(const SurfaceMesh& surface, const HexStageOptions& 
   HexStageResult out = choose_mesh(surface, options, external);
   if (out.mesh) {
     // Every attempt was smoothed alike; the one kept has its smallest scaled Jacobian raised.
+    // The points the mesh was smoothed with fixed: `surface`'s, or a glued solid's (HexOptions::glue).
     hex::MeshComponentResult& m = *out.mesh;
-    m.stats.floor = hex::raise_smallest(m.mesh, surface.num_vertices(), options.mesh.embed);
+    const std::size_t boundary = m.mesh.points.size() - m.stats.interior_points;
+    m.stats.floor = hex::raise_smallest(m.mesh, boundary, options.mesh.embed);
     if (m.stats.floor.floor_iterations > 0) {
       m.stats.smooth_seconds += m.stats.floor.seconds;
       m.quality = hex::mesh_quality(m.mesh);
