@@ -1,6 +1,8 @@
 #pragma once
 // Small 3-vector of doubles.
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <span>
 
 namespace hexcycle {
@@ -56,5 +58,21 @@ inline Vec3 newell_normal(std::span<const Vec3> p) {
   return normalized(n);
 }
 inline bool is_finite(const Vec3& a) { return std::isfinite(a.x) && std::isfinite(a.y) && std::isfinite(a.z); }
+
+// The axis-aligned bounding box of the points added; empty (lo above hi) before the first.
+struct BoundingBox {
+  Vec3 lo{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
+          std::numeric_limits<double>::infinity()};
+  Vec3 hi{-std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
+          -std::numeric_limits<double>::infinity()};
+  void add(const Vec3& p) {
+    lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
+    hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
+  }
+  bool empty() const { return lo.x > hi.x; }
+  bool contains(const BoundingBox& b) const {
+    return lo.x <= b.lo.x && lo.y <= b.lo.y && lo.z <= b.lo.z && b.hi.x <= hi.x && b.hi.y <= hi.y && b.hi.z <= hi.z;
+  }
+};
 
 }  // namespace hexcycle

@@ -13,7 +13,7 @@ void write_msh41(const std::string& path, const std::vector<Vec3>& points, const
                  const std::vector<MshPhysicalName>& names) {
   struct Entity {
     int physical = 0;
-    Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+    BoundingBox box;
   };
   std::map<std::pair<int, int>, Entity> entities;  // (dim, tag), ordered for deterministic output
   std::size_t total = 0, nonempty = 0;
@@ -26,9 +26,7 @@ void write_msh41(const std::string& path, const std::vector<Vec3>& points, const
     Entity& e = entities[{b.dim, b.entity}];
     e.physical = b.physical;
     for (std::uint32_t v : b.nodes) {
-      const Vec3& p = points[v];
-      e.lo = {std::min(e.lo.x, p.x), std::min(e.lo.y, p.y), std::min(e.lo.z, p.z)};
-      e.hi = {std::max(e.hi.x, p.x), std::max(e.hi.y, p.y), std::max(e.hi.z, p.z)};
+      e.box.add(points[v]);
     }
   }
   bool first = true;
@@ -62,10 +60,10 @@ void write_msh41(const std::string& path, const std::vector<Vec3>& points, const
     for (const auto& [key, e] : entities) {
       out << key.second << ' ';
       if (key.first == 0) {
-        out.point(e.lo);
+        out.point(e.box.lo);
       } else {
-        out.point(e.lo) << ' ';
-        out.point(e.hi);
+        out.point(e.box.lo) << ' ';
+        out.point(e.box.hi);
       }
       if (e.physical != 0) {
         out << " 1 " << e.physical;

@@ -64,14 +64,9 @@ struct Camera {
 
 Camera make_camera(const std::vector<Vec3>& pts, const RenderOptions& o) {
   Camera c;
-  Vec3 lo{std::numeric_limits<double>::max(), std::numeric_limits<double>::max(), std::numeric_limits<double>::max()};
-  Vec3 hi = -lo;
-  for (const Vec3& p : pts) {
-    lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
-    hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
-  }
-  if (pts.empty()) lo = hi = Vec3{};
-  c.centre = (lo + hi) * 0.5;
+  BoundingBox box;
+  for (const Vec3& p : pts) box.add(p);
+  c.centre = box.empty() ? Vec3{} : (box.lo + box.hi) * 0.5;
   const double az = o.azimuth_deg * std::numbers::pi / 180, el = o.elevation_deg * std::numbers::pi / 180;
   c.toward = {std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el)};
   c.right = normalized(cross(Vec3{0, 0, 1}, c.toward));

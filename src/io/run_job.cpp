@@ -198,20 +198,17 @@ PolyMesh assembly_surface(const Assembly& a) {
 std::size_t join_touching(std::vector<LoadedModel>& models, const Job& job) {
   std::vector<std::pair<std::size_t, std::size_t>> where;  // (model, component) of each part
   std::vector<PolyMesh> polys;
-  Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+  BoundingBox box;
   for (std::size_t m = 0; m < models.size(); ++m) {
     if (models[m].assembly) continue;
     for (std::size_t c = 0; c < models[m].components.size(); ++c) {
       where.emplace_back(m, c);
       polys.push_back(models[m].components[c].mesh.to_poly());
-      for (const Vec3& p : polys.back().points) {
-        lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
-        hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
-      }
+      for (const Vec3& p : polys.back().points) box.add(p);
     }
   }
   if (polys.size() < 2) return 0;
-  const double tol = 1e-7 * norm(hi - lo);
+  const double tol = 1e-7 * norm(box.hi - box.lo);
   std::vector<const PolyMesh*> parts;
   for (const PolyMesh& p : polys) parts.push_back(&p);
   const std::vector<std::vector<std::uint32_t>> clusters = touching_parts(parts, tol);
@@ -287,28 +284,22 @@ void refuse_cavities(const std::vector<LoadedModel>& models) {
   struct Entry {
     const SurfaceComponent* c;
     const std::string* source;
-    Vec3 lo, hi;
+    BoundingBox box;
   };
   std::vector<Entry> all;
   for (const LoadedModel& model : models) {
     if (model.assembly) continue;
     for (const SurfaceComponent& c : model.components) {
       if (c.mesh.num_vertices() == 0) continue;
-      Entry e{&c, &model.source, c.mesh.position(VertexId(0)), c.mesh.position(VertexId(0))};
-      for (VertexId v : c.mesh.vertices()) {
-        const Vec3 p = c.mesh.position(v);
-        e.lo = {std::min(e.lo.x, p.x), std::min(e.lo.y, p.y), std::min(e.lo.z, p.z)};
-        e.hi = {std::max(e.hi.x, p.x), std::max(e.hi.y, p.y), std::max(e.hi.z, p.z)};
-      }
+      Entry e{&c, &model.source, {}};
+      for (VertexId v : c.mesh.vertices()) e.box.add(c.mesh.position(v));
       all.push_back(e);
     }
   }
   for (const Entry& in : all)
     for (const Entry& out : all) {
-      if (in.c == out.c) continue;
-      const bool nested = out.lo.x <= in.lo.x && out.lo.y <= in.lo.y && out.lo.z <= in.lo.z && in.hi.x <= out.hi.x &&
-                          in.hi.y <= out.hi.y && in.hi.z <= out.hi.z;
-      if (!nested || winding_number(out.c->mesh, in.c->mesh.position(VertexId(0))) == 0) continue;
+      if (in.c == out.c || !out.box.contains(in.box)) continue;
+      if (winding_number(out.c->mesh, in.c->mesh.position(VertexId(0))) == 0) continue;
       throw InputError(*in.source, 0,
                        "component '" + in.c->name + "' lies inside component '" + out.c->name +
                            "': a solid with a cavity is not meshed (each closed surface is meshed as a solid of its own)");

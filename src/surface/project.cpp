@@ -56,13 +56,10 @@ Projector::Projector(const PolyMesh& surface, const std::vector<std::uint32_t>& 
 
 void Projector::build(Grid& g, const std::vector<std::array<Vec3, 3>>& prims, int corners) {
   if (prims.empty()) return;
-  Vec3 lo = prims[0][0], hi = lo;
-  for (const auto& t : prims) {
-    for (int k = 0; k < corners; ++k) {
-      lo = {std::min(lo.x, t[k].x), std::min(lo.y, t[k].y), std::min(lo.z, t[k].z)};
-      hi = {std::max(hi.x, t[k].x), std::max(hi.y, t[k].y), std::max(hi.z, t[k].z)};
-    }
-  }
+  BoundingBox box;
+  for (const auto& t : prims)
+    for (int k = 0; k < corners; ++k) box.add(t[k]);
+  const Vec3 lo = box.lo, hi = box.hi;
   const Vec3 ext = hi - lo;
   const double diag = std::max(norm(ext), 1e-300);
   const double ex = std::max(ext.x, 1e-3 * diag), ey = std::max(ext.y, 1e-3 * diag), ez = std::max(ext.z, 1e-3 * diag);
