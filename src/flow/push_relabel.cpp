@@ -195,30 +195,22 @@ class PushRelabel {
   std::int64_t sink_excess() const { return node_[t_].excess; }
 
   // Per node: 1 if it can reach the sink in the residual graph (backward search from t).
-  std::vector<char> reaches_sink() {
-    std::vector<char> in(n_, 0);
-    queue_.assign(1, t_);
-    in[t_] = 1;
-    for (std::size_t qh = 0; qh < queue_.size(); ++qh) {
-      const std::uint32_t w = queue_[qh];
-      for (std::uint32_t k = node_[w].first; k < node_[w + 1].first; ++k) {
-        const ResidualArc<Cap>& a = arcs_[k];
-        if (a.reverse_open() && !in[a.head()]) in[a.head()] = 1, queue_.push_back(a.head());
-      }
-    }
-    return in;
-  }
+  std::vector<char> reaches_sink() { return residual_search(t_, true); }
 
   // Per node: 1 if the source reaches it in the residual graph.
-  std::vector<char> reached_from_source() {
+  std::vector<char> reached_from_source() { return residual_search(s_, false); }
+
+  // Breadth-first search of the residual graph from `from`: along open arcs, or (backward) along
+  // arcs whose reverse is open, which finds the nodes that reach `from`.
+  std::vector<char> residual_search(std::uint32_t from, bool backward) {
     std::vector<char> in(n_, 0);
-    queue_.assign(1, s_);
-    in[s_] = 1;
+    queue_.assign(1, from);
+    in[from] = 1;
     for (std::size_t qh = 0; qh < queue_.size(); ++qh) {
       const std::uint32_t v = queue_[qh];
       for (std::uint32_t k = node_[v].first; k < node_[v + 1].first; ++k) {
         const ResidualArc<Cap>& a = arcs_[k];
-        if (a.cap > 0 && !in[a.head()]) in[a.head()] = 1, queue_.push_back(a.head());
+        if ((backward ? a.reverse_open() : a.cap > 0) && !in[a.head()]) in[a.head()] = 1, queue_.push_back(a.head());
       }
     }
     return in;
