@@ -15,7 +15,7 @@ endfunction()
 
 hexcycle_test(core hexcycle_core)
 hexcycle_test(handles hexcycle_core)
-# The triangle input's hex stage takes most of a minute before it fails: label heavy.
+# The triangle input takes most of a minute to mesh: label heavy.
 set(handle_cut_heavy_cases "*from?triangles*")
 set(handle_cut_args --test-case-exclude=${handle_cut_heavy_cases})
 hexcycle_test(handle_cut hexcycle_io)

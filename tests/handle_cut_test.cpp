@@ -20,6 +20,7 @@
 #include "io/obj.h"
 #include "pipeline/component.h"
 #include "surface/handle_parity.h"
+#include "surface/quadrangulate.h"
 #include "test_meshes.h"
 
 using namespace hexcycle;
@@ -138,6 +139,36 @@ TEST_CASE("solids with handles: the glued hex mesh is valid, bounded by S, with 
   }
 }
 
+TEST_CASE("a disc that leaves the solid is named when its hexes stay inverted") {
+  const SurfaceMesh s = build(test::grooved_ring());
+  REQUIRE(genus(s) == 1);
+  const hex::HandleCut cut = hex::cut_open(s, compute_chords(s), cutting_cycles(s));
+  // The disc's first positions span the U-shaped section, across the groove.
+  std::vector<Vec3> points = s.positions().raw();
+  std::set<std::uint32_t> outside_points;  // each disc point has two copies in the ball, at one position
+  for (VertexId v : cut.ball.vertices()) {
+    const std::uint32_t p = cut.glue[v.idx()];
+    if (p < s.num_vertices()) continue;
+    if (points.size() <= p) points.resize(p + 1);
+    points[p] = cut.ball.position(v);
+    if (winding_number(s, points[p]) == 0) outside_points.insert(p);
+  }
+  const std::size_t outside = outside_points.size();
+  REQUIRE(outside > 0);
+  CHECK(hex::disc_outside_solid(cut, points) == "the disc of cutting cycle 0 leaves the solid: " + std::to_string(outside) +
+                                                    " of its " + std::to_string(cut.disc_points) +
+                                                    " points lie outside the surface");
+  CHECK(hex::disc_outside_solid(cut, std::vector<Vec3>(s.positions().raw().begin(), s.positions().raw().end())).empty());
+  // Unsmoothed, the glued mesh keeps them there and the failure says so.
+  hex::HexOptions o;
+  o.glue = &cut;
+  o.embed.smooth = false;
+  const hex::MeshAttempt a = hex::mesh_attempt(cut.ball, o, std::nullopt);
+  REQUIRE_FALSE(a.result);
+  CHECK(a.failure->stage() == Stage::hex_smoothing);
+  CHECK(std::string(a.failure->what()).find("the disc of cutting cycle 0 leaves the solid") != std::string::npos);
+}
+
 TEST_CASE("cut_open refuses an odd cutting cycle: such a surface bounds no hex mesh") {
   // A torus whose meridian has 5 edges: every cycle bounding a disc inside is odd.
   const SurfaceMesh s = build(torus_surface(8, 5));
@@ -204,32 +235,40 @@ TEST_CASE("the pipeline meshes a solid with handles at its density and says why 
   CHECK_THROWS_WITH_AS(pipeline::check_component(gmsh_washer, info, o), doctest::Contains("needs simple chords"), InputError);
 }
 
-TEST_CASE("solids with handles from triangles: a valid mesh or a named failure") {
+TEST_CASE("cut_open gives no disc quad a flat corner at a cycle vertex") {
+  // The quadrangulated triangles of a holed plate: the cutting cycle crosses the plate's
+  // section with a point in the middle of each side. A 2 × 2 grid with its corners there keeps
+  // the chords simple, but its corner quads would be flat between points fixed on S (every hex
+  // on them too); cut_open takes another disc.
+  const SurfaceMesh s = surface::quadrangulate(build(test::cut_quads(holed_plate(1, 1)))).mesh;
+  REQUIRE(genus(s) == 1);
+  const hex::HandleCut cut = hex::cut_open(s, compute_chords(s), cutting_cycles(s));
+  const SurfaceMesh& b = cut.ball;
+  std::size_t corners_at_cycle = 0;
+  for (std::uint32_t f = static_cast<std::uint32_t>(s.num_faces()); f < b.num_faces(); ++f) {
+    const std::vector<VertexId> q = b.face_vertices(FaceId(f));
+    for (std::size_t k = 0; k < 4; ++k) {
+      if (cut.glue[q[k].idx()] >= s.num_vertices()) continue;  // a disc point
+      const Vec3 p = b.position(q[k]), u = b.position(q[(k + 1) % 4]) - p, w = b.position(q[(k + 3) % 4]) - p;
+      const double angle = std::acos(std::clamp(dot(u, w) / (norm(u) * norm(w)), -1.0, 1.0)) * 180 / std::acos(-1.0);
+      CHECK(angle < 170);
+      ++corners_at_cycle;
+    }
+  }
+  CHECK(corners_at_cycle >= 2 * cut.discs[0].boundary);
+}
+
+TEST_CASE("solids with handles from triangles: a valid glued mesh") {
   pipeline::Options o;
   const pipeline::ComponentInfo info{"plate", "plate.obj", {}, 1};
-  PolyMesh tri = holed_plate(1, 1);
-  {
-    PolyMesh t;
-    t.points = tri.points;
-    for (std::size_t f = 0; f < tri.num_faces(); ++f) {
-      const auto q = tri.face(f);
-      t.add_face({q[0], q[1], q[2]});
-      t.add_face({q[0], q[2], q[3]});
-    }
-    tri = t;
-  }
-  // Triangles are quadrangulated (genus kept) and go to the hex stage; today their ball's mesh
-  // keeps inverted hexes at the disc (issue 27), so only "a valid mesh or a named failure" holds.
-  const pipeline::ComponentResult from_triangles = pipeline::run_component(build(tri), info, o);
+  // Triangles are quadrangulated (genus kept) and go to the hex stage through the ball.
+  const pipeline::ComponentResult from_triangles = pipeline::run_component(build(test::cut_quads(holed_plate(1, 1))), info, o);
   CHECK(from_triangles.surface.mesh.is_quad_mesh());
   CHECK(genus(from_triangles.surface.mesh) == 1);
-  if (from_triangles.status == pipeline::ComponentStatus::meshed) {
-    CHECK(hex::validate_hex_complex(from_triangles.hex->mesh->mesh, from_triangles.surface.mesh, 0).euler == 0);
-    CHECK(from_triangles.hex->mesh->quality.inverted == 0);
-  } else {
-    REQUIRE(from_triangles.failure);
-    CHECK(from_triangles.failure->stage == Stage::hex_smoothing);
-  }
+  REQUIRE(from_triangles.status == pipeline::ComponentStatus::meshed);
+  CHECK(hex::validate_hex_complex(from_triangles.hex->mesh->mesh, from_triangles.surface.mesh, 0).euler == 0);
+  CHECK(from_triangles.hex->mesh->quality.inverted == 0);
+  CHECK(hex::mesh_quality(from_triangles.hex->mesh->mesh).inverted == 0);
 }
 
 TEST_CASE("parity_chords: the chords doubled make every cutting cycle and the quad count even (brute force on small tori)") {

@@ -122,6 +122,18 @@ inline PolyMesh pipe_tee(int s = 1) {
       },
       s);
 }
+// A square ring (7 × 7 voxels around a one-voxel hole, 3 high) with a groove one voxel wide and
+// two deep around its top: its meridians run round a U-shaped section, so a disc spanning one
+// straight across the U passes through the groove, outside the solid (genus 1).
+inline PolyMesh grooved_ring(int s = 1) {
+  return voxel_surface(
+      7, 7, 3,
+      [](int i, int j, int k) {
+        const int ring = std::max(std::abs(i - 3), std::abs(j - 3));
+        return ring > 0 && !(k >= 1 && ring == 2);
+      },
+      s);
+}
 // Closed polygons outside the tee through its channels: left end to right end, left end to top.
 inline std::vector<std::vector<Vec3>> pipe_tee_threading() {
   return {{{-1, 1.5, 1.5}, {10, 1.5, 1.5}, {10, 1.5, -2}, {-1, 1.5, -2}},

@@ -2,9 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
+#include <numbers>
 #include <optional>
 
+#include "core/handles.h"
 #include "core/poly_mesh.h"
 #include "core/topology.h"
 #include "core/union_find.h"
@@ -27,6 +30,30 @@ bool cross(const ChordSet& chords, std::uint32_t a, std::uint32_t b) {
       std::lower_bound(chords.crossings.begin(), chords.crossings.end(), ChordCrossing{a, b, 0},
                        [](const ChordCrossing& x, const ChordCrossing& y) { return x.a != y.a ? x.a < y.a : x.b < y.b; });
   return it != chords.crossings.end() && it->a == a && it->b == b;
+}
+
+// The smallest turn of a cutting cycle where a disc quad has its corner alone (a grid's
+// corner): that quad's angle there is π − turn, and both its sides there are fixed on S, so a
+// cycle that runs (nearly) straight gives every hex on that quad a flat corner no smoothing
+// can open.
+constexpr double kMinCornerTurn = 0.25;
+constexpr double kPi = std::numbers::pi;
+
+// The cycle's turning angle at each vertex, signed by the Newell normal of the cycle walked in
+// its order: positive where it turns towards the disc it bounds (left of the walk), π − the
+// disc's angle there.
+std::vector<double> signed_turns(const SurfaceMesh& s, const CuttingCycle& c) {
+  const std::size_t len = c.vertices.size();
+  Vec3 normal;
+  for (std::size_t i = 0; i < len; ++i) normal += cross(s.position(c.vertices[i]), s.position(c.vertices[(i + 1) % len]));
+  std::vector<double> turn(len, 0);
+  for (std::size_t i = 0; i < len; ++i) {
+    const Vec3 p = s.position(c.vertices[(i + len - 1) % len]), q = s.position(c.vertices[i]),
+               r = s.position(c.vertices[(i + 1) % len]);
+    const Vec3 u = q - p, w = r - q;
+    if (norm(u) > 0 && norm(w) > 0) turn[i] = std::atan2(dot(normal, cross(u, w)) / std::max(norm(normal), 1e-300), dot(u, w));
+  }
+  return turn;
 }
 
 // The label of every chord (HandleCut's file comment): itself, or the smaller id of its pair.
@@ -131,14 +158,7 @@ DiscMesh grid_disc_mesh(const GridDisc& d, const std::vector<Vec3>& boundary) {
 std::optional<GridDisc> choose_grid_disc(const SurfaceMesh& s, const ChordSet& chords, const CuttingCycle& c, UnionFind& uf,
                                          std::vector<std::array<std::uint32_t, 2>>& apart) {
   const std::size_t len = c.halfedges.size();
-  std::vector<double> turn(len);
-  for (std::size_t i = 0; i < len; ++i) {
-    const Vec3 p = s.position(c.vertices[(i + len - 1) % len]), q = s.position(c.vertices[i]),
-               r = s.position(c.vertices[(i + 1) % len]);
-    const Vec3 u = q - p, w = r - q;
-    const double nu = norm(u), nw = norm(w);
-    turn[i] = nu > 0 && nw > 0 ? std::acos(std::clamp(dot(u, w) / (nu * nw), -1.0, 1.0)) : 0;
-  }
+  const std::vector<double> turn = signed_turns(s, c);
   struct Candidate {
     double score;
     std::size_t skew;
@@ -155,12 +175,13 @@ std::optional<GridDisc> choose_grid_disc(const SurfaceMesh& s, const ChordSet& c
   for (std::size_t a = 1; 2 * a < len; ++a) {
     const std::size_t b = len / 2 - a;
     for (std::size_t r = 0; r < len; ++r) {
-      if (inside_turn[r] || inside_turn[(r + a) % len] || inside_turn[(r + a + b) % len] || inside_turn[(r + 2 * a + b) % len])
+      const std::array<std::size_t, 4> corner{r, (r + a) % len, (r + a + b) % len, (r + 2 * a + b) % len};
+      if (std::any_of(corner.begin(), corner.end(), [&](std::size_t i) { return inside_turn[i] || turn[i] < kMinCornerTurn; }))
         continue;
       // The corners' turning angles, less half a radian for a grid as long as it can be: on a
       // round section (all turns alike) the squarest grid wins, on a bar its corners do.
       const double skew = static_cast<double>(a > b ? a - b : b - a) / static_cast<double>(a + b);
-      const double score = turn[r] + turn[(r + a) % len] + turn[(r + a + b) % len] + turn[(r + 2 * a + b) % len] - 0.5 * skew;
+      const double score = turn[corner[0]] + turn[corner[1]] + turn[corner[2]] + turn[corner[3]] - 0.5 * skew;
       cand.push_back({score, a > b ? a - b : b - a, {a, b, r}});
     }
   }
@@ -299,6 +320,23 @@ HandleCut cut_open(const SurfaceMesh& s, const ChordSet& chords, const std::vect
       info[k].corner_quads = disc[k].corner_quads;
     }
   }
+  // A disc quad alone at a cycle vertex takes the disc's whole angle there (π − turn), between
+  // two sides fixed on S: where the cycle runs straight that corner, and every hex on it, is flat.
+  for (std::size_t k = 0; k < g; ++k) {
+    const std::vector<double> turn = signed_turns(s, cycles[k]);
+    std::vector<std::size_t> quads_at(length[k], 0);
+    for (const auto& q : disc[k].quads)
+      for (std::uint32_t v : q)
+        if (v < length[k]) ++quads_at[v];
+    for (std::size_t i = 0; i < length[k]; ++i) {
+      if (quads_at[i] == 0 || (kPi - turn[i]) / static_cast<double>(quads_at[i]) <= kPi - kMinCornerTurn) continue;
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "%.0f", (kPi - turn[i]) * 180 / kPi);
+      throw HandleCutError("the disc of cutting cycle " + std::to_string(k) + " has " + std::to_string(quads_at[i]) +
+                           " quad(s) at vertex " + std::to_string(cycles[k].vertices[i].idx()) + ", where its angle is " + buf +
+                           " degrees: the hexes on them would have a flat corner between points fixed on the surface");
+    }
+  }
   HandleCut out;
   out.solid = s;
   out.euler = 1 - static_cast<long>(g);
@@ -366,6 +404,21 @@ HandleCut cut_open(const SurfaceMesh& s, const ChordSet& chords, const std::vect
   const ChordSet bc = compute_chords(b);
   if (bc.self_intersecting() != 0) fail_check("chords", std::to_string(bc.self_intersecting()) + " self-intersecting chords");
   return out;
+}
+
+std::string disc_outside_solid(const HandleCut& cut, const std::vector<Vec3>& points) {
+  std::size_t at = cut.solid.num_vertices();
+  for (std::size_t k = 0; k < cut.discs.size(); ++k) {
+    std::size_t outside = 0;
+    for (std::size_t j = 0; j < cut.discs[k].interior; ++j)
+      if (at + j < points.size() && winding_number(cut.solid, points[at + j]) == 0) ++outside;
+    if (outside > 0) {
+      return "the disc of cutting cycle " + std::to_string(k) + " leaves the solid: " + std::to_string(outside) + " of its " +
+             std::to_string(cut.discs[k].interior) + " points lie outside the surface";
+    }
+    at += cut.discs[k].interior;
+  }
+  return "";
 }
 
 HexMesh glue_ball_mesh(const HexMesh& ball_mesh, const HandleCut& cut) {

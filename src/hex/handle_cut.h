@@ -64,6 +64,12 @@ struct HandleCut {
 // not a closed path of S. O(n + Σ ℓ_k² + chord pairs).
 HandleCut cut_open(const SurfaceMesh& s, const ChordSet& chords, const std::vector<CuttingCycle>& cycles);
 
+// Where a disc has left the solid in `points` (a glued mesh's points: S's vertices, then the
+// disc points, as glue_ball_mesh numbers them): "the disc of cutting cycle k leaves the solid: N
+// of its M points lie outside the surface" for the first such cycle (winding number 0), or "".
+// Names why hexes on a disc stay inverted. O(disc points · faces of S).
+std::string disc_outside_solid(const HandleCut& cut, const std::vector<Vec3>& points);
+
 // The hex mesh of the solid from a hex mesh of cut.ball (its points 0..N−1 the ball's vertices,
 // exactly): the copies of each cycle vertex and disc point identified, S's vertices first as
 // points 0..n−1, then the disc points, then the ball mesh's interior points in their order. Hexes

@@ -81,11 +81,17 @@ std::size_t check_and_smooth(MeshComponentResult& out, const SurfaceMesh& ball, 
                                                        : " (not falling over the last " + std::to_string(kWindow) + " rounds)";
     }
   }
+  // On a glued solid, whether a disc left the solid: the usual reason its hexes stay inverted.
+  std::string disc;
+  if (options.glue) {
+    disc = disc_outside_solid(*options.glue, out.mesh.points);
+    if (!disc.empty()) disc = "; " + disc;
+  }
   throw MeshingError(options.component, Stage::hex_smoothing,
                      std::to_string(out.quality.inverted) + " of " + std::to_string(out.quality.hexes) +
                          " hexes are still inverted or degenerate after smoothing" +
                          (out.stats.pillowed ? " (with a pillow layer)" : "") +
-                         (options.embed.smooth ? "" : " (smoothing was off)") + "; worst: " + worst + infeasible + trend);
+                         (options.embed.smooth ? "" : " (smoothing was off)") + "; worst: " + worst + infeasible + disc + trend);
 }
 
 // The order a peel followed, as an external scheme (ChordRefs name surface vertices, so it is
