@@ -10,6 +10,7 @@
 #include <map>
 #include <set>
 
+#include "core/assembly.h"
 #include "core/handles.h"
 #include "core/shapes.h"
 #include "core/topology.h"
@@ -18,6 +19,7 @@
 #include "hex/handle_cut.h"
 #include "hex/mesh_component.h"
 #include "io/obj.h"
+#include "pipeline/assembly.h"
 #include "pipeline/component.h"
 #include "surface/handle_parity.h"
 #include "surface/quadrangulate.h"
@@ -229,10 +231,28 @@ TEST_CASE("the pipeline meshes a solid with handles at its density and says why 
   REQUIRE(refined.status == pipeline::ComponentStatus::meshed);
   CHECK(refined.surface.mesh.num_faces() > plate.num_faces());
   CHECK(hex::validate_hex_complex(refined.hex->mesh->mesh, refined.surface.mesh, -1).euler == -1);
-  // Refused before any stage: self-intersecting chords at the input's density.
-  const SurfaceMesh gmsh_washer = build(io::read_obj(std::string(HEXCYCLE_SOURCE_DIR) + "/tests/data/handles/washer_quad.obj"));
+  // Self-intersecting chords at the input's density: diagonal collapses remove them all on
+  // Gmsh's washer, which then meshes; its torus keeps some, and fails in stage cancel saying so;
+  // with the surface prescribed, both are refused before any stage.
+  const auto gmsh = [](const char* name) {
+    return build(io::read_obj(std::string(HEXCYCLE_SOURCE_DIR) + "/tests/data/handles/" + name));
+  };
+  const SurfaceMesh gmsh_washer = gmsh("washer_quad.obj"), gmsh_torus = gmsh("torus_quad.obj");
   REQUIRE(genus(gmsh_washer) == 1);
-  CHECK_THROWS_WITH_AS(pipeline::check_component(gmsh_washer, info, o), doctest::Contains("needs simple chords"), InputError);
+  REQUIRE(compute_chords(gmsh_washer).self_intersecting() > 0);
+  const pipeline::ComponentResult washer = pipeline::run_component(gmsh_washer, info, o);
+  REQUIRE(washer.status == pipeline::ComponentStatus::meshed);
+  REQUIRE(washer.surface.report.collapse);
+  CHECK(washer.surface.report.collapse->collapses > 0);
+  CHECK(compute_chords(washer.surface.mesh).self_intersecting() == 0);
+  CHECK(hex::validate_hex_complex(washer.hex->mesh->mesh, washer.surface.mesh, 0).euler == 0);
+  CHECK(washer.hex->mesh->quality.inverted == 0);
+  const pipeline::ComponentResult torus = pipeline::run_component(gmsh_torus, info, o);
+  CHECK(torus.status == pipeline::ComponentStatus::failed);
+  REQUIRE(torus.failure);
+  CHECK(torus.failure->stage == Stage::cancel);
+  CHECK(torus.failure->what.find("needs simple chords") != std::string::npos);
+  CHECK_THROWS_WITH_AS(pipeline::check_component(gmsh_washer, info, kept), doctest::Contains("needs simple chords"), InputError);
 }
 
 TEST_CASE("cut_open gives no disc quad a flat corner at a cycle vertex") {
@@ -340,4 +360,107 @@ TEST_CASE("winding_number: 1 inside a closed outward surface, 0 outside; a cavit
   CHECK(err.find("lies inside component") != std::string::npos);
   CHECK_FALSE(std::filesystem::exists(dir + "/out.vtu"));
   std::filesystem::remove_all(dir);
+}
+
+namespace {
+
+Assembly oriented_assembly(const PolyMesh& poly) {
+  std::optional<Assembly> a = assembly_from_groups(poly, "m");
+  REQUIRE(a.has_value());
+  orient_assembly(*a, true);
+  return std::move(*a);
+}
+
+// Each region's hex mesh is valid for its final surface with the Euler characteristic of its
+// solid; the glued mesh has no inverted hex.
+void check_regions(const pipeline::AssemblyResult& r) {
+  REQUIRE(r.failed == 0);
+  REQUIRE(r.mesh.has_value());
+  CHECK(hex::mesh_quality(*r.mesh).inverted == 0);
+  for (std::size_t k = 0; k < r.final.regions.size(); ++k) {
+    const RegionSurface s = region_surface(r.final, k);
+    CHECK(surface::odd_region(r.final, k).empty());
+    const long euler = 1 - genus(s.mesh);
+    CHECK(hex::validate_hex_complex(r.regions[k].hex->mesh->mesh, s.mesh, euler).euler == euler);
+  }
+}
+
+}  // namespace
+
+TEST_CASE("an assembly region with a handle: cut, meshed and glued to its neighbour") {
+  pipeline::Options o;
+  SUBCASE("at the input density") {
+    const pipeline::AssemblyResult r = pipeline::mesh_assembly(oriented_assembly(test::holed_plate_and_block(2)), "t", o);
+    check_regions(r);
+    CHECK(r.steps.regions_with_handles == 1);
+    CHECK(r.steps.handle_parity_doubled == 0);
+    REQUIRE(r.regions[0].handles.has_value());
+    CHECK(r.regions[0].handles->genus == 1);
+  }
+  SUBCASE("with a size") {
+    o.density.type = pipeline::DensityType::uniform;
+    o.density.size = 0.34;
+    const pipeline::AssemblyResult r = pipeline::mesh_assembly(oriented_assembly(test::holed_plate_and_block(1)), "t", o);
+    check_regions(r);
+    CHECK(r.steps.max_count == 3);
+  }
+}
+
+TEST_CASE("even_handles: odd regions with handles made even by doubling chord classes (brute force on small cases)") {
+  // One region: tori with an odd meridian or an odd quad count; two regions: the holed plate
+  // and its block with the plate's classes refined to odd counts.
+  std::vector<Assembly> cases;
+  for (int n = 3; n <= 6; ++n)
+    for (int m = 3; m <= 5; ++m) {
+      PolyMesh t = torus_surface(n, m);
+      t.face_group.assign(t.num_faces(), 1);
+      Assembly a;
+      a.mesh = t;
+      AssemblyRegion reg;
+      reg.name = "torus";
+      reg.tag = 1;
+      for (std::uint32_t f = 0; f < t.num_faces(); ++f) {
+        reg.faces.push_back(f);
+        reg.reversed.push_back(0);
+        reg.source.push_back(f);
+        a.face_side.push_back({0, -1});
+      }
+      a.regions.push_back(reg);
+      orient_assembly(a, false);
+      cases.push_back(a);
+    }
+  {
+    const Assembly a = oriented_assembly(test::holed_plate_and_block(1));
+    const surface::ChordClasses classes = surface::chord_classes(a);
+    for (int k = 1; k <= 3; k += 2) cases.push_back(surface::subdivide_classes(a, classes, std::vector<int>(classes.count, k)));
+  }
+  std::size_t fixed = 0;
+  for (const Assembly& a : cases) {
+    bool odd = false;
+    for (std::size_t r = 0; r < a.regions.size(); ++r) odd = odd || !surface::odd_region(a, r).empty();
+    const surface::AssemblyParityFix fix = surface::even_handles(a);
+    CHECK((fix.doubled > 0) == odd);
+    for (std::size_t r = 0; r < fix.assembly.regions.size(); ++r) CHECK(surface::odd_region(fix.assembly, r).empty());
+    CHECK(fix.assembly.regions.size() == a.regions.size());
+    CHECK((fix.assembly.interface_faces() > 0) == (a.interface_faces() > 0));
+    if (!odd) continue;
+    ++fixed;
+    // Smallest fixes by brute force over class sets (on the tori): ours is one of at most as many
+    // classes as the elimination's rows allow, never every class when fewer do.
+    const surface::ChordClasses classes = surface::chord_classes(a);
+    if (a.regions.size() == 1 && classes.count <= 10) {
+      std::size_t best = classes.count + 1;
+      for (std::uint32_t mask = 1; mask < (1u << classes.count); ++mask) {
+        const auto size = static_cast<std::size_t>(__builtin_popcount(mask));
+        if (size >= best) continue;
+        std::vector<int> counts(classes.count, 1);
+        for (std::uint32_t c = 0; c < classes.count; ++c) counts[c] = (mask >> c & 1) ? 2 : 1;
+        if (surface::odd_region(surface::subdivide_classes(a, classes, counts), 0).empty()) best = size;
+      }
+      CHECK(best <= 2);  // one class per row of the elimination (quads, one cycle) suffices
+      CHECK(fix.doubled <= 2);
+      CHECK_FALSE(fix.all_doubled);
+    }
+  }
+  CHECK(fixed > 0);
 }

@@ -2,8 +2,10 @@
 // Closed quad surfaces of solids with handles, generated in code, for the cutting-cycle tests:
 // tori of revolution (round and square cross-section), a tube around a trefoil knot, and
 // boundaries of voxel blocks with through holes (box with a hole, double torus, plates).
+#include <array>
 #include <cmath>
 #include <functional>
+#include <map>
 #include <numbers>
 #include <utility>
 #include <vector>
@@ -134,6 +136,45 @@ inline PolyMesh grooved_ring(int s = 1) {
       },
       s);
 }
+// An assembly of voxel regions: region L ≥ 1 is the union of the unit cubes with label(i, j, k)
+// = L, as face group L (voxel_surface's quads, each cube split s × s × s), points shared on the
+// lattice; a face between two regions is written once per region. Precondition: every region's
+// boundary is a manifold.
+inline PolyMesh voxel_assembly(int nx, int ny, int nz, const std::function<int(int, int, int)>& label, int regions, int s = 1) {
+  PolyMesh m;
+  std::map<std::array<long, 3>, std::uint32_t> id;
+  for (int r = 1; r <= regions; ++r) {
+    const PolyMesh part = voxel_surface(
+        nx, ny, nz, [&](int i, int j, int k) { return label(i, j, k) == r; }, s);
+    std::vector<std::uint32_t> to(part.points.size());
+    for (std::size_t v = 0; v < part.points.size(); ++v) {
+      const Vec3 p = part.points[v];
+      const std::array<long, 3> key{std::lround(p.x * s), std::lround(p.y * s), std::lround(p.z * s)};
+      const auto [it, fresh] = id.emplace(key, static_cast<std::uint32_t>(m.points.size()));
+      if (fresh) m.points.push_back(p);
+      to[v] = it->second;
+    }
+    for (std::size_t f = 0; f < part.num_faces(); ++f) {
+      std::vector<std::uint32_t> q;
+      for (std::uint32_t v : part.face(f)) q.push_back(to[v]);
+      m.add_face(q, r);
+    }
+  }
+  return m;
+}
+
+// A plate of 3 × 3 voxels with a one-voxel hole (region 1, genus 1) and a block of 3 × 1 × 1 on
+// one edge of it (region 2, a ball): they share three faces.
+inline PolyMesh holed_plate_and_block(int s = 1) {
+  return voxel_assembly(
+      3, 3, 2,
+      [](int i, int j, int k) {
+        if (k == 0) return i == 1 && j == 1 ? 0 : 1;
+        return j == 0 ? 2 : 0;
+      },
+      2, s);
+}
+
 // Closed polygons outside the tee through its channels: left end to right end, left end to top.
 inline std::vector<std::vector<Vec3>> pipe_tee_threading() {
   return {{{-1, 1.5, 1.5}, {10, 1.5, 1.5}, {10, 1.5, -2}, {-1, 1.5, -2}},

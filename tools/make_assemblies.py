@@ -27,6 +27,9 @@ quads per assembly: Gmsh's coarsest meshes of these faces):
                 of the box, so they share a curved face (and a disc)
   step_boxes    box1 = [0,1]^3 and box2 = [1,2]x[0,1]x[0,0.5]: box2 is lower, so it shares
                 only part of box1's face x = 1
+  holed_block   plate = [0,2]x[0,2]x[0,0.5] with a round through hole (radius 0.4 about
+                (1.2, 1.2)) and block = [0,2]x[0,0.6]x[0.5,1] on its top beside the hole: a
+                region with a handle (genus 1) sharing part of a face with a ball
 
 Two runs may mesh cylinder_box and step_boxes differently (Gmsh 4.8 seems to order some of
 its work by memory address: with address randomization off, runs of one command line agree),
@@ -43,7 +46,7 @@ import sys
 import gmsh
 from gmsh_quad_surface import mesh_quads  # the same quad options as the single parts
 
-ASSEMBLIES = ["two_boxes", "three_boxes", "cylinder_box", "step_boxes"]
+ASSEMBLIES = ["two_boxes", "three_boxes", "cylinder_box", "step_boxes", "holed_block"]
 
 
 def build(name):
@@ -65,6 +68,12 @@ def build(name):
     elif name == "step_boxes":
         solids = [occ.addBox(0, 0, 0, 1, 1, 1), occ.addBox(1, 0, 0, 1, 1, 0.5)]
         names = ["box1", "box2"]
+    elif name == "holed_block":
+        plate = occ.addBox(0, 0, 0, 2, 2, 0.5)
+        hole = occ.addCylinder(1.2, 1.2, -0.1, 0, 0, 0.7, 0.4)
+        cut, _ = occ.cut([(3, plate)], [(3, hole)])
+        solids = [cut[0][1], occ.addBox(0, 0, 0.5, 2, 0.6, 0.5)]
+        names = ["plate", "block"]
     else:
         raise SystemExit(f"unknown assembly '{name}' ({', '.join(ASSEMBLIES)})")
     # The solids do not overlap; their fragments share the faces where they touch.

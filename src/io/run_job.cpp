@@ -310,6 +310,7 @@ void refuse_cavities(const std::vector<LoadedModel>& models) {
 
 RunResult run_job(const Job& job) {
   RunResult result;
+  std::size_t unmeshed = 0;  // regions of assemblies whose steps failed before any region was meshed
   std::vector<LoadedModel> models;
   const auto t_load = Clock::now();
   for (const ComponentSpec& spec : job.components) {
@@ -413,6 +414,11 @@ RunResult run_job(const Job& job) {
           {"interface_quads", st.interface_quads},
           {"branching_edges", st.branching_edges},
           {"failed", ar.failed}};
+      if (st.regions_with_handles > 0) {
+        ad.json["handles"] = {{"regions", st.regions_with_handles},
+                              {"doubled_classes", st.handle_parity_doubled},
+                              {"all_doubled", st.handle_parity_all_doubled}};
+      }
       if (st.polygons_split) {
         ad.json["polygon_split"] = {{"way", st.polygon_split},
                                     {"parity_unused", st.parity_unused},
@@ -437,7 +443,10 @@ RunResult run_job(const Job& job) {
       if (ar.failure) {
         // A step of the whole assembly failed: no region was meshed.
         ad.json["failure"] = {{"stage", to_string(ar.failure->stage)}, {"reason", ar.failure->why}};
-        result.failed += ar.regions.empty() ? model.components.size() : 0;
+        if (ar.regions.empty()) {
+          result.failed += model.components.size();
+          unmeshed += model.components.size();
+        }
       }
       if (ar.mesh) ad.json["hexes"] = ar.mesh->hexes.size();
       if (ar.quality) ad.json["quality"] = quality_json(*ar.quality);
@@ -636,7 +645,7 @@ RunResult run_job(const Job& job) {
       result.written.push_back(html);
     }
   }
-  result.components = done.size();
+  result.components = done.size() + unmeshed;
   result.report = std::move(report);
   return result;
 }

@@ -14,6 +14,7 @@
 #include "surface/assembly_cancel.h"
 #include "surface/assembly_refine.h"
 #include "surface/collapse.h"
+#include "surface/handle_parity.h"
 
 namespace hexcycle::pipeline {
 
@@ -232,15 +233,8 @@ AssemblyResult mesh_assembly(const Assembly& input, const std::string& source, c
   steps.faces_in = input.mesh.num_faces();
   steps.interface_faces_in = input.interface_faces();
   steps.branching_edges_in = branching_edges(input).size();
-  // What no step repairs: a region that is no ball.
-  for (std::size_t r = 0; r < input.regions.size(); ++r) {
-    const TopologyReport topo = check_topology(region_surface(input, r).mesh);
-    if (topo.genus != 0) {
-      throw InputError(source, 0,
-                       "region '" + input.regions[r].name + "' has genus " + std::to_string(topo.genus) +
-                           "; only balls (genus 0) are supported");
-    }
-  }
+  // A region with handles is cut into a ball in its hex stage (as a component is); step 3b
+  // makes its quads and cutting cycles even.
   Assembly a = input;
   // 1. All quads, every region even.
   if (needs_polygon_split(a)) {
@@ -326,6 +320,19 @@ AssemblyResult mesh_assembly(const Assembly& input, const std::string& source, c
     steps.min_count = counts.empty() ? 1 : *std::min_element(counts.begin(), counts.end());
     steps.max_count = counts.empty() ? 1 : *std::max_element(counts.begin(), counts.end());
     if (steps.max_count > 1) a = surface::subdivide_classes(a, classes, counts);
+  }
+  // 3b. Regions with handles: an even number of quads and even cutting cycles, or no hex mesh
+  // exists (surface/handle_parity.h); with the surface prescribed their hex stage says which.
+  if (options.surface.modify) {
+    surface::AssemblyParityFix fix = surface::even_handles(a);
+    steps.regions_with_handles = fix.regions_with_handles;
+    steps.handle_parity_doubled = fix.doubled;
+    steps.handle_parity_all_doubled = fix.all_doubled;
+    if (fix.doubled > 0) {
+      spdlog::info("{}: {} chord classes doubled so that every region with handles is even ({} -> {} quads{})", source,
+                   fix.doubled, fix.quads_before, fix.quads_after, fix.all_doubled ? ", every class" : "");
+      a = std::move(fix.assembly);
+    }
   }
   steps.quads = a.mesh.num_faces();
   steps.interface_quads = a.interface_faces();

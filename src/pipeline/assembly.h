@@ -46,6 +46,9 @@ struct AssemblyStepsReport {
   std::size_t cancel_rounds = 0;                                    // the closure's rounds that added templates
   std::size_t chord_classes = 0;                                    // step 3's classes (chords joined across the regions)
   int min_count = 1, max_count = 1;                                 // step 3's segment counts per class
+  std::size_t regions_with_handles = 0;                             // regions of genus > 0
+  std::size_t handle_parity_doubled = 0;                            // step 3b's chord classes doubled
+  bool handle_parity_all_doubled = false;                           // step 3b doubled every class
   std::size_t quads = 0, interface_quads = 0, branching_edges = 0;  // of the final assembly
 };
 

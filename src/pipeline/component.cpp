@@ -34,7 +34,8 @@ void check_input(const SurfaceMesh& mesh, const TopologyReport& topo, const Comp
   if (topo.genus != 0) {
     // Handles are cut into a ball in the hex stage; §3.1 and the sparsification before it work
     // on balls only.
-    if (mesh.is_quad_mesh() && options.density.type == DensityType::keep && compute_chords(mesh).self_intersecting() > 0)
+    if (!options.surface.modify && mesh.is_quad_mesh() && options.density.type == DensityType::keep &&
+        compute_chords(mesh).self_intersecting() > 0)
       throw InputError(info.source, 0,
                        who + " has genus " + std::to_string(topo.genus) +
                            ": at its own density a solid with handles needs simple chords (§3.1 cancels crossings only "

@@ -299,6 +299,14 @@ bool run_steps(Pass& p, const PassInput& in, bool approximate, std::string& refu
                  cs.self_crossings_before - cs.self_crossings_after, cs.self_crossings_before, cs.quads_before, cs.quads_after);
     mesh = std::move(col.mesh);
     collapsed = true;
+    if (cs.self_crossings_after > 0 && genus(mesh) > 0) {
+      throw MeshingError(
+          name, Stage::cancel,
+          "at its own density a solid with handles needs simple chords: " + std::to_string(cs.self_crossings_after) + " of " +
+              std::to_string(cs.self_crossings_before) + " self-crossings are left after " + std::to_string(cs.collapses) +
+              " diagonal collapses, and §3.1 cancels them only on balls; a density (--size, "
+              "--input-density) sparsifies and refines the surface instead");
+    }
   }
   surface::CancelOptions co;
   co.name = name;

@@ -29,6 +29,7 @@ class Collapser {
  public:
   Collapser(const SurfaceMesh& input, const CollapseOptions& o)
       : o_(o),
+        genus_(genus(input)),
         sharp_(sharp_edges(input, o.sharp_angle_deg)),
         region_of_face_(face_regions(input, sharp_)),
         projector_(input.to_poly(), region_of_face_, {}) {
@@ -126,8 +127,8 @@ class Collapser {
       b = detail::build_soup(s_);
     }
     // The output's guarantees.
-    if (!b.mesh.is_quad_mesh() || genus(b.mesh) != 0 || !is_connected(b.mesh)) {
-      throw std::logic_error("collapse guarantee 'closed genus-0 quad mesh' broken on component '" + o_.name + "'");
+    if (!b.mesh.is_quad_mesh() || genus(b.mesh) != genus_ || !is_connected(b.mesh)) {
+      throw std::logic_error("collapse guarantee 'closed quad mesh of the input's genus' broken on component '" + o_.name + "'");
     }
     if (find_non_simple(b.mesh)) throw std::logic_error("collapse guarantee 'simple' broken on component '" + o_.name + "'");
     if (find_3connectivity_violation(b.mesh)) {
@@ -247,7 +248,7 @@ class Collapser {
       return false;
     }
     // A collapse keeps all quads, connectivity and the Euler characteristic (one vertex, two
-    // edges and one face fewer), so genus 0 holds (run() checks it on the output); simplicity
+    // edges and one face fewer), so the genus holds (run() checks it on the output); simplicity
     // and 3-connectivity may break.
     if (find_non_simple(c.mesh) || find_3connectivity_violation(c.mesh)) return false;
     // The two rings around the merged vertex, and their quads.
@@ -271,6 +272,7 @@ class Collapser {
   }
 
   const CollapseOptions& o_;
+  long genus_ = 0;
   std::vector<char> sharp_;  // per input edge: a feature edge (sharp_edges)
   std::vector<std::uint32_t> region_of_face_;
   Projector projector_;
@@ -288,8 +290,7 @@ class Collapser {
 CollapseResult collapse_self_crossings(const SurfaceMesh& input, const CollapseOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   if (!input.is_quad_mesh()) throw MeshingError(options.name, Stage::collapse, "the surface is not all quads");
-  if (!is_connected(input) || genus(input) != 0)
-    throw MeshingError(options.name, Stage::collapse, "the surface is not a connected genus-0 surface");
+  if (!is_connected(input)) throw MeshingError(options.name, Stage::collapse, "the surface is not connected");
   if (const auto w = find_non_simple(input))
     throw MeshingError(options.name, Stage::collapse, "the surface is not simple: " + *w);
   if (const auto w = find_3connectivity_violation(input)) {

@@ -68,11 +68,12 @@ struct CollapseResult {
   CollapseStats stats;
 };
 
-// Collapses self-crossing quads of a closed, all-quad, simple, 3-connected genus-0 surface while
+// Collapses self-crossing quads of a closed, connected, all-quad, simple, 3-connected surface (of
+// any genus) while
 // a valid collapse exists (see above). Face groups are kept. Throws MeshingError (stage
 // "collapse") on an input that is none of these; std::invalid_argument if options.frozen is
 // neither empty nor one entry per vertex; std::logic_error naming the check if the output is not
-// simple, 3-connected, genus 0, has more self-crossings than the input, a corner sine below both
+// simple, 3-connected, of the input's genus, has more self-crossings than the input, a corner sine below both
 // the input's smallest and min_corner_sine, a frozen vertex missing or moved, or a face of
 // frozen vertices changed.
 // O((collapses + refusals) · n) for n quads.

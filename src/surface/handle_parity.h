@@ -9,8 +9,10 @@
 // every quad on two), so a solution always exists; the one taken is built from the shortest
 // chords first (Gaussian elimination in order of length).
 #include <cstdint>
+#include <string>
 #include <vector>
 
+#include "core/assembly.h"
 #include "core/handles.h"
 #include "core/surface_mesh.h"
 
@@ -28,5 +30,26 @@ std::vector<std::uint32_t> parity_chords(const SurfaceMesh& mesh, const std::vec
 // `mesh` with the chords `doubled` cut in two along their length (new points at edge midpoints
 // and quad centres), groups kept; simple chords stay simple. O(output).
 SurfaceMesh double_chords(const SurfaceMesh& mesh, const std::vector<std::uint32_t>& doubled);
+
+// Why region r of an all-quad assembly bounds no hex mesh by parity, or "": an odd number of
+// quads, or (genus > 0) a cutting cycle of odd length. O(region · g).
+std::string odd_region(const Assembly& a, std::size_t r);
+
+// The regions with handles of an all-quad assembly made even, over all regions at once: the
+// chord classes (surface/assembly_refine.h) to double so that every region of genus > 0 has an
+// even number of quads and even cutting cycles, by the elimination above over the classes,
+// fewest quads first (a region of genus 0 stays even whatever is doubled: two closed curves on
+// a sphere cross an even number of times). Two doubled classes crossing in a quad make four
+// quads there, not three; when that leaves a region odd, every class is doubled instead (each
+// quad into four, each edge into two, so every count is even). Shared faces stay one.
+// Throws std::logic_error if a region is still odd. O(classes · rows² / 64 + output).
+struct AssemblyParityFix {
+  Assembly assembly;                     // the input when nothing was odd
+  std::size_t regions_with_handles = 0;  // regions of genus > 0
+  std::size_t doubled = 0;               // classes doubled (0: none was needed)
+  bool all_doubled = false;              // the fallback above was taken
+  std::size_t quads_before = 0, quads_after = 0;
+};
+AssemblyParityFix even_handles(const Assembly& a);
 
 }  // namespace hexcycle::surface
