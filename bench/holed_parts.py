@@ -1,6 +1,7 @@
 #!/usr/bin/python3
 """Solids with handles through the whole pipeline: `hexcycle shape` tori and plates with holes
-at their density and refined, and the Gmsh parts of tools/gmsh_holed_parts.py, one table.
+at their density and refined, the pipe tee and Gmsh quad surfaces of tests/data/handles, and the
+Gmsh parts of tools/gmsh_holed_parts.py, one table.
 
 Usage: /usr/bin/python3 bench/holed_parts.py [BIN] [--timeout S] [--gmsh DIR]
 BIN defaults to build/hexcycle; --gmsh DIR adds DIR/*_tri.obj at --size 0.15 (made first with
@@ -22,6 +23,13 @@ SHAPES = [
     ("plate, 1 hole", ["plate", "-n", "1", "2"]),
     ("plate, 3 holes", ["plate", "-n", "3", "2"]),
     ("plate, 5 holes", ["plate", "-n", "5", "2"]),
+]
+
+# Surfaces in the tree: name, path from the repository, the densities run.
+FILES = [
+    ("pipe tee (hollow, genus 2)", "tests/data/handles/pipe_tee.obj", [[], ["--size", "0.5"]]),
+    ("Gmsh washer quads", "tests/data/handles/washer_quad.obj", [[], ["--size", "0.15"]]),
+    ("Gmsh torus quads", "tests/data/handles/torus_quad.obj", [[], ["--size", "0.3"]]),
 ]
 
 
@@ -53,6 +61,10 @@ def main():
             subprocess.run([args.bin, "-q", "shape"] + shape + ["-o", path], check=True)
             for extra in ([], ["--size", "0.3"], ["--size", "0.2"]):
                 cases.append((name, path, extra))
+        here = os.path.dirname(os.path.abspath(__file__))
+        for name, file, sizes in FILES:
+            for extra in sizes:
+                cases.append((name, os.path.join(here, "..", file), extra))
         if args.gmsh:
             for path in sorted(glob.glob(os.path.join(args.gmsh, "*_tri.obj"))):
                 cases.append((os.path.basename(path), path, ["--size", "0.15"]))

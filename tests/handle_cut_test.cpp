@@ -291,39 +291,45 @@ TEST_CASE("solids with handles from triangles: a valid glued mesh") {
   CHECK(hex::mesh_quality(from_triangles.hex->mesh->mesh).inverted == 0);
 }
 
-TEST_CASE("parity_chords: the chords doubled make every cutting cycle and the quad count even (brute force on small tori)") {
+TEST_CASE(
+    "even_handles on a surface: the chords doubled make every cutting cycle and the quad count even (brute force on small "
+    "tori)") {
+  std::size_t fixed = 0;
   for (int n = 3; n <= 8; ++n)
     for (int m = 3; m <= 7; ++m) {
       CAPTURE(n);
       CAPTURE(m);
       const SurfaceMesh s = build(torus_surface(n, m));
-      const std::vector<CuttingCycle> cycles = cutting_cycles(s);
-      const std::vector<std::uint32_t> doubled = surface::parity_chords(s, cycles);
-      const bool even = s.num_faces() % 2 == 0 && cycles[0].halfedges.size() % 2 == 0;
-      CHECK(doubled.empty() == even);
-      const SurfaceMesh t = surface::double_chords(s, doubled);
+      const Assembly a = surface::single_region(s);
+      const bool even = surface::odd_region(a, 0).empty();
+      CHECK(even == (s.num_faces() % 2 == 0 && cutting_cycles(s)[0].halfedges.size() % 2 == 0));
+      const surface::AssemblyParityFix fix = surface::even_handles(a);
+      CHECK((fix.doubled == 0) == even);
+      const SurfaceMesh t = SurfaceMesh::from_poly(fix.assembly.mesh);
       CHECK(genus(t) == 1);
       CHECK(t.num_faces() % 2 == 0);
-      const ChordSet tc = compute_chords(t);
-      CHECK(tc.self_intersecting() == 0);
+      CHECK(compute_chords(t).self_intersecting() == 0);
       const std::vector<CuttingCycle> after = cutting_cycles(t);
       REQUIRE(after.size() == 1);
       CHECK(after[0].halfedges.size() % 2 == 0);
-      // Brute force: the smallest number of chords that fixes the parities is what was doubled.
-      const ChordSet sc = compute_chords(s);
-      std::size_t best = sc.chords.size() + 1;
-      for (std::uint32_t mask = 0; mask < (1u << sc.chords.size()); ++mask) {
-        std::size_t len_cross = 0, quads = s.num_faces();
-        for (std::uint32_t x = 0; x < sc.chords.size(); ++x) {
-          if (!(mask >> x & 1)) continue;
-          quads += sc.chords[x].length();
-          for (HalfedgeId h : cycles[0].halfedges) len_cross += sc.edge_chord[SurfaceMesh::edge(h).idx()] == x;
-        }
-        if (quads % 2 == 0 && (cycles[0].halfedges.size() + len_cross) % 2 == 0)
-          best = std::min<std::size_t>(best, static_cast<std::size_t>(__builtin_popcount(mask)));
+      if (even) continue;
+      ++fixed;
+      CHECK_FALSE(fix.all_doubled);
+      // Brute force with the true counts (subdivided and measured): no smaller chord set fixes it.
+      const surface::ChordClasses classes = surface::chord_classes(a);
+      REQUIRE(classes.count == static_cast<std::uint32_t>(n + m));
+      if (n + m > 11) continue;
+      std::size_t best = classes.count + 1;
+      for (std::uint32_t mask = 1; mask < (1u << classes.count); ++mask) {
+        const auto size = static_cast<std::size_t>(__builtin_popcount(mask));
+        if (size >= best) continue;
+        std::vector<int> counts(classes.count, 1);
+        for (std::uint32_t c = 0; c < classes.count; ++c) counts[c] = (mask >> c & 1) ? 2 : 1;
+        if (surface::odd_region(surface::subdivide_classes(a, classes, counts), 0).empty()) best = size;
       }
-      CHECK(doubled.size() == best);
+      CHECK(fix.doubled == best);
     }
+  CHECK(fixed > 0);
 }
 
 TEST_CASE("winding_number: 1 inside a closed outward surface, 0 outside; a cavity is refused naming both surfaces") {
@@ -406,33 +412,18 @@ TEST_CASE("an assembly region with a handle: cut, meshed and glued to its neighb
   }
 }
 
-TEST_CASE("even_handles: odd regions with handles made even by doubling chord classes (brute force on small cases)") {
-  // One region: tori with an odd meridian or an odd quad count; two regions: the holed plate
-  // and its block with the plate's classes refined to odd counts.
+TEST_CASE("even_handles on an assembly: its region with a handle made even by doubling chord classes, shared faces kept") {
+  // The holed plate and its block, with one chord class at a time cut in two: where that class
+  // crosses the plate's meridian an odd number of times, the plate becomes odd.
   std::vector<Assembly> cases;
-  for (int n = 3; n <= 6; ++n)
-    for (int m = 3; m <= 5; ++m) {
-      PolyMesh t = torus_surface(n, m);
-      t.face_group.assign(t.num_faces(), 1);
-      Assembly a;
-      a.mesh = t;
-      AssemblyRegion reg;
-      reg.name = "torus";
-      reg.tag = 1;
-      for (std::uint32_t f = 0; f < t.num_faces(); ++f) {
-        reg.faces.push_back(f);
-        reg.reversed.push_back(0);
-        reg.source.push_back(f);
-        a.face_side.push_back({0, -1});
-      }
-      a.regions.push_back(reg);
-      orient_assembly(a, false);
-      cases.push_back(a);
-    }
   {
     const Assembly a = oriented_assembly(test::holed_plate_and_block(1));
     const surface::ChordClasses classes = surface::chord_classes(a);
-    for (int k = 1; k <= 3; k += 2) cases.push_back(surface::subdivide_classes(a, classes, std::vector<int>(classes.count, k)));
+    for (std::uint32_t c = 0; c < classes.count; ++c) {
+      std::vector<int> counts(classes.count, 1);
+      counts[c] = 2;
+      cases.push_back(surface::subdivide_classes(a, classes, counts));
+    }
   }
   std::size_t fixed = 0;
   for (const Assembly& a : cases) {
@@ -445,22 +436,7 @@ TEST_CASE("even_handles: odd regions with handles made even by doubling chord cl
     CHECK((fix.assembly.interface_faces() > 0) == (a.interface_faces() > 0));
     if (!odd) continue;
     ++fixed;
-    // Smallest fixes by brute force over class sets (on the tori): ours is one of at most as many
-    // classes as the elimination's rows allow, never every class when fewer do.
-    const surface::ChordClasses classes = surface::chord_classes(a);
-    if (a.regions.size() == 1 && classes.count <= 10) {
-      std::size_t best = classes.count + 1;
-      for (std::uint32_t mask = 1; mask < (1u << classes.count); ++mask) {
-        const auto size = static_cast<std::size_t>(__builtin_popcount(mask));
-        if (size >= best) continue;
-        std::vector<int> counts(classes.count, 1);
-        for (std::uint32_t c = 0; c < classes.count; ++c) counts[c] = (mask >> c & 1) ? 2 : 1;
-        if (surface::odd_region(surface::subdivide_classes(a, classes, counts), 0).empty()) best = size;
-      }
-      CHECK(best <= 2);  // one class per row of the elimination (quads, one cycle) suffices
-      CHECK(fix.doubled <= 2);
-      CHECK_FALSE(fix.all_doubled);
-    }
+    CHECK(fix.doubled < surface::chord_classes(a).count);
   }
   CHECK(fixed > 0);
 }

@@ -107,14 +107,14 @@ hex::HandleCut cut_handles(SurfaceMesh& surface, const hex::HexOptions& options,
   };
   std::vector<CuttingCycle> cycles = cycles_of(surface);
   if (modify) {
-    const std::vector<std::uint32_t> doubled = surface::parity_chords(surface, cycles);
-    if (!doubled.empty()) {
-      report.parity_doubled_chords = doubled.size();
+    surface::AssemblyParityFix fix = surface::even_handles(surface::single_region(surface));
+    if (fix.doubled > 0) {
+      report.parity_doubled_chords = fix.doubled;
       report.parity_quads_before = surface.num_faces();
-      surface = surface::double_chords(surface, doubled);
+      surface = SurfaceMesh::from_poly(fix.assembly.mesh);
       cycles = cycles_of(surface);
-      spdlog::info("{}: {} chords doubled so that every cycle bounding a disc inside is even ({} -> {} quads)", name,
-                   doubled.size(), report.parity_quads_before, surface.num_faces());
+      spdlog::info("{}: {} chords doubled so that every cycle bounding a disc inside is even ({} -> {} quads)", name, fix.doubled,
+                   report.parity_quads_before, surface.num_faces());
     }
   }
   report.genus = genus(surface);
