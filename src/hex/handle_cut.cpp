@@ -11,6 +11,7 @@
 #include "core/poly_mesh.h"
 #include "core/topology.h"
 #include "core/union_find.h"
+#include "hex/elimination.h"
 #include "hex/split.h"
 
 namespace hexcycle::hex {
@@ -39,19 +40,30 @@ bool cross(const ChordSet& chords, std::uint32_t a, std::uint32_t b) {
 constexpr double kMinCornerTurn = 0.25;
 constexpr double kPi = std::numbers::pi;
 
-// The cycle's turning angle at each vertex, signed by the Newell normal of the cycle walked in
-// its order: positive where it turns towards the disc it bounds (left of the walk), π − the
-// disc's angle there.
+// The cycle's turning angle at each vertex towards the disc it bounds: π − the disc's angle
+// there. The disc runs into the solid, so its angle between the cycle's two edges at v is the
+// smaller one, θ = acos(û · ŵ), when their bisector points inside (against S's normal at v, the
+// mean of its faces' normals), else 2π − θ: local, so a cycle that is far from planar is
+// judged where it turns.
 std::vector<double> signed_turns(const SurfaceMesh& s, const CuttingCycle& c) {
   const std::size_t len = c.vertices.size();
-  Vec3 normal;
-  for (std::size_t i = 0; i < len; ++i) normal += cross(s.position(c.vertices[i]), s.position(c.vertices[(i + 1) % len]));
   std::vector<double> turn(len, 0);
   for (std::size_t i = 0; i < len; ++i) {
-    const Vec3 p = s.position(c.vertices[(i + len - 1) % len]), q = s.position(c.vertices[i]),
-               r = s.position(c.vertices[(i + 1) % len]);
-    const Vec3 u = q - p, w = r - q;
-    if (norm(u) > 0 && norm(w) > 0) turn[i] = std::atan2(dot(normal, cross(u, w)) / std::max(norm(normal), 1e-300), dot(u, w));
+    const VertexId v = c.vertices[i];
+    const Vec3 q = s.position(v);
+    const Vec3 u = s.position(c.vertices[(i + len - 1) % len]) - q, w = s.position(c.vertices[(i + 1) % len]) - q;
+    if (!(norm(u) > 0 && norm(w) > 0)) continue;
+    const Vec3 uu = u / norm(u), ww = w / norm(w);
+    const double theta = std::acos(std::clamp(dot(uu, ww), -1.0, 1.0));
+    Vec3 normal;
+    const HalfedgeId h0 = s.halfedge(v);
+    HalfedgeId h = h0;
+    do {
+      normal += quad_area_normal(s, s.face(h));
+      h = s.rotate(h);
+    } while (h != h0);
+    const double angle = dot(uu + ww, normal) < 0 ? theta : 2 * kPi - theta;
+    turn[i] = kPi - angle;
   }
   return turn;
 }
