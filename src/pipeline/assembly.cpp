@@ -318,14 +318,45 @@ AssemblyResult mesh_assembly(const Assembly& input, const std::string& source, c
       return out;
     }
   }
-  // 3. The density, one count per chord class.
+  // 3. The density: §3.3's b-matching, else one count per chord class (the ladder in assembly.h).
   {
     const surface::ChordClasses classes = surface::chord_classes(a);
-    const std::vector<int> counts = refine_counts(a, classes, source, options);
+    const std::vector<int> counts = refine_counts(a, classes, source, options);  // throws above the quad limit
     steps.chord_classes = classes.count;
     steps.min_count = counts.empty() ? 1 : *std::min_element(counts.begin(), counts.end());
     steps.max_count = counts.empty() ? 1 : *std::max_element(counts.begin(), counts.end());
-    if (steps.max_count > 1) a = surface::subdivide_classes(a, classes, counts);
+    const bool refines = options.density.type != DensityType::keep && options.density.type != DensityType::input;
+    const surface::DensityField field =
+        refines ? density_field(options.density, region_surface(a, 0).mesh) : surface::DensityField{};
+    if (refines && !field.keep) {
+      surface::AssemblyRefineResult r = surface::refine_assembly(a, field);
+      steps.bmatching = r.stats;
+      Assembly grid = steps.max_count > 1 ? surface::subdivide_classes(a, classes, counts) : a;
+      if (!r.ok) {
+        steps.refine_fallback = "check '" + r.reason + "' failed";
+      } else if (!(static_cast<double>(r.stats.quads) <= options.limits.max_quads)) {
+        steps.refine_fallback =
+            fmt::format("its {} quads are above the limit of {:.3g}", r.stats.quads, options.limits.max_quads);
+      } else {
+        steps.fit_bmatching = surface::assembly_fit(r.assembly, field);
+        if (field.is_uniform()) {
+          steps.fit_chord_classes = surface::assembly_fit(grid, field);
+          if (!(steps.fit_bmatching < steps.fit_chord_classes)) {
+            steps.refine_fallback =
+                fmt::format("the size is uniform and the chord-class grid fits it no worse ({:.4f} against {:.4f})",
+                            steps.fit_chord_classes, steps.fit_bmatching);
+          }
+        }
+      }
+      if (steps.refine_fallback.empty()) {
+        steps.refine_rung = "bmatching";
+        a = std::move(r.assembly);
+      } else {
+        steps.refine_rung = "chord_classes";
+        spdlog::info("{}: step 3 by chord classes: the b-matching's {}", source, steps.refine_fallback);
+        a = std::move(grid);
+      }
+    }
   }
   steps.quads = a.mesh.num_faces();
   steps.interface_quads = a.interface_faces();

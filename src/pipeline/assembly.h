@@ -10,9 +10,15 @@
 //      regions for what is left (surface/assembly_cancel.h: every face split in four, the
 //      template where a chord of some region crosses itself, closed over the regions it joins
 //      chords of);
-//   3. refine: a density other than keep gives each chord class (chords joined across the
-//      regions) a segment count near the median of its edges' length / target, and every quad
-//      becomes the grid of its two classes' counts (not yet §3.3's b-matching);
+//   3. refine: a density other than keep or input, as a ladder of two rungs: "bmatching" (§3.3,
+//      surface/assembly_bmatch.h: one b-matching over the whole assembly at half the density,
+//      doubled, one parity per chord class, every face laid out once by its four numbers and
+//      every region checked), else "chord_classes" (each chord class, chords joined across the
+//      regions, one segment count near the median of its edges' length / target, every quad the
+//      grid of its two classes' counts). On a uniform density both are made and the b-matching
+//      is kept only when it fits the size better (mean |log(length / size)| over the edges), so
+//      a uniform size never does worse than the chord classes; on a graded one it is kept
+//      whenever it passes its checks. The rung and the reason for a fallback are reported;
 //   4. per region: run_component with stages.surface.modify false and the density kept;
 //   5. glue: the regions' points on their surfaces are the assembly's points; the glued mesh is
 //      checked (check_glued) before it is returned.
@@ -26,6 +32,7 @@
 #include "hex/quality.h"
 #include "pipeline/component.h"
 #include "pipeline/options.h"
+#include "surface/assembly_bmatch.h"
 #include "surface/assembly_refine.h"
 
 namespace hexcycle::pipeline {
@@ -38,14 +45,19 @@ struct AssemblyStepsReport {
   std::string polygon_split = "", parity_unused = "";
   surface::ParitySplitStats parity;
   std::size_t parity_patches = 0, parity_branching_unknowns = 0;
-  std::size_t self_intersecting = 0;                                // chords over all regions before step 2
-  std::size_t collapses = 0;                                        // step 2's diagonal collapses away from the interfaces
-  std::size_t self_intersecting_after_collapses = 0;                // chords over all regions after them
-  std::size_t cancel_templates = 0;                                 // step 2's templates
-  std::size_t cancel_templates_initial = 0;                         // of those, at self-crossings of the input
-  std::size_t cancel_rounds = 0;                                    // the closure's rounds that added templates
-  std::size_t chord_classes = 0;                                    // step 3's classes (chords joined across the regions)
-  int min_count = 1, max_count = 1;                                 // step 3's segment counts per class
+  std::size_t self_intersecting = 0;                  // chords over all regions before step 2
+  std::size_t collapses = 0;                          // step 2's diagonal collapses away from the interfaces
+  std::size_t self_intersecting_after_collapses = 0;  // chords over all regions after them
+  std::size_t cancel_templates = 0;                   // step 2's templates
+  std::size_t cancel_templates_initial = 0;           // of those, at self-crossings of the input
+  std::size_t cancel_rounds = 0;                      // the closure's rounds that added templates
+  std::size_t chord_classes = 0;                      // step 3's classes (chords joined across the regions)
+  int min_count = 1, max_count = 1;                   // step 3's segment counts per class
+  // Step 3's rung: "bmatching", "chord_classes" or "none" (density keep or input), and why the
+  // b-matching rung was not used ("" when it was or none ran).
+  std::string refine_rung = "none", refine_fallback = "";
+  surface::AssemblyRefineStats bmatching;           // the b-matching rung's figures (when it ran)
+  double fit_bmatching = 0, fit_chord_classes = 0;  // mean |log(length / size)| of each rung's edges (0: not made)
   std::size_t quads = 0, interface_quads = 0, branching_edges = 0;  // of the final assembly
 };
 

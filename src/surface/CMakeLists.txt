@@ -8,7 +8,7 @@ add_library(hexcycle_surface
   refine.cpp
   sparsify.cpp remesh.cpp pair.cpp merge.cpp
   tri_surface.cpp
-  assembly_refine.cpp
+  assembly_refine.cpp assembly_bmatch.cpp
   handle_parity.cpp
   project.cpp quad_soup.cpp coarsen.cpp
 )

@@ -10,8 +10,12 @@ namespace hexcycle::surface {
 
 namespace {
 
-// The output's regions: each input face's children (first_child[f] .. first_child[f + 1]) in
-// its place, with its orientation and source.
+std::uint32_t line_of(const PolyMesh& m, std::size_t f) { return f < m.face_line.size() ? m.face_line[f] : 0; }
+
+}  // namespace
+
+namespace detail {
+
 void copy_regions(const Assembly& in, const std::vector<std::uint32_t>& first_child, Assembly& out) {
   out.regions.clear();
   for (const AssemblyRegion& reg : in.regions) {
@@ -29,9 +33,9 @@ void copy_regions(const Assembly& in, const std::vector<std::uint32_t>& first_ch
   }
 }
 
-std::uint32_t line_of(const PolyMesh& m, std::size_t f) { return f < m.face_line.size() ? m.face_line[f] : 0; }
+}  // namespace detail
 
-}  // namespace
+using detail::copy_regions;
 
 Assembly split_polygons(const Assembly& a) {
   Assembly out;
@@ -190,8 +194,10 @@ EdgeTable edge_table(const PolyMesh& m) {
   return t;
 }
 
-// Solves rows · x = rhs over GF(2), each row a bitset over the unknowns; free unknowns 0.
-// Returns false when the system is inconsistent. O(rows · rows · cols / 64).
+}  // namespace
+
+namespace detail {
+
 bool solve_gf2(std::vector<std::vector<std::uint64_t>> rows, std::vector<char> rhs, std::size_t cols, std::vector<char>& x) {
   x.assign(cols, 0);
   std::vector<std::size_t> pivot_col;
@@ -219,7 +225,9 @@ bool solve_gf2(std::vector<std::vector<std::uint64_t>> rows, std::vector<char> r
   return true;
 }
 
-}  // namespace
+}  // namespace detail
+
+using detail::solve_gf2;
 
 EdgeParity solve_edge_parity(const Assembly& a) {
   const PolyMesh& m = a.mesh;

@@ -63,4 +63,13 @@ ChordClasses chord_classes(const Assembly& a);
 // times. Precondition: all quads. O(output).
 Assembly subdivide_classes(const Assembly& a, const ChordClasses& classes, const std::vector<int>& counts);
 
+namespace detail {
+// The output's regions: each input face's children (first_child[f] .. first_child[f + 1]) in
+// its place, with its orientation and source. O(output faces).
+void copy_regions(const Assembly& in, const std::vector<std::uint32_t>& first_child, Assembly& out);
+// Solves rows · x = rhs over GF(2), each row a bitset over `cols` unknowns (64 per word); free
+// unknowns 0. Returns false when the system is inconsistent. O(rows · rows · cols / 64).
+bool solve_gf2(std::vector<std::vector<std::uint64_t>> rows, std::vector<char> rhs, std::size_t cols, std::vector<char>& x);
+}  // namespace detail
+
 }  // namespace hexcycle::surface
