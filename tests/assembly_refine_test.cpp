@@ -12,6 +12,7 @@
 #include "core/assembly.h"
 #include "core/chords.h"
 #include "core/topology.h"
+#include "io/model.h"
 #include "pipeline/assembly.h"
 #include "surface/assembly_bmatch.h"
 #include "surface/assembly_refine.h"
@@ -263,5 +264,30 @@ TEST_CASE("mesh_assembly: the b-matching is step 3's first rung; a graded field 
   CHECK(graded.steps.bmatching.caps > 0);
   for (std::size_t r = 0; r < graded.final.regions.size(); ++r) {
     CHECK(compute_chords(region_surface(graded.final, r).mesh).self_intersecting() == 0);
+  }
+}
+
+TEST_CASE("mesh_assembly: the Gmsh assemblies (after their collapses and §3.1) grade around an attractor") {
+  pipeline::Options options;
+  options.hex.enabled = false;
+  options.density.type = pipeline::DensityType::uniform;
+  options.density.size = 0.25;
+  options.density.attractors.push_back({surface::Attractor::Kind::point, {1, 0, 0}, {}, 0.1, 0.03, 1.3});
+  for (const std::string name : {"two_boxes", "three_boxes", "step_boxes", "cylinder_box"}) {
+    CAPTURE(name);
+    const std::string path = std::string(HEXCYCLE_SOURCE_DIR) + "/tests/data/assembly/" + name + ".msh";
+    const io::LoadedModel model = io::load_model_file(name, path, {});
+    REQUIRE(model.assembly.has_value());
+    const pipeline::AssemblyResult r = pipeline::mesh_assembly(*model.assembly, path, options);
+    CHECK(r.steps.refine_rung == "bmatching");
+    CHECK(r.steps.refine_fallback == "");
+    CHECK(r.steps.bmatching.max_points > 0);
+    CHECK(r.steps.bmatching.min_points == 0);  // far from the attractor the edges stay whole
+    CHECK(r.failed == 0);
+    for (std::size_t k = 0; k < r.final.regions.size(); ++k) {
+      const RegionSurface s = region_surface(r.final, k);
+      CHECK(brute_self_crossing_chords(s.mesh) == 0);
+      CHECK(!check_topology(s.mesh).not_3connected);
+    }
   }
 }

@@ -353,7 +353,7 @@ AssemblyResult mesh_assembly(const Assembly& input, const std::string& source, c
         a = std::move(r.assembly);
       } else {
         steps.refine_rung = "chord_classes";
-        spdlog::info("{}: step 3 by chord classes: the b-matching's {}", source, steps.refine_fallback);
+        spdlog::info("{}: step 3 by chord classes, not the b-matching: {}", source, steps.refine_fallback);
         a = std::move(grid);
       }
     }
