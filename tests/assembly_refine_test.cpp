@@ -246,6 +246,36 @@ TEST_CASE("refine_assembly: a graded field grades, where one count per chord cla
   CHECK(better == runs);
 }
 
+TEST_CASE("refine_assembly: random attractors; the GF(2) phase makes the half-density b-matching feasible") {
+  std::mt19937 rng(1);
+  std::size_t flipped = 0, infeasible_without = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    CAPTURE(trial);
+    const Assembly a = random_polycube(rng, 2 + trial % 4, 1 + trial % 3);
+    surface::DensityField field = surface::DensityField::uniform(0.2 + 0.1 * static_cast<double>(rng() % 4));
+    surface::Attractor at;
+    at.a = {static_cast<double>(rng() % 100) / 50 - 0.5, static_cast<double>(rng() % 100) / 50 - 0.5,
+            static_cast<double>(rng() % 100) / 50 - 0.5};
+    at.radius = 0.1;
+    at.size = 0.03 + 0.01 * static_cast<double>(rng() % 5);
+    at.growth = 1.2 + 0.1 * static_cast<double>(rng() % 4);
+    field.attractors.push_back(at);
+    const surface::AssemblyRefineResult r = surface::refine_assembly(a, field);
+    REQUIRE_MESSAGE(r.ok, r.reason);
+    check_refined(a, r.assembly, r.edges, r.points, false);
+    if (r.stats.branching_flipped == 0) continue;
+    ++flipped;
+    // Without the flips some patch sees an odd sum of fixed half counts: no perfect b-matching.
+    surface::AssemblyRefineOptions o;
+    o.branching_parity = false;
+    const surface::AssemblyRefineResult w = surface::refine_assembly(a, field, o);
+    if (!w.ok && w.reason.find("the half-density b-matching is feasible") == 0) ++infeasible_without;
+  }
+  MESSAGE(flipped << " of 40 needed the GF(2) phase; without it " << infeasible_without << " were infeasible");
+  CHECK(flipped > 0);
+  CHECK(infeasible_without == flipped);
+}
+
 TEST_CASE("mesh_assembly: the b-matching is step 3's first rung; a graded field uses it, the report says which and why") {
   PolyMesh poly = test::cube_assembly({{0, 0, 0}, {1, 0, 0}}, 1);
   pipeline::Options options;

@@ -517,7 +517,7 @@ AssemblyRefineResult refine_assembly(const Assembly& a, const DensityField& fiel
     patch_of[f] = patch_of[root];
   }
   r.stats.patches = patches;
-  if (!branching.empty()) {
+  if (!branching.empty() && options.branching_parity) {
     const std::size_t words = (branching.size() + 63) / 64;
     std::vector<std::vector<std::uint64_t>> rows(patches, std::vector<std::uint64_t>(words, 0));
     std::vector<char> rhs(patches, 0);

@@ -44,6 +44,7 @@ struct AssemblyRefineOptions {
   std::int64_t cost_weight = 1000;  // cost of one segment of relative deviation on an edge
   double upper_factor = 3;          // half-count upper bound: max(1, ceil(upper_factor * (half target + 1)))
   bool class_parity = true;         // one parity per chord class (false: every x_e even)
+  bool branching_parity = true;     // the GF(2) phase for the branching edges (false: for the tests)
   bool check = true;                // run check_assembly_refinement on the output
 };
 
