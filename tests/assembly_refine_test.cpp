@@ -135,14 +135,17 @@ TEST_CASE("level layout: random numbers with one parity per chord class refine e
     std::vector<std::int64_t> x(edges.size());
     for (std::size_t e = 0; e < edges.size(); ++e)
       x[e] = 2 * static_cast<std::int64_t>(rng() % 4) + parity[classes.of(edges[e].first, edges[e].second)];
-    const surface::AssemblyLayout lay = surface::layout_assembly(a, edges, x);
-    REQUIRE_MESSAGE(lay.ok, lay.reason);
-    CHECK(surface::check_assembly_refinement(a, lay.assembly, edges, x) == "");
-    check_refined(a, lay.assembly, edges, x, trial < 6);
-    caps += lay.caps;
-    ++runs;
+    for (bool near_side : {true, false}) {  // both cap depths
+      CAPTURE(near_side);
+      const surface::AssemblyLayout lay = surface::layout_assembly(a, edges, x, near_side);
+      REQUIRE_MESSAGE(lay.ok, lay.reason);
+      CHECK(surface::check_assembly_refinement(a, lay.assembly, edges, x) == "");
+      check_refined(a, lay.assembly, edges, x, trial < 6);
+      caps += lay.caps;
+      ++runs;
+    }
   }
-  MESSAGE(runs << " random polycubes laid out, " << caps << " capped lane pairs");
+  MESSAGE(runs << " layouts of random polycubes, " << caps << " capped lane pairs");
   CHECK(caps > 0);  // the caps (paths of even multiplicity) were exercised, not only grids
 }
 

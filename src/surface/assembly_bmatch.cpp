@@ -102,7 +102,8 @@ struct Seg {
 
 }  // namespace
 
-AssemblyLayout layout_assembly(const Assembly& a, const std::vector<EdgeKey>& edges, const std::vector<std::int64_t>& x) {
+AssemblyLayout layout_assembly(const Assembly& a, const std::vector<EdgeKey>& edges, const std::vector<std::int64_t>& x,
+                               bool near_side) {
   AssemblyLayout out;
   const PolyMesh& m = a.mesh;
   const Edges t = edges_of(m);
@@ -148,20 +149,25 @@ AssemblyLayout layout_assembly(const Assembly& a, const std::vector<EdgeKey>& ed
       std::vector<Seg>& along = dir == 0 ? vert : hor;
       std::vector<Seg>& across = dir == 0 ? hor : vert;
       for (std::int64_t k = 0; k <= mn; ++k) along.push_back({4 * k - 2 * mn, -big, big});
-      // Caps from the larger side: side 0 (bottom, Y = -big) or side 1 (right, X = +big) have
-      // their caps beyond the centre at +(4l - 1) resp. -(4l - 1); the opposite sides mirrored.
+      // Caps from the larger side: side 0 (bottom, Y = -big) or side 1 (right, X = +big); the
+      // opposite sides mirrored.
       const bool from_low = dir == 0 ? lo_side > hi_side : lo_side > hi_side;
       // For A the "low" side is the bottom (Y = -big); for B it is the right (X = +big).
+      const std::int64_t mp = std::min(xs[1 - dir], xs[3 - dir]);
+      // The k-th cap at base + 4k - 1 from the larger side: just past the first perpendicular
+      // through lane (near_side), or just past the centre lanes of its own direction.
+      const std::int64_t base = near_side ? -2 * mp : 2 * mn;
       for (std::int64_t l2 = mn + 2; l2 <= mx; l2 += 2) {  // l2 = 2l, the cap level doubled
         const std::int64_t L = 2 * l2;                     // 4l
+        const std::int64_t off = base + 2 * (l2 - mn) - 1;
         std::int64_t cap;
         Seg leg_a, leg_b;
         if (dir == 0) {
-          cap = from_low ? L - 1 : -(L - 1);
+          cap = from_low ? off : -off;
           leg_a = from_low ? Seg{-L, -big, cap} : Seg{-L, cap, big};
           leg_b = from_low ? Seg{L, -big, cap} : Seg{L, cap, big};
         } else {
-          cap = from_low ? -(L - 1) : L - 1;
+          cap = from_low ? -off : off;
           leg_a = from_low ? Seg{-L, cap, big} : Seg{-L, -big, cap};
           leg_b = from_low ? Seg{L, cap, big} : Seg{L, -big, cap};
         }
@@ -587,7 +593,7 @@ AssemblyRefineResult refine_assembly(const Assembly& a, const DensityField& fiel
   r.stats.min_points = ne ? *std::min_element(r.points.begin(), r.points.end()) : 0;
   r.stats.max_points = ne ? *std::max_element(r.points.begin(), r.points.end()) : 0;
   t0 = Clock::now();
-  AssemblyLayout lay = layout_assembly(a, r.edges, r.points);
+  AssemblyLayout lay = layout_assembly(a, r.edges, r.points, options.caps_near_side);
   r.stats.seconds_layout = since(t0);
   r.stats.caps = lay.caps;
   r.stats.relaxed_faces = lay.relaxed_faces;

@@ -17,8 +17,9 @@
 // doubling gives. Side s of a quad carries x_s + 1 crossings at levels k − x_s / 2 (k = 0..x_s), a
 // signed offset from the side's middle. In a quad whose opposite sides carry x and x' <= x
 // crossings, the lanes at levels |l| <= x' / 2 run straight through; the lanes at levels
-// x' / 2 < |l| <= x / 2 of the larger side are capped in pairs, +l with −l, the cap at level l
-// beyond the quad's centre (crossing the perpendicular lanes up to it) and nested by l. So a
+// x' / 2 < |l| <= x / 2 of the larger side are capped in pairs, +l with −l, nested by l, the
+// k-th cap just past k of the perpendicular lanes counted from that side (caps_near_side; or
+// past the quad's centre lanes of its own direction), crossing the through lanes between. So a
 // quad's refinement depends on its own four numbers only, and along a chord C of any region the
 // lanes at level ±l form closed curves, one per maximal run of edges with x_e >= 2|l| (two
 // parallel copies of C if the run is all of C): §3.2.2's cycles and paths of even multiplicity,
@@ -45,6 +46,7 @@ struct AssemblyRefineOptions {
   double upper_factor = 3;          // half-count upper bound: max(1, ceil(upper_factor * (half target + 1)))
   bool class_parity = true;         // one parity per chord class (false: every x_e even)
   bool branching_parity = true;     // the GF(2) phase for the branching edges (false: for the tests)
+  bool caps_near_side = true;       // caps just past the larger side's first crossing lane (false: past the centre)
   bool check = true;                // run check_assembly_refinement on the output
 };
 
@@ -86,7 +88,7 @@ struct AssemblyLayout {
   std::size_t caps = 0, relaxed_faces = 0;
 };
 AssemblyLayout layout_assembly(const Assembly& a, const std::vector<std::pair<std::uint32_t, std::uint32_t>>& edges,
-                               const std::vector<std::int64_t>& x);
+                               const std::vector<std::int64_t>& x, bool near_side = true);
 
 // The checks of a refinement of `coarse` into `refined` with x[e] points on edges[e]: every
 // region of `refined` a closed manifold of its coarse region's genus, connected, all quads, an
