@@ -165,6 +165,12 @@ TEST_CASE("level layout: numbers of two parities on opposite sides are refused, 
   wrong[3] = 4;
   CHECK(surface::check_assembly_refinement(a, good.assembly, edges, wrong) ==
         "every coarse edge is split into x_e + 1 refined edges");
+  // Numbers above the quad limit: refused before the layout.
+  surface::AssemblyRefineOptions o;
+  o.max_quads = 1000;
+  const surface::AssemblyRefineResult big = surface::refine_assembly(a, surface::DensityField::uniform(0.01), o);
+  CHECK(!big.ok);
+  CHECK(big.reason.find("the refinement stays within the quad limit") == 0);
   // A face dropped from one region: the interface check fails.
   Assembly broken = good.assembly;
   broken.regions[0].faces.pop_back();

@@ -329,7 +329,9 @@ AssemblyResult mesh_assembly(const Assembly& input, const std::string& source, c
     const surface::DensityField field =
         refines ? density_field(options.density, region_surface(a, 0).mesh) : surface::DensityField{};
     if (refines && !field.keep) {
-      surface::AssemblyRefineResult r = surface::refine_assembly(a, field);
+      surface::AssemblyRefineOptions ro;
+      ro.max_quads = options.limits.max_quads;
+      surface::AssemblyRefineResult r = surface::refine_assembly(a, field, ro);
       steps.bmatching = r.stats;
       Assembly grid = steps.max_count > 1 ? surface::subdivide_classes(a, classes, counts) : a;
       if (!r.ok) {

@@ -4,6 +4,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <span>
 #include <stdexcept>
@@ -93,6 +94,12 @@ std::int64_t cost_at(const std::vector<matching::CostPoint>& c, std::int64_t x) 
     if (x <= c[i + 1].x) return c[i].cost + (c[i + 1].cost - c[i].cost) * (x - c[i].x) / (c[i + 1].x - c[i].x);
   }
   return c.back().cost;
+}
+
+std::string fmt_quads(double estimate, double limit) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "the refinement stays within the quad limit (about %.3g quads, limit %.3g)", estimate, limit);
+  return buf;
 }
 
 // One face's level picture (coordinates × 4: crossings at even values, caps at odd ones).
@@ -592,6 +599,16 @@ AssemblyRefineResult refine_assembly(const Assembly& a, const DensityField& fiel
   for (std::size_t e = 0; e < ne; ++e) r.points[e] = 2 * y[e] + p_of[e];
   r.stats.min_points = ne ? *std::min_element(r.points.begin(), r.points.end()) : 0;
   r.stats.max_points = ne ? *std::max_element(r.points.begin(), r.points.end()) : 0;
+  double estimate = 0;  // before any allocation: a size of 1e-300 asks for 1e300 points
+  for (std::size_t f = 0; f < nf; ++f) {
+    const std::size_t k = m.face_start[f];
+    const auto n = [&](std::size_t i) { return static_cast<double>(r.points[t.side_edge[k + i]]); };
+    estimate += (std::max(n(0), n(2)) + 1) * (std::max(n(1), n(3)) + 1);
+  }
+  if (!(estimate <= options.max_quads)) {
+    r.reason = fmt_quads(estimate, options.max_quads);
+    return r;
+  }
   t0 = Clock::now();
   AssemblyLayout lay = layout_assembly(a, r.edges, r.points, options.caps_near_side);
   r.stats.seconds_layout = since(t0);

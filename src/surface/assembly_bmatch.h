@@ -31,6 +31,7 @@
 // so the other direction of every quad belongs to another chord. Hence every refined chord of
 // every region is simple, whatever x. The rest (3-connected, simple, the coarse edges split as
 // asked) is checked on the output (check_assembly_refinement), not assumed.
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <utility>
@@ -48,6 +49,7 @@ struct AssemblyRefineOptions {
   bool branching_parity = true;     // the GF(2) phase for the branching edges (false: for the tests)
   bool caps_near_side = true;       // caps just past the larger side's first crossing lane (false: past the centre)
   bool check = true;                // run check_assembly_refinement on the output
+  double max_quads = INFINITY;      // no layout when Σ (max(x0, x2) + 1)(max(x1, x3) + 1) over the faces exceeds it
 };
 
 struct AssemblyRefineStats {
