@@ -316,7 +316,7 @@ AssemblyLayout layout_assembly(const Assembly& a, const std::vector<EdgeKey>& ed
         for (int k = 0; k < 4; ++k) {
           const auto a0 = at(q[static_cast<std::size_t>(k)]), a1 = at(q[static_cast<std::size_t>((k + 1) % 4)]),
                      a2 = at(q[static_cast<std::size_t>((k + 3) % 4)]);
-          if ((a1[0] - a0[0]) * (a2[1] - a0[1]) - (a1[1] - a0[1]) * (a2[0] - a0[0]) <= 1e-12) return true;
+          if ((a1[0] - a0[0]) * (a2[1] - a0[1]) - (a1[1] - a0[1]) * (a2[0] - a0[0]) <= 0.0) return true;
         }
       }
       return false;

@@ -4,11 +4,13 @@
 // then doubled; and a layout that refines every assembly face once, so both regions of an
 // interface get the same quads and every new point is made once per assembly edge or face.
 //
-// Numbers. Branching edges (in three or more faces) are no dual edges: each gets its own best
-// half count first (the minimum of its convex cost), then the GF(2) phase flips the parity of
-// as few of them as the system needs so that every patch (faces joined across non-branching
-// edges) can be matched with an even b per face (the paper's b(v) even). The b-matching then gives
-// y_e on the other edges (lower 0, convex piecewise-linear cost around half the wanted points);
+// Numbers. Branching edges (in three or more faces) are no dual edges, so the matching cannot
+// set them: each gets its own best half count first (the minimum of its convex cost: its density
+// is its own, and after doubling any value keeps every face even), then the GF(2) phase flips
+// the parity of as few of them as the system needs so that every patch (faces joined across
+// non-branching edges) can be matched with an even b per face (the paper's b(v) even). The
+// b-matching then gives y_e on the other edges (lower 0, not the paper's 1: the layout below needs
+// no straight copy of a chord; a convex piecewise-linear cost around half the wanted points);
 // x_e = 2 y_e + p_c, p_c ∈ {0, 1} one parity per chord class c (assembly_refine.h's classes;
 // class_parity = false: p_c = 0, the paper's pure doubling).
 //
