@@ -5,8 +5,10 @@
 // a surface in two physical groups), so each group closes by itself.
 #include <array>
 #include <map>
+#include <stdexcept>
 #include <vector>
 
+#include "core/assembly.h"
 #include "core/poly_mesh.h"
 
 namespace hexcycle::test {
@@ -45,6 +47,15 @@ inline PolyMesh cube_assembly(const std::vector<std::array<int, 3>>& cubes, int 
     }
   }
   return m;
+}
+
+// The assembly of a soup whose groups are regions, oriented strictly (each region outward).
+// Throws std::invalid_argument when the soup is no assembly.
+inline Assembly oriented(const PolyMesh& poly) {
+  std::optional<Assembly> a = assembly_from_groups(poly, "m");
+  if (!a) throw std::invalid_argument("test::oriented: the soup is no assembly");
+  orient_assembly(*a, true);
+  return std::move(*a);
 }
 
 }  // namespace hexcycle::test

@@ -21,13 +21,6 @@ using namespace hexcycle;
 
 namespace {
 
-Assembly oriented(const PolyMesh& poly) {
-  std::optional<Assembly> a = assembly_from_groups(poly, "m");
-  REQUIRE(a.has_value());
-  orient_assembly(*a, true);
-  return std::move(*a);
-}
-
 // A random polycube of `cubes` unit cubes grown face to face, each side an n × n grid, points
 // moved by up to `jitter` of a grid step inside the sides (not across them).
 Assembly random_polycube(std::mt19937& rng, int cubes, int n) {
@@ -37,7 +30,7 @@ Assembly random_polycube(std::mt19937& rng, int cubes, int n) {
     c[rng() % 3] += rng() % 2 ? 1 : -1;
     if (std::find(at.begin(), at.end(), c) == at.end()) at.push_back(c);
   }
-  return oriented(test::cube_assembly(at, n));
+  return test::oriented(test::cube_assembly(at, n));
 }
 
 std::vector<std::pair<std::uint32_t, std::uint32_t>> edges_of(const Assembly& a) {
@@ -150,7 +143,7 @@ TEST_CASE("level layout: random numbers with one parity per chord class refine e
 }
 
 TEST_CASE("level layout: numbers of two parities on opposite sides are refused, and the check names what broke") {
-  const Assembly a = oriented(test::cube_assembly({{0, 0, 0}, {1, 0, 0}}, 1));
+  const Assembly a = test::oriented(test::cube_assembly({{0, 0, 0}, {1, 0, 0}}, 1));
   const auto edges = edges_of(a);
   std::vector<std::int64_t> x(edges.size(), 2);
   x[0] = 1;  // one edge odd, its opposite sides even
@@ -291,13 +284,13 @@ TEST_CASE("mesh_assembly: the b-matching is step 3's first rung; a graded field 
   options.density.type = pipeline::DensityType::uniform;
   options.density.size = 0.2;
   options.hex.enabled = false;
-  const pipeline::AssemblyResult uni = pipeline::mesh_assembly(oriented(poly), "t", options);
+  const pipeline::AssemblyResult uni = pipeline::mesh_assembly(test::oriented(poly), "t", options);
   // Uniform: both rungs are laid out and the better fit is kept; a cube's grid is exact either way.
   CHECK((uni.steps.refine_rung == "bmatching" || uni.steps.refine_rung == "chord_classes"));
   if (uni.steps.refine_rung == "chord_classes") CHECK(!uni.steps.refine_fallback.empty());
   CHECK(uni.steps.quads == 11 * 25);  // 5 × 5 on each of the 11 sides (the shared one once)
   options.density.attractors.push_back({surface::Attractor::Kind::point, {0, 0, 0}, {}, 0.2, 0.05, 1.4});
-  const pipeline::AssemblyResult graded = pipeline::mesh_assembly(oriented(poly), "t", options);
+  const pipeline::AssemblyResult graded = pipeline::mesh_assembly(test::oriented(poly), "t", options);
   CHECK(graded.steps.refine_rung == "bmatching");
   CHECK(graded.steps.refine_fallback == "");
   CHECK(graded.steps.bmatching.caps > 0);

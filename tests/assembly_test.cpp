@@ -26,13 +26,6 @@ using namespace hexcycle;
 
 namespace {
 
-Assembly oriented(const PolyMesh& poly) {
-  std::optional<Assembly> a = assembly_from_groups(poly, "m");
-  REQUIRE(a.has_value());
-  orient_assembly(*a, true);
-  return std::move(*a);
-}
-
 // Independent of check_glued: each hex face counted by its point set; outer faces in one hex,
 // interface faces in two hexes of their two regions, every other face in two hexes.
 void check_conforming(const Assembly& a, const hex::HexMesh& m) {
@@ -70,7 +63,7 @@ void check_conforming(const Assembly& a, const hex::HexMesh& m) {
 TEST_CASE("two cubes sharing a side: two regions, one interface, branching edges around it") {
   const PolyMesh poly = test::cube_assembly({{0, 0, 0}, {1, 0, 0}}, 2);
   CHECK(poly.num_faces() == 48);
-  Assembly a = oriented(poly);
+  Assembly a = test::oriented(poly);
   REQUIRE(a.regions.size() == 2);
   CHECK(a.mesh.num_faces() == 44);  // the shared side's 4 quads once
   CHECK(a.interface_faces() == 4);
@@ -144,7 +137,7 @@ TEST_CASE("bad assemblies are refused, naming the group, region or face") {
 }
 
 TEST_CASE("refinements keep both sides of every interface and simple chords") {
-  const Assembly a = oriented(test::cube_assembly({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, 1));
+  const Assembly a = test::oriented(test::cube_assembly({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, 1));
   CHECK(branching_edges(a).size() == 7);  // two shared sides' boundaries (4 edges each) meet at one edge in four faces
   for (int k : {1, 2, 3}) {
     const surface::ChordClasses classes = surface::chord_classes(a);
@@ -166,7 +159,7 @@ TEST_CASE("refinements keep both sides of every interface and simple chords") {
 }
 
 TEST_CASE("random counts per chord class: every region even, chords simple, interfaces shared") {
-  const Assembly a = oriented(test::cube_assembly({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 1, 1}}, 2));
+  const Assembly a = test::oriented(test::cube_assembly({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 1, 1}}, 2));
   const surface::ChordClasses classes = surface::chord_classes(a);
   // Chords joined across the interfaces: far fewer classes than the regions' chords together.
   std::size_t region_chords = 0;
@@ -204,7 +197,7 @@ TEST_CASE("a size gives each chord class its own count") {
   pipeline::Options options;
   options.density.type = pipeline::DensityType::uniform;
   options.density.size = 0.25;
-  const pipeline::AssemblyResult r = pipeline::mesh_assembly(oriented(poly), "t", options);
+  const pipeline::AssemblyResult r = pipeline::mesh_assembly(test::oriented(poly), "t", options);
   CHECK(r.steps.min_count == 2);
   CHECK(r.steps.max_count == 6);
   REQUIRE(r.mesh.has_value());
@@ -222,7 +215,7 @@ TEST_CASE("an assembly of cubes meshes into one conforming hex mesh") {
   pipeline::Options options;
   SUBCASE("two cubes, at the input density") {
     const pipeline::AssemblyResult r =
-        pipeline::mesh_assembly(oriented(test::cube_assembly({{0, 0, 0}, {1, 0, 0}}, 2)), "t", options);
+        pipeline::mesh_assembly(test::oriented(test::cube_assembly({{0, 0, 0}, {1, 0, 0}}, 2)), "t", options);
     REQUIRE(r.mesh.has_value());
     CHECK(r.failed == 0);
     CHECK(r.steps.max_count == 1);
@@ -234,7 +227,7 @@ TEST_CASE("an assembly of cubes meshes into one conforming hex mesh") {
     options.density.type = pipeline::DensityType::uniform;
     options.density.size = 0.25;
     const pipeline::AssemblyResult r =
-        pipeline::mesh_assembly(oriented(test::cube_assembly({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, 2)), "t", options);
+        pipeline::mesh_assembly(test::oriented(test::cube_assembly({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, 2)), "t", options);
     REQUIRE(r.mesh.has_value());
     CHECK(r.steps.min_count == 2);
     CHECK(r.steps.max_count == 2);
@@ -470,7 +463,7 @@ TEST_CASE("§3.3's GF(2) phase: every face even, one parity per edge; the split 
     const std::vector<std::vector<std::array<int, 3>>> layouts = {
         {{0, 0, 0}, {1, 0, 0}}, {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 1, 1}}};
     const int n = trial < 20 ? 1 : 2;
-    const Assembly a = oriented(with_triangles(test::cube_assembly(layouts[trial % 3], n), trial, 10 + trial % 40));
+    const Assembly a = test::oriented(with_triangles(test::cube_assembly(layouts[trial % 3], n), trial, 10 + trial % 40));
     const surface::EdgeParity p = surface::solve_edge_parity(a);
     if (n == 1 && trial % 3 == 0) {  // two cubes of one quad a side: few enough unknowns to try all
       CHECK(p.solved == parity_exists(a, p));

@@ -10,6 +10,7 @@
 #include <map>
 #include <set>
 
+#include "assembly_meshes.h"
 #include "core/assembly.h"
 #include "core/handles.h"
 #include "core/shapes.h"
@@ -370,13 +371,6 @@ TEST_CASE("winding_number: 1 inside a closed outward surface, 0 outside; a cavit
 
 namespace {
 
-Assembly oriented_assembly(const PolyMesh& poly) {
-  std::optional<Assembly> a = assembly_from_groups(poly, "m");
-  REQUIRE(a.has_value());
-  orient_assembly(*a, true);
-  return std::move(*a);
-}
-
 // Each region's hex mesh is valid for its final surface with the Euler characteristic of its
 // solid; the glued mesh has no inverted hex.
 void check_regions(const pipeline::AssemblyResult& r) {
@@ -396,7 +390,7 @@ void check_regions(const pipeline::AssemblyResult& r) {
 TEST_CASE("an assembly region with a handle: cut, meshed and glued to its neighbour") {
   pipeline::Options o;
   SUBCASE("at the input density") {
-    const pipeline::AssemblyResult r = pipeline::mesh_assembly(oriented_assembly(test::holed_plate_and_block(2)), "t", o);
+    const pipeline::AssemblyResult r = pipeline::mesh_assembly(test::oriented(test::holed_plate_and_block(2)), "t", o);
     check_regions(r);
     CHECK(r.steps.regions_with_handles == 1);
     CHECK(r.steps.handle_parity_doubled == 0);
@@ -406,7 +400,7 @@ TEST_CASE("an assembly region with a handle: cut, meshed and glued to its neighb
   SUBCASE("with a size") {
     o.density.type = pipeline::DensityType::uniform;
     o.density.size = 0.34;
-    const pipeline::AssemblyResult r = pipeline::mesh_assembly(oriented_assembly(test::holed_plate_and_block(1)), "t", o);
+    const pipeline::AssemblyResult r = pipeline::mesh_assembly(test::oriented(test::holed_plate_and_block(1)), "t", o);
     check_regions(r);
     CHECK(r.steps.max_count == 3);
   }
@@ -417,7 +411,7 @@ TEST_CASE("even_handles on an assembly: its region with a handle made even by do
   // crosses the plate's meridian an odd number of times, the plate becomes odd.
   std::vector<Assembly> cases;
   {
-    const Assembly a = oriented_assembly(test::holed_plate_and_block(1));
+    const Assembly a = test::oriented(test::holed_plate_and_block(1));
     const surface::ChordClasses classes = surface::chord_classes(a);
     for (std::uint32_t c = 0; c < classes.count; ++c) {
       std::vector<int> counts(classes.count, 1);
