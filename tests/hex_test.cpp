@@ -289,7 +289,10 @@ TEST_CASE("zonohedron of the cube's body diagonals is the rhombic dodecahedron")
 
 TEST_CASE("side connectivity (ii) is exactly a simple boundary walk") {
   std::size_t simple = 0, pinched = 0;
+  std::vector<char> mark;
+  std::vector<FaceId> queue;
   for (const SurfaceMesh& m : corpus()) {
+    mark.clear();
     for (const Chord& ch : compute_chords(m).chords) {
       for (Side s : {Side::left, Side::right}) {
         std::vector<VertexId> w = boundary_walk(m, ch, s);
@@ -297,6 +300,9 @@ TEST_CASE("side connectivity (ii) is exactly a simple boundary walk") {
         const bool walk_simple = std::adjacent_find(w.begin(), w.end()) == w.end();
         const SideFaces sf = side_faces(m, ch, s);
         CHECK(walk_simple == (sf.components == 1));
+        // The count the search uses, with scratch shared across calls (left all 0 between them).
+        CHECK(side_face_count(m, ch, s, mark, queue) == sf.faces.size());
+        CHECK(std::count(mark.begin(), mark.end(), 0) == static_cast<std::ptrdiff_t>(mark.size()));
         (walk_simple ? simple : pinched) += 1;
       }
     }

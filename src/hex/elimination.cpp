@@ -265,6 +265,34 @@ SideFaces side_faces(const SurfaceMesh& m, const Chord& chord, Side side) {
   return out;
 }
 
+std::size_t side_face_count(const SurfaceMesh& m, const Chord& chord, Side side, std::vector<char>& mark,
+                            std::vector<FaceId>& queue) {
+  mark.resize(m.num_faces(), 0);
+  queue.clear();
+  for (FaceId q : chord.quads) mark[q.idx()] = 1;
+  for (HalfedgeId h : chord.crossed) {
+    const FaceId start = m.face(SurfaceMesh::twin(side_halfedge(m, h, side)));
+    if (mark[start.idx()]) continue;
+    mark[start.idx()] = 1;
+    queue.push_back(start);
+    for (std::size_t i = queue.size() - 1; i < queue.size(); ++i) {
+      const HalfedgeId f0 = m.halfedge(queue[i]);
+      HalfedgeId k = f0;
+      do {
+        const FaceId g = m.face(SurfaceMesh::twin(k));
+        if (!mark[g.idx()]) {
+          mark[g.idx()] = 1;
+          queue.push_back(g);
+        }
+        k = m.next(k);
+      } while (k != f0);
+    }
+  }
+  for (FaceId q : chord.quads) mark[q.idx()] = 0;
+  for (FaceId f : queue) mark[f.idx()] = 0;
+  return queue.size();
+}
+
 PolyMesh contract_chord(const SurfaceMesh& m, const Chord& chord) {
   const std::size_t nv = m.num_vertices();
   std::vector<std::uint32_t> parent(nv);

@@ -81,6 +81,12 @@ struct SideFaces {
 };
 SideFaces side_faces(const SurfaceMesh& mesh, const Chord& chord, Side side);
 
+// side_faces(mesh, chord, side).faces.size() without listing, sorting or allocating per call:
+// `mark` (all 0 on entry and on return, resized to the face count) and `queue` are the caller's
+// scratch. O(side size + |C|).
+std::size_t side_face_count(const SurfaceMesh& mesh, const Chord& chord, Side side, std::vector<char>& mark,
+                            std::vector<FaceId>& queue);
+
 // The face list after contracting every edge `chord` crosses (union-find over the crossed
 // edges) and dropping the strip quads; points are the surviving vertex classes (position of the
 // class's smallest vertex), numbered by smallest member. Faces keep their vertex order and may

@@ -124,6 +124,8 @@ struct Level {
   std::vector<Option> options;
   std::size_t cursor = 0, group_end = 0;
   std::size_t hexes_before = 0, points_before = 0;  // output sizes before the sheet that made this level
+  std::vector<char> side_mark;                      // side_face_count's scratch
+  std::vector<FaceId> side_queue;
 };
 
 // Smallest scaled Jacobian of the sheet's hex corners at the walk vertices of side A whose four
@@ -266,7 +268,7 @@ std::optional<Option> next_feasible(Level& L, SchemeStats& st) {
       while (e < L.options.size() && same_group(L.options[e], L.options[L.cursor])) ++e;
       for (std::size_t k = L.cursor; k < e; ++k) {
         Option& o = L.options[k];
-        o.side_size = side_faces(m, L.chords.chords[o.chord], o.side).faces.size();
+        o.side_size = side_face_count(m, L.chords.chords[o.chord], o.side, L.side_mark, L.side_queue);
       }
       std::stable_sort(L.options.begin() + static_cast<std::ptrdiff_t>(L.cursor),
                        L.options.begin() + static_cast<std::ptrdiff_t>(e), [](const Option& a, const Option& b) {
