@@ -676,6 +676,7 @@ nlohmann::json mesh_summary(const RunResult& r, const std::string& file) {
   j["failed"] = r.failed;
   if (r.quality) j["quality"] = quality_json(*r.quality);  // no hexes (hex stage off): no quality to report
   j["components"] = r.report["components"];
+  if (r.report.contains("assemblies")) j["assemblies"] = r.report["assemblies"];  // a file of regions: as in report.json
   const double hex_s = r.search_seconds + r.build_seconds + r.check_seconds + r.smooth_seconds;
   j["seconds"] = {{"load", r.load_seconds},     {"surface", std::max(0.0, r.stages_seconds - hex_s)},
                   {"search", r.search_seconds}, {"build", r.build_seconds},

@@ -48,7 +48,7 @@ struct RunResult {
 RunResult run_job(const Job& job);
 
 // `hexcycle mesh --json`'s summary of a run: quads, hexes, quality of all hexes, the components'
-// entries, seconds per stage. O(components).
+// entries, the assemblies' entries (when there are any), seconds per stage. O(components).
 nlohmann::json mesh_summary(const RunResult& r, const std::string& file);
 
 }  // namespace hexcycle::io
