@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/shapes.h"
 #include "io/job.h"
 #include "job_helpers.h"
 
@@ -74,7 +75,7 @@ TEST_CASE("configs/job.schema.json holds exactly the keys the job parser accepts
 
 TEST_CASE("job_to_json holds every key, and parse_job reads it back to the same job") {
   const std::string rich =
-      R"({"name": "j", "components": [{"name": "a", "file": "/m/a.obj", "groups": [1, 2]}, {"name": "b", "shape": {"type": "cylinder", "cells": [3, 2, 4], "size": [1, 2]}}],
+      R"({"name": "j", "components": [{"name": "a", "file": "/m/a.obj", "groups": [1, 2]}, {"name": "b", "shape": {"type": "cylinder", "cells": [3, 2, 4], "size": [1, 2]}}, {"name": "t", "shape": {"type": "torus", "cells": [12, 6], "size": [3, 1]}}, {"name": "p", "shape": {"type": "plate", "cells": [2, 3]}}],
  "density": {"type": "uniform", "size": 0.2, "groups": {"3": 0.1}, "attractors": [{"type": "point", "center": [1, 1, 1], "radius": 0.15, "size": 0.05, "growth": 1.3}, {"type": "box", "min": [0, 0, 0], "max": [1, 1, 1], "size": 0.1}]},
  "stages": {"load": {"fix_orientation": false}, "surface": {"sparsify": "never", "remesh_alt": [2], "cancel": "split", "coarse": "pair"},
             "hex": {"pillow": "never", "search_checks": 0, "lookahead_checks": 0, "split": "never", "sharp_angle": 40}},
@@ -94,6 +95,9 @@ TEST_CASE("job_to_json holds every key, and parse_job reads it back to the same 
   }
   const io::Job j = io::parse_job(rich, "");
   CHECK(j.options.hex.mesh.scheme.sharp_angle_deg == 40);
+  REQUIRE(j.components.size() == 4);
+  CHECK(shape_quads(*j.components[2].shape) == 12 * 6);
+  CHECK(make_shape(*j.components[3].shape).num_faces() == holed_plate(2, 3).num_faces());
   CHECK(io::parse_job(io::job_to_json(j).dump(), "").options.hex.mesh.split_options.sharp_angle_deg == 40);
 }
 

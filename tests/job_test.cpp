@@ -31,7 +31,7 @@ TEST_CASE("job errors name their JSON path") {
   CHECK(job_error_path("{\"components\": [{\"file\": \"a.obj\"}], \"colour\": 1}") == "/colour");
   CHECK(job_error_path("{\"components\": [{\"file\": 3}]}") == "/components/0/file");
   CHECK(job_error_path("{\"components\": [{\"file\": \"a.obj\", \"shape\": {\"type\": \"box\"}}]}") == "/components/0");
-  CHECK(job_error_path("{\"components\": [{\"shape\": {\"type\": \"torus\"}}]}") == "/components/0/shape/type");
+  CHECK(job_error_path("{\"components\": [{\"shape\": {\"type\": \"teapot\"}}]}") == "/components/0/shape/type");
   CHECK(job_error_path("{\"components\": [{\"shape\": {\"type\": \"box\", \"cells\": [1, 0, 2]}}]}") ==
         "/components/0/shape/cells/1");
   CHECK(job_error_path("{\"components\": [{\"shape\": {\"type\": \"box\", \"cells\": [1, 2]}}]}") == "/components/0/shape/cells");
@@ -653,6 +653,11 @@ TEST_CASE("sizes that would grow without bound are refused before meshing, namin
         "/components/0/shape/cells");
   CHECK(job_error_path(R"({"components": [{"shape": {"type": "sphere", "cells": [1000000]}}]})") == "/components/0/shape/cells");
   CHECK(job_error_path(R"({"components": [{"shape": {"type": "box", "size": [1e308, 1, 1]}}]})") == "/components/0/shape/size/0");
+  // The shapes with handles: two counts each, a torus's tube thinner than its radius.
+  CHECK(job_error_path(R"({"components": [{"shape": {"type": "torus", "cells": [16]}}]})") == "/components/0/shape/cells");
+  CHECK(job_error_path(R"({"components": [{"shape": {"type": "torus", "cells": [2, 8]}}]})") == "/components/0/shape/cells");
+  CHECK(job_error_path(R"({"components": [{"shape": {"type": "torus", "size": [1, 2]}}]})") == "/components/0/shape/size");
+  CHECK(job_error_path(R"({"components": [{"shape": {"type": "plate", "size": [1]}}]})") == "/components/0/shape/size");
   r = run_binary("shape box -n 100000 100000 100000 -o " + (dir / "b.obj").string());
   CHECK(r.exit_code == 2);
   CHECK(r.err.find("--max-quads") != std::string::npos);

@@ -107,11 +107,12 @@ struct Node {
 
 ShapeParams parse_shape(const Node& n) {
   n.expect_object("/components/*/shape");
-  if (!n.has("type")) n.fail("missing key 'type' (box, sphere or cylinder)");
+  if (!n.has("type")) n.fail("missing key 'type' (box, sphere, cylinder, torus or plate)");
   ShapeParams p;
   p.name = n.at("type").str();
-  if (p.name != "box" && p.name != "sphere" && p.name != "cylinder") {
-    n.at("type").fail("unknown shape '" + p.name + "' (known: box, sphere, cylinder)");
+  const bool torus = p.name == "torus", plate = p.name == "plate";
+  if (p.name != "box" && p.name != "sphere" && p.name != "cylinder" && !torus && !plate) {
+    n.at("type").fail("unknown shape '" + p.name + "' (known: box, sphere, cylinder, torus, plate)");
   }
   std::vector<int> cells;
   std::vector<double> size;
@@ -129,13 +130,28 @@ ShapeParams parse_shape(const Node& n) {
       if (!(size.back() > 0 && size.back() <= kMaxCoordinate)) s.at(i).fail("sizes must be positive and at most 1e100");
     }
   }
-  const std::size_t want_cells = p.name == "sphere" ? 1 : 3;
-  const std::size_t want_size = p.name == "box" ? 3 : (p.name == "sphere" ? 1 : 2);
+  const std::size_t want_cells = p.name == "sphere" ? 1 : (torus || plate ? 2 : 3);
+  const std::size_t want_size = p.name == "box" ? 3 : (p.name == "sphere" ? 1 : (plate ? 0 : 2));
   if (!cells.empty() && cells.size() != want_cells) {
     n.at("cells").fail(p.name + " takes " + std::to_string(want_cells) + " cell counts");
   }
   if (!size.empty() && size.size() != want_size) n.at("size").fail(p.name + " takes " + std::to_string(want_size) + " sizes");
-  if (p.name == "box") {
+  if (torus || plate) {
+    // As `hexcycle shape`: torus N M around the axis and the tube, radii R r; plate HOLES SPLITS.
+    p.nx = torus ? 16 : 1;
+    p.ny = torus ? 8 : 1;
+    p.sx = 2, p.sy = 0.75;
+    if (!cells.empty()) {
+      p.nx = cells[0];
+      p.ny = cells[1];
+    }
+    if (!size.empty()) {
+      p.sx = size[0];
+      p.sy = size[1];
+      if (!(p.sy < p.sx)) n.at("size").fail("the tube radius must be smaller than the torus radius");
+    }
+    if (torus && (p.nx < 3 || p.ny < 3)) n.at("cells").fail("a torus takes at least 3 quads each way");
+  } else if (p.name == "box") {
     if (!cells.empty()) {
       p.nx = cells[0];
       p.ny = cells[1];

@@ -13,6 +13,8 @@ json shape_json(const ShapeParams& p) {
   if (p.name == "sphere") return {{"type", p.name}, {"cells", json::array({p.nx})}, {"size", json::array({p.sx})}};
   if (p.name == "cylinder")
     return {{"type", p.name}, {"cells", json::array({p.nx, p.ny, p.nz})}, {"size", json::array({p.sx, p.sz})}};
+  if (p.name == "torus") return {{"type", p.name}, {"cells", json::array({p.nx, p.ny})}, {"size", json::array({p.sx, p.sy})}};
+  if (p.name == "plate") return {{"type", p.name}, {"cells", json::array({p.nx, p.ny})}};
   return {{"type", p.name}, {"cells", json::array({p.nx, p.ny, p.nz})}, {"size", json::array({p.sx, p.sy, p.sz})}};
 }
 
