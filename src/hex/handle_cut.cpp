@@ -166,11 +166,12 @@ DiscMesh grid_disc_mesh(const GridDisc& d, const std::vector<Vec3>& boundary) {
 // The grid disc of cycle k whose corners turn most (less a penalty for long grids; ties:
 // squarer, then smaller r) among those
 // that keep every ball chord simple with the discs already chosen (`uf` their unions, `apart`
-// the chord pairs whose disc paths cross), or nullopt. Conservative: chords are united whole.
-std::optional<GridDisc> choose_grid_disc(const SurfaceMesh& s, const ChordSet& chords, const CuttingCycle& c, UnionFind& uf,
+// the chord pairs whose disc paths cross), or nullopt; `turn` is signed_turns(s, c).
+// Conservative: chords are united whole.
+std::optional<GridDisc> choose_grid_disc(const SurfaceMesh& s, const ChordSet& chords, const CuttingCycle& c,
+                                         const std::vector<double>& turn, UnionFind& uf,
                                          std::vector<std::array<std::uint32_t, 2>>& apart) {
   const std::size_t len = c.halfedges.size();
-  const std::vector<double> turn = signed_turns(s, c);
   struct Candidate {
     double score;
     std::size_t skew;
@@ -277,6 +278,8 @@ HandleCut cut_open(const SurfaceMesh& s, const ChordSet& chords, const std::vect
       }
     }
   }
+  std::vector<std::vector<double>> turn(g);
+  for (std::size_t k = 0; k < g; ++k) turn[k] = signed_turns(s, cycles[k]);
   // The discs: structured grids when every cycle has one that keeps the ball's chords simple,
   // else Algorithm 1's discs on the chord groups.
   std::vector<DiscMesh> disc(g);
@@ -287,7 +290,7 @@ HandleCut cut_open(const SurfaceMesh& s, const ChordSet& chords, const std::vect
     std::vector<std::array<std::uint32_t, 2>> apart;
     std::vector<GridDisc> grid;
     for (std::size_t k = 0; k < g; ++k) {
-      const std::optional<GridDisc> d = choose_grid_disc(s, chords, cycles[k], uf, apart);
+      const std::optional<GridDisc> d = choose_grid_disc(s, chords, cycles[k], turn[k], uf, apart);
       if (!d) break;
       grid.push_back(*d);
     }
@@ -335,15 +338,14 @@ HandleCut cut_open(const SurfaceMesh& s, const ChordSet& chords, const std::vect
   // A disc quad alone at a cycle vertex takes the disc's whole angle there (π − turn), between
   // two sides fixed on S: where the cycle runs straight that corner, and every hex on it, is flat.
   for (std::size_t k = 0; k < g; ++k) {
-    const std::vector<double> turn = signed_turns(s, cycles[k]);
     std::vector<std::size_t> quads_at(length[k], 0);
     for (const auto& q : disc[k].quads)
       for (std::uint32_t v : q)
         if (v < length[k]) ++quads_at[v];
     for (std::size_t i = 0; i < length[k]; ++i) {
-      if (quads_at[i] == 0 || (kPi - turn[i]) / static_cast<double>(quads_at[i]) <= kPi - kMinCornerTurn) continue;
+      if (quads_at[i] == 0 || (kPi - turn[k][i]) / static_cast<double>(quads_at[i]) <= kPi - kMinCornerTurn) continue;
       char buf[64];
-      std::snprintf(buf, sizeof buf, "%.0f", (kPi - turn[i]) * 180 / kPi);
+      std::snprintf(buf, sizeof buf, "%.0f", (kPi - turn[k][i]) * 180 / kPi);
       throw HandleCutError("the disc of cutting cycle " + std::to_string(k) + " has " + std::to_string(quads_at[i]) +
                            " quad(s) at vertex " + std::to_string(cycles[k].vertices[i].idx()) + ", where its angle is " + buf +
                            " degrees: the hexes on them would have a flat corner between points fixed on the surface");

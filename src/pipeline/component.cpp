@@ -95,28 +95,24 @@ void check_limits(const SurfaceMesh& mesh, const ComponentInfo& info, const Opti
   }
 }
 
-// The ball of a solid with handles (hex/handle_cut.h): the cutting cycles by the §4.1 edge costs;
-// when the surface may change (`modify`) and a cycle or the quad count is odd, chords doubled to
-// make them even (surface/handle_parity.h) and the cycles found again; the cut and the report.
+// The ball of a solid with handles (hex/handle_cut.h): when the surface may change (`modify`) and
+// a cutting cycle or the quad count is odd, chords doubled to make them even
+// (surface/handle_parity.h); then the cutting cycles by the §4.1 edge costs, the cut and the report.
 // Throws what cutting_cycles and cut_open throw.
 hex::HandleCut cut_handles(SurfaceMesh& surface, const hex::HexOptions& options, bool modify, const std::string& name,
                            HandleReport& report) {
   const auto t0 = std::chrono::steady_clock::now();
-  const auto cycles_of = [&options](const SurfaceMesh& m) {
-    return cutting_cycles(m, hex::separator_edge_costs(m, options.split_options));
-  };
-  std::vector<CuttingCycle> cycles = cycles_of(surface);
   if (modify) {
     surface::AssemblyParityFix fix = surface::even_handles(surface::single_region(surface));
     if (fix.doubled > 0) {
       report.parity_doubled_chords = fix.doubled;
       report.parity_quads_before = surface.num_faces();
       surface = SurfaceMesh::from_poly(fix.assembly.mesh);
-      cycles = cycles_of(surface);
       spdlog::info("{}: {} chords doubled so that every cycle bounding a disc inside is even ({} -> {} quads)", name, fix.doubled,
                    report.parity_quads_before, surface.num_faces());
     }
   }
+  const std::vector<CuttingCycle> cycles = cutting_cycles(surface, hex::separator_edge_costs(surface, options.split_options));
   report.genus = genus(surface);
   hex::HandleCut cut = hex::cut_open(surface, compute_chords(surface), cycles);
   for (std::size_t k = 0; k < cycles.size(); ++k) report.cycles.push_back({cycles[k].cost, cut.discs[k]});
