@@ -54,9 +54,7 @@ void add_shape_command(CLI::App& root, std::vector<Command>& out) {
                          : plate  ? std::initializer_list<std::size_t>{}
                                   : std::initializer_list<std::size_t>{1, 2});
                    if (torus || plate) {
-                     p.nx = torus ? 16 : 1;
-                     p.ny = torus ? 8 : 1;
-                     p.sx = 2, p.sy = 0.75;
+                     p = shape_defaults(p.name);
                      if (!n.empty()) p.nx = n[0];
                      if (n.size() > 1) p.ny = n[1];
                      if (!s.empty()) p.sx = s[0];

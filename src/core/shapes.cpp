@@ -201,18 +201,22 @@ PolyMesh voxel_surface(int nx, int ny, int nz, const std::function<bool(int, int
       for (int i = 0; i < NX; ++i) {
         if (!in(i, j, k)) continue;
         if (!in(i - 1, j, k)) p.add_face({vid(i, j, k), vid(i, j, k + 1), vid(i, j + 1, k + 1), vid(i, j + 1, k)});
-        if (!in(i + 1, j, k)) p.add_face({vid(i + 1, j, k), vid(i + 1, j + 1, k), vid(i + 1, j + 1, k + 1), vid(i + 1, j, k + 1)});
+        if (!in(i + 1, j, k))
+          p.add_face({vid(i + 1, j, k), vid(i + 1, j + 1, k), vid(i + 1, j + 1, k + 1), vid(i + 1, j, k + 1)});
         if (!in(i, j - 1, k)) p.add_face({vid(i, j, k), vid(i + 1, j, k), vid(i + 1, j, k + 1), vid(i, j, k + 1)});
-        if (!in(i, j + 1, k)) p.add_face({vid(i, j + 1, k), vid(i, j + 1, k + 1), vid(i + 1, j + 1, k + 1), vid(i + 1, j + 1, k)});
+        if (!in(i, j + 1, k))
+          p.add_face({vid(i, j + 1, k), vid(i, j + 1, k + 1), vid(i + 1, j + 1, k + 1), vid(i + 1, j + 1, k)});
         if (!in(i, j, k - 1)) p.add_face({vid(i, j, k), vid(i, j + 1, k), vid(i + 1, j + 1, k), vid(i + 1, j, k)});
-        if (!in(i, j, k + 1)) p.add_face({vid(i, j, k + 1), vid(i + 1, j, k + 1), vid(i + 1, j + 1, k + 1), vid(i, j + 1, k + 1)});
+        if (!in(i, j, k + 1))
+          p.add_face({vid(i, j, k + 1), vid(i + 1, j, k + 1), vid(i + 1, j + 1, k + 1), vid(i, j + 1, k + 1)});
       }
   return p;
 }
 
 PolyMesh holed_plate(int holes, int s) {
   if (holes < 0 || s < 1) throw std::invalid_argument("plate: needs holes ≥ 0 and s ≥ 1");
-  return voxel_surface(2 * holes + 1, 3, 1, [](int i, int j, int) { return !(j == 1 && i % 2 == 1); }, s);
+  return voxel_surface(
+      2 * holes + 1, 3, 1, [](int i, int j, int) { return !(j == 1 && i % 2 == 1); }, s);
 }
 
 std::vector<std::string> shape_names() { return {"box", "sphere", "cylinder", "torus", "plate"}; }
@@ -225,6 +229,17 @@ double shape_quads(const ShapeParams& p) {
   if (p.name == "torus") return x * y;
   if (p.name == "plate") return (2 * (3 * (2 * x + 1) - x) + 2 * (2 * x + 1 + 3) + 4 * x) * y * y;
   throw std::invalid_argument("unknown shape '" + p.name + "' (known: box, sphere, cylinder, torus, plate)");
+}
+
+ShapeParams shape_defaults(const std::string& name) {
+  ShapeParams p;
+  p.name = name;
+  if (name == "torus" || name == "plate") {
+    p.nx = name == "torus" ? 16 : 1;
+    p.ny = name == "torus" ? 8 : 1;
+    p.sx = 2, p.sy = 0.75;
+  }
+  return p;
 }
 
 PolyMesh make_shape(const ShapeParams& p) {

@@ -51,6 +51,11 @@ struct ShapeParams {
 };
 PolyMesh make_shape(const ShapeParams& p);
 
+// The parameters a shape takes when none are given, where ShapeParams' own defaults do not
+// fit it: torus 16 × 8 quads with radii 2 and 0.75, plate one hole, no split; the others as
+// ShapeParams has them. Shared by `hexcycle shape` and job files. O(1).
+ShapeParams shape_defaults(const std::string& name);
+
 // The quads make_shape(p) makes, computed without making them (as a double: no overflow). O(1).
 double shape_quads(const ShapeParams& p);
 

@@ -138,9 +138,7 @@ ShapeParams parse_shape(const Node& n) {
   if (!size.empty() && size.size() != want_size) n.at("size").fail(p.name + " takes " + std::to_string(want_size) + " sizes");
   if (torus || plate) {
     // As `hexcycle shape`: torus N M around the axis and the tube, radii R r; plate HOLES SPLITS.
-    p.nx = torus ? 16 : 1;
-    p.ny = torus ? 8 : 1;
-    p.sx = 2, p.sy = 0.75;
+    p = shape_defaults(p.name);
     if (!cells.empty()) {
       p.nx = cells[0];
       p.ny = cells[1];
