@@ -253,7 +253,8 @@ TEST_CASE("the pipeline meshes a solid with handles at its density and says why 
   REQUIRE(torus.failure);
   CHECK(torus.failure->stage == Stage::cancel);
   CHECK(torus.failure->what.find("needs simple chords") != std::string::npos);
-  CHECK_THROWS_WITH_AS(pipeline::check_component(gmsh_washer, info, kept), doctest::Contains("needs simple chords"), InputError);
+  CHECK_THROWS_WITH_AS(pipeline::check_component(gmsh_washer, info, kept), doctest::Contains("self-intersecting chords"),
+                       InputError);
 }
 
 TEST_CASE("cut_open gives no disc quad a flat corner at a cycle vertex") {

@@ -31,16 +31,6 @@ CancelMode next_cancel_mode(CancelMode mode, bool cancelled) {
 // what none may. Throws InputError or JobError.
 void check_input(const SurfaceMesh& mesh, const TopologyReport& topo, const ComponentInfo& info, const Options& options) {
   const std::string who = "component '" + info.name + "'";
-  if (topo.genus != 0) {
-    // Handles are cut into a ball in the hex stage; §3.1 and the sparsification before it work
-    // on balls only.
-    if (!options.surface.modify && mesh.is_quad_mesh() && options.density.type == DensityType::keep &&
-        compute_chords(mesh).self_intersecting() > 0)
-      throw InputError(info.source, 0,
-                       who + " has genus " + std::to_string(topo.genus) +
-                           ": at its own density a solid with handles needs simple chords (§3.1 cancels crossings only "
-                           "on balls); a density (--size, --input-density) sparsifies and refines it instead");
-  }
   if (topo.non_simple) throw InputError(info.source, 0, who + ": " + *topo.non_simple);
   const bool quads = mesh.is_quad_mesh();
   if (!options.surface.modify) {
